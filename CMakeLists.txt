@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+project(guk_formation VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Our code only: third-party headers come in as SYSTEM so -Werror judges us alone.
+add_compile_options(-Wall -Wextra -Wpedantic -Werror)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+option(GUK_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+add_subdirectory(engine)
+add_subdirectory(server)
+
+if(GUK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

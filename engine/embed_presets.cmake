@@ -1,0 +1,12 @@
+# Writes a C++ source holding every presets/*.json file as a raw string literal.
+file(GLOB files ${PRESET_DIR}/*.json)
+list(SORT files)
+set(body "// Generated from engine/presets/*.json; do not edit.\n#include \"engine/presets.h\"\n\nnamespace guk {\n\nconst std::vector<PresetFile>& EmbeddedPresets() {\n  static const std::vector<PresetFile> presets = {\n")
+foreach(f ${files})
+  get_filename_component(name ${f} NAME_WE)
+  file(READ ${f} text)
+  string(APPEND body "      {\"${name}\", R\"guk_preset(${text})guk_preset\"},\n")
+endforeach()
+string(APPEND body "  };\n  return presets;\n}\n\n}  // namespace guk\n")
+file(WRITE ${OUTPUT}.tmp "${body}")
+file(COPY_FILE ${OUTPUT}.tmp ${OUTPUT} ONLY_IF_DIFFERENT)

@@ -1,0 +1,95 @@
+#pragma once
+
+// Time expressions: parsed and compiled once, then evaluated with second-order jets.
+//
+// Grammar (lowest precedence first):
+//   ternary  := or ('?' ternary ':' ternary)?
+//   or       := and ('||' and)*
+//   and      := cmp ('&&' cmp)*
+//   cmp      := add (('<'|'<='|'>'|'>='|'=='|'!=') add)*
+//   add      := mul (('+'|'-') mul)*
+//   mul      := unary (('*'|'/') unary)*
+//   unary    := ('-'|'+'|'!') unary | power
+//   power    := primary ('^' unary)?          // right-associative, binds tighter than unary minus
+//   primary  := number | name | name '(' args ')' | '(' ternary ')'
+// Names: `t`, the constants `pi` and `e`, named params, `let` bindings. Functions: sin cos tan
+// asin acos atan atan2 sinh cosh tanh exp log sqrt abs min max pow.
+
+#include <cstddef>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "engine/jet.h"
+
+namespace guk {
+
+struct ExprLimits {
+  std::size_t max_length = 4096;  // characters per expression
+  int max_depth = 64;             // nesting of parentheses, calls and operators
+};
+
+// A user-facing error in an expression: the JSON pointer of the field, the 1-based column and
+// what was wrong. what() reads "/formation/h/1/0 col 7: unknown name 'q'".
+class ExprError : public std::runtime_error {
+ public:
+  ExprError(std::string path, int column, std::string message);
+  const std::string& path() const { return path_; }
+  int column() const { return column_; }
+  // "col 7: unknown name 'q'" (no path), for errors reported as {path, message}.
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string path_;
+  int column_;
+  std::string message_;
+};
+
+struct NamedValue {
+  std::string name;
+  double value;
+};
+
+struct NamedSource {
+  std::string name;
+  std::string source;
+  std::string path;  // JSON pointer used in error messages
+};
+
+// A set of expressions that share params and let bindings. Compile once (throws ExprError),
+// then Evaluate as often as needed; evaluation never allocates once the scratch is sized.
+class ExpressionSet {
+ public:
+  // params are constants; lets may refer to params and to each other in any order (a cycle is
+  // an ExprError naming the let). Names may not shadow t, pi, e, functions or each other.
+  ExpressionSet(std::vector<NamedValue> params, std::vector<NamedSource> lets,
+                ExprLimits limits = {});
+  ~ExpressionSet();
+  ExpressionSet(ExpressionSet&&) noexcept;
+  ExpressionSet& operator=(ExpressionSet&&) noexcept;
+
+  // Compiles one expression; returns its index into the output of Evaluate.
+  int Add(std::string_view source, const std::string& path);
+  int size() const;
+
+  // Writes one jet per added expression into out[0..size()). t is the time.
+  // The scratch is owned by the caller (the simulation workspace), so a const set can be
+  // evaluated from several threads with separate scratches.
+  struct Scratch {
+    std::vector<Jet> stack;
+    std::vector<Jet> lets;
+  };
+  void Evaluate(double t, Jet* out, Scratch& scratch) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Evaluates one standalone expression of t (no params, no lets); for tests and tools.
+Jet EvaluateExpression(std::string_view source, double t);
+
+}  // namespace guk

@@ -1,0 +1,136 @@
+#pragma once
+
+// Scenario JSON version 1 (DESIGN §3) as plain config structs with defaults. Parsing validates
+// every rule and reports each violation with the JSON pointer of the field.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/expr.h"
+
+namespace guk {
+
+struct RobotParams {
+  double m = 1.0;        // mass
+  double inertia = 1.0;  // J, central moment of inertia
+  double d = 0.05;       // wheel radius
+  double l = 0.1;        // distance from the wheel axis to the centre
+};
+
+struct RobotInitial {
+  double x = 0, y = 0, theta = 0;
+  double vx = 0, vy = 0, omega = 0;
+  RobotParams params;
+};
+
+struct Edge {
+  int from = 0;  // j: the node heard
+  int to = 0;    // i: the node that hears (a_ij > 0)
+  double weight = 0;
+};
+
+struct LeaderLink {
+  int to = 0;  // i with b_i0 > 0
+  double weight = 0;
+};
+
+enum class LeaderMode { kReference, kNetwork };
+
+struct LeaderConfig {
+  LeaderMode mode = LeaderMode::kNetwork;
+  std::array<std::string, 3> q;  // q0ʳ(t) = (x, y, θ), reference mode only
+  std::optional<double> alpha;   // α_L; defaults to gains.alpha
+  std::optional<double> beta;    // β_L; defaults to gains.beta
+};
+
+struct FormationConfig {
+  std::vector<NamedValue> params;
+  std::vector<NamedSource> lets;  // path of each is /formation/let/NAME
+  std::vector<std::array<std::string, 3>> h;  // h_1..h_n (h_0 = 0)
+  std::vector<std::array<std::string, 3>> h_paths;  // JSON pointer of each h entry
+};
+
+struct Gains {
+  double alpha = 0;
+  double beta = 0;
+  double gamma1 = 1;
+  double gamma2 = 1;
+};
+
+struct Box {
+  double x_lo = 0, x_hi = 0;
+  double y_lo = 0, y_hi = 0;
+  bool Contains(double x, double y) const { return x_lo <= x && x <= x_hi && y_lo <= y && y <= y_hi; }
+  bool StrictlyContains(double x, double y) const {
+    return x_lo < x && x < x_hi && y_lo < y && y < y_hi;
+  }
+};
+
+struct RegionConfig {
+  bool enforce = true;
+  Box outer;  // x_o, x_f, y_o, y_f: the constraint (eq. 76)
+  Box inner;  // x_b, x_c, y_b, y_c: the region force acts once a robot leaves it
+};
+
+enum class Actuation { kIdeal, kWheels };
+
+struct SimConfig {
+  double t_end = 0;
+  double dt_out = 0.1;
+  double control_dt = 0.01;
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  Actuation actuation = Actuation::kIdeal;
+};
+
+struct ScenarioLimits {
+  ExprLimits expr;
+  int max_robots = 100000;
+  double max_robot_frames = 5e7;  // (n+1) × frames per run
+};
+
+struct Scenario {
+  int version = 1;
+  std::string name;
+  std::vector<RobotInitial> robots;  // [0] is the leader; n + 1 entries
+  std::vector<Edge> edges;
+  std::vector<LeaderLink> leader_links;
+  LeaderConfig leader;
+  FormationConfig formation;
+  Gains gains;
+  std::optional<RegionConfig> region;
+  SimConfig sim;
+
+  int followers() const { return static_cast<int>(robots.size()) - 1; }  // n
+  int nodes() const { return static_cast<int>(robots.size()); }          // n + 1
+  double alpha_leader() const { return leader.alpha.value_or(gains.alpha); }
+  double beta_leader() const { return leader.beta.value_or(gains.beta); }
+  // Frames at k·dt_out for k = 0..frame_count()-1.
+  long frame_count() const;
+  // Control instants per frame interval (dt_out / control_dt).
+  long controls_per_frame() const;
+};
+
+struct ValidationError {
+  std::string path;  // JSON pointer, "" for the whole document
+  std::string message;
+};
+
+struct ParseResult {
+  std::optional<Scenario> scenario;      // set when errors is empty
+  std::vector<ValidationError> errors;   // every rule broken, in document order
+};
+
+// Parses and validates a scenario document: structure, types, ranges, graph (spanning tree
+// rooted at the leader), expressions (compiled once to check them) and the region.
+// Generators (see README "Scenario generators") are expanded here.
+ParseResult ParseScenario(const nlohmann::json& doc, const ScenarioLimits& limits = {});
+
+// The scenario as a JSON document in the explicit v1 form (generators expanded).
+nlohmann::json ScenarioToJson(const Scenario& scenario);
+
+}  // namespace guk

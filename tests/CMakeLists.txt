@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of the engine, one file per engine module.
+file(GLOB engine_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
+add_executable(engine_tests ${engine_test_sources})
+target_link_libraries(engine_tests PRIVATE engine GTest::gtest_main)
+target_compile_definitions(engine_tests PRIVATE GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
+
+# The CLI as a user meets it: the real `guk` binary run as a subprocess.
+file(GLOB cli_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
+if(cli_test_sources)
+  add_executable(cli_tests ${cli_test_sources})
+  target_link_libraries(cli_tests PRIVATE engine GTest::gtest_main)
+  target_compile_definitions(cli_tests PRIVATE GUK_BINARY="$<TARGET_FILE:guk>"
+                                               GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(cli_tests guk)
+  gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+endif()
