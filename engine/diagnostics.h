@@ -31,8 +31,8 @@ struct Diagnostics {
   Theorem1Check theorem1;
   std::complex<double> slowest_root;
   int rank_A = 0;
-  int null_space_dim = 0;                       // dof − rank A: what is left for the region
-  std::optional<bool> initial_inside_region;   // null without a region
+  int null_space_dim = 0;                     // dof − rank A: what is left for the region
+  std::optional<bool> initial_inside_region;  // null without a region
 };
 
 // Diagnostics of a parsed document: on parse errors, valid = false with the errors and

@@ -49,8 +49,8 @@ struct LeaderConfig {
 
 struct FormationConfig {
   std::vector<NamedValue> params;
-  std::vector<NamedSource> lets;  // path of each is /formation/let/NAME
-  std::vector<std::array<std::string, 3>> h;  // h_1..h_n (h_0 = 0)
+  std::vector<NamedSource> lets;                    // path of each is /formation/let/NAME
+  std::vector<std::array<std::string, 3>> h;        // h_1..h_n (h_0 = 0)
   std::vector<std::array<std::string, 3>> h_paths;  // JSON pointer of each h entry
 };
 
@@ -64,7 +64,9 @@ struct Gains {
 struct Box {
   double x_lo = 0, x_hi = 0;
   double y_lo = 0, y_hi = 0;
-  bool Contains(double x, double y) const { return x_lo <= x && x <= x_hi && y_lo <= y && y <= y_hi; }
+  bool Contains(double x, double y) const {
+    return x_lo <= x && x <= x_hi && y_lo <= y && y <= y_hi;
+  }
   bool StrictlyContains(double x, double y) const {
     return x_lo < x && x < x_hi && y_lo < y && y < y_hi;
   }
@@ -121,8 +123,8 @@ struct ValidationError {
 };
 
 struct ParseResult {
-  std::optional<Scenario> scenario;      // set when errors is empty
-  std::vector<ValidationError> errors;   // every rule broken, in document order
+  std::optional<Scenario> scenario;     // set when errors is empty
+  std::vector<ValidationError> errors;  // every rule broken, in document order
 };
 
 // Parses and validates a scenario document: structure, types, ranges, graph (spanning tree

@@ -1,0 +1,27 @@
+#pragma once
+
+// One output frame: the state at t = k·dt_out with the derived values of DESIGN §5.
+
+#include <vector>
+
+namespace guk {
+
+struct RobotSample {
+  double x = 0, y = 0, theta = 0;  // θ unwrapped
+  double vx = 0, vy = 0, omega = 0;
+  double ex = 0, ey = 0, etheta = 0;  // eᵢ of eq. 21 (zero for the leader)
+  double e_norm = 0;                  // ‖eᵢ‖
+  double uce_r = 0, uce_l = 0;        // Uᶜᵉ: the equality tasks (levels 1 and 3)
+  double uci_r = 0, uci_l = 0;        // Uᶜⁱ: the region (level 2)
+};
+
+struct Frame {
+  long index = 0;
+  double t = 0;
+  bool region_active = false;  // the flag held from this frame's time
+  std::vector<RobotSample> robots;
+  double e_norm_total = 0;        // ‖e‖ = Σᵢ‖eᵢ‖
+  double unrealizable_force = 0;  // ‖(I − PP⁺)Fᶜ‖ over all robots (wheels actuation)
+};
+
+}  // namespace guk

@@ -1,0 +1,206 @@
+#include "engine/guk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine/robot.h"
+
+namespace guk {
+
+Workspace::Workspace(const Model& model)
+    : h(model.dof, 0.0),
+      h_dot(model.dof, 0.0),
+      h_ddot(model.dof, 0.0),
+      free_accel(model.dof, 0.0),
+      zeta(model.dof, 0.0),
+      scratch(model.dof, 0.0),
+      accel_formation(model.dof, 0.0),
+      accel_region(model.dof, 0.0),
+      accel_leader(model.dof, 0.0),
+      qddot(model.dof, 0.0),
+      reference_jets(model.references.size()) {}
+
+void EvalReferences(const Model& model, double t, Workspace& ws) {
+  model.references.Evaluate(t, ws.reference_jets.data(), ws.expr_scratch);
+  const int follower_entries = 3 * (model.nodes - 1);
+  for (int k = 0; k < follower_entries; ++k) {
+    const Jet& jet = ws.reference_jets[k];
+    ws.h[3 + k] = jet.v;
+    ws.h_dot[3 + k] = jet.d;
+    ws.h_ddot[3 + k] = jet.dd;
+  }
+  if (model.leader_mode == LeaderMode::kReference) {
+    for (int k = 0; k < 3; ++k) {
+      const Jet& jet = ws.reference_jets[follower_entries + k];
+      ws.leader_ref[k] = jet.v;
+      ws.leader_ref_dot[k] = jet.d;
+      ws.leader_ref_ddot[k] = jet.dd;
+    }
+  }
+}
+
+void CalcFreeAcceleration(const Model& model, const double* q_dot, Workspace& ws) {
+  for (int i = 0; i < model.nodes; ++i) {
+    const double* v = q_dot + 3 * i;
+    const Vec3 a = FreeAcceleration(0.0, {v[0], v[1], v[2]});
+    for (int k = 0; k < 3; ++k) ws.free_accel[3 * i + k] = a[k];
+  }
+}
+
+void CalcFormationCorrection(const Model& model, const Controls& controls, const double* q,
+                             const double* q_dot, Workspace& ws) {
+  const double alpha = controls.gains.alpha;
+  const double beta = controls.gains.beta;
+  const double inv_nodes = 1.0 / model.nodes;
+
+  // ζ (eq. 38), ḧ + ζ − a, and the sums that the rank-one terms need.
+  double mean[3] = {0, 0, 0};      // (1/(n+1)) Σᵢ (ḧ + ζ − a)ᵢ: the Q part of (I − Q)
+  double eta_zeta[3] = {0, 0, 0};  // (1/(n+1)) Σⱼ ηⱼ ζⱼ
+  for (int j = 0; j < model.nodes; ++j) {
+    for (int k = 0; k < 3; ++k) {
+      const int idx = 3 * j + k;
+      const double zeta = -alpha * (q_dot[idx] - ws.h_dot[idx]) - beta * (q[idx] - ws.h[idx]);
+      ws.zeta[idx] = zeta;
+      ws.scratch[idx] = ws.h_ddot[idx] + zeta - ws.free_accel[idx];
+      mean[k] += ws.scratch[idx];
+      eta_zeta[k] += model.graph.eta[j] * zeta;
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    mean[k] *= inv_nodes;
+    eta_zeta[k] *= inv_nodes;
+  }
+
+  // aᶜᵉ = (ḧ + ζ − a) − mean + (L̄ζ) − (1/(n+1)) Σⱼ ηⱼ ζⱼ  (eq. 101).
+  for (int i = 0; i < model.nodes; ++i) {
+    double laplacian_zeta[3] = {0, 0, 0};
+    for (const GraphEntry& entry : model.graph.in_edges[i]) {
+      for (int k = 0; k < 3; ++k) {
+        laplacian_zeta[k] += entry.weight * (ws.zeta[3 * i + k] - ws.zeta[3 * entry.node + k]);
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int idx = 3 * i + k;
+      ws.accel_formation[idx] = ws.scratch[idx] - mean[k] + laplacian_zeta[k] - eta_zeta[k];
+    }
+  }
+}
+
+namespace {
+
+// One axis of the diffeomorphism of eq. 73: ξ = tan(k (x − c)), k = π/(x_f − x_o).
+struct RegionAxis {
+  double scale;   // k
+  double centre;  // c = (x_o + x_f)/2
+  double lo, hi;  // the outer bounds
+};
+
+RegionAxis AxisOf(double lo, double hi) {
+  return {std::numbers::pi / (hi - lo), 0.5 * (lo + hi), lo, hi};
+}
+
+// r*_axis = −Σᵢ gᵢ wᵢ / Σᵢ gᵢ² over all robots for one axis (offset 0 for x, 1 for y).
+double CommonRegionCorrection(const Model& model, const Controls& controls, const RegionAxis& axis,
+                              int offset, const double* q, const double* q_dot, Workspace& ws) {
+  const double gamma1 = controls.gains.gamma1;
+  const double gamma2 = controls.gains.gamma2;
+  double numerator = 0.0;
+  double denominator = 0.0;
+  for (int i = 0; i < model.nodes; ++i) {
+    const int idx = 3 * i + offset;
+    const double position = q[idx];
+    if (!(axis.lo < position && position < axis.hi) && !ws.left_outer_box) {
+      ws.left_outer_box = true;
+      ws.left_outer_robot = i;
+    }
+    const double xi = std::tan(axis.scale * (position - axis.centre));
+    const double sec2 = 1.0 + xi * xi;
+    const double slope = axis.scale * sec2;  // gᵢ = ∂ξ/∂x
+    const double velocity = q_dot[idx];
+    const double xi_dot = slope * velocity;
+    // p₁ = J̇q̇ + J(a + aᶜᵉ), with d/dt(k sec²u) = 2k² sec²u tan u ẋ.
+    const double p1 = 2.0 * axis.scale * axis.scale * sec2 * xi * velocity * velocity +
+                      slope * (ws.free_accel[idx] + ws.accel_formation[idx]);
+    const double w = p1 + gamma1 * xi_dot + gamma2 * xi;
+    numerator += slope * w;
+    denominator += slope * slope;
+  }
+  return -numerator / denominator;
+}
+
+}  // namespace
+
+void CalcRegionCorrection(const Model& model, const Controls& controls, bool region_active,
+                          const double* q, const double* q_dot, Workspace& ws) {
+  if (!region_active || !controls.region) {
+    std::fill(ws.accel_region.begin(), ws.accel_region.end(), 0.0);
+    return;
+  }
+  const Box& outer = controls.region->outer;
+  const double r_x =
+      CommonRegionCorrection(model, controls, AxisOf(outer.x_lo, outer.x_hi), 0, q, q_dot, ws);
+  const double r_y =
+      CommonRegionCorrection(model, controls, AxisOf(outer.y_lo, outer.y_hi), 1, q, q_dot, ws);
+  // aᶜⁱ = N₁ r* = r*: r* is already a common motion (eq. 105).
+  for (int i = 0; i < model.nodes; ++i) {
+    ws.accel_region[3 * i + 0] = r_x;
+    ws.accel_region[3 * i + 1] = r_y;
+    ws.accel_region[3 * i + 2] = 0.0;
+  }
+}
+
+void CalcLeaderCorrection(const Model& model, const Controls& controls, bool region_active,
+                          const double* q, const double* q_dot, Workspace& ws) {
+  if (model.leader_mode != LeaderMode::kReference) {
+    std::fill(ws.accel_leader.begin(), ws.accel_leader.end(), 0.0);
+    return;
+  }
+  const double alpha = controls.AlphaLeader();
+  const double beta = controls.BetaLeader();
+  double residual[3];
+  for (int k = 0; k < 3; ++k) {
+    // b₃ = q̈₀ʳ − α_L(q̇₀ − q̇₀ʳ) − β_L(q₀ − q₀ʳ); the residual is b₃ − E₀q̈₁₂.
+    const double b3 = ws.leader_ref_ddot[k] - alpha * (q_dot[k] - ws.leader_ref_dot[k]) -
+                      beta * (q[k] - ws.leader_ref[k]);
+    residual[k] = b3 - (ws.free_accel[k] + ws.accel_formation[k] + ws.accel_region[k]);
+  }
+  if (region_active) {
+    residual[0] = 0.0;  // the region owns the common x and y motions
+    residual[1] = 0.0;
+  }
+  for (int i = 0; i < model.nodes; ++i) {
+    for (int k = 0; k < 3; ++k) ws.accel_leader[3 * i + k] = residual[k];
+  }
+}
+
+bool RegionActive(const Model& model, const Controls& controls, const double* q) {
+  if (!controls.region_enforced()) return false;
+  const Box& inner = controls.region->inner;
+  for (int i = 0; i < model.nodes; ++i) {
+    if (!inner.Contains(q[3 * i], q[3 * i + 1])) return true;
+  }
+  return false;
+}
+
+void CalcAcceleration(const Model& model, const Controls& controls, bool region_active, double t,
+                      const double* q, const double* q_dot, Workspace& ws) {
+  EvalReferences(model, t, ws);
+  CalcFreeAcceleration(model, q_dot, ws);
+  CalcFormationCorrection(model, controls, q, q_dot, ws);
+  CalcRegionCorrection(model, controls, region_active, q, q_dot, ws);
+  CalcLeaderCorrection(model, controls, region_active, q, q_dot, ws);
+  for (int i = 0; i < model.nodes; ++i) {
+    Vec3 correction;
+    for (int k = 0; k < 3; ++k) {
+      const int idx = 3 * i + k;
+      correction[k] = ws.accel_formation[idx] + ws.accel_region[idx] + ws.accel_leader[idx];
+    }
+    if (model.actuation == Actuation::kWheels) {
+      correction = RealizableCorrection(q[3 * i + 2], correction);
+    }
+    for (int k = 0; k < 3; ++k) ws.qddot[3 * i + k] = ws.free_accel[3 * i + k] + correction[k];
+  }
+}
+
+}  // namespace guk

@@ -1,0 +1,104 @@
+#include "engine/integrator.h"
+
+#include <cmath>
+
+#include <boost/numeric/odeint.hpp>
+
+#include "engine/guk.h"
+
+namespace guk {
+
+namespace odeint = boost::numeric::odeint;
+
+void Dynamics::operator()(const State& x, State& dxdt, double t) const {
+  const int dof = model->dof;
+  CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof, *ws);
+  for (int k = 0; k < dof; ++k) {
+    dxdt[k] = x[dof + k];
+    dxdt[dof + k] = ws->qddot[k];
+  }
+}
+
+struct Integrator::Stepper {
+  using ErrorStepper = odeint::runge_kutta_dopri5<State>;
+  // Error scale atol + rtol·|x| (a_dxdt = 0), the usual rtol/atol meaning.
+  using Controlled = odeint::controlled_runge_kutta<ErrorStepper>;
+  Controlled controlled;
+};
+
+Integrator::Integrator(double rtol, double atol)
+    : stepper_(std::make_unique<Stepper>(Stepper{
+          Stepper::Controlled(Stepper::Controlled::error_checker_type(atol, rtol, 1.0, 0.0))})) {}
+
+Integrator::~Integrator() = default;
+
+void Integrator::Restart(Dynamics& dynamics, double t, const State& x) {
+  x_new_ = x;
+  dxdt_new_.resize(x.size());
+  x_try_.resize(x.size());
+  dxdt_try_.resize(x.size());
+  dynamics(x_new_, dxdt_new_, t);
+  x_old_ = x_new_;
+  dxdt_old_ = dxdt_new_;
+  t_old_ = t_new_ = t;
+}
+
+namespace {
+
+bool AllFinite(const State& x) {
+  for (double v : x) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+StepOutcome Integrator::Step(Dynamics& dynamics) {
+  for (;;) {
+    dynamics.ws->left_outer_box = false;
+    double t = t_new_;
+    const odeint::controlled_step_result result =
+        stepper_->controlled.try_step(dynamics, x_new_, dxdt_new_, t, x_try_, dxdt_try_, dt_);
+    if (dynamics.ws->left_outer_box) {
+      // A stage left the outer box: refuse the step whatever its error estimate said.
+      const double tried = result == odeint::success ? t - t_new_ : 2.0 * dt_;
+      dt_ = 0.25 * tried;
+      if (dt_ < kMinStep) return StepOutcome::kLeftRegion;
+      continue;
+    }
+    if (result != odeint::success) {
+      if (!(dt_ >= kMinStep * 1e-3)) return StepOutcome::kStepUnderflow;
+      continue;
+    }
+    if (!AllFinite(x_try_) || !AllFinite(dxdt_try_)) return StepOutcome::kNonFinite;
+    x_old_.swap(x_new_);
+    dxdt_old_.swap(dxdt_new_);
+    x_new_.swap(x_try_);
+    dxdt_new_.swap(dxdt_try_);
+    t_old_ = t_new_;
+    t_new_ = t;
+    ++steps_;
+    return StepOutcome::kAccepted;
+  }
+}
+
+StepOutcome Integrator::AdvanceTo(Dynamics& dynamics, double t) {
+  while (t_new_ < t) {
+    const StepOutcome outcome = Step(dynamics);
+    if (outcome != StepOutcome::kAccepted) return outcome;
+  }
+  return StepOutcome::kAccepted;
+}
+
+void Integrator::StateAt(double t, State& out) const {
+  out.resize(x_new_.size());
+  if (t == t_new_) {
+    out = x_new_;
+    return;
+  }
+  stepper_->controlled.stepper().calc_state(t, out, x_old_, dxdt_old_, t_old_, x_new_, dxdt_new_,
+                                            t_new_);
+}
+
+}  // namespace guk

@@ -1,0 +1,52 @@
+#pragma once
+
+// Adaptive Dormand–Prince 5(4) (Boost.Odeint) with dense output, driven step by step so that a
+// step can be refused after the fact: while the region acts, a step one of whose stages lands
+// outside the outer box is retried smaller (tan(·) would have wrapped, DESIGN §2 "Numerics").
+
+#include <memory>
+
+#include "engine/dynamics.h"
+
+namespace guk {
+
+enum class StepOutcome {
+  kAccepted,
+  kLeftRegion,  // no step of at least min_step stays inside the outer box
+  kNonFinite,   // NaN or Inf in the state
+  kStepUnderflow,
+};
+
+class Integrator {
+ public:
+  Integrator(double rtol, double atol);
+  ~Integrator();
+
+  // Starts afresh at (t, x): the right-hand side may have changed at t.
+  void Restart(Dynamics& dynamics, double t, const State& x);
+
+  // Takes one accepted step from t_new(); the dense output then covers [t_old(), t_new()].
+  StepOutcome Step(Dynamics& dynamics);
+
+  // Integrates until t_new() ≥ t (no-op when already there).
+  StepOutcome AdvanceTo(Dynamics& dynamics, double t);
+
+  // The state at t ∈ [t_old(), t_new()] from the dense output.
+  void StateAt(double t, State& out) const;
+
+  double t_old() const { return t_old_; }
+  double t_new() const { return t_new_; }
+  long steps() const { return steps_; }
+
+  static constexpr double kMinStep = 1e-12;
+
+ private:
+  struct Stepper;
+  std::unique_ptr<Stepper> stepper_;
+  State x_old_, x_new_, dxdt_old_, dxdt_new_, x_try_, dxdt_try_;
+  double t_old_ = 0, t_new_ = 0;
+  double dt_ = 1e-3;
+  long steps_ = 0;
+};
+
+}  // namespace guk

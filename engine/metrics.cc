@@ -1,0 +1,115 @@
+#include "engine/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/robot.h"
+
+namespace guk {
+
+void CalcFormationError(const Model& model, const double* q, const Workspace& ws, Frame& frame) {
+  frame.e_norm_total = 0.0;
+  for (int i = 0; i < model.nodes; ++i) {
+    double e[3] = {0, 0, 0};
+    for (const GraphEntry& entry : model.graph.in_edges[i]) {
+      const int j = entry.node;
+      for (int k = 0; k < 3; ++k) {
+        const double relative = q[3 * i + k] - q[3 * j + k];
+        const double desired = ws.h[3 * i + k] - ws.h[3 * j + k];
+        e[k] += entry.weight * (relative - desired);
+      }
+    }
+    RobotSample& sample = frame.robots[i];
+    sample.ex = e[0];
+    sample.ey = e[1];
+    sample.etheta = e[2];
+    sample.e_norm = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    frame.e_norm_total += sample.e_norm;
+  }
+}
+
+void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame& frame) {
+  double unrealizable_sq = 0.0;
+  for (int i = 0; i < model.nodes; ++i) {
+    const double theta = q[3 * i + 2];
+    const RobotParams& params = model.robot_params[i];
+    Vec3 equality, inequality, total;
+    for (int k = 0; k < 3; ++k) {
+      const int idx = 3 * i + k;
+      equality[k] = ws.accel_formation[idx] + ws.accel_leader[idx];
+      inequality[k] = ws.accel_region[idx];
+      total[k] = equality[k] + inequality[k];
+    }
+    const WheelTorques uce = TorquesFromForce(ControlForce(params, theta, equality));
+    const WheelTorques uci = TorquesFromForce(ControlForce(params, theta, inequality));
+    RobotSample& sample = frame.robots[i];
+    sample.uce_r = uce.right;
+    sample.uce_l = uce.left;
+    sample.uci_r = uci.right;
+    sample.uci_l = uci.left;
+    const double lateral = UnrealizableForce(theta, total);
+    unrealizable_sq += lateral * lateral;
+  }
+  frame.unrealizable_force = std::sqrt(unrealizable_sq);
+}
+
+const char* ToString(RunStatus status) {
+  switch (status) {
+    case RunStatus::kRunning:
+      return "running";
+    case RunStatus::kCompleted:
+      return "completed";
+    case RunStatus::kFailed:
+      return "failed";
+    case RunStatus::kBreached:
+      return "breached";
+  }
+  return "unknown";
+}
+
+SummaryAccumulator::SummaryAccumulator(const Model& model, const Controls& /*controls*/)
+    : final_e_norm(model.nodes - 1, 0.0), max_e_norm(model.nodes - 1, 0.0) {
+  if (model.actuation == Actuation::kWheels) max_unrealizable_force = 0.0;
+}
+
+void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
+  const int followers = static_cast<int>(frame.robots.size()) - 1;
+  for (int i = 1; i <= followers; ++i) {
+    final_e_norm[i - 1] = frame.robots[i].e_norm;
+    max_e_norm[i - 1] = std::max(max_e_norm[i - 1], frame.robots[i].e_norm);
+  }
+  max_e_norm_total = std::max(max_e_norm_total, frame.e_norm_total);
+  if (max_unrealizable_force) {
+    max_unrealizable_force = std::max(*max_unrealizable_force, frame.unrealizable_force);
+  }
+  if (frame.region_active) ++region_active_frames;
+  times.push_back(frame.t);
+  e_norm_totals.push_back(frame.e_norm_total);
+
+  if (!controls.region) return;
+  const Box& outer = controls.region->outer;
+  for (int i = 0; i <= followers; ++i) {
+    const RobotSample& r = frame.robots[i];
+    const double distance =
+        std::min({r.x - outer.x_lo, outer.x_hi - r.x, r.y - outer.y_lo, outer.y_hi - r.y});
+    if (!min_boundary_distance || distance < *min_boundary_distance) {
+      min_boundary_distance = distance;
+    }
+    if (!first_breach && !outer.StrictlyContains(r.x, r.y)) first_breach = Breach{frame.t, i};
+  }
+}
+
+std::optional<double> SummaryAccumulator::SettlingTime() const {
+  if (times.empty()) return std::nullopt;
+  const double threshold = 1e-3 * max_e_norm_total;
+  // The frame after the last one at or above the threshold.
+  for (std::size_t k = times.size(); k-- > 0;) {
+    if (e_norm_totals[k] >= threshold && max_e_norm_total > 0) {
+      if (k + 1 == times.size()) return std::nullopt;
+      return times[k + 1];
+    }
+  }
+  return times.front();
+}
+
+}  // namespace guk

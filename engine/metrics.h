@@ -1,0 +1,53 @@
+#pragma once
+
+// Per-frame metrics (formation error from differences, torques) and the run summary.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/frame.h"
+#include "engine/model.h"
+#include "engine/workspace.h"
+
+namespace guk {
+
+// eᵢ = Σⱼ āᵢⱼ[(qᵢ − qⱼ) − (hᵢ − hⱼ)] (eq. 21) with the leader as j = 0. Computed from
+// differences, so a common motion of all robots (the region's) cancels exactly. ws.h must hold
+// h(t). Writes ex, ey, etheta, e_norm of every robot and the frame's total.
+void CalcFormationError(const Model& model, const double* q, const Workspace& ws, Frame& frame);
+
+// Uᶜᵉ = P⁺M(aᶜᵉ + aᴸ) and Uᶜⁱ = P⁺M aᶜⁱ per robot from the stack in ws, and with wheels
+// actuation ‖(I − PP⁺)Fᶜ‖.
+void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame& frame);
+
+enum class RunStatus { kRunning, kCompleted, kFailed, kBreached };
+const char* ToString(RunStatus status);
+
+struct Breach {
+  double t = 0;
+  int robot = 0;
+};
+
+// Folds frames into the summary of DESIGN §2 and §5.
+class SummaryAccumulator {
+ public:
+  SummaryAccumulator(const Model& model, const Controls& controls);
+  void Add(const Frame& frame, const Controls& controls);
+
+  std::vector<double> final_e_norm;  // per follower, at the last frame
+  std::vector<double> max_e_norm;    // per follower, over all frames
+  double max_e_norm_total = 0;
+  std::optional<double> min_boundary_distance;  // outer box, positive inside
+  std::optional<Breach> first_breach;
+  std::optional<double> max_unrealizable_force;
+  long region_active_frames = 0;
+  std::vector<double> times, e_norm_totals;  // for the settling time
+
+  // First t after which ‖e‖ stays below 1e-3 of its peak; nullopt if it never does.
+  std::optional<double> SettlingTime() const;
+};
+
+}  // namespace guk

@@ -1,0 +1,43 @@
+#pragma once
+
+// The immutable model of a run (MuJoCo's mjModel): built once from a scenario. What a live
+// `set` may change (gains, region) is kept apart in Controls.
+
+#include <optional>
+#include <vector>
+
+#include "engine/expr.h"
+#include "engine/graph.h"
+#include "engine/scenario.h"
+
+namespace guk {
+
+struct Model {
+  int nodes = 0;  // n + 1, node 0 the leader
+  int dof = 0;    // 3(n + 1)
+  Graph graph;
+  std::vector<RobotParams> robot_params;  // (n + 1)
+  // h_1..h_n (3 entries each, robot-major), then q₀ʳ's 3 entries in reference mode.
+  ExpressionSet references;
+  LeaderMode leader_mode = LeaderMode::kNetwork;
+  Actuation actuation = Actuation::kIdeal;
+  bool has_region = false;
+};
+
+// Held between control instants; a live `set` replaces it at the next one.
+struct Controls {
+  Gains gains;
+  std::optional<double> alpha_leader;  // α_L of the leader-path task; α when unset
+  std::optional<double> beta_leader;   // β_L; β when unset
+  std::optional<RegionConfig> region;
+
+  double AlphaLeader() const { return alpha_leader.value_or(gains.alpha); }
+  double BetaLeader() const { return beta_leader.value_or(gains.beta); }
+
+  bool region_enforced() const { return region && region->enforce; }
+};
+
+Model BuildModel(const Scenario& scenario);
+Controls InitialControls(const Scenario& scenario);
+
+}  // namespace guk

@@ -1,0 +1,49 @@
+#pragma once
+
+// The wheeled robot of §2.3 (eq. 1): M(q) q̈ = F(q, q̇) + P U, q = (x, y, θ).
+//
+// M = [[m d cosθ, m d sinθ, 0], [0, 0, J d/l], [sinθ, −cosθ, 0]] is not symmetric; with the
+// paper's weighting N = M⁻² every correction is a plain pseudo-inverse in acceleration space:
+// q̈ = a + aᶜ with a = M⁻¹F, and the control force is Fᶜ = M aᶜ.
+
+#include <array>
+
+#include <Eigen/Dense>
+
+#include "engine/scenario.h"
+
+namespace guk {
+
+using Vec3 = std::array<double, 3>;
+
+struct WheelTorques {
+  double right = 0;  // u_r
+  double left = 0;   // u_l
+};
+
+// M(θ) as a dense matrix; for the dense reference path and tests.
+Eigen::Matrix3d MassMatrix(const RobotParams& params, double theta);
+
+// The input matrix P = [[1, 1], [1, −1], [0, 0]].
+Eigen::Matrix<double, 3, 2> InputMatrix();
+
+// F(q, q̇) of eq. 1.
+Vec3 NaturalForce(const RobotParams& params, double theta, const Vec3& velocity);
+
+// a = M⁻¹F in closed form: (−θ̇ ẏ, θ̇ ẋ, 0), the same for every m, J, d, l.
+Vec3 FreeAcceleration(double theta, const Vec3& velocity);
+
+// Fᶜ = M aᶜ.
+Vec3 ControlForce(const RobotParams& params, double theta, const Vec3& correction);
+
+// U = P⁺ Fᶜ: u_r = (F₁ + F₂)/2, u_l = (F₁ − F₂)/2.
+WheelTorques TorquesFromForce(const Vec3& force);
+
+// The acceleration the wheels really produce from a requested correction aᶜ:
+// M⁻¹ P P⁺ M aᶜ (the third row of Fᶜ, the lateral force, is dropped).
+Vec3 RealizableCorrection(double theta, const Vec3& correction);
+
+// (I − P P⁺) Fᶜ has one non-zero entry, the lateral force sinθ aᶜx − cosθ aᶜy.
+double UnrealizableForce(double theta, const Vec3& correction);
+
+}  // namespace guk

@@ -1,0 +1,159 @@
+#include "engine/simulation.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "engine/guk.h"
+
+namespace guk {
+
+namespace {
+
+State InitialState(const Scenario& scenario) {
+  const int dof = 3 * scenario.nodes();
+  State x(2 * dof, 0.0);
+  for (int i = 0; i < scenario.nodes(); ++i) {
+    const RobotInitial& r = scenario.robots[i];
+    x[3 * i + 0] = r.x;
+    x[3 * i + 1] = r.y;
+    x[3 * i + 2] = r.theta;
+    x[dof + 3 * i + 0] = r.vx;
+    x[dof + 3 * i + 1] = r.vy;
+    x[dof + 3 * i + 2] = r.omega;
+  }
+  return x;
+}
+
+std::string Describe(double t) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.9g", t);
+  return buffer;
+}
+
+}  // namespace
+
+Simulation::Simulation(const Scenario& scenario)
+    : scenario_(scenario),
+      model_(BuildModel(scenario_)),
+      controls_(InitialControls(scenario_)),
+      ws_(model_),
+      dynamics_{&model_, &controls_, &ws_, false},
+      integrator_(scenario_.sim.rtol, scenario_.sim.atol),
+      metrics_(model_, controls_),
+      state_(InitialState(scenario_)) {
+  const auto start = std::chrono::steady_clock::now();
+  frame_.robots.resize(model_.nodes);
+  last_frame_ = scenario_.frame_count() - 1;
+  controls_per_frame_ = scenario_.controls_per_frame();
+  dynamics_.region_active = RegionActive(model_, controls_, state_.data());
+  integrator_.Restart(dynamics_, 0.0, state_);
+  ComputeFrame(0, 0.0);
+  if (status_ == RunStatus::kRunning && last_frame_ == 0) status_ = RunStatus::kCompleted;
+  wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void Simulation::SetControls(const Controls& controls) {
+  controls_ = controls;
+  restart_pending_ = true;
+}
+
+bool Simulation::HandleOutcome(StepOutcome outcome) {
+  switch (outcome) {
+    case StepOutcome::kAccepted:
+      return true;
+    case StepOutcome::kLeftRegion:
+      status_ = RunStatus::kBreached;
+      breach_ = Breach{integrator_.t_new(), ws_.left_outer_robot};
+      failure_ = "robot " + std::to_string(ws_.left_outer_robot) +
+                 " leaves the outer box at t = " + Describe(integrator_.t_new()) +
+                 ": no step of at least 1e-12 s stays inside";
+      return false;
+    case StepOutcome::kNonFinite:
+      status_ = RunStatus::kFailed;
+      failure_ = "the state became NaN or Inf after t = " + Describe(integrator_.t_new());
+      return false;
+    case StepOutcome::kStepUnderflow:
+      status_ = RunStatus::kFailed;
+      failure_ = "step size underflow at t = " + Describe(integrator_.t_new());
+      return false;
+  }
+  return false;
+}
+
+void Simulation::Advance() {
+  if (done()) return;
+  const auto start = std::chrono::steady_clock::now();
+  const long k = frame_.index;
+  const double dt_out = scenario_.sim.dt_out;
+  const double control_dt = scenario_.sim.control_dt;
+  const double t_k = static_cast<double>(k) * dt_out;
+
+  // Frame k's instant is a control instant: the flag was computed there by ComputeFrame.
+  if (restart_pending_ || frame_.region_active != dynamics_.region_active) {
+    dynamics_.region_active = RegionActive(model_, controls_, state_.data());
+    frame_.region_active = dynamics_.region_active;
+    integrator_.Restart(dynamics_, t_k, state_);
+    restart_pending_ = false;
+  }
+
+  State& x = state_;
+  if (controls_.region_enforced()) {
+    for (long c = 1; c < controls_per_frame_; ++c) {
+      const double t_c = t_k + static_cast<double>(c) * control_dt;
+      if (!HandleOutcome(integrator_.AdvanceTo(dynamics_, t_c))) break;
+      integrator_.StateAt(t_c, x);
+      const bool active = RegionActive(model_, controls_, x.data());
+      if (active != dynamics_.region_active) {
+        dynamics_.region_active = active;
+        integrator_.Restart(dynamics_, t_c, x);
+      }
+    }
+  }
+  const double t_next = static_cast<double>(k + 1) * dt_out;
+  if (!done() && HandleOutcome(integrator_.AdvanceTo(dynamics_, t_next))) {
+    integrator_.StateAt(t_next, x);
+    ComputeFrame(k + 1, t_next);
+    if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
+  }
+  wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void Simulation::ComputeFrame(long index, double t) {
+  const int dof = model_.dof;
+  const double* q = state_.data();
+  const double* q_dot = state_.data() + dof;
+  frame_.index = index;
+  frame_.t = t;
+  frame_.region_active = RegionActive(model_, controls_, q);
+  CalcAcceleration(model_, controls_, frame_.region_active, t, q, q_dot, ws_);
+  for (int i = 0; i < model_.nodes; ++i) {
+    RobotSample& r = frame_.robots[i];
+    r.x = q[3 * i];
+    r.y = q[3 * i + 1];
+    r.theta = q[3 * i + 2];
+    r.vx = q_dot[3 * i];
+    r.vy = q_dot[3 * i + 1];
+    r.omega = q_dot[3 * i + 2];
+  }
+  CalcFormationError(model_, q, ws_, frame_);
+  CalcTorques(model_, q, ws_, frame_);
+  metrics_.Add(frame_, controls_);
+
+  for (double v : state_) {
+    if (!std::isfinite(v)) {
+      status_ = RunStatus::kFailed;
+      failure_ = "the state became NaN or Inf at t = " + Describe(t);
+      return;
+    }
+  }
+  if (metrics_.first_breach && !breach_) {
+    breach_ = metrics_.first_breach;
+    if (controls_.region_enforced()) {
+      status_ = RunStatus::kBreached;
+      failure_ = "robot " + std::to_string(breach_->robot) +
+                 " is outside the outer box at t = " + Describe(breach_->t);
+    }
+  }
+}
+
+}  // namespace guk

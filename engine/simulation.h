@@ -1,0 +1,68 @@
+#pragma once
+
+// A run, advanced one output frame at a time by its owner (the CLI or a server worker): the
+// engine has no threads, so pausing is not calling Advance and a live `set` is SetControls
+// between two calls.
+//
+// Time is counted in ticks (DESIGN §2 "Switching"): frame k is at k·dt_out, control instant c of
+// frame interval k at k·dt_out + c·control_dt. The region's on/off is decided at control
+// instants and held until the next one; integration restarts where the flag or the controls
+// change, and runs straight through otherwise.
+
+#include <optional>
+#include <string>
+
+#include "engine/frame.h"
+#include "engine/integrator.h"
+#include "engine/metrics.h"
+#include "engine/model.h"
+#include "engine/scenario.h"
+#include "engine/workspace.h"
+
+namespace guk {
+
+class Simulation {
+ public:
+  explicit Simulation(const Scenario& scenario);
+
+  const Scenario& scenario() const { return scenario_; }
+  const Model& model() const { return model_; }
+  const Controls& controls() const { return controls_; }
+  const Frame& frame() const { return frame_; }  // the newest frame
+  RunStatus status() const { return status_; }
+  bool done() const { return status_ != RunStatus::kRunning; }
+  long steps() const { return integrator_.steps(); }
+  double wall_seconds() const { return wall_seconds_; }
+  const SummaryAccumulator& metrics() const { return metrics_; }
+  const std::string& failure() const { return failure_; }  // why the run failed or breached
+  const std::optional<Breach>& breach() const { return breach_; }
+
+  // Integrates to the next frame and computes it. Call only while !done().
+  void Advance();
+
+  // New controls from the current frame's time on: its instant is the next control instant.
+  void SetControls(const Controls& controls);
+
+ private:
+  void ComputeFrame(long index, double t);
+  bool HandleOutcome(StepOutcome outcome);
+
+  Scenario scenario_;
+  Model model_;
+  Controls controls_;
+  Workspace ws_;
+  Dynamics dynamics_;
+  Integrator integrator_;
+  SummaryAccumulator metrics_;
+  Frame frame_;
+  State state_;  // (q, q̇) at the newest frame
+  long last_frame_ = 0;
+  long controls_per_frame_ = 1;
+  bool restart_pending_ = false;
+  RunStatus status_ = RunStatus::kRunning;
+  std::string failure_;
+  std::optional<Breach> breach_;
+  double wall_seconds_ = 0;
+};
+
+}  // namespace guk

@@ -1,0 +1,43 @@
+#include "engine/summary.h"
+
+namespace guk {
+
+namespace {
+
+template <typename T>
+nlohmann::json OrNull(const std::optional<T>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diagnostics) {
+  const SummaryAccumulator& m = simulation.metrics();
+  nlohmann::json breach = nullptr;
+  if (simulation.breach()) {
+    breach = {{"t", simulation.breach()->t}, {"robot", simulation.breach()->robot}};
+  }
+  nlohmann::json summary = {
+      {"status", ToString(simulation.status())},
+      {"t_end", simulation.frame().t},
+      {"frames", simulation.frame().index + 1},
+      {"steps", simulation.steps()},
+      {"wall_s", simulation.wall_seconds()},
+      {"final_e_norm", m.final_e_norm},
+      {"max_e_norm", m.max_e_norm},
+      {"final_e_norm_total", m.e_norm_totals.empty() ? 0.0 : m.e_norm_totals.back()},
+      {"max_e_norm_total", m.max_e_norm_total},
+      {"settling_time", OrNull(m.SettlingTime())},
+      {"min_boundary_distance", OrNull(m.min_boundary_distance)},
+      {"breach", breach},
+      {"region_active_frames", m.region_active_frames},
+      {"max_unrealizable_force", OrNull(m.max_unrealizable_force)},
+      {"error", simulation.failure().empty() ? nlohmann::json(nullptr)
+                                             : nlohmann::json(simulation.failure())},
+      {"engine_version", GUK_VERSION},
+      {"diagnostics", ToJson(diagnostics)},
+  };
+  return summary;
+}
+
+}  // namespace guk

@@ -1,0 +1,15 @@
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "server/cli.h"
+
+int main(int argc, char** argv) {
+  try {
+    return guk::cli::Main(std::vector<std::string>(argv + 1, argv + argc));
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
+  }
+}
