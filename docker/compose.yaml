@@ -1,0 +1,7 @@
+services:
+  guk:
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+    volumes:
+      - ../out:/work/out

@@ -1,0 +1,133 @@
+// The structured closed forms (guk.cc) against the generic dense path (guk_dense.cc), and the
+// facts the stack must satisfy.
+
+#include "engine/guk.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "engine/graph.h"
+#include "engine/guk_dense.h"
+#include "tests/engine/test_scenarios.h"
+
+namespace guk {
+namespace {
+
+using Eigen::Map;
+using Eigen::VectorXd;
+
+// ‖a − b‖ / max(1, ‖b‖).
+double RelativeError(const VectorXd& a, const VectorXd& b) {
+  return (a - b).norm() / std::max(1.0, b.norm());
+}
+
+VectorXd AsVector(const std::vector<double>& v) {
+  return Map<const VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+struct Case {
+  Scenario scenario;
+  Model model;
+  Controls controls;
+  std::vector<double> q, q_dot;
+  double t;
+};
+
+Case MakeCase(int followers, std::mt19937_64& rng, bool reference, bool region) {
+  Case c{testing::RandomScenario(followers, rng, reference), {}, {}, {}, {}, 0.0};
+  if (region) c.scenario.region = testing::TestRegion();
+  c.model = BuildModel(c.scenario);
+  c.controls = InitialControls(c.scenario);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k < c.model.dof; ++k) {
+    // Positions spread over the region, some robots past the inner box.
+    const bool x_axis = k % 3 == 0;
+    const bool y_axis = k % 3 == 1;
+    c.q.push_back(x_axis ? 20 + 29.9 * unit(rng) : y_axis ? 14.9 * unit(rng) : 3 * unit(rng));
+    c.q_dot.push_back(2 * unit(rng));
+  }
+  c.t = 10 * (1 + unit(rng));
+  return c;
+}
+
+class GukTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(GukTest, FormationLevelEqualsDensePseudoInverse) {
+  std::mt19937_64 rng(GetParam());
+  for (int trial = 0; trial < 20; ++trial) {
+    Case c = MakeCase(1 + trial % 9, rng, trial % 2 == 0, false);
+    Workspace ws(c.model);
+    CalcAcceleration(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
+    const DenseStack dense =
+        CalcDenseStack(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
+    EXPECT_LT(RelativeError(AsVector(ws.accel_formation), dense.formation), 1e-10);
+    EXPECT_LT(RelativeError(AsVector(ws.accel_leader), dense.leader), 1e-10);
+  }
+}
+
+TEST_P(GukTest, LevelOneSatisfiesTheFormationConstraint) {
+  // A(a + aᶜᵉ) = b exactly (eq. 38): the spanning tree makes b lie in the range of A.
+  std::mt19937_64 rng(100 + GetParam());
+  for (int trial = 0; trial < 20; ++trial) {
+    Case c = MakeCase(2 + trial % 7, rng, false, false);
+    Workspace ws(c.model);
+    CalcAcceleration(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
+    const DenseStack dense =
+        CalcDenseStack(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
+    const VectorXd accel = AsVector(ws.free_accel) + AsVector(ws.accel_formation);
+    EXPECT_LT((dense.jacobian * accel - dense.b).norm() / std::max(1.0, dense.b.norm()), 1e-10);
+  }
+}
+
+TEST_P(GukTest, RegionLevelEqualsDenseAndIsACommonMotion) {
+  std::mt19937_64 rng(200 + GetParam());
+  int compared = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    Case c = MakeCase(1 + trial % 8, rng, trial % 2 == 0, true);
+    Workspace ws(c.model);
+    CalcAcceleration(c.model, c.controls, true, c.t, c.q.data(), c.q_dot.data(), ws);
+    const DenseStack dense =
+        CalcDenseStack(c.model, c.controls, true, c.t, c.q.data(), c.q_dot.data(), ws);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(dense.p2);
+    const auto& sigma = svd.singularValues();
+    ASSERT_GT(sigma(1), 0.0);
+    if (sigma(1) / sigma(0) <= 1e-8) continue;  // DESIGN §2: compare where p₂ is not degenerate
+    ++compared;
+    EXPECT_LT(RelativeError(AsVector(ws.accel_region), dense.region), 1e-9);
+    EXPECT_LT(RelativeError(AsVector(ws.accel_leader), dense.leader), 1e-9);
+    for (int i = 1; i < c.model.nodes; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(ws.accel_region[3 * i + k], ws.accel_region[k]) << "robot " << i;
+      }
+    }
+    EXPECT_EQ(ws.accel_region[2], 0.0);
+  }
+  EXPECT_GT(compared, 20);
+}
+
+TEST_P(GukTest, LeaderPathIsTrackedExactlyWhileTheRegionIsInactive) {
+  std::mt19937_64 rng(300 + GetParam());
+  for (int trial = 0; trial < 20; ++trial) {
+    Case c = MakeCase(1 + trial % 6, rng, true, false);
+    Workspace ws(c.model);
+    CalcAcceleration(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
+    for (int k = 0; k < 3; ++k) {
+      const double b3 = ws.leader_ref_ddot[k] -
+                        c.controls.AlphaLeader() * (c.q_dot[k] - ws.leader_ref_dot[k]) -
+                        c.controls.BetaLeader() * (c.q[k] - ws.leader_ref[k]);
+      EXPECT_NEAR(ws.qddot[k], b3, 1e-10 * std::max(1.0, std::abs(b3)));
+    }
+    // The leader task moves everyone together, so the formation constraint still holds.
+    const DenseStack dense =
+        CalcDenseStack(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
+    EXPECT_LT((dense.jacobian * AsVector(ws.qddot) - dense.b).norm() /
+                  std::max(1.0, dense.b.norm()),
+              1e-10);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, GukTest, ::testing::Values(1, 2, 3));
+
+}  // namespace
+}  // namespace guk
