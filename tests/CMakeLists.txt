@@ -18,3 +18,14 @@ if(cli_test_sources)
   add_dependencies(cli_tests guk)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# The code reads one way: clang-format with the repository's .clang-format, checked, not fixed.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE formatted_sources CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/engine/*.cc ${PROJECT_SOURCE_DIR}/engine/*.h
+       ${PROJECT_SOURCE_DIR}/server/*.cc ${PROJECT_SOURCE_DIR}/server/*.h
+       ${PROJECT_SOURCE_DIR}/tests/*.cc ${PROJECT_SOURCE_DIR}/tests/*.h)
+  add_test(NAME clang_format_clean
+           COMMAND ${CLANG_FORMAT} --dry-run --Werror ${formatted_sources})
+endif()
