@@ -1,0 +1,191 @@
+// `guk run` and `guk validate` as a script meets them: the real binary, its files, its exit
+// codes and its stderr (DESIGN §5).
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("guk_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `guk ARGS` in the test's folder.
+  Result Guk(const std::string& args) {
+    const std::string command = "cd '" + dir_.string() + "' && '" GUK_BINARY "' " + args +
+                                " >stdout.txt 2>stderr.txt";
+    const int status = std::system(command.c_str());
+    return {WEXITSTATUS(status), ReadFile(dir_ / "stdout.txt"), ReadFile(dir_ / "stderr.txt")};
+  }
+
+  void Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  }
+
+  fs::path dir_;
+};
+
+// A two-robot scenario small enough to run in milliseconds; extra adds top-level keys.
+std::string SmallScenario(const std::string& h0 = "2*cos(t)", const std::string& extra = "") {
+  return R"({
+  "version": 1, "name": "small",
+  "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
+  "topology": {"leader": [{"to": 1, "weight": 1}]},
+  "leader": {"q": ["0.2*t", "0", "0"]},
+  "formation": {"h": [[")" + h0 + R"(", "2*sin(t)", "t"]]},
+  "gains": {"alpha": 2, "beta": 1},
+  "sim": {"t_end": 2, "dt_out": 0.1})" + extra + R"(
+})";
+}
+
+TEST_F(CliTest, ValidatePrintsDiagnosticsOfAPreset) {
+  const Result r = Guk("validate paper-fig3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json d = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(d["valid"]);
+  EXPECT_TRUE(d["spanning_tree"]);
+  EXPECT_EQ(d["eigenvalues"].size(), 5u);
+  EXPECT_EQ(d["rank_A"], 12);
+  EXPECT_EQ(d["null_space_dim"], 3);
+  EXPECT_TRUE(d["theorem1"]["satisfied"]);
+  EXPECT_DOUBLE_EQ(d["theorem1"]["ratio"].get<double>(), 32.0);
+  for (const char* key : {"errors", "warnings", "unreachable", "slowest_root",
+                          "initial_inside_region"}) {
+    EXPECT_TRUE(d.contains(key)) << key;
+  }
+}
+
+TEST_F(CliTest, ValidateNamesTheFieldAndColumnOfAnExpressionError) {
+  Write("bad.json", SmallScenario("2*q + 1"));
+  const Result r = Guk("validate bad.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: /formation/h/0/0: col 3: unknown name 'q'"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(nlohmann::json::parse(r.out)["valid"]);
+}
+
+TEST_F(CliTest, InvalidJsonGivesLineAndColumn) {
+  Write("broken.json", "{\n  \"version\": 1,\n  \"name\": }\n");
+  const Result r = Guk("run broken.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: broken.json: invalid JSON at line 3, column 11"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST_F(CliTest, UnknownInputAndCommandAreBadInput) {
+  Result r = Guk("run no-such-thing");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("'no-such-thing' is neither a file nor a preset (presets: paper-fig3"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(Guk("frobnicate").exit_code, 2);
+  EXPECT_EQ(Guk("").exit_code, 2);
+  EXPECT_EQ(Guk("run").exit_code, 2);
+  EXPECT_EQ(Guk("validate").exit_code, 2);
+}
+
+TEST_F(CliTest, RunWritesSamplesAndSummaryToOutByDefault) {
+  Write("small.json", SmallScenario());
+  const Result r = Guk("run small.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = ReadFile(dir_ / "out/small/samples.csv");
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line,
+            "t,robot,x,y,theta,vx,vy,omega,ex,ey,etheta,e_norm,uce_r,uce_l,uci_r,uci_l,"
+            "region_active");
+  std::getline(lines, line);
+  EXPECT_EQ(line.substr(0, 16), "0,0,0,0,0,0,0,0,");
+  int rows = 1;
+  while (std::getline(lines, line)) ++rows;
+  EXPECT_EQ(rows, 21 * 2);  // frames 0, 0.1, …, 2 for two robots
+
+  const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "out/small/summary.json"));
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_EQ(s["frames"], 21);
+  EXPECT_DOUBLE_EQ(s["t_end"].get<double>(), 2.0);
+  EXPECT_GT(s["steps"].get<long>(), 0);
+  EXPECT_EQ(s["final_e_norm"].size(), 1u);
+  EXPECT_TRUE(s["breach"].is_null());
+  EXPECT_TRUE(s["diagnostics"]["valid"]);
+  for (const char* key : {"wall_s", "max_e_norm_total", "min_boundary_distance"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+}
+
+TEST_F(CliTest, ABreachedRunExitsOne) {
+  // The formation asks for 30 m between two robots in a 20 m wide enforced box: the region
+  // only moves the formation as a whole, so it cannot keep both inside.
+  Write("breach.json",
+        SmallScenario("30", R"(,
+  "region": {"outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}})"));
+  const Result r = Guk("run breach.json --out o");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "o/summary.json"));
+  EXPECT_EQ(s["status"], "breached");
+  ASSERT_TRUE(s["breach"].is_object());
+  EXPECT_LT(s["min_boundary_distance"].get<double>(), 1e-9);
+}
+
+TEST_F(CliTest, ANonFiniteStateFailsTheRunWithTheTime) {
+  Write("nan.json", SmallScenario("sqrt(1 - t)"));
+  const Result r = Guk("run nan.json --out o");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "o/summary.json"));
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_NE(s["error"].get<std::string>().find("NaN or Inf"), std::string::npos);
+  EXPECT_LE(s["t_end"].get<double>(), 1.0);
+}
+
+TEST_F(CliTest, ASweepWritesOneFolderPerPoint) {
+  Write("small.json", SmallScenario());
+  Write("sweep.json", R"({"kind": "sweep", "scenario": "small.json",
+      "points": [{"alpha": 2, "beta": 1}, {"alpha": 4, "beta": 1}]})");
+  const Result r = Guk("run sweep.json --out s");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "s/alpha=2,beta=1/samples.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "s/alpha=4,beta=1/summary.json"));
+  const nlohmann::json index = nlohmann::json::parse(ReadFile(dir_ / "s/sweep.json"));
+  ASSERT_EQ(index.size(), 2u);
+  EXPECT_EQ(index[1]["gains"]["alpha"], 4);
+}
+
+TEST_F(CliTest, ASweepWithAnUnknownGainIsBadInput) {
+  Write("sweep.json", R"({"kind": "sweep", "scenario": "paper-fig3",
+      "points": [{"alpha": 2, "kappa": 1}]})");
+  const Result r = Guk("run sweep.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: /points/0/kappa: unknown gain 'kappa'"), std::string::npos)
+      << r.err;
+}
+
+}  // namespace
