@@ -31,15 +31,32 @@ struct Diagnostics {
   Theorem1Check theorem1;
   std::complex<double> slowest_root;
   int rank_A = 0;
-  int null_space_dim = 0;                       // dof − rank A: what is left for the region
-  std::optional<bool> initial_inside_region;   // null without a region
+  int null_space_dim = 0;                     // dof − rank A: what is left for the region
+  std::optional<bool> initial_inside_region;  // null without a region
 };
 
+// Graphs with more nodes than this skip the dense spectrum (O(n³) time, O(n²) memory; measured
+// 0.5 s at 500 nodes, 3.7 s at 1000 and 19 s at 2000): the eigenvalues stay empty, Theorem 1's
+// bound and the slowest root are NaN (null in JSON), a warning says so, and the rank comes from
+// StructuralRankLaplacianBar (exact) instead of the dense LU.
+inline constexpr int kMaxSpectrumNodes = 500;
+
 // Diagnostics of a parsed document: on parse errors, valid = false with the errors and
-// whatever graph facts could still be computed.
+// whatever graph facts could still be computed (see DiagnoseTopology).
+// Defined in diagnostics_json.cc, the only part that needs ParseScenario.
 Diagnostics Diagnose(const nlohmann::json& doc, const ScenarioLimits& limits = {});
 Diagnostics Diagnose(const Scenario& scenario);
 
+// The graph facts of a document that did not parse: reads /robots/initial (its size only),
+// /topology/edges, /topology/leader and, if they are positive numbers, /gains/alpha and
+// /gains/beta, never throwing. When every topology entry is well formed, fills spanning_tree,
+// unreachable, eigenvalues, rank_A, null_space_dim, theorem1 and slowest_root (the last two
+// need the gains) and returns true; otherwise leaves diagnostics untouched and returns false.
+bool DiagnoseTopology(const nlohmann::json& doc, const ScenarioLimits& limits,
+                      Diagnostics& diagnostics);
+
+// The DESIGN §5 object. Numbers that were not computed (NaN) or are unbounded (a bound of +∞)
+// are null: theorem1.bound, ratio and margin, and slowest_root as a whole.
 nlohmann::json ToJson(const Diagnostics& diagnostics);
 
 }  // namespace guk

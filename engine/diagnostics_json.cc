@@ -1,0 +1,28 @@
+// Diagnose(json): the only part of the diagnostics that needs ParseScenario, kept apart so
+// that the graph and Diagnose(Scenario) link without the scenario parser.
+
+#include <limits>
+
+#include "engine/diagnostics.h"
+
+namespace guk {
+
+Diagnostics Diagnose(const nlohmann::json& doc, const ScenarioLimits& limits) {
+  ParseResult parsed = ParseScenario(doc, limits);
+  if (parsed.scenario && parsed.errors.empty()) return Diagnose(*parsed.scenario);
+
+  Diagnostics out;
+  out.valid = false;
+  out.errors = std::move(parsed.errors);
+  if (!DiagnoseTopology(doc, limits, out)) {
+    // Nothing about the graph is known: say so rather than report zeros.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    out.theorem1.bound = out.theorem1.ratio = nan;
+    out.slowest_root = {nan, nan};
+    out.warnings.push_back(
+        "graph facts not computed: /robots/initial or /topology could not be read");
+  }
+  return out;
+}
+
+}  // namespace guk

@@ -1,0 +1,262 @@
+#include "engine/graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace guk {
+
+namespace {
+
+void CheckNode(int node, int lo, int nodes, const std::string& what) {
+  if (node < lo || node >= nodes) {
+    throw std::invalid_argument(what + ": node " + std::to_string(node) + " out of range [" +
+                                std::to_string(lo) + ", " + std::to_string(nodes - 1) + "]");
+  }
+}
+
+void CheckWeight(double weight, const std::string& what) {
+  if (!std::isfinite(weight) || weight <= 0) {
+    throw std::invalid_argument(what + ": weight must be finite and > 0, got " +
+                                std::to_string(weight));
+  }
+}
+
+// Sorts a row by node and adds up the weights of repeated nodes.
+void MergeRow(std::vector<GraphEntry>& row) {
+  std::sort(row.begin(), row.end(),
+            [](const GraphEntry& a, const GraphEntry& b) { return a.node < b.node; });
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < row.size(); ++k) {
+    if (out > 0 && row[out - 1].node == row[k].node) {
+      row[out - 1].weight += row[k].weight;
+    } else {
+      row[out++] = row[k];
+    }
+  }
+  row.resize(out);
+}
+
+// The n × n block L + B̄ of L̄ (eq. 34), the followers' rows and columns.
+Eigen::MatrixXd FollowerBlock(const Graph& graph) {
+  return LaplacianBar(graph).bottomRightCorner(graph.nodes - 1, graph.nodes - 1);
+}
+
+}  // namespace
+
+Graph BuildGraph(int nodes, const std::vector<Edge>& edges,
+                 const std::vector<LeaderLink>& leader_links) {
+  if (nodes < 1) {
+    throw std::invalid_argument("BuildGraph: need at least the leader, got " +
+                                std::to_string(nodes) + " nodes");
+  }
+  Graph graph;
+  graph.nodes = nodes;
+  graph.in_edges.assign(nodes, {});
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    const Edge& edge = edges[k];
+    const std::string what = "BuildGraph: edge " + std::to_string(k);
+    CheckNode(edge.from, 0, nodes, what + " from");
+    CheckNode(edge.to, 1, nodes, what + " to");  // the leader hears nobody
+    if (edge.from == edge.to) {
+      throw std::invalid_argument(what + ": from and to are both " + std::to_string(edge.to));
+    }
+    CheckWeight(edge.weight, what);
+    graph.in_edges[edge.to].push_back({edge.from, edge.weight});
+  }
+  for (std::size_t k = 0; k < leader_links.size(); ++k) {
+    const LeaderLink& link = leader_links[k];
+    const std::string what = "BuildGraph: leader link " + std::to_string(k);
+    CheckNode(link.to, 1, nodes, what + " to");
+    CheckWeight(link.weight, what);
+    graph.in_edges[link.to].push_back({0, link.weight});
+  }
+
+  graph.degree.assign(nodes, 0.0);
+  graph.eta.assign(nodes, 0.0);
+  for (int i = 1; i < nodes; ++i) {
+    MergeRow(graph.in_edges[i]);
+    for (const GraphEntry& entry : graph.in_edges[i]) {
+      graph.degree[i] += entry.weight;  // l̄_ii = Σ_j a_ij + b_i0
+      graph.eta[entry.node] -= entry.weight;
+    }
+    graph.eta[i] += graph.degree[i];  // η_j = Σ_i l̄_ij (eq. 40)
+  }
+  return graph;
+}
+
+Eigen::MatrixXd LaplacianBar(const Graph& graph) {
+  Eigen::MatrixXd laplacian_bar = Eigen::MatrixXd::Zero(graph.nodes, graph.nodes);
+  for (int i = 1; i < graph.nodes; ++i) {
+    laplacian_bar(i, i) = graph.degree[i];
+    for (const GraphEntry& entry : graph.in_edges[i]) laplacian_bar(i, entry.node) -= entry.weight;
+  }
+  return laplacian_bar;
+}
+
+void MultiplyLaplacianBar(const Graph& graph, const double* x, double* y) {
+  y[0] = y[1] = y[2] = 0.0;  // the leader's row of L̄ is zero
+  for (int i = 1; i < graph.nodes; ++i) {
+    const double d = graph.degree[i];
+    double y0 = d * x[3 * i], y1 = d * x[3 * i + 1], y2 = d * x[3 * i + 2];
+    for (const GraphEntry& entry : graph.in_edges[i]) {
+      const double* xj = x + 3 * entry.node;
+      y0 -= entry.weight * xj[0];
+      y1 -= entry.weight * xj[1];
+      y2 -= entry.weight * xj[2];
+    }
+    y[3 * i] = y0;
+    y[3 * i + 1] = y1;
+    y[3 * i + 2] = y2;
+  }
+}
+
+std::vector<int> UnreachableFromLeader(const Graph& graph) {
+  // Out-edges j → i (i hears j) in compressed rows, then a breadth-first search from 0.
+  std::vector<int> start(graph.nodes + 1, 0);
+  for (int i = 1; i < graph.nodes; ++i) {
+    for (const GraphEntry& entry : graph.in_edges[i]) ++start[entry.node + 1];
+  }
+  for (int j = 0; j < graph.nodes; ++j) start[j + 1] += start[j];
+  std::vector<int> hearers(start.back());
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int i = 1; i < graph.nodes; ++i) {
+    for (const GraphEntry& entry : graph.in_edges[i]) hearers[fill[entry.node]++] = i;
+  }
+
+  std::vector<char> reached(graph.nodes, 0);
+  std::vector<int> queue{0};
+  reached[0] = 1;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int j = queue[head];
+    for (int k = start[j]; k < start[j + 1]; ++k) {
+      if (!reached[hearers[k]]) {
+        reached[hearers[k]] = 1;
+        queue.push_back(hearers[k]);
+      }
+    }
+  }
+  std::vector<int> unreachable;
+  for (int i = 0; i < graph.nodes; ++i) {
+    if (!reached[i]) unreachable.push_back(i);
+  }
+  return unreachable;
+}
+
+std::vector<std::complex<double>> EigenvaluesLaplacianBar(const Graph& graph) {
+  std::vector<std::complex<double>> eigenvalues{{0.0, 0.0}};
+  if (graph.nodes <= 1) return eigenvalues;
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(FollowerBlock(graph), /*computeEigenvectors=*/false);
+  if (solver.info() != Eigen::Success) {
+    throw std::runtime_error("EigenvaluesLaplacianBar: the eigenvalue iteration did not converge");
+  }
+  const Eigen::VectorXcd& values = solver.eigenvalues();
+  eigenvalues.insert(eigenvalues.end(), values.data(), values.data() + values.size());
+  std::sort(eigenvalues.begin() + 1, eigenvalues.end(),
+            [](const std::complex<double>& a, const std::complex<double>& b) {
+              return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
+            });
+  return eigenvalues;
+}
+
+double Theorem1Bound(const std::vector<std::complex<double>>& follower_eigenvalues) {
+  double bound = 0.0;
+  for (const std::complex<double>& lambda : follower_eigenvalues) {
+    const double p = lambda.real() + 1.0;
+    const double q2 = lambda.imag() * lambda.imag();
+    // Routh–Hurwitz for s² + a s + b with a = α(p + iq), b = β(p + iq): Re a > 0 and
+    // Re a (Re a Re b + Im a Im b) > (Im b)², i.e. α²β p (p² + q²) > β² q² (eq. 77).
+    if (p <= 0.0) return std::numeric_limits<double>::infinity();
+    if (q2 == 0.0) continue;
+    bound = std::max(bound, q2 / (p * q2 + p * p * p));
+  }
+  return bound;
+}
+
+std::array<std::complex<double>, 2> CharacteristicRoots(std::complex<double> lambda, double alpha,
+                                                        double beta) {
+  const std::complex<double> a = alpha * (lambda + 1.0);
+  const std::complex<double> b = beta * (lambda + 1.0);
+  std::complex<double> root = std::sqrt(a * a - 4.0 * b);
+  // Add roots of the same direction so that the larger-magnitude root has no cancellation.
+  if ((std::conj(a) * root).real() < 0.0) root = -root;
+  const std::complex<double> big = -0.5 * (a + root);
+  const std::complex<double> small = big == 0.0 ? std::complex<double>(0.0) : b / big;
+  if (big.real() >= small.real()) return {big, small};
+  return {small, big};
+}
+
+std::complex<double> SlowestRoot(const std::vector<std::complex<double>>& follower_eigenvalues,
+                                 double alpha, double beta) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::complex<double> slowest(nan, nan);
+  for (const std::complex<double>& lambda : follower_eigenvalues) {
+    const std::complex<double> root = CharacteristicRoots(lambda, alpha, beta)[0];
+    if (std::isnan(slowest.real()) || root.real() > slowest.real()) slowest = root;
+  }
+  return slowest;
+}
+
+int RankLaplacianBar(const Graph& graph) {
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(LaplacianBar(graph));
+  lu.setThreshold(kRankThreshold);
+  return static_cast<int>(lu.rank());
+}
+
+int StructuralRankLaplacianBar(const Graph& graph) {
+  // Tarjan's strongly connected components along i → j for every j that i hears, without
+  // recursion (a chain of 10⁵ robots would overflow the stack).
+  const int n = graph.nodes;
+  std::vector<int> index(n, -1), low(n, 0), component(n, -1), stack;
+  std::vector<char> on_stack(n, 0);
+  std::vector<std::pair<int, std::size_t>> call;  // (node, next in-edge to look at)
+  int next_index = 0, components = 0;
+  for (int root = 0; root < n; ++root) {
+    if (index[root] >= 0) continue;
+    call.push_back({root, 0});
+    while (!call.empty()) {
+      auto& [v, k] = call.back();
+      if (k == 0 && index[v] < 0) {
+        index[v] = low[v] = next_index++;
+        stack.push_back(v);
+        on_stack[v] = 1;
+      }
+      if (k < graph.in_edges[v].size()) {
+        const int w = graph.in_edges[v][k++].node;
+        if (index[w] < 0) {
+          call.push_back({w, 0});
+        } else if (on_stack[w]) {
+          low[v] = std::min(low[v], index[w]);
+        }
+        continue;
+      }
+      if (low[v] == index[v]) {
+        int w;
+        do {
+          w = stack.back();
+          stack.pop_back();
+          on_stack[w] = 0;
+          component[w] = components;
+        } while (w != v);
+        ++components;
+      }
+      const int done = v;
+      call.pop_back();
+      if (!call.empty()) low[call.back().first] = std::min(low[call.back().first], low[done]);
+    }
+  }
+  // A component is a root of the in-forest when none of its nodes hears outside it.
+  std::vector<char> hears_outside(components, 0);
+  for (int i = 0; i < n; ++i) {
+    for (const GraphEntry& entry : graph.in_edges[i]) {
+      if (component[entry.node] != component[i]) hears_outside[component[i]] = 1;
+    }
+  }
+  const int roots =
+      static_cast<int>(std::count(hears_outside.begin(), hears_outside.end(), char{0}));
+  return n - roots;
+}
+
+}  // namespace guk
