@@ -8,6 +8,12 @@ target_link_libraries(engine_tests PRIVATE engine GTest::gtest_main)
 target_compile_definitions(engine_tests PRIVATE GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
 
+# Unit tests of the server's parts; storage needs only SQLite, not the engine.
+file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+add_executable(server_tests ${server_test_sources})
+target_link_libraries(server_tests PRIVATE storage GTest::gtest_main)
+gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
+
 # The CLI as a user meets it: the real `guk` binary run as a subprocess.
 file(GLOB cli_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
 if(cli_test_sources)

@@ -1,0 +1,22 @@
+#pragma once
+
+// The samples.data format: a frame's doubles (robots × 14, robot-major) as consecutive
+// little-endian IEEE 754 binary64 values. Lossless: every bit pattern, -0.0, subnormals,
+// infinities and NaN come back as they went in, on any host byte order.
+
+#include <cstddef>
+#include <vector>
+
+namespace guk::storage {
+
+// Per robot, in this order (DESIGN §5's CSV columns after t and robot).
+inline constexpr int kValuesPerRobot = 14;  // x y theta vx vy omega ex ey etheta e_norm
+                                            // uce_r uce_l uci_r uci_l
+
+// Appends 8 × values.size() bytes to out (cleared first).
+void PackFrameValues(const std::vector<double>& values, std::vector<std::byte>& out);
+
+// Decodes size bytes; throws std::runtime_error when size is not a multiple of 8.
+std::vector<double> UnpackFrameValues(const std::byte* data, std::size_t size);
+
+}  // namespace guk::storage

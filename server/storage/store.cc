@@ -1,0 +1,466 @@
+#include "server/storage/store.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <ctime>
+#include <stdexcept>
+
+#include "server/storage/schema.h"
+
+namespace guk::storage {
+
+namespace {
+
+constexpr std::array<std::string_view, 8> kStatusNames = {
+    "queued", "running", "paused", "completed", "failed", "breached", "cancelled", "interrupted"};
+constexpr std::array<std::string_view, 2> kModeNames = {"batch", "live"};
+
+// SELECT of the columns ReadRun() expects, in its order; `scenario` is the column or ''.
+std::string SelectRuns(std::string_view scenario, std::string_view rest) {
+  return "SELECT id, scenario_id, sweep_id, name, mode, status, " + std::string(scenario) +
+         ", engine_version, created_at, started_at, finished_at, summary, error, frames, robots "
+         "FROM runs " +
+         std::string(rest);
+}
+
+std::optional<std::string> OptionalText(const Statement& s, int column) {
+  if (s.ColumnIsNull(column)) return std::nullopt;
+  return s.ColumnText(column);
+}
+
+std::optional<std::int64_t> OptionalInt64(const Statement& s, int column) {
+  if (s.ColumnIsNull(column)) return std::nullopt;
+  return s.ColumnInt64(column);
+}
+
+void BindOptional(Statement& s, int index, const std::optional<std::string>& value) {
+  if (value) {
+    s.BindText(index, *value);
+  } else {
+    s.BindNull(index);
+  }
+}
+
+void BindOptional(Statement& s, int index, const std::optional<std::int64_t>& value) {
+  if (value) {
+    s.BindInt64(index, *value);
+  } else {
+    s.BindNull(index);
+  }
+}
+
+RunRow ReadRun(const Statement& s) {
+  RunRow row;
+  row.id = s.ColumnInt64(0);
+  row.scenario_id = OptionalInt64(s, 1);
+  row.sweep_id = OptionalInt64(s, 2);
+  row.name = s.ColumnText(3);
+  const std::string mode = s.ColumnText(4);
+  const std::string status = s.ColumnText(5);
+  const auto parsed_mode = ParseRunMode(mode);
+  const auto parsed_status = ParseRunStatus(status);
+  if (!parsed_mode || !parsed_status) {
+    throw DbError(SQLITE_CORRUPT, "run " + std::to_string(row.id) + " has mode '" + mode +
+                                      "' and status '" + status + "'",
+                  s.sql());
+  }
+  row.mode = *parsed_mode;
+  row.status = *parsed_status;
+  row.scenario = s.ColumnText(6);
+  row.engine_version = s.ColumnText(7);
+  row.created_at = s.ColumnText(8);
+  row.started_at = OptionalText(s, 9);
+  row.finished_at = OptionalText(s, 10);
+  row.summary = OptionalText(s, 11);
+  row.error = OptionalText(s, 12);
+  row.frames = s.ColumnInt64(13);
+  row.robots = s.ColumnInt64(14);
+  return row;
+}
+
+ScenarioRow ReadScenario(const Statement& s) {
+  return {s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnText(3)};
+}
+
+// Widens an inclusive time bound by 1e-9 s (relative above 1 s): frame times are k · dt_out
+// in floating point, and a user asking for t = 0.3 means the frame stored as 0.30000000000000004.
+double Widened(double bound, double direction) {
+  if (std::isinf(bound)) return bound;
+  return bound + direction * 1e-9 * std::max(1.0, std::abs(bound));
+}
+
+}  // namespace
+
+RunNotFound::RunNotFound(std::int64_t run_id)
+    : std::invalid_argument("there is no run " + std::to_string(run_id)), run_id_(run_id) {}
+
+std::string_view RunStatusName(RunStatus status) {
+  return kStatusNames[static_cast<std::size_t>(status)];
+}
+
+std::optional<RunStatus> ParseRunStatus(std::string_view name) {
+  for (std::size_t k = 0; k < kStatusNames.size(); ++k) {
+    if (kStatusNames[k] == name) return static_cast<RunStatus>(k);
+  }
+  return std::nullopt;
+}
+
+bool IsFinished(RunStatus status) {
+  return status != RunStatus::kQueued && status != RunStatus::kRunning &&
+         status != RunStatus::kPaused;
+}
+
+std::string_view RunModeName(RunMode mode) { return kModeNames[static_cast<std::size_t>(mode)]; }
+
+std::optional<RunMode> ParseRunMode(std::string_view name) {
+  for (std::size_t k = 0; k < kModeNames.size(); ++k) {
+    if (kModeNames[k] == name) return static_cast<RunMode>(k);
+  }
+  return std::nullopt;
+}
+
+std::string UtcTimestamp() {
+  const auto now = std::chrono::system_clock::now();
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  const std::size_t length = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
+  return std::string(text, length) + "." + std::to_string(1000 + ms).substr(1) + "Z";
+}
+
+// Every statement of the store, prepared once per connection (Nix's `Stmts`).
+struct Store::Statements {
+  explicit Statements(const Db& db)
+      : insert_scenario(db,
+                        "INSERT INTO scenarios (name, document, created_at) VALUES (?1, ?2, ?3)"),
+        get_scenario(db, "SELECT id, name, document, created_at FROM scenarios WHERE id = ?1"),
+        list_scenarios(db,
+                       "SELECT id, name, document, created_at FROM scenarios "
+                       "ORDER BY id DESC LIMIT ?1 OFFSET ?2"),
+        insert_run(db,
+                   "INSERT INTO runs (scenario_id, sweep_id, name, mode, status, scenario, "
+                   "engine_version, created_at, robots) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"),
+        get_run(db, SelectRuns("scenario", "WHERE id = ?1")),
+        list_runs(db, SelectRuns("scenario", "ORDER BY id DESC LIMIT ?1 OFFSET ?2")),
+        list_runs_light(db, SelectRuns("''", "ORDER BY id DESC LIMIT ?1 OFFSET ?2")),
+        count_runs(db, "SELECT COUNT(*) FROM runs"),
+        update_status(db,
+                      "UPDATE runs SET status = ?2, "
+                      "started_at = CASE WHEN ?2 = 'running' THEN COALESCE(started_at, ?3) "
+                      "ELSE started_at END, "
+                      "finished_at = CASE WHEN ?4 THEN COALESCE(finished_at, ?3) "
+                      "ELSE finished_at END "
+                      "WHERE id = ?1"),
+        finish_run(db,
+                   "UPDATE runs SET status = ?2, summary = ?3, error = ?4, finished_at = ?5 "
+                   "WHERE id = ?1"),
+        delete_run(db, "DELETE FROM runs WHERE id = ?1"),
+        mark_interrupted(db,
+                         "UPDATE runs SET status = 'interrupted', "
+                         "finished_at = COALESCE(finished_at, ?1), "
+                         "error = COALESCE(error, 'the server stopped before the run finished') "
+                         "WHERE status IN ('queued', 'running', 'paused')"),
+        run_robots(db, "SELECT robots FROM runs WHERE id = ?1"),
+        insert_sample(db,
+                      "INSERT INTO samples (run_id, frame, t, region_active, data) "
+                      "VALUES (?1, ?2, ?3, ?4, ?5)"),
+        add_frames(db, "UPDATE runs SET frames = frames + ?2 WHERE id = ?1"),
+        // The scalar subquery is the first frame in the range; both read one snapshot.
+        read_frames(db,
+                    "SELECT frame, t, region_active, data FROM samples "
+                    "WHERE run_id = ?1 AND t >= ?2 AND t <= ?3 AND (frame - "
+                    "(SELECT MIN(frame) FROM samples WHERE run_id = ?1 AND t >= ?2 AND t <= ?3)"
+                    ") % ?4 = 0 ORDER BY t, frame"),
+        insert_event(db,
+                     "INSERT INTO events (run_id, t, cmd, params, created_at) "
+                     "VALUES (?1, ?2, ?3, ?4, ?5)"),
+        list_events(db,
+                    "SELECT id, run_id, t, cmd, params, created_at FROM events "
+                    "WHERE run_id = ?1 ORDER BY t, id"),
+        insert_sweep(db,
+                     "INSERT INTO sweeps (name, scenario, points, created_at) "
+                     "VALUES (?1, ?2, ?3, ?4)"),
+        get_sweep(db, "SELECT id, name, scenario, points, created_at FROM sweeps WHERE id = ?1"),
+        list_sweep_runs(db, SelectRuns("scenario", "WHERE sweep_id = ?1 ORDER BY id")) {}
+
+  Statement insert_scenario, get_scenario, list_scenarios;
+  Statement insert_run, get_run, list_runs, list_runs_light, count_runs;
+  Statement update_status, finish_run, delete_run, mark_interrupted;
+  Statement run_robots, insert_sample, add_frames, read_frames;
+  Statement insert_event, list_events;
+  Statement insert_sweep, get_sweep, list_sweep_runs;
+  std::vector<std::byte> blob;  // reused packing buffer
+};
+
+Store::Store(const std::string& path, StoreOptions options) : db_(path, options.db) {
+  Migrate(db_);
+  if (options.read_only) db_.Exec("PRAGMA query_only=ON");
+  st_ = std::make_unique<Statements>(db_);
+}
+
+Store::~Store() = default;
+Store::Store(Store&&) noexcept = default;
+Store& Store::operator=(Store&&) noexcept = default;
+
+// ---------------------------------------------------------------------------------------------
+// Scenarios
+
+std::int64_t Store::CreateScenario(std::string_view name, std::string_view document) {
+  Statement& s = st_->insert_scenario;
+  ResetOnExit reset(s);
+  s.BindText(1, name).BindText(2, document).BindText(3, UtcTimestamp()).Run();
+  return db_.LastInsertRowid();
+}
+
+std::optional<ScenarioRow> Store::GetScenario(std::int64_t id) {
+  Statement& s = st_->get_scenario;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id);
+  if (!s.Step()) return std::nullopt;
+  return ReadScenario(s);
+}
+
+std::vector<ScenarioRow> Store::ListScenarios(std::int64_t limit, std::int64_t offset) {
+  Statement& s = st_->list_scenarios;
+  ResetOnExit reset(s);
+  s.BindInt64(1, limit).BindInt64(2, offset);
+  std::vector<ScenarioRow> rows;
+  while (s.Step()) rows.push_back(ReadScenario(s));
+  return rows;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Runs
+
+std::int64_t Store::CreateRun(const NewRun& run) {
+  if (run.robots < 0) throw std::invalid_argument("a run needs robots >= 0");
+  Statement& s = st_->insert_run;
+  ResetOnExit reset(s);
+  BindOptional(s, 1, run.scenario_id);
+  BindOptional(s, 2, run.sweep_id);
+  s.BindText(3, run.name)
+      .BindText(4, RunModeName(run.mode))
+      .BindText(5, RunStatusName(run.status))
+      .BindText(6, run.scenario)
+      .BindText(7, run.engine_version)
+      .BindText(8, UtcTimestamp())
+      .BindInt64(9, run.robots)
+      .Run();
+  return db_.LastInsertRowid();
+}
+
+std::optional<RunRow> Store::GetRun(std::int64_t id) {
+  Statement& s = st_->get_run;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id);
+  if (!s.Step()) return std::nullopt;
+  return ReadRun(s);
+}
+
+RunPage Store::ListRuns(std::int64_t limit, std::int64_t offset, bool with_scenario) {
+  // One snapshot for the page and the total.
+  Transaction read(db_, TransactionKind::kDeferred);
+  RunPage page;
+  {
+    Statement& s = with_scenario ? st_->list_runs : st_->list_runs_light;
+    ResetOnExit reset(s);
+    s.BindInt64(1, limit).BindInt64(2, offset);
+    while (s.Step()) page.runs.push_back(ReadRun(s));
+  }
+  page.total = CountRuns();
+  read.Commit();
+  return page;
+}
+
+std::int64_t Store::CountRuns() {
+  Statement& s = st_->count_runs;
+  ResetOnExit reset(s);
+  s.Step();
+  return s.ColumnInt64(0);
+}
+
+bool Store::UpdateRunStatus(std::int64_t id, RunStatus status, const std::string& at) {
+  Statement& s = st_->update_status;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id)
+      .BindText(2, RunStatusName(status))
+      .BindText(3, at)
+      .BindInt64(4, IsFinished(status) ? 1 : 0)
+      .Run();
+  return db_.Changes() > 0;
+}
+
+bool Store::FinishRun(std::int64_t id, RunStatus status, const std::optional<std::string>& summary,
+                      const std::optional<std::string>& error, const std::string& at) {
+  if (!IsFinished(status)) {
+    throw std::invalid_argument("FinishRun needs a finished status, got '" +
+                                std::string(RunStatusName(status)) + "'");
+  }
+  Statement& s = st_->finish_run;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id).BindText(2, RunStatusName(status));
+  BindOptional(s, 3, summary);
+  BindOptional(s, 4, error);
+  s.BindText(5, at).Run();
+  return db_.Changes() > 0;
+}
+
+bool Store::DeleteRun(std::int64_t id) {
+  Statement& s = st_->delete_run;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id).Run();
+  return db_.Changes() > 0;
+}
+
+std::int64_t Store::MarkInterrupted(const std::string& at) {
+  Statement& s = st_->mark_interrupted;
+  ResetOnExit reset(s);
+  s.BindText(1, at).Run();
+  return db_.Changes();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Samples
+
+void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) {
+  if (frames.empty()) return;
+  Transaction transaction(db_);
+  std::int64_t robots = 0;
+  {
+    Statement& s = st_->run_robots;
+    ResetOnExit reset(s);
+    s.BindInt64(1, run_id);
+    if (!s.Step()) throw RunNotFound(run_id);
+    robots = s.ColumnInt64(0);
+  }
+  const auto expected = static_cast<std::size_t>(robots) * kValuesPerRobot;
+  Statement& insert = st_->insert_sample;
+  for (const FrameRow& frame : frames) {
+    if (frame.values.size() != expected) {
+      throw std::invalid_argument("frame " + std::to_string(frame.index) + " of run " +
+                                  std::to_string(run_id) + " has " +
+                                  std::to_string(frame.values.size()) + " values, expected " +
+                                  std::to_string(robots) + " robots x 14 = " +
+                                  std::to_string(expected));
+    }
+    PackFrameValues(frame.values, st_->blob);
+    ResetOnExit reset(insert);
+    insert.BindInt64(1, run_id)
+        .BindInt64(2, frame.index)
+        .BindDouble(3, frame.t)
+        .BindInt64(4, frame.region_active ? 1 : 0)
+        .BindBlob(5, st_->blob.data(), st_->blob.size())
+        .Run();
+  }
+  {
+    Statement& s = st_->add_frames;
+    ResetOnExit reset(s);
+    s.BindInt64(1, run_id).BindInt64(2, static_cast<std::int64_t>(frames.size())).Run();
+  }
+  transaction.Commit();
+}
+
+std::vector<FrameRow> Store::ReadFrames(std::int64_t run_id, double from_t, double to_t,
+                                        long stride) {
+  std::vector<FrameRow> frames;
+  ForEachFrame(run_id, from_t, to_t, stride, [&frames](const FrameRow& frame) {
+    frames.push_back(frame);
+    return true;
+  });
+  return frames;
+}
+
+std::int64_t Store::ForEachFrame(std::int64_t run_id, double from_t, double to_t, long stride,
+                                 const std::function<bool(const FrameRow&)>& visit) {
+  if (std::isnan(from_t) || std::isnan(to_t)) {
+    throw std::invalid_argument("frame range bounds must be numbers, got NaN");
+  }
+  if (stride < 1) {
+    throw std::invalid_argument("stride must be >= 1, got " + std::to_string(stride));
+  }
+  Statement& s = st_->read_frames;
+  ResetOnExit reset(s);
+  s.BindInt64(1, run_id)
+      .BindDouble(2, Widened(from_t, -1))
+      .BindDouble(3, Widened(to_t, +1))
+      .BindInt64(4, stride);
+  std::int64_t visited = 0;
+  FrameRow frame;
+  while (s.Step()) {
+    frame.index = static_cast<long>(s.ColumnInt64(0));
+    frame.t = s.ColumnDouble(1);
+    frame.region_active = s.ColumnInt64(2) != 0;
+    frame.values = UnpackFrameValues(s.ColumnBlob(3), s.ColumnBytes(3));
+    ++visited;
+    if (!visit(frame)) break;
+  }
+  return visited;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Events
+
+std::int64_t Store::AddEvent(std::int64_t run_id, double t, std::string_view cmd,
+                             std::string_view params, const std::string& at) {
+  Statement& s = st_->insert_event;
+  ResetOnExit reset(s);
+  s.BindInt64(1, run_id).BindDouble(2, t).BindText(3, cmd).BindText(4, params).BindText(5, at);
+  try {
+    s.Run();
+  } catch (const DbError& e) {
+    // run_id is the table's only foreign key.
+    if (e.code() == SQLITE_CONSTRAINT_FOREIGNKEY) throw RunNotFound(run_id);
+    throw;
+  }
+  return db_.LastInsertRowid();
+}
+
+std::vector<EventRow> Store::ListEvents(std::int64_t run_id) {
+  Statement& s = st_->list_events;
+  ResetOnExit reset(s);
+  s.BindInt64(1, run_id);
+  std::vector<EventRow> rows;
+  while (s.Step()) {
+    rows.push_back({s.ColumnInt64(0), s.ColumnInt64(1), s.ColumnDouble(2), s.ColumnText(3),
+                    s.ColumnText(4), s.ColumnText(5)});
+  }
+  return rows;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sweeps
+
+std::int64_t Store::CreateSweep(std::string_view name, std::string_view scenario,
+                                std::string_view points) {
+  Statement& s = st_->insert_sweep;
+  ResetOnExit reset(s);
+  s.BindText(1, name).BindText(2, scenario).BindText(3, points).BindText(4, UtcTimestamp()).Run();
+  return db_.LastInsertRowid();
+}
+
+std::optional<SweepRow> Store::GetSweep(std::int64_t id) {
+  Statement& s = st_->get_sweep;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id);
+  if (!s.Step()) return std::nullopt;
+  return SweepRow{s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnText(3),
+                  s.ColumnText(4)};
+}
+
+std::vector<RunRow> Store::ListSweepRuns(std::int64_t sweep_id) {
+  Statement& s = st_->list_sweep_runs;
+  ResetOnExit reset(s);
+  s.BindInt64(1, sweep_id);
+  std::vector<RunRow> rows;
+  while (s.Step()) rows.push_back(ReadRun(s));
+  return rows;
+}
+
+}  // namespace guk::storage

@@ -1,0 +1,190 @@
+#pragma once
+
+// The run history in SQLite (DESIGN §4, §5): scenarios, runs, per-frame samples, events and
+// sweeps. A Store is one connection with all its prepared statements (Nix's style); use one
+// Store per thread. The server writes through a StoreWriter (writer.h) and reads through Stores
+// of its own. Documents (scenario, summary, params, points) are JSON text the caller serialised.
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "server/storage/frame_blob.h"
+#include "server/storage/sqlite.h"
+
+namespace guk::storage {
+
+// DESIGN §5's run statuses, stored as these words.
+enum class RunStatus { kQueued, kRunning, kPaused, kCompleted, kFailed, kBreached, kCancelled, kInterrupted };
+std::string_view RunStatusName(RunStatus status);  // "queued", ...
+std::optional<RunStatus> ParseRunStatus(std::string_view name);
+// completed, failed, breached, cancelled, interrupted: the run will not change any more.
+bool IsFinished(RunStatus status);
+
+enum class RunMode { kBatch, kLive };
+std::string_view RunModeName(RunMode mode);  // "batch" or "live"
+std::optional<RunMode> ParseRunMode(std::string_view name);
+
+// A write for a run that does not exist (any more: it may have been deleted meanwhile).
+class RunNotFound : public std::invalid_argument {
+ public:
+  explicit RunNotFound(std::int64_t run_id);
+  std::int64_t run_id() const { return run_id_; }
+
+ private:
+  std::int64_t run_id_;
+};
+
+// Now as ISO-8601 UTC with milliseconds: "2024-05-01T12:34:56.789Z".
+std::string UtcTimestamp();
+
+struct ScenarioRow {
+  std::int64_t id = 0;
+  std::string name;
+  std::string document;  // JSON
+  std::string created_at;
+};
+
+struct NewRun {
+  std::optional<std::int64_t> scenario_id;  // the saved scenario it came from, if any
+  std::optional<std::int64_t> sweep_id;     // the sweep it belongs to, if any
+  std::string name;
+  RunMode mode = RunMode::kBatch;
+  RunStatus status = RunStatus::kQueued;
+  std::string scenario;  // the exact scenario JSON the engine runs
+  std::string engine_version;
+  std::int64_t robots = 0;  // n + 1, the leader included: a frame holds robots × 14 values
+};
+
+struct RunRow {
+  std::int64_t id = 0;
+  std::optional<std::int64_t> scenario_id;
+  std::optional<std::int64_t> sweep_id;
+  std::string name;
+  RunMode mode = RunMode::kBatch;
+  RunStatus status = RunStatus::kQueued;
+  std::string scenario;  // JSON; empty in ListRuns(..., with_scenario = false)
+  std::string engine_version;
+  std::string created_at;
+  std::optional<std::string> started_at;   // first time it was `running`
+  std::optional<std::string> finished_at;  // when it reached a finished status
+  std::optional<std::string> summary;      // JSON
+  std::optional<std::string> error;
+  std::int64_t frames = 0;  // frames stored so far
+  std::int64_t robots = 0;
+};
+
+struct RunPage {
+  std::vector<RunRow> runs;  // newest first
+  std::int64_t total = 0;    // all runs, for paging
+};
+
+// One output frame. values: robots × kValuesPerRobot doubles, robot-major, in the order
+// x y theta vx vy omega ex ey etheta e_norm uce_r uce_l uci_r uci_l (robot 0 is the leader).
+struct FrameRow {
+  long index = 0;  // k, the frame at t = k · dt_out
+  double t = 0;
+  bool region_active = false;
+  std::vector<double> values;
+};
+
+struct EventRow {
+  std::int64_t id = 0;
+  std::int64_t run_id = 0;
+  double t = 0;  // simulated time the command took effect
+  std::string cmd;
+  std::string params;  // JSON
+  std::string created_at;
+};
+
+struct SweepRow {
+  std::int64_t id = 0;
+  std::string name;
+  std::string scenario;  // JSON
+  std::string points;    // JSON array of gain objects
+  std::string created_at;
+};
+
+struct StoreOptions {
+  DbOptions db;
+  // Refuse writes on this connection (PRAGMA query_only) after the schema is up to date.
+  bool read_only = false;
+};
+
+class Store {
+ public:
+  // Opens (creating the file unless options.db.create is false) and migrates the schema.
+  explicit Store(const std::string& path, StoreOptions options = {});
+  ~Store();
+  Store(Store&&) noexcept;
+  Store& operator=(Store&&) noexcept;
+
+  // Scenarios (newest first).
+  std::int64_t CreateScenario(std::string_view name, std::string_view document);
+  std::optional<ScenarioRow> GetScenario(std::int64_t id);
+  std::vector<ScenarioRow> ListScenarios(std::int64_t limit = -1, std::int64_t offset = 0);
+
+  // Runs. Throws DbError on a constraint violation (e.g. a scenario_id that does not exist).
+  std::int64_t CreateRun(const NewRun& run);
+  std::optional<RunRow> GetRun(std::int64_t id);
+  // limit < 0: all. The scenario documents are only loaded when asked for.
+  RunPage ListRuns(std::int64_t limit, std::int64_t offset, bool with_scenario = false);
+  std::int64_t CountRuns();
+  // Sets the status; the first `running` sets started_at, the first finished status sets
+  // finished_at (both to `at`). False when there is no such run.
+  bool UpdateRunStatus(std::int64_t id, RunStatus status, const std::string& at = UtcTimestamp());
+  // The run's end: a finished status (else std::invalid_argument), summary and error
+  // (JSON text and a message, either may be absent) and finished_at = at.
+  bool FinishRun(std::int64_t id, RunStatus status, const std::optional<std::string>& summary,
+                 const std::optional<std::string>& error, const std::string& at = UtcTimestamp());
+  // Deletes the run with its samples and events. False when there is no such run.
+  bool DeleteRun(std::int64_t id);
+  // For server start: runs left queued, running or paused become interrupted (with
+  // finished_at and an error text unless they had one). Returns how many.
+  std::int64_t MarkInterrupted(const std::string& at = UtcTimestamp());
+
+  // Samples. Appends the frames in one transaction and adds them to runs.frames. RunNotFound
+  // without the run; every frame must hold run.robots × 14 values (std::invalid_argument
+  // otherwise); an index already stored is a DbError (constraint). On any error nothing is
+  // written.
+  void AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames);
+  // Frames with from_t <= t <= to_t (simulated seconds, inclusive, with a tolerance of 1e-9 s,
+  // relative above 1 s, so from = 0.3 finds the frame stored at 3 × 0.1), ordered by index:
+  // the first one in the range and then every stride-th frame index after it. stride >= 1.
+  std::vector<FrameRow> ReadFrames(std::int64_t run_id,
+                                   double from_t = -std::numeric_limits<double>::infinity(),
+                                   double to_t = std::numeric_limits<double>::infinity(),
+                                   long stride = 1);
+  // The same frames one at a time without holding them all (for CSV streaming); visit returns
+  // false to stop early. Returns how many frames were visited.
+  std::int64_t ForEachFrame(std::int64_t run_id, double from_t, double to_t, long stride,
+                            const std::function<bool(const FrameRow&)>& visit);
+
+  // Events (ordered by t, then insertion). AddEvent throws RunNotFound without the run.
+  std::int64_t AddEvent(std::int64_t run_id, double t, std::string_view cmd,
+                        std::string_view params, const std::string& at = UtcTimestamp());
+  std::vector<EventRow> ListEvents(std::int64_t run_id);
+
+  // Sweeps: the sweep row; its runs are runs with sweep_id set (in creation order).
+  std::int64_t CreateSweep(std::string_view name, std::string_view scenario,
+                           std::string_view points);
+  std::optional<SweepRow> GetSweep(std::int64_t id);
+  std::vector<RunRow> ListSweepRuns(std::int64_t sweep_id);
+
+  // The connection, e.g. for a Transaction that groups several operations (they nest).
+  Db& db() { return db_; }
+
+ private:
+  struct Statements;
+  Db db_;
+  std::unique_ptr<Statements> st_;  // declared after db_: finalized before it closes
+};
+
+}  // namespace guk::storage

@@ -1,0 +1,321 @@
+#include "server/storage/writer.h"
+
+#include <algorithm>
+#include <iostream>
+#include <span>
+#include <stdexcept>
+#include <utility>
+
+namespace guk::storage {
+
+namespace {
+
+std::size_t EstimatedBytes(const std::vector<FrameRow>& frames) {
+  std::size_t bytes = 0;
+  for (const FrameRow& frame : frames) bytes += sizeof(FrameRow) + 8 * frame.values.size();
+  return bytes;
+}
+
+constexpr std::size_t kCallBytes = 256;
+
+}  // namespace
+
+StoreWriter::StoreWriter(const std::string& path, WriterOptions options)
+    : options_(std::move(options)) {
+  StoreOptions store_options = options_.store;
+  store_options.read_only = false;
+  store_ = std::make_unique<Store>(path, store_options);
+  if (!options_.on_error) {
+    options_.on_error = [](const std::string& message) {
+      std::cerr << "guk: storage: " << message << '\n';
+    };
+  }
+  options_.max_batch_frames = std::max<std::size_t>(options_.max_batch_frames, 1);
+  options_.max_queued_jobs = std::max<std::size_t>(options_.max_queued_jobs, 1);
+  thread_ = std::thread([this] { Loop(); });
+}
+
+StoreWriter::~StoreWriter() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  work_cv_.notify_all();
+  space_cv_.notify_all();
+  thread_.join();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Producers
+
+void StoreWriter::AppendFrame(std::int64_t run_id, FrameRow frame) {
+  std::vector<FrameRow> frames;
+  frames.push_back(std::move(frame));
+  AppendFrames(run_id, std::move(frames));
+}
+
+void StoreWriter::AppendFrames(std::int64_t run_id, std::vector<FrameRow> frames) {
+  if (frames.empty()) return;
+  const std::size_t bytes = EstimatedBytes(frames);
+  Enqueue(Frames{run_id, std::move(frames)}, bytes, /*urgent=*/false);
+}
+
+void StoreWriter::UpdateRunStatus(std::int64_t run_id, RunStatus status) {
+  Call call;
+  call.apply = [run_id, status, at = UtcTimestamp()](Store& store) {
+    if (!store.UpdateRunStatus(run_id, status, at)) throw RunNotFound(run_id);
+  };
+  call.describe = [run_id, status] {
+    return "status '" + std::string(RunStatusName(status)) + "' of run " + std::to_string(run_id);
+  };
+  EnqueueCall(std::move(call), /*urgent=*/false);
+}
+
+void StoreWriter::FinishRun(std::int64_t run_id, RunStatus status,
+                            std::optional<std::string> summary, std::optional<std::string> error) {
+  if (!IsFinished(status)) {
+    throw std::invalid_argument("FinishRun needs a finished status, got '" +
+                                std::string(RunStatusName(status)) + "'");
+  }
+  Call call;
+  call.apply = [run_id, status, summary = std::move(summary), error = std::move(error),
+                at = UtcTimestamp()](Store& store) {
+    if (!store.FinishRun(run_id, status, summary, error, at)) throw RunNotFound(run_id);
+  };
+  call.describe = [run_id] { return "the end of run " + std::to_string(run_id); };
+  EnqueueCall(std::move(call), /*urgent=*/false);
+}
+
+void StoreWriter::AddEvent(std::int64_t run_id, double t, std::string cmd, std::string params) {
+  Call call;
+  call.describe = [run_id, cmd] { return "event '" + cmd + "' of run " + std::to_string(run_id); };
+  call.apply = [run_id, t, cmd = std::move(cmd), params = std::move(params),
+                at = UtcTimestamp()](Store& store) { store.AddEvent(run_id, t, cmd, params, at); };
+  EnqueueCall(std::move(call), /*urgent=*/false);
+}
+
+void StoreWriter::EnqueueCall(Call call, bool urgent) {
+  Enqueue(std::move(call), kCallBytes, urgent);
+}
+
+void StoreWriter::Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bool urgent) {
+  const std::size_t frames =
+      std::holds_alternative<Frames>(work) ? std::get<Frames>(work).frames.size() : 0;
+  std::unique_lock lock(mutex_);
+  // Back-pressure: wait for room, but never refuse a job an empty queue could take.
+  space_cv_.wait(lock, [&] {
+    return stop_ || queue_.empty() ||
+           (queued_bytes_ + bytes <= options_.max_queued_bytes &&
+            queue_.size() < options_.max_queued_jobs);
+  });
+  if (stop_) throw std::logic_error("StoreWriter: a write was queued after shutdown began");
+  const bool was_empty = queue_.empty();
+  queue_.push_back(Job{next_seq_++, std::chrono::steady_clock::now(), bytes, frames, urgent,
+                       std::move(work)});
+  queued_bytes_ += bytes;
+  queued_frames_ += frames;
+  queued_urgent_ += urgent ? 1 : 0;
+  if (was_empty || BatchReady()) work_cv_.notify_one();
+}
+
+void StoreWriter::Flush() {
+  std::unique_lock lock(mutex_);
+  const std::uint64_t target = next_seq_ - 1;
+  if (written_seq_ >= target) return;
+  flush_seq_ = std::max(flush_seq_, target);
+  work_cv_.notify_one();
+  done_cv_.wait(lock, [&] { return written_seq_ >= target; });
+}
+
+StoreWriter::Stats StoreWriter::stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The writer thread
+
+bool StoreWriter::BatchReady() const {
+  return stop_ || queued_urgent_ > 0 || flush_seq_ > written_seq_ ||
+         queued_frames_ >= options_.max_batch_frames ||
+         queued_bytes_ >= options_.max_queued_bytes / 2 ||
+         queue_.size() >= options_.max_queued_jobs / 2 + 1;
+}
+
+void StoreWriter::Loop() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    work_cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // stopping, and everything is written
+
+    // Let a batch fill up, but no write waits longer than max_delay.
+    const auto deadline = queue_.front().queued_at + options_.max_delay;
+    work_cv_.wait_until(lock, deadline, [&] { return BatchReady(); });
+
+    // Take up to max_batch_frames frames, and every other job queued between them.
+    std::vector<Job> batch;
+    std::size_t frames = 0;
+    while (!queue_.empty()) {
+      Job& next = queue_.front();
+      if (!batch.empty() && next.frames > 0 && frames + next.frames > options_.max_batch_frames) {
+        break;
+      }
+      frames += next.frames;
+      queued_frames_ -= next.frames;
+      queued_bytes_ -= next.bytes;
+      queued_urgent_ -= next.urgent ? 1 : 0;
+      batch.push_back(std::move(next));
+      queue_.pop_front();
+    }
+    space_cv_.notify_all();
+    const std::uint64_t last = batch.back().seq;
+
+    lock.unlock();
+    WriteBatch(batch);
+    batch.clear();
+    lock.lock();
+
+    written_seq_ = last;
+    done_cv_.notify_all();
+  }
+}
+
+void StoreWriter::WriteBatch(std::vector<Job>& batch) {
+  // Consecutive frames of one run become one AppendFrames (one check of the run, one UPDATE);
+  // each queued job stays a part of its group, so a bad one can be retried alone.
+  struct Part {
+    std::size_t begin = 0;
+    std::size_t count = 0;
+    std::exception_ptr error;
+  };
+  struct Group {
+    std::int64_t run_id = 0;
+    std::vector<FrameRow> frames;
+    Call* call = nullptr;
+    std::vector<Part> parts;
+  };
+  std::vector<Group> groups;
+  for (Job& job : batch) {
+    if (auto* call = std::get_if<Call>(&job.work)) {
+      groups.push_back(Group{0, {}, call, {Part{}}});
+      continue;
+    }
+    auto& frames = std::get<Frames>(job.work);
+    if (groups.empty() || groups.back().call || groups.back().run_id != frames.run_id) {
+      groups.push_back(Group{frames.run_id, {}, nullptr, {}});
+    }
+    Group& group = groups.back();
+    group.parts.push_back(Part{group.frames.size(), frames.frames.size(), nullptr});
+    group.frames.insert(group.frames.end(), std::make_move_iterator(frames.frames.begin()),
+                        std::make_move_iterator(frames.frames.end()));
+  }
+
+  Db& db = store_->db();
+  bool in_batch = false;
+  // An I/O or disk-full error makes SQLite drop the whole batch transaction; then nothing more
+  // may run outside it (it would commit on its own and be written twice by the retry below).
+  auto check_batch = [&] {
+    if (in_batch && !db.InTransaction()) throw std::runtime_error("batch transaction lost");
+  };
+  // Each write in a transaction of its own (a savepoint inside the batch), so a failure undoes
+  // exactly that write.
+  auto append = [&](Group& group, Part& part) {
+    check_batch();
+    try {
+      Transaction transaction(db);
+      store_->AppendFrames(group.run_id,
+                           std::span<const FrameRow>(group.frames).subspan(part.begin, part.count));
+      transaction.Commit();
+      part.error = nullptr;
+    } catch (...) {
+      part.error = std::current_exception();
+    }
+  };
+  auto apply = [&](Group& group) {
+    if (group.call) {
+      check_batch();
+      try {
+        Transaction transaction(db);
+        group.call->apply(*store_);
+        transaction.Commit();
+        group.parts[0].error = nullptr;
+      } catch (...) {
+        group.parts[0].error = std::current_exception();
+      }
+      return;
+    }
+    Part whole{0, group.frames.size(), nullptr};
+    append(group, whole);
+    if (!whole.error || group.parts.size() == 1) {
+      for (Part& part : group.parts) part.error = whole.error;
+      return;
+    }
+    for (Part& part : group.parts) append(group, part);  // one bad job spares its neighbours
+  };
+
+  std::uint64_t transactions = 0;
+  try {
+    in_batch = true;
+    Transaction transaction(db);
+    for (Group& group : groups) apply(group);
+    check_batch();
+    transaction.Commit();
+    transactions = 1;
+  } catch (...) {
+    // BEGIN or COMMIT failed, so nothing of the batch is in the file: one write at a time.
+    in_batch = false;
+    for (Group& group : groups) apply(group);
+    transactions = groups.size();
+  }
+
+  // Publish results only now, after the commit: a reader opened after a future resolves sees
+  // its write.
+  std::uint64_t frames_written = 0;
+  std::uint64_t dropped = 0;
+  for (Group& group : groups) {
+    if (group.call && group.call->done) {
+      group.call->done(group.parts[0].error);
+      continue;
+    }
+    for (const Part& part : group.parts) {
+      if (!part.error) {
+        frames_written += part.count;
+        continue;
+      }
+      try {
+        std::rethrow_exception(part.error);
+      } catch (const RunNotFound&) {
+        ++dropped;  // the run was deleted while its writes were queued
+      } catch (const std::exception& e) {
+        const std::string what =
+            group.call ? group.call->describe()
+                       : "frames " + std::to_string(group.frames[part.begin].index) + ".." +
+                             std::to_string(group.frames[part.begin + part.count - 1].index) +
+                             " of run " + std::to_string(group.run_id);
+        Report("cannot write " + what + ": " + e.what());
+      } catch (...) {
+        Report("cannot write: unknown error");
+      }
+    }
+  }
+
+  std::lock_guard lock(mutex_);
+  stats_.frames_written += frames_written;
+  stats_.transactions += transactions;
+  stats_.dropped += dropped;
+}
+
+void StoreWriter::Report(const std::string& message) {
+  {
+    std::lock_guard lock(mutex_);
+    ++stats_.errors;
+    stats_.last_error = message;
+  }
+  try {
+    options_.on_error(message);
+  } catch (...) {
+    // The writer thread must outlive a failing error handler.
+  }
+}
+
+}  // namespace guk::storage

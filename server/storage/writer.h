@@ -1,0 +1,167 @@
+#pragma once
+
+// The one writer of DESIGN §4: a thread that owns its own connection and applies queued writes
+// in order, batching them into transactions (up to max_batch_frames frames, or whatever is
+// queued once the oldest job has waited max_delay). Producers (simulation threads, the run
+// manager) never wait for the disk, only for room in a bounded queue. Readers open their own
+// Store on the same file and see a write once its batch has committed (Flush() waits for that).
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+#include "server/storage/store.h"
+
+namespace guk::storage {
+
+struct WriterOptions {
+  StoreOptions store;                       // read_only is ignored
+  std::size_t max_batch_frames = 512;       // frames per transaction at most
+  std::chrono::milliseconds max_delay{50};  // how long a queued write may wait for a batch
+  // Producers block while the queue holds this many bytes of frames (or max_queued_jobs
+  // jobs); a single larger job is still accepted into an empty queue.
+  std::size_t max_queued_bytes = std::size_t{64} << 20;
+  std::size_t max_queued_jobs = 4096;
+  // Called on the writer thread for a queued write that failed (not for Submit(), whose
+  // future carries the error, nor for writes to a run deleted meanwhile, which are dropped).
+  // Default: a line on stderr.
+  std::function<void(const std::string& message)> on_error;
+};
+
+class StoreWriter {
+ public:
+  // Opens the file (creating and migrating it) on the calling thread, so a bad path throws
+  // here; from then on only the writer thread uses the connection.
+  explicit StoreWriter(const std::string& path, WriterOptions options = {});
+  // Writes everything queued, then stops the thread.
+  ~StoreWriter();
+  StoreWriter(const StoreWriter&) = delete;
+  StoreWriter& operator=(const StoreWriter&) = delete;
+
+  // Queued writes, applied in the order they were queued (across all producers).
+  void AppendFrame(std::int64_t run_id, FrameRow frame);
+  void AppendFrames(std::int64_t run_id, std::vector<FrameRow> frames);
+  void UpdateRunStatus(std::int64_t run_id, RunStatus status);  // at = when queued
+  // Throws std::invalid_argument at once for a status that is not finished.
+  void FinishRun(std::int64_t run_id, RunStatus status, std::optional<std::string> summary,
+                 std::optional<std::string> error);
+  void AddEvent(std::int64_t run_id, double t, std::string cmd, std::string params);
+
+  // Runs fn(store) on the writer thread, in queue order, and makes its result (or exception)
+  // available once its batch has committed: a reader that opens after get() sees the write.
+  // Jobs with a waiting future skip the batching delay. Never call get() on the writer thread.
+  //   std::int64_t id = writer.Submit([&](Store& s) { return s.CreateRun(run); }).get();
+  template <class F>
+  auto Submit(F fn) -> std::future<std::invoke_result_t<F&, Store&>>;
+
+  // Waits until every write queued before the call has been committed (or has failed).
+  void Flush();
+
+  struct Stats {
+    std::uint64_t frames_written = 0;
+    std::uint64_t transactions = 0;
+    std::uint64_t dropped = 0;  // writes for runs that no longer exist
+    std::uint64_t errors = 0;   // failed writes, each reported to on_error
+    std::string last_error;
+  };
+  Stats stats() const;
+
+ private:
+  struct Frames {
+    std::int64_t run_id;
+    std::vector<FrameRow> frames;
+  };
+  struct Call {
+    std::function<void(Store&)> apply;                    // may throw; may run twice
+    std::function<void(std::exception_ptr)> done;         // Submit(): publishes the result
+    std::function<std::string()> describe;                // for error messages
+  };
+  struct Job {
+    std::uint64_t seq = 0;
+    std::chrono::steady_clock::time_point queued_at;
+    std::size_t bytes = 0;   // counted against max_queued_bytes
+    std::size_t frames = 0;  // counted against max_batch_frames
+    bool urgent = false;     // somebody waits on a future
+    std::variant<Frames, Call> work;
+  };
+
+  void Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bool urgent);
+  void EnqueueCall(Call call, bool urgent);
+  bool BatchReady() const;  // with mutex_ held
+  void Loop();
+  void WriteBatch(std::vector<Job>& batch);
+  void Report(const std::string& message);
+
+  WriterOptions options_;
+  std::unique_ptr<Store> store_;  // used by the writer thread only
+
+  mutable std::mutex mutex_;
+  std::condition_variable work_cv_;   // the writer waits for jobs
+  std::condition_variable space_cv_;  // producers wait for room
+  std::condition_variable done_cv_;   // Flush() waits for written_seq_
+  std::deque<Job> queue_;
+  std::size_t queued_bytes_ = 0;
+  std::size_t queued_frames_ = 0;
+  std::size_t queued_urgent_ = 0;
+  std::uint64_t next_seq_ = 1;
+  std::uint64_t written_seq_ = 0;  // every job with seq <= this is done
+  std::uint64_t flush_seq_ = 0;    // a Flush() waits for this seq
+  bool stop_ = false;
+  Stats stats_;
+
+  std::thread thread_;  // last: starts after everything above exists
+};
+
+namespace detail {
+template <class R>
+struct CallState {
+  std::promise<R> promise;
+  std::optional<R> value;
+};
+template <>
+struct CallState<void> {
+  std::promise<void> promise;
+};
+}  // namespace detail
+
+template <class F>
+auto StoreWriter::Submit(F fn) -> std::future<std::invoke_result_t<F&, Store&>> {
+  using R = std::invoke_result_t<F&, Store&>;
+  auto state = std::make_shared<detail::CallState<R>>();
+  auto shared_fn = std::make_shared<F>(std::move(fn));  // std::function needs a copyable target
+  auto future = state->promise.get_future();
+  Call call;
+  call.apply = [state, shared_fn](Store& store) {
+    if constexpr (std::is_void_v<R>) {
+      (*shared_fn)(store);
+    } else {
+      state->value.emplace((*shared_fn)(store));
+    }
+  };
+  call.done = [state](std::exception_ptr error) {
+    if (error) {
+      state->promise.set_exception(error);
+    } else if constexpr (std::is_void_v<R>) {
+      state->promise.set_value();
+    } else {
+      state->promise.set_value(std::move(*state->value));
+    }
+  };
+  call.describe = [] { return std::string("a submitted write"); };
+  EnqueueCall(std::move(call), /*urgent=*/true);
+  return future;
+}
+
+}  // namespace guk::storage
