@@ -13,7 +13,10 @@
 //   power    := primary ('^' unary)?          // right-associative, binds tighter than unary minus
 //   primary  := number | name | name '(' args ')' | '(' ternary ')'
 // Names: `t`, the constants `pi` and `e`, named params, `let` bindings. Functions: sin cos tan
-// asin acos atan atan2 sinh cosh tanh exp log sqrt abs min max pow.
+// asin acos atan atan2 sinh cosh tanh exp log sqrt abs min max pow (min and max take two or
+// more arguments). Numbers are decimal: 12, 0.5, .5, 2., 1.5e-3.
+// Comparisons and logic give 1 or 0 with zero derivatives, any non-zero value is true, and
+// c ? a : b runs only the chosen branch, so the result is that branch's jet.
 
 #include <cstddef>
 #include <memory>
@@ -28,12 +31,19 @@
 namespace guk {
 
 struct ExprLimits {
-  std::size_t max_length = 4096;  // characters per expression
-  int max_depth = 64;             // nesting of parentheses, calls and operators
+  // Characters (UTF-8 code points) per expression; a longer one is an error at the column just
+  // past the limit.
+  std::size_t max_length = 4096;
+  // Nesting of parentheses, calls and operators: every '(' (of a group or a call), unary
+  // operator, '^' and '?' opens one level until its operand ends. Bounds the parser's recursion.
+  int max_depth = 64;
 };
 
 // A user-facing error in an expression: the JSON pointer of the field, the 1-based column and
 // what was wrong. what() reads "/formation/h/1/0 col 7: unknown name 'q'".
+// Column 0 marks an error about a param's or let's name rather than a place in a source
+// ("let 'pi' shadows the constant pi"); what() then reads "PATH: MESSAGE" and message() has no
+// "col" part. With an empty path, what() equals message().
 class ExprError : public std::runtime_error {
  public:
   ExprError(std::string path, int column, std::string message);
@@ -51,6 +61,7 @@ class ExprError : public std::runtime_error {
 struct NamedValue {
   std::string name;
   double value;
+  std::string path = {};  // JSON pointer used in errors about the name
 };
 
 struct NamedSource {
@@ -83,6 +94,10 @@ class ExpressionSet {
     std::vector<Jet> lets;
   };
   void Evaluate(double t, Jet* out, Scratch& scratch) const;
+
+  // Sizes a scratch for every expression added so far (Evaluate does it on first use); after
+  // this, Evaluate does not allocate until another Add.
+  void PrepareScratch(Scratch& scratch) const;
 
  private:
   struct Impl;
