@@ -35,10 +35,9 @@ struct Case {
 };
 
 Case MakeCase(int followers, std::mt19937_64& rng, bool reference, bool region) {
-  Case c{testing::RandomScenario(followers, rng, reference), {}, {}, {}, {}, 0.0};
-  if (region) c.scenario.region = testing::TestRegion();
-  c.model = BuildModel(c.scenario);
-  c.controls = InitialControls(c.scenario);
+  Scenario scenario = testing::RandomScenario(followers, rng, reference);
+  if (region) scenario.region = testing::TestRegion();
+  Case c{scenario, BuildModel(scenario), InitialControls(scenario), {}, {}, 0.0};
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   for (int k = 0; k < c.model.dof; ++k) {
     // Positions spread over the region, some robots past the inner box.
