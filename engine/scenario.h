@@ -19,23 +19,31 @@ struct RobotParams {
   double inertia = 1.0;  // J, central moment of inertia
   double d = 0.05;       // wheel radius
   double l = 0.1;        // distance from the wheel axis to the centre
+
+  friend bool operator==(const RobotParams&, const RobotParams&) = default;
 };
 
 struct RobotInitial {
   double x = 0, y = 0, theta = 0;
   double vx = 0, vy = 0, omega = 0;
   RobotParams params;
+
+  friend bool operator==(const RobotInitial&, const RobotInitial&) = default;
 };
 
 struct Edge {
   int from = 0;  // j: the node heard
   int to = 0;    // i: the node that hears (a_ij > 0)
   double weight = 0;
+
+  friend bool operator==(const Edge&, const Edge&) = default;
 };
 
 struct LeaderLink {
   int to = 0;  // i with b_i0 > 0
   double weight = 0;
+
+  friend bool operator==(const LeaderLink&, const LeaderLink&) = default;
 };
 
 enum class LeaderMode { kReference, kNetwork };
@@ -45,13 +53,19 @@ struct LeaderConfig {
   std::array<std::string, 3> q;  // q0ʳ(t) = (x, y, θ), reference mode only
   std::optional<double> alpha;   // α_L; defaults to gains.alpha
   std::optional<double> beta;    // β_L; defaults to gains.beta
+
+  friend bool operator==(const LeaderConfig&, const LeaderConfig&) = default;
 };
 
 struct FormationConfig {
   std::vector<NamedValue> params;
-  std::vector<NamedSource> lets;  // path of each is /formation/let/NAME
-  std::vector<std::array<std::string, 3>> h;  // h_1..h_n (h_0 = 0)
+  std::vector<NamedSource> lets;                    // path of each is /formation/let/NAME
+  std::vector<std::array<std::string, 3>> h;        // h_1..h_n (h_0 = 0)
   std::vector<std::array<std::string, 3>> h_paths;  // JSON pointer of each h entry
+
+  // Same params, lets (name and source) and h; the JSON pointers are where the text came
+  // from, not what it says, so they are left out.
+  friend bool operator==(const FormationConfig& a, const FormationConfig& b);
 };
 
 struct Gains {
@@ -59,21 +73,29 @@ struct Gains {
   double beta = 0;
   double gamma1 = 1;
   double gamma2 = 1;
+
+  friend bool operator==(const Gains&, const Gains&) = default;
 };
 
 struct Box {
   double x_lo = 0, x_hi = 0;
   double y_lo = 0, y_hi = 0;
-  bool Contains(double x, double y) const { return x_lo <= x && x <= x_hi && y_lo <= y && y <= y_hi; }
+  bool Contains(double x, double y) const {
+    return x_lo <= x && x <= x_hi && y_lo <= y && y <= y_hi;
+  }
   bool StrictlyContains(double x, double y) const {
     return x_lo < x && x < x_hi && y_lo < y && y < y_hi;
   }
+
+  friend bool operator==(const Box&, const Box&) = default;
 };
 
 struct RegionConfig {
   bool enforce = true;
   Box outer;  // x_o, x_f, y_o, y_f: the constraint (eq. 76)
   Box inner;  // x_b, x_c, y_b, y_c: the region force acts once a robot leaves it
+
+  friend bool operator==(const RegionConfig&, const RegionConfig&) = default;
 };
 
 enum class Actuation { kIdeal, kWheels };
@@ -85,6 +107,8 @@ struct SimConfig {
   double rtol = 1e-8;
   double atol = 1e-10;
   Actuation actuation = Actuation::kIdeal;
+
+  friend bool operator==(const SimConfig&, const SimConfig&) = default;
 };
 
 struct ScenarioLimits {
@@ -95,7 +119,9 @@ struct ScenarioLimits {
 
 struct Scenario {
   int version = 1;
-  std::string name;
+  std::string name = "scenario";
+  std::string title;                 // optional, for people (preset lists, the browser)
+  std::string description;           // optional
   std::vector<RobotInitial> robots;  // [0] is the leader; n + 1 entries
   std::vector<Edge> edges;
   std::vector<LeaderLink> leader_links;
@@ -113,6 +139,8 @@ struct Scenario {
   long frame_count() const;
   // Control instants per frame interval (dt_out / control_dt).
   long controls_per_frame() const;
+
+  friend bool operator==(const Scenario&, const Scenario&) = default;
 };
 
 struct ValidationError {
@@ -121,8 +149,8 @@ struct ValidationError {
 };
 
 struct ParseResult {
-  std::optional<Scenario> scenario;      // set when errors is empty
-  std::vector<ValidationError> errors;   // every rule broken, in document order
+  std::optional<Scenario> scenario;     // set when errors is empty
+  std::vector<ValidationError> errors;  // every rule broken, in document order
 };
 
 // Parses and validates a scenario document: structure, types, ranges, graph (spanning tree

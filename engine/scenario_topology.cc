@@ -1,0 +1,147 @@
+// The `topology` section of a scenario: a_ij edges, b_i0 leader links (or a generator) and the
+// spanning-tree condition of §4.
+
+#include <map>
+#include <utility>
+
+#include "engine/graph.h"
+#include "engine/scenario_generators.h"
+#include "engine/scenario_sections.h"
+
+namespace guk::detail {
+namespace {
+
+using nlohmann::json;
+
+class TopologyReader {
+ public:
+  TopologyReader(int followers, Scenario& scenario, Errors& errors)
+      : followers_(followers), scenario_(scenario), errors_(errors) {}
+
+  void Read(const json& topology) {
+    const std::size_t errors_before = errors_.size();
+    ObjectReader r(topology, "/topology", errors_);
+    if (const json* generator = r.Find("generator")) {
+      for (const char* key : {"edges", "leader"}) {
+        if (r.Find(key) != nullptr) {
+          errors_.push_back({r.PathOf(key), "cannot be given together with /topology/generator"});
+        }
+      }
+      auto lists = ExpandTopologyGenerator(*generator, r.PathOf("generator"), followers_, errors_);
+      if (lists) {
+        scenario_.edges = std::move(lists->edges);
+        scenario_.leader_links = std::move(lists->leader_links);
+      }
+    } else {
+      ReadEdges(r);
+      ReadLeaderLinks(r);
+    }
+    if (errors_.size() == errors_before && followers_ >= 1) CheckSpanningTree();
+  }
+
+ private:
+  // `from` is a node id 0..n; `to` and leader links name a follower 1..n.
+  std::optional<int> ReadNode(const ObjectReader& r, const char* key, bool follower) {
+    const json* value = r.Require(key);
+    if (value == nullptr) return std::nullopt;
+    auto id = ReadInteger(*value, r.PathOf(key), errors_);
+    if (!id) return std::nullopt;
+    const long long lo = follower ? 1 : 0;
+    const bool known = followers_ >= 0;
+    if (*id >= lo && (!known || *id <= followers_)) return static_cast<int>(*id);
+    const std::string range =
+        known ? std::to_string(lo) + ".." + std::to_string(followers_) : "≥ " + std::to_string(lo);
+    std::string message;
+    if (follower && *id == 0) {
+      message = "is 0, but the leader hears nobody: to must be a follower id in " + range;
+    } else {
+      message = std::string(follower ? "must be a follower id in " : "must be a node id in ") +
+                range + ", got " + std::to_string(*id);
+    }
+    errors_.push_back({r.PathOf(key), message});
+    return std::nullopt;
+  }
+
+  void ReadEdges(const ObjectReader& topology) {
+    const json* edges = topology.Find("edges");
+    if (edges == nullptr) return;
+    const std::string path = topology.PathOf("edges");
+    if (!edges->is_array()) {
+      errors_.push_back({path, "must be an array of {from, to, weight}, got " + Describe(*edges)});
+      return;
+    }
+    std::map<std::pair<int, int>, std::size_t> seen;  // (from, to) → first index
+    for (std::size_t i = 0; i < edges->size(); ++i) {
+      const std::string edge_path = Pointer(path, i);
+      if (!ExpectObject((*edges)[i], edge_path, "{from, to, weight}", errors_)) continue;
+      ObjectReader e((*edges)[i], edge_path, errors_);
+      auto from = ReadNode(e, "from", false);
+      auto to = ReadNode(e, "to", true);
+      auto weight = e.RequiredNumber("weight", Bound::kPositive);
+      if (!from || !to) continue;
+      if (*from == *to) {
+        errors_.push_back({e.PathOf("to"), "is " + std::to_string(*to) +
+                                               ", the same as from: a robot does not hear itself"});
+        continue;
+      }
+      auto [it, inserted] = seen.emplace(std::pair{*from, *to}, i);
+      if (!inserted) {
+        errors_.push_back({edge_path, "repeats the pair from " + std::to_string(*from) + " to " +
+                                          std::to_string(*to) + " of " +
+                                          Pointer(path, it->second)});
+        continue;
+      }
+      scenario_.edges.push_back({*from, *to, weight.value_or(0)});
+    }
+  }
+
+  void ReadLeaderLinks(const ObjectReader& topology) {
+    const json* links = topology.Find("leader");
+    if (links == nullptr) return;
+    const std::string path = topology.PathOf("leader");
+    if (!links->is_array()) {
+      errors_.push_back({path, "must be an array of {to, weight}, got " + Describe(*links)});
+      return;
+    }
+    std::map<int, std::size_t> seen;  // to → first index
+    for (std::size_t i = 0; i < links->size(); ++i) {
+      const std::string link_path = Pointer(path, i);
+      if (!ExpectObject((*links)[i], link_path, "{to, weight}", errors_)) continue;
+      ObjectReader l((*links)[i], link_path, errors_);
+      auto to = ReadNode(l, "to", true);
+      auto weight = l.RequiredNumber("weight", Bound::kPositive);
+      if (!to) continue;
+      auto [it, inserted] = seen.emplace(*to, i);
+      if (!inserted) {
+        errors_.push_back({link_path, "repeats the link to " + std::to_string(*to) + " of " +
+                                          Pointer(path, it->second)});
+        continue;
+      }
+      scenario_.leader_links.push_back({*to, weight.value_or(0)});
+    }
+  }
+
+  void CheckSpanningTree() {
+    const Graph graph = BuildGraph(followers_ + 1, scenario_.edges, scenario_.leader_links);
+    const std::vector<int> unreachable = UnreachableFromLeader(graph);
+    if (unreachable.empty()) return;
+    std::string list;
+    for (int node : unreachable) list += (list.empty() ? "" : ", ") + std::to_string(node);
+    const bool one = unreachable.size() == 1;
+    errors_.push_back({"/topology", std::string("no spanning tree rooted at the leader: ") +
+                                        (one ? "node " : "nodes ") + list + (one ? " is" : " are") +
+                                        " unreachable"});
+  }
+
+  int followers_;
+  Scenario& scenario_;
+  Errors& errors_;
+};
+
+}  // namespace
+
+void ReadTopology(const json& topology, int followers, Scenario& scenario, Errors& errors) {
+  TopologyReader(followers, scenario, errors).Read(topology);
+}
+
+}  // namespace guk::detail
