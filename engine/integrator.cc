@@ -68,7 +68,12 @@ StepOutcome Integrator::Step(Dynamics& dynamics) {
       continue;
     }
     if (result != odeint::success) {
-      if (!(dt_ >= kMinStep * 1e-3)) return StepOutcome::kStepUnderflow;
+      // A rejected trial that is not finite means the dynamics themselves turn NaN or Inf
+      // ahead: shrinking the step only walks up to where they do.
+      const bool finite_trial = AllFinite(x_try_) && AllFinite(dxdt_try_);
+      if (!(dt_ >= kMinStep * 1e-3)) {
+        return finite_trial ? StepOutcome::kStepUnderflow : StepOutcome::kNonFinite;
+      }
       continue;
     }
     if (!AllFinite(x_try_) || !AllFinite(dxdt_try_)) return StepOutcome::kNonFinite;

@@ -30,8 +30,9 @@ std::string ReadFile(const fs::path& path) {
 class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("guk_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ =
+        fs::temp_directory_path() /
+        ("guk_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -39,8 +40,8 @@ class CliTest : public ::testing::Test {
 
   // Runs `guk ARGS` in the test's folder.
   Result Guk(const std::string& args) {
-    const std::string command = "cd '" + dir_.string() + "' && '" GUK_BINARY "' " + args +
-                                " >stdout.txt 2>stderr.txt";
+    const std::string command =
+        "cd '" + dir_.string() + "' && '" GUK_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
     const int status = std::system(command.c_str());
     return {WEXITSTATUS(status), ReadFile(dir_ / "stdout.txt"), ReadFile(dir_ / "stderr.txt")};
   }
@@ -53,16 +54,19 @@ class CliTest : public ::testing::Test {
 };
 
 // A two-robot scenario small enough to run in milliseconds; extra adds top-level keys.
-std::string SmallScenario(const std::string& h0 = "2*cos(t)", const std::string& extra = "") {
-  return R"({
+std::string SmallScenario(const std::string& h0 = "2*cos(t)", const std::string& extra = "",
+                          const std::string& t_end = "2") {
+  return R"json({
   "version": 1, "name": "small",
   "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
   "topology": {"leader": [{"to": 1, "weight": 1}]},
   "leader": {"q": ["0.2*t", "0", "0"]},
-  "formation": {"h": [[")" + h0 + R"(", "2*sin(t)", "t"]]},
+  "formation": {"h": [[")json" +
+         h0 + R"json(", "2*sin(t)", "t"]]},
   "gains": {"alpha": 2, "beta": 1},
-  "sim": {"t_end": 2, "dt_out": 0.1})" + extra + R"(
-})";
+  "sim": {"t_end": )json" +
+         t_end + R"json(, "dt_out": 0.1})json" + extra + R"json(
+})json";
 }
 
 TEST_F(CliTest, ValidatePrintsDiagnosticsOfAPreset) {
@@ -76,8 +80,8 @@ TEST_F(CliTest, ValidatePrintsDiagnosticsOfAPreset) {
   EXPECT_EQ(d["null_space_dim"], 3);
   EXPECT_TRUE(d["theorem1"]["satisfied"]);
   EXPECT_DOUBLE_EQ(d["theorem1"]["ratio"].get<double>(), 32.0);
-  for (const char* key : {"errors", "warnings", "unreachable", "slowest_root",
-                          "initial_inside_region"}) {
+  for (const char* key :
+       {"errors", "warnings", "unreachable", "slowest_root", "initial_inside_region"}) {
     EXPECT_TRUE(d.contains(key)) << key;
   }
 }
@@ -95,8 +99,7 @@ TEST_F(CliTest, InvalidJsonGivesLineAndColumn) {
   Write("broken.json", "{\n  \"version\": 1,\n  \"name\": }\n");
   const Result r = Guk("run broken.json");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("error: broken.json: invalid JSON at line 3, column 11"),
-            std::string::npos)
+  EXPECT_NE(r.err.find("error: broken.json: invalid JSON at line 3, column 11"), std::string::npos)
       << r.err;
 }
 
@@ -145,19 +148,24 @@ TEST_F(CliTest, RunWritesSamplesAndSummaryToOutByDefault) {
 TEST_F(CliTest, ABreachedRunExitsOne) {
   // The formation asks for 30 m between two robots in a 20 m wide enforced box: the region
   // only moves the formation as a whole, so it cannot keep both inside.
-  Write("breach.json",
-        SmallScenario("30", R"(,
-  "region": {"outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}})"));
+  Write("breach.json", SmallScenario("30", R"(,
+  "region": {"enforce": true, "outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}})",
+                                     "20"));
   const Result r = Guk("run breach.json --out o");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "o/summary.json"));
   EXPECT_EQ(s["status"], "breached");
   ASSERT_TRUE(s["breach"].is_object());
-  EXPECT_LT(s["min_boundary_distance"].get<double>(), 1e-9);
+  // No step stays inside after the last frame: the run ends there, breach at the stall time.
+  const double t_breach = s["breach"]["t"].get<double>();
+  EXPECT_GE(t_breach, s["t_end"].get<double>());
+  EXPECT_LT(t_breach, s["t_end"].get<double>() + 0.1);
+  EXPECT_EQ(s["breach"]["robot"], 0);
+  EXPECT_GT(s["min_boundary_distance"].get<double>(), 0);
 }
 
 TEST_F(CliTest, ANonFiniteStateFailsTheRunWithTheTime) {
-  Write("nan.json", SmallScenario("sqrt(1 - t)"));
+  Write("nan.json", SmallScenario("t < 1 ? 0 : sqrt(-1)"));
   const Result r = Guk("run nan.json --out o");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "o/summary.json"));
@@ -184,8 +192,7 @@ TEST_F(CliTest, ASweepWithAnUnknownGainIsBadInput) {
       "points": [{"alpha": 2, "kappa": 1}]})");
   const Result r = Guk("run sweep.json");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("error: /points/0/kappa: unknown gain 'kappa'"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("error: /points/0/kappa: unknown gain 'kappa'"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -120,9 +120,9 @@ TEST_P(GukTest, LeaderPathIsTrackedExactlyWhileTheRegionIsInactive) {
     // The leader task moves everyone together, so the formation constraint still holds.
     const DenseStack dense =
         CalcDenseStack(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
-    EXPECT_LT((dense.jacobian * AsVector(ws.qddot) - dense.b).norm() /
-                  std::max(1.0, dense.b.norm()),
-              1e-10);
+    EXPECT_LT(
+        (dense.jacobian * AsVector(ws.qddot) - dense.b).norm() / std::max(1.0, dense.b.norm()),
+        1e-10);
   }
 }
 

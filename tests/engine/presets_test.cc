@@ -18,8 +18,8 @@ Scenario LoadPreset(const std::string& name) {
   const std::optional<nlohmann::json> doc = FindPreset(name);
   EXPECT_TRUE(doc.has_value()) << name;
   ParseResult parsed = ParseScenario(*doc);
-  EXPECT_TRUE(parsed.errors.empty()) << parsed.errors.front().path << ": "
-                                     << parsed.errors.front().message;
+  EXPECT_TRUE(parsed.errors.empty())
+      << parsed.errors.front().path << ": " << parsed.errors.front().message;
   return *parsed.scenario;
 }
 
@@ -31,7 +31,8 @@ struct Recorded {
   std::optional<Breach> breach;
 };
 
-Recorded RunRecorded(const Scenario& scenario, const std::vector<double>& times, bool keep_all = false) {
+Recorded RunRecorded(const Scenario& scenario, const std::vector<double>& times,
+                     bool keep_all = false) {
   Simulation sim(scenario);
   Recorded out;
   std::vector<long> wanted;
@@ -109,7 +110,8 @@ TEST_F(Fig3Test, LeaderEndsOnItsPathAndRobotsLeaveTheDrawnRegion) {
   double early_outside = 0, late_excursion = 0;
   for (const Frame& f : recorded_->all) {
     for (const RobotSample& r : f.robots) {
-      if (f.t < 50 && !outer.StrictlyContains(r.x, r.y)) early_outside = std::max(early_outside, 1.0);
+      if (f.t < 50 && !outer.StrictlyContains(r.x, r.y))
+        early_outside = std::max(early_outside, 1.0);
       if (f.t > 400) late_excursion = std::max(late_excursion, r.x - 50.0);
     }
   }
@@ -152,14 +154,16 @@ TEST(WheelsTest, Fig3WithWheelsKeepsTheRobotsNonholonomicAndMissesTheFormation) 
   double max_lateral = 0;
   for (const Frame& f : wheels.all) {
     for (const RobotSample& r : f.robots) {
-      max_lateral = std::max(max_lateral, std::abs(std::sin(r.theta) * r.vx - std::cos(r.theta) * r.vy));
+      max_lateral =
+          std::max(max_lateral, std::abs(std::sin(r.theta) * r.vx - std::cos(r.theta) * r.vy));
     }
   }
   EXPECT_LT(max_lateral, 1e-7);
   double final_total = wheels.frames.at(4700).e_norm_total;
   EXPECT_GT(final_total, 1.0);
   double max_unrealizable = 0;
-  for (const Frame& f : wheels.all) max_unrealizable = std::max(max_unrealizable, f.unrealizable_force);
+  for (const Frame& f : wheels.all)
+    max_unrealizable = std::max(max_unrealizable, f.unrealizable_force);
   EXPECT_GT(max_unrealizable, 1.0);
 
   // Ideal actuation applies the lateral force too: the robots slide sideways.
@@ -171,7 +175,8 @@ TEST(WheelsTest, Fig3WithWheelsKeepsTheRobotsNonholonomicAndMissesTheFormation) 
 TEST(Fig9Test, SweepPresetExpandsToThePapersThreePairs) {
   const std::optional<nlohmann::json> doc = FindPreset("paper-fig9");
   ASSERT_TRUE(doc && IsSweep(*doc));
-  const SweepExpansion sweep = ExpandSweep(*doc, [](const std::string& n) { return FindPreset(n); });
+  const SweepExpansion sweep =
+      ExpandSweep(*doc, [](const std::string& n) { return FindPreset(n); });
   ASSERT_TRUE(sweep.errors.empty());
   ASSERT_EQ(sweep.points.size(), 3u);
   const double pairs[3][2] = {{2, 1}, {4, 1}, {2, 4}};
