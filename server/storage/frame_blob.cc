@@ -35,7 +35,8 @@ std::vector<double> UnpackFrameValues(const std::byte* data, std::size_t size) {
   } else {
     for (std::size_t k = 0; k < values.size(); ++k) {
       std::uint64_t bits = 0;
-      for (int b = 0; b < 8; ++b) bits |= std::to_integer<std::uint64_t>(data[8 * k + b]) << (8 * b);
+      for (int b = 0; b < 8; ++b)
+        bits |= std::to_integer<std::uint64_t>(data[8 * k + b]) << (8 * b);
       values[k] = std::bit_cast<double>(bits);
     }
   }

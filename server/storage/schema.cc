@@ -101,8 +101,7 @@ void Migrate(Db& db) {
     if (version > latest) {
       throw DbError(SQLITE_ERROR,
                     "database '" + db.path() + "' has schema version " + std::to_string(version) +
-                        ", newer than this build's " + std::to_string(latest) +
-                        "; use a newer guk",
+                        ", newer than this build's " + std::to_string(latest) + "; use a newer guk",
                     "PRAGMA user_version");
     }
     if (version == latest) return;

@@ -55,8 +55,8 @@ Db::Db(const std::string& path, DbOptions options) : path_(path) {
     Statement wal(*this, "PRAGMA journal_mode=WAL");
     const std::string mode = wal.Step() ? wal.ColumnText(0) : std::string();
     if (mode != "wal" && mode != "memory") {
-      throw DbError(SQLITE_ERROR, "cannot switch '" + path + "' to WAL (journal_mode is '" +
-                                      mode + "')",
+      throw DbError(SQLITE_ERROR,
+                    "cannot switch '" + path + "' to WAL (journal_mode is '" + mode + "')",
                     wal.sql());
     }
     wal.Reset();
@@ -97,10 +97,10 @@ void Db::Exec(std::string_view sql) {
     // Find where the first statement ends, then run it as a Statement (with its busy retry).
     sqlite3_stmt* probe = nullptr;
     const char* tail = nullptr;
-    const int rc =
-        sqlite3_prepare_v2(db_, sql.data(), static_cast<int>(sql.size()), &probe, &tail);
+    const int rc = sqlite3_prepare_v2(db_, sql.data(), static_cast<int>(sql.size()), &probe, &tail);
     sqlite3_finalize(probe);
-    if (rc != SQLITE_OK) throw DbError(sqlite3_extended_errcode(db_), sqlite3_errmsg(db_), std::string(sql));
+    if (rc != SQLITE_OK)
+      throw DbError(sqlite3_extended_errcode(db_), sqlite3_errmsg(db_), std::string(sql));
     const auto length = static_cast<std::size_t>(tail - sql.data());
     Statement statement(*this, sql.substr(0, length));
     while (statement.Step()) {
@@ -121,7 +121,8 @@ bool Db::InTransaction() const { return sqlite3_get_autocommit(db_) == 0; }
 Statement::Statement(const Db& db, std::string_view sql)
     : db_(db.handle()), sql_(sql), busy_timeout_(db.busy_timeout()) {
   const char* tail = nullptr;
-  const int rc = sqlite3_prepare_v2(db_, sql_.c_str(), static_cast<int>(sql_.size()), &stmt_, &tail);
+  const int rc =
+      sqlite3_prepare_v2(db_, sql_.c_str(), static_cast<int>(sql_.size()), &stmt_, &tail);
   if (rc != SQLITE_OK) Throw(rc);
   if (stmt_ == nullptr) throw DbError(SQLITE_MISUSE, "no SQL statement to prepare", sql_);
   if (!IsBlank(std::string_view(tail))) {

@@ -50,8 +50,8 @@ class Db {
   void Exec(std::string_view sql);
 
   std::int64_t LastInsertRowid() const;
-  int Changes() const;            // rows changed by the last INSERT, UPDATE or DELETE
-  bool InTransaction() const;     // false in autocommit mode
+  int Changes() const;         // rows changed by the last INSERT, UPDATE or DELETE
+  bool InTransaction() const;  // false in autocommit mode
   const std::string& path() const { return path_; }
   std::chrono::milliseconds busy_timeout() const { return busy_timeout_; }
   sqlite3* handle() const { return db_; }

@@ -63,9 +63,10 @@ RunRow ReadRun(const Statement& s) {
   const auto parsed_mode = ParseRunMode(mode);
   const auto parsed_status = ParseRunStatus(status);
   if (!parsed_mode || !parsed_status) {
-    throw DbError(SQLITE_CORRUPT, "run " + std::to_string(row.id) + " has mode '" + mode +
-                                      "' and status '" + status + "'",
-                  s.sql());
+    throw DbError(
+        SQLITE_CORRUPT,
+        "run " + std::to_string(row.id) + " has mode '" + mode + "' and status '" + status + "'",
+        s.sql());
   }
   row.mode = *parsed_mode;
   row.status = *parsed_status;
@@ -344,11 +345,10 @@ void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) 
   Statement& insert = st_->insert_sample;
   for (const FrameRow& frame : frames) {
     if (frame.values.size() != expected) {
-      throw std::invalid_argument("frame " + std::to_string(frame.index) + " of run " +
-                                  std::to_string(run_id) + " has " +
-                                  std::to_string(frame.values.size()) + " values, expected " +
-                                  std::to_string(robots) + " robots x 14 = " +
-                                  std::to_string(expected));
+      throw std::invalid_argument(
+          "frame " + std::to_string(frame.index) + " of run " + std::to_string(run_id) + " has " +
+          std::to_string(frame.values.size()) + " values, expected " + std::to_string(robots) +
+          " robots x 14 = " + std::to_string(expected));
     }
     PackFrameValues(frame.values, st_->blob);
     ResetOnExit reset(insert);

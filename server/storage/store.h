@@ -22,7 +22,16 @@
 namespace guk::storage {
 
 // DESIGN §5's run statuses, stored as these words.
-enum class RunStatus { kQueued, kRunning, kPaused, kCompleted, kFailed, kBreached, kCancelled, kInterrupted };
+enum class RunStatus {
+  kQueued,
+  kRunning,
+  kPaused,
+  kCompleted,
+  kFailed,
+  kBreached,
+  kCancelled,
+  kInterrupted
+};
 std::string_view RunStatusName(RunStatus status);  // "queued", ...
 std::optional<RunStatus> ParseRunStatus(std::string_view name);
 // completed, failed, breached, cancelled, interrupted: the run will not change any more.

@@ -110,8 +110,8 @@ void StoreWriter::Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bo
   });
   if (stop_) throw std::logic_error("StoreWriter: a write was queued after shutdown began");
   const bool was_empty = queue_.empty();
-  queue_.push_back(Job{next_seq_++, std::chrono::steady_clock::now(), bytes, frames, urgent,
-                       std::move(work)});
+  queue_.push_back(
+      Job{next_seq_++, std::chrono::steady_clock::now(), bytes, frames, urgent, std::move(work)});
   queued_bytes_ += bytes;
   queued_frames_ += frames;
   queued_urgent_ += urgent ? 1 : 0;

@@ -84,9 +84,9 @@ class StoreWriter {
     std::vector<FrameRow> frames;
   };
   struct Call {
-    std::function<void(Store&)> apply;                    // may throw; may run twice
-    std::function<void(std::exception_ptr)> done;         // Submit(): publishes the result
-    std::function<std::string()> describe;                // for error messages
+    std::function<void(Store&)> apply;             // may throw; may run twice
+    std::function<void(std::exception_ptr)> done;  // Submit(): publishes the result
+    std::function<std::string()> describe;         // for error messages
   };
   struct Job {
     std::uint64_t seq = 0;

@@ -13,9 +13,20 @@ namespace {
 
 std::vector<double> SpecialValues() {
   using limits = std::numeric_limits<double>;
-  return {0.0,          -0.0,         0.1 + 0.2,     1e-308,          limits::denorm_min(),
-          limits::min(), limits::max(), -limits::max(), limits::infinity(), -limits::infinity(),
-          limits::quiet_NaN(), 1.0 / 3.0, -123456.789e-12, 5e-324};
+  return {0.0,
+          -0.0,
+          0.1 + 0.2,
+          1e-308,
+          limits::denorm_min(),
+          limits::min(),
+          limits::max(),
+          -limits::max(),
+          limits::infinity(),
+          -limits::infinity(),
+          limits::quiet_NaN(),
+          1.0 / 3.0,
+          -123456.789e-12,
+          5e-324};
 }
 
 TEST(FrameBlob, EveryBitPatternComesBack) {

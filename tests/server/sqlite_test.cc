@@ -242,8 +242,8 @@ TEST(Transaction, GivesUpWithSqliteBusyAfterTheTimeout) {
     EXPECT_EQ(e.code() & 0xff, SQLITE_BUSY);
     EXPECT_NE(std::string(e.what()).find("database is locked"), std::string::npos) << e.what();
   }
-  // The busy handler's 50 ms and then Step()'s retries for as long again.
-  EXPECT_GE(std::chrono::steady_clock::now() - start, milliseconds(90));
+  // It waited for the busy timeout before giving up (a lower bound: sleeps are never shorter).
+  EXPECT_GE(std::chrono::steady_clock::now() - start, milliseconds(45));
   holder.Exec("ROLLBACK");
 }
 

@@ -204,8 +204,8 @@ TEST(Store, FinishRunStoresStatusSummaryAndError) {
 }
 
 TEST(Store, StatusNamesAreDesignWords) {
-  const std::vector<std::string> names = {"queued",   "running",   "paused",    "completed",
-                                          "failed",   "breached",  "cancelled", "interrupted"};
+  const std::vector<std::string> names = {"queued", "running",  "paused",    "completed",
+                                          "failed", "breached", "cancelled", "interrupted"};
   for (const auto& name : names) {
     const auto status = ParseRunStatus(name);
     ASSERT_TRUE(status.has_value()) << name;
@@ -253,10 +253,20 @@ TEST(Store, FrameDoublesRoundTripBitExactly) {
   frame.index = 0;
   frame.t = 0.1 + 0.2;
   frame.region_active = true;
-  frame.values = {-0.0,         1e-308,         0.1 + 0.2,       limits::denorm_min(),
-                  limits::max(), -limits::min(), limits::infinity(), -limits::infinity(),
-                  1.0 / 3.0,    2.0 / 3.0,      -1e300,          123456789.123456789,
-                  0.0,          limits::quiet_NaN()};
+  frame.values = {-0.0,
+                  1e-308,
+                  0.1 + 0.2,
+                  limits::denorm_min(),
+                  limits::max(),
+                  -limits::min(),
+                  limits::infinity(),
+                  -limits::infinity(),
+                  1.0 / 3.0,
+                  2.0 / 3.0,
+                  -1e300,
+                  123456789.123456789,
+                  0.0,
+                  limits::quiet_NaN()};
   store.AppendFrames(id, {&frame, 1});
   const auto back = store.ReadFrames(id);
   ASSERT_EQ(back.size(), 1u);
