@@ -10,7 +10,14 @@ packages=(
   nlohmann-json3-dev libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang-format
+  chromium fonts-dejavu-core
 )
+
+# Node.js and npm for the web client (web/): Debian's nodejs and npm, unless a node and an npm are
+# already on the PATH (a machine may carry a newer Node.js whose npm is built in).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -25,4 +32,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The web client's npm packages (uPlot, and playwright-core for the browser tests), exactly as the
+# committed lock file says, when node_modules is missing or older than the lock file.
+web_dir="$(cd "$(dirname "$0")/.." && pwd)/web"
+if [ -f "$web_dir/package-lock.json" ]; then
+  stamp="$web_dir/node_modules/.package-lock.json"
+  if [ ! -f "$stamp" ] || [ "$web_dir/package-lock.json" -nt "$stamp" ]; then
+    (cd "$web_dir" && npm ci --no-audit --no-fund)
+  fi
 fi
