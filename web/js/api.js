@@ -1,0 +1,84 @@
+// REST client for guk serve (DESIGN §4, §5). Every non-2xx answer becomes an ApiError carrying the
+// server's {"error": {code, message, path}}; callers decide where to show it.
+
+export class ApiError extends Error {
+  constructor(status, code, message, path = null, body = null) {
+    super(message);
+    this.name = 'ApiError';
+    this.status = status;
+    this.code = code;
+    this.path = path;
+    this.body = body;
+  }
+}
+
+async function parseBody(response) {
+  const text = await response.text();
+  if (!text) return null;
+  try {
+    return JSON.parse(text);
+  } catch {
+    return text;
+  }
+}
+
+async function request(method, url, body) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    init.headers['Content-Type'] = 'application/json';
+    init.body = typeof body === 'string' ? body : JSON.stringify(body);
+  }
+  let response;
+  try {
+    response = await fetch(url, init);
+  } catch (error) {
+    throw new ApiError(0, 'network', `cannot reach the server (${method} ${url}): ${error.message}`);
+  }
+  const data = await parseBody(response);
+  if (!response.ok) {
+    const e = data && typeof data === 'object' ? data.error : null;
+    if (e) throw new ApiError(response.status, e.code || 'error', e.message || response.statusText, e.path ?? null, data);
+    const text = typeof data === 'string' && data ? data.slice(0, 300) : response.statusText;
+    throw new ApiError(response.status, 'http_error', `${method} ${url}: ${text}`, null, data);
+  }
+  return data;
+}
+
+function query(params) {
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(params)) if (v !== undefined && v !== null) q.set(k, String(v));
+  const s = q.toString();
+  return s ? `?${s}` : '';
+}
+
+export const api = {
+  health: () => request('GET', '/api/health'),
+  presets: () => request('GET', '/api/presets'),
+  preset: (name) => request('GET', `/api/presets/${encodeURIComponent(name)}`),
+
+  // Validation answers with diagnostics; an invalid scenario may come back as a 4xx whose body is
+  // still diagnostics (`errors`), or as a plain error object: both become {valid: false, errors}.
+  async validate(scenarioText) {
+    try {
+      return await request('POST', '/api/scenarios/validate', scenarioText);
+    } catch (error) {
+      if (!(error instanceof ApiError) || error.status < 400 || error.status >= 500) throw error;
+      const body = error.body;
+      if (body && Array.isArray(body.errors)) return body;
+      if (body && body.diagnostics && Array.isArray(body.diagnostics.errors)) return body.diagnostics;
+      return { valid: false, errors: [{ path: error.path || '', message: error.message }], warnings: [] };
+    }
+  },
+
+  createRun: (scenario, mode) => request('POST', '/api/runs', { scenario, mode }),
+  runs: (limit = 100, offset = 0) => request('GET', `/api/runs${query({ limit, offset })}`),
+  run: (id) => request('GET', `/api/runs/${id}`),
+  deleteRun: (id) => request('DELETE', `/api/runs/${id}`),
+  samples: (id, { from, to, stride } = {}) =>
+    request('GET', `/api/runs/${id}/samples${query({ format: 'json', from, to, stride })}`),
+  csvUrl: (id) => `/api/runs/${id}/samples?format=csv`,
+  events: (id) => request('GET', `/api/runs/${id}/events`),
+  control: (id, command) => request('POST', `/api/runs/${id}/control`, command),
+  createSweep: (scenario, points) => request('POST', '/api/sweeps', { scenario, points }),
+  sweep: (id) => request('GET', `/api/sweeps/${id}`),
+};

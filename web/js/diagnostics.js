@@ -1,0 +1,78 @@
+// The diagnostics of DESIGN §5 (validate, hello, summary.diagnostics) in words a user reads.
+
+const fmt = (v, digits = 4) => {
+  if (v === null || v === undefined || Number.isNaN(v)) return '–';
+  if (!Number.isFinite(v)) return v > 0 ? '∞' : '−∞';
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  const s = a >= 1e4 || a < 1e-3 ? v.toExponential(digits - 1) : (+v.toPrecision(digits)).toString();
+  return s.replace('-', '−');
+};
+
+const complex = ([re, im]) => {
+  if (!im || Math.abs(im) < 1e-12) return fmt(re);
+  return `${fmt(re)} ${im < 0 ? '−' : '+'} ${fmt(Math.abs(im))}i`;
+};
+
+function el(tag, className, text) {
+  const e = document.createElement(tag);
+  if (className) e.className = className;
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+
+function yesNo(ok, yes = 'yes', no = 'no') {
+  return el('span', ok ? 'yes' : 'no', ok ? yes : no);
+}
+
+export function renderDiagnostics(container, diag) {
+  container.replaceChildren();
+  if (!diag) return;
+  container.append(el('h3', null, 'Diagnostics'));
+  const dl = el('dl');
+  const row = (label, ...content) => {
+    const dd = el('dd');
+    dd.append(...content);
+    dl.append(el('dt', null, label), dd);
+  };
+
+  if ('spanning_tree' in diag) {
+    const unreachable = diag.unreachable || [];
+    const text = diag.spanning_tree
+      ? ' every robot hears the leader through the graph'
+      : ` robot${unreachable.length === 1 ? '' : 's'} ${unreachable.join(', ')} cannot be reached from the leader`;
+    row('Spanning tree', yesNo(diag.spanning_tree), text);
+  }
+  if (Array.isArray(diag.eigenvalues)) {
+    // The leader's row of L̄ is zero: its eigenvalue 0 is left out of the bound (DESIGN §2).
+    const list = diag.eigenvalues.map(complex);
+    const shown = list.length > 12 ? `${list.slice(0, 12).join(', ')}, … (${list.length} in all)` : list.join(', ');
+    row('Eigenvalues of L̄', el('span', 'num', shown));
+  }
+  if (diag.theorem1) {
+    const t = diag.theorem1;
+    const margin = t.margin ?? (t.ratio - t.bound);
+    row('Theorem 1', yesNo(t.satisfied, 'satisfied', 'violated'),
+      el('span', 'num', ` α²/β = ${fmt(t.ratio)} ${t.satisfied ? '>' : '≤'} bound ${fmt(t.bound)}, margin ${fmt(margin)}`));
+  }
+  if (Array.isArray(diag.slowest_root)) {
+    const [re] = diag.slowest_root;
+    const tau = re < 0 ? ` — errors decay like e^(${fmt(re)}·t), time constant ≈ ${fmt(-1 / re, 3)} s` : ' — not decaying';
+    row('Slowest root', el('span', 'num', complex(diag.slowest_root)), tau);
+  }
+  if ('null_space_dim' in diag) {
+    const d = diag.null_space_dim;
+    const text = d > 0
+      ? ` dimensions left for the region force (rank A = ${diag.rank_A})`
+      : ` — the region cannot act without breaking the formation (rank A = ${diag.rank_A})`;
+    row('Null space', el('span', d > 0 ? 'num' : 'no', String(d)), text);
+  }
+  if ('initial_inside_region' in diag && diag.initial_inside_region !== null) {
+    row('Starts inside region', yesNo(diag.initial_inside_region));
+  }
+  container.append(dl);
+  for (const w of diag.warnings || []) {
+    const text = typeof w === 'string' ? w : `${w.path ? `${w.path}: ` : ''}${w.message}`;
+    container.append(el('p', 'hint', `⚠ ${text}`));
+  }
+}

@@ -1,0 +1,66 @@
+// Every error the user should know about goes through here: a banner that stays until dismissed.
+// Repeats of the same text are counted on one banner instead of stacking.
+
+const container = () => document.getElementById('errors');
+const shown = new Map(); // text -> {element, count}
+
+function describe(error) {
+  if (error && error.name === 'ApiError') {
+    return { title: `Server error (${error.status} ${error.code})`, message: error.message, path: error.path };
+  }
+  if (error instanceof Error) return { title: 'Error', message: error.message, path: null };
+  return { title: 'Error', message: String(error), path: null };
+}
+
+export function showError(error, context = '') {
+  const { title, message, path } = describe(error);
+  const key = `${context}|${title}|${message}|${path}`;
+  console.warn(`[guk] ${context} ${title}: ${message}${path ? ` at ${path}` : ''}`);
+  const existing = shown.get(key);
+  if (existing) {
+    existing.count += 1;
+    existing.element.querySelector('.count').textContent = `×${existing.count}`;
+    return;
+  }
+  const banner = document.createElement('div');
+  banner.className = 'error-banner';
+  const head = document.createElement('b');
+  head.textContent = context ? `${context}: ${title}` : title;
+  const text = document.createElement('span');
+  text.textContent = message;
+  banner.append(head, text);
+  if (path) {
+    const p = document.createElement('span');
+    p.className = 'path';
+    p.textContent = path;
+    banner.append(' at ', p);
+  }
+  const count = document.createElement('span');
+  count.className = 'count';
+  const close = document.createElement('button');
+  close.className = 'close';
+  close.title = 'Dismiss';
+  close.textContent = '×';
+  close.addEventListener('click', () => {
+    banner.remove();
+    shown.delete(key);
+  });
+  banner.append(count, close);
+  container().append(banner);
+  shown.set(key, { element: banner, count: 1 });
+}
+
+export function clearErrors() {
+  for (const { element } of shown.values()) element.remove();
+  shown.clear();
+}
+
+// Runs an async action and reports its failure; returns undefined when it failed.
+export async function reported(context, action) {
+  try {
+    return await action();
+  } catch (error) {
+    showError(error, context);
+    return undefined;
+  }
+}

@@ -1,0 +1,207 @@
+// Run history from the server's SQLite (GET /api/runs): status, scenario name, gains, final error;
+// open one to replay, tick several to overlay their total error ‖e‖(t) (the paper's Fig. 9), and
+// download a run's CSV.
+
+import { api } from './api.js';
+import { showError } from './errors.js';
+import { TimePlot } from './plots.js';
+
+const COMPARE_COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2'];
+const COMPARE_POINTS = 2500; // frames per run fetched for the overlay at most
+
+export function runName(run) {
+  return run.scenario?.name || run.scenario_name || run.name || '(unnamed)';
+}
+
+export function runGains(run) {
+  return run.scenario?.gains || run.gains || null;
+}
+
+export function finalTotalError(run) {
+  const s = run.summary;
+  if (!s) return null;
+  if (typeof s.final_e_norm_total === 'number') return s.final_e_norm_total;
+  if (Array.isArray(s.final_e_norm)) return s.final_e_norm.reduce((a, b) => a + b, 0);
+  return null;
+}
+
+const fmtE = (v) => (v === null || v === undefined ? '–' : v === 0 ? '0' : Math.abs(v) < 1e-2 || Math.abs(v) >= 1e4 ? v.toExponential(1) : v.toPrecision(3));
+
+export class History {
+  constructor({ onOpen }) {
+    this.onOpen = onOpen;
+    this.list = document.getElementById('history-list');
+    this.count = document.getElementById('history-count');
+    this.compareButton = document.getElementById('history-compare');
+    this.clearButton = document.getElementById('history-clear');
+    this.selected = new Set();
+    this.runs = [];
+    this.current = null;
+    this.comparePlot = null;
+    this.compareData = null;
+    document.getElementById('history-refresh').addEventListener('click', () => this.refresh());
+    this.compareButton.addEventListener('click', () => this.compare([...this.selected]));
+    this.clearButton.addEventListener('click', () => { this.selected.clear(); this.render(); });
+    document.getElementById('compare-log').addEventListener('change', (e) => {
+      if (this.comparePlot) { this.comparePlot.setLog(e.target.checked); this.comparePlot.setData(this.compareData); }
+    });
+  }
+
+  async refresh() {
+    let answer;
+    try {
+      answer = await api.runs(200, 0);
+    } catch (error) {
+      showError(error, 'Loading the run history');
+      return;
+    }
+    this.runs = Array.isArray(answer) ? answer : answer.runs || [];
+    this.total = answer.total ?? this.runs.length;
+    this.count.textContent = `(${this.total})`;
+    this.render();
+  }
+
+  setCurrent(id) {
+    this.current = id;
+    this.render();
+  }
+
+  render() {
+    if (!this.runs.length) {
+      this.list.innerHTML = '<p class="hint" style="padding:6px">No runs yet. Run a preset from the Scenario tab.</p>';
+      this.updateButtons();
+      return;
+    }
+    const table = document.createElement('table');
+    table.innerHTML = '<thead><tr><th></th><th>#</th><th>scenario</th><th>status</th><th>α, β</th><th title="final total error Σ‖eᵢ‖">‖e‖ end</th><th></th></tr></thead>';
+    const body = document.createElement('tbody');
+    for (const run of this.runs) {
+      const tr = document.createElement('tr');
+      tr.dataset.runId = String(run.id);
+      if (run.id === this.current) tr.className = 'current';
+      const gains = runGains(run);
+      const check = document.createElement('input');
+      check.type = 'checkbox';
+      check.checked = this.selected.has(run.id);
+      check.title = 'Select for the comparison';
+      check.addEventListener('change', () => {
+        if (check.checked) this.selected.add(run.id); else this.selected.delete(run.id);
+        this.updateButtons();
+      });
+      const cells = [
+        check,
+        text(String(run.id), 'num'),
+        text(runName(run)),
+        chip(run.status),
+        text(gains ? `${gains.alpha}, ${gains.beta}` : '–', 'num'),
+        text(fmtE(finalTotalError(run)), 'num'),
+      ];
+      const actions = document.createElement('span');
+      const open = document.createElement('button');
+      open.textContent = 'Open';
+      open.title = isActive(run.status) ? 'Watch this run' : 'Replay this run';
+      open.className = 'open-run';
+      open.addEventListener('click', () => this.onOpen(run));
+      const csv = document.createElement('a');
+      csv.href = api.csvUrl(run.id);
+      csv.textContent = 'CSV';
+      csv.className = 'csv-link';
+      csv.download = `run-${run.id}-samples.csv`;
+      csv.title = 'Download samples.csv of this run';
+      actions.append(open, ' ', csv);
+      cells.push(actions);
+      for (const c of cells) {
+        const td = document.createElement('td');
+        td.append(c);
+        if (c.classList?.contains('name-cell')) td.className = 'name';
+        tr.append(td);
+      }
+      tr.children[2].className = 'name';
+      tr.children[2].title = runName(run);
+      body.append(tr);
+    }
+    table.append(body);
+    this.list.replaceChildren(table);
+    this.updateButtons();
+  }
+
+  updateButtons() {
+    this.compareButton.disabled = this.selected.size === 0;
+    this.clearButton.disabled = this.selected.size === 0;
+  }
+
+  select(ids) {
+    this.selected = new Set(ids);
+    this.render();
+  }
+
+  // Overlays Σ‖eᵢ‖(t) of the given runs on one time axis (union of their sample times).
+  async compare(ids) {
+    const curves = [];
+    for (const id of ids) {
+      try {
+        const run = this.runs.find((r) => r.id === id) || await api.run(id);
+        const frames = run.summary?.frames;
+        const stride = frames ? Math.max(1, Math.ceil(frames / COMPARE_POINTS)) : 1;
+        const samples = await api.samples(id, { stride });
+        curves.push({ run, points: totalError(samples) });
+      } catch (error) {
+        showError(error, `Comparing run ${id}`);
+      }
+    }
+    if (!curves.length) return;
+    const times = [...new Set(curves.flatMap((c) => c.points.map((p) => p[0])))].sort((a, b) => a - b);
+    const index = new Map(times.map((t, k) => [t, k]));
+    const columns = curves.map((c) => {
+      const column = new Array(times.length).fill(null);
+      for (const [t, e] of c.points) column[index.get(t)] = e;
+      return column;
+    });
+    const series = curves.map((c, k) => {
+      const g = runGains(c.run);
+      const label = `#${c.run.id}${g ? ` α=${g.alpha} β=${g.beta}` : ''}`;
+      return { label, stroke: COMPARE_COLORS[k % COMPARE_COLORS.length], width: 1.6 };
+    });
+    const container = document.getElementById('compare-plot');
+    const log = document.getElementById('compare-log').checked;
+    if (!this.comparePlot) {
+      container.replaceChildren();
+      this.comparePlot = new TimePlot(container, { series, yLabel: '‖e‖ = Σ‖eᵢ‖', log });
+    } else {
+      this.comparePlot.setSeries(series);
+    }
+    this.compareData = [times, ...columns];
+    this.comparePlot.setData(this.compareData);
+  }
+}
+
+// [[t, Σ‖eᵢ‖]] from a samples answer {columns, rows}.
+function totalError(samples) {
+  const ct = samples.columns.indexOf('t');
+  const cr = samples.columns.indexOf('robot');
+  const ce = samples.columns.indexOf('e_norm');
+  const sums = new Map();
+  for (const row of samples.rows) {
+    if (row[cr] === 0) { if (!sums.has(row[ct])) sums.set(row[ct], 0); continue; }
+    sums.set(row[ct], (sums.get(row[ct]) || 0) + row[ce]);
+  }
+  return [...sums.entries()];
+}
+
+export function isActive(status) {
+  return status === 'queued' || status === 'running' || status === 'paused';
+}
+
+function text(value, className) {
+  const span = document.createElement('span');
+  span.textContent = value;
+  if (className) span.className = className;
+  return span;
+}
+
+function chip(status) {
+  const span = document.createElement('span');
+  span.className = `chip ${status}`;
+  span.textContent = status;
+  return span;
+}

@@ -1,0 +1,170 @@
+// Time plots with uPlot (Figs. 4, 5, 7, 8 of the paper): ‖eᵢ‖(t) per follower with the total
+// ‖e‖(t) = Σ‖eᵢ‖, and the wheel torques Uᶜᵉ and Uᶜⁱ of one chosen robot. Redrawn a few times a
+// second while streaming; a vertical marker shows the time the scene shows.
+
+import uPlot from '/node_modules/uplot/dist/uPlot.esm.js';
+import { robotColor } from './scene.js';
+
+const REDRAW_MS = 250;
+
+// Keeps a uPlot sized to its container, legend included.
+export class TimePlot {
+  constructor(container, { series, yLabel, log = false, xLabel = 't [s]' }) {
+    this.container = container;
+    this.seriesSpec = series;
+    this.yLabel = yLabel;
+    this.xLabel = xLabel;
+    this.log = log;
+    this.data = [[], ...series.map(() => [])];
+    this.marker = null;
+    this.create();
+    new ResizeObserver(() => this.fitSize()).observe(container);
+  }
+
+  create() {
+    const marker = (u) => {
+      if (this.marker === null || !u.data[0].length) return;
+      const x = u.valToPos(this.marker, 'x', true);
+      if (x < u.bbox.left || x > u.bbox.left + u.bbox.width) return;
+      const g = u.ctx;
+      g.save();
+      g.strokeStyle = 'rgba(31, 95, 191, 0.6)';
+      g.lineWidth = 1.5 * devicePixelRatio;
+      g.beginPath();
+      g.moveTo(x, u.bbox.top);
+      g.lineTo(x, u.bbox.top + u.bbox.height);
+      g.stroke();
+      g.restore();
+    };
+    const opts = {
+      width: Math.max(this.container.clientWidth, 100),
+      height: Math.max(this.container.clientHeight - 30, 60),
+      legend: { show: true, live: true },
+      cursor: { drag: { x: true, y: false } },
+      scales: { x: { time: false }, y: this.log ? { distr: 3 } : { auto: true } },
+      axes: [
+        { label: this.xLabel, labelSize: 14, size: 32, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"' },
+        { label: this.yLabel, labelSize: 16, size: 52, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"' },
+      ],
+      series: [{ label: 't', value: (u, v) => (v === null || v === undefined ? '–' : v.toFixed(1)) }, ...this.seriesSpec.map((s) => ({
+        label: s.label, stroke: s.stroke, width: s.width || 1.3, dash: s.dash, points: { show: false },
+        value: (u, v) => (v === null || v === undefined ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4)),
+      }))],
+      hooks: { draw: [marker] },
+    };
+    this.plot?.destroy();
+    this.container.replaceChildren();
+    this.plot = new uPlot(opts, this.shownData(), this.container);
+    this.fitSize();
+  }
+
+  shownData() {
+    if (!this.log) return this.data;
+    return this.data.map((column, k) => (k === 0 ? column : column.map((v) => (v > 0 ? v : null))));
+  }
+
+  fitSize() {
+    if (!this.plot) return;
+    const legend = this.container.querySelector('.u-legend');
+    const legendHeight = legend ? legend.offsetHeight : 0;
+    const width = Math.max(this.container.clientWidth, 100);
+    const height = Math.max(this.container.clientHeight - legendHeight - 2, 60);
+    if (width !== this.plot.width || height !== this.plot.height) this.plot.setSize({ width, height });
+  }
+
+  setSeries(series) {
+    this.seriesSpec = series;
+    this.data = [[], ...series.map(() => [])];
+    this.create();
+  }
+
+  setLog(log) {
+    this.log = log;
+    this.create();
+  }
+
+  setData(data) {
+    this.data = data;
+    // Keep the user's zoom while data grows only if they zoomed; otherwise rescale to all.
+    this.plot.setData(this.shownData(), true);
+    this.fitSize();
+  }
+
+  setMarker(t) {
+    this.marker = t;
+    this.plot.redraw(false, false);
+  }
+}
+
+// The three plots under the scene, fed from one RunData.
+export class RunPlots {
+  constructor() {
+    this.error = new TimePlot(document.getElementById('plot-error'), { series: [], yLabel: '‖e‖ [–]' });
+    this.uce = new TimePlot(document.getElementById('plot-uce'), { series: torqueSeries('Uᶜᵉ'), yLabel: 'Uᶜᵉ [N·m]' });
+    this.uci = new TimePlot(document.getElementById('plot-uci'), { series: torqueSeries('Uᶜⁱ'), yLabel: 'Uᶜⁱ [N·m]' });
+    this.robotSelect = document.getElementById('torque-robot');
+    this.data = null;
+    this.lastDraw = 0;
+    this.timer = null;
+    document.getElementById('error-log').addEventListener('change', (e) => {
+      this.error.setLog(e.target.checked);
+      this.redraw();
+    });
+    this.robotSelect.addEventListener('change', () => {
+      if (!this.data) return;
+      this.data.chooseTorqueRobot(Number(this.robotSelect.value));
+      this.redraw();
+    });
+  }
+
+  // A new run: series per follower (up to the RunData's limit) and the robot choice.
+  attach(data) {
+    this.data = data;
+    const series = [{ label: '‖e‖ total', stroke: '#111827', width: 2 }];
+    for (let i = 1; i <= data.errorRobots; i++) series.push({ label: `‖e${subscript(i)}‖`, stroke: robotColor(i, data.robotCount) });
+    this.error.setSeries(series);
+    const chosen = data.robotCount > 1 ? 1 : 0;
+    this.robotSelect.replaceChildren(...Array.from({ length: data.robotCount }, (_, i) => new Option(i === 0 ? '0 (leader)' : String(i), String(i))));
+    this.robotSelect.value = String(chosen);
+    data.chooseTorqueRobot(chosen);
+    this.redraw();
+  }
+
+  // Called on every new frame: redraws at most every REDRAW_MS.
+  changed() {
+    const now = performance.now();
+    if (now - this.lastDraw >= REDRAW_MS) {
+      this.redraw();
+    } else if (!this.timer) {
+      this.timer = setTimeout(() => this.redraw(), REDRAW_MS - (now - this.lastDraw));
+    }
+  }
+
+  redraw() {
+    clearTimeout(this.timer);
+    this.timer = null;
+    this.lastDraw = performance.now();
+    const d = this.data;
+    if (!d) return;
+    this.error.setData([d.t, d.total, ...d.eNorm]);
+    const s = d.torqueSeries(Number(this.robotSelect.value));
+    const empty = d.t.map(() => null);
+    this.uce.setData([d.t, s ? s.uce_r : empty, s ? s.uce_l : empty]);
+    this.uci.setData([d.t, s ? s.uci_r : empty, s ? s.uci_l : empty]);
+  }
+
+  setMarker(t) {
+    for (const p of [this.error, this.uce, this.uci]) p.setMarker(t);
+  }
+}
+
+function torqueSeries(name) {
+  return [
+    { label: `${name} right`, stroke: '#1f5fbf', width: 1.4 },
+    { label: `${name} left`, stroke: '#d92d20', width: 1.4, dash: [6, 3] },
+  ];
+}
+
+export function subscript(i) {
+  return String(i).replace(/\d/g, (c) => '₀₁₂₃₄₅₆₇₈₉'[c]);
+}

@@ -1,0 +1,360 @@
+// The scene canvas: region (inner solid, outer dashed, as in the paper's Figs. 3 and 6), the
+// leader's reference path, trails, start positions (hollow dots) and the robots as oriented wheeled
+// triangles. Everything is drawn in a few batched paths, never per-robot DOM, and at most once per
+// animation frame, so a run with 1000 robots stays smooth.
+
+const FEW_ROBOTS = 10;          // up to this many robots each gets its own colour and id label
+const TRAIL_SEGMENTS = 120_000; // segments of trail drawn per frame at most, over all robots
+const PALETTE = ['#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
+export const LEADER_COLOR = '#d62728';
+
+export function robotColor(id, robotCount) {
+  if (id === 0) return LEADER_COLOR;
+  if (robotCount > FEW_ROBOTS) return '#1f77b4';
+  return PALETTE[(id - 1) % PALETTE.length];
+}
+
+export class Scene {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.context = canvas.getContext('2d');
+    this.view = { cx: 0, cy: 0, scale: 20 }; // world point at the canvas centre, pixels per metre
+    this.region = null;      // {enforce, outer: {x, y}, inner: {x, y}}
+    this.robotCount = 0;
+    this.starts = [];        // [[x, y]] initial positions
+    this.leaderPath = null;  // [[x, y]] the leader's reference q0(t), when known
+    this.data = null;        // RunData
+    this.frameIndex = null;  // null: the newest frame; else an index into data.frames
+    this.showTrails = true;
+    this.drawCount = 0;
+    this.scheduled = false;
+    this.installInput();
+    new ResizeObserver(() => this.resize()).observe(canvas);
+    this.resize();
+  }
+
+  setScenario(scenario) {
+    const initial = scenario?.robots?.initial || [];
+    this.robotCount = initial.length;
+    this.starts = initial.map((q) => [q.x || 0, q.y || 0]);
+    this.region = scenario?.region && scenario.region.outer && scenario.region.inner ? scenario.region : null;
+    this.leaderPath = null;
+    this.data = null;
+    this.frameIndex = null;
+    this.fit();
+  }
+
+  setLeaderPath(points) { this.leaderPath = points; this.requestDraw(); }
+  setData(data) { this.data = data; this.frameIndex = null; this.requestDraw(); }
+  showFrame(index) { this.frameIndex = index; this.requestDraw(); }
+
+  currentFrame() {
+    if (!this.data) return null;
+    if (this.frameIndex === null) return this.data.latest;
+    return this.data.frames[this.frameIndex] || null;
+  }
+
+  // Fit the outer region (or the start positions and leader path) into the canvas.
+  fit() {
+    let xs = [];
+    let ys = [];
+    if (this.region) {
+      xs = this.region.outer.x;
+      ys = this.region.outer.y;
+    } else {
+      const pts = [...this.starts, ...(this.leaderPath || [])];
+      if (this.data?.latest) {
+        const p = this.data.latest.pose;
+        for (let i = 0; i < this.robotCount; i++) pts.push([p[3 * i], p[3 * i + 1]]);
+      }
+      xs = pts.map((p) => p[0]);
+      ys = pts.map((p) => p[1]);
+    }
+    if (!xs.length) xs = [-10, 10];
+    if (!ys.length) ys = [-10, 10];
+    const [x0, x1] = [Math.min(...xs), Math.max(...xs)];
+    const [y0, y1] = [Math.min(...ys), Math.max(...ys)];
+    const w = Math.max(x1 - x0, 1);
+    const h = Math.max(y1 - y0, 1);
+    this.view.cx = (x0 + x1) / 2;
+    this.view.cy = (y0 + y1) / 2;
+    this.view.scale = Math.min((this.width - 70) / w, (this.height - 60) / h);
+    this.requestDraw();
+  }
+
+  resize() {
+    const ratio = window.devicePixelRatio || 1;
+    const rect = this.canvas.getBoundingClientRect();
+    this.width = Math.max(rect.width, 10);
+    this.height = Math.max(rect.height, 10);
+    this.canvas.width = Math.round(this.width * ratio);
+    this.canvas.height = Math.round(this.height * ratio);
+    this.ratio = ratio;
+    if (!this.fitted && rect.width > 10) {
+      this.fitted = true;
+      this.fit();
+    }
+    this.requestDraw();
+  }
+
+  installInput() {
+    let drag = null;
+    this.canvas.addEventListener('pointerdown', (e) => {
+      drag = { x: e.clientX, y: e.clientY, cx: this.view.cx, cy: this.view.cy };
+      this.canvas.setPointerCapture(e.pointerId);
+      this.canvas.classList.add('dragging');
+    });
+    this.canvas.addEventListener('pointermove', (e) => {
+      if (!drag) return;
+      this.view.cx = drag.cx - (e.clientX - drag.x) / this.view.scale;
+      this.view.cy = drag.cy + (e.clientY - drag.y) / this.view.scale;
+      this.requestDraw();
+    });
+    const end = () => { drag = null; this.canvas.classList.remove('dragging'); };
+    this.canvas.addEventListener('pointerup', end);
+    this.canvas.addEventListener('pointercancel', end);
+    this.canvas.addEventListener('wheel', (e) => {
+      e.preventDefault();
+      const rect = this.canvas.getBoundingClientRect();
+      const [wx, wy] = this.toWorld(e.clientX - rect.left, e.clientY - rect.top);
+      const factor = Math.exp(-e.deltaY * 0.0015);
+      this.view.scale = Math.min(Math.max(this.view.scale * factor, 0.01), 1e5);
+      // Keep the world point under the cursor where it is.
+      const [sx, sy] = this.toScreen(wx, wy);
+      this.view.cx += (sx - (e.clientX - rect.left)) / this.view.scale;
+      this.view.cy -= (sy - (e.clientY - rect.top)) / this.view.scale;
+      this.requestDraw();
+    }, { passive: false });
+    this.canvas.addEventListener('dblclick', () => this.fit());
+  }
+
+  toScreen(x, y) {
+    return [(x - this.view.cx) * this.view.scale + this.width / 2, this.height / 2 - (y - this.view.cy) * this.view.scale];
+  }
+
+  toWorld(sx, sy) {
+    return [(sx - this.width / 2) / this.view.scale + this.view.cx, this.view.cy - (sy - this.height / 2) / this.view.scale];
+  }
+
+  requestDraw() {
+    if (this.scheduled) return;
+    this.scheduled = true;
+    requestAnimationFrame(() => {
+      this.scheduled = false;
+      this.draw();
+    });
+  }
+
+  draw() {
+    const g = this.context;
+    g.setTransform(this.ratio, 0, 0, this.ratio, 0, 0);
+    g.fillStyle = '#ffffff';
+    g.fillRect(0, 0, this.width, this.height);
+    this.drawGrid(g);
+    const frame = this.currentFrame();
+    this.drawRegion(g, frame ? frame.region_active : 0);
+    this.drawLeaderPath(g);
+    if (this.showTrails) this.drawTrails(g);
+    this.drawStarts(g);
+    if (frame) this.drawRobots(g, frame.pose);
+    this.drawCount += 1;
+  }
+
+  drawGrid(g) {
+    const s = this.view.scale;
+    const target = 80 / s; // about 80 px between grid lines
+    const p = 10 ** Math.floor(Math.log10(target));
+    const step = [1, 2, 5, 10].map((k) => k * p).find((v) => v >= target);
+    const [x0, y1] = this.toWorld(0, 0);
+    const [x1, y0] = this.toWorld(this.width, this.height);
+    g.lineWidth = 1;
+    g.strokeStyle = '#eef0f3';
+    g.fillStyle = '#98a2b3';
+    g.font = '11px "DejaVu Sans", sans-serif';
+    g.beginPath();
+    for (let x = Math.ceil(x0 / step) * step; x <= x1; x += step) {
+      const [sx] = this.toScreen(x, 0);
+      g.moveTo(Math.round(sx) + 0.5, 0);
+      g.lineTo(Math.round(sx) + 0.5, this.height);
+    }
+    for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) {
+      const [, sy] = this.toScreen(0, y);
+      g.moveTo(0, Math.round(sy) + 0.5);
+      g.lineTo(this.width, Math.round(sy) + 0.5);
+    }
+    g.stroke();
+    const label = (v) => (Math.abs(v) < 1e-9 ? '0' : +v.toPrecision(6)).toString();
+    g.textAlign = 'center';
+    g.textBaseline = 'bottom';
+    for (let x = Math.ceil(x0 / step) * step; x <= x1; x += step) {
+      const [sx] = this.toScreen(x, 0);
+      g.fillText(label(x), sx, this.height - 2);
+    }
+    g.textAlign = 'left';
+    g.textBaseline = 'middle';
+    for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) {
+      const [, sy] = this.toScreen(0, y);
+      if (sy > 30 && sy < this.height - 16) g.fillText(label(y), 3, sy);
+    }
+    g.textAlign = 'right';
+    g.textBaseline = 'bottom';
+    g.fillText('x [m]', this.width - 4, this.height - 14);
+    g.textAlign = 'left';
+    g.textBaseline = 'top';
+    g.fillText('y [m]', 3, 30);
+  }
+
+  rect(g, box) {
+    const [ax, ay] = this.toScreen(box.x[0], box.y[1]);
+    const [bx, by] = this.toScreen(box.x[1], box.y[0]);
+    g.strokeRect(ax, ay, bx - ax, by - ay);
+  }
+
+  drawRegion(g, active) {
+    if (!this.region) return;
+    g.save();
+    g.lineWidth = 1.5;
+    g.strokeStyle = '#344054';
+    g.setLineDash([8, 5]);
+    this.rect(g, this.region.outer);
+    g.setLineDash([]);
+    g.lineWidth = active ? 2.5 : 1.5;
+    g.strokeStyle = active ? '#f79009' : '#344054';
+    this.rect(g, this.region.inner);
+    g.restore();
+  }
+
+  drawLeaderPath(g) {
+    if (!this.leaderPath || this.leaderPath.length < 2) return;
+    g.save();
+    g.strokeStyle = 'rgba(214, 39, 40, 0.35)';
+    g.lineWidth = 3;
+    g.beginPath();
+    this.leaderPath.forEach(([x, y], k) => {
+      const [sx, sy] = this.toScreen(x, y);
+      if (k === 0) g.moveTo(sx, sy); else g.lineTo(sx, sy);
+    });
+    g.stroke();
+    g.restore();
+  }
+
+  // Trails up to the shown frame: one path per robot when there are few, else one path for all.
+  drawTrails(g) {
+    const data = this.data;
+    if (!data || !data.frames.length) return;
+    const n1 = this.robotCount;
+    let last = this.frameIndex === null ? data.frames.length - 1 : this.frameIndex;
+    const perRobot = Math.max(20, Math.floor(TRAIL_SEGMENTS / Math.max(n1, 1)));
+    const first = Math.max(0, last - perRobot);
+    const extra = this.frameIndex === null && data.latest !== data.frames[last] ? data.latest : null;
+    const trace = (i) => {
+      for (let k = first; k <= last; k++) {
+        const p = data.frames[k].pose;
+        const [sx, sy] = this.toScreen(p[3 * i], p[3 * i + 1]);
+        if (k === first) g.moveTo(sx, sy); else g.lineTo(sx, sy);
+      }
+      if (extra) {
+        const [sx, sy] = this.toScreen(extra.pose[3 * i], extra.pose[3 * i + 1]);
+        g.lineTo(sx, sy);
+      }
+    };
+    g.save();
+    g.lineWidth = n1 > FEW_ROBOTS ? 0.7 : 1.2;
+    g.lineJoin = 'round';
+    if (n1 <= FEW_ROBOTS) {
+      for (let i = 0; i < n1; i++) {
+        g.strokeStyle = robotColor(i, n1);
+        g.globalAlpha = 0.75;
+        g.beginPath();
+        trace(i);
+        g.stroke();
+      }
+    } else {
+      g.globalAlpha = 0.35;
+      g.strokeStyle = robotColor(1, n1);
+      g.beginPath();
+      for (let i = 1; i < n1; i++) trace(i);
+      g.stroke();
+      g.globalAlpha = 0.8;
+      g.strokeStyle = LEADER_COLOR;
+      g.beginPath();
+      trace(0);
+      g.stroke();
+    }
+    g.restore();
+  }
+
+  drawStarts(g) {
+    if (this.robotCount > 200) return;
+    g.save();
+    g.lineWidth = 1.2;
+    for (let i = 0; i < this.starts.length; i++) {
+      const [sx, sy] = this.toScreen(...this.starts[i]);
+      g.strokeStyle = robotColor(i, this.robotCount);
+      g.beginPath();
+      g.arc(sx, sy, 4, 0, 2 * Math.PI);
+      g.stroke();
+    }
+    g.restore();
+  }
+
+  drawRobots(g, pose) {
+    const n1 = this.robotCount;
+    const size = Math.min(Math.max(0.45 * this.view.scale, n1 > 200 ? 3.5 : 6), 26);
+    const wheels = size >= 8;
+    const paths = new Map(); // colour -> Path2D of bodies
+    const wheelPath = new Path2D();
+    for (let i = 0; i < n1; i++) {
+      const [sx, sy] = this.toScreen(pose[3 * i], pose[3 * i + 1]);
+      if (sx < -size || sy < -size || sx > this.width + size || sy > this.height + size) continue;
+      const c = Math.cos(pose[3 * i + 2]);
+      const s = -Math.sin(pose[3 * i + 2]); // screen y points down
+      const at = (fx, fy) => [sx + fx * c - fy * s, sy + fx * s + fy * c];
+      const color = robotColor(i, n1);
+      let path = paths.get(color);
+      if (!path) paths.set(color, (path = new Path2D()));
+      const tip = at(size, 0);
+      const left = at(-0.6 * size, 0.55 * size);
+      const right = at(-0.6 * size, -0.55 * size);
+      path.moveTo(...tip);
+      path.lineTo(...left);
+      path.lineTo(...right);
+      path.closePath();
+      if (wheels) {
+        for (const side of [0.62, -0.62]) {
+          wheelPath.moveTo(...at(-0.35 * size, side * size));
+          wheelPath.lineTo(...at(0.25 * size, side * size));
+        }
+      }
+    }
+    g.save();
+    if (wheels) {
+      g.strokeStyle = '#1d2430';
+      g.lineWidth = Math.max(2, size * 0.18);
+      g.lineCap = 'round';
+      g.stroke(wheelPath);
+    }
+    g.lineWidth = 1;
+    g.strokeStyle = '#ffffff';
+    for (const [color, path] of paths) {
+      g.fillStyle = color;
+      g.fill(path);
+      if (n1 <= 200) g.stroke(path);
+    }
+    if (n1 <= FEW_ROBOTS * 5) {
+      g.font = 'bold 11px "DejaVu Sans", sans-serif';
+      g.textAlign = 'left';
+      g.textBaseline = 'bottom';
+      g.lineWidth = 3;
+      g.strokeStyle = 'rgba(255,255,255,0.9)';
+      for (let i = 0; i < n1; i++) {
+        const [sx, sy] = this.toScreen(pose[3 * i], pose[3 * i + 1]);
+        const text = i === 0 ? 'L' : String(i);
+        g.fillStyle = robotColor(i, n1);
+        g.strokeText(text, sx + size * 0.7, sy - size * 0.5);
+        g.fillText(text, sx + size * 0.7, sy - size * 0.5);
+      }
+    }
+    g.restore();
+  }
+}

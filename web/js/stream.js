@@ -1,0 +1,62 @@
+// WebSocket client of /api/runs/ID/stream (DESIGN §4, §5): hello, frame, status, end, error from
+// the server; pause, resume, step, speed, set, stop from us. Frames are handed on as they come;
+// the scene draws only the newest one per animation frame.
+
+export class RunStream {
+  constructor(runId, handlers, fps = 30) {
+    this.runId = runId;
+    this.handlers = handlers;
+    this.ended = false;
+    this.closedByUs = false;
+    const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
+    this.socket = new WebSocket(`${scheme}://${location.host}/api/runs/${runId}/stream?fps=${fps}`);
+    this.socket.addEventListener('message', (event) => this.onMessage(event));
+    this.socket.addEventListener('close', (event) => this.onClose(event));
+    this.socket.addEventListener('error', () => {
+      if (!this.closedByUs && !this.ended) this.handlers.onError?.({ message: `stream of run ${runId}: connection error` });
+    });
+    this.pending = [];
+    this.socket.addEventListener('open', () => {
+      for (const m of this.pending) this.socket.send(m);
+      this.pending = [];
+    });
+  }
+
+  onMessage(event) {
+    let message;
+    try {
+      message = JSON.parse(event.data);
+    } catch {
+      this.handlers.onError?.({ message: `stream sent something that is not JSON: ${String(event.data).slice(0, 120)}` });
+      return;
+    }
+    switch (message.type) {
+      case 'hello': this.handlers.onHello?.(message); break;
+      case 'frame': this.handlers.onFrame?.(message); break;
+      case 'status': this.handlers.onStatus?.(message); break;
+      case 'end': this.ended = true; this.handlers.onEnd?.(message); break;
+      case 'error': this.handlers.onError?.(message.error && typeof message.error === 'object' ? message.error : message); break;
+      default: this.handlers.onError?.({ message: `stream sent an unknown message type '${message.type}'` });
+    }
+  }
+
+  onClose(event) {
+    if (!this.closedByUs && !this.ended && event.code !== 1000) {
+      this.handlers.onError?.({ message: `stream of run ${this.runId} closed (code ${event.code}${event.reason ? `: ${event.reason}` : ''})` });
+    }
+    this.handlers.onClose?.(event);
+  }
+
+  send(command) {
+    const text = JSON.stringify(command);
+    if (this.socket.readyState === WebSocket.OPEN) this.socket.send(text);
+    else if (this.socket.readyState === WebSocket.CONNECTING) this.pending.push(text);
+    else return false;
+    return true;
+  }
+
+  close() {
+    this.closedByUs = true;
+    this.socket.close(1000);
+  }
+}
