@@ -5,7 +5,7 @@
 import { api } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunStream } from './stream.js';
-import { RunData } from './run-data.js';
+import { RunData, robotCount } from './run-data.js';
 import { Scene, robotColor, LEADER_COLOR } from './scene.js';
 import { RunPlots } from './plots.js';
 import { ScenarioPanel } from './scenario-panel.js';
@@ -36,7 +36,7 @@ const panel = new ScenarioPanel({
   onScenario: (scenario, diagnostics, editorValue) => {
     state.scenario = scenario;
     state.editorValue = editorValue;
-    if (state.mode === 'idle') showScenario(scenario);
+    if (scenario && state.mode === 'idle') showScenario(scenario);
     refreshControls();
   },
 });
@@ -71,7 +71,7 @@ function showScenario(scenario) {
 }
 
 function renderLegend(scenario) {
-  const n1 = scenario?.robots?.initial?.length || 0;
+  const n1 = robotCount(scenario);
   const legend = document.getElementById('scene-legend');
   const items = [`<span><i style="border-color:${LEADER_COLOR}"></i>leader (L)</span>`];
   if (n1 <= 10) for (let i = 1; i < n1; i++) items.push(`<span><i style="border-color:${robotColor(i, n1)}"></i>${i}</span>`);
@@ -152,7 +152,7 @@ function watchLive(id, scenario) {
   leaveRun();
   state.mode = 'live';
   state.run = { id, scenario, status: 'running', tEnd: scenario.sim?.t_end };
-  attachData(scenario, new RunData(scenario.robots.initial.length));
+  attachData(scenario, new RunData(Math.max(robotCount(scenario), 1)));
   controls.setScrubber({ count: 0, index: 0, enabled: false });
   history.setCurrent(id);
   refreshControls();
@@ -308,7 +308,7 @@ async function openRun(id) {
     watchLive(id, run.scenario);
     return;
   }
-  const n1 = run.scenario?.robots?.initial?.length || 0;
+  const n1 = robotCount(run.scenario) || run.robots || 0;
   const frames = run.summary?.frames || 0;
   const stride = frames && n1 ? Math.max(1, Math.ceil((frames * n1) / REPLAY_ROW_BUDGET)) : 1;
   let samples;

@@ -72,7 +72,7 @@ export class Controls {
     this.el.pause.disabled = !playable;
     this.el.pause.textContent = paused ? (mode === 'replay' ? '▶ Play' : '▶ Resume') : '❚❚ Pause';
     this.el.step.disabled = !playable || !paused;
-    this.el.speed.disabled = !playable;
+    this.el.speed.disabled = false; // chosen before a run too: it is sent once the stream says hello
     this.el.stop.disabled = !busy;
     for (const [key, { input }] of this.sliders) input.disabled = mode !== 'live' || (key.startsWith('gamma') && !regionEnforced);
   }

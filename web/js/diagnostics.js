@@ -70,7 +70,8 @@ export function renderDiagnostics(container, diag) {
   if ('initial_inside_region' in diag && diag.initial_inside_region !== null) {
     row('Starts inside region', yesNo(diag.initial_inside_region));
   }
-  container.append(dl);
+  if (dl.children.length) container.append(dl);
+  else container.replaceChildren();
   for (const w of diag.warnings || []) {
     const text = typeof w === 'string' ? w : `${w.path ? `${w.path}: ` : ''}${w.message}`;
     container.append(el('p', 'hint', `⚠ ${text}`));

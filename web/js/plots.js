@@ -85,6 +85,7 @@ export class TimePlot {
 
   setData(data) {
     this.data = data;
+    this.container.parentElement?.classList.toggle('has-data', data[0].length > 0);
     // Keep the user's zoom while data grows only if they zoomed; otherwise rescale to all.
     this.plot.setData(this.shownData(), true);
     this.fitSize();
@@ -99,7 +100,7 @@ export class TimePlot {
 // The three plots under the scene, fed from one RunData.
 export class RunPlots {
   constructor() {
-    this.error = new TimePlot(document.getElementById('plot-error'), { series: [], yLabel: '‖e‖ [–]' });
+    this.error = new TimePlot(document.getElementById('plot-error'), { series: [], yLabel: '‖e‖' });
     this.uce = new TimePlot(document.getElementById('plot-uce'), { series: torqueSeries('Uᶜᵉ'), yLabel: 'Uᶜᵉ [N·m]' });
     this.uci = new TimePlot(document.getElementById('plot-uci'), { series: torqueSeries('Uᶜⁱ'), yLabel: 'Uᶜⁱ [N·m]' });
     this.robotSelect = document.getElementById('torque-robot');

@@ -122,3 +122,11 @@ export class RunData {
     return data;
   }
 }
+
+// n + 1 robots of a scenario, whether `robots.initial` is a list or a generator (README-generators).
+export function robotCount(scenario) {
+  const initial = scenario?.robots?.initial;
+  if (Array.isArray(initial)) return initial.length;
+  const followers = Number(initial?.generator?.followers);
+  return Number.isFinite(followers) && followers > 0 ? followers + 1 : 0;
+}

@@ -13,13 +13,16 @@ export class ScenarioPanel {
     this.select = document.getElementById('preset-select');
     this.validation = document.getElementById('validation');
     this.diagnosticsView = document.getElementById('diagnostics');
-    this.onScenario = onScenario; // (scenario object, diagnostics) after a successful validation
+    this.onScenario = onScenario; // (scenario or null when invalid, diagnostics, editor value)
     this.editor = new JsonEditor(document.getElementById('editor'), () => this.scheduleValidate());
     this.presets = [];
     this.diagnostics = null;
     this.validSeq = 0;
     this.select.addEventListener('change', () => this.loadPreset(this.select.value));
-    document.getElementById('validate-button').addEventListener('click', () => this.validate());
+    document.getElementById('validate-button').addEventListener('click', async () => {
+      await this.validate();
+      this.revealFirstError();
+    });
   }
 
   async loadPresets() {
@@ -92,6 +95,7 @@ export class ScenarioPanel {
     } catch (error) {
       const line = lineOfSyntaxError(text, error);
       this.showErrors(text, [{ path: null, message: `not valid JSON: ${error.message}`, line }]);
+      this.onScenario(null, null, null);
       return null;
     }
     let diag;
@@ -109,8 +113,13 @@ export class ScenarioPanel {
     const errors = (diag.errors || []).map((e) => ({ ...e, line: value.kind === 'sweep' ? null : lineOfPointer(text, e.path, this.pointers(text)) }));
     this.showErrors(text, errors, diag.warnings || [], diag.valid);
     renderDiagnostics(this.diagnosticsView, diag);
-    if (diag.valid) this.onScenario(scenario, diag, value);
+    this.onScenario(diag.valid ? scenario : null, diag, value);
     return diag;
+  }
+
+  revealFirstError() {
+    const first = [...this.editor.badLines].sort((a, b) => a - b)[0];
+    if (first) this.editor.revealLine(first);
   }
 
   pointers(text) {

@@ -3,8 +3,10 @@
 // triangles. Everything is drawn in a few batched paths, never per-robot DOM, and at most once per
 // animation frame, so a run with 1000 robots stays smooth.
 
+import { robotCount } from './run-data.js';
+
 const FEW_ROBOTS = 10;          // up to this many robots each gets its own colour and id label
-const TRAIL_SEGMENTS = 120_000; // segments of trail drawn per frame at most, over all robots
+const TRAIL_SEGMENTS = 50_000;  // segments of trail drawn per frame at most, over all robots
 const PALETTE = ['#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
 export const LEADER_COLOR = '#d62728';
 
@@ -34,9 +36,9 @@ export class Scene {
   }
 
   setScenario(scenario) {
-    const initial = scenario?.robots?.initial || [];
-    this.robotCount = initial.length;
-    this.starts = initial.map((q) => [q.x || 0, q.y || 0]);
+    const initial = scenario?.robots?.initial;
+    this.robotCount = robotCount(scenario);
+    this.starts = Array.isArray(initial) ? initial.map((q) => [q.x || 0, q.y || 0]) : [];
     this.region = scenario?.region && scenario.region.outer && scenario.region.inner ? scenario.region : null;
     this.leaderPath = null;
     this.data = null;
@@ -247,16 +249,21 @@ export class Scene {
     const perRobot = Math.max(20, Math.floor(TRAIL_SEGMENTS / Math.max(n1, 1)));
     const first = Math.max(0, last - perRobot);
     const extra = this.frameIndex === null && data.latest !== data.frames[last] ? data.latest : null;
+    // World to screen inlined: this loop runs up to TRAIL_SEGMENTS times per frame.
+    const { cx, cy, scale } = this.view;
+    const ox = this.width / 2 - cx * scale;
+    const oy = this.height / 2 + cy * scale;
+    const frames = data.frames;
     const trace = (i) => {
-      for (let k = first; k <= last; k++) {
-        const p = data.frames[k].pose;
-        const [sx, sy] = this.toScreen(p[3 * i], p[3 * i + 1]);
-        if (k === first) g.moveTo(sx, sy); else g.lineTo(sx, sy);
+      const ix = 3 * i;
+      const iy = ix + 1;
+      let p = frames[first].pose;
+      g.moveTo(p[ix] * scale + ox, oy - p[iy] * scale);
+      for (let k = first + 1; k <= last; k++) {
+        p = frames[k].pose;
+        g.lineTo(p[ix] * scale + ox, oy - p[iy] * scale);
       }
-      if (extra) {
-        const [sx, sy] = this.toScreen(extra.pose[3 * i], extra.pose[3 * i + 1]);
-        g.lineTo(sx, sy);
-      }
+      if (extra) g.lineTo(extra.pose[ix] * scale + ox, oy - extra.pose[iy] * scale);
     };
     g.save();
     g.lineWidth = n1 > FEW_ROBOTS ? 0.7 : 1.2;
@@ -304,26 +311,28 @@ export class Scene {
     const wheels = size >= 8;
     const paths = new Map(); // colour -> Path2D of bodies
     const wheelPath = new Path2D();
+    const { cx, cy, scale } = this.view;
+    const ox = this.width / 2 - cx * scale;
+    const oy = this.height / 2 + cy * scale;
     for (let i = 0; i < n1; i++) {
-      const [sx, sy] = this.toScreen(pose[3 * i], pose[3 * i + 1]);
+      const sx = pose[3 * i] * scale + ox;
+      const sy = oy - pose[3 * i + 1] * scale;
       if (sx < -size || sy < -size || sx > this.width + size || sy > this.height + size) continue;
       const c = Math.cos(pose[3 * i + 2]);
       const s = -Math.sin(pose[3 * i + 2]); // screen y points down
-      const at = (fx, fy) => [sx + fx * c - fy * s, sy + fx * s + fy * c];
       const color = robotColor(i, n1);
       let path = paths.get(color);
       if (!path) paths.set(color, (path = new Path2D()));
-      const tip = at(size, 0);
-      const left = at(-0.6 * size, 0.55 * size);
-      const right = at(-0.6 * size, -0.55 * size);
-      path.moveTo(...tip);
-      path.lineTo(...left);
-      path.lineTo(...right);
+      // Body frame (forward f, left l) to screen: (sx + f c − l s, sy + f s + l c).
+      path.moveTo(sx + size * c, sy + size * s);
+      path.lineTo(sx - 0.6 * size * c - 0.55 * size * s, sy - 0.6 * size * s + 0.55 * size * c);
+      path.lineTo(sx - 0.6 * size * c + 0.55 * size * s, sy - 0.6 * size * s - 0.55 * size * c);
       path.closePath();
       if (wheels) {
         for (const side of [0.62, -0.62]) {
-          wheelPath.moveTo(...at(-0.35 * size, side * size));
-          wheelPath.lineTo(...at(0.25 * size, side * size));
+          const l = side * size;
+          wheelPath.moveTo(sx - 0.35 * size * c - l * s, sy - 0.35 * size * s + l * c);
+          wheelPath.lineTo(sx + 0.25 * size * c - l * s, sy + 0.25 * size * s + l * c);
         }
       }
     }

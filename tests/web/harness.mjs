@@ -1,0 +1,107 @@
+// Shared set-up of the browser tests: the real `guk serve` on an ephemeral port with a fresh
+// database and the repository's web/ as its root, and Debian's chromium driven by playwright-core.
+
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { createRequire } from 'node:module';
+
+export const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const require = createRequire(path.join(repo, 'web', 'package.json'));
+const { chromium } = require('playwright-core');
+
+export const screenshotDir = process.env.GUK_SCREENSHOT_DIR || path.join(repo, 'build', 'screenshots');
+export const CSV_HEADER = 't,robot,x,y,theta,vx,vy,omega,ex,ey,etheta,e_norm,uce_r,uce_l,uci_r,uci_l,region_active';
+
+const CHROMIUM_FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+// Starts `guk serve --port 0` and resolves with {url, stop} once it has printed where it listens.
+export async function startServer() {
+  const binary = path.resolve(repo, process.env.GUK_BINARY || 'build/server/guk');
+  if (!fs.existsSync(binary)) throw new Error(`no guk binary at ${binary} (set GUK_BINARY)`);
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'guk-web-test-'));
+  const child = spawn(binary, ['serve', '--host', '127.0.0.1', '--port', '0', '--db', path.join(dir, 'guk.db'), '--web', path.join(repo, 'web')],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+  let output = '';
+  const url = await new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`guk serve printed no URL within 20 s:\n${output}`)), 20_000);
+    const look = (chunk) => {
+      output += chunk;
+      const m = /(http:\/\/(?:127\.0\.0\.1|localhost|\[::1\]):\d+)/.exec(output);
+      if (m) {
+        clearTimeout(timer);
+        resolve(`${m[1]}/`);
+      }
+    };
+    child.stdout.on('data', look);
+    child.stderr.on('data', look);
+    child.on('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`guk serve exited with ${code}:\n${output}`));
+    });
+  });
+  child.removeAllListeners('exit');
+  const stop = async () => {
+    if (child.exitCode !== null) return;
+    child.kill('SIGTERM');
+    await new Promise((resolve) => {
+      const timer = setTimeout(() => { child.kill('SIGKILL'); resolve(); }, 5000);
+      child.on('exit', () => { clearTimeout(timer); resolve(); });
+    });
+    fs.rmSync(dir, { recursive: true, force: true });
+  };
+  return { url, stop, output: () => output };
+}
+
+export async function launchBrowser() {
+  return chromium.launch({ executablePath: process.env.GUK_CHROMIUM || '/usr/bin/chromium', args: CHROMIUM_FLAGS });
+}
+
+// A page that records every console error and uncaught exception.
+export async function openPage(browser, url, viewport = { width: 1440, height: 900 }) {
+  const context = await browser.newContext({ viewport, acceptDownloads: true });
+  const page = await context.newPage();
+  const consoleErrors = [];
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(`uncaught: ${e.message}`));
+  await page.goto(url);
+  // Ready: presets listed, the default scenario validated and its diagnostics shown.
+  await page.waitForSelector('#diagnostics dl', { timeout: 20_000 });
+  return { page, context, consoleErrors };
+}
+
+export async function screenshot(page, name) {
+  fs.mkdirSync(screenshotDir, { recursive: true });
+  const file = path.join(screenshotDir, `${name}.png`);
+  await page.screenshot({ path: file });
+  return file;
+}
+
+export async function api(url, method, route, body) {
+  const response = await fetch(new URL(route, url), {
+    method, headers: body ? { 'Content-Type': 'application/json' } : {}, body: body ? JSON.stringify(body) : undefined,
+  });
+  const text = await response.text();
+  let data = text;
+  try { data = JSON.parse(text); } catch { /* CSV or empty */ }
+  if (!response.ok) throw new Error(`${method} ${route}: ${response.status} ${text}`);
+  return data;
+}
+
+// Polls fn until it returns a truthy value.
+export async function until(fn, what, timeout = 20_000, every = 100) {
+  const end = Date.now() + timeout;
+  for (;;) {
+    const value = await fn();
+    if (value) return value;
+    if (Date.now() > end) throw new Error(`timed out waiting for ${what}`);
+    await new Promise((r) => setTimeout(r, every));
+  }
+}
+
+export function loadPreset(name) {
+  return JSON.parse(fs.readFileSync(path.join(repo, 'engine', 'presets', `${name}.json`), 'utf8'));
+}

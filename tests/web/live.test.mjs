@@ -1,0 +1,101 @@
+// A live run as a user steers it: the Fig. 6 preset runs live, frames arrive and the canvas
+// changes, pause stops time, a slider's `set` reaches the server (it is in the run's events), stop.
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { startServer, launchBrowser, openPage, screenshot, until, api } from './harness.mjs';
+
+let server;
+let browser;
+
+before(async () => {
+  server = await startServer();
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+const canvasDigest = (page) => page.evaluate(async () => {
+  const blob = await new Promise((resolve) => document.getElementById('scene').toBlob(resolve));
+  const bytes = new Uint8Array(await blob.arrayBuffer());
+  const digest = await crypto.subtle.digest('SHA-256', bytes);
+  return Array.from(new Uint8Array(digest), (b) => b.toString(16).padStart(2, '0')).join('');
+});
+const latestT = (page) => page.evaluate(() => window.guk.state.data?.latest?.t ?? null);
+const runStatus = (page) => page.evaluate(() => window.guk.state.run?.status ?? null);
+
+test('a live run: frames arrive, the canvas changes, pause stops time, set reaches the server', async (t) => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  await page.selectOption('#preset-select', 'paper-fig6');
+  await until(async () => !(await page.isDisabled('#run-live')), 'the run button');
+  await page.selectOption('#speed', '5');
+  await page.click('#run-live');
+  const runId = await until(() => page.evaluate(() => window.guk.state.run?.id), 'a run id');
+
+  await t.test('frames arrive over the stream', async () => {
+    await until(() => page.evaluate(() => window.guk.framesReceived > 10), 'ten frames', 20_000);
+    assert.ok((await latestT(page)) > 0);
+    await until(async () => /t = \d/.test(await page.textContent('#hud-time')), 'the time in the HUD');
+  });
+
+  await t.test('the canvas pixels change between frames', async () => {
+    const before = await canvasDigest(page);
+    const t0 = await latestT(page);
+    await until(async () => (await latestT(page)) > t0 + 0.5, 'time to move on');
+    await page.waitForTimeout(100);
+    const afterDigest = await canvasDigest(page);
+    assert.notEqual(afterDigest, before);
+    await screenshot(page, 'live-running');
+  });
+
+  await t.test('pause stops time', async () => {
+    await page.click('#pause');
+    await until(async () => (await runStatus(page)) === 'paused', 'the paused status');
+    await page.waitForTimeout(400); // a frame already on its way may still land
+    const t0 = await latestT(page);
+    await page.waitForTimeout(1500);
+    assert.equal(await latestT(page), t0, 'time stood still while paused');
+    assert.equal((await api(server.url, 'GET', `/api/runs/${runId}`)).status, 'paused');
+    assert.match(await page.textContent('#pause'), /Resume/);
+    await screenshot(page, 'live-paused');
+  });
+
+  await t.test('step advances one frame while paused', async () => {
+    const t0 = await latestT(page);
+    await page.click('#step');
+    await until(async () => (await latestT(page)) > t0, 'the stepped frame');
+  });
+
+  await t.test('an α slider set reaches the server and is stored as an event', async () => {
+    await page.click('#pause'); // resume
+    await until(async () => (await runStatus(page)) === 'running', 'the running status');
+    await page.$eval('#gain-alpha', (input) => {
+      input.value = '7.5';
+      input.dispatchEvent(new Event('input'));
+      input.dispatchEvent(new Event('change'));
+    });
+    const events = await until(async () => {
+      const list = await api(server.url, 'GET', `/api/runs/${runId}/events`);
+      const all = Array.isArray(list) ? list : list.events;
+      return all.find((e) => e.cmd === 'set' && e.params && e.params.alpha === 7.5) ? all : null;
+    }, 'the set event');
+    const set = events.find((e) => e.cmd === 'set');
+    assert.ok(set.t > 0, `event time ${set.t}`);
+    await screenshot(page, 'live-after-set');
+  });
+
+  await t.test('stop ends the run', async () => {
+    await page.click('#stop');
+    await until(async () => ['cancelled', 'completed'].includes(await runStatus(page)), 'the run to end', 20_000);
+    const run = await api(server.url, 'GET', `/api/runs/${runId}`);
+    assert.equal(run.status, 'cancelled');
+    await until(async () => !(await page.isDisabled('#scrubber')), 'the scrubber of the ended run');
+    await screenshot(page, 'live-stopped');
+  });
+
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});

@@ -1,0 +1,122 @@
+// The page as a user first meets it: it loads cleanly on both screen sizes, a broken scenario shows
+// its error at the field it names, and the scene draws 1000 robots within a frame's budget.
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { startServer, launchBrowser, openPage, screenshot, until } from './harness.mjs';
+
+let server;
+let browser;
+
+before(async () => {
+  server = await startServer();
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+test('page loads with no console error, presets and diagnostics shown (1440×900)', async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const presets = await page.$$eval('#preset-select option', (o) => o.map((x) => x.value));
+  assert.ok(presets.includes('paper-fig6') && presets.includes('paper-fig3') && presets.includes('paper-fig9'), `presets: ${presets}`);
+  assert.match(await page.textContent('#validation'), /valid/);
+  assert.match(await page.textContent('#diagnostics'), /Spanning tree\s*yes/);
+  assert.match(await page.textContent('#diagnostics'), /Theorem 1\s*satisfied/);
+  assert.match(await page.textContent('#server-status'), /ok/);
+  assert.equal(await page.$$eval('.error-banner', (b) => b.length), 0, 'no error banner');
+  await screenshot(page, 'page-loaded-1440x900');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
+
+test('layout fits a 1280×720 laptop screen without page scroll', async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url, { width: 1280, height: 720 });
+  const box = await page.evaluate(() => {
+    const r = (id) => document.getElementById(id).getBoundingClientRect();
+    return {
+      scrollH: document.documentElement.scrollHeight, scrollW: document.documentElement.scrollWidth,
+      scene: r('scene'), plot: r('plot-uci'), stop: r('stop'), scrubber: r('scrubber'),
+    };
+  });
+  assert.ok(box.scrollH <= 720 && box.scrollW <= 1280, `page scrolls: ${box.scrollW}×${box.scrollH}`);
+  assert.ok(box.scene.width > 500 && box.scene.height > 250, `scene ${box.scene.width}×${box.scene.height}`);
+  assert.ok(box.plot.bottom <= 720 && box.plot.right <= 1280 && box.plot.height > 100, 'plots on screen');
+  assert.ok(box.stop.right <= 1280 && box.scrubber.width > 100, 'controls on screen');
+  await screenshot(page, 'page-loaded-1280x720');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
+
+test('a broken scenario shows its error at the field it names', async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const text = await page.inputValue('#scenario-text');
+  const scenario = JSON.parse(text);
+  scenario.topology.edges[3].weight = -1;
+  const { formatJson } = await import('../../web/js/json-format.js');
+  const broken = formatJson(scenario);
+  await page.fill('#scenario-text', broken);
+  await page.waitForSelector('.validation-error', { timeout: 10_000 });
+  const message = await page.textContent('.validation-error');
+  assert.match(message, /\/topology\/edges\/3\/weight/);
+  // The highlighted line is the one holding edge 3 (the pointer's field).
+  const lines = broken.split('\n');
+  const edgeLines = lines.map((l, k) => [l, k + 1]).filter(([l]) => /"from": \d+, "to": \d+, "weight"/.test(l));
+  const expected = edgeLines[3][1];
+  const marked = await page.$$eval('.editor-highlights div', (d) => d.map((x) => Number(x.dataset.line)));
+  assert.deepEqual(marked, [expected]);
+  assert.equal(await page.textContent('.editor-gutter .bad'), String(expected));
+  assert.match(message, new RegExp(`line ${expected}`));
+  assert.ok(await page.isDisabled('#run-live'), 'an invalid scenario cannot be run');
+  await page.click('.validation-error');
+  await screenshot(page, 'scenario-error-at-field');
+
+  // Text that is not JSON names its line too.
+  await page.fill('#scenario-text', '{\n  "version": 1,\n  "name": "x",,\n}');
+  await until(async () => /not valid JSON/.test(await page.textContent('#validation')), 'the JSON syntax error');
+  assert.deepEqual(await page.$$eval('.editor-highlights div', (d) => d.map((x) => Number(x.dataset.line))), [3]);
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
+
+test('the scene draws 1000 robots with trails within a 60 fps frame budget', async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const result = await page.evaluate(async () => {
+    const { RunData } = await import('/js/run-data.js');
+    const n1 = 1001;
+    const scenario = {
+      robots: { initial: Array.from({ length: n1 }, (_, i) => ({ x: 20 + 12 * Math.cos(i), y: 12 * Math.sin(i) })) },
+      region: { enforce: true, outer: { x: [-10, 50], y: [-15, 15] }, inner: { x: [-9.5, 49.5], y: [-14.5, 14.5] } },
+    };
+    const data = new RunData(n1);
+    const frameAt = (k) => ({
+      t: k * 0.1,
+      region_active: k % 2,
+      robots: Array.from({ length: n1 }, (_, i) => {
+        const a = i * 0.37 + k * 0.02;
+        return { x: 20 + (5 + (i % 9)) * Math.cos(a), y: (5 + (i % 9)) * Math.sin(a), theta: a + Math.PI / 2, e_norm: 1 / (k + 1), uce: [0, 0], uci: [0, 0] };
+      }),
+    });
+    for (let k = 0; k < 300; k++) data.appendFrame(frameAt(k));
+    const scene = window.guk.scene;
+    scene.setScenario(scenario);
+    scene.setData(data);
+    scene.draw();
+    const times = [];
+    for (let k = 300; k < 340; k++) {
+      data.appendFrame(frameAt(k));
+      const t0 = performance.now();
+      scene.draw();
+      times.push(performance.now() - t0);
+    }
+    times.sort((a, b) => a - b);
+    return { median: times[times.length >> 1], max: times[times.length - 1] };
+  });
+  await screenshot(page, 'scene-1000-robots');
+  // 16.7 ms is one frame at 60 fps; the draw must leave room for the rest of the page.
+  assert.ok(result.median < 12, `median draw ${result.median.toFixed(1)} ms (max ${result.max.toFixed(1)} ms)`);
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
