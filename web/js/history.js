@@ -13,8 +13,12 @@ export function runName(run) {
   return run.scenario?.name || run.scenario_name || run.name || '(unnamed)';
 }
 
+// GET /api/runs lists runs without their scenario, so the gains come from each run's detail,
+// fetched once per finished run (it never changes) and kept here.
+const details = new Map(); // id -> run with scenario
+
 export function runGains(run) {
-  return run.scenario?.gains || run.gains || null;
+  return run.scenario?.gains || run.gains || details.get(run.id)?.scenario?.gains || null;
 }
 
 export function finalTotalError(run) {
@@ -58,6 +62,25 @@ export class History {
     this.runs = Array.isArray(answer) ? answer : answer.runs || [];
     this.total = answer.total ?? this.runs.length;
     this.count.textContent = `(${this.total})`;
+    this.render();
+    this.fetchDetails();
+  }
+
+  async fetchDetails() {
+    const missing = this.runs.filter((r) => !r.scenario && !r.gains && !details.has(r.id)).slice(0, 60);
+    if (!missing.length) return;
+    const queue = [...missing];
+    const worker = async () => {
+      while (queue.length) {
+        const run = queue.shift();
+        try {
+          details.set(run.id, await api.run(run.id));
+        } catch (error) {
+          showError(error, `Loading run #${run.id}`);
+        }
+      }
+    };
+    await Promise.all([worker(), worker(), worker(), worker()]);
     this.render();
   }
 
@@ -140,7 +163,7 @@ export class History {
     const curves = [];
     for (const id of ids) {
       try {
-        const run = this.runs.find((r) => r.id === id) || await api.run(id);
+        const run = details.get(id) || this.runs.find((r) => r.id === id) || await api.run(id);
         const frames = run.summary?.frames;
         const stride = frames ? Math.max(1, Math.ceil(frames / COMPARE_POINTS)) : 1;
         const samples = await api.samples(id, { stride });
