@@ -3,7 +3,26 @@
 
 const WIDTH = 96;
 
+// The order a reader expects (DESIGN §3); the server may hand documents back with sorted keys.
+const KEY_ORDER = ['kind', 'version', 'name', 'title', 'scenario', 'points', 'robots', 'params', 'initial',
+  'topology', 'edges', 'leader', 'generator', 'formation', 'let', 'h', 'gains', 'alpha', 'beta', 'gamma1', 'gamma2', 'region', 'enforce', 'outer',
+  'inner', 'sim', 't_end', 'dt_out', 'control_dt', 'rtol', 'atol', 'actuation', 'mode', 'q', 'from', 'to', 'weight',
+  'x', 'y', 'theta', 'vx', 'vy', 'omega', 'm', 'J', 'd', 'l', 'w'];
+const rank = (key) => {
+  const k = KEY_ORDER.indexOf(key);
+  return k < 0 ? KEY_ORDER.length : k;
+};
+
+// A copy with every object's keys in KEY_ORDER (unknown keys after, in their own order).
+export function ordered(value) {
+  if (Array.isArray(value)) return value.map(ordered);
+  if (value === null || typeof value !== 'object') return value;
+  const keys = Object.keys(value).map((k, i) => [k, i]).sort((a, b) => rank(a[0]) - rank(b[0]) || a[1] - b[1]);
+  return Object.fromEntries(keys.map(([k]) => [k, ordered(value[k])]));
+}
+
 export function formatJson(value, indent = '') {
+  if (indent === '') value = ordered(value);
   const flat = JSON.stringify(value);
   if (value === null || typeof value !== 'object') return flat;
   const simple = Object.values(value).every((v) => v === null || typeof v !== 'object');

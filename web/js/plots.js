@@ -55,6 +55,9 @@ export class TimePlot {
     this.plot?.destroy();
     this.container.replaceChildren();
     this.plot = new uPlot(opts, this.shownData(), this.container);
+    // The legend's height changes with its content (values on hover, wrapping): refit then too.
+    const legend = this.container.querySelector('.u-legend');
+    if (legend) new ResizeObserver(() => this.fitSize()).observe(legend);
     this.fitSize();
   }
 
@@ -89,6 +92,7 @@ export class TimePlot {
     // Keep the user's zoom while data grows only if they zoomed; otherwise rescale to all.
     this.plot.setData(this.shownData(), true);
     this.fitSize();
+    requestAnimationFrame(() => this.fitSize());
   }
 
   setMarker(t) {
