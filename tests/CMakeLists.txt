@@ -35,3 +35,17 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format_clean
            COMMAND ${CLANG_FORMAT} --dry-run --Werror ${formatted_sources})
 endif()
+
+# Browser tests of the dashboard (web/): node's test runner, playwright-core driving Debian's
+# chromium against the real `guk serve` (docker/install-deps.sh installs node, chromium and
+# web/node_modules). Screenshots land in the build folder.
+find_program(NODE node)
+if(NODE)
+  add_test(NAME browser_tests
+           COMMAND ${NODE} --test --test-concurrency=1 ${PROJECT_SOURCE_DIR}/tests/web/)
+  set_tests_properties(browser_tests PROPERTIES
+    ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>;GUK_SCREENSHOT_DIR=${CMAKE_BINARY_DIR}/screenshots"
+    TIMEOUT 600)
+else()
+  message(WARNING "node not found: the browser tests (tests/web) are not registered")
+endif()

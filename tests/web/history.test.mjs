@@ -4,12 +4,14 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { startServer, launchBrowser, openPage, screenshot, until, api, loadPreset, CSV_HEADER } from './harness.mjs';
+import { serveMissing, startServer, launchBrowser, openPage, screenshot, until, api, loadPreset, CSV_HEADER } from './harness.mjs';
 
 let server;
 let browser;
+const skip = serveMissing();
 
 before(async () => {
+  if (skip) return;
   server = await startServer();
   browser = await launchBrowser();
 });
@@ -21,7 +23,7 @@ after(async () => {
 
 const scrubIndex = (page) => page.evaluate(() => Number(document.getElementById('scrubber').value));
 
-test('stored runs replay, are compared and download as CSV', async (t) => {
+test('stored runs replay, are compared and download as CSV', { skip }, async (t) => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   await page.selectOption('#preset-select', 'paper-fig6');
   await until(async () => !(await page.isDisabled('#run-batch')), 'the batch button');
@@ -77,6 +79,18 @@ test('stored runs replay, are compared and download as CSV', async (t) => {
     const text = fs.readFileSync(file, 'utf8');
     assert.equal(text.split('\n')[0], CSV_HEADER);
     assert.equal(text.trim().split('\n').length, 1 + 4701 * 5);
+  });
+
+  await t.test('the Fig. 9 sweep preset runs and its runs are overlaid', async () => {
+    await page.click('.tab[data-tab=scenario]');
+    await page.selectOption('#preset-select', 'paper-fig9');
+    await until(async () => (await page.textContent('#run-batch')) === 'Run sweep' && !(await page.isDisabled('#run-batch')), 'the sweep button');
+    assert.ok(await page.isDisabled('#run-live'), 'a sweep has no live mode');
+    await page.click('#run-batch');
+    await until(() => page.evaluate(() => document.querySelectorAll('#compare-plot .u-legend .u-series').length >= 4), 'the sweep comparison', 60_000);
+    const labels = await page.$$eval('#compare-plot .u-legend .u-series th', (th) => th.map((x) => x.textContent));
+    for (const gains of ['α=2 β=1', 'α=4 β=1', 'α=2 β=4']) assert.ok(labels.some((l) => l.includes(gains)), `no ${gains} in ${labels}`);
+    await screenshot(page, 'sweep-fig9-compare');
   });
 
   assert.deepEqual(consoleErrors, []);

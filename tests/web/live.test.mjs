@@ -3,12 +3,14 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, screenshot, until, api } from './harness.mjs';
+import { serveMissing, startServer, launchBrowser, openPage, screenshot, until, api } from './harness.mjs';
 
 let server;
 let browser;
+const skip = serveMissing();
 
 before(async () => {
+  if (skip) return;
   server = await startServer();
   browser = await launchBrowser();
 });
@@ -27,7 +29,7 @@ const canvasDigest = (page) => page.evaluate(async () => {
 const latestT = (page) => page.evaluate(() => window.guk.state.data?.latest?.t ?? null);
 const runStatus = (page) => page.evaluate(() => window.guk.state.run?.status ?? null);
 
-test('a live run: frames arrive, the canvas changes, pause stops time, set reaches the server', async (t) => {
+test('a live run: frames arrive, the canvas changes, pause stops time, set reaches the server', { skip }, async (t) => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   await page.selectOption('#preset-select', 'paper-fig6');
   await until(async () => !(await page.isDisabled('#run-live')), 'the run button');

@@ -3,12 +3,14 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, screenshot, until } from './harness.mjs';
+import { serveMissing, startServer, launchBrowser, openPage, screenshot, until } from './harness.mjs';
 
 let server;
 let browser;
+const skip = serveMissing();
 
 before(async () => {
+  if (skip) return;
   server = await startServer();
   browser = await launchBrowser();
 });
@@ -18,7 +20,7 @@ after(async () => {
   await server?.stop();
 });
 
-test('page loads with no console error, presets and diagnostics shown (1440×900)', async () => {
+test('page loads with no console error, presets and diagnostics shown (1440×900)', { skip }, async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const presets = await page.$$eval('#preset-select option', (o) => o.map((x) => x.value));
   assert.ok(presets.includes('paper-fig6') && presets.includes('paper-fig3') && presets.includes('paper-fig9'), `presets: ${presets}`);
@@ -32,7 +34,7 @@ test('page loads with no console error, presets and diagnostics shown (1440×900
   await context.close();
 });
 
-test('layout fits a 1280×720 laptop screen without page scroll', async () => {
+test('layout fits a 1280×720 laptop screen without page scroll', { skip }, async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url, { width: 1280, height: 720 });
   const box = await page.evaluate(() => {
     const r = (id) => document.getElementById(id).getBoundingClientRect();
@@ -50,7 +52,7 @@ test('layout fits a 1280×720 laptop screen without page scroll', async () => {
   await context.close();
 });
 
-test('a broken scenario shows its error at the field it names', async () => {
+test('a broken scenario shows its error at the field it names', { skip }, async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const text = await page.inputValue('#scenario-text');
   const scenario = JSON.parse(text);
@@ -81,7 +83,7 @@ test('a broken scenario shows its error at the field it names', async () => {
   await context.close();
 });
 
-test('the scene draws 1000 robots with trails within a 60 fps frame budget', async () => {
+test('the scene draws 1000 robots with trails within a 60 fps frame budget', { skip }, async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const result = await page.evaluate(async () => {
     const { RunData } = await import('/js/run-data.js');

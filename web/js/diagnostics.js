@@ -29,6 +29,14 @@ export function renderDiagnostics(container, diag) {
   container.replaceChildren();
   if (!diag) return;
   container.append(el('h3', null, 'Diagnostics'));
+  // An invalid scenario may come with graph facts that were never computed (no eigenvalues):
+  // showing them as "no spanning tree" or "violated" would be wrong, so say what is missing.
+  const computed = Array.isArray(diag.eigenvalues) && diag.eigenvalues.length > 0;
+  if (diag.valid === false && !computed) {
+    container.append(el('p', 'hint', 'The graph diagnostics appear once the errors above are fixed.'));
+    for (const w of diag.warnings || []) container.append(el('p', 'hint', `⚠ ${typeof w === 'string' ? w : w.message}`));
+    return;
+  }
   const dl = el('dl');
   const row = (label, ...content) => {
     const dd = el('dd');
@@ -40,14 +48,17 @@ export function renderDiagnostics(container, diag) {
     const unreachable = diag.unreachable || [];
     const text = diag.spanning_tree
       ? ' every robot hears the leader through the graph'
-      : ` robot${unreachable.length === 1 ? '' : 's'} ${unreachable.join(', ')} cannot be reached from the leader`;
+      : unreachable.length
+        ? ` robot${unreachable.length === 1 ? '' : 's'} ${unreachable.join(', ')} cannot be reached from the leader`
+        : ' not every robot can be reached from the leader';
     row('Spanning tree', yesNo(diag.spanning_tree), text);
   }
   if (Array.isArray(diag.eigenvalues)) {
     // The leader's row of L̄ is zero: its eigenvalue 0 is left out of the bound (DESIGN §2).
     const list = diag.eigenvalues.map(complex);
     const shown = list.length > 12 ? `${list.slice(0, 12).join(', ')}, … (${list.length} in all)` : list.join(', ');
-    row('Eigenvalues of L̄', el('span', 'num', shown));
+    const zero = diag.eigenvalues.some(([re, im]) => Math.abs(re) < 1e-12 && Math.abs(im || 0) < 1e-12);
+    row('Eigenvalues of L̄', el('span', 'num', shown), zero ? ' (the 0 is the leader\'s row, left out of Theorem 1)' : '');
   }
   if (diag.theorem1) {
     const t = diag.theorem1;
