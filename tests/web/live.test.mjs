@@ -89,6 +89,19 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     await screenshot(page, 'live-after-set');
   });
 
+  await t.test('a viewer joining late gets the frames so far, then follows live', async () => {
+    const late = await openPage(browser, `${server.url}#run=${runId}`);
+    await until(() => late.page.evaluate(() => window.guk.state.mode === 'live' && window.guk.state.data?.frames.length > 20), 'the late viewer', 20_000);
+    const first = await late.page.evaluate(() => window.guk.state.data.frames[0].t);
+    assert.equal(first, 0, 'the history starts at t = 0');
+    const t0 = await latestT(late.page);
+    await until(async () => (await latestT(late.page)) > t0, 'live frames after the history');
+    assert.equal(await late.page.inputValue('#gain-alpha'), '7.5', 'the late viewer sees the α set before it joined');
+    await screenshot(late.page, 'live-late-viewer');
+    assert.deepEqual(late.consoleErrors, []);
+    await late.context.close();
+  });
+
   await t.test('stop ends the run', async () => {
     await page.click('#stop');
     await until(async () => ['cancelled', 'completed'].includes(await runStatus(page)), 'the run to end', 20_000);

@@ -27,6 +27,7 @@ const state = {
   data: null,         // RunData of the run on screen
   replay: { playing: false, t: 0, last: 0 },
   framesReceived: 0,
+  pendingFrames: null, // frames held back while a late viewer loads the history
 };
 
 const scene = new Scene(document.getElementById('scene'));
@@ -159,12 +160,23 @@ function watchLive(id, scenario) {
   controls.status(statusText(state.run));
   state.stream = new RunStream(id, {
     onHello: (hello) => {
+      const status = hello.run?.status || hello.status;
+      if (status) setLiveStatus(status);
       if (Array.isArray(hello.frames)) for (const f of hello.frames) state.data.appendFrame(f);
-      if (hello.status) setLiveStatus(hello.status);
+      // A viewer joining late fetches the frames so far, then follows live (DESIGN §4).
+      const past = hello.history;
+      if (past && past.frames > 0 && past.samples_url) {
+        loadHistory(id, past.samples_url);
+        showCurrentGains(id, hello.scenario || scenario);
+      }
       send({ cmd: 'speed', value: controls.speed });
     },
     onFrame: (frame) => {
       state.framesReceived += 1;
+      if (state.pendingFrames) {
+        state.pendingFrames.push(frame);
+        return;
+      }
       state.data.appendFrame(frame);
       scene.requestDraw();
       plots.changed();
@@ -173,6 +185,7 @@ function watchLive(id, scenario) {
     onStatus: (message) => setLiveStatus(message.status),
     onEnd: (message) => {
       state.run.summary = message.summary;
+      state.run.error = message.error || message.summary?.error || null;
       setLiveStatus(message.summary?.status || message.status || 'completed');
       finishLive();
     },
@@ -181,6 +194,39 @@ function watchLive(id, scenario) {
       if (state.mode === 'live' && state.run?.id === id) finishLive();
     },
   }, LIVE_FPS);
+}
+
+// The sliders of a run joined late show the gains its `set` events left in force.
+async function showCurrentGains(id, scenario) {
+  const events = await reported(`Events of run #${id}`, () => api.events(id));
+  const list = Array.isArray(events) ? events : events?.events || [];
+  const gains = { ...(scenario?.gains || {}) };
+  for (const e of list) if (e.cmd === 'set' && e.params) for (const k of ['alpha', 'beta', 'gamma1', 'gamma2']) if (k in e.params) gains[k] = e.params[k];
+  if (state.run?.id === id) controls.showGains(gains);
+}
+
+// Frames that stream in while the history loads wait in state.pendingFrames and follow it.
+async function loadHistory(id, url) {
+  state.pendingFrames = [];
+  try {
+    const response = await fetch(url);
+    const body = await response.json();
+    if (!response.ok) throw Object.assign(new Error(body?.error?.message || response.statusText), { name: 'ApiError', status: response.status, code: body?.error?.code || 'http_error', path: body?.error?.path || null });
+    if (state.run?.id !== id || state.mode !== 'live') return;
+    const data = RunData.fromSamples(body, state.data.robotCount);
+    const lastT = data.latest ? data.latest.t : -Infinity;
+    for (const frame of state.pendingFrames) if (frame.t > lastT) data.appendFrame(frame);
+    state.data = data;
+    scene.setData(data);
+    plots.attach(data);
+  } catch (error) {
+    showError(error, `Loading the frames so far of run #${id}`);
+    for (const frame of state.pendingFrames || []) state.data.appendFrame(frame);
+  } finally {
+    state.pendingFrames = null;
+    scene.requestDraw();
+    scheduleHud();
+  }
 }
 
 let hudScheduled = false;
@@ -216,7 +262,8 @@ function finishLive() {
   controls.setScrubber({ count, index: count - 1, enabled: count > 0 });
   refreshControls();
   const s = state.run.summary;
-  const extra = s && s.breach ? ` · breach at t = ${s.breach.t} (robot ${s.breach.robot})` : '';
+  let extra = s && s.breach ? ` · breach at t = ${s.breach.t} (robot ${s.breach.robot})` : '';
+  if (state.run.error) extra += ` · ${escapeHtml(String(state.run.error))}`;
   controls.status(statusText(state.run, extra));
   plots.redraw();
   history.refresh();
@@ -435,6 +482,10 @@ function selectTab(name) {
   for (const tab of document.querySelectorAll('.tab')) tab.classList.toggle('active', tab.dataset.tab === name);
   for (const panelEl of document.querySelectorAll('.tab-panel')) panelEl.classList.toggle('active', panelEl.id === `tab-${name}`);
   if (name === 'history') history.refresh();
+}
+
+function escapeHtml(text) {
+  return text.replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
 }
 
 function sleep(ms) {
