@@ -40,6 +40,8 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
   await t.test('frames arrive over the stream', async () => {
     await until(() => page.evaluate(() => window.guk.framesReceived > 10), 'ten frames', 20_000);
     assert.ok((await latestT(page)) > 0);
+    const run = await api(server.url, 'GET', `/api/runs/${runId}`);
+    if (run.live) assert.equal(run.live.speed, 5, 'the chosen speed reached the server');
     await until(async () => /t = \d/.test(await page.textContent('#hud-time')), 'the time in the HUD');
   });
 

@@ -122,3 +122,38 @@ test('the scene draws 1000 robots with trails within a 60 fps frame budget', { s
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
+
+test('a server error is shown in a banner, not swallowed', { skip }, async () => {
+  const { page, context } = await openPage(browser, `${server.url}#run=987654`);
+  await page.waitForSelector('.error-banner', { timeout: 10_000 });
+  const text = await page.textContent('.error-banner');
+  assert.match(text, /Opening run #987654/);
+  assert.match(text, /404 not_found/);
+  await screenshot(page, 'error-banner');
+  await page.click('.error-banner .close');
+  assert.equal(await page.$$eval('.error-banner', (b) => b.length), 0, 'dismissed');
+  await context.close();
+});
+
+test('the scene pans with a drag and zooms with the wheel', { skip }, async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const view = () => page.evaluate(() => ({ ...window.guk.scene.view }));
+  const box = await page.locator('#scene').boundingBox();
+  const v0 = await view();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.wheel(0, -400);
+  await until(async () => (await view()).scale > v0.scale * 1.2, 'the zoom');
+  const v1 = await view();
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 60, { steps: 5 });
+  await page.mouse.up();
+  const v2 = await view();
+  assert.ok(Math.abs((v1.cx - v2.cx) * v2.scale - 120) < 2, `dragged right by 120 px: ${JSON.stringify([v1, v2])}`);
+  assert.ok(Math.abs((v2.cy - v1.cy) * v2.scale - 60) < 2, 'dragged down by 60 px');
+  await page.click('#fit-view');
+  const fitted = await view();
+  assert.ok(Math.abs(fitted.cx - 20) < 1e-9 && Math.abs(fitted.cy) < 1e-9, `Fit centres the region: ${JSON.stringify(fitted)}`);
+  assert.ok(fitted.scale < v1.scale, 'Fit zooms back out');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
