@@ -34,9 +34,20 @@ const scene = new Scene(document.getElementById('scene'));
 const plots = new RunPlots();
 const history = new History({ onOpen: (run) => openRun(run.id) });
 const panel = new ScenarioPanel({
-  onScenario: (scenario, diagnostics, editorValue) => {
+  onScenario: (scenario, diagnostics, editorValue, fromPreset) => {
     state.scenario = scenario;
     state.editorValue = editorValue;
+    // Picking a preset after a run has ended shows the new set-up instead of the old run.
+    if (fromPreset && state.mode === 'replay') {
+      leaveRun();
+      state.mode = 'idle';
+      state.run = null;
+      state.data = null;
+      history.setCurrent(null);
+      controls.setScrubber({ count: 0, index: 0, enabled: false });
+      controls.status('no run');
+      plots.attach(new RunData(Math.max(robotCount(scenario), 1)));
+    }
     if (scenario && state.mode === 'idle') showScenario(scenario);
     refreshControls();
   },
@@ -385,8 +396,16 @@ async function openRun(id) {
   state.paused = false;
   state.replay = { playing: count > 1, t: data.frames[0]?.t || 0, last: performance.now() };
   refreshControls();
-  controls.status(statusText(state.run, state.run.eventsText));
+  controls.status(statusText(state.run, summaryText(run) + state.run.eventsText));
   requestAnimationFrame(replayTick);
+}
+
+function summaryText(run) {
+  const s = run.summary;
+  let text = '';
+  if (s?.breach) text += ` · breach at t = ${s.breach.t} (robot ${s.breach.robot})`;
+  if (run.error) text += ` · ${escapeHtml(String(run.error))}`;
+  return text;
 }
 
 function describeEvents(events) {
@@ -507,7 +526,10 @@ async function checkHealth() {
 
 for (const tab of document.querySelectorAll('.tab')) tab.addEventListener('click', () => selectTab(tab.dataset.tab));
 document.getElementById('fit-view').addEventListener('click', () => scene.fit());
-document.getElementById('show-trails').addEventListener('change', (e) => { scene.showTrails = e.target.checked; scene.requestDraw(); });
+document.getElementById('trail-length').addEventListener('change', (e) => {
+  scene.trailSeconds = e.target.value === 'all' ? Infinity : Number(e.target.value);
+  scene.requestDraw();
+});
 window.addEventListener('unhandledrejection', (event) => showError(event.reason, 'Unexpected'));
 
 // For the browser tests and for poking around in the console.

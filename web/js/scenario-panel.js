@@ -20,7 +20,7 @@ export class ScenarioPanel {
     this.validSeq = 0;
     this.select.addEventListener('change', () => this.loadPreset(this.select.value));
     document.getElementById('validate-button').addEventListener('click', async () => {
-      await this.validate();
+      await this.validate(false);
       this.revealFirstError();
     });
   }
@@ -52,7 +52,7 @@ export class ScenarioPanel {
       const body = preset && preset.version === undefined && preset.kind === undefined && preset.scenario && typeof preset.scenario === 'object'
         ? preset.scenario : preset;
       this.editor.text = formatJson(body);
-      await this.validate();
+      await this.validate(true);
     } catch (error) {
       showError(error, `Loading preset ${name}`);
     }
@@ -85,7 +85,7 @@ export class ScenarioPanel {
     this.timer = setTimeout(() => this.validate(), 450);
   }
 
-  async validate() {
+  async validate(fromPreset = false) {
     clearTimeout(this.timer);
     const seq = ++this.validSeq;
     const text = this.editor.text;
@@ -113,7 +113,7 @@ export class ScenarioPanel {
     const errors = (diag.errors || []).map((e) => ({ ...e, line: value.kind === 'sweep' ? null : lineOfPointer(text, e.path, this.pointers(text)) }));
     this.showErrors(text, errors, diag.warnings || [], diag.valid);
     renderDiagnostics(this.diagnosticsView, diag);
-    this.onScenario(diag.valid ? scenario : null, diag, value);
+    this.onScenario(diag.valid ? scenario : null, diag, value, fromPreset);
     return diag;
   }
 

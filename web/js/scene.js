@@ -27,7 +27,7 @@ export class Scene {
     this.leaderPath = null;  // [[x, y]] the leader's reference q0(t), when known
     this.data = null;        // RunData
     this.frameIndex = null;  // null: the newest frame; else an index into data.frames
-    this.showTrails = true;
+    this.trailSeconds = Infinity; // trail length in simulated seconds (0: none)
     this.drawCount = 0;
     this.scheduled = false;
     this.installInput();
@@ -156,7 +156,7 @@ export class Scene {
     const frame = this.currentFrame();
     this.drawRegion(g, frame ? frame.region_active : 0);
     this.drawLeaderPath(g);
-    if (this.showTrails) this.drawTrails(g);
+    if (this.trailSeconds > 0) this.drawTrails(g);
     this.drawStarts(g);
     if (frame) this.drawRobots(g, frame.pose);
     this.drawCount += 1;
@@ -247,7 +247,11 @@ export class Scene {
     const n1 = this.robotCount;
     let last = this.frameIndex === null ? data.frames.length - 1 : this.frameIndex;
     const perRobot = Math.max(20, Math.floor(TRAIL_SEGMENTS / Math.max(n1, 1)));
-    const first = Math.max(0, last - perRobot);
+    let first = Math.max(0, last - perRobot);
+    if (Number.isFinite(this.trailSeconds)) {
+      const t0 = data.frames[last].t - this.trailSeconds;
+      while (first < last && data.frames[first].t < t0) first++;
+    }
     const extra = this.frameIndex === null && data.latest !== data.frames[last] ? data.latest : null;
     // World to screen inlined: this loop runs up to TRAIL_SEGMENTS times per frame.
     const { cx, cy, scale } = this.view;
