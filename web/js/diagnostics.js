@@ -53,14 +53,16 @@ export function renderDiagnostics(container, diag) {
         : ' not every robot can be reached from the leader';
     row('Spanning tree', yesNo(diag.spanning_tree), text);
   }
-  if (Array.isArray(diag.eigenvalues)) {
+  if (Array.isArray(diag.eigenvalues) && diag.eigenvalues.length) {
     // The leader's row of L̄ is zero: its eigenvalue 0 is left out of the bound (DESIGN §2).
     const list = diag.eigenvalues.map(complex);
     const shown = list.length > 12 ? `${list.slice(0, 12).join(', ')}, … (${list.length} in all)` : list.join(', ');
     const zero = diag.eigenvalues.some(([re, im]) => Math.abs(re) < 1e-12 && Math.abs(im || 0) < 1e-12);
     row('Eigenvalues of L̄', el('span', 'num', shown), zero ? ' (the 0 is the leader\'s row, left out of Theorem 1)' : '');
   }
-  if (diag.theorem1) {
+  if (diag.theorem1 && (diag.theorem1.bound === null || diag.theorem1.bound === undefined)) {
+    row('Theorem 1', el('span', null, 'not checked'), ` (α²/β = ${fmt(diag.theorem1.ratio)}; the spectrum was not computed)`);
+  } else if (diag.theorem1) {
     const t = diag.theorem1;
     const margin = t.margin ?? (t.ratio - t.bound);
     row('Theorem 1', yesNo(t.satisfied, 'satisfied', 'violated'),

@@ -41,7 +41,8 @@ export class TimePlot {
       height: Math.max(this.container.clientHeight - 30, 60),
       legend: { show: true, live: true },
       cursor: { drag: { x: true, y: false } },
-      scales: { x: { time: false }, y: this.log ? { distr: 3 } : { auto: true } },
+      // A flat series (Uᶜⁱ is zero while the region rests) gets a ±1 range around it, not 0..100.
+      scales: { x: { time: false }, y: this.log ? { distr: 3 } : { auto: true, range: flatSafeRange } },
       axes: [
         { label: this.xLabel, labelSize: 14, size: 32, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"' },
         { label: this.yLabel, labelSize: 16, size: 52, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"' },
@@ -127,6 +128,7 @@ export class RunPlots {
     this.data = data;
     const series = [{ label: '‖e‖ total', stroke: '#111827', width: 2 }];
     for (let i = 1; i <= data.errorRobots; i++) series.push({ label: `‖e${subscript(i)}‖`, stroke: robotColor(i, data.robotCount) });
+    if (!data.errorRobots && data.robotCount > 1) series.push({ label: `max ‖eᵢ‖ of ${data.robotCount - 1}`, stroke: robotColor(1, data.robotCount) });
     this.error.setSeries(series);
     const chosen = data.robotCount > 1 ? 1 : 0;
     this.robotSelect.replaceChildren(...Array.from({ length: data.robotCount }, (_, i) => new Option(i === 0 ? '0 (leader)' : String(i), String(i))));
@@ -151,7 +153,7 @@ export class RunPlots {
     this.lastDraw = performance.now();
     const d = this.data;
     if (!d) return;
-    this.error.setData([d.t, d.total, ...d.eNorm]);
+    this.error.setData(d.errorRobots ? [d.t, d.total, ...d.eNorm] : [d.t, d.total, d.maxE]);
     const s = d.torqueSeries(Number(this.robotSelect.value));
     const empty = d.t.map(() => null);
     this.uce.setData([d.t, s ? s.uce_r : empty, s ? s.uce_l : empty]);
@@ -168,6 +170,12 @@ function torqueSeries(name) {
     { label: `${name} right`, stroke: '#1f5fbf', width: 1.4 },
     { label: `${name} left`, stroke: '#d92d20', width: 1.4, dash: [6, 3] },
   ];
+}
+
+function flatSafeRange(u, min, max) {
+  if (min === null || max === null) return [0, 1];
+  if (min === max) return [min - 1, max + 1];
+  return uPlot.rangeNum(min, max, 0.1, true);
 }
 
 export function subscript(i) {

@@ -3,7 +3,7 @@
 // by the rows of /api/runs/ID/samples?format=json (replay); both end in appendFrame.
 
 const POSE_BUDGET = 3_000_000;    // robot-frames of poses kept for trails and scrubbing
-const MAX_ERROR_SERIES = 12;      // followers drawn one by one in the error plot
+const MAX_ERROR_SERIES = 10;      // up to this many followers are drawn one by one in the error plot
 const ALL_TORQUES_UP_TO = 64;     // robots whose torques are all kept; above, only the chosen one
 
 export class RunData {
@@ -15,7 +15,9 @@ export class RunData {
     this.latest = null;                     // newest frame (always kept, also when thinned)
     this.t = [];                            // plot time axis
     this.total = [];                        // ‖e‖ = Σ‖eᵢ‖
-    this.errorRobots = Math.min(robotCount - 1, MAX_ERROR_SERIES);
+    // Few followers: one curve each. Many: the largest ‖eᵢ‖ stands for them all.
+    this.errorRobots = robotCount - 1 <= MAX_ERROR_SERIES ? robotCount - 1 : 0;
+    this.maxE = [];                         // max over followers of ‖eᵢ‖
     this.eNorm = Array.from({ length: this.errorRobots }, () => []);  // follower i+1
     this.regionActive = [];
     this.keepAllTorques = robotCount <= ALL_TORQUES_UP_TO;
@@ -46,13 +48,17 @@ export class RunData {
     const n1 = Math.min(robots.length, this.robotCount);
     const pose = new Float32Array(3 * this.robotCount);
     let total = 0;
+    let largest = 0;
     for (let i = 0; i < n1; i++) {
       const r = robots[i];
       if (!r) continue;
       pose[3 * i] = r.x;
       pose[3 * i + 1] = r.y;
       pose[3 * i + 2] = r.theta;
-      if (i > 0 && Number.isFinite(r.e_norm)) total += r.e_norm;
+      if (i > 0 && Number.isFinite(r.e_norm)) {
+        total += r.e_norm;
+        if (r.e_norm > largest) largest = r.e_norm;
+      }
     }
     const entry = { t: frame.t, region_active: frame.region_active ? 1 : 0, pose };
     this.latest = entry;
@@ -64,6 +70,7 @@ export class RunData {
 
     this.t.push(frame.t);
     this.total.push(total);
+    this.maxE.push(largest);
     this.regionActive.push(entry.region_active);
     for (let i = 0; i < this.errorRobots; i++) this.eNorm[i].push(robots[i + 1] ? robots[i + 1].e_norm : null);
     for (const [id, s] of this.torques) {
