@@ -45,6 +45,7 @@ const panel = new ScenarioPanel({
       state.data = null;
       history.setCurrent(null);
       controls.setScrubber({ count: 0, index: 0, enabled: false });
+      controls.scrubTime(null);
       controls.status('no run');
       plots.attach(new RunData(Math.max(robotCount(scenario), 1)));
     }

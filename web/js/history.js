@@ -195,6 +195,12 @@ export class History {
     }
     this.compareData = [times, ...columns];
     this.comparePlot.setData(this.compareData);
+    // Open on the transient, where the runs differ (Fig. 9): up to twice the slowest settling time.
+    const settling = curves.map((c) => c.run.summary?.settling_time).filter((v) => Number.isFinite(v));
+    if (settling.length && times.length) {
+      const end = Math.min(times[times.length - 1], 2 * Math.max(...settling));
+      if (end > times[0]) this.comparePlot.zoomX(times[0], end);
+    }
   }
 }
 

@@ -96,6 +96,11 @@ export class TimePlot {
     requestAnimationFrame(() => this.fitSize());
   }
 
+  // Shows [min, max] of the time axis; a double-click on the plot goes back to all of it.
+  zoomX(min, max) {
+    this.plot.setScale('x', { min, max });
+  }
+
   setMarker(t) {
     this.marker = t;
     this.plot.redraw(false, false);
