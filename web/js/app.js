@@ -118,7 +118,8 @@ function updateHud(frame, scenario = state.run?.scenario || state.scenario) {
 }
 
 function statusText(run, extra = '') {
-  const t = state.data?.latest ? ` · t = ${state.data.latest.t.toFixed(1)} s` : '';
+  // While live, the newest simulated time; a stored run shows its time on the scrubber instead.
+  const t = state.mode === 'live' && state.data?.latest ? ` · t = ${state.data.latest.t.toFixed(1)} s` : '';
   return `run <b>#${run.id}</b> <span class="status">${run.status}</span>${t}${extra}`;
 }
 
