@@ -14,7 +14,12 @@ export class ScenarioPanel {
     this.validation = document.getElementById('validation');
     this.diagnosticsView = document.getElementById('diagnostics');
     this.onScenario = onScenario; // (scenario or null when invalid, diagnostics, editor value)
-    this.editor = new JsonEditor(document.getElementById('editor'), () => this.scheduleValidate());
+    this.editedMark = document.getElementById('preset-edited');
+    this.loadedText = null;
+    this.editor = new JsonEditor(document.getElementById('editor'), () => {
+      this.editedMark.hidden = this.editor.text === this.loadedText;
+      this.scheduleValidate();
+    });
     this.presets = [];
     this.diagnostics = null;
     this.validSeq = 0;
@@ -52,6 +57,8 @@ export class ScenarioPanel {
       const body = preset && preset.version === undefined && preset.kind === undefined && preset.scenario && typeof preset.scenario === 'object'
         ? preset.scenario : preset;
       this.editor.text = formatJson(body);
+      this.loadedText = this.editor.text;
+      this.editedMark.hidden = true;
       await this.validate(true);
     } catch (error) {
       showError(error, `Loading preset ${name}`);
