@@ -199,6 +199,7 @@ function watchLive(id, scenario) {
     onEnd: (message) => {
       state.run.summary = message.summary;
       state.run.error = message.error || message.summary?.error || null;
+      if (state.run.error && (message.status || message.summary?.status) === 'failed') showError(new Error(state.run.error), `Run #${id} failed`);
       setLiveStatus(message.summary?.status || message.status || 'completed');
       finishLive();
     },

@@ -12,9 +12,8 @@ export class RunStream {
     this.socket = new WebSocket(`${scheme}://${location.host}/api/runs/${runId}/stream?fps=${fps}`);
     this.socket.addEventListener('message', (event) => this.onMessage(event));
     this.socket.addEventListener('close', (event) => this.onClose(event));
-    this.socket.addEventListener('error', () => {
-      if (!this.closedByUs && !this.ended) this.handlers.onError?.({ message: `stream of run ${runId}: connection error` });
-    });
+    // A failed connection also closes it: onClose reports it once, with the close code.
+    this.socket.addEventListener('error', () => {});
     this.pending = [];
     this.socket.addEventListener('open', () => {
       for (const m of this.pending) this.socket.send(m);
@@ -42,7 +41,7 @@ export class RunStream {
 
   onClose(event) {
     if (!this.closedByUs && !this.ended && event.code !== 1000) {
-      this.handlers.onError?.({ message: `stream of run ${this.runId} closed (code ${event.code}${event.reason ? `: ${event.reason}` : ''})` });
+      this.handlers.onError?.({ code: 'stream_closed', message: `the stream of run ${this.runId} closed before the run ended (code ${event.code}${event.reason ? `: ${event.reason}` : ''})` });
     }
     this.handlers.onClose?.(event);
   }
