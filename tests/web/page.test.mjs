@@ -83,7 +83,7 @@ test('a broken scenario shows its error at the field it names', { skip }, async 
   await context.close();
 });
 
-test('the scene draws 1000 robots with trails within a 60 fps frame budget', { skip }, async () => {
+test('the scene draws 1000 robots with trails within a 60 fps frame budget', { skip }, async (t) => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const result = await page.evaluate(async () => {
     const { RunData } = await import('/js/run-data.js');
@@ -116,6 +116,7 @@ test('the scene draws 1000 robots with trails within a 60 fps frame budget', { s
     times.sort((a, b) => a - b);
     return { median: times[times.length >> 1], max: times[times.length - 1] };
   });
+  t.diagnostic(`1000 robots: median draw ${result.median.toFixed(2)} ms, max ${result.max.toFixed(2)} ms`);
   await screenshot(page, 'scene-1000-robots');
   // 16.7 ms is one frame at 60 fps; the draw must leave room for the rest of the page.
   assert.ok(result.median < 12, `median draw ${result.median.toFixed(1)} ms (max ${result.max.toFixed(1)} ms)`);

@@ -46,6 +46,11 @@ export class History {
     document.getElementById('history-refresh').addEventListener('click', () => this.refresh());
     this.compareButton.addEventListener('click', () => this.compare([...this.selected]));
     this.clearButton.addEventListener('click', () => { this.selected.clear(); this.render(); });
+    // While the list is on screen and a run in it is still going, keep its status current.
+    setInterval(() => {
+      const visible = document.getElementById('tab-history').classList.contains('active');
+      if (visible && this.runs.some((r) => isActive(r.status))) this.refresh();
+    }, 3000);
     document.getElementById('compare-log').addEventListener('change', (e) => {
       if (this.comparePlot) { this.comparePlot.setLog(e.target.checked); this.comparePlot.setData(this.compareData); }
     });
