@@ -120,7 +120,8 @@ function updateHud(frame, scenario = state.run?.scenario || state.scenario) {
 function statusText(run, extra = '') {
   // While live, the newest simulated time; a stored run shows its time on the scrubber instead.
   const t = state.mode === 'live' && state.data?.latest ? ` · t = ${state.data.latest.t.toFixed(1)} s` : '';
-  return `run <b>#${run.id}</b> <span class="status">${run.status}</span>${t}${extra}`;
+  const waiting = run.status === 'queued' ? ' — waiting for a free worker' : '';
+  return `run <b>#${run.id}</b> <span class="status">${run.status}</span>${waiting}${t}${extra}`;
 }
 
 // Leaves whatever the page was showing: closes a stream, stops a replay.

@@ -39,7 +39,8 @@ export class TimePlot {
     const opts = {
       width: Math.max(this.container.clientWidth, 100),
       height: Math.max(this.container.clientHeight - 30, 60),
-      legend: { show: true, live: true },
+      // Labels only: values on hover would make the legend wrap in these small boxes.
+      legend: { show: true, live: false },
       cursor: { drag: { x: true, y: false } },
       // A flat series (Uᶜⁱ is zero while the region rests) gets a ±1 range around it, not 0..100.
       scales: { x: { time: false }, y: this.log ? { distr: 3 } : { auto: true, range: flatSafeRange } },
@@ -131,7 +132,7 @@ export class RunPlots {
   // A new run: series per follower (up to the RunData's limit) and the robot choice.
   attach(data) {
     this.data = data;
-    const series = [{ label: '‖e‖ total', stroke: '#111827', width: 2 }];
+    const series = [{ label: '‖e‖ = Σ‖eᵢ‖', stroke: '#111827', width: 2 }];
     for (let i = 1; i <= data.errorRobots; i++) series.push({ label: `‖e${subscript(i)}‖`, stroke: robotColor(i, data.robotCount) });
     if (!data.errorRobots && data.robotCount > 1) series.push({ label: `max ‖eᵢ‖ of ${data.robotCount - 1}`, stroke: robotColor(1, data.robotCount) });
     this.error.setSeries(series);
@@ -172,8 +173,8 @@ export class RunPlots {
 
 function torqueSeries(name) {
   return [
-    { label: `${name} right`, stroke: '#1f5fbf', width: 1.4 },
-    { label: `${name} left`, stroke: '#d92d20', width: 1.4, dash: [6, 3] },
+    { label: 'right wheel', stroke: '#1f5fbf', width: 1.4 },
+    { label: 'left wheel', stroke: '#d92d20', width: 1.4, dash: [6, 3] },
   ];
 }
 
