@@ -87,7 +87,7 @@ test('stored runs replay, are compared and download as CSV', { skip }, async (t)
     await until(async () => (await page.textContent('#run-batch')) === 'Run sweep' && !(await page.isDisabled('#run-batch')), 'the sweep button');
     assert.ok(await page.isDisabled('#run-live'), 'a sweep has no live mode');
     await page.click('#run-batch');
-    await until(() => page.evaluate(() => document.querySelectorAll('#compare-plot .u-legend .u-series').length >= 4), 'the sweep comparison', 60_000);
+    await until(() => page.evaluate(() => [...document.querySelectorAll('#compare-plot .u-legend .u-series th')].filter((th) => th.textContent.includes('α=')).length >= 3), 'the sweep comparison', 60_000);
     const labels = await page.$$eval('#compare-plot .u-legend .u-series th', (th) => th.map((x) => x.textContent));
     for (const gains of ['α=2 β=1', 'α=4 β=1', 'α=2 β=4']) assert.ok(labels.some((l) => l.includes(gains)), `no ${gains} in ${labels}`);
     await screenshot(page, 'sweep-fig9-compare');
