@@ -32,7 +32,15 @@ const state = {
 
 const scene = new Scene(document.getElementById('scene'));
 const plots = new RunPlots();
-const history = new History({ onOpen: (run) => openRun(run.id) });
+const history = new History({
+  onOpen: (run) => openRun(run.id),
+  onEdit: async (run) => {
+    const detail = await reported(`Loading run #${run.id}`, () => api.run(run.id));
+    if (!detail?.scenario) return;
+    panel.showScenarioText(detail.scenario, `run #${run.id}`);
+    selectTab('scenario');
+  },
+});
 const panel = new ScenarioPanel({
   onScenario: (scenario, diagnostics, editorValue, fromPreset) => {
     state.scenario = scenario;
@@ -277,7 +285,7 @@ function finishLive() {
   controls.setScrubber({ count, index: count - 1, enabled: count > 0 });
   refreshControls();
   const s = state.run.summary;
-  let extra = s && s.breach ? ` · breach at t = ${s.breach.t} (robot ${s.breach.robot})` : '';
+  let extra = s && s.breach ? ` · breach at t = ${+Number(s.breach.t).toPrecision(6)} s (robot ${s.breach.robot})` : '';
   if (state.run.error) extra += ` · ${escapeHtml(String(state.run.error))}`;
   controls.status(statusText(state.run, extra));
   plots.redraw();
@@ -407,7 +415,7 @@ async function openRun(id) {
 function summaryText(run) {
   const s = run.summary;
   let text = '';
-  if (s?.breach) text += ` · breach at t = ${s.breach.t} (robot ${s.breach.robot})`;
+  if (s?.breach) text += ` · breach at t = ${+Number(s.breach.t).toPrecision(6)} s (robot ${s.breach.robot})`;
   if (run.error) text += ` · ${escapeHtml(String(run.error))}`;
   return text;
 }

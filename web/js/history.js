@@ -32,8 +32,9 @@ export function finalTotalError(run) {
 const fmtE = (v) => (v === null || v === undefined ? '–' : v === 0 ? '0' : Math.abs(v) < 1e-2 || Math.abs(v) >= 1e4 ? v.toExponential(1) : v.toPrecision(3));
 
 export class History {
-  constructor({ onOpen }) {
+  constructor({ onOpen, onEdit }) {
     this.onOpen = onOpen;
+    this.onEdit = onEdit;
     this.list = document.getElementById('history-list');
     this.count = document.getElementById('history-count');
     this.compareButton = document.getElementById('history-compare');
@@ -101,7 +102,7 @@ export class History {
       return;
     }
     const table = document.createElement('table');
-    table.innerHTML = '<thead><tr><th></th><th>#</th><th>scenario</th><th>status</th><th>α, β</th><th title="final total error Σ‖eᵢ‖">‖e‖ end</th><th></th></tr></thead>';
+    table.innerHTML = '<colgroup><col class="c-check"><col class="c-id"><col><col class="c-gains"><col class="c-err"><col class="c-actions"></colgroup><thead><tr><th></th><th>#</th><th>scenario, status</th><th title="gains α, β of the run">gains</th><th title="final total error Σ‖eᵢ‖">‖e‖ end</th><th></th></tr></thead>';
     const body = document.createElement('tbody');
     for (const run of this.runs) {
       const tr = document.createElement('tr');
@@ -119,9 +120,8 @@ export class History {
       const cells = [
         check,
         text(String(run.id), 'num'),
-        text(runName(run)),
-        chip(run.status),
-        text(gains ? `${gains.alpha}, ${gains.beta}` : '–', 'num'),
+        nameAndStatus(run),
+        gainsCell(gains),
         text(fmtE(finalTotalError(run)), 'num'),
       ];
       const actions = document.createElement('span');
@@ -136,7 +136,12 @@ export class History {
       csv.className = 'csv-link';
       csv.download = `run-${run.id}-samples.csv`;
       csv.title = 'Download samples.csv of this run';
-      actions.append(open, ' ', csv);
+      const edit = document.createElement('button');
+      edit.textContent = '✎';
+      edit.title = 'Put the scenario of this run into the editor, to change and run it again';
+      edit.className = 'edit-run';
+      edit.addEventListener('click', () => this.onEdit(run));
+      actions.append(open, ' ', edit, ' ', csv);
       cells.push(actions);
       for (const c of cells) {
         const td = document.createElement('td');
@@ -231,6 +236,24 @@ function text(value, className) {
   span.textContent = value;
   if (className) span.className = className;
   return span;
+}
+
+function gainsCell(gains) {
+  const box = document.createElement('span');
+  box.className = 'gains-cell num';
+  if (!gains) box.textContent = '–';
+  else box.append(text(`α ${gains.alpha}`), text(`β ${gains.beta}`));
+  box.title = gains ? Object.entries(gains).map(([k, v]) => `${k} = ${v}`).join(', ') : '';
+  return box;
+}
+
+function nameAndStatus(run) {
+  const box = document.createElement('span');
+  box.className = 'name-status';
+  const name = text(runName(run), 'run-name');
+  const mode = text(run.mode ? ` ${run.mode}` : '', 'mode');
+  box.append(name, chip(run.status), mode);
+  return box;
 }
 
 function chip(status) {

@@ -23,6 +23,7 @@ export class RunData {
     this.keepAllTorques = robotCount <= ALL_TORQUES_UP_TO;
     this.torqueRobot = Math.min(1, robotCount - 1);
     this.torques = new Map();               // robot -> {uce_r, uce_l, uci_r, uci_l} arrays
+    this.bounds = null;                     // [xmin, xmax, ymin, ymax] over every frame and robot
     this.resetTorques();
   }
 
@@ -61,6 +62,7 @@ export class RunData {
       }
     }
     const entry = { t: frame.t, region_active: frame.region_active ? 1 : 0, pose };
+    this.grow(pose);
     this.latest = entry;
     if (this.received % this.poseStride === 0) {
       this.frames.push(entry);
@@ -80,6 +82,19 @@ export class RunData {
       s.uci_r.push(r ? r.uci[0] : null);
       s.uci_l.push(r ? r.uci[1] : null);
     }
+  }
+
+  grow(pose) {
+    let [x0, x1, y0, y1] = this.bounds || [Infinity, -Infinity, Infinity, -Infinity];
+    for (let k = 0; k < pose.length; k += 3) {
+      const x = pose[k];
+      const y = pose[k + 1];
+      if (x < x0) x0 = x;
+      if (x > x1) x1 = x;
+      if (y < y0) y0 = y;
+      if (y > y1) y1 = y;
+    }
+    if (Number.isFinite(x0)) this.bounds = [x0, x1, y0, y1];
   }
 
   thin() {

@@ -65,6 +65,18 @@ export class ScenarioPanel {
     }
   }
 
+  // Puts a scenario (e.g. a stored run's) into the editor; the preset list then shows its origin.
+  async showScenarioText(scenario, origin) {
+    this.editor.text = formatJson(scenario);
+    this.loadedText = this.editor.text;
+    const option = new Option(`(${origin}: ${scenario.name || 'scenario'})`, '');
+    this.select.querySelector('option[value=""]')?.remove();
+    this.select.prepend(option);
+    this.select.value = '';
+    this.editedMark.hidden = true;
+    await this.validate(false);
+  }
+
   // The editor's content, parsed; throws a SyntaxError for text that is not JSON.
   parsed() {
     return JSON.parse(this.editor.text);

@@ -46,8 +46,13 @@ export class Scene {
     this.fit();
   }
 
-  setLeaderPath(points) { this.leaderPath = points; this.requestDraw(); }
-  setData(data) { this.data = data; this.frameIndex = null; this.requestDraw(); }
+  setLeaderPath(points) { this.leaderPath = points; this.fit(); }
+  setData(data) {
+    this.data = data;
+    this.frameIndex = null;
+    if (data?.bounds) this.fit(); // a stored run: its whole extent is known
+    this.requestDraw();
+  }
   showFrame(index) { this.frameIndex = index; this.requestDraw(); }
 
   currentFrame() {
@@ -56,24 +61,24 @@ export class Scene {
     return this.data.frames[this.frameIndex] || null;
   }
 
-  // Fit the outer region (or the start positions and leader path) into the canvas.
+  // Fit into the canvas the outer region, the start positions, the leader's path and, once a run
+  // is on screen, everywhere its robots went (Fig. 3's robots leave the region).
   fit() {
-    let xs = [];
-    let ys = [];
+    const xs = [];
+    const ys = [];
+    const add = (x, y) => { xs.push(x); ys.push(y); };
     if (this.region) {
-      xs = this.region.outer.x;
-      ys = this.region.outer.y;
-    } else {
-      const pts = [...this.starts, ...(this.leaderPath || [])];
-      if (this.data?.latest) {
-        const p = this.data.latest.pose;
-        for (let i = 0; i < this.robotCount; i++) pts.push([p[3 * i], p[3 * i + 1]]);
-      }
-      xs = pts.map((p) => p[0]);
-      ys = pts.map((p) => p[1]);
+      add(this.region.outer.x[0], this.region.outer.y[0]);
+      add(this.region.outer.x[1], this.region.outer.y[1]);
     }
-    if (!xs.length) xs = [-10, 10];
-    if (!ys.length) ys = [-10, 10];
+    for (const [x, y] of this.starts) add(x, y);
+    for (const [x, y] of this.leaderPath || []) add(x, y);
+    if (this.data?.bounds) {
+      const [x0, x1, y0, y1] = this.data.bounds;
+      add(x0, y0);
+      add(x1, y1);
+    }
+    if (!xs.length) { add(-10, -10); add(10, 10); }
     const [x0, x1] = [Math.min(...xs), Math.max(...xs)];
     const [y0, y1] = [Math.min(...ys), Math.max(...ys)];
     const w = Math.max(x1 - x0, 1);
