@@ -1,0 +1,138 @@
+// A live run on screen: the stream's hello (with the history of a viewer joining late), frames,
+// status and end, and the commands sent back (over the stream, or REST when it is gone).
+
+import { api } from './api.js';
+import { showError, reported } from './errors.js';
+import { RunStream } from './stream.js';
+import { RunData, robotCount } from './run-data.js';
+import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml } from './view.js';
+
+const LIVE_FPS = 30;
+
+export function watchLive(id, scenario) {
+  leaveRun();
+  state.mode = 'live';
+  state.run = { id, scenario, status: 'running', tEnd: scenario.sim?.t_end };
+  attachData(scenario, new RunData(Math.max(robotCount(scenario), 1)));
+  ui.controls.setScrubber({ count: 0, index: 0, enabled: false });
+  ui.history.setCurrent(id);
+  refreshControls();
+  ui.controls.status(statusText(state.run));
+  state.stream = new RunStream(id, {
+    onHello: (hello) => {
+      const status = hello.run?.status || hello.status;
+      if (status) setLiveStatus(status);
+      if (Array.isArray(hello.frames)) for (const f of hello.frames) state.data.appendFrame(f);
+      // A viewer joining late fetches the frames so far, then follows live (DESIGN §4).
+      const past = hello.history;
+      if (past && past.frames > 0 && past.samples_url) {
+        loadHistory(id, past.samples_url);
+        showCurrentGains(id, hello.scenario || scenario);
+      }
+      send({ cmd: 'speed', value: ui.controls.speed });
+    },
+    onFrame: (frame) => {
+      state.framesReceived += 1;
+      if (state.pendingFrames) {
+        state.pendingFrames.push(frame);
+        return;
+      }
+      state.data.appendFrame(frame);
+      ui.scene.requestDraw();
+      ui.plots.changed();
+      scheduleHud();
+    },
+    onStatus: (message) => setLiveStatus(message.status),
+    onEnd: (message) => {
+      state.run.summary = message.summary;
+      state.run.error = message.error || message.summary?.error || null;
+      if (state.run.error && (message.status || message.summary?.status) === 'failed') showError(new Error(state.run.error), `Run #${id} failed`);
+      setLiveStatus(message.summary?.status || message.status || 'completed');
+      finishLive();
+    },
+    onError: (error) => showError({ name: 'ApiError', status: 'ws', code: error.code || 'stream', message: error.message || JSON.stringify(error), path: error.path || null }, `Run #${id}`),
+    onClose: () => {
+      if (state.mode === 'live' && state.run?.id === id) finishLive();
+    },
+  }, LIVE_FPS);
+}
+
+// The sliders of a run joined late show the gains its `set` events left in force.
+async function showCurrentGains(id, scenario) {
+  const events = await reported(`Events of run #${id}`, () => api.events(id));
+  const list = Array.isArray(events) ? events : events?.events || [];
+  const gains = { ...(scenario?.gains || {}) };
+  for (const e of list) if (e.cmd === 'set' && e.params) for (const k of ['alpha', 'beta', 'gamma1', 'gamma2']) if (k in e.params) gains[k] = e.params[k];
+  if (state.run?.id === id) ui.controls.showGains(gains);
+}
+
+// Frames that stream in while the history loads wait in state.pendingFrames and follow it.
+async function loadHistory(id, url) {
+  state.pendingFrames = [];
+  try {
+    const response = await fetch(url);
+    const body = await response.json();
+    if (!response.ok) throw Object.assign(new Error(body?.error?.message || response.statusText), { name: 'ApiError', status: response.status, code: body?.error?.code || 'http_error', path: body?.error?.path || null });
+    if (state.run?.id !== id || state.mode !== 'live') return;
+    const data = RunData.fromSamples(body, state.data.robotCount);
+    const lastT = data.latest ? data.latest.t : -Infinity;
+    for (const frame of state.pendingFrames) if (frame.t > lastT) data.appendFrame(frame);
+    state.data = data;
+    ui.scene.setData(data);
+    ui.plots.attach(data);
+  } catch (error) {
+    showError(error, `Loading the frames so far of run #${id}`);
+    for (const frame of state.pendingFrames || []) state.data.appendFrame(frame);
+  } finally {
+    state.pendingFrames = null;
+    ui.scene.requestDraw();
+    scheduleHud();
+  }
+}
+
+export let hudScheduled = false;
+function scheduleHud() {
+  if (hudScheduled) return;
+  hudScheduled = true;
+  requestAnimationFrame(() => {
+    hudScheduled = false;
+    const frame = ui.scene.currentFrame();
+    updateHud(frame);
+    if (state.run) ui.controls.status(statusText(state.run));
+    if (frame) ui.controls.scrubTime(frame.t, state.run?.tEnd);
+  });
+}
+
+function setLiveStatus(status) {
+  if (!state.run) return;
+  state.run.status = status;
+  state.paused = status === 'paused';
+  refreshControls();
+  ui.controls.status(statusText(state.run));
+}
+
+// A live run that ended stays on screen and can be scrubbed like a stored one.
+function finishLive() {
+  if (state.mode !== 'live') return;
+  state.stream?.close();
+  state.stream = null;
+  state.mode = 'replay';
+  state.paused = true;
+  state.replay.playing = false;
+  const count = state.data.frames.length;
+  ui.controls.setScrubber({ count, index: count - 1, enabled: count > 0 });
+  refreshControls();
+  const s = state.run.summary;
+  let extra = s && s.breach ? ` · breach at t = ${+Number(s.breach.t).toPrecision(6)} s (robot ${s.breach.robot})` : '';
+  if (state.run.error) extra += ` · ${escapeHtml(String(state.run.error))}`;
+  ui.controls.status(statusText(state.run, extra));
+  ui.plots.redraw();
+  ui.history.refresh();
+}
+
+export function send(command) {
+  if (!state.stream || !state.stream.send(command)) {
+    // The stream is gone: the same command goes over REST (DESIGN §5: POST …/control).
+    if (state.run) reported(`Run #${state.run.id}: ${command.cmd}`, () => api.control(state.run.id, command));
+  }
+}
