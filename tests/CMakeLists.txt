@@ -42,7 +42,7 @@ endif()
 find_program(NODE node)
 if(NODE)
   add_test(NAME browser_tests
-           COMMAND ${NODE} --test --test-concurrency=1 ${PROJECT_SOURCE_DIR}/tests/web/)
+           COMMAND ${NODE} --test ${PROJECT_SOURCE_DIR}/tests/web/)
   set_tests_properties(browser_tests PROPERTIES
     ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>;GUK_SCREENSHOT_DIR=${CMAKE_BINARY_DIR}/screenshots"
     TIMEOUT 600)
