@@ -77,6 +77,7 @@ export const api = {
   samples: (id, { from, to, stride } = {}) =>
     request('GET', `/api/runs/${id}/samples${query({ format: 'json', from, to, stride })}`),
   csvUrl: (id) => `/api/runs/${id}/samples?format=csv`,
+  samplesUrl: (id) => `/api/runs/${id}/samples?format=json`,
   events: (id) => request('GET', `/api/runs/${id}/events`),
   control: (id, command) => request('POST', `/api/runs/${id}/control`, command),
   createSweep: (scenario, points) => request('POST', '/api/sweeps', { scenario, points }),

@@ -8,6 +8,7 @@ import { RunData, robotCount } from './run-data.js';
 import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml } from './view.js';
 
 const LIVE_FPS = 30;
+const STORED_ROW_BUDGET = 600_000; // rows fetched at the end of a live run at most
 
 export function watchLive(id, scenario) {
   leaveRun();
@@ -73,13 +74,18 @@ async function loadHistory(id, url) {
     const response = await fetch(url);
     const body = await response.json();
     if (!response.ok) throw Object.assign(new Error(body?.error?.message || response.statusText), { name: 'ApiError', status: response.status, code: body?.error?.code || 'http_error', path: body?.error?.path || null });
-    if (state.run?.id !== id || state.mode !== 'live') return;
+    if (state.run?.id !== id) return; // the user has moved on
     const data = RunData.fromSamples(body, state.data.robotCount);
     const lastT = data.latest ? data.latest.t : -Infinity;
     for (const frame of state.pendingFrames) if (frame.t > lastT) data.appendFrame(frame);
     state.data = data;
     ui.scene.setData(data);
     ui.plots.attach(data);
+    // A short run may have ended before its history arrived: it can be scrubbed now.
+    if (state.mode === 'replay') {
+      const count = data.frames.length;
+      ui.controls.setScrubber({ count, index: count - 1, enabled: count > 0 });
+    }
   } catch (error) {
     showError(error, `Loading the frames so far of run #${id}`);
     for (const frame of state.pendingFrames || []) state.data.appendFrame(frame);
@@ -128,6 +134,13 @@ function finishLive() {
   ui.controls.status(statusText(state.run, extra));
   ui.plots.redraw();
   ui.history.refresh();
+  // The stream sends the newest frame at the viewer's rate, so frames were skipped: now that the
+  // run is stored, its every frame replaces what was seen (unless it would be too big to fetch).
+  const frames = s?.frames || state.run.frames || 0;
+  const n1 = state.data.robotCount;
+  if (frames > state.data.received && frames * n1 <= STORED_ROW_BUDGET) {
+    loadHistory(state.run.id, api.samplesUrl(state.run.id));
+  }
 }
 
 export function send(command) {
