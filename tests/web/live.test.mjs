@@ -116,3 +116,22 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
+
+test('a live run that ends keeps every stored frame for scrubbing', { skip }, async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const scenario = JSON.parse(await page.inputValue('#scenario-text'));
+  scenario.sim.t_end = 2;
+  scenario.name = 'short-live';
+  await page.fill('#scenario-text', JSON.stringify(scenario, null, 1));
+  await page.click('#validate-button');
+  await until(async () => !(await page.isDisabled('#run-live')), 'the run button');
+  await page.selectOption('#speed', '100');
+  await page.click('#run-live');
+  // 2 s at 100× real time end within a few frames of the stream, which skips frames.
+  await until(() => page.evaluate(() => window.guk.state.mode === 'replay' && window.guk.state.data?.frames.length === 21), 'all 21 frames', 20_000);
+  assert.equal(await page.evaluate(() => document.getElementById('scrubber').max), '20');
+  assert.match(await page.textContent('#run-status'), /completed/);
+  await screenshot(page, 'live-short-ended');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
