@@ -185,6 +185,10 @@ async function checkHealth() {
 
 for (const tab of document.querySelectorAll('.tab')) tab.addEventListener('click', () => selectTab(tab.dataset.tab));
 document.getElementById('fit-view').addEventListener('click', () => scene.fit());
+document.getElementById('show-targets').addEventListener('change', (e) => {
+  scene.showTargets = e.target.checked;
+  scene.requestDraw();
+});
 document.getElementById('trail-length').addEventListener('change', (e) => {
   scene.trailSeconds = e.target.value === 'all' ? Infinity : Number(e.target.value);
   scene.requestDraw();

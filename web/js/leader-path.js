@@ -98,44 +98,71 @@ function parse(text) {
   return result;
 }
 
+// The scenario's `formation.params` and `formation.let`, as an environment at time t.
+function environment(scenario) {
+  const params = { ...(scenario.formation?.params || {}) };
+  const compiledLets = Object.fromEntries(Object.entries(scenario.formation?.let || {}).map(([k, v]) => [k, parse(String(v))]));
+  return (t) => {
+    const cache = new Map();
+    const env = (name) => {
+      if (name === 't') return t;
+      if (name === 'pi') return Math.PI;
+      if (name in params) return Number(params[name]);
+      if (name in compiledLets) {
+        if (cache.has(name)) {
+          const v = cache.get(name);
+          if (v === undefined) throw new Error(`let cycle at ${name}`);
+          return v;
+        }
+        cache.set(name, undefined);
+        const v = compiledLets[name](env);
+        cache.set(name, v);
+        return v;
+      }
+      if (name === 'e') return Math.E;
+      throw new Error(`unknown name ${name}`);
+    };
+    return env;
+  };
+}
+
 // Returns [[x, y]] of q₀ʳ at `count` times over [0, t_end], or null when there is no reference.
 export function leaderReferencePath(scenario, count = 600) {
   const leader = scenario?.leader;
   if (!leader || (leader.mode && leader.mode !== 'reference') || !Array.isArray(leader.q)) return null;
-  const params = { ...(scenario.formation?.params || {}) };
-  const lets = scenario.formation?.let || {};
   try {
-    const compiledLets = Object.fromEntries(Object.entries(lets).map(([k, v]) => [k, parse(String(v))]));
+    const at = environment(scenario);
     const [qx, qy] = leader.q.map((s) => parse(String(s)));
     const tEnd = Number(scenario.sim?.t_end) || 0;
     if (!(tEnd > 0)) return null;
     const points = [];
     for (let j = 0; j <= count; j++) {
-      const t = (tEnd * j) / count;
-      const cache = new Map();
-      const env = (name) => {
-        if (name === 't') return t;
-        if (name === 'pi') return Math.PI;
-        if (name in params) return Number(params[name]);
-        if (name in compiledLets) {
-          if (cache.has(name)) {
-            const v = cache.get(name);
-            if (v === undefined) throw new Error(`let cycle at ${name}`);
-            return v;
-          }
-          cache.set(name, undefined);
-          const v = compiledLets[name](env);
-          cache.set(name, v);
-          return v;
-        }
-        if (name === 'e') return Math.E;
-        throw new Error(`unknown name ${name}`);
-      };
+      const env = at((tEnd * j) / count);
       const x = qx(env);
       const y = qy(env);
       if (Number.isFinite(x) && Number.isFinite(y)) points.push([x, y]);
     }
     return points;
+  } catch {
+    return null;
+  }
+}
+
+// The formation offsets hᵢ(t) (x, y) of the followers, as a function of t giving [[x, y]] for
+// robots 1..n; null when `formation.h` is a generator or cannot be evaluated here. Robot i is
+// where the formation wants it when qᵢ − hᵢ = q₀ (e = 0), so q₀ + hᵢ is drawn as its target.
+export function formationOffsets(scenario) {
+  const h = scenario?.formation?.h;
+  if (!Array.isArray(h) || h.length > 200) return null;
+  try {
+    const at = environment(scenario);
+    const compiled = h.map((row) => [parse(String(row[0])), parse(String(row[1]))]);
+    const offsets = (t) => {
+      const env = at(t);
+      return compiled.map(([hx, hy]) => [hx(env), hy(env)]);
+    };
+    offsets(0); // fails here, not while drawing, when a name is unknown
+    return offsets;
   } catch {
     return null;
   }

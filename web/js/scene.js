@@ -25,6 +25,8 @@ export class Scene {
     this.robotCount = 0;
     this.starts = [];        // [[x, y]] initial positions
     this.leaderPath = null;  // [[x, y]] the leader's reference q0(t), when known
+    this.offsets = null;     // t -> [[x, y]] formation offsets h_i(t), when they can be evaluated
+    this.showTargets = true;
     this.data = null;        // RunData
     this.frameIndex = null;  // null: the newest frame; else an index into data.frames
     this.trailSeconds = Infinity; // trail length in simulated seconds (0: none)
@@ -41,12 +43,14 @@ export class Scene {
     this.starts = Array.isArray(initial) ? initial.map((q) => [q.x || 0, q.y || 0]) : [];
     this.region = scenario?.region && scenario.region.outer && scenario.region.inner ? scenario.region : null;
     this.leaderPath = null;
+    this.offsets = null;
     this.data = null;
     this.frameIndex = null;
     this.fit();
   }
 
   setLeaderPath(points) { this.leaderPath = points; this.fit(); }
+  setFormation(offsets) { this.offsets = offsets; this.requestDraw(); }
   setData(data) {
     this.data = data;
     this.frameIndex = null;
@@ -163,6 +167,7 @@ export class Scene {
     this.drawLeaderPath(g);
     if (this.trailSeconds > 0) this.drawTrails(g);
     this.drawStarts(g);
+    if (frame && this.showTargets) this.drawTargets(g, frame);
     if (frame) this.drawRobots(g, frame.pose);
     this.drawCount += 1;
   }
@@ -295,6 +300,33 @@ export class Scene {
       g.strokeStyle = LEADER_COLOR;
       g.beginPath();
       trace(0);
+      g.stroke();
+    }
+    g.restore();
+  }
+
+  // Where the formation wants each follower now: q₀ + hᵢ(t) (e = 0), a cross in its colour.
+  drawTargets(g, frame) {
+    if (!this.offsets) return;
+    let offsets;
+    try {
+      offsets = this.offsets(frame.t);
+    } catch {
+      return;
+    }
+    const x0 = frame.pose[0];
+    const y0 = frame.pose[1];
+    const r = 4;
+    g.save();
+    g.lineWidth = 1.5;
+    for (let i = 0; i < offsets.length && i + 1 < this.robotCount; i++) {
+      const [sx, sy] = this.toScreen(x0 + offsets[i][0], y0 + offsets[i][1]);
+      g.strokeStyle = robotColor(i + 1, this.robotCount);
+      g.beginPath();
+      g.moveTo(sx - r, sy - r);
+      g.lineTo(sx + r, sy + r);
+      g.moveTo(sx - r, sy + r);
+      g.lineTo(sx + r, sy - r);
       g.stroke();
     }
     g.restore();

@@ -3,7 +3,7 @@
 
 import { robotCount } from './run-data.js';
 import { robotColor, LEADER_COLOR } from './scene.js';
-import { leaderReferencePath } from './leader-path.js';
+import { leaderReferencePath, formationOffsets } from './leader-path.js';
 
 export const state = {
   scenario: null,     // the editor's valid scenario (for a sweep: its base scenario)
@@ -35,6 +35,7 @@ export function refreshControls() {
 export function showScenario(scenario) {
   ui.scene.setScenario(scenario);
   ui.scene.setLeaderPath(leaderReferencePath(scenario));
+  ui.scene.setFormation(formationOffsets(scenario));
   ui.controls.showGains(scenario.gains);
   renderLegend(scenario);
   updateHud(null, scenario);
@@ -51,6 +52,7 @@ export function renderLegend(scenario) {
     items.push('<span><i style="border-color:#344054"></i>inner boundary</span>');
     items.push('<span><i class="dashed" style="border-color:#344054"></i>outer boundary</span>');
   }
+  if (formationOffsets(scenario)) items.push('<span>× target q₀ + hᵢ(t)</span>');
   items.push('<span>○ start</span>');
   legend.innerHTML = items.join('');
 }
@@ -93,6 +95,7 @@ export function attachData(scenario, data) {
   state.data = data;
   ui.scene.setScenario(scenario);
   ui.scene.setLeaderPath(leaderReferencePath(scenario));
+  ui.scene.setFormation(formationOffsets(scenario));
   ui.scene.setData(data);
   ui.plots.attach(data);
   renderLegend(scenario);
