@@ -79,6 +79,7 @@ test('stored runs replay, are compared and download as CSV', { skip }, async (t)
     const text = fs.readFileSync(file, 'utf8');
     assert.equal(text.split('\n')[0], CSV_HEADER);
     assert.equal(text.trim().split('\n').length, 1 + 4701 * 5);
+    await screenshot(page, 'history-csv-downloaded');
   });
 
   await t.test('the Fig. 9 sweep preset runs and its runs are overlaid', async () => {
@@ -91,6 +92,10 @@ test('stored runs replay, are compared and download as CSV', { skip }, async (t)
     const labels = await page.$$eval('#compare-plot .u-legend .u-series th', (th) => th.map((x) => x.textContent));
     for (const gains of ['α=2 β=1', 'α=4 β=1', 'α=2 β=4']) assert.ok(labels.some((l) => l.includes(gains)), `no ${gains} in ${labels}`);
     await screenshot(page, 'sweep-fig9-compare');
+    // The sweep's runs can be compared again from the list: its link ticks all three.
+    await page.click('#history-clear');
+    await page.click('.sweep-link');
+    await until(() => page.evaluate(() => document.querySelectorAll('.history-list input:checked').length === 3), 'the sweep ticked');
   });
 
   assert.deepEqual(consoleErrors, []);

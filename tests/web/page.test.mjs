@@ -151,6 +151,7 @@ test('the scene pans with a drag and zooms with the wheel', { skip }, async () =
   const v2 = await view();
   assert.ok(Math.abs((v1.cx - v2.cx) * v2.scale - 120) < 2, `dragged right by 120 px: ${JSON.stringify([v1, v2])}`);
   assert.ok(Math.abs((v2.cy - v1.cy) * v2.scale - 60) < 2, 'dragged down by 60 px');
+  await screenshot(page, 'scene-panned-zoomed');
   await page.click('#fit-view');
   const fitted = await view();
   assert.ok(Math.abs(fitted.cx - 20) < 1e-9 && Math.abs(fitted.cy) < 1e-9, `Fit centres the region: ${JSON.stringify(fitted)}`);

@@ -102,6 +102,14 @@ export class History {
       return;
     }
     const table = document.createElement('table');
+    table.addEventListener('click', (event) => {
+      const link = event.target.closest('.sweep-link');
+      if (!link) return;
+      event.preventDefault();
+      const ids = this.runs.filter((r) => String(r.sweep_id) === link.dataset.sweepId).map((r) => r.id);
+      this.select(ids);
+      this.compare(ids);
+    });
     table.innerHTML = '<colgroup><col class="c-check"><col class="c-id"><col><col class="c-gains"><col class="c-err"><col class="c-actions"></colgroup><thead><tr><th></th><th>#</th><th>scenario, status</th><th title="gains α, β of the run">gains</th><th title="final total error Σ‖eᵢ‖">‖e‖ end</th><th></th></tr></thead>';
     const body = document.createElement('tbody');
     for (const run of this.runs) {
@@ -251,8 +259,18 @@ function nameAndStatus(run) {
   const box = document.createElement('span');
   box.className = 'name-status';
   const name = text(runName(run), 'run-name');
-  const mode = text(run.mode ? ` ${run.mode}` : '', 'mode');
-  box.append(name, chip(run.status), mode);
+  const line = document.createElement('span');
+  line.append(chip(run.status));
+  if (run.sweep_id) {
+    const sweep = document.createElement('a');
+    sweep.href = '#';
+    sweep.className = 'sweep-link';
+    sweep.textContent = `sweep ${run.sweep_id}`;
+    sweep.title = 'Tick every run of this sweep and compare them';
+    sweep.dataset.sweepId = String(run.sweep_id);
+    line.append(' ', sweep);
+  }
+  box.append(name, line);
   return box;
 }
 
