@@ -67,6 +67,10 @@ test('stored runs replay, are compared and download as CSV', { skip }, async (t)
     await page.waitForSelector('#compare-plot .u-legend');
     const labels = await page.$$eval('#compare-plot .u-legend .u-series th', (th) => th.map((x) => x.textContent));
     assert.ok(labels.some((l) => l.includes(`#${runId}`)) && labels.some((l) => l.includes(`#${second.id}`)), `legend: ${labels}`);
+    const counts = await page.evaluate(() => window.guk.history.compareData.slice(1).map((c) => c.filter((v) => v !== null).length));
+    assert.ok(counts.every((n) => n > 1000), `points per curve: ${counts}`);
+    const xMax = await page.evaluate(() => window.guk.history.comparePlot.plot.scales.x.max);
+    assert.ok(xMax > 100 && xMax < 120, `opens on the transient: twice fig6's settling time 54.8 s, got ${xMax}`);
     await screenshot(page, 'history-compare');
   });
 

@@ -73,14 +73,17 @@ export class History {
   }
 
   async fetchDetails() {
-    const missing = this.runs.filter((r) => !r.scenario && !r.gains && !details.has(r.id)).slice(0, 60);
+    const missing = this.runs.filter((r) => !r.scenario && !r.gains && (!details.has(r.id) || details.get(r.id).provisional)).slice(0, 60);
     if (!missing.length) return;
     const queue = [...missing];
     const worker = async () => {
       while (queue.length) {
         const run = queue.shift();
         try {
-          details.set(run.id, await api.run(run.id));
+          const detail = await api.run(run.id);
+          // Only a finished run's detail is final; an active one is asked again next time.
+          if (!isActive(detail.status)) details.set(run.id, detail);
+          else details.set(run.id, { ...detail, provisional: true });
         } catch (error) {
           showError(error, `Loading run #${run.id}`);
         }
@@ -181,7 +184,9 @@ export class History {
     const curves = [];
     for (const id of ids) {
       try {
-        const run = details.get(id) || this.runs.find((r) => r.id === id) || await api.run(id);
+        // The list's entry has the current status and summary; the detail adds the scenario.
+        const listed = this.runs.find((r) => r.id === id);
+        const run = listed ? { ...details.get(id), ...listed } : await api.run(id);
         const frames = run.summary?.frames;
         const stride = frames ? Math.max(1, Math.ceil(frames / COMPARE_POINTS)) : 1;
         const samples = await api.samples(id, { stride });
@@ -201,7 +206,8 @@ export class History {
     const series = curves.map((c, k) => {
       const g = runGains(c.run);
       const label = `#${c.run.id}${g ? ` α=${g.alpha} β=${g.beta}` : ''}`;
-      return { label, stroke: COMPARE_COLORS[k % COMPARE_COLORS.length], width: 1.6 };
+      // Runs sampled on different grids leave gaps in each other's columns: draw across them.
+      return { label, stroke: COMPARE_COLORS[k % COMPARE_COLORS.length], width: 1.6, spanGaps: true };
     });
     const container = document.getElementById('compare-plot');
     const log = document.getElementById('compare-log').checked;

@@ -49,7 +49,7 @@ export class TimePlot {
         { label: this.yLabel, labelSize: 16, size: 52, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"' },
       ],
       series: [{ label: 't', value: (u, v) => (v === null || v === undefined ? '–' : v.toFixed(1)) }, ...this.seriesSpec.map((s) => ({
-        label: s.label, stroke: s.stroke, width: s.width || 1.3, dash: s.dash, points: { show: false },
+        label: s.label, stroke: s.stroke, width: s.width || 1.3, dash: s.dash, points: { show: false }, spanGaps: Boolean(s.spanGaps),
         value: (u, v) => (v === null || v === undefined ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4)),
       }))],
       hooks: { draw: [marker] },
