@@ -88,6 +88,8 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     }, 'the set event');
     const set = events.find((e) => e.cmd === 'set');
     assert.ok(set.t > 0, `event time ${set.t}`);
+    const marks = await page.evaluate(() => window.guk.plots.error.events.map((e) => e.label));
+    assert.deepEqual(marks, ['α=7.5'], 'the set is marked on the plots');
     await screenshot(page, 'live-after-set');
   });
 

@@ -11,7 +11,7 @@ import { ScenarioPanel } from './scenario-panel.js';
 import { Controls } from './controls.js';
 import { History, isActive } from './history.js';
 import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep } from './view.js';
-import { watchLive, send } from './live.js';
+import { watchLive, send, markSet } from './live.js';
 import { openRun, scrubTo, toggleReplay, stepReplay } from './replay.js';
 
 const POLL_MS = 300;
@@ -53,7 +53,11 @@ const controls = new Controls({
   onPauseToggle: togglePause,
   onStep: step,
   onSpeed: (speed) => { if (state.mode === 'live') send({ cmd: 'speed', value: speed }); },
-  onSet: (params) => { if (state.mode === 'live') send({ cmd: 'set', ...params }); },
+  onSet: (params) => {
+    if (state.mode !== 'live') return;
+    send({ cmd: 'set', ...params });
+    markSet({ cmd: 'set', ...params });
+  },
   onStop: stop,
   onScrub: (index) => scrubTo(index),
 });

@@ -15,6 +15,7 @@ export function watchLive(id, scenario) {
   state.mode = 'live';
   state.run = { id, scenario, status: 'running', tEnd: scenario.sim?.t_end };
   attachData(scenario, new RunData(Math.max(robotCount(scenario), 1)));
+  state.liveEvents = [];
   ui.controls.setScrubber({ count: 0, index: 0, enabled: false });
   ui.history.setCurrent(id);
   refreshControls();
@@ -64,7 +65,10 @@ async function showCurrentGains(id, scenario) {
   const list = Array.isArray(events) ? events : events?.events || [];
   const gains = { ...(scenario?.gains || {}) };
   for (const e of list) if (e.cmd === 'set' && e.params) for (const k of ['alpha', 'beta', 'gamma1', 'gamma2']) if (k in e.params) gains[k] = e.params[k];
-  if (state.run?.id === id) ui.controls.showGains(gains);
+  if (state.run?.id !== id) return;
+  ui.controls.showGains(gains);
+  state.liveEvents = list;
+  ui.plots.setEvents(list);
 }
 
 // Frames that stream in while the history loads wait in state.pendingFrames and follow it.
@@ -81,6 +85,7 @@ async function loadHistory(id, url) {
     state.data = data;
     ui.scene.setData(data);
     ui.plots.attach(data);
+    ui.plots.setEvents(state.liveEvents);
     // A short run may have ended before its history arrived: it can be scrubbed now.
     if (state.mode === 'replay') {
       const count = data.frames.length;
@@ -134,6 +139,11 @@ function finishLive() {
   ui.controls.status(statusText(state.run, extra));
   ui.plots.redraw();
   ui.history.refresh();
+  reported(`Events of run #${state.run.id}`, () => api.events(state.run.id)).then((events) => {
+    if (!events || !state.run) return;
+    state.liveEvents = Array.isArray(events) ? events : events.events;
+    ui.plots.setEvents(state.liveEvents);
+  });
   // The stream sends the newest frame at the viewer's rate, so frames were skipped: now that the
   // run is stored, its every frame replaces what was seen (unless it would be too big to fetch).
   const frames = s?.frames || state.run.frames || 0;
@@ -141,6 +151,14 @@ function finishLive() {
   if (frames > state.data.received && frames * n1 <= STORED_ROW_BUDGET) {
     loadHistory(state.run.id, api.samplesUrl(state.run.id));
   }
+}
+
+// A `set` sent live is marked at the newest frame's time at once; the stored events (with the
+// control instant the engine applied it at) replace the marks when the run ends.
+export function markSet(command) {
+  const { cmd, ...params } = command;
+  state.liveEvents = [...(state.liveEvents || []), { t: state.data?.latest?.t ?? 0, cmd, params }];
+  ui.plots.setEvents(state.liveEvents);
 }
 
 export function send(command) {

@@ -17,11 +17,32 @@ export class TimePlot {
     this.log = log;
     this.data = [[], ...series.map(() => [])];
     this.marker = null;
+    this.events = []; // [{t, label}] drawn as dashed lines: the live `set`s of the run
     this.create();
     new ResizeObserver(() => this.fitSize()).observe(container);
   }
 
   create() {
+    const events = (u) => {
+      if (!this.events.length || !u.data[0].length) return;
+      const g = u.ctx;
+      g.save();
+      g.strokeStyle = 'rgba(247, 144, 9, 0.9)';
+      g.fillStyle = '#b54708';
+      g.lineWidth = devicePixelRatio;
+      g.setLineDash([4 * devicePixelRatio, 3 * devicePixelRatio]);
+      g.font = `${10 * devicePixelRatio}px "DejaVu Sans", sans-serif`;
+      for (const e of this.events) {
+        const x = u.valToPos(e.t, 'x', true);
+        if (x < u.bbox.left || x > u.bbox.left + u.bbox.width) continue;
+        g.beginPath();
+        g.moveTo(x, u.bbox.top);
+        g.lineTo(x, u.bbox.top + u.bbox.height);
+        g.stroke();
+        g.fillText(e.label, x + 3 * devicePixelRatio, u.bbox.top + 10 * devicePixelRatio);
+      }
+      g.restore();
+    };
     const marker = (u) => {
       if (this.marker === null || !u.data[0].length) return;
       const x = u.valToPos(this.marker, 'x', true);
@@ -52,7 +73,7 @@ export class TimePlot {
         label: s.label, stroke: s.stroke, width: s.width || 1.3, dash: s.dash, points: { show: false }, spanGaps: Boolean(s.spanGaps),
         value: (u, v) => (v === null || v === undefined ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4)),
       }))],
-      hooks: { draw: [marker] },
+      hooks: { draw: [events, marker] },
     };
     this.plot?.destroy();
     this.container.replaceChildren();
@@ -106,6 +127,11 @@ export class TimePlot {
     this.marker = t;
     this.plot.redraw(false, false);
   }
+
+  setEvents(events) {
+    this.events = events;
+    this.plot.redraw(false, false);
+  }
 }
 
 // The three plots under the scene, fed from one RunData.
@@ -140,6 +166,7 @@ export class RunPlots {
     this.robotSelect.replaceChildren(...Array.from({ length: data.robotCount }, (_, i) => new Option(i === 0 ? '0 (leader)' : String(i), String(i))));
     this.robotSelect.value = String(chosen);
     data.chooseTorqueRobot(chosen);
+    this.setEvents([]);
     this.redraw();
   }
 
@@ -168,6 +195,16 @@ export class RunPlots {
 
   setMarker(t) {
     for (const p of [this.error, this.uce, this.uci]) p.setMarker(t);
+  }
+
+  // events: the run's stored events [{t, cmd, params}]; the `set`s are marked on every plot.
+  setEvents(events) {
+    const names = { alpha: 'α', beta: 'β', gamma1: 'γ₁', gamma2: 'γ₂' };
+    const marks = (events || []).filter((e) => e.cmd === 'set').map((e) => ({
+      t: Number(e.t),
+      label: Object.entries(e.params || {}).map(([k, v]) => (k === 'region' ? 'region' : `${names[k] || k}=${v}`)).join(' '),
+    }));
+    for (const p of [this.error, this.uce, this.uci]) p.setEvents(marks);
   }
 }
 

@@ -47,6 +47,7 @@ export async function openRun(id) {
   ui.history.setCurrent(id);
   const events = await reported(`Events of run #${id}`, () => api.events(id));
   state.run.eventsText = describeEvents(events);
+  ui.plots.setEvents(Array.isArray(events) ? events : events?.events);
   const count = data.frames.length;
   ui.controls.setScrubber({ count, index: 0, enabled: count > 0 });
   scrubTo(0);

@@ -16,6 +16,7 @@ export const state = {
   replay: { playing: false, t: 0, last: 0 },
   framesReceived: 0,
   pendingFrames: null, // frames held back while a late viewer loads the history
+  liveEvents: [],      // events of the live run on screen, marked on the plots
 };
 
 // Filled once by app.js: {scene, plots, history, panel, controls}.
