@@ -159,3 +159,19 @@ test('the scene pans with a drag and zooms with the wheel', { skip }, async () =
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
+
+test('before a run, a gain slider edits the scenario and its diagnostics follow', { skip }, async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  await until(async () => !(await page.isDisabled('#gain-alpha')), 'the α slider');
+  await page.$eval('#gain-alpha', (input) => {
+    input.value = '8';
+    input.dispatchEvent(new Event('input'));
+    input.dispatchEvent(new Event('change'));
+  });
+  await until(async () => /α²\/β = 128/.test(await page.textContent('#diagnostics')), 'Theorem 1 with α = 8, β = 0.5');
+  assert.equal(JSON.parse(await page.inputValue('#scenario-text')).gains.alpha, 8);
+  assert.ok(!(await page.isHidden('#preset-edited')), 'the preset is marked edited');
+  await screenshot(page, 'slider-edits-scenario');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});

@@ -54,9 +54,12 @@ const controls = new Controls({
   onStep: step,
   onSpeed: (speed) => { if (state.mode === 'live') send({ cmd: 'speed', value: speed }); },
   onSet: (params) => {
-    if (state.mode !== 'live') return;
-    send({ cmd: 'set', ...params });
-    markSet({ cmd: 'set', ...params });
+    if (state.mode === 'live') {
+      send({ cmd: 'set', ...params });
+      markSet({ cmd: 'set', ...params });
+    } else {
+      panel.setGains(params);
+    }
   },
   onStop: stop,
   onScrub: (index) => scrubTo(index),

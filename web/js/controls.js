@@ -1,5 +1,5 @@
 // The control bar: run live / batch, pause-resume, step, speed, stop, the gain sliders (α, β, γ₁,
-// γ₂, sending `set` to a live run when released) and the time scrubber for stored runs. It holds
+// γ₂, sending `set` to a live run when released, else editing the scenario's gains) and the time scrubber for stored runs. It holds
 // no run state of its own: app.js tells it which mode the page is in.
 
 const GAINS = [
@@ -74,7 +74,9 @@ export class Controls {
     this.el.step.disabled = !playable || !paused;
     this.el.speed.disabled = false; // chosen before a run too: it is sent once the stream says hello
     this.el.stop.disabled = !busy;
-    for (const [key, { input }] of this.sliders) input.disabled = mode !== 'live' || (key.startsWith('gamma') && !regionEnforced);
+    // Live: a slider sends `set`. Otherwise it edits the gains of the scenario in the editor.
+    const editable = mode === 'live' || (mode === 'idle' && canRun && !sweep);
+    for (const [key, { input }] of this.sliders) input.disabled = !editable || (key.startsWith('gamma') && !regionEnforced);
   }
 
   status(html) { this.el['run-status'].innerHTML = html; }

@@ -77,6 +77,21 @@ export class ScenarioPanel {
     await this.validate(false);
   }
 
+  // A gain slider moved outside a live run: the scenario's gains change in the editor.
+  async setGains(params) {
+    let value;
+    try {
+      value = this.parsed();
+    } catch {
+      return; // text that is not JSON: the sliders are disabled for it anyway
+    }
+    if (value.kind === 'sweep') return;
+    value.gains = { ...(value.gains || {}), ...params };
+    this.editor.text = formatJson(value);
+    this.editedMark.hidden = this.editor.text === this.loadedText;
+    await this.validate(false);
+  }
+
   // The editor's content, parsed; throws a SyntaxError for text that is not JSON.
   parsed() {
     return JSON.parse(this.editor.text);
