@@ -145,7 +145,7 @@ export class ScenarioPanel {
     this.diagnostics = diag;
     // Errors of a sweep's base scenario name fields of that scenario, not of this text.
     const errors = (diag.errors || []).map((e) => ({ ...e, line: value.kind === 'sweep' ? null : lineOfPointer(text, e.path, this.pointers(text)) }));
-    this.showErrors(text, errors, diag.warnings || [], diag.valid);
+    this.showErrors(text, errors, diag.valid); // warnings are shown with the diagnostics
     renderDiagnostics(this.diagnosticsView, diag);
     this.onScenario(diag.valid ? scenario : null, diag, value, fromPreset);
     return diag;
@@ -164,7 +164,7 @@ export class ScenarioPanel {
     return this.pointerMap;
   }
 
-  showErrors(text, errors, warnings = [], valid = false) {
+  showErrors(text, errors, valid = false) {
     this.editor.markLines(errors.map((e) => e.line).filter(Boolean));
     this.validation.replaceChildren();
     if (!errors.length) {
@@ -197,6 +197,5 @@ export class ScenarioPanel {
       list.append(li);
     }
     this.validation.append(list);
-    void warnings;
   }
 }
