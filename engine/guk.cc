@@ -19,7 +19,9 @@ Workspace::Workspace(const Model& model)
       accel_region(model.dof, 0.0),
       accel_leader(model.dof, 0.0),
       qddot(model.dof, 0.0),
-      reference_jets(model.references.size()) {}
+      reference_jets(model.references.size()) {
+  model.references.PrepareScratch(expr_scratch);  // so that no evaluation allocates
+}
 
 void EvalReferences(const Model& model, double t, Workspace& ws) {
   model.references.Evaluate(t, ws.reference_jets.data(), ws.expr_scratch);

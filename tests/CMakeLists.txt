@@ -35,3 +35,9 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format_clean
            COMMAND ${CLANG_FORMAT} --dry-run --Werror ${formatted_sources})
 endif()
+
+# Benchmarks (Google Benchmark): built with everything so they keep compiling, run by hand.
+find_package(benchmark REQUIRED)
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cc)
+add_executable(guk_bench ${bench_sources})
+target_link_libraries(guk_bench PRIVATE engine benchmark::benchmark)

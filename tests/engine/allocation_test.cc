@@ -1,0 +1,71 @@
+// The structured stack allocates nothing per evaluation (DESIGN §2, STYLE "no allocation inside
+// the step"): every call of the right-hand side, and every accepted integration step once the
+// stepper's buffers exist, is counted through a replaced global operator new.
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "engine/guk.h"
+#include "engine/integrator.h"
+#include "tests/engine/test_scenarios.h"
+
+namespace {
+
+std::atomic<long> allocations{0};
+
+}  // namespace
+
+void* operator new(std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace guk {
+namespace {
+
+TEST(Allocation, TheStructuredStackAllocatesNothing) {
+  std::mt19937_64 rng(7);
+  for (const bool region : {false, true}) {
+    Scenario scenario = testing::RandomScenario(40, rng, true);
+    if (region) scenario.region = testing::TestRegion();
+    const Model model = BuildModel(scenario);
+    const Controls controls = InitialControls(scenario);
+    Workspace ws(model);
+    std::vector<double> q(model.dof, 1.0), q_dot(model.dof, 0.5);
+    const long before = allocations.load();
+    for (int k = 0; k < 100; ++k) {
+      CalcAcceleration(model, controls, region, 0.01 * k, q.data(), q_dot.data(), ws);
+    }
+    EXPECT_EQ(allocations.load() - before, 0) << (region ? "region active" : "region off");
+  }
+}
+
+TEST(Allocation, IntegrationStepsAllocateNothingAfterTheFirst) {
+  std::mt19937_64 rng(11);
+  const Scenario scenario = testing::RandomScenario(40, rng, true);
+  const Model model = BuildModel(scenario);
+  const Controls controls = InitialControls(scenario);
+  Workspace ws(model);
+  Dynamics dynamics{&model, &controls, &ws, false};
+  Integrator integrator(1e-8, 1e-10);
+  State x(2 * model.dof, 0.0);
+  for (int k = 0; k < model.dof; ++k) x[k] = 0.1 * k;
+  integrator.Restart(dynamics, 0.0, x);
+  ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
+  State out;
+  out.reserve(x.size());
+  const long before = allocations.load();
+  for (int k = 0; k < 50; ++k) ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
+  integrator.StateAt(0.5 * (integrator.t_old() + integrator.t_new()), out);
+  EXPECT_EQ(allocations.load() - before, 0);
+}
+
+}  // namespace
+}  // namespace guk
