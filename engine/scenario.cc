@@ -49,6 +49,7 @@ RobotInitial ReadRobot(const json& entry, const std::string& path, const RobotPa
   robot.params = params;
   if (!detail::ExpectObject(entry, path, "{x, y, theta, vx, vy, omega}", errors)) return robot;
   ObjectReader r(entry, path, errors);
+  r.RejectUnknownKeys({"x", "y", "theta", "vx", "vy", "omega", "m", "J", "d", "l"});
   robot.x = r.Number("x").value_or(0);
   robot.y = r.Number("y").value_or(0);
   robot.theta = r.Number("theta").value_or(0);
@@ -122,6 +123,8 @@ class Parser {
 
   void ReadHeader() {
     ObjectReader root(doc_, "", errors_);
+    root.RejectUnknownKeys({"version", "name", "title", "description", "robots", "topology",
+                            "leader", "formation", "gains", "region", "sim"});
     if (const json* version = root.Require("version")) {
       auto v = detail::ReadInteger(*version, "/version", errors_);
       if (v && *v != kVersion) {
@@ -151,10 +154,13 @@ class Parser {
     const json* robots = Section("robots");
     if (robots == nullptr) return;
     ObjectReader r(*robots, "/robots", errors_);
+    r.RejectUnknownKeys({"params", "initial"});
     RobotParams params;
     if (const json* p = r.Find("params")) {
       if (detail::ExpectObject(*p, "/robots/params", "{m, J, d, l}", errors_)) {
-        params = ReadParams(ObjectReader(*p, "/robots/params", errors_), params);
+        const ObjectReader params_reader(*p, "/robots/params", errors_);
+        params_reader.RejectUnknownKeys({"m", "J", "d", "l"});
+        params = ReadParams(params_reader, params);
       }
     }
     const json* initial = r.Require("initial");
@@ -180,6 +186,7 @@ class Parser {
       }
     } else if (initial->is_object() && initial->contains("generator")) {
       ObjectReader g(*initial, path, errors_);
+      g.RejectUnknownKeys({"leader", "generator"});
       const json* leader = g.Find("leader");
       RobotInitial leader_robot;
       leader_robot.params = params;
@@ -215,6 +222,7 @@ class Parser {
     if (it == doc_.end()) return;  // network mode
     if (!detail::ExpectObject(*it, "/leader", "", errors_)) return;
     ObjectReader r(*it, "/leader", errors_);
+    r.RejectUnknownKeys({"mode", "q", "alpha", "beta"});
     LeaderConfig& leader = scenario_.leader;
     leader.alpha = r.Number("alpha", Bound::kPositive);
     leader.beta = r.Number("beta", Bound::kPositive);
@@ -246,6 +254,7 @@ class Parser {
     const json* formation = Section("formation");
     if (formation == nullptr) return;
     ObjectReader r(*formation, "/formation", errors_);
+    r.RejectUnknownKeys({"params", "let", "h"});
     FormationConfig& config = scenario_.formation;
     const std::size_t errors_before = errors_.size();
     if (const json* params = r.Find("params")) {
@@ -285,6 +294,7 @@ class Parser {
             {Pointer(entry_path, 0), Pointer(entry_path, 1), Pointer(entry_path, 2)});
       }
     } else if (h->is_object() && h->contains("generator")) {
+      ObjectReader(*h, path, errors_).RejectUnknownKeys({"generator"});
       const std::string generator_path = Pointer(path, "generator");
       auto generated = detail::ExpandFormationGenerator(
           h->at("generator"), generator_path, KnowsFollowers() ? followers_ : -1, errors_);
@@ -338,6 +348,7 @@ class Parser {
     const json* gains = Section("gains");
     if (gains == nullptr) return;
     ObjectReader r(*gains, "/gains", errors_);
+    r.RejectUnknownKeys({"alpha", "beta", "gamma1", "gamma2"});
     scenario_.gains.alpha = r.RequiredNumber("alpha", Bound::kPositive).value_or(0);
     scenario_.gains.beta = r.RequiredNumber("beta", Bound::kPositive).value_or(0);
     scenario_.gains.gamma1 = r.Number("gamma1", Bound::kPositive).value_or(1);
@@ -354,6 +365,7 @@ class Parser {
     const json* sim_json = Section("sim");
     if (sim_json == nullptr) return;
     ObjectReader r(*sim_json, "/sim", errors_);
+    r.RejectUnknownKeys({"t_end", "dt_out", "control_dt", "rtol", "atol", "actuation"});
     SimConfig& sim = scenario_.sim;
     auto t_end = r.RequiredNumber("t_end", Bound::kPositive);
     auto dt_out = r.Number("dt_out", Bound::kPositive);

@@ -211,6 +211,7 @@ std::optional<GeneratedTopology> ExpandTopologyGenerator(const json& generator,
   if (!ExpectObject(generator, path, "{\"kind\": …}", errors)) return std::nullopt;
   const std::size_t errors_before = errors.size();
   ObjectReader r(generator, path, errors);
+  r.RejectUnknownKeys({"kind", "weight", "leader", "leader_weight", "bidirectional", "seed"});
   auto kind = ReadKind(r, {"ring", "chain", "star", "tree"});
   const double weight = r.Number("weight", Bound::kPositive).value_or(1);
   const double leader_weight = r.Number("leader_weight", Bound::kPositive).value_or(1);
@@ -245,6 +246,8 @@ std::optional<std::vector<RobotInitial>> ExpandRobotsGenerator(const json& gener
   if (!ExpectObject(generator, path, "{\"kind\": …}", errors)) return std::nullopt;
   const std::size_t errors_before = errors.size();
   ObjectReader r(generator, path, errors);
+  r.RejectUnknownKeys({"kind", "followers", "origin", "theta", "spacing", "direction", "columns",
+                       "radius", "phase"});
   auto kind = ReadKind(r, {"line", "grid", "circle"});
   std::optional<long long> followers;
   if (r.Require("followers") != nullptr) followers = ReadAtLeast(r, "followers", 1);
@@ -301,6 +304,8 @@ std::optional<GeneratedFormation> ExpandFormationGenerator(const json& generator
   if (!ExpectObject(generator, path, "{\"kind\": …}", errors)) return std::nullopt;
   const std::size_t errors_before = errors.size();
   ObjectReader r(generator, path, errors);
+  r.RejectUnknownKeys(
+      {"kind", "radius", "angular_velocity", "phase", "spacing", "direction", "columns", "theta"});
   GeneratedFormation out;
   auto expression = [&](const char* key, std::optional<std::string> fallback) {
     auto source = r.Expression(key);

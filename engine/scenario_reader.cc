@@ -145,6 +145,18 @@ const json* ObjectReader::Find(std::string_view key) const {
   return it == object_.end() ? nullptr : &*it;
 }
 
+void ObjectReader::RejectUnknownKeys(std::initializer_list<std::string_view> known) const {
+  if (!object_.is_object()) return;
+  for (const auto& [key, value] : object_.items()) {
+    bool found = false;
+    for (std::string_view k : known) found = found || k == key;
+    if (found) continue;
+    std::string valid;
+    for (std::string_view k : known) valid += (valid.empty() ? "" : ", ") + std::string(k);
+    errors_.push_back({PathOf(key), "unknown key, valid: " + valid});
+  }
+}
+
 const json* ObjectReader::Require(std::string_view key) const {
   const json* value = Find(key);
   if (value == nullptr) errors_.push_back({PathOf(key), "is required"});

@@ -4,6 +4,7 @@
 // (RFC 6901). The scenario parser and its generators read through these helpers so that all
 // errors of a document are collected in one pass and worded the same way.
 
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -68,6 +69,10 @@ class ObjectReader {
   std::optional<std::string> String(std::string_view key) const;
   std::optional<std::string> Expression(std::string_view key) const;
   std::optional<bool> Bool(std::string_view key) const;
+
+  // Records "unknown key, valid: …" under the pointer of every key not in `known`, so that a
+  // misspelt field ("gama1") is an error instead of a silent default.
+  void RejectUnknownKeys(std::initializer_list<std::string_view> known) const;
 
  private:
   const nlohmann::json& object_;

@@ -45,6 +45,7 @@ std::optional<Box> ReadBox(const ObjectReader& region, const char* key) {
     return std::nullopt;
   }
   ObjectReader r(*value, path, region.errors());
+  r.RejectUnknownKeys({"x", "y"});
   auto x = ReadRange(r, "x");
   auto y = ReadRange(r, "y");
   if (!x || !y) return std::nullopt;
@@ -67,6 +68,7 @@ std::optional<RegionConfig> ReadRegion(const json& region_json,
                                        const RobotOrigins& origins, Errors& errors) {
   if (!ExpectObject(region_json, "/region", "", errors)) return std::nullopt;
   ObjectReader r(region_json, "/region", errors);
+  r.RejectUnknownKeys({"enforce", "outer", "inner"});
   RegionConfig region;
   region.enforce = r.Bool("enforce").value_or(true);
   auto outer = ReadBox(r, "outer");

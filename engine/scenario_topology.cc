@@ -21,6 +21,7 @@ class TopologyReader {
   void Read(const json& topology) {
     const std::size_t errors_before = errors_.size();
     ObjectReader r(topology, "/topology", errors_);
+    r.RejectUnknownKeys({"edges", "leader", "generator"});
     if (const json* generator = r.Find("generator")) {
       for (const char* key : {"edges", "leader"}) {
         if (r.Find(key) != nullptr) {
@@ -75,6 +76,7 @@ class TopologyReader {
       const std::string edge_path = Pointer(path, i);
       if (!ExpectObject((*edges)[i], edge_path, "{from, to, weight}", errors_)) continue;
       ObjectReader e((*edges)[i], edge_path, errors_);
+      e.RejectUnknownKeys({"from", "to", "weight"});
       auto from = ReadNode(e, "from", false);
       auto to = ReadNode(e, "to", true);
       auto weight = e.RequiredNumber("weight", Bound::kPositive);
@@ -108,6 +110,7 @@ class TopologyReader {
       const std::string link_path = Pointer(path, i);
       if (!ExpectObject((*links)[i], link_path, "{to, weight}", errors_)) continue;
       ObjectReader l((*links)[i], link_path, errors_);
+      l.RejectUnknownKeys({"to", "weight"});
       auto to = ReadNode(l, "to", true);
       auto weight = l.RequiredNumber("weight", Bound::kPositive);
       if (!to) continue;

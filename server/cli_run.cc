@@ -123,8 +123,12 @@ int RunCommand(const std::vector<std::string>& args) {
   }
 
   if (IsSweep(*loaded.doc)) {
-    SweepExpansion sweep =
-        ExpandSweep(*loaded.doc, [](const std::string& name) { return LoadDocument(name).doc; });
+    SweepExpansion sweep = ExpandSweep(*loaded.doc, [&](const std::string& name) {
+      // A relative file name is read beside the sweep file first, then as given.
+      const fs::path beside = fs::path(run_args->input).parent_path() / name;
+      const bool use_beside = fs::path(name).is_relative() && fs::is_regular_file(beside);
+      return LoadDocument(use_beside ? beside.string() : name).doc;
+    });
     if (!sweep.errors.empty()) {
       PrintErrors(sweep.errors, run_args->input);
       return kExitBadInput;

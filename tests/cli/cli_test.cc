@@ -187,6 +187,16 @@ TEST_F(CliTest, ASweepWritesOneFolderPerPoint) {
   EXPECT_EQ(index[1]["gains"]["alpha"], 4);
 }
 
+TEST_F(CliTest, ASweepReadsItsScenarioBesideTheSweepFile) {
+  fs::create_directories(dir_ / "sweeps");
+  Write("sweeps/small.json", SmallScenario());
+  Write("sweeps/sweep.json", R"({"kind": "sweep", "scenario": "small.json",
+      "points": [{"gamma1": 2}]})");
+  const Result r = Guk("run sweeps/sweep.json --out s");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "s/gamma1=2/samples.csv"));
+}
+
 TEST_F(CliTest, ASweepWithAnUnknownGainIsBadInput) {
   Write("sweep.json", R"({"kind": "sweep", "scenario": "paper-fig3",
       "points": [{"alpha": 2, "kappa": 1}]})");

@@ -214,8 +214,19 @@ TEST(ScenarioErrors, NameTitleDescription) {
             (ErrorList{{"/description", "must be a string, got an array"}}));
 }
 
-TEST(ScenarioErrors, UnknownKeysAreIgnored) {
-  EXPECT_EQ(ErrorsOf(With(With(Minimal(), "/colour", "red"), "/sim/speed", 3)), ErrorList{});
+// A misspelt key would otherwise fall back to its default without a word.
+TEST(ScenarioErrors, UnknownKeysAreErrorsThatListTheValidOnes) {
+  EXPECT_EQ(ErrorsOf(With(With(Minimal(), "/colour", "red"), "/sim/speed", 3)),
+            (ErrorList{{"/sim/speed",
+                        "unknown key, valid: t_end, dt_out, control_dt, rtol, atol, actuation"},
+                       {"/colour",
+                        "unknown key, valid: version, name, title, description, robots, "
+                        "topology, leader, formation, gains, region, sim"}}));
+  EXPECT_EQ(ErrorsOf(With(Minimal(), "/gains/gama1", 2)),
+            (ErrorList{{"/gains/gama1", "unknown key, valid: alpha, beta, gamma1, gamma2"}}));
+  EXPECT_EQ(ErrorsOf(With(Minimal(), "/robots/initial/1/z", 2)),
+            (ErrorList{{"/robots/initial/1/z",
+                        "unknown key, valid: x, y, theta, vx, vy, omega, m, J, d, l"}}));
 }
 
 // ---- Robots ----
