@@ -88,8 +88,9 @@ StepOutcome Integrator::Step(Dynamics& dynamics) {
   }
 }
 
-StepOutcome Integrator::AdvanceTo(Dynamics& dynamics, double t) {
+StepOutcome Integrator::AdvanceTo(Dynamics& dynamics, double t, long step_limit) {
   while (t_new_ < t) {
+    if (steps_ >= step_limit) return StepOutcome::kStalled;
     const StepOutcome outcome = Step(dynamics);
     if (outcome != StepOutcome::kAccepted) return outcome;
   }

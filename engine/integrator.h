@@ -15,6 +15,7 @@ enum class StepOutcome {
   kLeftRegion,  // no step of at least min_step stays inside the outer box
   kNonFinite,   // NaN or Inf in the state
   kStepUnderflow,
+  kStalled,  // the step budget ran out before t was reached
 };
 
 class Integrator {
@@ -29,7 +30,8 @@ class Integrator {
   StepOutcome Step(Dynamics& dynamics);
 
   // Integrates until t_new() ≥ t (no-op when already there).
-  StepOutcome AdvanceTo(Dynamics& dynamics, double t);
+  // Stops with kStalled once steps() reaches step_limit.
+  StepOutcome AdvanceTo(Dynamics& dynamics, double t, long step_limit);
 
   // The state at t ∈ [t_old(), t_new()] from the dense output.
   void StateAt(double t, State& out) const;

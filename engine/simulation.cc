@@ -76,6 +76,12 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
       status_ = RunStatus::kFailed;
       failure_ = "step size underflow at t = " + Describe(integrator_.t_new());
       return false;
+    case StepOutcome::kStalled:
+      status_ = RunStatus::kFailed;
+      failure_ = "the integration stalled at t = " + Describe(integrator_.t_new()) + ": " +
+                 std::to_string(kMaxStepsPerFrame) +
+                 " steps within one frame interval (the dynamics are too stiff here)";
+      return false;
   }
   return false;
 }
@@ -96,11 +102,14 @@ void Simulation::Advance() {
     restart_pending_ = false;
   }
 
+  // A stiff corner (a robot pressed against the barrier it cannot move away from, as with
+  // `wheels`) would otherwise crawl on forever at the explicit method's stability limit.
+  const long step_limit = integrator_.steps() + kMaxStepsPerFrame;
   State& x = state_;
   if (controls_.region_enforced()) {
     for (long c = 1; c < controls_per_frame_; ++c) {
       const double t_c = t_k + static_cast<double>(c) * control_dt;
-      if (!HandleOutcome(integrator_.AdvanceTo(dynamics_, t_c))) break;
+      if (!HandleOutcome(integrator_.AdvanceTo(dynamics_, t_c, step_limit))) break;
       integrator_.StateAt(t_c, x);
       const bool active = RegionActive(model_, controls_, x.data());
       if (active != dynamics_.region_active) {
@@ -110,7 +119,7 @@ void Simulation::Advance() {
     }
   }
   const double t_next = static_cast<double>(k + 1) * dt_out;
-  if (!done() && HandleOutcome(integrator_.AdvanceTo(dynamics_, t_next))) {
+  if (!done() && HandleOutcome(integrator_.AdvanceTo(dynamics_, t_next, step_limit))) {
     integrator_.StateAt(t_next, x);
     ComputeFrame(k + 1, t_next);
     if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;

@@ -23,6 +23,9 @@ namespace guk {
 
 class Simulation {
  public:
+  // More accepted steps than this between two frames end the run as failed ("stalled").
+  static constexpr long kMaxStepsPerFrame = 200000;
+
   explicit Simulation(const Scenario& scenario);
 
   const Scenario& scenario() const { return scenario_; }

@@ -41,3 +41,13 @@ find_package(benchmark REQUIRED)
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cc)
 add_executable(guk_bench ${bench_sources})
 target_link_libraries(guk_bench PRIVATE engine benchmark::benchmark)
+
+# guk run against an independent dense reference written in Python from DESIGN §2
+# (tests/reference): every column of samples.csv on cases with complex eigenvalues, both leader
+# modes, both actuations, the region on and off. Debian's python3, which has numpy and scipy.
+find_program(GUK_REFERENCE_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(GUK_REFERENCE_PYTHON)
+  add_test(NAME reference_agreement
+           COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/compare.py
+                   $<TARGET_FILE:guk>)
+endif()

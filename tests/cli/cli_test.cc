@@ -164,6 +164,29 @@ TEST_F(CliTest, ABreachedRunExitsOne) {
   EXPECT_GT(s["min_boundary_distance"].get<double>(), 0);
 }
 
+TEST_F(CliTest, AStalledIntegrationFailsTheRunInsteadOfRunningOn) {
+  // With wheels, the region cannot push a robot sideways: it is pressed against the barrier
+  // and the explicit integrator crawls at its stability limit (steps of about 4e-9 s).
+  Write("stiff.json", R"json({
+  "version": 1, "name": "stiff",
+  "robots": {"initial": [{"x": 0, "y": 0, "vx": 0.5, "theta": 0.2}, {"x": 2.7, "y": 0.5, "vx": 1},
+                         {"x": -1, "y": -2.6, "vy": -0.8, "theta": -1.2}]},
+  "topology": {"edges": [{"from": 1, "to": 2, "weight": 1}],
+               "leader": [{"to": 1, "weight": 1}, {"to": 2, "weight": 0.3}]},
+  "formation": {"h": [["1", "0.5", "0"], ["-1", "-0.5", "0"]]},
+  "gains": {"alpha": 2, "beta": 1, "gamma1": 2, "gamma2": 1},
+  "region": {"outer": {"x": [-3, 3], "y": [-3, 3]}, "inner": {"x": [-2.5, 2.5], "y": [-2.5, 2.5]}},
+  "sim": {"t_end": 6, "actuation": "wheels"}
+})json");
+  const Result r = Guk("run stiff.json --out o");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "o/summary.json"));
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_NE(s["error"].get<std::string>().find("stalled"), std::string::npos) << s["error"];
+  EXPECT_LT(s["t_end"].get<double>(), 6.0);
+  EXPECT_GE(s["steps"].get<long>(), 200000);
+}
+
 TEST_F(CliTest, ANonFiniteStateFailsTheRunWithTheTime) {
   Write("nan.json", SmallScenario("t < 1 ? 0 : sqrt(-1)"));
   const Result r = Guk("run nan.json --out o");
