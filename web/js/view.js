@@ -59,7 +59,8 @@ export function renderLegend(scenario) {
 }
 
 export function updateHud(frame, scenario = state.run?.scenario || state.scenario) {
-  document.getElementById('hud-time').textContent = frame ? `t = ${frame.t.toFixed(2)} s` : 't = –';
+  const idle = state.run ? 'waiting for the first frame…' : 'ready: press ▶ Run live, or open a run from the History';
+  document.getElementById('hud-time').textContent = frame ? `t = ${frame.t.toFixed(2)} s` : idle;
   const badge = document.getElementById('hud-region');
   const region = scenario?.region;
   if (!region) {
@@ -100,6 +101,7 @@ export function attachData(scenario, data) {
   ui.scene.setData(data);
   ui.plots.attach(data);
   renderLegend(scenario);
+  updateHud(null, scenario);
   ui.controls.showGains(scenario.gains);
 }
 
