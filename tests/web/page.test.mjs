@@ -175,3 +175,26 @@ test('before a run, a gain slider edits the scenario and its diagnostics follow'
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
+
+test('a replay of a big run shows the torques of whichever robot is picked', { skip }, async () => {
+  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const result = await page.evaluate(async () => {
+    const { RunData } = await import('/js/run-data.js');
+    const columns = 't,robot,x,y,theta,vx,vy,omega,ex,ey,etheta,e_norm,uce_r,uce_l,uci_r,uci_l,region_active'.split(',');
+    const rows = [];
+    for (let k = 0; k < 50; k++) for (let i = 0; i < 100; i++) rows.push([k / 10, i, i, k, 0, 0, 0, 0, 0, 0, 0, 1, i + k / 100, -i, 0, 0, 0]);
+    const data = RunData.fromSamples({ columns, rows }, 100);
+    const first = data.torqueSeries(1).uce_r.length;
+    data.chooseTorqueRobot(42);
+    const s = data.torqueSeries(42);
+    return { first, length: s.uce_r.length, value: s.uce_r[10], left: s.uce_l[0], stored: data.keepAllTorques };
+  });
+  assert.equal(result.stored, false, 'a 100-robot run keeps one robot at a time');
+  assert.equal(result.first, 50);
+  assert.equal(result.length, 50);
+  assert.equal(result.value, 42.1);
+  assert.equal(result.left, -42);
+  await screenshot(page, 'big-run-torques');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});

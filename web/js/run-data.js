@@ -33,10 +33,25 @@ export class RunData {
     for (const id of ids) this.torques.set(id, { uce_r: [], uce_l: [], uci_r: [], uci_l: [] });
   }
 
-  // Large runs keep one robot's torques; picking another starts its series from now on.
+  // Large runs keep one robot's torques. Picking another refills its series from the stored
+  // samples when this run came from them; a live run's starts from the next frame.
   chooseTorqueRobot(id) {
+    if (this.keepAllTorques || id === this.torqueRobot) {
+      this.torqueRobot = id;
+      return;
+    }
     this.torqueRobot = id;
-    if (!this.keepAllTorques) this.resetTorques();
+    this.resetTorques();
+    if (!this.source) return;
+    const { rows, col } = this.source;
+    const s = this.torques.get(id);
+    for (const row of rows) {
+      if (row[col.robot] !== id) continue;
+      s.uce_r.push(row[col.uce_r]);
+      s.uce_l.push(row[col.uce_l]);
+      s.uci_r.push(row[col.uci_r]);
+      s.uci_l.push(row[col.uci_l]);
+    }
   }
 
   torqueSeries(id) {
@@ -141,6 +156,7 @@ export class RunData {
       };
     }
     flush();
+    if (!data.keepAllTorques) data.source = { rows: samples.rows, col };
     return data;
   }
 }
