@@ -5,7 +5,7 @@ import { api } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunData, robotCount } from './run-data.js';
 import { isActive } from './history.js';
-import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml } from './view.js';
+import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml, sleep } from './view.js';
 import { watchLive } from './live.js';
 
 const REPLAY_ROW_BUDGET = 600_000; // rows (frame × robot) fetched for a replay at most
@@ -22,6 +22,17 @@ export async function openRun(id) {
   if (isActive(run.status) && run.mode === 'live') {
     watchLive(id, run.scenario);
     return;
+  }
+  // A batch run still computing (opened from the history): wait for it, then replay.
+  while (isActive(run.status)) {
+    ui.controls.status(`run <b>#${id}</b> <span class="status">${run.status}</span> · computing…`);
+    await sleep(300);
+    try {
+      run = await api.run(id);
+    } catch (error) {
+      showError(error, `Opening run #${id}`);
+      return;
+    }
   }
   const n1 = robotCount(run.scenario) || run.robots || 0;
   const frames = run.summary?.frames || 0;
