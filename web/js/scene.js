@@ -206,7 +206,7 @@ export class Scene {
     g.textBaseline = 'middle';
     for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) {
       const [, sy] = this.toScreen(0, y);
-      if (sy > 30 && sy < this.height - 16) g.fillText(label(y), 3, sy);
+      if (sy > 46 && sy < this.height - 16) g.fillText(label(y), 3, sy);
     }
     g.textAlign = 'right';
     g.textBaseline = 'bottom';
