@@ -124,6 +124,7 @@ async function runSweep(scenario, points) {
   refreshControls();
   const sweepId = sweep.id;
   let ids = sweepRunIds(sweep);
+  state.sweepIds = ids;
   for (;;) {
     let answer;
     try {
@@ -164,6 +165,14 @@ function step() {
 }
 
 async function stop() {
+  if (state.mode === 'sweep') {
+    // Cancel the sweep's runs that are still going; DELETE on a finished run would delete it.
+    for (const id of state.sweepIds || []) {
+      const run = await reported(`Sweep run #${id}`, () => api.run(id));
+      if (run && isActive(run.status)) await reported(`Cancelling run #${id}`, () => api.deleteRun(id));
+    }
+    return;
+  }
   if (!state.run) return;
   if (state.mode === 'live') send({ cmd: 'stop' });
   else if (state.mode === 'batch') {
