@@ -74,12 +74,19 @@ export async function openPage(browser, url, viewport = { width: 1440, height: 9
   const context = await browser.newContext({ viewport, acceptDownloads: true });
   const page = await context.newPage();
   const consoleErrors = [];
+  // Everything the page loads must come from guk serve: no CDN, works offline.
+  const external = [];
+  const origin = new URL(url).origin;
+  page.on('request', (r) => {
+    const u = r.url();
+    if (!u.startsWith(origin) && !u.startsWith('data:')) external.push(u);
+  });
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
   page.on('pageerror', (e) => consoleErrors.push(`uncaught: ${e.message}`));
   await page.goto(url);
   // Ready: presets listed, the default scenario validated and its diagnostics shown.
   await page.waitForSelector('#diagnostics dl', { timeout: 20_000 });
-  return { page, context, consoleErrors };
+  return { page, context, consoleErrors, external };
 }
 
 export async function screenshot(page, name) {

@@ -21,7 +21,7 @@ after(async () => {
 });
 
 test('page loads with no console error, presets and diagnostics shown (1440×900)', { skip }, async () => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors, external } = await openPage(browser, server.url);
   const presets = await page.$$eval('#preset-select option', (o) => o.map((x) => x.value));
   assert.ok(presets.includes('paper-fig6') && presets.includes('paper-fig3') && presets.includes('paper-fig9'), `presets: ${presets}`);
   assert.match(await page.textContent('#validation'), /valid/);
@@ -31,6 +31,8 @@ test('page loads with no console error, presets and diagnostics shown (1440×900
   assert.equal(await page.$$eval('.error-banner', (b) => b.length), 0, 'no error banner');
   await screenshot(page, 'page-loaded-1440x900');
   assert.deepEqual(consoleErrors, []);
+  assert.deepEqual(external, [], 'nothing is loaded from outside the server (uPlot comes from /node_modules)');
+  assert.ok(await page.evaluate(() => performance.getEntriesByType('resource').some((e) => e.name.includes('/node_modules/uplot/dist/uPlot.esm.js'))));
   await context.close();
 });
 
