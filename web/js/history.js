@@ -152,7 +152,12 @@ export class History {
       edit.title = 'Put the scenario of this run into the editor, to change and run it again';
       edit.className = 'edit-run';
       edit.addEventListener('click', () => this.onEdit(run));
-      actions.append(open, ' ', edit, ' ', csv);
+      const remove = document.createElement('button');
+      remove.textContent = '✕';
+      remove.className = 'delete-run';
+      remove.title = isActive(run.status) ? 'Cancel this run' : 'Delete this run with its samples and events';
+      remove.addEventListener('click', () => this.remove(run));
+      actions.append(open, ' ', edit, ' ', csv, ' ', remove);
       cells.push(actions);
       for (const c of cells) {
         const td = document.createElement('td');
@@ -167,6 +172,20 @@ export class History {
     table.append(body);
     this.list.replaceChildren(table);
     this.updateButtons();
+  }
+
+  async remove(run) {
+    const verb = isActive(run.status) ? 'Cancel' : 'Delete';
+    if (!window.confirm(`${verb} run #${run.id} (${runName(run)})?`)) return;
+    try {
+      await api.deleteRun(run.id);
+    } catch (error) {
+      showError(error, `${verb} run #${run.id}`);
+      return;
+    }
+    this.selected.delete(run.id);
+    details.delete(run.id);
+    await this.refresh();
   }
 
   updateButtons() {
