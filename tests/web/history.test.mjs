@@ -102,6 +102,14 @@ test('stored runs replay, are compared and download as CSV', { skip }, async (t)
     await until(() => page.evaluate(() => document.querySelectorAll('.history-list input:checked').length === 3), 'the sweep ticked');
   });
 
+  await t.test('a finished run is deleted from the history after a confirmation', async () => {
+    page.once('dialog', (dialog) => dialog.accept());
+    await page.click(`tr[data-run-id="${second.id}"] .delete-run`);
+    await until(async () => !(await page.$(`tr[data-run-id="${second.id}"]`)), 'the row to go');
+    const response = await fetch(new URL(`/api/runs/${second.id}`, server.url));
+    assert.equal(response.status, 404);
+  });
+
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
