@@ -7,7 +7,9 @@ import { RunStream } from './stream.js';
 import { RunData, robotCount } from './run-data.js';
 import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml } from './view.js';
 
-const LIVE_FPS = 30;
+// Frames asked of the server per second: the screen's 60 for small formations, fewer for big
+// ones, whose frames are large (the scene still redraws at most once per animation frame).
+const liveFps = (robots) => (robots <= 100 ? 60 : 30);
 const STORED_ROW_BUDGET = 600_000; // rows fetched at the end of a live run at most
 
 export function watchLive(id, scenario) {
@@ -56,7 +58,7 @@ export function watchLive(id, scenario) {
     onClose: () => {
       if (state.mode === 'live' && state.run?.id === id) finishLive();
     },
-  }, LIVE_FPS);
+  }, liveFps(state.data.robotCount));
 }
 
 // The sliders of a run joined late show the gains its `set` events left in force.
