@@ -18,6 +18,8 @@ export function watchLive(id, scenario) {
   state.run = { id, scenario, status: 'running', tEnd: scenario.sim?.t_end };
   attachData(scenario, new RunData(Math.max(robotCount(scenario), 1)));
   state.liveEvents = [];
+  historySeq += 1; // a history still loading for another run is not this run's
+  state.pendingFrames = null;
   ui.controls.setScrubber({ count: 0, index: 0, enabled: false });
   ui.history.setCurrent(id);
   refreshControls();
@@ -73,14 +75,18 @@ async function showCurrentGains(id, scenario) {
   ui.plots.setEvents(list);
 }
 
-// Frames that stream in while the history loads wait in state.pendingFrames and follow it.
+// Frames that stream in while the history loads wait in state.pendingFrames and follow it. A
+// later call (the full reload at the end) supersedes an earlier one still on its way.
+let historySeq = 0;
 async function loadHistory(id, url) {
+  const seq = ++historySeq;
+  const current = () => seq === historySeq && state.run?.id === id;
   state.pendingFrames = [];
   try {
     const response = await fetch(url);
     const body = await response.json();
     if (!response.ok) throw Object.assign(new Error(body?.error?.message || response.statusText), { name: 'ApiError', status: response.status, code: body?.error?.code || 'http_error', path: body?.error?.path || null });
-    if (state.run?.id !== id) return; // the user has moved on
+    if (!current()) return;
     const data = RunData.fromSamples(body, state.data.robotCount);
     const lastT = data.latest ? data.latest.t : -Infinity;
     for (const frame of state.pendingFrames) if (frame.t > lastT) data.appendFrame(frame);
@@ -94,16 +100,19 @@ async function loadHistory(id, url) {
       ui.controls.setScrubber({ count, index: count - 1, enabled: count > 0 });
     }
   } catch (error) {
+    if (!current()) return;
     showError(error, `Loading the frames so far of run #${id}`);
     for (const frame of state.pendingFrames || []) state.data.appendFrame(frame);
   } finally {
-    state.pendingFrames = null;
-    ui.scene.requestDraw();
-    scheduleHud();
+    if (seq === historySeq) {
+      state.pendingFrames = null;
+      ui.scene.requestDraw();
+      scheduleHud();
+    }
   }
 }
 
-export let hudScheduled = false;
+let hudScheduled = false;
 function scheduleHud() {
   if (hudScheduled) return;
   hudScheduled = true;
