@@ -209,6 +209,17 @@ document.getElementById('trail-length').addEventListener('change', (e) => {
   scene.trailSeconds = e.target.value === 'all' ? Infinity : Number(e.target.value);
   scene.requestDraw();
 });
+// Space pauses or resumes, → steps one frame while paused (not while typing in a field).
+document.addEventListener('keydown', (e) => {
+  if (e.target.closest('textarea, input, select, button, a') || e.ctrlKey || e.metaKey || e.altKey) return;
+  if (e.key === ' ' && (state.mode === 'live' || state.mode === 'replay')) {
+    e.preventDefault();
+    togglePause();
+  } else if (e.key === 'ArrowRight' && state.paused) {
+    e.preventDefault();
+    step();
+  }
+});
 window.addEventListener('unhandledrejection', (event) => showError(event.reason, 'Unexpected'));
 
 // For the browser tests and for poking around in the console.
