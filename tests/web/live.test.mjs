@@ -116,6 +116,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
   });
 
   assert.deepEqual(consoleErrors, []);
+  assert.deepEqual(await page.$$eval('.error-banner', (b) => b.map((x) => x.textContent)), [], 'no error banner');
   await context.close();
 });
 
@@ -135,5 +136,6 @@ test('a live run that ends keeps every stored frame for scrubbing', { skip }, as
   assert.match(await page.textContent('#run-status'), /completed/);
   await screenshot(page, 'live-short-ended');
   assert.deepEqual(consoleErrors, []);
+  assert.deepEqual(await page.$$eval('.error-banner', (b) => b.map((x) => x.textContent)), [], 'no error banner');
   await context.close();
 });

@@ -35,7 +35,8 @@ export function watchLive(id, scenario) {
         loadHistory(id, past.samples_url);
         showCurrentGains(id, hello.scenario || scenario);
       }
-      send({ cmd: 'speed', value: ui.controls.speed });
+      // The chosen speed, for a run still going (a finished one has nothing to pace).
+      if (!status || ['queued', 'running', 'paused'].includes(status)) send({ cmd: 'speed', value: ui.controls.speed });
     },
     onFrame: (frame) => {
       state.framesReceived += 1;
