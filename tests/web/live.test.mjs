@@ -93,6 +93,18 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     await screenshot(page, 'live-after-set');
   });
 
+  await t.test('the region moves live and the scene draws the new box', async () => {
+    await page.click('#region-control summary');
+    await page.fill('#region-x1', '45');
+    await page.fill('#region-y0', '-12');
+    await page.click('#region-apply');
+    await until(() => page.evaluate(() => window.guk.scene.region?.outer.x[1] === 45), 'the new region in the scene');
+    const list = await api(server.url, 'GET', `/api/runs/${runId}/events`);
+    const sets = (Array.isArray(list) ? list : list.events).filter((e) => e.params?.region);
+    assert.deepEqual(sets[0].params.region.inner, { x: [-9.5, 44.5], y: [-11.5, 14.5] });
+    await screenshot(page, 'live-region-moved');
+  });
+
   await t.test('a viewer joining late gets the frames so far, then follows live', async () => {
     const late = await openPage(browser, `${server.url}#run=${runId}`);
     await until(() => late.page.evaluate(() => window.guk.state.mode === 'live' && window.guk.state.data?.frames.length > 20), 'the late viewer', 20_000);

@@ -13,6 +13,7 @@ import { History, isActive } from './history.js';
 import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep } from './view.js';
 import { watchLive, send, markSet } from './live.js';
 import { openRun, scrubTo, toggleReplay, stepReplay } from './replay.js';
+import { initRegionControl } from './region-control.js';
 
 const POLL_MS = 300;
 
@@ -225,6 +226,7 @@ window.addEventListener('unhandledrejection', (event) => showError(event.reason,
 // For the browser tests and for poking around in the console.
 window.guk = { state, scene, plots, history, panel, openRun, get framesReceived() { return state.framesReceived; } };
 
+initRegionControl();
 refreshControls();
 checkHealth();
 panel.loadPresets();

@@ -24,6 +24,12 @@ export const ui = {};
 
 export function refreshControls() {
   const region = (state.run?.scenario || state.scenario)?.region;
+  const apply = document.getElementById('region-apply');
+  if (apply) {
+    const usable = state.mode === 'live' && Boolean(state.run?.scenario?.region);
+    apply.disabled = !usable;
+    apply.title = usable ? '' : 'Only for a live run with a region';
+  }
   ui.controls.setMode({
     mode: state.mode,
     paused: state.paused,
