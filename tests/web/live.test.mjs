@@ -105,6 +105,18 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     await screenshot(page, 'live-region-moved');
   });
 
+  await t.test('a region that cannot hold the robots is refused, and the page says so', async () => {
+    await page.click('#region-control summary');
+    await page.fill('#region-x1', '-8');
+    await page.click('#region-apply');
+    await page.waitForSelector('.error-banner', { timeout: 10_000 });
+    assert.match(await page.textContent('.error-banner'), /region|not applied/i);
+    assert.equal(await page.evaluate(() => window.guk.scene.region.outer.x[1]), 45, 'the scene keeps the region in force');
+    await screenshot(page, 'live-region-refused');
+    await page.click('.error-banner .close');
+    await page.click('#region-control summary'); // close the form
+  });
+
   await t.test('a viewer joining late gets the frames so far, then follows live', async () => {
     const late = await openPage(browser, `${server.url}#run=${runId}`);
     await until(() => late.page.evaluate(() => window.guk.state.mode === 'live' && window.guk.state.data?.frames.length > 20), 'the late viewer', 20_000);

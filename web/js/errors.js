@@ -6,7 +6,8 @@ const shown = new Map(); // text -> {element, count}
 
 function describe(error) {
   if (error && error.name === 'ApiError') {
-    return { title: `Server error (${error.status} ${error.code})`, message: error.message, path: error.path };
+    const title = error.status === 'ws' ? `refused over the stream (${error.code})` : `Server error (${error.status} ${error.code})`;
+    return { title, message: error.message, path: error.path };
   }
   if (error instanceof Error) return { title: 'Error', message: error.message, path: null };
   return { title: 'Error', message: String(error), path: null };
