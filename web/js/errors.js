@@ -6,7 +6,8 @@ const shown = new Map(); // text -> {element, count}
 
 function describe(error) {
   if (error && error.name === 'ApiError') {
-    const title = error.status === 'ws' ? `refused over the stream (${error.code})` : `Server error (${error.status} ${error.code})`;
+    let title = `Server error (${error.status} ${error.code})`;
+    if (error.status === 'ws') title = error.code === 'stream_closed' ? 'Stream lost' : `Refused (${error.code})`;
     return { title, message: error.message, path: error.path };
   }
   if (error instanceof Error) return { title: 'Error', message: error.message, path: null };
