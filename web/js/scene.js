@@ -1,6 +1,6 @@
 // The scene canvas: region (inner solid, outer dashed, as in the paper's Figs. 3 and 6), the
-// leader's reference path, trails, start positions (hollow dots) and the robots as oriented wheeled
-// triangles. Everything is drawn in a few batched paths, never per-robot DOM, and at most once per
+// leader's reference path, trails, start positions (hollow dots), each follower's formation target
+// q₀ + hᵢ(t) (a cross) and the robots as oriented wheeled triangles. Everything is drawn in a few batched paths, never per-robot DOM, and at most once per
 // animation frame, so a run with 1000 robots stays smooth.
 
 import { robotCount } from './run-data.js';
