@@ -8,6 +8,8 @@ COPY docker/install-deps.sh docker/install-deps.sh
 RUN bash docker/install-deps.sh && rm -rf /var/lib/apt/lists/*
 
 COPY . .
+# Again, now that web/package-lock.json is here: npm ci for the web client (uPlot).
+RUN bash docker/install-deps.sh && rm -rf /var/lib/apt/lists/*
 RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGUK_BUILD_TESTS=OFF \
     && cmake --build build -j"$(nproc)" --target guk \
     && install -m 0755 build/server/guk /usr/local/bin/guk
