@@ -4,13 +4,16 @@ add_library(storage STATIC ${storage_sources})
 target_include_directories(storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(storage PUBLIC SQLite::SQLite3 Threads::Threads)
 
-# The `guk` executable: CLI entry (run, validate) with the engine linked in.
-file(GLOB server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# The `guk` executable: CLI entry (run, validate, serve) with the engine linked in; the server
+# is Boost.Beast over Asio (header-only in Boost 1.74).
+file(GLOB server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/runs/*.cc)
 list(FILTER server_sources EXCLUDE REGEX ".*/main\\.cc$")
 
 add_library(server STATIC ${server_sources})
 target_include_directories(server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(server PUBLIC engine storage Threads::Threads)
+target_link_libraries(server PUBLIC engine storage Boost::headers Threads::Threads)
 
 add_executable(guk main.cc)
 target_link_libraries(guk PRIVATE server)

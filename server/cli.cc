@@ -12,6 +12,8 @@ constexpr const char* kUsage =
     "                                             (default DIR: ./out/NAME); a sweep writes one\n"
     "                                             folder per point\n"
     "  guk validate SCENARIO.json|PRESET          print the diagnostics JSON\n"
+    "  guk serve [--host H] [--port P] [--db F] [--web DIR] [--workers N]   the server\n"
+    "                                             (guk serve --help lists every option)\n"
     "exit status: 0 completed/valid, 1 run failed or breached, 2 bad input\n";
 
 }  // namespace
@@ -24,6 +26,7 @@ int Main(const std::vector<std::string>& args) {
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (args[0] == "run") return RunCommand(rest);
   if (args[0] == "validate") return ValidateCommand(rest);
+  if (args[0] == "serve") return ServeCommand(rest);
   if (args[0] == "--version") {
     std::cout << "guk " << GUK_VERSION << '\n';
     return kExitOk;

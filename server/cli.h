@@ -1,6 +1,6 @@
 #pragma once
 
-// The `guk` command line: `guk run`, `guk validate` (DESIGN §5 contracts).
+// The `guk` command line: `guk run`, `guk validate` (DESIGN §5 contracts), `guk serve` (§4).
 
 #include <string>
 #include <vector>
@@ -16,5 +16,6 @@ int Main(const std::vector<std::string>& args);
 
 int RunCommand(const std::vector<std::string>& args);
 int ValidateCommand(const std::vector<std::string>& args);
+int ServeCommand(const std::vector<std::string>& args);
 
 }  // namespace guk::cli

@@ -1,0 +1,145 @@
+#include "server/api/api_common.h"
+
+#include <charconv>
+#include <memory>
+
+#include "engine/json_text.h"
+#include "engine/presets.h"
+#include "engine/scenario_reader.h"
+
+namespace guk::api {
+
+using nlohmann::json;
+
+storage::Store& Reader(const ApiContext& context) {
+  thread_local std::unique_ptr<storage::Store> store;
+  thread_local std::string path;
+  if (!store || path != context.db_path) {
+    storage::StoreOptions options;
+    options.db.create = false;
+    options.read_only = true;
+    store = std::make_unique<storage::Store>(context.db_path, options);
+    path = context.db_path;
+  }
+  return *store;
+}
+
+std::variant<json, ApiResponse> ParseBody(const Call& call) {
+  if (call.request.body.empty()) {
+    return Error(400, "invalid_json", "the request needs a JSON body", "");
+  }
+  auto parsed = ParseJsonText(call.request.body, call.context.max_json_depth);
+  if (auto* error = std::get_if<ValidationError>(&parsed)) {
+    const bool deep = error->message.find("nesting deeper") != std::string::npos;
+    return Error(400, deep ? "json_too_deep" : "invalid_json", error->message, error->path);
+  }
+  return std::move(std::get<json>(parsed));
+}
+
+std::optional<std::int64_t> ParseId(const std::string& text) {
+  std::int64_t id = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (ec != std::errc() || end != text.data() + text.size() || id <= 0) return std::nullopt;
+  return id;
+}
+
+std::variant<ScenarioSource, ApiResponse> ReadScenarioSource(const Call& call, const json& body) {
+  if (!body.is_object()) {
+    return Error(400, "invalid_request",
+                 "the body must be a JSON object, got " + detail::Describe(body), "");
+  }
+  const auto preset = [](const std::string& name,
+                         const std::string& path) -> std::variant<ScenarioSource, ApiResponse> {
+    auto doc = FindPreset(name);
+    if (!doc) {
+      std::string names;
+      for (const PresetInfo& p : ListPresets()) names += (names.empty() ? "" : ", ") + p.name;
+      return Error(404, "not_found",
+                   "no preset " + detail::Quote(name) + " (presets: " + names + ")", path);
+    }
+    return ScenarioSource{std::move(*doc), std::nullopt, ""};
+  };
+  if (const auto it = body.find("scenario"); it != body.end()) {
+    if (it->is_string()) return preset(it->get<std::string>(), "/scenario");
+    if (!it->is_object()) {
+      return Error(400, "invalid_request",
+                   "must be a scenario object or a preset name, got " + detail::Describe(*it),
+                   "/scenario");
+    }
+    return ScenarioSource{*it, std::nullopt, "/scenario"};
+  }
+  if (const auto it = body.find("preset"); it != body.end()) {
+    if (!it->is_string()) {
+      return Error(400, "invalid_request", "must be a preset name, got " + detail::Describe(*it),
+                   "/preset");
+    }
+    return preset(it->get<std::string>(), "/preset");
+  }
+  if (const auto it = body.find("scenario_id"); it != body.end()) {
+    if (!it->is_number_integer() || it->get<std::int64_t>() <= 0) {
+      return Error(400, "invalid_request",
+                   "must be the id of a saved scenario, got " + detail::Describe(*it),
+                   "/scenario_id");
+    }
+    const std::int64_t id = it->get<std::int64_t>();
+    auto row = Reader(call.context).GetScenario(id);
+    if (!row) return Error(404, "not_found", "no scenario " + std::to_string(id), "/scenario_id");
+    auto doc = json::parse(row->document, nullptr, false);
+    return ScenarioSource{std::move(doc), id, ""};
+  }
+  return Error(400, "missing_scenario",
+               "give the scenario as \"scenario\" (an object or a preset name), \"preset\" or "
+               "\"scenario_id\"",
+               "/scenario");
+}
+
+ApiResponse InvalidScenario(const std::vector<ValidationError>& errors, const std::string& base) {
+  json list = json::array();
+  for (const ValidationError& e : errors) {
+    list.push_back({{"path", base + e.path}, {"message", e.message}});
+  }
+  const std::string first_path = errors.empty() ? base : base + errors.front().path;
+  const std::string first = errors.empty() ? "invalid scenario" : errors.front().message;
+  const std::string more =
+      errors.size() > 1 ? " (and " + std::to_string(errors.size() - 1) + " more)" : "";
+  return Error(400, "invalid_scenario",
+               (first_path.empty() ? "" : first_path + ": ") + first + more, first_path,
+               {{"errors", std::move(list)}});
+}
+
+json ParseStored(const std::optional<std::string>& text) {
+  if (!text) return nullptr;
+  json out = json::parse(*text, nullptr, false);
+  return out.is_discarded() ? json(nullptr) : out;
+}
+
+json RunJson(const storage::RunRow& row, bool with_scenario, const ApiContext& context) {
+  const auto opt = [](const auto& value) { return value ? json(*value) : json(nullptr); };
+  json out = {{"id", row.id},
+              {"name", row.name},
+              {"status", storage::RunStatusName(row.status)},
+              {"mode", storage::RunModeName(row.mode)},
+              {"created_at", row.created_at},
+              {"started_at", opt(row.started_at)},
+              {"finished_at", opt(row.finished_at)},
+              {"scenario_id", opt(row.scenario_id)},
+              {"sweep_id", opt(row.sweep_id)},
+              {"engine_version", row.engine_version},
+              {"frames", row.frames},
+              {"robots", row.robots},
+              {"summary", ParseStored(row.summary)},
+              {"error", opt(row.error)}};
+  if (with_scenario) out["scenario"] = ParseStored(row.scenario);
+  if (auto active = context.manager->Find(row.id)) {
+    const runs::RunSnapshot s = active->Snapshot();
+    out["status"] = storage::RunStatusName(s.status);
+    out["live"] = {{"t", s.t}, {"frames", s.frames}, {"speed", s.speed}, {"viewers", s.viewers}};
+  }
+  return out;
+}
+
+ApiResponse NoRun(std::int64_t id) {
+  return Error(404, "not_found", "no run " + std::to_string(id), "");
+}
+
+}  // namespace guk::api

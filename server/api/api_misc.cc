@@ -1,0 +1,53 @@
+// GET /api/health, GET /api/presets[/NAME], POST /api/scenarios/validate.
+
+#include "engine/diagnostics.h"
+#include "engine/presets.h"
+#include "engine/scenario_reader.h"
+#include "server/api/handlers.h"
+
+namespace guk::api {
+
+using nlohmann::json;
+
+ApiResponse Health(const Call& call) {
+  const runs::RunManager& manager = *call.context.manager;
+  return Json(200, {{"status", "ok"},
+                    {"version", GUK_VERSION},
+                    {"workers", manager.options().workers},
+                    {"running", manager.running()},
+                    {"queued", manager.queued()},
+                    {"max_queued", manager.options().max_queued}});
+}
+
+ApiResponse ListPresetsHandler(const Call&) {
+  json out = json::array();
+  for (const PresetInfo& p : ListPresets()) {
+    out.push_back({{"name", p.name}, {"title", p.title}, {"kind", p.kind}});
+  }
+  return Json(200, out);
+}
+
+ApiResponse GetPreset(const Call& call) {
+  auto doc = FindPreset(call.captures.at(0));
+  if (!doc) {
+    return Error(404, "not_found", "no preset " + detail::Quote(call.captures.at(0)), "");
+  }
+  return Json(200, *doc);
+}
+
+// The body is the scenario document itself (or {"scenario": {…}}); the answer is always the
+// diagnostics JSON, 200 with "valid": false and the errors when the scenario is invalid, so a
+// client shows errors[].path in its editor. Only a body that is not JSON is a 400.
+ApiResponse ValidateScenario(const Call& call) {
+  auto body = ParseBody(call);
+  if (auto* error = std::get_if<ApiResponse>(&body)) return std::move(*error);
+  json& doc = std::get<json>(body);
+  if (doc.is_object() && !doc.contains("version") && doc.contains("scenario") &&
+      doc["scenario"].is_object()) {
+    json inner = std::move(doc["scenario"]);
+    doc = std::move(inner);
+  }
+  return Json(200, ToJson(Diagnose(doc, call.context.limits)));
+}
+
+}  // namespace guk::api

@@ -1,0 +1,65 @@
+// Api::PrepareStream: the `hello` of a viewer joining /api/runs/ID/stream (DESIGN §4, §5): the
+// run, its scenario and diagnostics, and where to fetch the frames so far; then either the run
+// to follow live or, for a finished run, its `end`.
+
+#include "engine/diagnostics.h"
+#include "engine/samples_csv.h"
+#include "server/api/api_common.h"
+
+namespace guk::api {
+
+using nlohmann::json;
+
+namespace {
+
+runs::Message Share(const json& message) {
+  return std::make_shared<const std::string>(
+      message.dump(-1, ' ', false, json::error_handler_t::replace));
+}
+
+json History(std::int64_t id, long frames, std::optional<double> to) {
+  if (frames == 0) return {{"frames", 0}, {"t", nullptr}, {"samples_url", nullptr}};
+  std::string url = "/api/runs/" + std::to_string(id) + "/samples?format=json";
+  if (to) {
+    url += "&to=";
+    AppendNumber(url, *to);
+  }
+  return {{"frames", frames}, {"t", to ? json(*to) : json(nullptr)}, {"samples_url", url}};
+}
+
+}  // namespace
+
+std::optional<StreamStart> Api::PrepareStream(std::int64_t run_id, int fps) const {
+  StreamStart out;
+  out.active = context_.manager->Find(run_id);
+  if (out.active) {
+    context_.writer->Flush();  // the frames handed to the writer so far can be fetched
+  }
+  auto row = Reader(context_).GetRun(run_id);
+  if (!row) return std::nullopt;
+  json run = RunJson(*row, false, context_);
+  run.erase("summary");
+  json hello = {
+      {"type", "hello"}, {"run", run}, {"fps", fps}, {"scenario", ParseStored(row->scenario)}};
+  if (out.active) {
+    const runs::RunSnapshot s = out.active->Snapshot();
+    hello["diagnostics"] = ToJson(*out.active->Diagnostics());
+    hello["history"] = History(run_id, s.stored_frames, s.stored_t);
+  } else {
+    const json summary = ParseStored(row->summary);
+    if (summary.is_object() && summary.contains("diagnostics")) {
+      hello["diagnostics"] = summary["diagnostics"];
+    } else {
+      hello["diagnostics"] = ToJson(Diagnose(hello["scenario"], context_.limits));
+    }
+    hello["history"] = History(run_id, row->frames, std::nullopt);
+    out.end = Share({{"type", "end"},
+                     {"status", storage::RunStatusName(row->status)},
+                     {"summary", summary},
+                     {"error", row->error ? json(*row->error) : json()}});
+  }
+  out.hello = Share(hello);
+  return out;
+}
+
+}  // namespace guk::api

@@ -1,0 +1,113 @@
+// `guk serve`: the database (created with its folder), the run manager, the blocking pool and
+// the I/O threads; SIGINT/SIGTERM stop it cleanly, with every write flushed.
+
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include <boost/asio/signal_set.hpp>
+
+#include "server/api/api.h"
+#include "server/cli.h"
+#include "server/http/listener.h"
+#include "server/runs/run_manager.h"
+#include "server/serve_options.h"
+#include "server/storage/writer.h"
+
+namespace guk::cli {
+
+namespace {
+
+using http::net::ip::tcp;
+namespace net = http::net;
+
+std::optional<tcp::endpoint> Resolve(net::io_context& ioc, const std::string& host,
+                                     unsigned short port) {
+  boost::system::error_code ec;
+  const auto address = net::ip::make_address(host, ec);
+  if (!ec) return tcp::endpoint(address, port);
+  tcp::resolver resolver(ioc);
+  const auto results = resolver.resolve(host, std::to_string(port), ec);
+  if (ec || results.empty()) return std::nullopt;
+  return results.begin()->endpoint();
+}
+
+std::string Url(const tcp::endpoint& endpoint) {
+  const std::string address = endpoint.address().to_string();
+  const std::string host = endpoint.address().is_v6() ? "[" + address + "]" : address;
+  return "http://" + host + ":" + std::to_string(endpoint.port()) + "/";
+}
+
+}  // namespace
+
+int ServeCommand(const std::vector<std::string>& args) {
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    std::cout << kServeUsage;
+    return kExitOk;
+  }
+  const std::optional<ServeOptions> parsed = ParseServeArgs(args);
+  if (!parsed) return kExitBadInput;
+  const ServeOptions& options = *parsed;
+
+  // The database file and its folder on first start.
+  std::error_code fs_error;
+  const std::filesystem::path db_path(options.db);
+  if (db_path.has_parent_path())
+    std::filesystem::create_directories(db_path.parent_path(), fs_error);
+  std::unique_ptr<storage::StoreWriter> writer;
+  try {
+    writer = std::make_unique<storage::StoreWriter>(options.db);
+  } catch (const std::exception& e) {
+    std::cerr << "error: cannot open the database " << options.db << ": " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  const std::int64_t interrupted =
+      writer->Submit([](storage::Store& s) { return s.MarkInterrupted(); }).get();
+  if (interrupted > 0) {
+    std::cout << "guk serve: " << interrupted
+              << " run(s) left unfinished by the last server are now interrupted\n";
+  }
+
+  runs::RunManager manager({options.workers, options.max_queued, 256}, *writer);
+  const api::Api api({options.db, writer.get(), &manager, options.limits, options.max_json_depth,
+                      options.max_sample_rows});
+  net::thread_pool pool(static_cast<std::size_t>(options.blocking_threads));
+  {
+    net::io_context ioc(options.io_threads);
+    auto state = std::make_shared<const http::SharedState>(options, api, pool);
+    std::shared_ptr<http::Listener> listener;
+    const auto endpoint = Resolve(ioc, options.host, options.port);
+    if (!endpoint) {
+      std::cerr << "error: cannot resolve --host " << options.host << '\n';
+      return kExitBadInput;
+    }
+    try {
+      listener = std::make_shared<http::Listener>(ioc, *endpoint, state);
+    } catch (const std::exception& e) {
+      std::cerr << "error: cannot listen on " << options.host << ":" << options.port << ": "
+                << e.what() << '\n';
+      return kExitBadInput;
+    }
+    listener->Run();
+    if (!state->files.available()) {
+      std::cout << "guk serve: no web root at " << options.web << " (only the API is served)\n";
+    }
+    std::cout << "guk serve: listening on " << Url(listener->local_endpoint()) << std::endl;
+
+    net::signal_set signals(ioc, SIGINT, SIGTERM);
+    signals.async_wait([&ioc](const boost::system::error_code&, int) { ioc.stop(); });
+    std::vector<std::thread> threads;
+    for (int k = 1; k < options.io_threads; ++k) threads.emplace_back([&ioc] { ioc.run(); });
+    ioc.run();
+    for (std::thread& thread : threads) thread.join();
+    std::cout << "guk serve: stopping" << std::endl;
+    // Runs still going end `interrupted`; the pool finishes what it has; then the sockets go.
+    manager.Shutdown();
+    pool.join();
+  }
+  writer.reset();  // flushes every queued write
+  return kExitOk;
+}
+
+}  // namespace guk::cli

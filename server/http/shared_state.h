@@ -1,0 +1,25 @@
+#pragma once
+
+// What every session of one server shares (Beast chat-multi's shared_state): the options, the
+// API, the web root and the blocking pool where API handlers run, off the I/O threads.
+
+#include <memory>
+
+#include "server/api/api.h"
+#include "server/http/beast.h"
+#include "server/http/static_files.h"
+#include "server/serve_options.h"
+
+namespace guk::http {
+
+struct SharedState {
+  SharedState(const ServeOptions& options, const api::Api& api, net::thread_pool& pool)
+      : options(options), api(api), files(options.web), pool(pool) {}
+
+  const ServeOptions& options;
+  const api::Api& api;
+  const StaticFiles files;
+  net::thread_pool& pool;
+};
+
+}  // namespace guk::http

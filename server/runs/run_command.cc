@@ -1,0 +1,136 @@
+#include "server/runs/run_command.h"
+
+#include <cmath>
+
+#include "engine/scenario_reader.h"
+#include "engine/scenario_sections.h"
+
+namespace guk::runs {
+
+namespace {
+
+using nlohmann::json;
+
+CommandError Invalid(std::string message, std::string path) {
+  return {"invalid_command", std::move(message), std::move(path)};
+}
+
+std::optional<CommandKind> KindOf(const std::string& name) {
+  if (name == "pause") return CommandKind::kPause;
+  if (name == "resume") return CommandKind::kResume;
+  if (name == "step") return CommandKind::kStep;
+  if (name == "speed") return CommandKind::kSpeed;
+  if (name == "set") return CommandKind::kSet;
+  if (name == "stop") return CommandKind::kStop;
+  return std::nullopt;
+}
+
+std::variant<RunCommand, CommandError> ParseSet(const json& command, RunCommand out) {
+  detail::Errors errors;
+  bool any = false;
+  for (const auto& [key, value] : command.items()) {
+    if (key == "cmd") continue;
+    const std::string path = detail::Pointer("", key);
+    if (key == "alpha" || key == "beta" || key == "gamma1" || key == "gamma2") {
+      auto number = detail::ReadNumber(value, path, detail::Bound::kPositive, errors);
+      if (!number) continue;
+      (key == "alpha"    ? out.alpha
+       : key == "beta"   ? out.beta
+       : key == "gamma1" ? out.gamma1
+                         : out.gamma2) = *number;
+    } else if (key == "region") {
+      // Positions are checked when the set is applied, against where the robots are then.
+      out.region = detail::ReadRegion(value, {}, {}, errors);
+    } else {
+      errors.push_back(
+          {path, "unknown key for set; it takes alpha, beta, gamma1, gamma2 and region"});
+      continue;
+    }
+    any = true;
+  }
+  if (!errors.empty()) return Invalid(errors.front().message, errors.front().path);
+  if (!any) return Invalid("set needs at least one of alpha, beta, gamma1, gamma2, region", "");
+  return out;
+}
+
+}  // namespace
+
+const char* CommandName(CommandKind kind) {
+  switch (kind) {
+    case CommandKind::kPause:
+      return "pause";
+    case CommandKind::kResume:
+      return "resume";
+    case CommandKind::kStep:
+      return "step";
+    case CommandKind::kSpeed:
+      return "speed";
+    case CommandKind::kSet:
+      return "set";
+    case CommandKind::kStop:
+      return "stop";
+  }
+  return "?";
+}
+
+std::variant<RunCommand, CommandError> ParseCommand(const json& command) {
+  if (!command.is_object()) {
+    return Invalid(
+        "a command must be a JSON object {\"cmd\": ...}, got " + detail::Describe(command), "");
+  }
+  const auto cmd = command.find("cmd");
+  if (cmd == command.end() || !cmd->is_string()) {
+    return Invalid("\"cmd\" is required: one of pause, resume, step, speed, set, stop", "/cmd");
+  }
+  const std::optional<CommandKind> kind = KindOf(cmd->get<std::string>());
+  if (!kind) {
+    return Invalid("unknown command " + detail::Quote(cmd->get<std::string>()) +
+                       "; the commands are pause, resume, step, speed, set, stop",
+                   "/cmd");
+  }
+  RunCommand out;
+  out.kind = *kind;
+  out.params = command;
+  out.params.erase("cmd");
+  if (*kind == CommandKind::kSet) return ParseSet(command, std::move(out));
+  if (*kind == CommandKind::kSpeed) {
+    const auto value = command.find("value");
+    if (value == command.end()) return Invalid("speed needs \"value\" (× real time)", "/value");
+    if (!value->is_number() || !std::isfinite(value->get<double>()) || value->get<double>() <= 0 ||
+        value->get<double>() > kMaxSpeed) {
+      return Invalid("must be a number in (0, " + detail::FormatNumber(kMaxSpeed) + "], got " +
+                         detail::Describe(*value),
+                     "/value");
+    }
+    out.speed = value->get<double>();
+  }
+  for (const auto& [key, value] : command.items()) {
+    if (key != "cmd" && !(key == "value" && *kind == CommandKind::kSpeed)) {
+      return Invalid("unknown key for " + cmd->get<std::string>(), detail::Pointer("", key));
+    }
+  }
+  return out;
+}
+
+Controls ApplySet(Controls controls, const RunCommand& set) {
+  if (set.alpha) controls.gains.alpha = *set.alpha;
+  if (set.beta) controls.gains.beta = *set.beta;
+  if (set.gamma1) controls.gains.gamma1 = *set.gamma1;
+  if (set.gamma2) controls.gains.gamma2 = *set.gamma2;
+  if (set.region) controls.region = *set.region;
+  return controls;
+}
+
+std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame& frame) {
+  if (!region.enforce) return std::nullopt;
+  for (std::size_t i = 0; i < frame.robots.size(); ++i) {
+    const RobotSample& r = frame.robots[i];
+    if (!region.outer.StrictlyContains(r.x, r.y)) {
+      return "robot " + std::to_string(i) + " is at (" + detail::FormatNumber(r.x) + ", " +
+             detail::FormatNumber(r.y) + "), not strictly inside the new outer box";
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace guk::runs

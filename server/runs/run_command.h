@@ -1,0 +1,49 @@
+#pragma once
+
+// The commands a client sends to a live run, over the WebSocket or POST /api/runs/ID/control
+// (DESIGN §4): {"cmd": "pause"|"resume"|"step"|"stop"}, {"cmd": "speed", "value": 2} and
+// {"cmd": "set", "alpha", "beta", "gamma1", "gamma2", "region": {"outer", "inner", "enforce"}}
+// (any subset of the set keys, at least one).
+
+#include <optional>
+#include <string>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/frame.h"
+#include "engine/model.h"
+#include "engine/scenario.h"
+
+namespace guk::runs {
+
+enum class CommandKind { kPause, kResume, kStep, kSpeed, kSet, kStop };
+const char* CommandName(CommandKind kind);
+
+inline constexpr double kMaxSpeed = 1000;  // × real time
+
+struct RunCommand {
+  CommandKind kind = CommandKind::kPause;
+  double speed = 1;  // kSpeed: (0, kMaxSpeed]
+  std::optional<double> alpha, beta, gamma1, gamma2;
+  std::optional<RegionConfig> region;
+  nlohmann::json params = nlohmann::json::object();  // the event's params: the command minus cmd
+};
+
+// What was wrong with a command, with the JSON pointer into it.
+struct CommandError {
+  std::string code;  // "invalid_command"
+  std::string message;
+  std::string path;
+};
+
+std::variant<RunCommand, CommandError> ParseCommand(const nlohmann::json& command);
+
+// The controls after a `set`.
+Controls ApplySet(Controls controls, const RunCommand& set);
+
+// Why a `set` region cannot act on the robots where they are now (an enforced outer box must
+// hold every robot strictly inside, as at the start of a run); nullopt when it can.
+std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame& frame);
+
+}  // namespace guk::runs
