@@ -25,6 +25,21 @@ if(cli_test_sources)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# The server as a client meets it: the real `guk serve` on an ephemeral port with a fresh
+# database, spoken to over HTTP and WebSocket with Beast's client.
+file(GLOB api_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc)
+if(api_test_sources)
+  add_executable(api_tests ${api_test_sources})
+  target_include_directories(api_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(api_tests PRIVATE Boost::headers nlohmann_json::nlohmann_json
+                                          Threads::Threads GTest::gtest_main)
+  target_compile_definitions(api_tests PRIVATE GUK_BINARY="$<TARGET_FILE:guk>"
+                                               GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               GUK_VERSION="${PROJECT_VERSION}")
+  add_dependencies(api_tests guk)
+  gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endif()
+
 # The code reads one way: clang-format with the repository's .clang-format, checked, not fixed.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

@@ -45,6 +45,11 @@ ApiResponse CreateSweep(const Call& call) {
       return Error(400, "invalid_request", "a sweep needs \"points\": [{\"alpha\": …}, …]",
                    "/points");
     }
+    // The server's limits first: ExpandPoints parses each point with the default ones.
+    if (ParseResult parsed = ParseScenario(source.document, call.context.limits);
+        !parsed.scenario) {
+      return InvalidScenario(parsed.errors, source.base);
+    }
     sweep = ExpandPoints(source.document, body["points"]);
     if (body.contains("name") && body["name"].is_string()) {
       sweep.name = body["name"].get<std::string>();
