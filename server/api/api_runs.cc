@@ -24,14 +24,43 @@ ApiResponse QueueFull(const runs::RunManager& manager, std::size_t places) {
                "", {{"max_queued", manager.options().max_queued}});
 }
 
+// A replay: the run's exact scenario and its `set` events, each applied at its stored t, so the
+// replay computes the same frames as the run did.
+std::variant<ScenarioSource, ApiResponse> ReadReplaySource(
+    const Call& call, const json& replay_of, std::vector<runs::ScheduledCommand>& schedule) {
+  if (!replay_of.is_number_integer() || replay_of.get<std::int64_t>() <= 0) {
+    return Error(400, "invalid_request",
+                 "must be the id of a run, got " + detail::Describe(replay_of), "/replay_of");
+  }
+  const std::int64_t id = replay_of.get<std::int64_t>();
+  storage::Store& store = Reader(call.context);
+  auto row = store.GetRun(id);
+  if (!row) return Error(404, "not_found", "no run " + std::to_string(id), "/replay_of");
+  for (const storage::EventRow& event : store.ListEvents(id)) {
+    if (event.cmd != "set") continue;
+    json command = ParseStored(event.params);
+    if (!command.is_object()) continue;
+    command["cmd"] = "set";
+    auto parsed = runs::ParseCommand(command);
+    if (auto* set = std::get_if<runs::RunCommand>(&parsed)) {
+      schedule.push_back({event.t, std::move(*set)});
+    }
+  }
+  return ScenarioSource{ParseStored(row->scenario), row->scenario_id, ""};
+}
+
 }  // namespace
 
-// {"scenario" | "preset" | "scenario_id", "mode": "batch"|"live", "speed"?, "name"?}
+// {"scenario" | "preset" | "scenario_id" | "replay_of", "mode": "batch"|"live", "speed"?,
+//  "name"?}
 ApiResponse CreateRun(const Call& call) {
   auto body_or = ParseBody(call);
   if (auto* error = std::get_if<ApiResponse>(&body_or)) return std::move(*error);
   const json& body = std::get<json>(body_or);
-  auto source_or = ReadScenarioSource(call, body);
+  std::vector<runs::ScheduledCommand> schedule;
+  auto source_or = body.is_object() && body.contains("replay_of")
+                       ? ReadReplaySource(call, body["replay_of"], schedule)
+                       : ReadScenarioSource(call, body);
   if (auto* error = std::get_if<ApiResponse>(&source_or)) return std::move(*error);
   ScenarioSource& source = std::get<ScenarioSource>(source_or);
 
@@ -78,6 +107,7 @@ ApiResponse CreateRun(const Call& call) {
   spec.scenario = std::move(*parsed.scenario);
   spec.document = std::move(source.document);
   spec.speed = speed;
+  spec.schedule = std::move(schedule);
   auto run = manager.Submit(*reservation, std::move(spec));
   return Json(201, {{"id", run->id()}, {"status", "queued"}, {"mode", storage::RunModeName(mode)}});
 }

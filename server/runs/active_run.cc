@@ -17,8 +17,12 @@ Message StatusMessage(RunStatus status, double t) {
 }
 
 ActiveRun::ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario,
-                     nlohmann::json document, double speed)
-    : id_(id), mode_(mode), scenario_(std::move(scenario)), document_(std::move(document)) {
+                     nlohmann::json document, double speed, std::vector<ScheduledCommand> schedule)
+    : id_(id),
+      mode_(mode),
+      scenario_(std::move(scenario)),
+      document_(std::move(document)),
+      schedule_(std::move(schedule)) {
   snapshot_.speed = speed;
 }
 

@@ -47,6 +47,12 @@ struct RunSnapshot {
   double stored_t = 0;     // the newest of them
 };
 
+// A command a replay applies when the run reaches its time (a stored `set` event).
+struct ScheduledCommand {
+  double t = 0;
+  RunCommand command;
+};
+
 struct ViewerJoin {
   RunSnapshot snapshot;
   bool finished = false;
@@ -56,12 +62,13 @@ struct ViewerJoin {
 class ActiveRun {
  public:
   ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario, nlohmann::json document,
-            double speed);
+            double speed, std::vector<ScheduledCommand> schedule = {});
 
   std::int64_t id() const { return id_; }
   storage::RunMode mode() const { return mode_; }
   const Scenario& scenario() const { return scenario_; }
   const nlohmann::json& document() const { return document_; }
+  const std::vector<ScheduledCommand>& schedule() const { return schedule_; }  // by t
 
   // Client side (I/O or API threads). Accepts the command for the worker, or says why not.
   std::optional<Refusal> Submit(RunCommand command);
@@ -96,6 +103,7 @@ class ActiveRun {
   const storage::RunMode mode_;
   const Scenario scenario_;
   const nlohmann::json document_;
+  const std::vector<ScheduledCommand> schedule_;
 
   mutable std::mutex mutex_;
   std::condition_variable command_cv_;

@@ -35,8 +35,9 @@ std::shared_ptr<ActiveRun> RunManager::Submit(Reservation& reservation, RunSpec 
   const storage::NewRun row = spec.row;
   const std::int64_t id =
       writer_.Submit([row](storage::Store& s) { return s.CreateRun(row); }).get();
-  auto run = std::make_shared<ActiveRun>(id, spec.row.mode, std::move(spec.scenario),
-                                         std::move(spec.document), spec.speed);
+  auto run =
+      std::make_shared<ActiveRun>(id, spec.row.mode, std::move(spec.scenario),
+                                  std::move(spec.document), spec.speed, std::move(spec.schedule));
   {
     std::lock_guard lock(mutex_);
     reservation.places_ -= 1;

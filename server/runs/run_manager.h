@@ -32,7 +32,8 @@ struct RunSpec {
   storage::NewRun row;  // status is set to queued
   Scenario scenario;
   nlohmann::json document;
-  double speed = 1;  // live runs: × real time
+  double speed = 1;                        // live runs: × real time
+  std::vector<ScheduledCommand> schedule;  // a replay's `set` events, by t
 };
 
 class RunManager;

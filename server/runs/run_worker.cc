@@ -2,7 +2,9 @@
 // fast as the engine goes; live runs are paced at real time × speed and take commands between
 // frames. Frames go to the StoreWriter in batches; viewers get a frame message serialised once.
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "engine/simulation.h"
 #include "engine/summary.h"
@@ -104,7 +106,39 @@ class RunLoop {
                      command.params.dump());
   }
 
+  // A set, applied from this frame's instant: the next control instant of the integration, so
+  // the event's t is the time the engine applies it (DESIGN §2 "Switching"). False when its
+  // region cannot hold the robots where they are.
+  bool ApplySetCommand(const RunCommand& command) {
+    const Controls next = ApplySet(simulation_.controls(), command);
+    if (next.region) {
+      if (auto misfit = RegionMisfit(*next.region, simulation_.frame())) {
+        run_.Broadcast(std::make_shared<const std::string>(nlohmann::json{
+            {"type", "error"},
+            {"code", "invalid_command"},
+            {"path", "/region/outer"},
+            {"message", "set not applied at t = " + std::to_string(simulation_.frame().t) + ": " +
+                            *misfit}}.dump()));
+        return false;
+      }
+    }
+    simulation_.SetControls(next);
+    return true;
+  }
+
+  // A replay's stored sets, each at the frame whose time it was recorded with.
+  void ApplySchedule() {
+    const auto& schedule = run_.schedule();
+    const double t = simulation_.frame().t;
+    while (next_scheduled_ < schedule.size() &&
+           schedule[next_scheduled_].t <= t + 1e-9 * std::max(1.0, std::abs(t))) {
+      const RunCommand& command = schedule[next_scheduled_++].command;
+      if (ApplySetCommand(command)) Event(command);
+    }
+  }
+
   void ApplyCommands() {
+    ApplySchedule();
     for (RunCommand& command : run_.TakeCommands()) {
       const double t = simulation_.frame().t;
       switch (command.kind) {
@@ -131,24 +165,9 @@ class RunLoop {
           Anchor();
           run_.SetProgress(simulation_.frame().index + 1, t, speed_);
           break;
-        case CommandKind::kSet: {
-          const Controls next = ApplySet(simulation_.controls(), command);
-          if (next.region) {
-            if (auto misfit = RegionMisfit(*next.region, simulation_.frame())) {
-              run_.Broadcast(std::make_shared<const std::string>(nlohmann::json{
-                  {"type", "error"},
-                  {"code", "invalid_command"},
-                  {"path", "/region/outer"},
-                  {"message", "set not applied at t = " + std::to_string(t) + ": " +
-                                  *misfit}}.dump()));
-              continue;
-            }
-          }
-          // Applied from this frame's instant, the next control instant of the integration:
-          // the event's t is the time the engine applies it (DESIGN §2 "Switching").
-          simulation_.SetControls(next);
+        case CommandKind::kSet:
+          if (!ApplySetCommand(command)) continue;
           break;
-        }
         case CommandKind::kStop:
           stopped_ = true;
           break;
@@ -192,6 +211,7 @@ class RunLoop {
   bool stopped_ = false;
   bool interrupted_ = false;
   long steps_ = 0;
+  std::size_t next_scheduled_ = 0;
   Clock::time_point anchor_wall_;
   double anchor_t_ = 0;
   Clock::time_point last_publish_{};
