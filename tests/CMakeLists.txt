@@ -14,6 +14,14 @@ add_executable(server_tests ${server_test_sources})
 target_link_libraries(server_tests PRIVATE storage GTest::gtest_main)
 gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
 
+# Unit tests of the serve parts (tests/server/{api,http,runs} mirror server/{api,http,runs}).
+file(GLOB serve_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/api/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/http/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/runs/*_test.cc)
+add_executable(serve_tests ${serve_test_sources})
+target_link_libraries(serve_tests PRIVATE server GTest::gtest_main)
+gtest_discover_tests(serve_tests DISCOVERY_TIMEOUT 60)
+
 # The CLI as a user meets it: the real `guk` binary run as a subprocess.
 file(GLOB cli_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
 if(cli_test_sources)

@@ -1,0 +1,45 @@
+// Targets: percent-decoding and query parameters; the error object of DESIGN §4.
+
+#include "server/api/api_types.h"
+
+#include <gtest/gtest.h>
+
+namespace guk::api {
+namespace {
+
+TEST(ApiTypes, PercentDecode) {
+  EXPECT_EQ(PercentDecode("a%20b"), "a b");
+  EXPECT_EQ(PercentDecode("%2e%2E"), "..");
+  EXPECT_EQ(PercentDecode("a+b"), "a+b");
+  EXPECT_EQ(PercentDecode("%00"), std::string(1, '\0'));
+  EXPECT_FALSE(PercentDecode("%"));
+  EXPECT_FALSE(PercentDecode("%2"));
+  EXPECT_FALSE(PercentDecode("%zz"));
+}
+
+TEST(ApiTypes, ParseTarget) {
+  const Target t = ParseTarget("/api/runs/3/samples?format=csv&from=0.5&stride=2&flag");
+  ASSERT_TRUE(t.valid);
+  EXPECT_EQ(t.path, "/api/runs/3/samples");
+  EXPECT_EQ(t.query.at("format"), "csv");
+  EXPECT_EQ(t.query.at("from"), "0.5");
+  EXPECT_EQ(t.query.at("stride"), "2");
+  EXPECT_EQ(t.query.at("flag"), "");
+  EXPECT_EQ(ParseTarget("/a%2Fb?x=%41").path, "/a/b");
+  EXPECT_EQ(ParseTarget("/a?x=%41").query.at("x"), "A");
+  EXPECT_FALSE(ParseTarget("/a?x=%4").valid);
+}
+
+TEST(ApiTypes, ErrorObject) {
+  const ApiResponse r = Error(400, "invalid_scenario", "bad", "/gains/alpha", {{"errors", 1}});
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.content_type, "application/json");
+  const auto body = nlohmann::json::parse(r.body);
+  EXPECT_EQ(body["error"]["code"], "invalid_scenario");
+  EXPECT_EQ(body["error"]["message"], "bad");
+  EXPECT_EQ(body["error"]["path"], "/gains/alpha");
+  EXPECT_EQ(body["error"]["errors"], 1);
+}
+
+}  // namespace
+}  // namespace guk::api

@@ -1,0 +1,73 @@
+// The web root: MIME types, index.html, and every way out of the root refused.
+
+#include "server/http/static_files.h"
+
+#include <unistd.h>
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+namespace guk::http {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(StaticFiles, MimeTypes) {
+  EXPECT_EQ(MimeType("/a/index.html"), "text/html; charset=utf-8");
+  EXPECT_EQ(MimeType("app.js"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(MimeType("m.mjs"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(MimeType("s.CSS"), "text/css; charset=utf-8");
+  EXPECT_EQ(MimeType("d.json"), "application/json");
+  EXPECT_EQ(MimeType("app.js.map"), "application/json");
+  EXPECT_EQ(MimeType("i.svg"), "image/svg+xml");
+  EXPECT_EQ(MimeType("i.png"), "image/png");
+  EXPECT_EQ(MimeType("blob"), "application/octet-stream");
+  EXPECT_EQ(MimeType("dir.d/blob"), "application/octet-stream");
+}
+
+class StaticFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("guk_static_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "web" / "sub");
+    std::ofstream(dir_ / "web" / "index.html") << "root";
+    std::ofstream(dir_ / "web" / "sub" / "index.html") << "sub";
+    std::ofstream(dir_ / "web" / "a b.txt") << "spaced";
+    std::ofstream(dir_ / "secret") << "secret";
+    fs::create_symlink(dir_ / "secret", dir_ / "web" / "out");
+    fs::create_symlink(dir_, dir_ / "web" / "up");
+    fs::create_symlink(dir_ / "web" / "sub" / "index.html", dir_ / "web" / "in");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(StaticFilesTest, ServesFilesAndIndexes) {
+  const StaticFiles files(dir_ / "web");
+  ASSERT_TRUE(files.available());
+  EXPECT_EQ(files.Get("/").body, "root");
+  EXPECT_EQ(files.Get("/sub").body, "sub");
+  EXPECT_EQ(files.Get("/sub/?x=1").body, "sub");
+  EXPECT_EQ(files.Get("/a%20b.txt").body, "spaced");
+  EXPECT_EQ(files.Get("/in").body, "sub") << "a link that stays inside is fine";
+  EXPECT_EQ(files.Get("/nope").status, 404);
+  EXPECT_FALSE(StaticFiles(dir_ / "missing").available());
+  EXPECT_EQ(StaticFiles(dir_ / "missing").Get("/").status, 404);
+}
+
+TEST_F(StaticFilesTest, RefusesEveryWayOut) {
+  const StaticFiles files(dir_ / "web");
+  for (const char* target :
+       {"/../secret", "/%2e%2e/secret", "/%2E%2e%2fsecret", "/sub/../../secret",
+        "/sub/%2e%2e/%2e%2e/secret", "/x%00", "/%5c..%5csecret", "/%2", "/%g0", "secret"}) {
+    EXPECT_EQ(files.Get(target).status, 400) << target;
+  }
+  EXPECT_EQ(files.Get("/%252e%252e/secret").status, 404) << "decoded once: a name with %2e";
+  EXPECT_EQ(files.Get("/out").status, 403);
+  EXPECT_EQ(files.Get("/up/secret").status, 403);
+}
+
+}  // namespace
+}  // namespace guk::http
