@@ -135,6 +135,61 @@ TEST_F(ApiTest, LiveRunPauseSetStepResumeAndEnd) {
   EXPECT_EQ(Post(port(), "/api/runs", R"({"replay_of": 9999})").status, 404);
 }
 
+TEST_F(ApiTest, SpeedAndARegionSetLive) {
+  Start();
+  const std::int64_t id = CreateRun(
+      json{{"scenario", json::parse(SmallScenario(1000))}, {"mode", "live"}, {"speed", 5}}.dump());
+  const std::string run_url = "/api/runs/" + std::to_string(id);
+  WsClient ws(port(), Stream(id));
+  ASSERT_TRUE(ReadUntil(ws, Status("running"), 5s));
+  ws.Send(R"({"cmd": "speed", "value": 20})");
+  bool fast = false;
+  for (int k = 0; k < 200 && !fast; ++k) {
+    fast = Get(port(), run_url).json()["live"]["speed"] == 20;
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_TRUE(fast);
+
+  // The follower circles the leader at radius 2: outside this inner box, inside the outer.
+  const json region = {{"outer", {{"x", {-50, 50}}, {"y", {-50, 50}}}},
+                       {"inner", {{"x", {-1, 1}}, {"y", {-1, 1}}}}};
+  ws.Send(json{{"cmd", "set"}, {"region", region}}.dump());
+  const auto active = ReadUntil(
+      ws, [](const json& m) { return m["type"] == "frame" && m["region_active"] == true; }, 10s);
+  ASSERT_TRUE(active) << "the region acts once it is set";
+
+  // A region that would not hold the robots where they are is refused, and not stored.
+  const json away = {{"outer", {{"x", {100, 200}}, {"y", {-5, 5}}}},
+                     {"inner", {{"x", {101, 199}}, {"y", {-4, 4}}}}};
+  ws.Send(json{{"cmd", "set"}, {"region", away}}.dump());
+  const auto refused = ReadUntil(ws, Type("error"), 5s);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ((*refused)["code"], "invalid_command");
+  EXPECT_NE((*refused)["message"].get<std::string>().find("not strictly inside"),
+            std::string::npos);
+
+  ws.Send(R"({"cmd": "stop"})");
+  ASSERT_TRUE(ReadUntil(ws, Type("end"), 5s));
+  EXPECT_EQ(WaitFinished(id)["status"], "cancelled");
+  const json events = Get(port(), run_url + "/events").json();
+  ASSERT_EQ(events.size(), 3u) << events.dump();
+  EXPECT_EQ(events[0]["cmd"], "speed");
+  EXPECT_EQ(events[0]["params"], json({{"value", 20}}));
+  EXPECT_EQ(events[1]["cmd"], "set");
+  EXPECT_EQ(events[1]["params"]["region"], region);
+  EXPECT_EQ(events[2]["cmd"], "stop");
+  // Frames from the set on are region_active; before it they were not.
+  const double t_set = events[1]["t"];
+  const json rows = Get(port(), run_url + "/samples?format=json").json()["rows"];
+  for (const json& row : rows) {
+    const double t = row[0];
+    if (t < t_set - 1e-9) {
+      EXPECT_EQ(row[16], 0) << t;
+    }
+  }
+  EXPECT_EQ(rows.back()[16], 1);
+}
+
 TEST_F(ApiTest, TwoViewersBothFollowTheRun) {
   Start();
   const std::int64_t id = CreateRun(
