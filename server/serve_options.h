@@ -27,7 +27,7 @@ struct ServeOptions {
   int max_json_depth = 64;
   ScenarioLimits limits;  // expressions (4096 characters, nesting 64), robots, robot-frames
   std::size_t max_ws_message = 64 << 10;
-  std::size_t max_sample_rows = 2'000'000;
+  std::size_t max_sample_rows = 50'000'000;
   std::chrono::milliseconds request_timeout{15000};  // a whole request must arrive in this
   std::chrono::milliseconds idle_timeout{60000};     // keep-alive and WebSocket idle
 };

@@ -22,7 +22,7 @@ struct ApiContext {
   runs::RunManager* manager = nullptr;
   ScenarioLimits limits;
   int max_json_depth = 64;
-  std::size_t max_sample_rows = 2'000'000;  // rows (frames × robots) in one samples answer
+  std::size_t max_sample_rows = 50'000'000;  // rows (frames × robots) in one samples answer
 };
 
 // What a WebSocket viewer starts with: its `hello`, and either the run to follow or its `end`.

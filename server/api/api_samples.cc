@@ -66,57 +66,52 @@ ApiResponse GetSamples(const Call& call) {
                  "?stride");
   }
 
-  std::string out;
-  std::size_t emitted = 0;
-  bool first = true;
-  if (format == "csv") {
-    out.append(kSamplesCsvHeader);
-    out += '\n';
-  } else {
-    out = R"({"columns":[)";
-    bool first_column = true;
-    std::string_view header = kSamplesCsvHeader;
-    while (!header.empty()) {
-      const std::size_t comma = header.find(',');
-      out += first_column ? "\"" : ",\"";
-      out.append(header.substr(0, comma));
-      out += '"';
-      first_column = false;
-      header = comma == std::string_view::npos ? std::string_view() : header.substr(comma + 1);
-    }
-    out += R"(],"rows":[)";
-  }
-  bool too_many = false;
-  store.ForEachFrame(*id, std::get<double>(from), std::get<double>(to), s,
-                     [&](const storage::FrameRow& row) {
-                       emitted += row.values.size() / storage::kValuesPerRobot;
-                       if (emitted > call.context.max_sample_rows) {
-                         too_many = true;
-                         return false;
-                       }
-                       if (format == "csv") {
-                         AppendFrameRows(runs::FromFrameRow(row), out);
-                       } else {
-                         AppendJsonRows(row, out, first);
-                       }
-                       return true;
-                     });
-  if (too_many) {
-    return Error(413, "too_many_samples",
-                 "this answer would hold more than " +
-                     std::to_string(call.context.max_sample_rows) +
-                     " rows; ask for fewer with stride, from or to",
-                 "?stride");
-  }
+  // The body streams from the database in parts of about 1 MiB.
   ApiResponse response;
   if (format == "csv") {
     response.content_type = "text/csv; charset=utf-8";
     response.headers.emplace_back("Content-Disposition",
                                   "attachment; filename=\"run-" + std::to_string(*id) + ".csv\"");
-  } else {
-    out += "]}";
   }
-  response.body = std::move(out);
+  response.stream = [context = &call.context, run_id = *id, csv = format == "csv",
+                     from = std::get<double>(from), to = std::get<double>(to),
+                     s](const BodyWriter& write) {
+    constexpr std::size_t kPart = std::size_t{1} << 20;
+    std::string out;
+    out.reserve(kPart + (1 << 16));
+    if (csv) {
+      out.append(kSamplesCsvHeader);
+      out += '\n';
+    } else {
+      out = R"({"columns":[)";
+      std::string_view header = kSamplesCsvHeader;
+      for (bool first = true; !header.empty(); first = false) {
+        const std::size_t comma = header.find(',');
+        out += first ? "\"" : ",\"";
+        out.append(header.substr(0, comma));
+        out += '"';
+        header = comma == std::string_view::npos ? std::string_view() : header.substr(comma + 1);
+      }
+      out += R"(],"rows":[)";
+    }
+    bool first = true;
+    bool client_gone = false;
+    Reader(*context).ForEachFrame(run_id, from, to, s, [&](const storage::FrameRow& row) {
+      if (csv) {
+        AppendFrameRows(runs::FromFrameRow(row), out);
+      } else {
+        AppendJsonRows(row, out, first);
+      }
+      if (out.size() >= kPart) {
+        client_gone = !write(std::move(out));
+        out.clear();
+      }
+      return !client_gone;
+    });
+    if (client_gone) return;
+    if (!csv) out += "]}";
+    write(std::move(out));
+  };
   return response;
 }
 

@@ -3,6 +3,7 @@
 // The REST layer's own request and response, free of Beast: the HTTP session converts, the
 // handlers (on the blocking pool, where SQLite may be used) only see these.
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -20,11 +21,17 @@ struct ApiRequest {
   std::string body;
 };
 
+// Sends one part of a streamed body; false when the client is gone (stop producing).
+using BodyWriter = std::function<bool(std::string&& part)>;
+
 struct ApiResponse {
   int status = 200;
   std::string content_type = "application/json";
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;
+  // When set, the body is produced by this (on the blocking pool) and sent chunked, part by
+  // part, instead of `body`: a large answer is never held whole in memory.
+  std::function<void(const BodyWriter& write)> stream;
 };
 
 ApiResponse Json(int status, const nlohmann::json& body);

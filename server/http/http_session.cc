@@ -1,13 +1,14 @@
 #include "server/http/http_session.h"
 
 #include <charconv>
+#include <future>
 
 #include "server/api/api_types.h"
 #include "server/http/websocket_session.h"
 
 namespace guk::http {
 
-Response ToResponse(const api::ApiResponse& answer, unsigned version, bool keep_alive, bool head) {
+Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head) {
   Response res{static_cast<bhttp::status>(answer.status), version};
   res.set(bhttp::field::server, "guk/" GUK_VERSION);
   res.set(bhttp::field::content_type, answer.content_type);
@@ -17,7 +18,7 @@ Response ToResponse(const api::ApiResponse& answer, unsigned version, bool keep_
   if (head) {
     res.content_length(answer.body.size());
   } else {
-    res.body() = answer.body;
+    res.body() = std::move(answer.body);
     res.prepare_payload();
   }
   return res;
@@ -72,6 +73,7 @@ void HttpSession::Dispatch(Request request) {
     const std::string target(request.target());
     const bool head = request.method() == bhttp::verb::head;
     api::ApiResponse answer;
+    // Answers that stream stay on this pool thread until their last part is written.
     if (target == "/api" || target.starts_with("/api/") || target.starts_with("/api?")) {
       answer = self->state_->api.Handle(
           {std::string(request.method_string()), target, std::move(request.body())});
@@ -81,7 +83,10 @@ void HttpSession::Dispatch(Request request) {
       answer = api::Error(405, "method_not_allowed", "files are read with GET or HEAD", "");
       answer.headers.emplace_back("Allow", "GET, HEAD");
     }
-    Response response = ToResponse(answer, request.version(), request.keep_alive(), head);
+    if (answer.stream)
+      return self->StreamOnPool(std::move(answer), request.version(), request.keep_alive());
+    Response response =
+        ToResponse(std::move(answer), request.version(), request.keep_alive(), head);
     net::post(self->stream_.get_executor(), [self, response = std::move(response)]() mutable {
       self->DoWrite(std::move(response));
     });
@@ -90,9 +95,8 @@ void HttpSession::Dispatch(Request request) {
 
 void HttpSession::Refuse(bhttp::status status, const std::string& code,
                          const std::string& message) {
-  const api::ApiResponse answer = api::Error(static_cast<int>(status), code, message, "");
   draining_ = true;  // the client may still be sending what we refused
-  DoWrite(ToResponse(answer, 11, false, false));
+  DoWrite(ToResponse(api::Error(static_cast<int>(status), code, message, ""), 11, false, false));
 }
 
 void HttpSession::StartStream(Request request) {
@@ -145,6 +149,50 @@ void HttpSession::StartStream(Request request) {
               ->Run(std::move(request));
         });
       });
+}
+
+template <class Start>
+bool HttpSession::BlockingWrite(const Start& start) {
+  std::promise<bool> written;
+  std::future<bool> result = written.get_future();
+  net::post(stream_.get_executor(), [this, &start, &written] {
+    stream_.expires_after(kStreamWriteTimeout);
+    start([&written](beast::error_code ec, std::size_t) { written.set_value(!ec); });
+  });
+  return result.get();
+}
+
+void HttpSession::StreamOnPool(api::ApiResponse answer, unsigned version, bool keep_alive) {
+  bhttp::response<bhttp::empty_body> header{static_cast<bhttp::status>(answer.status), version};
+  header.set(bhttp::field::server, "guk/" GUK_VERSION);
+  header.set(bhttp::field::content_type, answer.content_type);
+  header.set(bhttp::field::cache_control, "no-store");
+  for (const auto& [name, value] : answer.headers) header.set(name, value);
+  header.keep_alive(keep_alive);
+  header.chunked(true);
+  bhttp::response_serializer<bhttp::empty_body> serializer{header};
+  bool ok = BlockingWrite(
+      [&](auto&& done) { bhttp::async_write_header(stream_, serializer, std::move(done)); });
+  const api::BodyWriter write = [&](std::string&& part) {
+    if (!ok || part.empty()) return ok;
+    const std::string chunk = std::move(part);
+    const auto body = bhttp::make_chunk(net::buffer(chunk));
+    ok = BlockingWrite([&](auto&& done) { net::async_write(stream_, body, std::move(done)); });
+    return ok;
+  };
+  try {
+    answer.stream(write);
+  } catch (const std::exception&) {
+    ok = false;  // the status is sent already: cut the connection short
+  }
+  if (ok) {
+    const auto last = bhttp::make_chunk_last();
+    ok = BlockingWrite([&](auto&& done) { net::async_write(stream_, last, std::move(done)); });
+  }
+  net::post(stream_.get_executor(), [self = shared_from_this(), ok, keep_alive] {
+    if (ok && keep_alive) return self->DoRead();
+    self->DoClose();
+  });
 }
 
 void HttpSession::DoWrite(Response response) {

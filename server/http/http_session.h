@@ -5,6 +5,7 @@
 // upgrades /api/runs/ID/stream to a WebSocketSession.
 
 #include <array>
+#include <chrono>
 #include <memory>
 #include <optional>
 
@@ -28,6 +29,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void StartStream(Request request);
   void Refuse(bhttp::status status, const std::string& code, const std::string& message);
   void DoWrite(Response response);
+  // On the pool thread: the header, then each part as a chunk, each write waited for.
+  void StreamOnPool(api::ApiResponse answer, unsigned version, bool keep_alive);
+  template <class Start>
+  bool BlockingWrite(const Start& start);
   void OnWrite(bool close, beast::error_code ec, std::size_t bytes);
   void DoClose();
   void DoDrain();
@@ -42,7 +47,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::size_t drained_ = 0;
 };
 
+// A streamed part that cannot be written within this is a client gone.
+inline constexpr std::chrono::seconds kStreamWriteTimeout{30};
+
 // The Beast response for an API or file answer.
-Response ToResponse(const api::ApiResponse& answer, unsigned version, bool keep_alive, bool head);
+Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head);
 
 }  // namespace guk::http

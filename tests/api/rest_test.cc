@@ -264,3 +264,24 @@ TEST_F(ApiTest, AFullQueueAnswers503) {
 
 }  // namespace
 }  // namespace guk::apitest
+
+namespace guk::apitest {
+namespace {
+
+TEST_F(ApiTest, ASamplesAnswerOverTheRowLimitIs413UntilNarrowed) {
+  Start({"--max-sample-rows", "10"});
+  const std::int64_t id =
+      CreateRun(nlohmann::json{{"scenario", nlohmann::json::parse(SmallScenario(2))}}.dump());
+  WaitFinished(id);
+  const std::string base = "/api/runs/" + std::to_string(id) + "/samples";
+  const HttpResult all = Get(port(), base + "?format=csv");
+  EXPECT_EQ(all.status, 413);
+  EXPECT_EQ(all.json()["error"]["code"], "too_many_samples");
+  EXPECT_EQ(all.json()["error"]["path"], "?stride");
+  const HttpResult fewer = Get(port(), base + "?format=json&stride=5");  // frames 0, 5, …, 20
+  EXPECT_EQ(fewer.status, 200);
+  EXPECT_EQ(fewer.json()["rows"].size(), 10u);
+}
+
+}  // namespace
+}  // namespace guk::apitest
