@@ -44,6 +44,8 @@ std::optional<StreamStart> Api::PrepareStream(std::int64_t run_id, int fps) cons
   if (out.active) {
     const runs::RunSnapshot s = out.active->Snapshot();
     hello["diagnostics"] = ToJson(*out.active->Diagnostics());
+    hello["controls"] = out.active->ControlsNow();
+    hello["speed"] = s.speed;
     hello["history"] = History(run_id, s.stored_frames, s.stored_t);
   } else {
     const json summary = ParseStored(row->summary);
@@ -53,6 +55,7 @@ std::optional<StreamStart> Api::PrepareStream(std::int64_t run_id, int fps) cons
       hello["diagnostics"] = ToJson(Diagnose(hello["scenario"], context_.limits));
     }
     hello["history"] = History(run_id, row->frames, std::nullopt);
+    hello["controls"] = nullptr;
     out.end = Share({{"type", "end"},
                      {"status", storage::RunStatusName(row->status)},
                      {"summary", summary},

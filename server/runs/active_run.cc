@@ -24,6 +24,17 @@ ActiveRun::ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario,
       document_(std::move(document)),
       schedule_(std::move(schedule)) {
   snapshot_.speed = speed;
+  controls_ = ControlsJson(InitialControls(scenario_));
+}
+
+nlohmann::json ActiveRun::ControlsNow() const {
+  std::lock_guard lock(mutex_);
+  return controls_;
+}
+
+void ActiveRun::SetControlsNow(nlohmann::json controls) {
+  std::lock_guard lock(mutex_);
+  controls_ = std::move(controls);
 }
 
 std::optional<Refusal> ActiveRun::Submit(RunCommand command) {

@@ -89,6 +89,10 @@ class ActiveRun {
   void Finish(storage::RunStatus status, double t, Message end);
   void Broadcast(const Message& message);
 
+  // The controls now (gains, region), as JSON: the scenario's until the worker sets them.
+  nlohmann::json ControlsNow() const;
+  void SetControlsNow(nlohmann::json controls);
+
   // The diagnostics of the scenario, computed once by whoever needs them first.
   std::shared_ptr<const guk::Diagnostics> Diagnostics();
 
@@ -116,6 +120,7 @@ class ActiveRun {
   Message end_;
   FrameSnapshot latest_;
   std::vector<std::weak_ptr<Viewer>> viewers_;
+  nlohmann::json controls_;
 
   std::mutex diagnostics_mutex_;
   std::shared_ptr<const guk::Diagnostics> diagnostics_;

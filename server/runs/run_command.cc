@@ -73,7 +73,19 @@ const char* CommandName(CommandKind kind) {
   return "?";
 }
 
-std::variant<RunCommand, CommandError> ParseCommand(const json& command) {
+std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
+  // {"cmd": "set", "params": {…}} (the shape of a stored event) reads as the flat form.
+  json command = given;
+  if (command.is_object() && command.contains("params") && command["params"].is_object()) {
+    const json params = std::move(command["params"]);
+    command.erase("params");
+    for (const auto& [key, value] : params.items()) {
+      if (command.contains(key)) {
+        return Invalid("given twice, in the command and in its params", "/params/" + key);
+      }
+      command[key] = value;
+    }
+  }
   if (!command.is_object()) {
     return Invalid(
         "a command must be a JSON object {\"cmd\": ...}, got " + detail::Describe(command), "");
@@ -119,6 +131,23 @@ Controls ApplySet(Controls controls, const RunCommand& set) {
   if (set.gamma2) controls.gains.gamma2 = *set.gamma2;
   if (set.region) controls.region = *set.region;
   return controls;
+}
+
+nlohmann::json ControlsJson(const Controls& controls) {
+  const auto box = [](const Box& b) {
+    return json{{"x", {b.x_lo, b.x_hi}}, {"y", {b.y_lo, b.y_hi}}};
+  };
+  json region = nullptr;
+  if (controls.region) {
+    region = {{"enforce", controls.region->enforce},
+              {"outer", box(controls.region->outer)},
+              {"inner", box(controls.region->inner)}};
+  }
+  return {{"alpha", controls.gains.alpha},
+          {"beta", controls.gains.beta},
+          {"gamma1", controls.gains.gamma1},
+          {"gamma2", controls.gains.gamma2},
+          {"region", std::move(region)}};
 }
 
 std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame& frame) {

@@ -3,7 +3,8 @@
 // The commands a client sends to a live run, over the WebSocket or POST /api/runs/ID/control
 // (DESIGN §4): {"cmd": "pause"|"resume"|"step"|"stop"}, {"cmd": "speed", "value": 2} and
 // {"cmd": "set", "alpha", "beta", "gamma1", "gamma2", "region": {"outer", "inner", "enforce"}}
-// (any subset of the set keys, at least one).
+// (any subset of the set keys, at least one). The keys after cmd may also come wrapped as
+// {"cmd": …, "params": {…}}, the shape of a stored event.
 
 #include <optional>
 #include <string>
@@ -41,6 +42,10 @@ std::variant<RunCommand, CommandError> ParseCommand(const nlohmann::json& comman
 
 // The controls after a `set`.
 Controls ApplySet(Controls controls, const RunCommand& set);
+
+// The controls a run has now, as a client shows them: {"alpha", "beta", "gamma1", "gamma2",
+// "region": null | {"enforce", "outer": {"x": [lo, hi], "y": […]}, "inner": {…}}}.
+nlohmann::json ControlsJson(const Controls& controls);
 
 // Why a `set` region cannot act on the robots where they are now (an enforced outer box must
 // hold every robot strictly inside, as at the start of a run); nullopt when it can.

@@ -123,6 +123,7 @@ class RunLoop {
       }
     }
     simulation_.SetControls(next);
+    run_.SetControlsNow(ControlsJson(next));
     return true;
   }
 

@@ -50,6 +50,8 @@ TEST_F(ApiTest, LiveRunPauseSetStepResumeAndEnd) {
   EXPECT_EQ((*hello)["scenario"], json::parse(scenario));
   EXPECT_TRUE((*hello)["diagnostics"]["valid"]);
   EXPECT_TRUE((*hello)["history"].contains("samples_url"));
+  EXPECT_EQ((*hello)["controls"]["alpha"], 2);
+  EXPECT_EQ((*hello)["speed"], 5);
 
   // Frames flow; each has the DESIGN §5 shape.
   const auto frame = ReadUntil(
@@ -316,6 +318,7 @@ TEST_F(ApiTest, ALateViewerGetsTheHistoryToDrawFirst) {
   EXPECT_GT(frames, 0);
   const json history = Get(port(), (*hello)["history"]["samples_url"].get<std::string>()).json();
   EXPECT_EQ(history["rows"].size(), static_cast<std::size_t>(2 * frames));
+  EXPECT_EQ((*hello)["controls"]["beta"], 1);
   const auto next = ReadUntil(ws, Type("frame"), 5s);
   ASSERT_TRUE(next);
   EXPECT_GE((*next)["t"].get<double>(), (*hello)["history"]["t"].get<double>());

@@ -69,6 +69,10 @@ TEST(RunCommand, SetTakesGainsAndARegion) {
   EXPECT_EQ(with_region.region->outer.x_hi, 10);
   EXPECT_TRUE(ApplySet(controls, with_region).region_enforced());
 
+  const RunCommand wrapped = CommandOf({{"cmd", "set"}, {"params", {{"beta", 4}}}});
+  EXPECT_EQ(wrapped.beta, 4);
+  EXPECT_EQ(wrapped.params, json({{"beta", 4}}));
+  EXPECT_EQ(ErrorOf({{"cmd", "set"}, {"beta", 1}, {"params", {{"beta", 4}}}}).path, "/params/beta");
   EXPECT_EQ(ErrorOf({{"cmd", "set"}}).path, "");
   EXPECT_EQ(ErrorOf({{"cmd", "set"}, {"alpha", -1}}).path, "/alpha");
   EXPECT_EQ(ErrorOf({{"cmd", "set"}, {"delta", 1}}).path, "/delta");
