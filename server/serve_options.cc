@@ -8,12 +8,14 @@ namespace guk {
 
 const char* const kServeUsage =
     "usage: guk serve [--host 127.0.0.1] [--port 8080] [--db ./data/guk.db] [--web ./web]\n"
-    "                 [--workers N] [--io-threads 2] [--max-queued 64] [--max-body BYTES]\n"
-    "                 [--max-header BYTES] [--max-json-depth 64] [--max-robots 100000]\n"
-    "                 [--max-robot-frames 5e7] [--max-expression 4096] [--max-expression-depth "
-    "64]\n"
-    "                 [--max-ws-message BYTES] [--max-sample-rows 2000000]\n"
-    "                 [--request-timeout SECONDS] [--idle-timeout SECONDS]\n";
+    "                 [--workers N] [--io-threads 2] [--blocking-threads 4] [--max-queued 64]\n"
+    "                 [--max-body BYTES] [--max-header BYTES] [--max-json-depth 64]\n"
+    "                 [--max-robots 100000] [--max-robot-frames 5e7] [--max-expression 4096]\n"
+    "                 [--max-expression-depth 64] [--max-ws-message BYTES]\n"
+    "                 [--max-sample-rows 50000000] [--request-timeout SECONDS]\n"
+    "                 [--idle-timeout SECONDS]\n"
+    "defaults: body 16 MiB, header 8 KiB, WebSocket message 64 KiB, request 15 s, idle 60 s,\n"
+    "workers one per core\n";
 
 namespace {
 
@@ -54,12 +56,14 @@ std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args)
     } else if (key == "--port") {
       if (!ParseNumber(value, n) || n < 0 || n > 65535) return bad("a port in [0, 65535]");
       o.port = static_cast<unsigned short>(n);
-    } else if (key == "--workers" || key == "--io-threads" || key == "--max-json-depth" ||
-               key == "--max-expression-depth" || key == "--max-robots") {
+    } else if (key == "--workers" || key == "--io-threads" || key == "--blocking-threads" ||
+               key == "--max-json-depth" || key == "--max-expression-depth" ||
+               key == "--max-robots") {
       if (!ParseNumber(value, n) || n < 1 || n > 10'000'000) return bad("a positive integer");
       const int v = static_cast<int>(n);
       if (key == "--workers") o.workers = v;
       if (key == "--io-threads") o.io_threads = v;
+      if (key == "--blocking-threads") o.blocking_threads = v;
       if (key == "--max-json-depth") o.max_json_depth = v;
       if (key == "--max-expression-depth") o.limits.expr.max_depth = v;
       if (key == "--max-robots") o.limits.max_robots = v;

@@ -158,3 +158,17 @@ TEST_F(ApiTest, AnOversizedWebSocketMessageClosesTheStreamNotTheServer) {
 
 }  // namespace
 }  // namespace guk::apitest
+
+namespace guk::apitest {
+namespace {
+
+TEST(ServeArgs, BadOptionsExitWithStatus2) {
+  for (const char* args : {"--port 99999", "--bogus 1", "--workers 0", "--request-timeout x"}) {
+    const std::string command = "'" GUK_BINARY "' serve " + std::string(args) + " >/dev/null 2>&1";
+    const int status = std::system(command.c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 2) << args;
+  }
+}
+
+}  // namespace
+}  // namespace guk::apitest
