@@ -1,6 +1,8 @@
 // Live runs over the WebSocket stream and POST …/control: pause, set, step, resume, end;
 // several viewers; a viewer that never reads; commands the server does not understand.
 
+#include <signal.h>
+
 #include "tests/api/api_fixture.h"
 
 namespace guk::apitest {
@@ -323,6 +325,39 @@ TEST_F(ApiTest, ALateViewerGetsTheHistoryToDrawFirst) {
   ASSERT_TRUE(next);
   EXPECT_GE((*next)["t"].get<double>(), (*hello)["history"]["t"].get<double>());
   Http(port(), "DELETE", "/api/runs/" + std::to_string(id));
+}
+
+TEST_F(ApiTest, ViewersComingAndGoingAndACancelLeaveTheServerWell) {
+  Start();
+  const std::int64_t id = CreateRun(json{
+      {"scenario", json::parse(ChainScenario(20, 1000))},
+      {"mode", "live"},
+      {"speed", 50}}.dump());
+  // Viewers that drop the connection at once or after a message, without a close frame.
+  for (int k = 0; k < 30; ++k) {
+    WsClient ws(port(), Stream(id, 120));
+    if (k % 2 == 0) ws.Read(20ms);
+  }
+  // Batch runs with viewers of their own meanwhile.
+  const std::int64_t batch = CreateRun(R"({"preset": "paper-fig3"})");
+  WsClient batch_viewer(port(), Stream(batch, 60));
+  std::vector<std::unique_ptr<WsClient>> viewers;
+  for (int k = 0; k < 3; ++k) {
+    viewers.push_back(std::make_unique<WsClient>(port(), Stream(id, 30)));
+    ASSERT_TRUE(ReadUntil(*viewers.back(), Type("frame"), 10s));
+  }
+  EXPECT_EQ(Get(port(), "/api/runs/" + std::to_string(id)).json()["live"]["viewers"], 3);
+  EXPECT_EQ(Http(port(), "DELETE", "/api/runs/" + std::to_string(id)).status, 202);
+  for (auto& viewer : viewers) {
+    const auto end = ReadUntil(*viewer, Type("end"), 10s);
+    ASSERT_TRUE(end);
+    EXPECT_EQ((*end)["status"], "cancelled");
+  }
+  const auto batch_end = ReadUntil(batch_viewer, Type("end"), 30s);
+  ASSERT_TRUE(batch_end);
+  EXPECT_EQ((*batch_end)["status"], "completed");
+  EXPECT_EQ(Get(port(), "/api/health").json()["status"], "ok");
+  EXPECT_EQ(server_->Stop(SIGTERM), 0);
 }
 
 }  // namespace
