@@ -40,6 +40,27 @@ void HttpSession::DoRead() {
   parser_->body_limit(state_->options.max_body);
   // The whole request must arrive within the deadline: a slow-loris client is cut off.
   stream_.expires_after(state_->options.request_timeout);
+  bhttp::async_read_header(
+      stream_, buffer_, *parser_,
+      beast::bind_front_handler(&HttpSession::OnReadHeader, shared_from_this()));
+}
+
+void HttpSession::OnReadHeader(beast::error_code ec, std::size_t bytes) {
+  if (ec || parser_->is_done()) return OnRead(ec, bytes);
+  // curl and others wait for "100 Continue" before they send a larger body.
+  if (beast::iequals(parser_->get()[bhttp::field::expect], "100-continue")) {
+    auto go_on = std::make_shared<bhttp::response<bhttp::empty_body>>(bhttp::status::continue_,
+                                                                      parser_->get().version());
+    bhttp::async_write(stream_, *go_on,
+                       [self = shared_from_this(), go_on](beast::error_code ec, std::size_t) {
+                         if (!ec) self->DoReadBody();
+                       });
+    return;
+  }
+  DoReadBody();
+}
+
+void HttpSession::DoReadBody() {
   bhttp::async_read(stream_, buffer_, *parser_,
                     beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
 }

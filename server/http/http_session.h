@@ -24,6 +24,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
  private:
   void DoRead();
+  void OnReadHeader(beast::error_code ec, std::size_t bytes);
+  void DoReadBody();
   void OnRead(beast::error_code ec, std::size_t bytes);
   void Dispatch(Request request);
   void StartStream(Request request);

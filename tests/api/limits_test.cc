@@ -135,6 +135,17 @@ TEST_F(ApiTest, ASlowLorisHeaderIsCutOff) {
   EXPECT_EQ(Get(port(), "/api/health").status, 200);
 }
 
+TEST_F(ApiTest, ExpectContinueIsAnswered) {
+  Start();
+  const RawResult r =
+      RawExchange(port(),
+                  "POST /api/scenarios/validate HTTP/1.1\r\nHost: x\r\nContent-Length: 2\r\n"
+                  "Expect: 100-continue\r\n\r\n",
+                  500ms);
+  EXPECT_EQ(r.received, "HTTP/1.1 100 Continue\r\n\r\n");
+  EXPECT_FALSE(r.closed) << "the server waits for the body";
+}
+
 TEST_F(ApiTest, GarbageRequestsAre400) {
   Start();
   const RawResult r = RawExchange(port(), "NONSENSE\r\n\r\n", 5s);
