@@ -94,10 +94,11 @@ class RunLoop {
   }
 
   void Publish(bool force) {
-    if (run_.viewers() == 0) return;
+    if (run_.viewers() == 0 || simulation_.frame().index == last_published_) return;
     const auto now = Clock::now();
     if (!force && !live_ && now - last_publish_ < kBatchPublishInterval) return;
     last_publish_ = now;
+    last_published_ = simulation_.frame().index;
     run_.PublishFrame(std::make_shared<const std::string>(FrameMessage(simulation_.frame())));
   }
 
@@ -216,6 +217,7 @@ class RunLoop {
   Clock::time_point anchor_wall_;
   double anchor_t_ = 0;
   Clock::time_point last_publish_{};
+  long last_published_ = -1;  // the frame index last handed to the viewers
 };
 
 }  // namespace

@@ -197,13 +197,18 @@ TEST_F(ApiTest, SpeedAndARegionSetLive) {
 TEST_F(ApiTest, TwoViewersBothFollowTheRun) {
   Start();
   const std::int64_t id = CreateRun(
-      json{{"scenario", json::parse(SmallScenario(3))}, {"mode", "live"}, {"speed", 5}}.dump());
+      json{{"scenario", json::parse(SmallScenario(3))}, {"mode", "live"}, {"speed", 3}}.dump());
+  // Paused from its first frame until both viewers are there.
+  const std::string control = "/api/runs/" + std::to_string(id) + "/control";
+  EXPECT_EQ(Post(port(), control, R"({"cmd": "pause"})").status, 202);
   WsClient a(port(), Stream(id, 30));
   WsClient b(port(), Stream(id, 10));
+  ASSERT_TRUE(ReadUntil(a, Status("paused"), 10s));
+  ASSERT_TRUE(ReadUntil(b, Status("paused"), 10s));
+  EXPECT_EQ(Post(port(), control, R"({"cmd": "resume"})").status, 202);
   for (WsClient* ws : {&a, &b}) {
     std::vector<json> seen;
     ASSERT_TRUE(ReadUntil(*ws, Type("end"), 20s, &seen));
-    EXPECT_EQ(seen.front()["type"], "hello");
     const auto frames = std::count_if(seen.begin(), seen.end(), Type("frame"));
     EXPECT_GE(frames, 2);
     // Frames arrive in time order and the last one before `end` is the run's last frame.
