@@ -74,7 +74,11 @@ RunSnapshot ActiveRun::Snapshot() const {
 ViewerJoin ActiveRun::AddViewer(const std::shared_ptr<Viewer>& viewer) {
   std::lock_guard lock(mutex_);
   std::erase_if(viewers_, [](const std::weak_ptr<Viewer>& v) { return v.expired(); });
-  if (!finished_) viewers_.push_back(viewer);
+  if (!finished_) {
+    viewers_.push_back(viewer);
+    frame_requested_ = true;
+    command_cv_.notify_all();
+  }
   return {snapshot_, finished_, end_};
 }
 
@@ -90,6 +94,11 @@ int ActiveRun::viewers() const {
   return count;
 }
 
+bool ActiveRun::TakeFrameRequest() {
+  std::lock_guard lock(mutex_);
+  return std::exchange(frame_requested_, false);
+}
+
 std::deque<RunCommand> ActiveRun::TakeCommands() {
   std::lock_guard lock(mutex_);
   return std::exchange(commands_, {});
@@ -97,7 +106,7 @@ std::deque<RunCommand> ActiveRun::TakeCommands() {
 
 void ActiveRun::WaitForCommand(std::optional<std::chrono::steady_clock::time_point> deadline) {
   std::unique_lock lock(mutex_);
-  const auto ready = [this] { return !commands_.empty() || interrupted_; };
+  const auto ready = [this] { return !commands_.empty() || interrupted_ || frame_requested_; };
   if (deadline) {
     command_cv_.wait_until(lock, *deadline, ready);
   } else {

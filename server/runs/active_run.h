@@ -79,6 +79,9 @@ class ActiveRun {
 
   // Worker side.
   std::deque<RunCommand> TakeCommands();
+  // True once after a viewer joined: the current frame should be published (a paused run
+  // would otherwise show a new viewer nothing).
+  bool TakeFrameRequest();
   // Waits until a command arrives or the deadline passes (none: until a command).
   void WaitForCommand(std::optional<std::chrono::steady_clock::time_point> deadline);
   void SetStatus(storage::RunStatus status, double t);  // tells the viewers
@@ -112,6 +115,7 @@ class ActiveRun {
   mutable std::mutex mutex_;
   std::condition_variable command_cv_;
   std::deque<RunCommand> commands_;
+  bool frame_requested_ = false;
   bool expect_paused_ = false;  // as it will be once the queued commands are applied
   bool stop_queued_ = false;
   bool interrupted_ = false;

@@ -43,6 +43,7 @@ class RunLoop {
     while (!simulation_.done() && !stopped_) {
       ApplyCommands();
       if (stopped_) break;
+      if (run_.TakeFrameRequest()) Publish(true);  // a new viewer sees where the run is
       if (run_.interrupted()) {
         interrupted_ = true;
         break;

@@ -205,6 +205,11 @@ TEST_F(ApiTest, TwoViewersBothFollowTheRun) {
   WsClient b(port(), Stream(id, 10));
   ASSERT_TRUE(ReadUntil(a, Status("paused"), 10s));
   ASSERT_TRUE(ReadUntil(b, Status("paused"), 10s));
+  // A viewer of a paused run gets the frame it stands at.
+  const auto now_a = ReadUntil(a, Type("frame"), 10s);
+  const auto now_b = ReadUntil(b, Type("frame"), 10s);
+  ASSERT_TRUE(now_a && now_b);
+  EXPECT_EQ((*now_a)["t"], (*now_b)["t"]);
   EXPECT_EQ(Post(port(), control, R"({"cmd": "resume"})").status, 202);
   for (WsClient* ws : {&a, &b}) {
     std::vector<json> seen;
