@@ -77,6 +77,8 @@ void WebSocketSession::HandleCommand(const std::string& text) {
     return SendError(error->code, error->message, error->path);
   }
   if (!start_.active || ended_) {
+    // A viewer's speed for a finished run (it may send one right after hello) is let pass.
+    if (std::get<runs::RunCommand>(command).kind == runs::CommandKind::kSpeed) return;
     return SendError("run_finished", "the run has finished; it takes no more commands", "");
   }
   if (auto refusal = start_.active->Submit(std::move(std::get<runs::RunCommand>(command)))) {

@@ -47,6 +47,8 @@ std::optional<Refusal> ActiveRun::Submit(RunCommand command) {
             std::string(finished_ ? storage::RunStatusName(snapshot_.status) : "stopping") +
             "; it takes no more commands"};
   }
+  // A batch run goes as fast as it can: a speed means nothing to it and is let pass.
+  if (mode_ == storage::RunMode::kBatch && command.kind == CommandKind::kSpeed) return std::nullopt;
   if (mode_ == storage::RunMode::kBatch && command.kind != CommandKind::kStop) {
     return Refusal{
         409, "not_live",

@@ -204,6 +204,20 @@ TEST_F(ApiTest, ControlOfAFinishedOrBatchRunIsRefused) {
   EXPECT_EQ(bad_set.status, 400);
   EXPECT_EQ(bad_set.json()["error"]["path"], "/alpha");
   EXPECT_EQ(Post(port(), "/api/runs/4242/control", R"({"cmd": "pause"})").status, 404);
+
+  // A batch run still going: pause is refused, a speed is let pass, stop cancels.
+  const std::int64_t long_batch =
+      CreateRun(json{{"scenario", json::parse(SmallScenario(100000))}}.dump());
+  const std::string long_control = "/api/runs/" + std::to_string(long_batch) + "/control";
+  const HttpResult pause = Post(port(), long_control, R"({"cmd": "pause"})");
+  EXPECT_EQ(pause.status, 409);
+  EXPECT_EQ(pause.json()["error"]["code"], "not_live");
+  EXPECT_EQ(Post(port(), long_control, R"({"cmd": "speed", "value": 3})").status, 202);
+  EXPECT_EQ(Post(port(), long_control, R"({"cmd": "stop"})").status, 202);
+  EXPECT_EQ(WaitFinished(long_batch)["status"], "cancelled");
+  const json events = Get(port(), "/api/runs/" + std::to_string(long_batch) + "/events").json();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0]["cmd"], "stop");
 }
 
 TEST_F(ApiTest, SweepRunsEveryPointAndListsTheSummaries) {
