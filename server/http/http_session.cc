@@ -177,7 +177,7 @@ bool HttpSession::BlockingWrite(const Start& start) {
   std::promise<bool> written;
   std::future<bool> result = written.get_future();
   net::post(stream_.get_executor(), [this, &start, &written] {
-    stream_.expires_after(kStreamWriteTimeout);
+    stream_.expires_after(kWriteTimeout);
     start([&written](beast::error_code ec, std::size_t) { written.set_value(!ec); });
   });
   return result.get();
@@ -219,6 +219,8 @@ void HttpSession::StreamOnPool(api::ApiResponse answer, unsigned version, bool k
 void HttpSession::DoWrite(Response response) {
   response_ = std::make_shared<Response>(std::move(response));
   const bool close = response_->need_eof();
+  // A fresh deadline: the answer may have taken longer than the request's.
+  stream_.expires_after(kWriteTimeout);
   bhttp::async_write(stream_, *response_,
                      beast::bind_front_handler(&HttpSession::OnWrite, shared_from_this(), close));
 }

@@ -49,8 +49,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::size_t drained_ = 0;
 };
 
-// A streamed part that cannot be written within this is a client gone.
-inline constexpr std::chrono::seconds kStreamWriteTimeout{30};
+// A write (an answer, or a part of a streamed one) not done within this is a client gone.
+inline constexpr std::chrono::seconds kWriteTimeout{30};
 
 // The Beast response for an API or file answer.
 Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head);
