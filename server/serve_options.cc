@@ -19,6 +19,8 @@ const char* const kServeUsage =
 
 namespace {
 
+constexpr long long kMaxThreads = 256;
+
 template <class T>
 bool ParseNumber(const std::string& text, T& out) {
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
@@ -60,6 +62,9 @@ std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args)
                key == "--max-json-depth" || key == "--max-expression-depth" ||
                key == "--max-robots") {
       if (!ParseNumber(value, n) || n < 1 || n > 10'000'000) return bad("a positive integer");
+      const bool threads =
+          key == "--workers" || key == "--io-threads" || key == "--blocking-threads";
+      if (threads && n > kMaxThreads) return bad("a number of threads in [1, 256]");
       const int v = static_cast<int>(n);
       if (key == "--workers") o.workers = v;
       if (key == "--io-threads") o.io_threads = v;

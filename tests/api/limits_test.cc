@@ -174,7 +174,8 @@ namespace guk::apitest {
 namespace {
 
 TEST(ServeArgs, BadOptionsExitWithStatus2) {
-  for (const char* args : {"--port 99999", "--bogus 1", "--workers 0", "--request-timeout x"}) {
+  for (const char* args :
+       {"--port 99999", "--bogus 1", "--workers 0", "--workers 100000", "--request-timeout x"}) {
     const std::string command = "'" GUK_BINARY "' serve " + std::string(args) + " >/dev/null 2>&1";
     const int status = std::system(command.c_str());
     EXPECT_EQ(WEXITSTATUS(status), 2) << args;
