@@ -1,6 +1,8 @@
 #include "server/runs/run_manager.h"
 
 #include <algorithm>
+#include <chrono>
+#include <iostream>
 
 namespace guk::runs {
 
@@ -110,7 +112,14 @@ void RunManager::WorkerLoop() {
       queue_.pop_front();
       ++running_;
     }
+    const auto started = std::chrono::steady_clock::now();
     Execute(run);
+    const RunSnapshot end = run->Snapshot();
+    std::cerr << "guk serve: run " << run->id() << " (" << storage::RunModeName(run->mode()) << ") "
+              << storage::RunStatusName(end.status) << ": " << end.frames
+              << " frames to t = " << end.t << " in "
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
+              << " s\n";
     Forget(run->id());
     std::lock_guard lock(mutex_);
     --running_;
