@@ -40,7 +40,7 @@ const std::vector<Route>& Routes() {
       {{"api", "runs", ":id", "events"}, {{"GET", GetEvents}}},
       {{"api", "runs", ":id", "control"}, {{"POST", ControlRun}}},
       {{"api", "runs", ":id", "stream"}, {{"GET", StreamNeedsUpgrade}}},
-      {{"api", "sweeps"}, {{"POST", CreateSweep}}},
+      {{"api", "sweeps"}, {{"GET", ListSweeps}, {"POST", CreateSweep}}},
       {{"api", "sweeps", ":id"}, {{"GET", GetSweep}}},
   };
   return routes;

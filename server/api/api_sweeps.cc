@@ -1,10 +1,11 @@
-// POST /api/sweeps and GET /api/sweeps/ID: a scenario and a grid of gain points (the paper's
+// POST|GET /api/sweeps and GET /api/sweeps/ID: a scenario and a grid of gain points (the paper's
 // Fig. 9), each point a batch run; the sweep lists its runs with their summaries.
 
 #include "engine/presets.h"
 #include "engine/scenario_reader.h"
 #include "engine/sweep.h"
 #include "server/api/handlers.h"
+#include "server/api/query.h"
 
 namespace guk::api {
 
@@ -96,6 +97,25 @@ ApiResponse CreateSweep(const Call& call) {
     run_ids.push_back(manager.Submit(*reservation, std::move(spec))->id());
   }
   return Json(201, {{"id", sweep_id}, {"name", name}, {"runs", std::move(run_ids)}});
+}
+
+// Newest first: {"sweeps": [{"id", "name", "created_at", "points", "runs": [ids]}], "total"}.
+ApiResponse ListSweeps(const Call& call) {
+  auto paging = ReadPaging(call.target);
+  if (auto* error = std::get_if<ApiResponse>(&paging)) return std::move(*error);
+  const Paging& page = std::get<Paging>(paging);
+  storage::Store& store = Reader(call.context);
+  json list = json::array();
+  for (const storage::SweepRow& sweep : store.ListSweeps(page.limit, page.offset)) {
+    json run_ids = json::array();
+    for (const storage::RunRow& run : store.ListSweepRuns(sweep.id)) run_ids.push_back(run.id);
+    list.push_back({{"id", sweep.id},
+                    {"name", sweep.name},
+                    {"created_at", sweep.created_at},
+                    {"points", ParseStored(sweep.points)},
+                    {"runs", std::move(run_ids)}});
+  }
+  return Json(200, {{"sweeps", std::move(list)}, {"total", store.CountSweeps()}});
 }
 
 ApiResponse GetSweep(const Call& call) {

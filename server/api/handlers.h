@@ -30,6 +30,7 @@ ApiResponse GetEvents(const Call& call);
 
 // api_sweeps.cc
 ApiResponse CreateSweep(const Call& call);
+ApiResponse ListSweeps(const Call& call);
 ApiResponse GetSweep(const Call& call);
 
 }  // namespace guk::api

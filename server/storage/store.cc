@@ -189,14 +189,18 @@ struct Store::Statements {
                      "INSERT INTO sweeps (name, scenario, points, created_at) "
                      "VALUES (?1, ?2, ?3, ?4)"),
         get_sweep(db, "SELECT id, name, scenario, points, created_at FROM sweeps WHERE id = ?1"),
-        list_sweep_runs(db, SelectRuns("scenario", "WHERE sweep_id = ?1 ORDER BY id")) {}
+        list_sweep_runs(db, SelectRuns("scenario", "WHERE sweep_id = ?1 ORDER BY id")),
+        list_sweeps(db,
+                    "SELECT id, name, '', points, created_at FROM sweeps "
+                    "ORDER BY id DESC LIMIT ?1 OFFSET ?2"),
+        count_sweeps(db, "SELECT COUNT(*) FROM sweeps") {}
 
   Statement insert_scenario, get_scenario, list_scenarios;
   Statement insert_run, get_run, list_runs, list_runs_light, count_runs;
   Statement update_status, finish_run, delete_run, mark_interrupted;
   Statement run_robots, insert_sample, add_frames, read_frames;
   Statement insert_event, list_events;
-  Statement insert_sweep, get_sweep, list_sweep_runs;
+  Statement insert_sweep, get_sweep, list_sweep_runs, list_sweeps, count_sweeps;
   std::vector<std::byte> blob;  // reused packing buffer
 };
 
@@ -452,6 +456,25 @@ std::optional<SweepRow> Store::GetSweep(std::int64_t id) {
   if (!s.Step()) return std::nullopt;
   return SweepRow{s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnText(3),
                   s.ColumnText(4)};
+}
+
+std::vector<SweepRow> Store::ListSweeps(std::int64_t limit, std::int64_t offset) {
+  Statement& s = st_->list_sweeps;
+  ResetOnExit reset(s);
+  s.BindInt64(1, limit).BindInt64(2, offset);
+  std::vector<SweepRow> rows;
+  while (s.Step()) {
+    rows.push_back(SweepRow{s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnText(3),
+                            s.ColumnText(4)});
+  }
+  return rows;
+}
+
+std::int64_t Store::CountSweeps() {
+  Statement& s = st_->count_sweeps;
+  ResetOnExit reset(s);
+  s.Step();
+  return s.ColumnInt64(0);
 }
 
 std::vector<RunRow> Store::ListSweepRuns(std::int64_t sweep_id) {

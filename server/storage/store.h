@@ -185,6 +185,9 @@ class Store {
   std::int64_t CreateSweep(std::string_view name, std::string_view scenario,
                            std::string_view points);
   std::optional<SweepRow> GetSweep(std::int64_t id);
+  // Newest first, without the scenario documents (scenario is empty); limit < 0: all.
+  std::vector<SweepRow> ListSweeps(std::int64_t limit, std::int64_t offset);
+  std::int64_t CountSweeps();
   std::vector<RunRow> ListSweepRuns(std::int64_t sweep_id);
 
   // The connection, e.g. for a Transaction that groups several operations (they nest).

@@ -247,6 +247,11 @@ TEST_F(ApiTest, SweepRunsEveryPointAndListsTheSummaries) {
   EXPECT_EQ(bad.status, 400);
   EXPECT_EQ(bad.json()["error"]["path"], "/points/0/alpha");
   EXPECT_EQ(Get(port(), "/api/sweeps/99").status, 404);
+  const json list = Get(port(), "/api/sweeps").json();
+  EXPECT_EQ(list["total"], 1);
+  EXPECT_EQ(list["sweeps"][0]["id"], id);
+  EXPECT_EQ(list["sweeps"][0]["runs"], run_ids);
+  EXPECT_EQ(list["sweeps"][0]["points"][1]["alpha"], 4);
 }
 
 TEST_F(ApiTest, AFullQueueAnswers503) {

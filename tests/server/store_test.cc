@@ -516,6 +516,25 @@ TEST(Store, SweepListsItsRunsInCreationOrder) {
   EXPECT_FALSE(store.GetSweep(sweep + 1).has_value());
 }
 
+TEST(Store, SweepsAreListedNewestFirstWithoutTheirScenario) {
+  TempDb temp;
+  Store store(temp.path());
+  EXPECT_EQ(store.CountSweeps(), 0);
+  const auto a = store.CreateSweep("a", kScenario, "[{\"alpha\": 1}]");
+  const auto b = store.CreateSweep("b", kScenario, "[{\"alpha\": 2}]");
+  EXPECT_EQ(store.CountSweeps(), 2);
+  const auto all = store.ListSweeps(-1, 0);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].id, b);
+  EXPECT_EQ(all[0].name, "b");
+  EXPECT_EQ(all[0].points, "[{\"alpha\": 2}]");
+  EXPECT_EQ(all[0].scenario, "");
+  EXPECT_EQ(all[1].id, a);
+  const auto second = store.ListSweeps(1, 1);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(second[0].id, a);
+}
+
 TEST(Store, ReadOnlyStoreRefusesWrites) {
   TempDb temp;
   Store writer(temp.path());
