@@ -46,6 +46,7 @@ TEST_F(ApiTest, ARestartKeepsRunsAndSamplesAndMarksUnfinishedRunsInterrupted) {
   const json stopped = Get(port(), "/api/runs/" + std::to_string(live2)).json();
   EXPECT_EQ(stopped["status"], "interrupted");
   EXPECT_GT(stopped["frames"].get<long>(), 0) << "its frames were flushed";
+  EXPECT_EQ(server_->Stop(SIGINT), 0) << "Ctrl-C stops it cleanly too";
 }
 
 }  // namespace
