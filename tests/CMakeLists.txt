@@ -14,6 +14,14 @@ add_executable(server_tests ${server_test_sources})
 target_link_libraries(server_tests PRIVATE storage GTest::gtest_main)
 gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
 
+# Unit tests of the serve parts (tests/server/{api,http,runs} mirror server/{api,http,runs}).
+file(GLOB serve_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/api/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/http/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/runs/*_test.cc)
+add_executable(serve_tests ${serve_test_sources})
+target_link_libraries(serve_tests PRIVATE server GTest::gtest_main)
+gtest_discover_tests(serve_tests DISCOVERY_TIMEOUT 60)
+
 # The CLI as a user meets it: the real `guk` binary run as a subprocess.
 file(GLOB cli_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
 if(cli_test_sources)
@@ -23,6 +31,21 @@ if(cli_test_sources)
                                                GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(cli_tests guk)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The server as a client meets it: the real `guk serve` on an ephemeral port with a fresh
+# database, spoken to over HTTP and WebSocket with Beast's client.
+file(GLOB api_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc)
+if(api_test_sources)
+  add_executable(api_tests ${api_test_sources})
+  target_include_directories(api_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(api_tests PRIVATE Boost::headers nlohmann_json::nlohmann_json
+                                          Threads::Threads GTest::gtest_main)
+  target_compile_definitions(api_tests PRIVATE GUK_BINARY="$<TARGET_FILE:guk>"
+                                               GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               GUK_VERSION="${PROJECT_VERSION}")
+  add_dependencies(api_tests guk)
+  gtest_discover_tests(api_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endif()
 
 # The code reads one way: clang-format with the repository's .clang-format, checked, not fixed.
