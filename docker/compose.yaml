@@ -3,5 +3,9 @@ services:
     build:
       context: ..
       dockerfile: docker/Dockerfile
+    ports:
+      - "8080:8080"
     volumes:
-      - ../out:/work/out
+      - guk-data:/data
+volumes:
+  guk-data:

@@ -73,6 +73,8 @@ if(GUK_REFERENCE_PYTHON)
   add_test(NAME reference_agreement
            COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/compare.py
                    $<TARGET_FILE:guk>)
+else()
+  message(FATAL_ERROR "/usr/bin/python3 not found: run docker/install-deps.sh")
 endif()
 
 # Browser tests of the dashboard (web/): node's test runner, playwright-core driving Debian's
@@ -86,5 +88,5 @@ if(NODE)
     ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>;GUK_SCREENSHOT_DIR=${CMAKE_BINARY_DIR}/screenshots"
     TIMEOUT 600)
 else()
-  message(WARNING "node not found: the browser tests (tests/web) are not registered")
+  message(FATAL_ERROR "node not found: run docker/install-deps.sh")
 endif()

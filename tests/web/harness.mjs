@@ -1,7 +1,7 @@
 // Shared set-up of the browser tests: the real `guk serve` on an ephemeral port with a fresh
 // database and the repository's web/ as its root, and Debian's chromium driven by playwright-core.
 
-import { spawn, spawnSync } from 'node:child_process';
+import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -19,14 +19,6 @@ const CHROMIUM_FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disabl
   '--disable-background-networking', '--disable-component-update', '--disable-sync'];
 
 export const binary = path.resolve(repo, process.env.GUK_BINARY || 'build/server/guk');
-
-// A reason to skip when this guk has no `serve` command yet (the server lands on its own branch);
-// false when the tests can run. A missing binary is a failure, not a skip.
-export function serveMissing() {
-  const probe = spawnSync(binary, ['serve', '--help'], { encoding: 'utf8' });
-  if (probe.error) return false;
-  return /unknown command 'serve'/.test(`${probe.stdout}${probe.stderr}`) ? `${binary} has no 'serve' command` : false;
-}
 
 // Starts `guk serve --port 0` and resolves with {url, stop} once it has printed where it listens.
 export async function startServer() {

@@ -4,14 +4,12 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { serveMissing, startServer, launchBrowser, openPage, screenshot, until, api, loadPreset, CSV_HEADER } from './harness.mjs';
+import { startServer, launchBrowser, openPage, screenshot, until, api, loadPreset, CSV_HEADER } from './harness.mjs';
 
 let server;
 let browser;
-const skip = serveMissing();
 
 before(async () => {
-  if (skip) return;
   server = await startServer();
   browser = await launchBrowser();
 });
@@ -23,7 +21,7 @@ after(async () => {
 
 const scrubIndex = (page) => page.evaluate(() => Number(document.getElementById('scrubber').value));
 
-test('stored runs replay, are compared and download as CSV', { skip }, async (t) => {
+test('stored runs replay, are compared and download as CSV', async (t) => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   await page.selectOption('#preset-select', 'paper-fig6');
   await until(async () => !(await page.isDisabled('#run-batch')), 'the batch button');

@@ -3,14 +3,12 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { serveMissing, startServer, launchBrowser, openPage, screenshot, until, api } from './harness.mjs';
+import { startServer, launchBrowser, openPage, screenshot, until, api } from './harness.mjs';
 
 let server;
 let browser;
-const skip = serveMissing();
 
 before(async () => {
-  if (skip) return;
   server = await startServer();
   browser = await launchBrowser();
 });
@@ -29,7 +27,7 @@ const canvasDigest = (page) => page.evaluate(async () => {
 const latestT = (page) => page.evaluate(() => window.guk.state.data?.latest?.t ?? null);
 const runStatus = (page) => page.evaluate(() => window.guk.state.run?.status ?? null);
 
-test('a live run: frames arrive, the canvas changes, pause stops time, set reaches the server', { skip }, async (t) => {
+test('a live run: frames arrive, the canvas changes, pause stops time, set reaches the server', async (t) => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   await page.selectOption('#preset-select', 'paper-fig6');
   await until(async () => !(await page.isDisabled('#run-live')), 'the run button');
@@ -144,7 +142,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
   await context.close();
 });
 
-test('a live run that ends keeps every stored frame for scrubbing', { skip }, async () => {
+test('a live run that ends keeps every stored frame for scrubbing', async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const scenario = JSON.parse(await page.inputValue('#scenario-text'));
   scenario.sim.t_end = 2;

@@ -3,14 +3,12 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { serveMissing, startServer, launchBrowser, openPage, screenshot, until } from './harness.mjs';
+import { startServer, launchBrowser, openPage, screenshot, until } from './harness.mjs';
 
 let server;
 let browser;
-const skip = serveMissing();
 
 before(async () => {
-  if (skip) return;
   server = await startServer();
   browser = await launchBrowser();
 });
@@ -20,7 +18,7 @@ after(async () => {
   await server?.stop();
 });
 
-test('page loads with no console error, presets and diagnostics shown (1440×900)', { skip }, async () => {
+test('page loads with no console error, presets and diagnostics shown (1440×900)', async () => {
   const { page, context, consoleErrors, external } = await openPage(browser, server.url);
   const presets = await page.$$eval('#preset-select option', (o) => o.map((x) => x.value));
   assert.ok(presets.includes('paper-fig6') && presets.includes('paper-fig3') && presets.includes('paper-fig9'), `presets: ${presets}`);
@@ -36,7 +34,7 @@ test('page loads with no console error, presets and diagnostics shown (1440×900
   await context.close();
 });
 
-test('layout fits a 1280×720 laptop screen without page scroll', { skip }, async () => {
+test('layout fits a 1280×720 laptop screen without page scroll', async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url, { width: 1280, height: 720 });
   const box = await page.evaluate(() => {
     const r = (id) => document.getElementById(id).getBoundingClientRect();
@@ -54,7 +52,7 @@ test('layout fits a 1280×720 laptop screen without page scroll', { skip }, asyn
   await context.close();
 });
 
-test('a broken scenario shows its error at the field it names', { skip }, async () => {
+test('a broken scenario shows its error at the field it names', async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const text = await page.inputValue('#scenario-text');
   const scenario = JSON.parse(text);
@@ -85,7 +83,7 @@ test('a broken scenario shows its error at the field it names', { skip }, async 
   await context.close();
 });
 
-test('the scene draws 1000 robots with trails within a 60 fps frame budget', { skip }, async (t) => {
+test('the scene draws 1000 robots with trails within a 60 fps frame budget', async (t) => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const result = await page.evaluate(async () => {
     const { RunData } = await import('/js/run-data.js');
@@ -126,7 +124,7 @@ test('the scene draws 1000 robots with trails within a 60 fps frame budget', { s
   await context.close();
 });
 
-test('a server error is shown in a banner, not swallowed', { skip }, async () => {
+test('a server error is shown in a banner, not swallowed', async () => {
   const { page, context } = await openPage(browser, `${server.url}#run=987654`);
   await page.waitForSelector('.error-banner', { timeout: 10_000 });
   const text = await page.textContent('.error-banner');
@@ -138,7 +136,7 @@ test('a server error is shown in a banner, not swallowed', { skip }, async () =>
   await context.close();
 });
 
-test('the scene pans with a drag and zooms with the wheel', { skip }, async () => {
+test('the scene pans with a drag and zooms with the wheel', async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const view = () => page.evaluate(() => ({ ...window.guk.scene.view }));
   const box = await page.locator('#scene').boundingBox();
@@ -162,7 +160,7 @@ test('the scene pans with a drag and zooms with the wheel', { skip }, async () =
   await context.close();
 });
 
-test('before a run, a gain slider edits the scenario and its diagnostics follow', { skip }, async () => {
+test('before a run, a gain slider edits the scenario and its diagnostics follow', async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   await until(async () => !(await page.isDisabled('#gain-alpha')), 'the α slider');
   await page.$eval('#gain-alpha', (input) => {
@@ -178,7 +176,7 @@ test('before a run, a gain slider edits the scenario and its diagnostics follow'
   await context.close();
 });
 
-test('a replay of a big run shows the torques of whichever robot is picked', { skip }, async () => {
+test('a replay of a big run shows the torques of whichever robot is picked', async () => {
   const { page, context, consoleErrors } = await openPage(browser, server.url);
   const result = await page.evaluate(async () => {
     const { RunData } = await import('/js/run-data.js');
