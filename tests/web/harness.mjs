@@ -2,6 +2,7 @@
 // database and the repository's web/ as its root, and Debian's chromium driven by playwright-core.
 
 import { spawn } from 'node:child_process';
+import { before, after } from 'node:test';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -112,4 +113,19 @@ export async function until(fn, what, timeout = 20_000, every = 100) {
 
 export function loadPreset(name) {
   return JSON.parse(fs.readFileSync(path.join(repo, 'engine', 'presets', `${name}.json`), 'utf8'));
+}
+
+// Starts the real server and a browser before a test file's tests and stops both after them;
+// the returned object holds them as `server` and `browser` once the tests run.
+export function withServerAndBrowser() {
+  const env = {};
+  before(async () => {
+    env.server = await startServer();
+    env.browser = await launchBrowser();
+  });
+  after(async () => {
+    await env.browser?.close();
+    await env.server?.stop();
+  });
+  return env;
 }

@@ -1,28 +1,17 @@
 // Stored runs: a batch run from the page replays, runs are found in the history and reopened,
 // two runs are overlaid in the comparison plot (Fig. 9), and the CSV downloads with its header.
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import { startServer, launchBrowser, openPage, screenshot, until, api, loadPreset, CSV_HEADER } from './harness.mjs';
+import { withServerAndBrowser, openPage, screenshot, until, api, loadPreset, CSV_HEADER } from './harness.mjs';
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const env = withServerAndBrowser();
 
 const scrubIndex = (page) => page.evaluate(() => Number(document.getElementById('scrubber').value));
 
 test('stored runs replay, are compared and download as CSV', async (t) => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await page.selectOption('#preset-select', 'paper-fig6');
   await until(async () => !(await page.isDisabled('#run-batch')), 'the batch button');
   await page.click('#run-batch');
@@ -45,8 +34,8 @@ test('stored runs replay, are compared and download as CSV', async (t) => {
     await screenshot(page, 'replay-end-fig6');
   });
 
-  const second = await api(server.url, 'POST', '/api/runs', { scenario: { ...loadPreset('paper-fig6'), gains: { alpha: 2, beta: 4, gamma1: 4, gamma2: 4 } }, mode: 'batch' });
-  await until(async () => (await api(server.url, 'GET', `/api/runs/${second.id}`)).status === 'completed', 'the second run', 60_000);
+  const second = await api(env.server.url, 'POST', '/api/runs', { scenario: { ...loadPreset('paper-fig6'), gains: { alpha: 2, beta: 4, gamma1: 4, gamma2: 4 } }, mode: 'batch' });
+  await until(async () => (await api(env.server.url, 'GET', `/api/runs/${second.id}`)).status === 'completed', 'the second run', 60_000);
 
   await t.test('the history lists the runs and reopens one', async () => {
     await page.click('.tab[data-tab=history]');
@@ -104,7 +93,7 @@ test('stored runs replay, are compared and download as CSV', async (t) => {
     page.once('dialog', (dialog) => dialog.accept());
     await page.click(`tr[data-run-id="${second.id}"] .delete-run`);
     await until(async () => !(await page.$(`tr[data-run-id="${second.id}"]`)), 'the row to go');
-    const response = await fetch(new URL(`/api/runs/${second.id}`, server.url));
+    const response = await fetch(new URL(`/api/runs/${second.id}`, env.server.url));
     assert.equal(response.status, 404);
   });
 

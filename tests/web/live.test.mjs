@@ -1,22 +1,11 @@
 // A live run as a user steers it: the Fig. 6 preset runs live, frames arrive and the canvas
 // changes, pause stops time, a slider's `set` reaches the server (it is in the run's events), stop.
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, screenshot, until, api } from './harness.mjs';
+import { withServerAndBrowser, openPage, screenshot, until, api } from './harness.mjs';
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const env = withServerAndBrowser();
 
 const canvasDigest = (page) => page.evaluate(async () => {
   const blob = await new Promise((resolve) => document.getElementById('scene').toBlob(resolve));
@@ -28,7 +17,7 @@ const latestT = (page) => page.evaluate(() => window.guk.state.data?.latest?.t ?
 const runStatus = (page) => page.evaluate(() => window.guk.state.run?.status ?? null);
 
 test('a live run: frames arrive, the canvas changes, pause stops time, set reaches the server', async (t) => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await page.selectOption('#preset-select', 'paper-fig6');
   await until(async () => !(await page.isDisabled('#run-live')), 'the run button');
   await page.selectOption('#speed', '5');
@@ -38,7 +27,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
   await t.test('frames arrive over the stream', async () => {
     await until(() => page.evaluate(() => window.guk.framesReceived > 10), 'ten frames', 20_000);
     assert.ok((await latestT(page)) > 0);
-    const run = await api(server.url, 'GET', `/api/runs/${runId}`);
+    const run = await api(env.server.url, 'GET', `/api/runs/${runId}`);
     if (run.live) assert.equal(run.live.speed, 5, 'the chosen speed reached the server');
     await until(async () => /t = \d/.test(await page.textContent('#hud-time')), 'the time in the HUD');
   });
@@ -60,7 +49,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     const t0 = await latestT(page);
     await page.waitForTimeout(1500);
     assert.equal(await latestT(page), t0, 'time stood still while paused');
-    assert.equal((await api(server.url, 'GET', `/api/runs/${runId}`)).status, 'paused');
+    assert.equal((await api(env.server.url, 'GET', `/api/runs/${runId}`)).status, 'paused');
     assert.match(await page.textContent('#pause'), /Resume/);
     await screenshot(page, 'live-paused');
   });
@@ -80,7 +69,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
       input.dispatchEvent(new Event('change'));
     });
     const events = await until(async () => {
-      const list = await api(server.url, 'GET', `/api/runs/${runId}/events`);
+      const list = await api(env.server.url, 'GET', `/api/runs/${runId}/events`);
       const all = Array.isArray(list) ? list : list.events;
       return all.find((e) => e.cmd === 'set' && e.params && e.params.alpha === 7.5) ? all : null;
     }, 'the set event');
@@ -97,7 +86,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     await page.fill('#region-y0', '-12');
     await page.click('#region-apply');
     await until(() => page.evaluate(() => window.guk.scene.region?.outer.x[1] === 45), 'the new region in the scene');
-    const list = await api(server.url, 'GET', `/api/runs/${runId}/events`);
+    const list = await api(env.server.url, 'GET', `/api/runs/${runId}/events`);
     const sets = (Array.isArray(list) ? list : list.events).filter((e) => e.params?.region);
     assert.deepEqual(sets[0].params.region.inner, { x: [-9.5, 44.5], y: [-11.5, 14.5] });
     await screenshot(page, 'live-region-moved');
@@ -116,7 +105,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
   });
 
   await t.test('a viewer joining late gets the frames so far, then follows live', async () => {
-    const late = await openPage(browser, `${server.url}#run=${runId}`);
+    const late = await openPage(env.browser, `${env.server.url}#run=${runId}`);
     await until(() => late.page.evaluate(() => window.guk.state.mode === 'live' && window.guk.state.data?.frames.length > 20), 'the late viewer', 20_000);
     const first = await late.page.evaluate(() => window.guk.state.data.frames[0].t);
     assert.equal(first, 0, 'the history starts at t = 0');
@@ -131,7 +120,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
   await t.test('stop ends the run', async () => {
     await page.click('#stop');
     await until(async () => ['cancelled', 'completed'].includes(await runStatus(page)), 'the run to end', 20_000);
-    const run = await api(server.url, 'GET', `/api/runs/${runId}`);
+    const run = await api(env.server.url, 'GET', `/api/runs/${runId}`);
     assert.equal(run.status, 'cancelled');
     await until(async () => !(await page.isDisabled('#scrubber')), 'the scrubber of the ended run');
     await screenshot(page, 'live-stopped');
@@ -143,7 +132,7 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
 });
 
 test('a live run that ends keeps every stored frame for scrubbing', async () => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   const scenario = JSON.parse(await page.inputValue('#scenario-text'));
   scenario.sim.t_end = 2;
   scenario.name = 'short-live';

@@ -1,25 +1,14 @@
 // The page as a user first meets it: it loads cleanly on both screen sizes, a broken scenario shows
 // its error at the field it names, and the scene draws 1000 robots within a frame's budget.
 
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer, launchBrowser, openPage, screenshot, until } from './harness.mjs';
+import { withServerAndBrowser, openPage, screenshot, until } from './harness.mjs';
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const env = withServerAndBrowser();
 
 test('page loads with no console error, presets and diagnostics shown (1440×900)', async () => {
-  const { page, context, consoleErrors, external } = await openPage(browser, server.url);
+  const { page, context, consoleErrors, external } = await openPage(env.browser, env.server.url);
   const presets = await page.$$eval('#preset-select option', (o) => o.map((x) => x.value));
   assert.ok(presets.includes('paper-fig6') && presets.includes('paper-fig3') && presets.includes('paper-fig9'), `presets: ${presets}`);
   assert.match(await page.textContent('#validation'), /valid/);
@@ -35,7 +24,7 @@ test('page loads with no console error, presets and diagnostics shown (1440×900
 });
 
 test('layout fits a 1280×720 laptop screen without page scroll', async () => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url, { width: 1280, height: 720 });
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url, { width: 1280, height: 720 });
   const box = await page.evaluate(() => {
     const r = (id) => document.getElementById(id).getBoundingClientRect();
     return {
@@ -53,7 +42,7 @@ test('layout fits a 1280×720 laptop screen without page scroll', async () => {
 });
 
 test('a broken scenario shows its error at the field it names', async () => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   const text = await page.inputValue('#scenario-text');
   const scenario = JSON.parse(text);
   scenario.topology.edges[3].weight = -1;
@@ -84,7 +73,7 @@ test('a broken scenario shows its error at the field it names', async () => {
 });
 
 test('the scene draws 1000 robots with trails within a 60 fps frame budget', async (t) => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   const result = await page.evaluate(async () => {
     const { RunData } = await import('/js/run-data.js');
     const n1 = 1001;
@@ -125,7 +114,7 @@ test('the scene draws 1000 robots with trails within a 60 fps frame budget', asy
 });
 
 test('a server error is shown in a banner, not swallowed', async () => {
-  const { page, context } = await openPage(browser, `${server.url}#run=987654`);
+  const { page, context } = await openPage(env.browser, `${env.server.url}#run=987654`);
   await page.waitForSelector('.error-banner', { timeout: 10_000 });
   const text = await page.textContent('.error-banner');
   assert.match(text, /Opening run #987654/);
@@ -137,7 +126,7 @@ test('a server error is shown in a banner, not swallowed', async () => {
 });
 
 test('the scene pans with a drag and zooms with the wheel', async () => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   const view = () => page.evaluate(() => ({ ...window.guk.scene.view }));
   const box = await page.locator('#scene').boundingBox();
   const v0 = await view();
@@ -161,7 +150,7 @@ test('the scene pans with a drag and zooms with the wheel', async () => {
 });
 
 test('before a run, a gain slider edits the scenario and its diagnostics follow', async () => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await until(async () => !(await page.isDisabled('#gain-alpha')), 'the α slider');
   await page.$eval('#gain-alpha', (input) => {
     input.value = '8';
@@ -177,7 +166,7 @@ test('before a run, a gain slider edits the scenario and its diagnostics follow'
 });
 
 test('a replay of a big run shows the torques of whichever robot is picked', async () => {
-  const { page, context, consoleErrors } = await openPage(browser, server.url);
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   const result = await page.evaluate(async () => {
     const { RunData } = await import('/js/run-data.js');
     const columns = 't,robot,x,y,theta,vx,vy,omega,ex,ey,etheta,e_norm,uce_r,uce_l,uci_r,uci_l,region_active'.split(',');
