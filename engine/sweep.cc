@@ -71,7 +71,15 @@ SweepExpansion ExpandPoints(const nlohmann::json& scenario, const nlohmann::json
     ParseResult parsed = ParseScenario(doc);
     if (!parsed.scenario) {
       for (const ValidationError& error : parsed.errors) {
-        out.errors.push_back({"/scenario" + error.path, error.message + " (point " + label + ")"});
+        // A gain the point set is the point's error; anything else is the scenario's.
+        const bool from_point =
+            error.path.starts_with("/gains/") && point.contains(error.path.substr(7));
+        if (from_point) {
+          out.errors.push_back({at + error.path.substr(6), error.message});
+        } else {
+          out.errors.push_back(
+              {"/scenario" + error.path, error.message + " (point " + label + ")"});
+        }
       }
       continue;
     }

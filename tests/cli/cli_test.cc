@@ -220,6 +220,14 @@ TEST_F(CliTest, ASweepReadsItsScenarioBesideTheSweepFile) {
   EXPECT_TRUE(fs::exists(dir_ / "s/gamma1=2/samples.csv"));
 }
 
+TEST_F(CliTest, ASweepPointWithABadGainValueIsReportedAtThePoint) {
+  Write("sweep.json", R"({"kind": "sweep", "scenario": "paper-fig6",
+      "points": [{"alpha": 2, "beta": 1}, {"alpha": -1}]})");
+  const Result r = Guk("run sweep.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: /points/1/alpha: must be > 0, got -1"), std::string::npos) << r.err;
+}
+
 TEST_F(CliTest, ASweepWithAnUnknownGainIsBadInput) {
   Write("sweep.json", R"({"kind": "sweep", "scenario": "paper-fig3",
       "points": [{"alpha": 2, "kappa": 1}]})");
