@@ -234,7 +234,10 @@ nlohmann::json ToJson(const Diagnostics& diagnostics) {
       {"theorem1",
        {{"bound", NumberOrNull(diagnostics.theorem1.bound)},
         {"ratio", NumberOrNull(diagnostics.theorem1.ratio)},
-        {"satisfied", diagnostics.theorem1.satisfied},
+        // Not checked (no spectrum or no gains) is null, not false.
+        {"satisfied", std::isfinite(diagnostics.theorem1.margin())
+                          ? nlohmann::json(diagnostics.theorem1.satisfied)
+                          : nlohmann::json()},
         {"margin", NumberOrNull(diagnostics.theorem1.margin())}}},
       {"slowest_root",
        root_known ? nlohmann::json::array({root.real(), root.imag()}) : nlohmann::json()},

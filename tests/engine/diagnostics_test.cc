@@ -230,6 +230,7 @@ TEST(DiagnosticsTest, LargeGraphsSkipTheDenseSpectrum) {
   EXPECT_TRUE(HasWarning(diagnostics, "spectrum not computed"));
   const nlohmann::json json = ToJson(diagnostics);
   EXPECT_TRUE(json["theorem1"]["bound"].is_null());
+  EXPECT_TRUE(json["theorem1"]["satisfied"].is_null());
   EXPECT_TRUE(json["slowest_root"].is_null());
   EXPECT_EQ(json["theorem1"]["ratio"], 32.0);
 }
