@@ -1,7 +1,9 @@
 // POST /api/runs, GET /api/runs[?limit&offset], GET|DELETE /api/runs/ID,
 // POST /api/runs/ID/control.
 
+#include <chrono>
 #include <cmath>
+#include <future>
 
 #include "engine/json_text.h"
 #include "engine/scenario_reader.h"
@@ -14,6 +16,9 @@ namespace guk::api {
 using nlohmann::json;
 
 namespace {
+
+// How long POST …/control waits for the worker to apply or refuse a set.
+constexpr std::chrono::seconds kSetVerdictWait{2};
 
 ApiResponse QueueFull(const runs::RunManager& manager, std::size_t places) {
   return Error(503, "queue_full",
@@ -173,10 +178,33 @@ ApiResponse ControlRun(const Call& call) {
                      "; it takes no more commands",
                  "");
   }
-  const std::string name = runs::CommandName(std::get<runs::RunCommand>(command).kind);
-  if (auto refusal = active->Submit(std::move(std::get<runs::RunCommand>(command)))) {
+  runs::RunCommand& run_command = std::get<runs::RunCommand>(command);
+  const std::string name = runs::CommandName(run_command.kind);
+  // A set can still be refused by the worker (a region that does not hold the robots where
+  // they are): wait a little for its verdict so that a script learns it from the answer.
+  std::future<runs::SetOutcome> outcome;
+  if (run_command.kind == runs::CommandKind::kSet) {
+    run_command.outcome = std::make_shared<std::promise<runs::SetOutcome>>();
+    outcome = run_command.outcome->get_future();
+  }
+  if (auto refusal = active->Submit(std::move(run_command))) {
     return Error(refusal->http_status, refusal->code, refusal->message, "");
   }
+  if (outcome.valid() && outcome.wait_for(kSetVerdictWait) == std::future_status::ready) {
+    try {
+      const runs::SetOutcome verdict = outcome.get();
+      if (verdict.refusal) {
+        return Error(
+            409, "invalid_command",
+            "set not applied at t = " + detail::FormatNumber(verdict.t) + ": " + *verdict.refusal,
+            "/region/outer");
+      }
+      return Json(200, {{"id", *id}, {"cmd", name}, {"applied", true}, {"t", verdict.t}});
+    } catch (const std::future_error&) {
+      return Error(409, "run_finished", "run " + std::to_string(*id) + " ended before the set", "");
+    }
+  }
+  // Not taken yet (a queued run): it will be, between two frames.
   return Json(202, {{"id", *id}, {"cmd", name}, {"accepted", true}});
 }
 

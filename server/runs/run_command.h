@@ -6,6 +6,8 @@
 // (any subset of the set keys, at least one). The keys after cmd may also come wrapped as
 // {"cmd": …, "params": {…}}, the shape of a stored event.
 
+#include <future>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -23,12 +25,20 @@ const char* CommandName(CommandKind kind);
 
 inline constexpr double kMaxSpeed = 1000;  // × real time
 
+// What became of a `set` a REST client waits for: applied at t, or refused and why.
+struct SetOutcome {
+  double t = 0;
+  std::optional<std::string> refusal;
+};
+
 struct RunCommand {
   CommandKind kind = CommandKind::kPause;
   double speed = 1;  // kSpeed: (0, kMaxSpeed]
   std::optional<double> alpha, beta, gamma1, gamma2;
   std::optional<RegionConfig> region;
   nlohmann::json params = nlohmann::json::object();  // the event's params: the command minus cmd
+  // Set by POST …/control for a `set`: the worker tells what became of it.
+  std::shared_ptr<std::promise<SetOutcome>> outcome;
 };
 
 // What was wrong with a command, with the JSON pointer into it.

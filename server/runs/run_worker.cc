@@ -113,8 +113,10 @@ class RunLoop {
   // region cannot hold the robots where they are.
   bool ApplySetCommand(const RunCommand& command) {
     const Controls next = ApplySet(simulation_.controls(), command);
+    const double t = simulation_.frame().t;
     if (next.region) {
       if (auto misfit = RegionMisfit(*next.region, simulation_.frame())) {
+        if (command.outcome) command.outcome->set_value({t, *misfit});
         run_.Broadcast(std::make_shared<const std::string>(nlohmann::json{
             {"type", "error"},
             {"code", "invalid_command"},
@@ -126,6 +128,7 @@ class RunLoop {
     }
     simulation_.SetControls(next);
     run_.SetControlsNow(ControlsJson(next));
+    if (command.outcome) command.outcome->set_value({t, std::nullopt});
     return true;
   }
 

@@ -85,7 +85,9 @@ TEST_F(ApiTest, LiveRunPauseSetStepResumeAndEnd) {
 
   // Set α while paused (over HTTP, the same command object), then one step.
   const HttpResult set = Post(port(), run_url + "/control", R"({"cmd": "set", "alpha": 8})");
-  EXPECT_EQ(set.status, 202) << set.body;
+  EXPECT_EQ(set.status, 200) << set.body;  // the worker applied it at the paused frame
+  EXPECT_EQ(set.json()["applied"], true);
+  EXPECT_DOUBLE_EQ(set.json()["t"].get<double>(), t_pause);
   ws.Send(R"({"cmd": "step"})");
   const auto stepped = ReadUntil(
       ws, [&](const json& m) { return m["type"] == "frame" && m["t"] > t_pause; }, 5s);
@@ -170,6 +172,13 @@ TEST_F(ApiTest, SpeedAndARegionSetLive) {
   ASSERT_TRUE(refused);
   EXPECT_EQ((*refused)["code"], "invalid_command");
   EXPECT_NE((*refused)["message"].get<std::string>().find("not strictly inside"),
+            std::string::npos);
+  // Over HTTP the refusal is the answer itself.
+  const HttpResult refused_post =
+      Post(port(), run_url + "/control", json{{"cmd", "set"}, {"region", away}}.dump());
+  EXPECT_EQ(refused_post.status, 409) << refused_post.body;
+  EXPECT_EQ(refused_post.json()["error"]["path"], "/region/outer");
+  EXPECT_NE(refused_post.json()["error"]["message"].get<std::string>().find("not strictly inside"),
             std::string::npos);
 
   ws.Send(R"({"cmd": "stop"})");
