@@ -86,8 +86,8 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
   return false;
 }
 
-void Simulation::Advance() {
-  if (done()) return;
+bool Simulation::Advance() {
+  if (done()) return false;
   const auto start = std::chrono::steady_clock::now();
   const long k = frame_.index;
   const double dt_out = scenario_.sim.dt_out;
@@ -119,12 +119,15 @@ void Simulation::Advance() {
     }
   }
   const double t_next = static_cast<double>(k + 1) * dt_out;
-  if (!done() && HandleOutcome(integrator_.AdvanceTo(dynamics_, t_next, step_limit))) {
+  const bool framed =
+      !done() && HandleOutcome(integrator_.AdvanceTo(dynamics_, t_next, step_limit));
+  if (framed) {
     integrator_.StateAt(t_next, x);
     ComputeFrame(k + 1, t_next);
     if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
   }
   wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return framed;
 }
 
 void Simulation::ComputeFrame(long index, double t) {

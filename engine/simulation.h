@@ -40,8 +40,9 @@ class Simulation {
   const std::string& failure() const { return failure_; }  // why the run failed or breached
   const std::optional<Breach>& breach() const { return breach_; }
 
-  // Integrates to the next frame and computes it. Call only while !done().
-  void Advance();
+  // Integrates to the next frame and computes it. False when no new frame came: the run was
+  // done already, or failed or breached before reaching the next frame.
+  bool Advance();
 
   // New controls from the current frame's time on: its instant is the next control instant.
   void SetControls(const Controls& controls);

@@ -86,10 +86,7 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   Progress progress(scenario.sim.t_end);
   AppendFrameRows(simulation.frame(), buffer);
   while (!simulation.done()) {
-    // A run that fails or breaches between two frames computes no new frame.
-    const long before = simulation.frame().index;
-    simulation.Advance();
-    if (simulation.frame().index != before) AppendFrameRows(simulation.frame(), buffer);
+    if (simulation.Advance()) AppendFrameRows(simulation.frame(), buffer);
     if (buffer.size() > (1u << 20)) {
       csv << buffer;
       buffer.clear();

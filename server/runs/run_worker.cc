@@ -60,9 +60,7 @@ class RunLoop {
         }
       }
       if (steps_ > 0) --steps_;
-      const long before = simulation_.frame().index;
-      simulation_.Advance();
-      if (simulation_.frame().index != before) Store(simulation_.frame());
+      if (simulation_.Advance()) Store(simulation_.frame());
       run_.SetProgress(simulation_.frame().index + 1, simulation_.frame().t, speed_);
       Publish(simulation_.done());
     }

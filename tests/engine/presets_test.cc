@@ -45,8 +45,7 @@ Recorded RunRecorded(const Scenario& scenario, const std::vector<double>& times,
   };
   keep(sim.frame());
   while (!sim.done()) {
-    sim.Advance();
-    keep(sim.frame());
+    if (sim.Advance()) keep(sim.frame());
   }
   out.status = sim.status();
   out.breach = sim.breach();
