@@ -1,6 +1,7 @@
 #include "engine/sweep.h"
 
 #include <array>
+#include <string_view>
 
 #include "engine/samples_csv.h"
 
@@ -72,10 +73,11 @@ SweepExpansion ExpandPoints(const nlohmann::json& scenario, const nlohmann::json
     if (!parsed.scenario) {
       for (const ValidationError& error : parsed.errors) {
         // A gain the point set is the point's error; anything else is the scenario's.
-        const bool from_point =
-            error.path.starts_with("/gains/") && point.contains(error.path.substr(7));
-        if (from_point) {
-          out.errors.push_back({at + error.path.substr(6), error.message});
+        constexpr std::string_view kGains = "/gains/";
+        const std::string key =
+            error.path.starts_with(kGains) ? error.path.substr(kGains.size()) : "";
+        if (!key.empty() && point.contains(key)) {
+          out.errors.push_back({at + "/" + key, error.message});
         } else {
           out.errors.push_back(
               {"/scenario" + error.path, error.message + " (point " + label + ")"});
