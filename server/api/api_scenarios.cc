@@ -51,8 +51,7 @@ ApiResponse ListScenarios(const Call& call) {
   for (const storage::ScenarioRow& row : store.ListScenarios(page.limit, page.offset)) {
     list.push_back({{"id", row.id}, {"name", row.name}, {"created_at", row.created_at}});
   }
-  const auto total = static_cast<std::int64_t>(store.ListScenarios(-1, 0).size());
-  return Json(200, {{"scenarios", std::move(list)}, {"total", total}});
+  return Json(200, {{"scenarios", std::move(list)}, {"total", store.CountScenarios()}});
 }
 
 ApiResponse GetScenario(const Call& call) {

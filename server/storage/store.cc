@@ -14,6 +14,13 @@ namespace guk::storage {
 
 namespace {
 
+// The one number of a SELECT COUNT(*) statement.
+std::int64_t Count(Statement& s) {
+  ResetOnExit reset(s);
+  s.Step();
+  return s.ColumnInt64(0);
+}
+
 constexpr std::array<std::string_view, 8> kStatusNames = {
     "queued", "running", "paused", "completed", "failed", "breached", "cancelled", "interrupted"};
 constexpr std::array<std::string_view, 2> kModeNames = {"batch", "live"};
@@ -144,6 +151,7 @@ struct Store::Statements {
         list_scenarios(db,
                        "SELECT id, name, document, created_at FROM scenarios "
                        "ORDER BY id DESC LIMIT ?1 OFFSET ?2"),
+        count_scenarios(db, "SELECT COUNT(*) FROM scenarios"),
         insert_run(db,
                    "INSERT INTO runs (scenario_id, sweep_id, name, mode, status, scenario, "
                    "engine_version, created_at, robots) "
@@ -195,7 +203,7 @@ struct Store::Statements {
                     "ORDER BY id DESC LIMIT ?1 OFFSET ?2"),
         count_sweeps(db, "SELECT COUNT(*) FROM sweeps") {}
 
-  Statement insert_scenario, get_scenario, list_scenarios;
+  Statement insert_scenario, get_scenario, list_scenarios, count_scenarios;
   Statement insert_run, get_run, list_runs, list_runs_light, count_runs;
   Statement update_status, finish_run, delete_run, mark_interrupted;
   Statement run_robots, insert_sample, add_frames, read_frames;
@@ -231,6 +239,8 @@ std::optional<ScenarioRow> Store::GetScenario(std::int64_t id) {
   if (!s.Step()) return std::nullopt;
   return ReadScenario(s);
 }
+
+std::int64_t Store::CountScenarios() { return Count(st_->count_scenarios); }
 
 std::vector<ScenarioRow> Store::ListScenarios(std::int64_t limit, std::int64_t offset) {
   Statement& s = st_->list_scenarios;
@@ -284,12 +294,7 @@ RunPage Store::ListRuns(std::int64_t limit, std::int64_t offset, bool with_scena
   return page;
 }
 
-std::int64_t Store::CountRuns() {
-  Statement& s = st_->count_runs;
-  ResetOnExit reset(s);
-  s.Step();
-  return s.ColumnInt64(0);
-}
+std::int64_t Store::CountRuns() { return Count(st_->count_runs); }
 
 bool Store::UpdateRunStatus(std::int64_t id, RunStatus status, const std::string& at) {
   Statement& s = st_->update_status;
@@ -470,12 +475,7 @@ std::vector<SweepRow> Store::ListSweeps(std::int64_t limit, std::int64_t offset)
   return rows;
 }
 
-std::int64_t Store::CountSweeps() {
-  Statement& s = st_->count_sweeps;
-  ResetOnExit reset(s);
-  s.Step();
-  return s.ColumnInt64(0);
-}
+std::int64_t Store::CountSweeps() { return Count(st_->count_sweeps); }
 
 std::vector<RunRow> Store::ListSweepRuns(std::int64_t sweep_id) {
   Statement& s = st_->list_sweep_runs;

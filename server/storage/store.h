@@ -139,6 +139,7 @@ class Store {
   std::int64_t CreateScenario(std::string_view name, std::string_view document);
   std::optional<ScenarioRow> GetScenario(std::int64_t id);
   std::vector<ScenarioRow> ListScenarios(std::int64_t limit = -1, std::int64_t offset = 0);
+  std::int64_t CountScenarios();
 
   // Runs. Throws DbError on a constraint violation (e.g. a scenario_id that does not exist).
   std::int64_t CreateRun(const NewRun& run);

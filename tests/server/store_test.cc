@@ -77,6 +77,7 @@ TEST(Store, ScenarioRoundTripsAndListsNewestFirst) {
   EXPECT_EQ(list[0].id, second);
   EXPECT_EQ(list[1].id, first);
   EXPECT_EQ(store.ListScenarios(1, 1).at(0).id, first);
+  EXPECT_EQ(store.CountScenarios(), 2);
   EXPECT_FALSE(store.GetScenario(second + 1).has_value());
 }
 
