@@ -1,6 +1,9 @@
 #include "server/runs/run_command.h"
 
+#include <array>
 #include <cmath>
+#include <string_view>
+#include <utility>
 
 #include "engine/scenario_reader.h"
 #include "engine/scenario_sections.h"
@@ -15,14 +18,28 @@ CommandError Invalid(std::string message, std::string path) {
   return {"invalid_command", std::move(message), std::move(path)};
 }
 
-std::optional<CommandKind> KindOf(const std::string& name) {
-  if (name == "pause") return CommandKind::kPause;
-  if (name == "resume") return CommandKind::kResume;
-  if (name == "step") return CommandKind::kStep;
-  if (name == "speed") return CommandKind::kSpeed;
-  if (name == "set") return CommandKind::kSet;
-  if (name == "stop") return CommandKind::kStop;
+// Every command with its name on the wire, in the order the messages list them.
+constexpr std::array<std::pair<CommandKind, std::string_view>, 6> kCommands = {{
+    {CommandKind::kPause, "pause"},
+    {CommandKind::kResume, "resume"},
+    {CommandKind::kStep, "step"},
+    {CommandKind::kSpeed, "speed"},
+    {CommandKind::kSet, "set"},
+    {CommandKind::kStop, "stop"},
+}};
+
+std::optional<CommandKind> KindOf(std::string_view name) {
+  for (const auto& [kind, command_name] : kCommands) {
+    if (command_name == name) return kind;
+  }
   return std::nullopt;
+}
+
+// "pause, resume, step, speed, set, stop"
+std::string CommandList() {
+  std::string list;
+  for (const auto& [kind, name] : kCommands) list += (list.empty() ? "" : ", ") + std::string(name);
+  return list;
 }
 
 std::variant<RunCommand, CommandError> ParseSet(const json& command, RunCommand out) {
@@ -56,19 +73,8 @@ std::variant<RunCommand, CommandError> ParseSet(const json& command, RunCommand 
 }  // namespace
 
 const char* CommandName(CommandKind kind) {
-  switch (kind) {
-    case CommandKind::kPause:
-      return "pause";
-    case CommandKind::kResume:
-      return "resume";
-    case CommandKind::kStep:
-      return "step";
-    case CommandKind::kSpeed:
-      return "speed";
-    case CommandKind::kSet:
-      return "set";
-    case CommandKind::kStop:
-      return "stop";
+  for (const auto& [command_kind, name] : kCommands) {
+    if (command_kind == kind) return name.data();  // the literals are NUL-terminated
   }
   return "?";
 }
@@ -92,12 +98,12 @@ std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
   }
   const auto cmd = command.find("cmd");
   if (cmd == command.end() || !cmd->is_string()) {
-    return Invalid("\"cmd\" is required: one of pause, resume, step, speed, set, stop", "/cmd");
+    return Invalid("\"cmd\" is required: one of " + CommandList(), "/cmd");
   }
   const std::optional<CommandKind> kind = KindOf(cmd->get<std::string>());
   if (!kind) {
     return Invalid("unknown command " + detail::Quote(cmd->get<std::string>()) +
-                       "; the commands are pause, resume, step, speed, set, stop",
+                       "; the commands are " + CommandList(),
                    "/cmd");
   }
   RunCommand out;
