@@ -118,7 +118,7 @@ ApiResponse GetSamples(const Call& call) {
 ApiResponse GetEvents(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   storage::Store& store = Reader(call.context);
-  if (!id || !store.GetRun(*id)) {
+  if (!id || !store.RunExists(*id)) {
     return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
   }
   json out = json::array();

@@ -339,6 +339,13 @@ std::int64_t Store::MarkInterrupted(const std::string& at) {
 // ---------------------------------------------------------------------------------------------
 // Samples
 
+bool Store::RunExists(std::int64_t id) {
+  Statement& s = st_->run_robots;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id);
+  return s.Step();
+}
+
 void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) {
   if (frames.empty()) return;
   Transaction transaction(db_);

@@ -144,6 +144,8 @@ class Store {
   // Runs. Throws DbError on a constraint violation (e.g. a scenario_id that does not exist).
   std::int64_t CreateRun(const NewRun& run);
   std::optional<RunRow> GetRun(std::int64_t id);
+  // Whether the run is there, without loading its scenario document.
+  bool RunExists(std::int64_t id);
   // limit < 0: all. The scenario documents are only loaded when asked for.
   RunPage ListRuns(std::int64_t limit, std::int64_t offset, bool with_scenario = false);
   std::int64_t CountRuns();

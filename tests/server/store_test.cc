@@ -96,6 +96,8 @@ TEST(Store, NamesWithQuotesRoundTripAndCannotInjectSql) {
   store.AddEvent(run_id, 1.0, name, "{}");
   EXPECT_EQ(store.ListEvents(run_id).at(0).cmd, name);
   EXPECT_EQ(store.CountRuns(), 1);  // the runs table is still there
+  EXPECT_TRUE(store.RunExists(run_id));
+  EXPECT_FALSE(store.RunExists(run_id + 1));
 }
 
 // ---------------------------------------------------------------------------------------------
