@@ -10,6 +10,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# ccache, where the machine has it, makes rebuilds of unchanged sources free.
+find_program(GUK_CCACHE ccache)
+if(GUK_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${GUK_CCACHE})
+endif()
+
 # Our code only: third-party headers come in as SYSTEM so -Werror judges us alone.
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 

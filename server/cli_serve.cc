@@ -39,6 +39,21 @@ std::string Url(const tcp::endpoint& endpoint) {
   return "http://" + host + ":" + std::to_string(endpoint.port()) + "/";
 }
 
+// Runs the I/O context until it is stopped. A handler that throws is a bug, but it must not end
+// the server for every other user: the error is logged and the thread goes back to serving.
+void RunIo(net::io_context& ioc) {
+  for (;;) {
+    try {
+      ioc.run();
+      return;
+    } catch (const std::exception& e) {
+      std::cerr << "guk serve: an I/O handler failed: " << e.what() << '\n';
+    } catch (...) {
+      std::cerr << "guk serve: an I/O handler failed\n";
+    }
+  }
+}
+
 }  // namespace
 
 int ServeCommand(const std::vector<std::string>& args) {
@@ -98,8 +113,8 @@ int ServeCommand(const std::vector<std::string>& args) {
     net::signal_set signals(ioc, SIGINT, SIGTERM);
     signals.async_wait([&ioc](const boost::system::error_code&, int) { ioc.stop(); });
     std::vector<std::thread> threads;
-    for (int k = 1; k < options.io_threads; ++k) threads.emplace_back([&ioc] { ioc.run(); });
-    ioc.run();
+    for (int k = 1; k < options.io_threads; ++k) threads.emplace_back([&ioc] { RunIo(ioc); });
+    RunIo(ioc);
     for (std::thread& thread : threads) thread.join();
     std::cout << "guk serve: stopping" << std::endl;
     // Runs still going end `interrupted`; the pool finishes what it has; then the sockets go.

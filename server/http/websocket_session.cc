@@ -63,7 +63,12 @@ void WebSocketSession::OnRead(beast::error_code ec, std::size_t) {
   }
   const std::string text = beast::buffers_to_string(buffer_.data());
   buffer_.consume(buffer_.size());
-  HandleCommand(text);
+  try {
+    HandleCommand(text);
+  } catch (const std::exception& e) {
+    // No client message may end the server: whatever a command throws is told to its sender.
+    SendError("internal_error", std::string("the command failed: ") + e.what(), "");
+  }
   DoRead();
 }
 

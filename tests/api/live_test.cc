@@ -283,6 +283,15 @@ TEST_F(ApiTest, ACommandNotUnderstoodGetsAnErrorAndTheConnectionStaysUsable) {
   ASSERT_TRUE(error);
   EXPECT_EQ((*error)["code"], "invalid_json");
   EXPECT_NE((*error)["message"].get<std::string>().find("line 1, column"), std::string::npos);
+  // A number no double holds: an error with where it is, not the end of the server.
+  for (const char* overflow : {"1e400", R"({"cmd": "speed", "value": 1e400})"}) {
+    ws.Send(overflow);
+    error = ReadUntil(ws, Type("error"), 5s);
+    ASSERT_TRUE(error) << overflow;
+    EXPECT_EQ((*error)["code"], "invalid_json");
+    EXPECT_NE((*error)["message"].get<std::string>().find("number overflow"), std::string::npos);
+    EXPECT_NE((*error)["message"].get<std::string>().find("line 1, column"), std::string::npos);
+  }
   ws.Send(R"({"cmd": "fly"})");
   error = ReadUntil(ws, Type("error"), 5s);
   ASSERT_TRUE(error);

@@ -103,6 +103,15 @@ TEST_F(CliTest, InvalidJsonGivesLineAndColumn) {
       << r.err;
 }
 
+TEST_F(CliTest, ANumberNoDoubleHoldsIsBadInputWithWhereItIs) {
+  Write("huge.json", "{\n  \"version\": 1e400\n}\n");
+  const Result r = Guk("validate huge.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: huge.json: invalid JSON at line 2, column"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("number overflow parsing '1e400'"), std::string::npos) << r.err;
+}
+
 TEST_F(CliTest, UnknownInputAndCommandAreBadInput) {
   Result r = Guk("run no-such-thing");
   EXPECT_EQ(r.exit_code, 2);
