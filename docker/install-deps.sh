@@ -10,7 +10,7 @@ packages=(
   nlohmann-json3-dev libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang-format
-  python3 python3-numpy python3-scipy python3-sympy
+  python3 python3-numpy python3-scipy python3-sympy python3-jsonschema
   chromium fonts-dejavu-core
 )
 
