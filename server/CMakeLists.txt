@@ -11,7 +11,18 @@ file(GLOB server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/runs/*.cc)
 list(FILTER server_sources EXCLUDE REGEX ".*/main\\.cc$")
 
-add_library(server STATIC ${server_sources})
+# The OpenAPI document of GET /api/openapi.json, embedded from server/api/openapi/ (one source).
+file(GLOB openapi_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi/*)
+set(openapi_source ${CMAKE_CURRENT_BINARY_DIR}/openapi_data.cc)
+add_custom_command(
+  OUTPUT ${openapi_source}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${openapi_source} -DVERSION=${PROJECT_VERSION}
+          -DOPENAPI_DIR=${CMAKE_CURRENT_SOURCE_DIR}/api/openapi
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi/embed_openapi.cmake
+  DEPENDS ${openapi_files}
+  COMMENT "Embedding the OpenAPI document")
+
+add_library(server STATIC ${server_sources} ${openapi_source})
 target_include_directories(server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(server PUBLIC engine storage Boost::headers Threads::Threads)
 

@@ -11,8 +11,10 @@
 #include "server/api/api.h"
 #include "server/cli.h"
 #include "server/http/listener.h"
+#include "server/request_log.h"
 #include "server/runs/run_manager.h"
 #include "server/serve_options.h"
+#include "server/storage/retention.h"
 #include "server/storage/writer.h"
 
 namespace guk::cli {
@@ -41,6 +43,33 @@ std::string Url(const tcp::endpoint& endpoint) {
 
 // Runs the I/O context until it is stopped. A handler that throws is a bug, but it must not end
 // the server for every other user: the error is logged and the thread goes back to serving.
+// Retention (--retain-runs, --retain-days): at start and then every kRetentionPeriod, on the
+// blocking pool: the deletions as one job of the writer, then the space given back.
+constexpr std::chrono::minutes kRetentionPeriod{10};
+
+void ScheduleRetention(net::steady_timer& timer, net::thread_pool& pool,
+                       storage::StoreWriter& writer, const ServeOptions& options) {
+  timer.async_wait([&timer, &pool, &writer, &options](const boost::system::error_code& ec) {
+    if (ec) return;  // cancelled: the server stops
+    net::post(pool, [&writer, &options] {
+      const storage::RetentionPolicy policy{options.retain_runs, options.retain_days};
+      try {
+        const std::int64_t deleted =
+            writer.Submit([policy](storage::Store& s) { return DeleteExpiredRuns(s, policy); })
+                .get();
+        if (deleted == 0) return;
+        const std::int64_t freed = storage::ReclaimSpace(options.db);
+        log::Message("retention: deleted " + std::to_string(deleted) + " finished run(s), " +
+                     std::to_string(freed) + " page(s) given back");
+      } catch (const std::exception& e) {
+        log::Message(std::string("retention failed: ") + e.what());
+      }
+    });
+    timer.expires_after(kRetentionPeriod);
+    ScheduleRetention(timer, pool, writer, options);
+  });
+}
+
 void RunIo(net::io_context& ioc) {
   for (;;) {
     try {
@@ -58,12 +87,16 @@ void RunIo(net::io_context& ioc) {
 
 int ServeCommand(const std::vector<std::string>& args) {
   if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-    std::cout << kServeUsage;
+    std::cout << ServeUsage();
     return kExitOk;
   }
   const std::optional<ServeOptions> parsed = ParseServeArgs(args);
   if (!parsed) return kExitBadInput;
   const ServeOptions& options = *parsed;
+  if (options.check_config) {
+    std::cout << DescribeServeOptions(options);
+    return kExitOk;
+  }
 
   // The database file and its folder on first start.
   std::error_code fs_error;
@@ -105,10 +138,23 @@ int ServeCommand(const std::vector<std::string>& args) {
       return kExitBadInput;
     }
     listener->Run();
+    if (!listener->local_endpoint().address().is_loopback() && options.token.empty()) {
+      std::cerr << "guk serve: warning: listening on " << options.host
+                << ", which is not a loopback address, without a token: anyone who can reach it "
+                   "can create and delete runs; set --token or GUK_TOKEN\n";
+    }
     if (!state->files.available()) {
       std::cout << "guk serve: no web root at " << options.web << " (only the API is served)\n";
     }
     std::cout << "guk serve: listening on " << Url(listener->local_endpoint()) << std::endl;
+
+    log::SetFormat(options.log_format);
+    log::Enable(true);
+    net::steady_timer retention(ioc);
+    if (storage::RetentionPolicy{options.retain_runs, options.retain_days}.active()) {
+      retention.expires_after(std::chrono::seconds(0));
+      ScheduleRetention(retention, pool, *writer, options);
+    }
 
     net::signal_set signals(ioc, SIGINT, SIGTERM);
     signals.async_wait([&ioc](const boost::system::error_code&, int) { ioc.stop(); });

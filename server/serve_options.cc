@@ -1,97 +1,102 @@
 #include "server/serve_options.h"
 
-#include <charconv>
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <thread>
+
+#include "server/serve_flags.h"
 
 namespace guk {
 
-const char* const kServeUsage =
-    "usage: guk serve [--host 127.0.0.1] [--port 8080] [--db ./data/guk.db] [--web ./web]\n"
-    "                 [--workers N] [--io-threads 2] [--blocking-threads 4] [--max-queued 64]\n"
-    "                 [--max-body BYTES] [--max-header BYTES] [--max-json-depth 64]\n"
-    "                 [--max-robots 100000] [--max-robot-frames 5e7] [--max-expression 4096]\n"
-    "                 [--max-expression-depth 64] [--max-ws-message BYTES]\n"
-    "                 [--max-sample-rows 50000000] [--request-timeout SECONDS]\n"
-    "                 [--idle-timeout SECONDS]\n"
-    "defaults: body 16 MiB, header 8 KiB, WebSocket message 64 KiB, request 15 s, idle 60 s,\n"
-    "workers one per core\n";
+using detail::ServeFlag;
+using detail::ServeFlags;
+
+std::optional<std::string> ProcessEnvironment(const std::string& name) {
+  const char* value = std::getenv(name.c_str());
+  if (value == nullptr) return std::nullopt;
+  return std::string(value);
+}
+
+std::string ServeUsage() {
+  const ServeOptions defaults;
+  std::ostringstream out;
+  out << "usage: guk serve [--OPTION VALUE | --OPTION=VALUE]…\n"
+         "Each option may also come from its environment variable; a flag wins over it.\n\n";
+  for (const ServeFlag& flag : ServeFlags()) {
+    std::string left = "  --" + flag.name + (flag.value.empty() ? "" : " " + flag.value);
+    if (left.size() < 32) left.resize(32, ' ');
+    std::string shown = flag.show(defaults);
+    if (flag.name == "workers") shown = "one per core";
+    if (flag.secret || shown.empty()) shown = "none";
+    out << left << flag.help << "\n"
+        << std::string(32, ' ') << detail::EnvironmentName(flag.name) << ", default " << shown
+        << "\n";
+  }
+  out << "\nSwitches (--token-reads, --check-config) take no value on the command line; their\n"
+         "variables take true/false. --help prints this.\n";
+  return out.str();
+}
+
+std::string DescribeServeOptions(const ServeOptions& options) {
+  std::ostringstream out;
+  for (const ServeFlag& flag : ServeFlags()) {
+    if (flag.name == "check-config") continue;
+    std::string shown = flag.show(options);
+    if (flag.secret && !shown.empty()) shown = "(set)";
+    out << detail::EnvironmentName(flag.name) << '=' << shown << '\n';
+  }
+  return out.str();
+}
 
 namespace {
 
-constexpr long long kMaxThreads = 256;
-
-template <class T>
-bool ParseNumber(const std::string& text, T& out) {
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return ec == std::errc() && end == text.data() + text.size();
+const ServeFlag* FindFlag(const std::string& name) {
+  for (const ServeFlag& flag : ServeFlags()) {
+    if (flag.name == name) return &flag;
+  }
+  return nullptr;
 }
 
 }  // namespace
 
-std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args) {
+std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args,
+                                           const Environment& environment) {
   ServeOptions o;
+  // The environment first, so that a flag given as well overrides its variable.
+  for (const ServeFlag& flag : ServeFlags()) {
+    const std::string variable = detail::EnvironmentName(flag.name);
+    const std::optional<std::string> value = environment(variable);
+    if (!value) continue;
+    if (const std::string must = flag.apply(o, *value); !must.empty()) {
+      std::cerr << "error: environment variable " << variable << " must be " << must << ", got '"
+                << *value << "'\n";
+      return std::nullopt;
+    }
+  }
   for (std::size_t k = 0; k < args.size(); ++k) {
     std::string key = args[k];
-    std::string value;
+    std::optional<std::string> value;
     if (const std::size_t eq = key.find('='); key.starts_with("--") && eq != std::string::npos) {
       value = key.substr(eq + 1);
       key = key.substr(0, eq);
-    } else if (key.starts_with("--") && k + 1 < args.size()) {
-      value = args[++k];
-    } else {
-      std::cerr << "error: unexpected argument '" << key << "'\n" << kServeUsage;
+    }
+    const ServeFlag* flag = key.starts_with("--") ? FindFlag(key.substr(2)) : nullptr;
+    if (flag == nullptr) {
+      std::cerr << "error: " << (key.starts_with("--") ? "unknown option" : "unexpected argument")
+                << " '" << key << "'; see guk serve --help\n";
       return std::nullopt;
     }
-    const auto bad = [&](const char* what) {
-      std::cerr << "error: " << key << " must be " << what << ", got '" << value << "'\n";
-      return std::nullopt;
-    };
-    long long n = 0;
-    double x = 0;
-    if (key == "--host") {
-      o.host = value;
-    } else if (key == "--db") {
-      o.db = value;
-    } else if (key == "--web") {
-      o.web = value;
-    } else if (key == "--port") {
-      if (!ParseNumber(value, n) || n < 0 || n > 65535) return bad("a port in [0, 65535]");
-      o.port = static_cast<unsigned short>(n);
-    } else if (key == "--workers" || key == "--io-threads" || key == "--blocking-threads" ||
-               key == "--max-json-depth" || key == "--max-expression-depth" ||
-               key == "--max-robots") {
-      if (!ParseNumber(value, n) || n < 1 || n > 10'000'000) return bad("a positive integer");
-      const bool threads =
-          key == "--workers" || key == "--io-threads" || key == "--blocking-threads";
-      if (threads && n > kMaxThreads) return bad("a number of threads in [1, 256]");
-      const int v = static_cast<int>(n);
-      if (key == "--workers") o.workers = v;
-      if (key == "--io-threads") o.io_threads = v;
-      if (key == "--blocking-threads") o.blocking_threads = v;
-      if (key == "--max-json-depth") o.max_json_depth = v;
-      if (key == "--max-expression-depth") o.limits.expr.max_depth = v;
-      if (key == "--max-robots") o.limits.max_robots = v;
-    } else if (key == "--max-queued" || key == "--max-body" || key == "--max-header" ||
-               key == "--max-expression" || key == "--max-ws-message" ||
-               key == "--max-sample-rows") {
-      if (!ParseNumber(value, n) || n < 1) return bad("a positive integer");
-      const auto v = static_cast<std::size_t>(n);
-      if (key == "--max-queued") o.max_queued = v;
-      if (key == "--max-body") o.max_body = v;
-      if (key == "--max-header") o.max_header = v;
-      if (key == "--max-expression") o.limits.expr.max_length = v;
-      if (key == "--max-ws-message") o.max_ws_message = v;
-      if (key == "--max-sample-rows") o.max_sample_rows = v;
-    } else if (key == "--max-robot-frames") {
-      if (!ParseNumber(value, x) || !(x >= 1)) return bad("a number ≥ 1");
-      o.limits.max_robot_frames = x;
-    } else if (key == "--request-timeout" || key == "--idle-timeout") {
-      if (!ParseNumber(value, x) || !(x > 0) || x > 86400) return bad("seconds in (0, 86400]");
-      const auto ms = std::chrono::milliseconds(static_cast<long long>(x * 1000));
-      (key == "--request-timeout" ? o.request_timeout : o.idle_timeout) = ms;
-    } else {
-      std::cerr << "error: unknown option '" << key << "'\n" << kServeUsage;
+    if (!value && flag->value.empty()) value = "true";  // a switch
+    if (!value) {
+      if (k + 1 >= args.size()) {
+        std::cerr << "error: " << key << " needs a value (" << flag->value << ")\n";
+        return std::nullopt;
+      }
+      value = args[++k];
+    }
+    if (const std::string must = flag->apply(o, *value); !must.empty()) {
+      std::cerr << "error: " << key << " must be " << must << ", got '" << *value << "'\n";
       return std::nullopt;
     }
   }

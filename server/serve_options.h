@@ -1,10 +1,13 @@
 #pragma once
 
 // `guk serve` options (DESIGN §4): where to listen, the database, the web root, the worker
-// pool and every limit, each with the default DESIGN gives.
+// pool, every limit, access control, logging and retention, each with the default DESIGN gives.
+// Every option is a flag `--NAME` and an environment variable `GUK_NAME` (upper case, '-' → '_');
+// a flag wins over its variable. The table of options is in serve_flags.cc.
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +15,8 @@
 #include "engine/scenario.h"
 
 namespace guk {
+
+enum class LogFormat { kText, kJson };
 
 struct ServeOptions {
   std::string host = "127.0.0.1";
@@ -30,11 +35,35 @@ struct ServeOptions {
   std::size_t max_sample_rows = 50'000'000;
   std::chrono::milliseconds request_timeout{15000};  // a whole request must arrive in this
   std::chrono::milliseconds idle_timeout{60000};     // keep-alive and WebSocket idle
+
+  // Access control (server/http/access.h): with a token every change needs
+  // `Authorization: Bearer TOKEN`; token_reads makes API reads need it too.
+  std::string token;
+  bool token_reads = false;
+  std::vector<std::string> allowed_hosts;  // Host names besides loopback and the server's own
+
+  LogFormat log_format = LogFormat::kText;
+
+  // Retention (server/storage/retention.h): 0 keeps every finished run.
+  long long retain_runs = 0;
+  double retain_days = 0;
+
+  bool check_config = false;  // parse, print the configuration, exit
 };
 
-// Parses `guk serve` arguments; nullopt with a message on stderr when they are wrong.
-std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args);
+// Where option values come from besides the command line: the process environment by default.
+using Environment = std::function<std::optional<std::string>(const std::string& name)>;
+std::optional<std::string> ProcessEnvironment(const std::string& name);
 
-extern const char* const kServeUsage;
+// Parses `guk serve` arguments over the environment's GUK_* variables; nullopt with a message
+// on stderr (naming the flag or the variable) when one is wrong.
+std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args,
+                                           const Environment& environment = ProcessEnvironment);
+
+// `guk serve --help`: every option with its variable and default.
+std::string ServeUsage();
+
+// The resolved configuration, one `NAME=value` line per option (secrets masked).
+std::string DescribeServeOptions(const ServeOptions& options);
 
 }  // namespace guk

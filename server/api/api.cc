@@ -42,6 +42,8 @@ const std::vector<Route>& Routes() {
       {{"api", "runs", ":id", "stream"}, {{"GET", StreamNeedsUpgrade}}},
       {{"api", "sweeps"}, {{"GET", ListSweeps}, {"POST", CreateSweep}}},
       {{"api", "sweeps", ":id"}, {{"GET", GetSweep}}},
+      {{"api", "metrics"}, {{"GET", GetMetrics}}},
+      {{"api", "openapi.json"}, {{"GET", GetOpenApi}}},
   };
   return routes;
 }
@@ -101,6 +103,46 @@ ApiResponse Api::Handle(const ApiRequest& request) const {
     return out;
   }
   return Error(404, "not_found", "no API endpoint " + target.path, "");
+}
+
+namespace {
+
+std::string OpenApiPath(const Route& route) {
+  std::string out;
+  for (const std::string_view part : route.pattern) {
+    out += '/';
+    if (part.starts_with(':')) {
+      out += '{';
+      out.append(part.substr(1));
+      out += '}';
+    } else {
+      out.append(part);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string RouteLabel(const std::string& target) {
+  const Target parsed = ParseTarget(target);
+  if (!(parsed.path == "/api" || parsed.path.starts_with("/api/"))) return "static";
+  const std::vector<std::string> segments = Segments(parsed.path);
+  std::vector<std::string> captures;
+  for (const Route& route : Routes()) {
+    if (Match(route, segments, captures)) return OpenApiPath(route);
+  }
+  return "unmatched";
+}
+
+std::vector<RouteInfo> RouteTable() {
+  std::vector<RouteInfo> out;
+  for (const Route& route : Routes()) {
+    RouteInfo info{OpenApiPath(route), {}};
+    for (const auto& [method, handler] : route.methods) info.methods.emplace_back(method);
+    out.push_back(std::move(info));
+  }
+  return out;
 }
 
 }  // namespace guk::api

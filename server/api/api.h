@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "engine/scenario.h"
 #include "server/api/api_types.h"
@@ -45,5 +46,16 @@ class Api {
  private:
   ApiContext context_;
 };
+
+// The route pattern a target matches, as the OpenAPI document writes it ("/api/runs/{id}"):
+// "static" outside /api, "unmatched" for an unknown API path (for logs and metrics).
+std::string RouteLabel(const std::string& target);
+
+// Every route of the table: its pattern and methods (the OpenAPI test checks each is documented).
+struct RouteInfo {
+  std::string path;
+  std::vector<std::string> methods;
+};
+std::vector<RouteInfo> RouteTable();
 
 }  // namespace guk::api

@@ -33,4 +33,10 @@ ApiResponse CreateSweep(const Call& call);
 ApiResponse ListSweeps(const Call& call);
 ApiResponse GetSweep(const Call& call);
 
+// api_metrics.cc
+ApiResponse GetMetrics(const Call& call);
+
+// api_openapi.cc
+ApiResponse GetOpenApi(const Call& call);
+
 }  // namespace guk::api

@@ -4,7 +4,9 @@
 #include <future>
 
 #include "server/api/api_types.h"
+#include "server/http/access.h"
 #include "server/http/websocket_session.h"
+#include "server/request_log.h"
 
 namespace guk::http {
 
@@ -46,6 +48,15 @@ void HttpSession::DoRead() {
 }
 
 void HttpSession::OnReadHeader(beast::error_code ec, std::size_t bytes) {
+  // Host, Origin, token and Content-Type (access.h), before any of the body is read.
+  if (auto refusal = ec ? std::nullopt : CheckAccess(state_->options, ReadAccess(parser_->get()))) {
+    const auto& header = parser_->get();
+    draining_ = !parser_->is_done();
+    return DoWrite(ToResponse(
+        log::ObserveRequest(std::string(header.method_string()), std::string(header.target()),
+                            std::move(*refusal), std::chrono::steady_clock::now()),
+        header.version(), false, false));
+  }
   if (ec || parser_->is_done()) return OnRead(ec, bytes);
   // curl and others wait for "100 Continue" before they send a larger body.
   if (beast::iequals(parser_->get()[bhttp::field::expect], "100-continue")) {
@@ -90,7 +101,8 @@ void HttpSession::OnRead(beast::error_code ec, std::size_t) {
 
 void HttpSession::Dispatch(Request request) {
   // Files and API answers are made on the blocking pool, never on an I/O thread.
-  net::post(state_->pool, [self = shared_from_this(), request = std::move(request)]() mutable {
+  net::post(state_->pool, [self = shared_from_this(), request = std::move(request),
+                           started = std::chrono::steady_clock::now()]() mutable {
     const std::string target(request.target());
     const bool head = request.method() == bhttp::verb::head;
     api::ApiResponse answer;
@@ -104,6 +116,8 @@ void HttpSession::Dispatch(Request request) {
       answer = api::Error(405, "method_not_allowed", "files are read with GET or HEAD", "");
       answer.headers.emplace_back("Allow", "GET, HEAD");
     }
+    answer = log::ObserveRequest(std::string(request.method_string()), target, std::move(answer),
+                                 started);
     if (answer.stream)
       return self->StreamOnPool(std::move(answer), request.version(), request.keep_alive());
     Response response =

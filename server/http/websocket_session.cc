@@ -1,6 +1,7 @@
 #include "server/http/websocket_session.h"
 
 #include "engine/json_text.h"
+#include "server/metrics.h"
 #include "server/runs/run_command.h"
 
 namespace guk::http {
@@ -13,7 +14,11 @@ WebSocketSession::WebSocketSession(tcp::socket&& socket, std::shared_ptr<const S
       timer_(ws_.get_executor()),
       state_(std::move(state)),
       start_(std::move(start)),
-      fps_(fps) {}
+      fps_(fps) {
+  metrics::ViewerOpened();  // GET /api/metrics (metrics.h)
+}
+
+WebSocketSession::~WebSocketSession() { metrics::ViewerClosed(); }
 
 void WebSocketSession::Run(Request request) {
   // Beast's own timeouts for WebSockets: handshake, idle with keep-alive pings.
@@ -153,6 +158,9 @@ void WebSocketSession::MaybeWrite() {
     // Newest frame wins: whatever came in between is skipped.
     runs::FrameSnapshot frame = start_.active->LatestFrame();
     if (frame.seq <= sent_seq_) return;
+    // Frames before a late viewer's first are history, not drops.
+    if (sent_seq_ > 0) metrics::CountFramesDropped(frame.seq - sent_seq_ - 1);
+    metrics::CountFramesSent(1);
     sent_seq_ = frame.seq;
     frame_due_ = false;
     in_flight_ = std::move(frame.message);

@@ -22,6 +22,7 @@ class WebSocketSession : public runs::Viewer,
  public:
   WebSocketSession(tcp::socket&& socket, std::shared_ptr<const SharedState> state,
                    api::StreamStart start, int fps);
+  ~WebSocketSession() override;
   void Run(Request request);
   void Deliver(runs::Message message, bool last) override;
 

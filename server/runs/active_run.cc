@@ -1,6 +1,7 @@
 #include "server/runs/active_run.h"
 
 #include "engine/diagnostics.h"
+#include "server/request_log.h"
 #include "server/runs/frame_codec.h"
 
 namespace guk::runs {
@@ -143,6 +144,7 @@ void ActiveRun::SetStatus(RunStatus status, double t) {
     snapshot_.status = status;
     snapshot_.t = t;
   }
+  log::RunStatus(id_, storage::RunStatusName(status), t);  // the server log (request_log.h)
   Broadcast(StatusMessage(status, t));
 }
 
@@ -176,6 +178,7 @@ void ActiveRun::Finish(RunStatus status, double t, Message end) {
     viewers = LiveViewers();
     viewers_.clear();
   }
+  log::RunStatus(id_, storage::RunStatusName(status), t);
   const Message status_message = StatusMessage(status, t);
   for (const auto& viewer : viewers) {
     viewer->Deliver(status_message, false);

@@ -137,11 +137,11 @@ TEST_F(ApiTest, ASlowLorisHeaderIsCutOff) {
 
 TEST_F(ApiTest, ExpectContinueIsAnswered) {
   Start();
-  const RawResult r =
-      RawExchange(port(),
-                  "POST /api/scenarios/validate HTTP/1.1\r\nHost: x\r\nContent-Length: 2\r\n"
-                  "Expect: 100-continue\r\n\r\n",
-                  500ms);
+  const RawResult r = RawExchange(
+      port(),
+      "POST /api/scenarios/validate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 2\r\n"
+      "Content-Type: application/json\r\nExpect: 100-continue\r\n\r\n",
+      500ms);
   EXPECT_EQ(r.received, "HTTP/1.1 100 Continue\r\n\r\n");
   EXPECT_FALSE(r.closed) << "the server waits for the body";
 }

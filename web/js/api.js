@@ -22,17 +22,55 @@ async function parseBody(response) {
   }
 }
 
-async function request(method, url, body) {
+// Access token (guk serve --token): asked for once, on the first 401, and kept for this browser
+// session only (sessionStorage), then sent as `Authorization: Bearer …`; a WebSocket or a link,
+// which cannot carry that header, gets it as ?token=… (see withToken).
+const TOKEN_KEY = 'guk-token';
+
+export function authToken() {
+  try {
+    return sessionStorage.getItem(TOKEN_KEY) || '';
+  } catch {
+    return '';
+  }
+}
+
+export function withToken(url) {
+  const token = authToken();
+  if (!token) return url;
+  return `${url}${url.includes('?') ? '&' : '?'}token=${encodeURIComponent(token)}`;
+}
+
+let tokenPrompt = null;  // one prompt at a time, however many requests were refused
+
+function askToken(wrong) {
+  if (!tokenPrompt) {
+    tokenPrompt = Promise.resolve().then(() => {
+      const text = window.prompt(wrong ? 'That token was refused. Access token for this guk server:'
+        : 'This guk server needs its access token (guk serve --token):');
+      if (text) sessionStorage.setItem(TOKEN_KEY, text.trim());
+      return Boolean(text);
+    }).finally(() => { tokenPrompt = null; });
+  }
+  return tokenPrompt;
+}
+
+async function request(method, url, body, retried = false) {
   const init = { method, headers: {} };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = typeof body === 'string' ? body : JSON.stringify(body);
   }
+  const token = authToken();
+  if (token) init.headers.Authorization = `Bearer ${token}`;
   let response;
   try {
     response = await fetch(url, init);
   } catch (error) {
     throw new ApiError(0, 'network', `cannot reach the server (${method} ${url}): ${error.message}`);
+  }
+  if (response.status === 401 && !retried && await askToken(Boolean(token))) {
+    return request(method, url, body, true);
   }
   const data = await parseBody(response);
   if (!response.ok) {
@@ -76,7 +114,7 @@ export const api = {
   deleteRun: (id) => request('DELETE', `/api/runs/${id}`),
   samples: (id, { from, to, stride } = {}) =>
     request('GET', `/api/runs/${id}/samples${query({ format: 'json', from, to, stride })}`),
-  csvUrl: (id) => `/api/runs/${id}/samples?format=csv`,
+  csvUrl: (id) => withToken(`/api/runs/${id}/samples?format=csv`),
   samplesUrl: (id) => `/api/runs/${id}/samples?format=json`,
   events: (id) => request('GET', `/api/runs/${id}/events`),
   control: (id, command) => request('POST', `/api/runs/${id}/control`, command),

@@ -2,6 +2,8 @@
 // the server; pause, resume, step, speed, set, stop from us. Frames are handed on as they come;
 // the scene draws only the newest one per animation frame.
 
+import { withToken } from './api.js';
+
 export class RunStream {
   constructor(runId, handlers, fps = 30) {
     this.runId = runId;
@@ -9,7 +11,7 @@ export class RunStream {
     this.ended = false;
     this.closedByUs = false;
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-    this.socket = new WebSocket(`${scheme}://${location.host}/api/runs/${runId}/stream?fps=${fps}`);
+    this.socket = new WebSocket(withToken(`${scheme}://${location.host}/api/runs/${runId}/stream?fps=${fps}`));
     this.socket.addEventListener('message', (event) => this.onMessage(event));
     this.socket.addEventListener('close', (event) => this.onClose(event));
     // A failed connection also closes it: onClose reports it once, with the close code.

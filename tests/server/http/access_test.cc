@@ -1,0 +1,118 @@
+// The access checks of server/http/access.h on requests stated directly: which Host names are
+// ours, which requests need the token, and what each refusal says.
+
+#include "server/http/access.h"
+
+#include <gtest/gtest.h>
+
+namespace guk::http {
+namespace {
+
+AccessRequest Request(std::string_view method, std::string_view target) {
+  AccessRequest r;
+  r.method = method;
+  r.target = target;
+  r.host = "127.0.0.1:8080";
+  r.content_type = "application/json";
+  r.has_body = method == "POST";
+  return r;
+}
+
+TEST(AccessTest, LoopbackAddressesLocalhostAndOurOwnNamesAreOurs) {
+  ServeOptions options;
+  options.host = "guk.internal";
+  for (const char* host :
+       {"127.0.0.1", "127.0.0.1:8080", "[::1]:8080", "::1", "localhost", "LocalHost:1",
+        "a.localhost", "guk.internal:8080", "guk.internal.", "10.1.2.3:8080", "[fe80::1]"}) {
+    EXPECT_TRUE(HostAllowed(options, host)) << host;
+  }
+  for (const char* host :
+       {"evil.example", "localhost.evil.example", "guk.internal.evil", "127.0.0.1.nip.io", ""}) {
+    EXPECT_FALSE(HostAllowed(options, host)) << host;
+  }
+}
+
+TEST(AccessTest, AllowedHostsMatchExactlyOrByDomain) {
+  ServeOptions options;
+  options.allowed_hosts = {"lab.example.org", ".cluster.local"};
+  EXPECT_TRUE(HostAllowed(options, "lab.example.org:8080"));
+  EXPECT_TRUE(HostAllowed(options, "cluster.local"));
+  EXPECT_TRUE(HostAllowed(options, "a.b.cluster.local"));
+  EXPECT_FALSE(HostAllowed(options, "xlab.example.org"));
+  EXPECT_FALSE(HostAllowed(options, "evilcluster.local"));
+  options.allowed_hosts = {"*"};
+  EXPECT_TRUE(HostAllowed(options, "anything.example"));
+}
+
+TEST(AccessTest, SameSecretComparesWholeStrings) {
+  EXPECT_TRUE(SameSecret("abc", "abc"));
+  EXPECT_FALSE(SameSecret("abd", "abc"));
+  EXPECT_FALSE(SameSecret("ab", "abc"));
+  EXPECT_FALSE(SameSecret("abcd", "abc"));
+  EXPECT_FALSE(SameSecret("", "abc"));
+  EXPECT_TRUE(SameSecret("", ""));
+}
+
+TEST(AccessTest, WithoutATokenOnlyHostOriginAndContentTypeAreChecked) {
+  const ServeOptions options;
+  EXPECT_FALSE(CheckAccess(options, Request("POST", "/api/runs")));
+  EXPECT_FALSE(CheckAccess(options, Request("DELETE", "/api/runs/1")));
+  AccessRequest form = Request("POST", "/api/runs");
+  form.content_type = "multipart/form-data; boundary=x";
+  const auto refused = CheckAccess(options, form);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 415);
+  EXPECT_NE(refused->body.find("multipart/form-data"), std::string::npos);
+  AccessRequest empty = Request("POST", "/api/runs/1");
+  empty.content_type = "";
+  empty.has_body = false;
+  EXPECT_FALSE(CheckAccess(options, empty)) << "no body, nothing forged: the route answers";
+  AccessRequest rebinding = Request("GET", "/api/runs");
+  rebinding.host = "attacker.example";
+  ASSERT_TRUE(CheckAccess(options, rebinding));
+  EXPECT_EQ(CheckAccess(options, rebinding)->status, 421);
+  EXPECT_NE(CheckAccess(options, rebinding)->body.find("--allowed-hosts attacker.example"),
+            std::string::npos);
+}
+
+TEST(AccessTest, ATokenGuardsChangesAndStreamsAndWithTokenReadsTheApiReads) {
+  ServeOptions options;
+  options.token = "t0ken";
+  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs")));
+  EXPECT_EQ(CheckAccess(options, Request("POST", "/api/runs"))->status, 401);
+  AccessRequest stream = Request("GET", "/api/runs/1/stream?fps=10");
+  stream.upgrade = true;
+  EXPECT_EQ(CheckAccess(options, stream)->status, 401);
+  stream.target = "/api/runs/1/stream?fps=10&token=t0ken";
+  EXPECT_FALSE(CheckAccess(options, stream));
+  AccessRequest post = Request("POST", "/api/runs");
+  post.authorization = "Bearer t0ken";
+  EXPECT_FALSE(CheckAccess(options, post));
+  post.authorization = "Basic t0ken";
+  EXPECT_EQ(CheckAccess(options, post)->status, 401);
+
+  options.token_reads = true;
+  EXPECT_EQ(CheckAccess(options, Request("GET", "/api/runs"))->status, 401);
+  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/health")));
+  EXPECT_FALSE(CheckAccess(options, Request("GET", "/index.html"))) << "the page asks for it";
+  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs/1/samples?format=csv&token=t0ken")));
+}
+
+TEST(AccessTest, AForeignOriginMayReadButNotChangeOrStream) {
+  const ServeOptions options;
+  AccessRequest read = Request("GET", "/api/runs");
+  read.origin = "http://evil.example";
+  EXPECT_FALSE(CheckAccess(options, read)) << "CORS keeps the answer from that page";
+  AccessRequest post = Request("POST", "/api/runs");
+  post.origin = "http://evil.example:8080";
+  EXPECT_EQ(CheckAccess(options, post)->status, 403);
+  post.origin = "http://localhost:8080";
+  EXPECT_FALSE(CheckAccess(options, post));
+  AccessRequest stream = Request("GET", "/api/runs/1/stream");
+  stream.upgrade = true;
+  stream.origin = "null";
+  EXPECT_EQ(CheckAccess(options, stream)->status, 403);
+}
+
+}  // namespace
+}  // namespace guk::http
