@@ -1,23 +1,45 @@
-# guk-formation in a container: the same dependency script as the README and CI.
+# guk-formation in a container, built with the same dependency script as the README and CI.
 #   docker build -f docker/Dockerfile -t guk .
-#   docker run --rm -p 8080:8080 -v guk-data:/data guk          # the server and dashboard
+#   GUK_TOKEN=$(openssl rand -hex 16) docker compose -f docker/compose.yaml up     # see compose.yaml
+#   docker run --rm -e GUK_TOKEN=… -p 127.0.0.1:8080:8080 -v guk-data:/data guk
 #   docker run --rm -v "$PWD/out:/out" guk run paper-fig3 --out /out/paper-fig3
-FROM debian:bookworm
+# The build stage has the compilers and runs the engine unit tests; the runtime stage has only
+# the shared libraries `guk` links (install-deps.sh --runtime) and runs as an unprivileged user.
 
+FROM debian:bookworm AS build
 WORKDIR /src
+# The packages first, from the script alone, so that this layer survives source changes.
 COPY docker/install-deps.sh docker/install-deps.sh
 RUN bash docker/install-deps.sh && rm -rf /var/lib/apt/lists/*
-
-COPY . .
-# Once more with the sources in place: installs web/node_modules from the lock file.
+COPY CMakeLists.txt ./
+COPY engine engine
+COPY server server
+COPY tests tests
+COPY web web
+# Once more with web/ in place: web/node_modules from the lock file (uPlot is served from it).
 RUN bash docker/install-deps.sh \
-    && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGUK_BUILD_TESTS=OFF \
-    && cmake --build build -j"$(nproc)" --target guk \
-    && install -m 0755 build/server/guk /usr/local/bin/guk \
-    && mkdir -p /usr/share/guk && cp -r web /usr/share/guk/web
+    && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGUK_BUILD_TESTS=ON \
+    && cmake --build build -j"$(nproc)" --target guk engine_tests \
+    && ./build/tests/engine_tests --gtest_brief=1 \
+    && (cd web && npm prune --omit=dev --no-audit --no-fund)
 
-EXPOSE 8080
+FROM debian:bookworm AS runtime
+COPY docker/install-deps.sh /tmp/install-deps.sh
+RUN bash /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh \
+    && useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin guk \
+    && mkdir -p /data && chown guk:guk /data
+COPY --from=build /src/build/server/guk /usr/local/bin/guk
+COPY --from=build /src/web /usr/share/guk/web
+USER guk
+WORKDIR /data
 VOLUME /data
-WORKDIR /work
+EXPOSE 8080
+# Configuration by GUK_* variables (guk serve --help lists them); GUK_TOKEN comes from the
+# environment of `docker run -e` or compose. Inside the container the server listens on every
+# interface of the container's own network; publish it on 127.0.0.1 unless told otherwise.
+ENV GUK_HOST=0.0.0.0 GUK_PORT=8080 GUK_DB=/data/guk.db GUK_WEB=/usr/share/guk/web
+# bash's /dev/tcp: no HTTP client needed in the image.
+HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
+  CMD ["bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/${GUK_PORT:-8080} && printf 'GET /api/health HTTP/1.0\\r\\nHost: localhost\\r\\n\\r\\n' >&3 && grep -q '\"status\":\"ok\"' <&3"]
 ENTRYPOINT ["guk"]
 CMD ["serve", "--host", "0.0.0.0", "--port", "8080", "--db", "/data/guk.db", "--web", "/usr/share/guk/web"]

@@ -2,7 +2,11 @@
 # Installs every Debian package guk-formation needs to build, test and run.
 # Run as root on Debian bookworm; does nothing when everything is present.
 # The README, .ci/run and docker/Dockerfile all call this script.
+#   --runtime: only the shared libraries the built `guk` links (the container's runtime stage);
+#              tests/docker/container_check.py checks that `ldd guk` needs nothing else.
 set -euo pipefail
+
+runtime_packages=(libc6 libgcc-s1 libstdc++6 libsqlite3-0)
 
 packages=(
   build-essential cmake pkg-config git ca-certificates
@@ -20,6 +24,10 @@ if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   packages+=(nodejs npm)
 fi
 
+if [ "${1:-}" = "--runtime" ]; then
+  packages=("${runtime_packages[@]}")
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
@@ -34,6 +42,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+[ "${1:-}" = "--runtime" ] && exit 0
 
 # The web client's npm packages (uPlot, and playwright-core for the browser tests), exactly as the
 # committed lock file says, when node_modules is missing or older than the lock file.

@@ -77,6 +77,23 @@ else()
   message(FATAL_ERROR "/usr/bin/python3 not found: run docker/install-deps.sh")
 endif()
 
+# Deployment (issue 9): the OpenAPI contract against the real server, the scenario and sweep
+# schemas against the presets and `guk validate`, the container files and the runtime libraries,
+# and the Python client against the real server; Debian's python3 with python3-jsonschema and numpy.
+add_test(NAME openapi_contract
+         COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/openapi/openapi_check.py
+                 $<TARGET_FILE:guk>)
+add_test(NAME scenario_schema
+         COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/openapi/scenario_schema_check.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
+add_test(NAME container_files
+         COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docker/container_check.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
+add_test(NAME python_client
+         COMMAND ${GUK_REFERENCE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/clients/python)
+set_tests_properties(python_client PROPERTIES ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>" TIMEOUT 300)
+set_tests_properties(openapi_contract PROPERTIES TIMEOUT 300)
+
 # Browser tests of the dashboard (web/): node's test runner, playwright-core driving Debian's
 # chromium against the real `guk serve` (docker/install-deps.sh installs node, chromium and
 # web/node_modules). Screenshots land in the build folder.
