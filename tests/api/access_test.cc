@@ -37,7 +37,7 @@ TEST_F(ApiTest, WithATokenEveryChangeNeedsIt) {
       Post(port(), "/api/runs", json({{"scenario", json::parse(SmallScenario())}}).dump());
   EXPECT_EQ(none.status, 401);
   EXPECT_EQ(none.json()["error"]["code"], "unauthorized");
-  EXPECT_EQ(none.headers["www-authenticate"], "Bearer realm=\"guk\"");
+  EXPECT_EQ(none.headers.at("www-authenticate"), "Bearer realm=\"guk\"");
   const std::string body = json({{"scenario", json::parse(SmallScenario())}}).dump();
   const HttpResult wrong = AuthedPost(port(), "/api/runs", body, "s3cret-tokem");
   EXPECT_EQ(wrong.status, 401);

@@ -16,7 +16,7 @@ namespace {
 std::int64_t AddRun(Store& store, RunStatus status, const std::string& finished_at, int frames) {
   NewRun run;
   run.name = "r";
-  run.scenario = "{}";
+  run.scenario = R"({"name": "a retention test run"})";
   run.engine_version = "test";
   run.robots = 2;
   const std::int64_t id = store.CreateRun(run);
@@ -83,8 +83,8 @@ TEST(RetentionTest, TheSpaceOfDeletedRunsGoesBackToTheFileSystem) {
   ReclaimSpace(temp.path());  // converts to incremental auto_vacuum, WAL checkpointed
   const auto after_first = std::filesystem::file_size(temp.path());
   std::error_code no_wal;  // removed with the last connection, or truncated
-  EXPECT_EQ(std::filesystem::file_size(temp.path() + "-wal", no_wal),
-            no_wal ? std::uintmax_t(-1) : 0u);
+  const std::uintmax_t wal = std::filesystem::file_size(temp.path() + "-wal", no_wal);
+  EXPECT_TRUE(no_wal || wal == 0) << wal << " bytes of WAL left";
   {
     Store store(temp.path());
     for (int k = 0; k < 3; ++k)
@@ -95,10 +95,11 @@ TEST(RetentionTest, TheSpaceOfDeletedRunsGoesBackToTheFileSystem) {
   ASSERT_GT(grown, after_first + 100'000) << "3 × 4000 frames take room";
   {
     Store store(temp.path());
-    EXPECT_EQ(DeleteExpiredRuns(store, {1, 0}), 3);
+    EXPECT_EQ(DeleteExpiredRuns(store, {1, 0}), 3);  // the small one and two of the large ones
   }
-  EXPECT_GT(ReclaimSpace(temp.path()), 0) << "incremental vacuum gave pages back";
-  EXPECT_LT(std::filesystem::file_size(temp.path()), after_first + 50'000);
+  EXPECT_GT(ReclaimSpace(temp.path()), 100) << "incremental vacuum gave pages back";
+  // One large run of three is left: the file is about a third of what it was.
+  EXPECT_LT(std::filesystem::file_size(temp.path()), after_first + (grown - after_first) / 2);
 }
 
 }  // namespace

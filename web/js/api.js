@@ -69,7 +69,8 @@ async function request(method, url, body, retried = false) {
   } catch (error) {
     throw new ApiError(0, 'network', `cannot reach the server (${method} ${url}): ${error.message}`);
   }
-  if (response.status === 401 && !retried && await askToken(Boolean(token))) {
+  // A token another request has just been given is tried before asking again.
+  if (response.status === 401 && !retried && (authToken() !== token || await askToken(Boolean(token)))) {
     return request(method, url, body, true);
   }
   const data = await parseBody(response);
