@@ -105,7 +105,11 @@ int ServeCommand(const std::vector<std::string>& args) {
     std::filesystem::create_directories(db_path.parent_path(), fs_error);
   std::unique_ptr<storage::StoreWriter> writer;
   try {
-    writer = std::make_unique<storage::StoreWriter>(options.db);
+    storage::WriterOptions writer_options;
+    writer_options.on_error = [](const std::string& message) {
+      log::Message("storage: " + message);
+    };
+    writer = std::make_unique<storage::StoreWriter>(options.db, writer_options);
   } catch (const std::exception& e) {
     std::cerr << "error: cannot open the database " << options.db << ": " << e.what() << '\n';
     return kExitBadInput;

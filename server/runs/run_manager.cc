@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <sstream>
+
+#include "server/request_log.h"
 
 namespace guk::runs {
 
@@ -115,11 +118,13 @@ void RunManager::WorkerLoop() {
     const auto started = std::chrono::steady_clock::now();
     Execute(run);
     const RunSnapshot end = run->Snapshot();
-    std::cerr << "guk serve: run " << run->id() << " (" << storage::RunModeName(run->mode()) << ") "
-              << storage::RunStatusName(end.status) << ": " << end.frames
-              << " frames to t = " << end.t << " in "
-              << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
-              << " s\n";
+    std::ostringstream line;  // the server log, text or JSON lines (request_log.h)
+    line << "run " << run->id() << " (" << storage::RunModeName(run->mode()) << ") "
+         << storage::RunStatusName(end.status) << ": " << end.frames << " frames to t = " << end.t
+         << " in "
+         << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
+         << " s";
+    log::Message(line.str());
     Forget(run->id());
     std::lock_guard lock(mutex_);
     --running_;
