@@ -32,6 +32,7 @@ const std::vector<Route>& Routes() {
       {{"api", "presets"}, {{"GET", ListPresetsHandler}}},
       {{"api", "presets", ":name"}, {{"GET", GetPreset}}},
       {{"api", "scenarios", "validate"}, {{"POST", ValidateScenario}}},
+      {{"api", "scenarios", "trajectory"}, {{"POST", ScenarioTrajectory}}},
       {{"api", "scenarios"}, {{"GET", ListScenarios}, {"POST", CreateScenario}}},
       {{"api", "scenarios", ":id"}, {{"GET", GetScenario}}},
       {{"api", "runs"}, {{"GET", ListRuns}, {"POST", CreateRun}}},

@@ -28,6 +28,9 @@ ApiResponse ControlRun(const Call& call);
 ApiResponse GetSamples(const Call& call);
 ApiResponse GetEvents(const Call& call);
 
+// api_trajectory.cc
+ApiResponse ScenarioTrajectory(const Call& call);
+
 // api_sweeps.cc
 ApiResponse CreateSweep(const Call& call);
 ApiResponse ListSweeps(const Call& call);

@@ -22,10 +22,12 @@ const CHROMIUM_FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disabl
 export const binary = path.resolve(repo, process.env.GUK_BINARY || 'build/server/guk');
 
 // Starts `guk serve --port 0` and resolves with {url, stop} once it has printed where it listens.
-export async function startServer() {
+// With {port, dir} it starts on that port with that folder's database (a restart: stop it with
+// {keep: true} first); {child} is the process, for signals (SIGSTOP: a server that hangs).
+export async function startServer({ port = 0, dir: given = null } = {}) {
   if (!fs.existsSync(binary)) throw new Error(`no guk binary at ${binary} (set GUK_BINARY)`);
-  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'guk-web-test-'));
-  const child = spawn(binary, ['serve', '--host', '127.0.0.1', '--port', '0', '--db', path.join(dir, 'guk.db'), '--web', path.join(repo, 'web')],
+  const dir = given || fs.mkdtempSync(path.join(os.tmpdir(), 'guk-web-test-'));
+  const child = spawn(binary, ['serve', '--host', '127.0.0.1', '--port', String(port), '--db', path.join(dir, 'guk.db'), '--web', path.join(repo, 'web')],
     { stdio: ['ignore', 'pipe', 'pipe'] });
   let output = '';
   const url = await new Promise((resolve, reject) => {
@@ -46,16 +48,18 @@ export async function startServer() {
     });
   });
   child.removeAllListeners('exit');
-  const stop = async () => {
-    if (child.exitCode !== null) return;
-    child.kill('SIGTERM');
-    await new Promise((resolve) => {
-      const timer = setTimeout(() => { child.kill('SIGKILL'); resolve(); }, 5000);
-      child.on('exit', () => { clearTimeout(timer); resolve(); });
-    });
-    fs.rmSync(dir, { recursive: true, force: true });
+  const stop = async ({ keep = false, signal = 'SIGTERM' } = {}) => {
+    if (child.exitCode === null && child.signalCode === null) {
+      child.kill('SIGCONT'); // a stopped process cannot handle SIGTERM
+      child.kill(signal);
+      await new Promise((resolve) => {
+        const timer = setTimeout(() => { child.kill('SIGKILL'); resolve(); }, 5000);
+        child.on('exit', () => { clearTimeout(timer); resolve(); });
+      });
+    }
+    if (!keep) fs.rmSync(dir, { recursive: true, force: true });
   };
-  return { url, stop, output: () => output };
+  return { url, stop, output: () => output, child, dir, port: Number(new URL(url).port) };
 }
 
 export async function launchBrowser() {
@@ -109,6 +113,27 @@ export async function until(fn, what, timeout = 20_000, every = 100) {
     if (Date.now() > end) throw new Error(`timed out waiting for ${what}`);
     await new Promise((r) => setTimeout(r, every));
   }
+}
+
+// The scenario editor's text (CodeMirror: a contenteditable, not a form field).
+export function editorText(page) {
+  return page.evaluate(() => window.guk.panel.editor.text);
+}
+
+// Replaces the editor's text as typing would (one user edit: validation follows).
+export async function setEditorText(page, text) {
+  await page.evaluate((t) => {
+    const view = window.guk.panel.editor.view;
+    view.dispatch({ changes: { from: 0, to: view.state.doc.length, insert: t } });
+  }, text);
+}
+
+// The 1-based lines of the editor that carry an error underline.
+export function errorLines(page) {
+  return page.evaluate(() => {
+    const editor = window.guk.panel.editor;
+    return [...editor.badLines].sort((a, b) => a - b);
+  });
 }
 
 export function loadPreset(name) {

@@ -3,7 +3,7 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { withServerAndBrowser, openPage, screenshot, until, api } from './harness.mjs';
+import { withServerAndBrowser, openPage, screenshot, until, api, editorText, setEditorText } from './harness.mjs';
 
 const env = withServerAndBrowser();
 
@@ -133,10 +133,10 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
 
 test('a live run that ends keeps every stored frame for scrubbing', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
-  const scenario = JSON.parse(await page.inputValue('#scenario-text'));
+  const scenario = JSON.parse(await editorText(page));
   scenario.sim.t_end = 2;
   scenario.name = 'short-live';
-  await page.fill('#scenario-text', JSON.stringify(scenario, null, 1));
+  await setEditorText(page, JSON.stringify(scenario, null, 1));
   await page.click('#validate-button');
   await until(async () => !(await page.isDisabled('#run-live')), 'the run button');
   await page.selectOption('#speed', '100');

@@ -3,7 +3,7 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { withServerAndBrowser, openPage, screenshot, until } from './harness.mjs';
+import { withServerAndBrowser, openPage, screenshot, until, editorText, setEditorText, errorLines } from './harness.mjs';
 
 const env = withServerAndBrowser();
 
@@ -43,12 +43,12 @@ test('layout fits a 1280×720 laptop screen without page scroll', async () => {
 
 test('a broken scenario shows its error at the field it names', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
-  const text = await page.inputValue('#scenario-text');
+  const text = await editorText(page);
   const scenario = JSON.parse(text);
   scenario.topology.edges[3].weight = -1;
   const { formatJson } = await import('../../web/js/json-format.js');
   const broken = formatJson(scenario);
-  await page.fill('#scenario-text', broken);
+  await setEditorText(page, broken);
   await page.waitForSelector('.validation-error', { timeout: 10_000 });
   const message = await page.textContent('.validation-error');
   assert.match(message, /\/topology\/edges\/3\/weight/);
@@ -56,18 +56,19 @@ test('a broken scenario shows its error at the field it names', async () => {
   const lines = broken.split('\n');
   const edgeLines = lines.map((l, k) => [l, k + 1]).filter(([l]) => /"from": \d+, "to": \d+, "weight"/.test(l));
   const expected = edgeLines[3][1];
-  const marked = await page.$$eval('.editor-highlights div', (d) => d.map((x) => Number(x.dataset.line)));
-  assert.deepEqual(marked, [expected]);
-  assert.equal(await page.textContent('.editor-gutter .bad'), String(expected));
+  assert.deepEqual(await errorLines(page), [expected]);
+  // Underlined in the editor: the field's key and value on that line.
+  const underlined = await page.$$eval('.cm-lintRange-error', (d) => d.map((x) => x.textContent).join(''));
+  assert.match(underlined, /"weight": -1/);
   assert.match(message, new RegExp(`line ${expected}`));
   assert.ok(await page.isDisabled('#run-live'), 'an invalid scenario cannot be run');
   await page.click('.validation-error');
   await screenshot(page, 'scenario-error-at-field');
 
   // Text that is not JSON names its line too.
-  await page.fill('#scenario-text', '{\n  "version": 1,\n  "name": "x",,\n}');
+  await setEditorText(page, '{\n  "version": 1,\n  "name": "x",,\n}');
   await until(async () => /not valid JSON/.test(await page.textContent('#validation')), 'the JSON syntax error');
-  assert.deepEqual(await page.$$eval('.editor-highlights div', (d) => d.map((x) => Number(x.dataset.line))), [3]);
+  assert.deepEqual(await errorLines(page), [3]);
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
@@ -158,7 +159,7 @@ test('before a run, a gain slider edits the scenario and its diagnostics follow'
     input.dispatchEvent(new Event('change'));
   });
   await until(async () => /α²\/β = 128/.test(await page.textContent('#diagnostics')), 'Theorem 1 with α = 8, β = 0.5');
-  assert.equal(JSON.parse(await page.inputValue('#scenario-text')).gains.alpha, 8);
+  assert.equal(JSON.parse(await editorText(page)).gains.alpha, 8);
   assert.ok(!(await page.isHidden('#preset-edited')), 'the preset is marked edited');
   await screenshot(page, 'slider-edits-scenario');
   assert.deepEqual(consoleErrors, []);

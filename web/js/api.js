@@ -70,6 +70,11 @@ export const api = {
     }
   },
 
+  // q₀ʳ(t) and hᵢ(t) evaluated by the engine over [from, to] (api_trajectory.cc).
+  trajectory: (scenario, window) => request('POST', '/api/scenarios/trajectory', { scenario, ...window }),
+  saveScenario: (scenario, name) => request('POST', '/api/scenarios', { scenario, name }),
+  scenarios: (limit = 200) => request('GET', `/api/scenarios${query({ limit })}`),
+  scenario: (id) => request('GET', `/api/scenarios/${id}`),
   createRun: (scenario, mode) => request('POST', '/api/runs', { scenario, mode }),
   runs: (limit = 100, offset = 0) => request('GET', `/api/runs${query({ limit, offset })}`),
   run: (id) => request('GET', `/api/runs/${id}`),

@@ -6,7 +6,7 @@ import { api } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunData, robotCount } from './run-data.js';
 import { Scene } from './scene.js';
-import { RunPlots } from './plots.js';
+import { RunPlots } from './run-plots.js';
 import { ScenarioPanel } from './scenario-panel.js';
 import { Controls } from './controls.js';
 import { History, isActive } from './history.js';
@@ -14,11 +14,25 @@ import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep }
 import { watchLive, send, markSet } from './live.js';
 import { openRun, scrubTo, toggleReplay, stepReplay } from './replay.js';
 import { initRegionControl } from './region-control.js';
+import { Trajectory } from './trajectory.js';
+import { Connection } from './connection.js';
+import { followBatch } from './batch.js';
+import { QuickForm } from './quick-form.js';
+import { initInspector } from './inspector.js';
+import { sceneSvg, scenePng, SceneRecorder, download } from './scene-export.js';
+import { initSidebarResize, initPlotsResize } from './sidebar-resize.js';
 
 const POLL_MS = 300;
 
 const scene = new Scene(document.getElementById('scene'));
+const trajectory = new Trajectory(scene);
 const plots = new RunPlots();
+// The leader path drawn is that of the time window the plots show (the whole run unless zoomed).
+plots.error.onXRange = (range) => {
+  const tEnd = Number((state.run?.scenario || state.scenario)?.sim?.t_end) || 0;
+  const [from, to] = range ? [Math.max(0, range[0]), Math.min(tEnd, range[1])] : [0, tEnd];
+  trajectory.setWindow(from, to);
+};
 const history = new History({
   onOpen: (run) => openRun(run.id),
   onEdit: async (run) => {
@@ -65,7 +79,7 @@ const controls = new Controls({
   onStop: stop,
   onScrub: (index) => scrubTo(index),
 });
-Object.assign(ui, { scene, plots, history, panel, controls });
+Object.assign(ui, { scene, trajectory, plots, history, panel, controls });
 
 async function startRun(mode) {
   let scenario;
@@ -85,31 +99,7 @@ async function startRun(mode) {
   }
   history.refresh();
   if (mode === 'live') watchLive(created.id, scenario);
-  else waitForBatch(created.id, scenario);
-}
-
-async function waitForBatch(id, scenario) {
-  leaveRun();
-  state.mode = 'batch';
-  state.run = { id, scenario, status: 'queued', tEnd: scenario.sim?.t_end };
-  history.setCurrent(id);
-  refreshControls();
-  for (;;) {
-    let run;
-    try {
-      run = await api.run(id);
-    } catch (error) {
-      showError(error, `Batch run #${id}`);
-      break;
-    }
-    if (state.mode !== 'batch' || state.run?.id !== id) return;
-    state.run.status = run.status;
-    controls.status(statusText(state.run, ' · computing…'));
-    if (!isActive(run.status)) break;
-    await sleep(POLL_MS);
-  }
-  history.refresh();
-  if (state.mode === 'batch' && state.run?.id === id) await openRun(id);
+  else followBatch(created.id, scenario);
 }
 
 async function runSweep(scenario, points) {
@@ -187,24 +177,79 @@ function selectTab(name) {
   if (name === 'history') history.refresh();
 }
 
-async function checkHealth() {
-  const el = document.getElementById('server-status');
-  try {
-    const health = await api.health();
-    el.textContent = `server ${health.status}${health.version ? ` · v${health.version}` : ''}`;
-    el.className = 'server-status ok';
-  } catch (error) {
-    el.textContent = 'server unreachable';
-    el.className = 'server-status bad';
-    showError(error, 'Server health');
-  }
+// The server went away or the stream dropped: once the server answers again, the run is
+// followed live if it still goes on (as a late viewer: frames so far, then live), else replayed.
+let following = null;
+function followAgain(id) {
+  connection.suspect();
+  following ??= (async () => {
+    try {
+      while (state.mode === 'live' && state.run?.id === id && state.streamLost) {
+        let run = null;
+        if (connection.ok !== false) run = await api.run(id).catch(() => null);
+        if (state.mode !== 'live' || state.run?.id !== id || !state.streamLost) return;
+        if (run) {
+          if (isActive(run.status) && run.mode === 'live') watchLive(id, run.scenario);
+          else await openRun(id);
+          history.refresh();
+          return;
+        }
+        await sleep(1000);
+      }
+    } finally {
+      following = null;
+    }
+  })();
 }
+
+const connection = new Connection({
+  onLost: () => {
+    if (state.run && (state.mode === 'live' || state.mode === 'batch')) {
+      controls.status(`${statusText(state.run)} · <span class="lost">server unreachable — retrying</span>`);
+    }
+  },
+  onBack: () => {
+    if (state.mode === 'live' && state.streamLost) followAgain(state.run.id);
+    history.refresh();
+  },
+});
+ui.onStreamLost = followAgain;
 
 for (const tab of document.querySelectorAll('.tab')) tab.addEventListener('click', () => selectTab(tab.dataset.tab));
 document.getElementById('fit-view').addEventListener('click', () => scene.fit());
 document.getElementById('show-targets').addEventListener('change', (e) => {
   scene.showTargets = e.target.checked;
   scene.requestDraw();
+});
+document.getElementById('show-graph').addEventListener('change', (e) => {
+  scene.showGraph = e.target.checked;
+  scene.requestDraw();
+});
+document.getElementById('color-mode').addEventListener('change', (e) => {
+  scene.colorMode = e.target.value;
+  scene.requestDraw();
+});
+const sceneName = () => `guk-scene${state.run ? `-run${state.run.id}` : ''}`;
+document.getElementById('scene-png').addEventListener('click', async () => download(await scenePng(scene), `${sceneName()}.png`));
+document.getElementById('scene-svg').addEventListener('click', () => download(sceneSvg(scene), `${sceneName()}.svg`));
+const recorder = new SceneRecorder(scene);
+document.getElementById('record').addEventListener('click', async (e) => {
+  const button = e.currentTarget;
+  if (!recorder.recording) {
+    try {
+      recorder.start();
+    } catch (error) {
+      showError(error, 'Recording the scene');
+      return;
+    }
+    button.classList.add('recording');
+    button.textContent = '■ Stop rec';
+    return;
+  }
+  const clip = await recorder.stop();
+  button.classList.remove('recording');
+  button.textContent = '● Rec';
+  if (clip) download(clip, `${sceneName()}.webm`);
 });
 document.getElementById('trail-length').addEventListener('change', (e) => {
   scene.trailSeconds = e.target.value === 'all' ? Infinity : Number(e.target.value);
@@ -224,11 +269,15 @@ document.addEventListener('keydown', (e) => {
 window.addEventListener('unhandledrejection', (event) => showError(event.reason, 'Unexpected'));
 
 // For the browser tests and for poking around in the console.
-window.guk = { state, scene, plots, history, panel, openRun, get framesReceived() { return state.framesReceived; } };
+window.guk = { state, connection, scene, trajectory, plots, recorder, history, panel, openRun, get framesReceived() { return state.framesReceived; } };
 
 initRegionControl();
+new QuickForm(panel);
+initInspector();
+initSidebarResize();
+initPlotsResize();
 refreshControls();
-checkHealth();
+connection.start();
 panel.loadPresets();
 history.refresh().then(() => {
   const m = /run=(\d+)/.exec(location.hash);

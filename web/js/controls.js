@@ -81,6 +81,13 @@ export class Controls {
 
   status(html) { this.el['run-status'].innerHTML = html; }
 
+  // fraction in [0, 1] of a batch run's t_end computed so far; null hides the bar.
+  progress(fraction) {
+    const bar = document.getElementById('run-progress');
+    bar.hidden = fraction === null || fraction === undefined;
+    if (!bar.hidden) bar.value = fraction;
+  }
+
   setScrubber({ count, index, enabled }) {
     const s = this.el.scrubber;
     s.max = String(Math.max(count - 1, 0));

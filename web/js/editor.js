@@ -1,86 +1,84 @@
-// The scenario editor: a plain textarea with a line-number gutter and a highlight layer under the
-// text that marks the lines the validation errors name.
+// The scenario editor: CodeMirror 6 (from npm, loaded through the import map in index.html) in
+// JSON mode with line numbers, line wrap, bracket matching, undo history, the server's
+// validation errors underlined at the field their JSON pointer names (lint diagnostics), and
+// completion and hover help from the scenario's JSON Schema (schema-help.js).
+
+import { EditorView, keymap, lineNumbers, highlightActiveLine, drawSelection } from '@codemirror/view';
+import { EditorState } from '@codemirror/state';
+import { defaultKeymap, history, historyKeymap, indentWithTab } from '@codemirror/commands';
+import { json } from '@codemirror/lang-json';
+import { syntaxHighlighting, defaultHighlightStyle, bracketMatching, indentOnInput } from '@codemirror/language';
+import { setDiagnostics, lintGutter } from '@codemirror/lint';
+import { autocompletion, closeBrackets, closeBracketsKeymap, completionKeymap } from '@codemirror/autocomplete';
+import { schemaCompletion, schemaHover } from './schema-help.js';
 
 export class JsonEditor {
   constructor(container, onChange) {
-    this.gutter = document.createElement('div');
-    this.gutter.className = 'editor-gutter';
-    const body = document.createElement('div');
-    body.className = 'editor-body';
-    this.highlights = document.createElement('div');
-    this.highlights.className = 'editor-highlights';
-    this.textarea = document.createElement('textarea');
-    this.textarea.spellcheck = false;
-    this.textarea.setAttribute('aria-label', 'Scenario JSON');
-    this.textarea.id = 'scenario-text';
-    body.append(this.highlights, this.textarea);
-    container.append(this.gutter, body);
     this.badLines = new Set();
-    this.lineHeight = 16;
-    this.padTop = 4;
-    this.textarea.addEventListener('input', () => {
-      this.renderGutter();
-      onChange(this.text);
+    this.silent = false; // text set by the page, not typed: no onChange
+    this.view = new EditorView({
+      parent: container,
+      state: EditorState.create({
+        doc: '',
+        extensions: [
+          lineNumbers(),
+          history(),
+          drawSelection(),
+          highlightActiveLine(),
+          indentOnInput(),
+          bracketMatching(),
+          closeBrackets(),
+          json(),
+          syntaxHighlighting(defaultHighlightStyle, { fallback: true }),
+          EditorView.lineWrapping,
+          lintGutter(),
+          autocompletion({ override: [schemaCompletion] }),
+          schemaHover,
+          keymap.of([...closeBracketsKeymap, ...defaultKeymap, ...historyKeymap, ...completionKeymap, indentWithTab]),
+          EditorView.contentAttributes.of({ 'aria-label': 'Scenario JSON', id: 'scenario-text' }),
+          EditorView.updateListener.of((update) => {
+            if (update.docChanged && !this.silent) onChange(this.text);
+          }),
+        ],
+      }),
     });
-    this.textarea.addEventListener('scroll', () => this.syncScroll());
-    this.textarea.addEventListener('keydown', (e) => {
-      if (e.key === 'Tab') {
-        e.preventDefault();
-        document.execCommand('insertText', false, '  ');
-      }
-    });
-    this.renderGutter();
   }
 
-  get text() { return this.textarea.value; }
+  get text() { return this.view.state.doc.toString(); }
 
+  // Replaces the whole text (a preset, a stored run's scenario): starts a fresh view of it.
   set text(value) {
-    this.textarea.value = value;
-    this.textarea.scrollTop = 0;
-    this.renderGutter();
+    this.silent = true;
+    this.view.dispatch({ changes: { from: 0, to: this.view.state.doc.length, insert: value }, selection: { anchor: 0 }, scrollIntoView: true });
+    this.silent = false;
   }
 
-  renderGutter() {
-    const count = this.text.split('\n').length;
-    if (count !== this.lineCount || this.gutterDirty) {
-      this.lineCount = count;
-      this.gutterDirty = false;
-      const parts = [];
-      for (let k = 1; k <= count; k++) parts.push(this.badLines.has(k) ? `<span class="bad">${k}</span>` : String(k));
-      this.gutter.innerHTML = parts.join('\n');
-    }
-    this.syncScroll();
+  // Edits in place (a slider, the form): only [from, to) changes, the rest of the text and
+  // its layout stay as the user wrote them; undo takes it back.
+  replace(changes) {
+    this.silent = true;
+    this.view.dispatch({ changes });
+    this.silent = false;
   }
 
-  syncScroll() {
-    const top = this.textarea.scrollTop;
-    this.gutter.scrollTop = top;
-    this.highlights.style.transform = `translateY(${-top}px)`;
-  }
-
-  // lines: 1-based line numbers to mark.
-  markLines(lines) {
-    this.badLines = new Set(lines);
-    this.gutterDirty = true;
-    this.highlights.replaceChildren(...[...this.badLines].map((line) => {
-      const bar = document.createElement('div');
-      bar.style.top = `${this.padTop + (line - 1) * this.lineHeight}px`;
-      bar.dataset.line = String(line);
-      return bar;
-    }));
-    this.renderGutter();
+  // errors: [{from, to, message}] in document offsets; underlined, with the message on hover.
+  markErrors(errors) {
+    const doc = this.view.state.doc;
+    const clamp = (v) => Math.max(0, Math.min(v, doc.length));
+    this.badLines = new Set(errors.map((e) => doc.lineAt(clamp(e.from)).number));
+    const diagnostics = errors.map((e) => {
+      const from = clamp(e.from);
+      let to = clamp(e.to);
+      if (to <= from) to = Math.min(doc.length, doc.lineAt(from).to);
+      return { from, to: Math.max(to, from), severity: 'error', message: e.message, source: e.path || 'JSON' };
+    });
+    this.view.dispatch(setDiagnostics(this.view.state, diagnostics));
   }
 
   revealLine(line) {
-    const top = this.padTop + (line - 1) * this.lineHeight;
-    const view = this.textarea.clientHeight;
-    this.textarea.scrollTop = Math.max(0, top - view / 3);
-    const lines = this.text.split('\n');
-    let offset = 0;
-    for (let k = 0; k < line - 1 && k < lines.length; k++) offset += lines[k].length + 1;
-    this.textarea.focus({ preventScroll: true });
-    this.textarea.setSelectionRange(offset, offset + (lines[line - 1] || '').length);
-    this.textarea.scrollTop = Math.max(0, top - view / 3);
-    this.syncScroll();
+    const doc = this.view.state.doc;
+    const l = doc.line(Math.max(1, Math.min(line, doc.lines)));
+    this.view.dispatch({ selection: { anchor: l.from, head: l.to }, effects: EditorView.scrollIntoView(l.from, { y: 'center' }) });
+    this.view.focus();
   }
 }

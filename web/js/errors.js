@@ -3,6 +3,20 @@
 
 const container = () => document.getElementById('errors');
 const shown = new Map(); // text -> {element, count}
+let offline = false;     // the server is away: the top bar says so, its failures are not banners
+
+// A failure that only says the server cannot be reached (fetch failed, the stream dropped).
+const unreachable = (error) => error?.name === 'ApiError' && (error.code === 'network' || error.code === 'stream_closed');
+
+export function setOffline(flag) {
+  offline = flag;
+  if (!flag) return;
+  for (const [key, { element, network }] of shown) {
+    if (!network) continue;
+    element.remove();
+    shown.delete(key);
+  }
+}
 
 function describe(error) {
   if (error && error.name === 'ApiError') {
@@ -15,6 +29,10 @@ function describe(error) {
 }
 
 export function showError(error, context = '') {
+  if (offline && unreachable(error)) {
+    console.warn(`[guk] ${context}: ${error.message} (server unreachable)`);
+    return;
+  }
   const { title, message, path } = describe(error);
   const key = `${context}|${title}|${message}|${path}`;
   console.warn(`[guk] ${context} ${title}: ${message}${path ? ` at ${path}` : ''}`);
@@ -49,7 +67,7 @@ export function showError(error, context = '') {
   });
   banner.append(count, close);
   container().append(banner);
-  shown.set(key, { element: banner, count: 1 });
+  shown.set(key, { element: banner, count: 1, network: unreachable(error) });
 }
 
 export function clearErrors() {

@@ -5,6 +5,7 @@
 import { api } from './api.js';
 import { showError } from './errors.js';
 import { TimePlot } from './plots.js';
+import { gainsAtEnd, describeChanges, gainsLabel, GAIN_NAMES } from './gain-changes.js';
 
 const COMPARE_COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2'];
 const COMPARE_POINTS = 2500; // frames per run fetched for the overlay at most
@@ -19,6 +20,13 @@ const details = new Map(); // id -> run with scenario
 
 export function runGains(run) {
   return run.scenario?.gains || run.gains || details.get(run.id)?.scenario?.gains || null;
+}
+
+// The gains at the end of the run with its live changes (a batch run has none).
+export function runGainsAtEnd(run) {
+  const gains = runGains(run);
+  if (!gains) return null;
+  return gainsAtEnd(gains, details.get(run.id)?.events || []);
 }
 
 export function finalTotalError(run) {
@@ -81,6 +89,8 @@ export class History {
         const run = queue.shift();
         try {
           const detail = await api.run(run.id);
+          // A live run may have been steered: its stored `set`s give the gains it ended with.
+          if (detail.mode === 'live') detail.events = await api.events(run.id);
           // Only a finished run's detail is final; an active one is asked again next time.
           if (!isActive(detail.status)) details.set(run.id, detail);
           else details.set(run.id, { ...detail, provisional: true });
@@ -119,7 +129,7 @@ export class History {
       const tr = document.createElement('tr');
       tr.dataset.runId = String(run.id);
       if (run.id === this.current) tr.className = 'current';
-      const gains = runGains(run);
+      const gains = runGainsAtEnd(run);
       const check = document.createElement('input');
       check.type = 'checkbox';
       check.checked = this.selected.has(run.id);
@@ -205,7 +215,12 @@ export class History {
       try {
         // The list's entry has the current status and summary; the detail adds the scenario.
         const listed = this.runs.find((r) => r.id === id);
-        const run = listed ? { ...details.get(id), ...listed } : await api.run(id);
+        if (!details.has(id) || details.get(id).provisional) {
+          const detail = await api.run(id);
+          if (detail.mode === 'live') detail.events = await api.events(id);
+          details.set(id, isActive(detail.status) ? { ...detail, provisional: true } : detail);
+        }
+        const run = listed ? { ...details.get(id), ...listed } : details.get(id);
         const frames = run.summary?.frames;
         const stride = frames ? Math.max(1, Math.ceil(frames / COMPARE_POINTS)) : 1;
         const samples = await api.samples(id, { stride });
@@ -223,8 +238,8 @@ export class History {
       return column;
     });
     const series = curves.map((c, k) => {
-      const g = runGains(c.run);
-      const label = `#${c.run.id}${g ? ` α=${g.alpha} β=${g.beta}` : ''}`;
+      const g = runGainsAtEnd(c.run);
+      const label = `#${c.run.id}${g ? ` ${gainsLabel(g)}` : ''}`;
       // Runs sampled on different grids leave gaps in each other's columns: draw across them.
       return { label, stroke: COMPARE_COLORS[k % COMPARE_COLORS.length], width: 1.6, spanGaps: true };
     });
@@ -238,6 +253,9 @@ export class History {
     }
     this.compareData = [times, ...columns];
     this.comparePlot.setData(this.compareData);
+    // Where a run's gains changed live: a dashed line with the change, as on the live plots.
+    this.comparePlot.setEvents(curves.flatMap((c) => (runGainsAtEnd(c.run)?.changes || [])
+      .map((ch) => ({ t: ch.t, label: `#${c.run.id} ${GAIN_NAMES[ch.key]}=${ch.to}` }))));
     // Open on the transient, where the runs differ (Fig. 9): up to twice the slowest settling time.
     const settling = curves.map((c) => c.run.summary?.settling_time).filter((v) => Number.isFinite(v));
     if (settling.length && times.length) {
@@ -271,12 +289,23 @@ function text(value, className) {
   return span;
 }
 
-function gainsCell(gains) {
+// The gains the run ended with; one changed live carries a star, the changes are in the title.
+function gainsCell(end) {
   const box = document.createElement('span');
   box.className = 'gains-cell num';
-  if (!gains) box.textContent = '–';
-  else box.append(text(`α ${gains.alpha}`), text(`β ${gains.beta}`));
-  box.title = gains ? Object.entries(gains).map(([k, v]) => `${k} = ${v}`).join(', ') : '';
+  if (!end) {
+    box.textContent = '–';
+    return box;
+  }
+  const changed = new Set(end.changes.map((c) => c.key));
+  for (const key of ['alpha', 'beta']) {
+    const item = text(`${GAIN_NAMES[key]} ${end.gains[key]}${changed.has(key) ? '*' : ''}`);
+    if (changed.has(key)) item.className = 'changed';
+    box.append(item);
+  }
+  const all = Object.entries(end.gains).map(([k, v]) => `${GAIN_NAMES[k] || k} = ${v}`).join(', ');
+  const history = describeChanges(end);
+  box.title = history ? `at the end: ${all}\nchanged live: ${history}` : all;
   return box;
 }
 

@@ -7,9 +7,13 @@ function escapeToken(token) {
   return String(token).replace(/~/g, '~0').replace(/\//g, '~1');
 }
 
-// Returns a Map pointer -> offset of the value (or of its key, for object members).
+// Returns a Map pointer -> offset of the value (or of its key, for object members). The map also
+// carries `ranges`: pointer -> {key, start, end}, the key's offset (null for array items) and
+// the value's [start, end) — what an edit in place replaces and what an error underlines.
 export function scanPointers(text) {
   const where = new Map();
+  const ranges = new Map();
+  where.ranges = ranges;
   let i = 0;
   const ws = () => { while (i < text.length && /\s/.test(text[i])) i++; };
   const string = () => {
@@ -22,6 +26,15 @@ export function scanPointers(text) {
   const value = (pointer, at) => {
     ws();
     if (!where.has(pointer)) where.set(pointer, at ?? i);
+    const range = { key: at ?? null, start: i, end: i };
+    if (!ranges.has(pointer)) ranges.set(pointer, range);
+    try {
+      member(pointer);
+    } finally {
+      range.end = i;
+    }
+  };
+  const member = (pointer) => {
     const ch = text[i];
     if (ch === '{') {
       i++;

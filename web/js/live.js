@@ -4,6 +4,8 @@
 import { api } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunStream } from './stream.js';
+import { startTrailFill } from './trail-fill.js';
+import { gainsAtEnd, describeChanges } from './gain-changes.js';
 import { RunData, robotCount } from './run-data.js';
 import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml } from './view.js';
 
@@ -15,6 +17,7 @@ const STORED_ROW_BUDGET = 600_000; // rows fetched at the end of a live run at m
 export function watchLive(id, scenario) {
   leaveRun();
   state.mode = 'live';
+  state.streamLost = false;
   state.run = { id, scenario, status: 'running', tEnd: scenario.sim?.t_end };
   attachData(scenario, new RunData(Math.max(robotCount(scenario), 1)));
   state.liveEvents = [];
@@ -58,10 +61,20 @@ export function watchLive(id, scenario) {
       finishLive();
     },
     onError: (error) => showError({ name: 'ApiError', status: 'ws', code: error.code || 'stream', message: error.message || JSON.stringify(error), path: error.path || null }, `Run #${id}`),
-    onClose: () => {
-      if (state.mode === 'live' && state.run?.id === id) finishLive();
+    onClose: (event, unexpected) => {
+      if (state.mode !== 'live' || state.run?.id !== id) return;
+      if (!unexpected) {
+        finishLive();
+        return;
+      }
+      // The run may well go on: say so and let app.js follow it again (ui.onStreamLost).
+      state.stream = null;
+      state.streamLost = true;
+      ui.controls.status(`${statusText(state.run)} · <span class="lost">connection lost (code ${event.code}) — reconnecting…</span>`);
+      ui.onStreamLost?.(id);
     },
   }, liveFps(state.data.robotCount));
+  startTrailFill(id);
 }
 
 // The sliders of a run joined late show the gains its `set` events left in force.
@@ -146,15 +159,36 @@ function finishLive() {
   ui.controls.setScrubber({ count, index: count - 1, enabled: count > 0 });
   refreshControls();
   const s = state.run.summary;
-  let extra = s && s.breach ? ` · breach at t = ${+Number(s.breach.t).toPrecision(6)} s (robot ${s.breach.robot})` : '';
-  if (state.run.error) extra += ` · ${escapeHtml(String(state.run.error))}`;
-  ui.controls.status(statusText(state.run, extra));
+  const run = state.run;
+  const note = () => {
+    let extra = s && s.breach ? ` · breach at t = ${+Number(s.breach.t).toPrecision(6)} s (robot ${s.breach.robot})` : '';
+    if (run.error) extra += ` · ${escapeHtml(String(run.error))}`;
+    return extra + (run.changes || '');
+  };
+  run.note = note();
+  ui.controls.status(statusText(run));
+  // The end message carries no reason; the stored run does (as a batch run's shows it).
+  if (!run.error && run.status !== 'completed') {
+    api.run(run.id).then((stored) => {
+      if (!stored?.error || state.run !== run) return;
+      run.error = stored.error;
+      run.note = note();
+      ui.controls.status(statusText(run));
+    }).catch(() => {});
+  }
   ui.plots.redraw();
   ui.history.refresh();
   reported(`Events of run #${state.run.id}`, () => api.events(state.run.id)).then((events) => {
-    if (!events || !state.run) return;
+    if (!events || state.run !== run) return;
     state.liveEvents = Array.isArray(events) ? events : events.events;
     ui.plots.setEvents(state.liveEvents);
+    // The gains it ended with and when they changed, as History and Compare label it.
+    const changes = describeChanges(gainsAtEnd(run.scenario?.gains, state.liveEvents));
+    if (changes) {
+      run.changes = ` · ${changes}`;
+      run.note = note();
+      ui.controls.status(statusText(run));
+    }
   });
   // The stream sends the newest frame at the viewer's rate, so frames were skipped: now that the
   // run is stored, its every frame replaces what was seen (unless it would be too big to fetch).

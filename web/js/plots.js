@@ -1,16 +1,16 @@
-// Time plots with uPlot (Figs. 4, 5, 7, 8 of the paper): ‖eᵢ‖(t) per follower with the total
-// ‖e‖(t) = Σ‖eᵢ‖, and the wheel torques Uᶜᵉ and Uᶜⁱ of one chosen robot. Redrawn a few times a
-// second while streaming; a vertical marker shows the time the scene shows.
+// A time plot with uPlot (Figs. 4, 5, 7, 8 of the paper): sized to its box, marks of live `set`s
+// and of the time the scene shows, a readout of the values under the cursor, log axes, and
+// export as PNG, SVG and CSV (plot-export.js). run-plots.js puts four of them under the scene.
 
 import uPlot from '/node_modules/uplot/dist/uPlot.esm.js';
-import { robotColor } from './scene.js';
-
-const REDRAW_MS = 250;
+import { download, plotCsv, plotPng, plotSvg } from './plot-export.js';
 
 // Keeps a uPlot sized to its container, legend included.
 export class TimePlot {
-  constructor(container, { series, yLabel, log = false, xLabel = 't [s]' }) {
+  constructor(container, { series, yLabel, log = false, xLabel = 't [s]', title = yLabel, readout = null }) {
     this.container = container;
+    this.title = title;
+    this.readout = readout; // element for "t = … · series value …" under the cursor
     this.seriesSpec = series;
     this.yLabel = yLabel;
     this.xLabel = xLabel;
@@ -18,6 +18,7 @@ export class TimePlot {
     this.data = [[], ...series.map(() => [])];
     this.marker = null;
     this.events = []; // [{t, label}] drawn as dashed lines: the live `set`s of the run
+    this.onXRange = null; // ([min, max] when zoomed in on time, else null) => void
     this.create();
     new ResizeObserver(() => this.fitSize()).observe(container);
   }
@@ -64,16 +65,32 @@ export class TimePlot {
       legend: { show: true, live: false },
       cursor: { drag: { x: true, y: false } },
       // A flat series (Uᶜⁱ is zero while the region rests) gets a ±1 range around it, not 0..100.
-      scales: { x: { time: false }, y: this.log ? { distr: 3 } : { auto: true, range: flatSafeRange } },
+      // A log scale with no positive value yet (before the first frame) gets a fixed decade
+      // range: uPlot's own would be [null, null] and its grid drawing throws on that.
+      scales: { x: { time: false }, y: this.log ? { distr: 3, log: 10, range: logSafeRange } : { auto: true, range: flatSafeRange } },
       axes: [
         { label: this.xLabel, labelSize: 14, size: 32, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"' },
-        { label: this.yLabel, labelSize: 16, size: 52, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"' },
+        {
+          label: this.yLabel, labelSize: 16, size: 58, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"',
+          // uPlot writes log ticks with a fixed number of decimals, so 1e-4 read "0".
+          ...(this.log ? { values: (u, splits) => splits.map(tickLabel), filter: logTickFilter } : {}),
+        },
       ],
       series: [{ label: 't', value: (u, v) => (v === null || v === undefined ? '–' : v.toFixed(1)) }, ...this.seriesSpec.map((s) => ({
         label: s.label, stroke: s.stroke, width: s.width || 1.3, dash: s.dash, points: { show: false }, spanGaps: Boolean(s.spanGaps),
-        value: (u, v) => (v === null || v === undefined ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4)),
+        value: (u, v) => (v === null || v === undefined ? '–' : formatValue(v)),
       }))],
-      hooks: { draw: [events, marker] },
+      hooks: {
+        draw: [events, marker],
+        setCursor: [(u) => this.showReadout(u)],
+        // Zoom on time: tells whoever listens (the leader path follows the plots' window).
+        setScale: [(u, key) => {
+          if (key !== 'x' || !this.onXRange) return;
+          const t = u.data[0];
+          const zoomed = t.length > 1 && (u.scales.x.min > t[0] || u.scales.x.max < t[t.length - 1]);
+          this.onXRange(zoomed ? [u.scales.x.min, u.scales.x.max] : null);
+        }],
+      },
     };
     this.plot?.destroy();
     this.container.replaceChildren();
@@ -82,6 +99,29 @@ export class TimePlot {
     const legend = this.container.querySelector('.u-legend');
     if (legend) new ResizeObserver(() => this.fitSize()).observe(legend);
     this.fitSize();
+  }
+
+  showReadout(u) {
+    if (!this.readout) return;
+    const i = u.cursor.idx;
+    if (i === null || i === undefined || !u.data[0].length) {
+      this.readout.textContent = '';
+      return;
+    }
+    const parts = [`t = ${(+u.data[0][i].toFixed(3)).toString()} s`];
+    u.series.forEach((s, k) => {
+      if (k === 0 || s.show === false) return;
+      const v = u.data[k][i];
+      parts.push(`${s.label} ${v === null || v === undefined ? '–' : formatValue(v)}`);
+    });
+    this.readout.textContent = parts.join(' · ');
+  }
+
+  // Downloads: what: 'png' | 'svg' | 'csv'; name: the file name without extension.
+  async export(what, name) {
+    if (what === 'csv') download(plotCsv(this.plot), `${name}.csv`);
+    else if (what === 'svg') download(plotSvg(this.plot, this.title), `${name}.svg`);
+    else download(await plotPng(this.plot, this.title), `${name}.png`);
   }
 
   shownData() {
@@ -134,85 +174,37 @@ export class TimePlot {
   }
 }
 
-// The three plots under the scene, fed from one RunData.
-export class RunPlots {
-  constructor() {
-    this.error = new TimePlot(document.getElementById('plot-error'), { series: [], yLabel: '‖e‖' });
-    this.uce = new TimePlot(document.getElementById('plot-uce'), { series: torqueSeries('Uᶜᵉ'), yLabel: 'Uᶜᵉ [N·m]' });
-    this.uci = new TimePlot(document.getElementById('plot-uci'), { series: torqueSeries('Uᶜⁱ'), yLabel: 'Uᶜⁱ [N·m]' });
-    this.robotSelect = document.getElementById('torque-robot');
-    this.data = null;
-    this.lastDraw = 0;
-    this.timer = null;
-    document.getElementById('error-log').addEventListener('change', (e) => {
-      this.error.setLog(e.target.checked);
-      this.redraw();
-    });
-    this.robotSelect.addEventListener('change', () => {
-      if (!this.data) return;
-      this.data.chooseTorqueRobot(Number(this.robotSelect.value));
-      this.redraw();
-    });
-  }
-
-  // A new run: series per follower (up to the RunData's limit) and the robot choice.
-  attach(data) {
-    this.data = data;
-    const series = [{ label: '‖e‖ = Σ‖eᵢ‖', stroke: '#111827', width: 2 }];
-    for (let i = 1; i <= data.errorRobots; i++) series.push({ label: `‖e${subscript(i)}‖`, stroke: robotColor(i, data.robotCount) });
-    if (!data.errorRobots && data.robotCount > 1) series.push({ label: `max ‖eᵢ‖ of ${data.robotCount - 1}`, stroke: robotColor(1, data.robotCount) });
-    this.error.setSeries(series);
-    const chosen = data.robotCount > 1 ? 1 : 0;
-    this.robotSelect.replaceChildren(...Array.from({ length: data.robotCount }, (_, i) => new Option(i === 0 ? '0 (leader)' : String(i), String(i))));
-    this.robotSelect.value = String(chosen);
-    data.chooseTorqueRobot(chosen);
-    this.setEvents([]);
-    this.redraw();
-  }
-
-  // Called on every new frame: redraws at most every REDRAW_MS.
-  changed() {
-    const now = performance.now();
-    if (now - this.lastDraw >= REDRAW_MS) {
-      this.redraw();
-    } else if (!this.timer) {
-      this.timer = setTimeout(() => this.redraw(), REDRAW_MS - (now - this.lastDraw));
-    }
-  }
-
-  redraw() {
-    clearTimeout(this.timer);
-    this.timer = null;
-    this.lastDraw = performance.now();
-    const d = this.data;
-    if (!d) return;
-    this.error.setData(d.errorRobots ? [d.t, d.total, ...d.eNorm] : [d.t, d.total, d.maxE]);
-    const s = d.torqueSeries(Number(this.robotSelect.value));
-    const empty = d.t.map(() => null);
-    this.uce.setData([d.t, s ? s.uce_r : empty, s ? s.uce_l : empty]);
-    this.uci.setData([d.t, s ? s.uci_r : empty, s ? s.uci_l : empty]);
-  }
-
-  setMarker(t) {
-    for (const p of [this.error, this.uce, this.uci]) p.setMarker(t);
-  }
-
-  // events: the run's stored events [{t, cmd, params}]; the `set`s are marked on every plot.
-  setEvents(events) {
-    const names = { alpha: 'α', beta: 'β', gamma1: 'γ₁', gamma2: 'γ₂' };
-    const marks = (events || []).filter((e) => e.cmd === 'set').map((e) => ({
-      t: Number(e.t),
-      label: Object.entries(e.params || {}).map(([k, v]) => (k === 'region' ? 'region' : `${names[k] || k}=${v}`)).join(' '),
-    }));
-    for (const p of [this.error, this.uce, this.uci]) p.setEvents(marks);
-  }
+export function formatValue(v) {
+  return Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4);
 }
 
-function torqueSeries(name) {
-  return [
-    { label: 'right wheel', stroke: '#1f5fbf', width: 1.4 },
-    { label: 'left wheel', stroke: '#d92d20', width: 1.4, dash: [6, 3] },
-  ];
+// Powers of ten only, and only every k-th decade when they would not fit the axis's height
+// (‖e‖ of a converged run spans 12 decades in a panel 150 px tall).
+function logTickFilter(u, splits) {
+  const height = u.bbox.height / (window.devicePixelRatio || 1);
+  const exponent = (v) => Math.log10(v);
+  const powers = splits.filter((v) => v > 0 && Math.abs(exponent(v) - Math.round(exponent(v))) < 1e-9);
+  const every = Math.max(1, Math.ceil((powers.length * 14) / Math.max(height, 1)));
+  return splits.map((v) => {
+    if (!(v > 0)) return null;
+    const e = exponent(v);
+    return Math.abs(e - Math.round(e)) < 1e-9 && Math.round(e) % every === 0 ? v : null;
+  });
+}
+
+function logSafeRange(u, min, max) {
+  if (!(min > 0) || !(max > 0)) return [1e-3, 1];
+  return uPlot.rangeLog(min, max, 10, true);
+}
+
+// A tick of a log axis: powers of ten as 1e-4 … 1e3 around 1, plain numbers in between.
+export function tickLabel(v) {
+  if (v === null || v === undefined) return null;
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  if (a >= 1e-3 && a < 1e4) return String(+v.toPrecision(3));
+  const [mantissa, exponent] = v.toExponential(2).split('e');
+  return `${+mantissa}e${Number(exponent)}`;
 }
 
 function flatSafeRange(u, min, max) {

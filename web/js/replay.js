@@ -5,8 +5,9 @@ import { api } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunData, robotCount } from './run-data.js';
 import { isActive } from './history.js';
-import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml, sleep } from './view.js';
+import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml } from './view.js';
 import { watchLive } from './live.js';
+import { followBatch } from './batch.js';
 
 const REPLAY_ROW_BUDGET = 600_000; // rows (frame × robot) fetched for a replay at most
 
@@ -23,19 +24,15 @@ export async function openRun(id) {
     watchLive(id, run.scenario);
     return;
   }
-  // A batch run still computing (opened from the history): wait for it, then replay.
-  while (isActive(run.status)) {
-    ui.controls.status(`run <b>#${id}</b> <span class="status">${run.status}</span> · computing…`);
-    await sleep(300);
-    try {
-      run = await api.run(id);
-    } catch (error) {
-      showError(error, `Opening run #${id}`);
-      return;
-    }
+  // A batch run still computing (opened from the history): its scenario and progress, then
+  // its replay once it has finished.
+  if (isActive(run.status)) {
+    followBatch(id, run.scenario);
+    return;
   }
   const n1 = robotCount(run.scenario) || run.robots || 0;
-  const frames = run.summary?.frames || 0;
+  // A cancelled or interrupted run may have no summary: the stored frame count sizes the fetch.
+  const frames = run.summary?.frames || run.frames || 0;
   const stride = frames && n1 ? Math.max(1, Math.ceil((frames * n1) / REPLAY_ROW_BUDGET)) : 1;
   let samples;
   try {
@@ -53,7 +50,11 @@ export async function openRun(id) {
     return;
   }
   state.mode = 'replay';
-  state.run = { id, scenario: run.scenario, status: run.status, summary: run.summary, tEnd: run.scenario?.sim?.t_end };
+  // A run that ended early (cancelled, breached, failed) is scrubbed over the time it reached.
+  const tEnd = run.scenario?.sim?.t_end;
+  const reached = data.latest?.t;
+  const early = run.status !== 'completed' && Number.isFinite(reached) && reached < tEnd;
+  state.run = { id, scenario: run.scenario, status: run.status, summary: run.summary, tEnd: early ? reached : tEnd };
   attachData(run.scenario, data);
   ui.history.setCurrent(id);
   const events = await reported(`Events of run #${id}`, () => api.events(id));
@@ -65,7 +66,9 @@ export async function openRun(id) {
   state.paused = false;
   state.replay = { playing: count > 1, t: data.frames[0]?.t || 0, last: performance.now() };
   refreshControls();
-  ui.controls.status(statusText(state.run, summaryText(run) + state.run.eventsText));
+  const endedAt = early ? ` · ended at t = ${+reached.toFixed(1)} s of t_end = ${tEnd} s` : '';
+  state.run.note = endedAt + summaryText(run) + state.run.eventsText;
+  ui.controls.status(statusText(state.run));
   requestAnimationFrame(replayTick);
 }
 

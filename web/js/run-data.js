@@ -9,7 +9,7 @@ const ALL_TORQUES_UP_TO = 64;     // robots whose torques are all kept; above, o
 export class RunData {
   constructor(robotCount) {
     this.robotCount = robotCount;          // n + 1, leader included
-    this.frames = [];                       // [{t, region_active, pose: Float32Array(3(n+1))}]
+    this.frames = [];                       // [{t, region_active, pose: Float32Array(3(n+1)), e: Float32Array(n+1)}]
     this.poseStride = 1;                    // every poseStride-th frame is kept in this.frames
     this.received = 0;                      // frames appended in all
     this.latest = null;                     // newest frame (always kept, also when thinned)
@@ -20,8 +20,12 @@ export class RunData {
     this.maxE = [];                         // max over followers of ‖eᵢ‖
     this.eNorm = Array.from({ length: this.errorRobots }, () => []);  // follower i+1
     this.regionActive = [];
+    this.minDistance = [];                  // min over pairs of robots of ‖pᵢ − pⱼ‖ per frame
+    this.eLatest = new Float32Array(robotCount); // ‖eᵢ‖ at the newest frame
+    this.latestRobots = null;               // the newest frame's robots as sent (inspector)
     this.keepAllTorques = robotCount <= ALL_TORQUES_UP_TO;
     this.torqueRobot = Math.min(1, robotCount - 1);
+    this.torqueRobots = [this.torqueRobot]; // robots whose torques are plotted
     this.torques = new Map();               // robot -> {uce_r, uce_l, uci_r, uci_l} arrays
     this.bounds = null;                     // [xmin, xmax, ymin, ymax] over every frame and robot
     this.resetTorques();
@@ -29,24 +33,30 @@ export class RunData {
 
   resetTorques() {
     this.torques.clear();
-    const ids = this.keepAllTorques ? [...Array(this.robotCount).keys()] : [this.torqueRobot];
+    const ids = this.keepAllTorques ? [...Array(this.robotCount).keys()] : this.torqueRobots;
     for (const id of ids) this.torques.set(id, { uce_r: [], uce_l: [], uci_r: [], uci_l: [] });
   }
 
   // Large runs keep one robot's torques. Picking another refills its series from the stored
   // samples when this run came from them; a live run's starts from the next frame.
   chooseTorqueRobot(id) {
-    if (this.keepAllTorques || id === this.torqueRobot) {
-      this.torqueRobot = id;
-      return;
-    }
-    this.torqueRobot = id;
+    this.chooseTorqueRobots([id]);
+  }
+
+  // Several robots' torques side by side (the first is the one the inspector and select show).
+  chooseTorqueRobots(ids) {
+    ids = [...new Set(ids.filter((i) => Number.isInteger(i) && i >= 0 && i < this.robotCount))];
+    if (!ids.length) return;
+    const same = ids.length === this.torqueRobots.length && ids.every((v, k) => v === this.torqueRobots[k]);
+    this.torqueRobot = ids[0];
+    this.torqueRobots = ids;
+    if (this.keepAllTorques || same) return;
     this.resetTorques();
     if (!this.source) return;
     const { rows, col } = this.source;
-    const s = this.torques.get(id);
     for (const row of rows) {
-      if (row[col.robot] !== id) continue;
+      const s = this.torques.get(row[col.robot]);
+      if (!s) continue;
       s.uce_r.push(row[col.uce_r]);
       s.uce_l.push(row[col.uce_l]);
       s.uci_r.push(row[col.uci_r]);
@@ -76,7 +86,11 @@ export class RunData {
         if (r.e_norm > largest) largest = r.e_norm;
       }
     }
-    const entry = { t: frame.t, region_active: frame.region_active ? 1 : 0, pose };
+    const e = new Float32Array(this.robotCount); // ‖eᵢ‖ per robot: colour by error at any frame
+    for (let i = 0; i < n1; i++) e[i] = robots[i]?.e_norm ?? 0;
+    this.eLatest = e;
+    this.latestRobots = robots;
+    const entry = { t: frame.t, region_active: frame.region_active ? 1 : 0, pose, e };
     this.grow(pose);
     this.latest = entry;
     if (this.received % this.poseStride === 0) {
@@ -89,6 +103,8 @@ export class RunData {
     this.total.push(total);
     this.maxE.push(largest);
     this.regionActive.push(entry.region_active);
+    // The engine's value when the stream carries it (engineer D's frame field), else from poses.
+    this.minDistance.push(Number.isFinite(frame.min_robot_distance) ? frame.min_robot_distance : minDistance(pose, this.robotCount));
     for (let i = 0; i < this.errorRobots; i++) this.eNorm[i].push(robots[i + 1] ? robots[i + 1].e_norm : null);
     for (const [id, s] of this.torques) {
       const r = robots[id];
@@ -97,6 +113,31 @@ export class RunData {
       s.uci_r.push(r ? r.uci[0] : null);
       s.uci_l.push(r ? r.uci[1] : null);
     }
+  }
+
+  // Adds the stored frames the stream skipped ({columns, rows} of the samples endpoint) to the
+  // poses, in time order; returns the newest time merged (null when nothing came).
+  mergePoses(samples) {
+    const col = Object.fromEntries(samples.columns.map((name, k) => [name, k]));
+    const n1 = this.robotCount;
+    const byT = new Map();
+    for (const row of samples.rows) {
+      const t = row[col.t];
+      let entry = byT.get(t);
+      if (!entry) byT.set(t, (entry = { t, region_active: 0, pose: new Float32Array(3 * n1), e: new Float32Array(n1) }));
+      const i = row[col.robot];
+      if (i >= n1) continue;
+      entry.pose[3 * i] = row[col.x];
+      entry.pose[3 * i + 1] = row[col.y];
+      entry.pose[3 * i + 2] = row[col.theta];
+      entry.e[i] = row[col.e_norm];
+      if (row[col.region_active]) entry.region_active = 1;
+    }
+    if (!byT.size) return null;
+    const have = new Set(this.frames.map((f) => f.t));
+    const added = [...byT.values()].filter((f) => !have.has(f.t));
+    if (added.length) this.frames = [...this.frames, ...added].sort((a, b) => a.t - b.t);
+    return Math.max(...byT.keys());
   }
 
   grow(pose) {
@@ -159,6 +200,45 @@ export class RunData {
     if (!data.keepAllTorques) data.source = { rows: samples.rows, col };
     return data;
   }
+}
+
+// The smallest distance between two robots of a pose (x, y, θ per robot): all pairs for a few
+// hundred robots, else a grid of cells as wide as the best distance so far.
+export function minDistance(pose, n1) {
+  if (n1 < 2) return null;
+  let best = Infinity;
+  if (n1 <= 300) {
+    for (let i = 0; i < n1; i++) {
+      const xi = pose[3 * i];
+      const yi = pose[3 * i + 1];
+      for (let j = i + 1; j < n1; j++) {
+        const d = (pose[3 * j] - xi) ** 2 + (pose[3 * j + 1] - yi) ** 2;
+        if (d < best) best = d;
+      }
+    }
+    return Math.sqrt(best);
+  }
+  // A first guess from neighbours in input order bounds the cell size.
+  for (let i = 1; i < n1; i++) best = Math.min(best, Math.hypot(pose[3 * i] - pose[3 * i - 3], pose[3 * i + 1] - pose[3 * i - 2]));
+  const cell = Math.max(best, 1e-9);
+  const grid = new Map();
+  const key = (cx, cy) => `${cx},${cy}`;
+  for (let i = 0; i < n1; i++) {
+    const cx = Math.floor(pose[3 * i] / cell);
+    const cy = Math.floor(pose[3 * i + 1] / cell);
+    for (let dx = -1; dx <= 1; dx++) {
+      for (let dy = -1; dy <= 1; dy++) {
+        for (const j of grid.get(key(cx + dx, cy + dy)) || []) {
+          const d = Math.hypot(pose[3 * j] - pose[3 * i], pose[3 * j + 1] - pose[3 * i + 1]);
+          if (d < best) best = d;
+        }
+      }
+    }
+    const k = key(cx, cy);
+    if (!grid.has(k)) grid.set(k, []);
+    grid.get(k).push(i);
+  }
+  return best;
 }
 
 // n + 1 robots of a scenario, whether `robots.initial` is a list or a generator (README-generators).

@@ -6,6 +6,7 @@ import { showError } from './errors.js';
 import { JsonEditor } from './editor.js';
 import { formatJson } from './json-format.js';
 import { lineOfPointer, lineOfSyntaxError, scanPointers } from './json-pointer.js';
+import { inPlaceEdits } from './json-edit.js';
 import { renderDiagnostics } from './diagnostics.js';
 
 export class ScenarioPanel {
@@ -23,7 +24,11 @@ export class ScenarioPanel {
     this.presets = [];
     this.diagnostics = null;
     this.validSeq = 0;
-    this.select.addEventListener('change', () => this.loadPreset(this.select.value));
+    this.select.addEventListener('change', () => {
+      const saved = /^saved:(\d+)$/.exec(this.select.value);
+      if (saved) this.loadSaved(Number(saved[1])); else this.loadPreset(this.select.value);
+    });
+    document.getElementById('save-button').addEventListener('click', () => this.save());
     document.getElementById('validate-button').addEventListener('click', async () => {
       await this.validate(false);
       this.revealFirstError();
@@ -38,10 +43,14 @@ export class ScenarioPanel {
       this.select.replaceChildren(new Option('(presets unavailable)', ''));
       return;
     }
-    this.select.replaceChildren(...this.presets.map((p) => {
-      const o = new Option(`${p.name}${p.kind === 'sweep' ? ' (sweep)' : ''} — ${p.title || ''}`, p.name);
-      return o;
-    }));
+    const group = document.createElement('optgroup');
+    group.label = 'Presets';
+    group.append(...this.presets.map((p) => new Option(`${p.name}${p.kind === 'sweep' ? ' (sweep)' : ''} — ${p.title || ''}`, p.name)));
+    this.savedGroup = document.createElement('optgroup');
+    this.savedGroup.label = 'Saved';
+    this.savedGroup.id = 'saved-scenarios';
+    this.select.replaceChildren(group, this.savedGroup);
+    this.loadSavedList();
     const initial = this.presets.find((p) => p.name === 'paper-fig6') || this.presets[0];
     if (initial) {
       this.select.value = initial.name;
@@ -65,6 +74,59 @@ export class ScenarioPanel {
     }
   }
 
+  // The scenarios saved on the server (POST /api/scenarios), newest first, beside the presets.
+  async loadSavedList(select = null) {
+    let answer;
+    try {
+      answer = await api.scenarios();
+    } catch (error) {
+      showError(error, 'Loading the saved scenarios');
+      return;
+    }
+    const list = answer.scenarios || [];
+    this.savedGroup.replaceChildren(...list.map((s) => new Option(`${s.name} (saved #${s.id})`, `saved:${s.id}`)));
+    if (!list.length) this.savedGroup.append(Object.assign(new Option('(none yet: press Save)', ''), { disabled: true }));
+    if (select) this.select.value = `saved:${select}`;
+  }
+
+  async loadSaved(id) {
+    try {
+      const saved = await api.scenario(id);
+      this.editor.text = formatJson(saved.scenario);
+      this.loadedText = this.editor.text;
+      this.editedMark.hidden = true;
+      await this.validate(true);
+    } catch (error) {
+      showError(error, `Loading saved scenario #${id}`);
+    }
+  }
+
+  // Saves the editor's scenario under its name; the server keeps only a valid one.
+  async save() {
+    let value;
+    try {
+      value = this.parsed();
+    } catch (error) {
+      showError(error, 'Saving the scenario');
+      return null;
+    }
+    if (value.kind === 'sweep') {
+      showError(new Error('a sweep is not a scenario: run it, or save its base scenario'), 'Saving the scenario');
+      return null;
+    }
+    let created;
+    try {
+      created = await api.saveScenario(value, value.name || 'scenario');
+    } catch (error) {
+      showError(error, 'Saving the scenario');
+      return null;
+    }
+    this.loadedText = this.editor.text;
+    this.editedMark.hidden = true;
+    await this.loadSavedList(created.id);
+    return created.id;
+  }
+
   // Puts a scenario (e.g. a stored run's) into the editor; the preset list then shows its origin.
   async showScenarioText(scenario, origin) {
     this.editor.text = formatJson(scenario);
@@ -79,17 +141,25 @@ export class ScenarioPanel {
 
   // A gain slider moved outside a live run: the scenario's gains change in the editor.
   async setGains(params) {
-    let value;
+    await this.setValues(Object.entries(params).map(([key, v]) => [`/gains/${key}`, v]));
+  }
+
+  // Writes values at JSON pointers into the text in place: an existing value's characters are
+  // replaced, a missing member is added at the end of its object; nothing else of the text (its
+  // layout, comments of spacing, order) changes. Returns false when the text is not JSON.
+  async setValues(entries) {
+    const text = this.editor.text;
     try {
-      value = this.parsed();
+      if (JSON.parse(text)?.kind === 'sweep') return false;
     } catch {
-      return; // text that is not JSON: the sliders are disabled for it anyway
+      return false; // text that is not JSON: the sliders are disabled for it anyway
     }
-    if (value.kind === 'sweep') return;
-    value.gains = { ...(value.gains || {}), ...params };
-    this.editor.text = formatJson(value);
+    const edits = inPlaceEdits(text, scanPointers(text).ranges, entries);
+    if (!edits) return false;
+    this.editor.replace(edits);
     this.editedMark.hidden = this.editor.text === this.loadedText;
     await this.validate(false);
+    return true;
   }
 
   // The editor's content, parsed; throws a SyntaxError for text that is not JSON.
@@ -144,7 +214,7 @@ export class ScenarioPanel {
     if (seq !== this.validSeq) return null; // a newer edit is being validated
     this.diagnostics = diag;
     // Errors of a sweep's base scenario name fields of that scenario, not of this text.
-    const errors = (diag.errors || []).map((e) => ({ ...e, line: value.kind === 'sweep' ? null : lineOfPointer(text, e.path, this.pointers(text)) }));
+    const errors = (diag.errors || []).map((e) => ({ ...e, ...(value.kind === 'sweep' ? { line: null } : this.place(text, e.path)) }));
     this.showErrors(text, errors, diag.valid); // warnings are shown with the diagnostics
     renderDiagnostics(this.diagnosticsView, diag);
     this.onScenario(diag.valid ? scenario : null, diag, value, fromPreset);
@@ -156,6 +226,22 @@ export class ScenarioPanel {
     if (first) this.editor.revealLine(first);
   }
 
+  // Where an error's pointer is in the text: its line, and the range to underline (the key and
+  // a scalar value, or the key's line for an object; a missing field marks its parent's key).
+  place(text, pointer) {
+    const where = this.pointers(text);
+    const line = lineOfPointer(text, pointer, where);
+    let p = pointer || '';
+    while (p && !where.ranges.has(p)) p = p.slice(0, p.lastIndexOf('/'));
+    const r = where.ranges.get(p);
+    if (!r) return { line, from: 0, to: 0 };
+    const from = r.key ?? r.start;
+    const scalar = !'{['.includes(text[r.start]);
+    const lineEnd = text.indexOf('\n', from);
+    const to = scalar ? r.end : (lineEnd < 0 ? text.length : lineEnd);
+    return { line, from, to };
+  }
+
   pointers(text) {
     if (this.pointerText !== text) {
       this.pointerText = text;
@@ -165,7 +251,11 @@ export class ScenarioPanel {
   }
 
   showErrors(text, errors, valid = false) {
-    this.editor.markLines(errors.map((e) => e.line).filter(Boolean));
+    this.editor.markErrors(errors.filter((e) => e.line).map((e) => {
+      if (e.from !== undefined) return { from: e.from, to: e.to, message: e.message, path: e.path };
+      const at = text.split('\n').slice(0, e.line - 1).reduce((n, l) => n + l.length + 1, 0);
+      return { from: at, to: at, message: e.message, path: e.path }; // a syntax error: its line
+    }));
     this.validation.replaceChildren();
     if (!errors.length) {
       if (valid) {

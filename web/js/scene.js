@@ -4,16 +4,18 @@
 // animation frame, so a run with 1000 robots stays smooth.
 
 import { robotCount } from './run-data.js';
+import { LEADER_COLOR, colorById, colorByError } from './palette.js';
+import { installInput } from './scene-input.js';
+import { drawGrid } from './scene-grid.js';
+import { drawGraph, drawSelected, drawErrorLegend, errorRange } from './scene-overlays.js';
 
-const FEW_ROBOTS = 10;          // up to this many robots each gets its own colour and id label
+export { LEADER_COLOR };
+const FEW_ROBOTS = 10;          // up to this many robots each gets its own trail and id label
 const TRAIL_SEGMENTS = 50_000;  // segments of trail drawn per frame at most, over all robots
-const PALETTE = ['#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
-export const LEADER_COLOR = '#d62728';
 
-export function robotColor(id, robotCount) {
-  if (id === 0) return LEADER_COLOR;
-  if (robotCount > FEW_ROBOTS) return '#1f77b4';
-  return PALETTE[(id - 1) % PALETTE.length];
+// The colour of a robot by id (the plots and legends use it too).
+export function robotColor(id) {
+  return colorById(id);
 }
 
 export class Scene {
@@ -25,14 +27,19 @@ export class Scene {
     this.robotCount = 0;
     this.starts = [];        // [[x, y]] initial positions
     this.leaderPath = null;  // [[x, y]] the leader's reference q0(t), when known
-    this.offsets = null;     // t -> [[x, y]] formation offsets h_i(t), when they can be evaluated
+    this.offsets = null;     // t -> [[x, y]] formation offsets h_i(t) (trajectory.js), or null
     this.showTargets = true;
     this.data = null;        // RunData
     this.frameIndex = null;  // null: the newest frame; else an index into data.frames
     this.trailSeconds = Infinity; // trail length in simulated seconds (0: none)
     this.drawCount = 0;
     this.scheduled = false;
-    this.installInput();
+    this.colorMode = 'id';   // 'id' | 'error' (‖eᵢ‖ of the frame shown, viridis, log scale)
+    this.showGraph = false;  // the communication graph as arrows j → i
+    this.edges = [];         // [[from, to]] of the topology (leader links: from 0)
+    this.selected = null;    // id of the robot being inspected
+    this.onPick = null;      // (id or null) => void, a click on the scene
+    installInput(this);
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
   }
@@ -42,14 +49,25 @@ export class Scene {
     this.robotCount = robotCount(scenario);
     this.starts = Array.isArray(initial) ? initial.map((q) => [q.x || 0, q.y || 0]) : [];
     this.region = scenario?.region && scenario.region.outer && scenario.region.inner ? scenario.region : null;
+    const topology = scenario?.topology;
+    this.edges = [
+      ...(Array.isArray(topology?.edges) ? topology.edges.map((e) => [e.from, e.to]) : []),
+      ...(Array.isArray(topology?.leader) ? topology.leader.map((l) => [0, l.to]) : []),
+    ];
+    this.selected = null;
     this.leaderPath = null;
     this.offsets = null;
     this.data = null;
     this.frameIndex = null;
+    this.userMoved = false;
     this.fit();
   }
 
-  setLeaderPath(points) { this.leaderPath = points; this.fit(); }
+  // The path arrives from the server after the scenario: refit unless the user moved the view.
+  setLeaderPath(points) {
+    this.leaderPath = points;
+    if (this.userMoved) this.requestDraw(); else this.fit();
+  }
   setFormation(offsets) { this.offsets = offsets; this.requestDraw(); }
   setData(data) {
     this.data = data;
@@ -108,37 +126,6 @@ export class Scene {
     this.requestDraw();
   }
 
-  installInput() {
-    let drag = null;
-    this.canvas.addEventListener('pointerdown', (e) => {
-      drag = { x: e.clientX, y: e.clientY, cx: this.view.cx, cy: this.view.cy };
-      this.canvas.setPointerCapture(e.pointerId);
-      this.canvas.classList.add('dragging');
-    });
-    this.canvas.addEventListener('pointermove', (e) => {
-      if (!drag) return;
-      this.view.cx = drag.cx - (e.clientX - drag.x) / this.view.scale;
-      this.view.cy = drag.cy + (e.clientY - drag.y) / this.view.scale;
-      this.requestDraw();
-    });
-    const end = () => { drag = null; this.canvas.classList.remove('dragging'); };
-    this.canvas.addEventListener('pointerup', end);
-    this.canvas.addEventListener('pointercancel', end);
-    this.canvas.addEventListener('wheel', (e) => {
-      e.preventDefault();
-      const rect = this.canvas.getBoundingClientRect();
-      const [wx, wy] = this.toWorld(e.clientX - rect.left, e.clientY - rect.top);
-      const factor = Math.exp(-e.deltaY * 0.0015);
-      this.view.scale = Math.min(Math.max(this.view.scale * factor, 0.01), 1e5);
-      // Keep the world point under the cursor where it is.
-      const [sx, sy] = this.toScreen(wx, wy);
-      this.view.cx += (sx - (e.clientX - rect.left)) / this.view.scale;
-      this.view.cy -= (sy - (e.clientY - rect.top)) / this.view.scale;
-      this.requestDraw();
-    }, { passive: false });
-    this.canvas.addEventListener('dblclick', () => this.fit());
-  }
-
   toScreen(x, y) {
     return [(x - this.view.cx) * this.view.scale + this.width / 2, this.height / 2 - (y - this.view.cy) * this.view.scale];
   }
@@ -157,63 +144,33 @@ export class Scene {
   }
 
   draw() {
-    const g = this.context;
-    g.setTransform(this.ratio, 0, 0, this.ratio, 0, 0);
+    this.context.setTransform(this.ratio, 0, 0, this.ratio, 0, 0);
+    this.drawInto(this.context);
+    this.drawCount += 1;
+  }
+
+  // A path for the context being drawn into: the canvas's Path2D, or the SVG export's own.
+  newPath() {
+    return this.pathFactory ? this.pathFactory() : new Path2D();
+  }
+
+  // Draws the scene into a canvas context, or into scene-export.js's SvgContext.
+  drawInto(g) {
+    this.pathFactory = g.newPath ? () => g.newPath() : null;
     g.fillStyle = '#ffffff';
     g.fillRect(0, 0, this.width, this.height);
-    this.drawGrid(g);
+    drawGrid(this, g);
     const frame = this.currentFrame();
     this.drawRegion(g, frame ? frame.region_active : 0);
     this.drawLeaderPath(g);
     if (this.trailSeconds > 0) this.drawTrails(g);
     this.drawStarts(g);
+    if (frame && this.showGraph) drawGraph(this, g, frame.pose);
     if (frame && this.showTargets) this.drawTargets(g, frame);
-    if (frame) this.drawRobots(g, frame.pose);
-    this.drawCount += 1;
-  }
-
-  drawGrid(g) {
-    const s = this.view.scale;
-    const target = 80 / s; // about 80 px between grid lines
-    const p = 10 ** Math.floor(Math.log10(target));
-    const step = [1, 2, 5, 10].map((k) => k * p).find((v) => v >= target);
-    const [x0, y1] = this.toWorld(0, 0);
-    const [x1, y0] = this.toWorld(this.width, this.height);
-    g.lineWidth = 1;
-    g.strokeStyle = '#eef0f3';
-    g.fillStyle = '#98a2b3';
-    g.font = '11px "DejaVu Sans", sans-serif';
-    g.beginPath();
-    for (let x = Math.ceil(x0 / step) * step; x <= x1; x += step) {
-      const [sx] = this.toScreen(x, 0);
-      g.moveTo(Math.round(sx) + 0.5, 0);
-      g.lineTo(Math.round(sx) + 0.5, this.height);
-    }
-    for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) {
-      const [, sy] = this.toScreen(0, y);
-      g.moveTo(0, Math.round(sy) + 0.5);
-      g.lineTo(this.width, Math.round(sy) + 0.5);
-    }
-    g.stroke();
-    const label = (v) => (Math.abs(v) < 1e-9 ? '0' : +v.toPrecision(6)).toString();
-    g.textAlign = 'center';
-    g.textBaseline = 'bottom';
-    for (let x = Math.ceil(x0 / step) * step; x <= x1; x += step) {
-      const [sx] = this.toScreen(x, 0);
-      g.fillText(label(x), sx, this.height - 2);
-    }
-    g.textAlign = 'left';
-    g.textBaseline = 'middle';
-    for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) {
-      const [, sy] = this.toScreen(0, y);
-      if (sy > 46 && sy < this.height - 16) g.fillText(label(y), 3, sy);
-    }
-    g.textAlign = 'right';
-    g.textBaseline = 'bottom';
-    g.fillText('x [m]', this.width - 4, this.height - 14);
-    g.textAlign = 'left';
-    g.textBaseline = 'top';
-    g.fillText('y [m]', 3, 30);
+    if (frame) this.drawRobots(g, frame);
+    if (frame && this.selected !== null) drawSelected(this, g, frame.pose);
+    if (this.colorMode === 'error') drawErrorLegend(this, g, frame);
+    this.pathFactory = null;
   }
 
   rect(g, box) {
@@ -308,12 +265,8 @@ export class Scene {
   // Where the formation wants each follower now: q₀ + hᵢ(t) (e = 0), a cross in its colour.
   drawTargets(g, frame) {
     if (!this.offsets) return;
-    let offsets;
-    try {
-      offsets = this.offsets(frame.t);
-    } catch {
-      return;
-    }
+    const offsets = this.offsets(frame.t); // null until the server's values for t arrived
+    if (!offsets) return;
     const x0 = frame.pose[0];
     const y0 = frame.pose[1];
     const r = 4;
@@ -346,12 +299,20 @@ export class Scene {
     g.restore();
   }
 
-  drawRobots(g, pose) {
+  // The colour of robot i in the frame shown.
+  colorOf(i, frame, range) {
+    if (this.colorMode === 'error' && i > 0 && frame?.e) return colorByError(frame.e[i], range[0], range[1]);
+    return colorById(i);
+  }
+
+  drawRobots(g, frame) {
+    const pose = frame.pose;
+    const range = this.colorMode === 'error' ? errorRange(frame) : null;
     const n1 = this.robotCount;
     const size = Math.min(Math.max(0.45 * this.view.scale, n1 > 200 ? 3.5 : 6), 26);
     const wheels = size >= 8;
     const paths = new Map(); // colour -> Path2D of bodies
-    const wheelPath = new Path2D();
+    const wheelPath = this.newPath();
     const { cx, cy, scale } = this.view;
     const ox = this.width / 2 - cx * scale;
     const oy = this.height / 2 + cy * scale;
@@ -361,9 +322,9 @@ export class Scene {
       if (sx < -size || sy < -size || sx > this.width + size || sy > this.height + size) continue;
       const c = Math.cos(pose[3 * i + 2]);
       const s = -Math.sin(pose[3 * i + 2]); // screen y points down
-      const color = robotColor(i, n1);
+      const color = this.colorOf(i, frame, range);
       let path = paths.get(color);
-      if (!path) paths.set(color, (path = new Path2D()));
+      if (!path) paths.set(color, (path = this.newPath()));
       // Body frame (forward f, left l) to screen: (sx + f c − l s, sy + f s + l c).
       path.moveTo(sx + size * c, sy + size * s);
       path.lineTo(sx - 0.6 * size * c - 0.55 * size * s, sy - 0.6 * size * s + 0.55 * size * c);
@@ -400,7 +361,7 @@ export class Scene {
       for (let i = 0; i < n1; i++) {
         const [sx, sy] = this.toScreen(pose[3 * i], pose[3 * i + 1]);
         const text = i === 0 ? 'L' : String(i);
-        g.fillStyle = robotColor(i, n1);
+        g.fillStyle = this.colorMode === 'error' ? '#1d2430' : robotColor(i);
         g.strokeText(text, sx + size * 0.7, sy - size * 0.5);
         g.fillText(text, sx + size * 0.7, sy - size * 0.5);
       }

@@ -39,11 +39,10 @@ export class RunStream {
     }
   }
 
+  // unexpected: the run had not ended and we did not close it (server gone, connection cut);
+  // the page then says so and follows the run again once the server answers.
   onClose(event) {
-    if (!this.closedByUs && !this.ended && event.code !== 1000) {
-      this.handlers.onError?.({ code: 'stream_closed', message: `the stream of run ${this.runId} closed before the run ended (code ${event.code}${event.reason ? `: ${event.reason}` : ''})` });
-    }
-    this.handlers.onClose?.(event);
+    this.handlers.onClose?.(event, !this.closedByUs && !this.ended);
   }
 
   send(command) {

@@ -3,7 +3,7 @@
 
 import { robotCount } from './run-data.js';
 import { robotColor, LEADER_COLOR } from './scene.js';
-import { leaderReferencePath, formationOffsets } from './leader-path.js';
+import { hasLeaderPath, hasFormation } from './trajectory.js';
 
 export const state = {
   scenario: null,     // the editor's valid scenario (for a sweep: its base scenario)
@@ -19,7 +19,7 @@ export const state = {
   liveEvents: [],      // events of the live run on screen, marked on the plots
 };
 
-// Filled once by app.js: {scene, plots, history, panel, controls}.
+// Filled once by app.js: {scene, trajectory, plots, history, panel, controls}.
 export const ui = {};
 
 export function refreshControls() {
@@ -41,8 +41,7 @@ export function refreshControls() {
 
 export function showScenario(scenario) {
   ui.scene.setScenario(scenario);
-  ui.scene.setLeaderPath(leaderReferencePath(scenario));
-  ui.scene.setFormation(formationOffsets(scenario));
+  ui.trajectory.show(scenario);
   ui.controls.showGains(scenario.gains);
   renderLegend(scenario);
   updateHud(null, scenario);
@@ -54,12 +53,12 @@ export function renderLegend(scenario) {
   const items = [`<span><i style="border-color:${LEADER_COLOR}"></i>leader (L)</span>`];
   if (n1 <= 10) for (let i = 1; i < n1; i++) items.push(`<span><i style="border-color:${robotColor(i, n1)}"></i>${i}</span>`);
   else items.push(`<span><i style="border-color:${robotColor(1, n1)}"></i>${n1 - 1} followers</span>`);
-  if (leaderReferencePath(scenario, 2)) items.push('<span><i style="border-color:rgba(214,39,40,.35);border-top-width:3px"></i>leader reference q₀ʳ(t)</span>');
+  if (hasLeaderPath(scenario)) items.push('<span><i style="border-color:rgba(214,39,40,.35);border-top-width:3px"></i>leader reference q₀ʳ(t)</span>');
   if (scenario?.region) {
     items.push('<span><i style="border-color:#344054"></i>inner boundary</span>');
     items.push('<span><i class="dashed" style="border-color:#344054"></i>outer boundary</span>');
   }
-  if (formationOffsets(scenario)) items.push('<span>× target q₀ + hᵢ(t)</span>');
+  if (hasFormation(scenario)) items.push('<span>× target q₀ + hᵢ(t)</span>');
   items.push('<span>○ start</span>');
   legend.innerHTML = items.join('');
 }
@@ -84,11 +83,16 @@ export function updateHud(frame, scenario = state.run?.scenario || state.scenari
   }
 }
 
-export function statusText(run, extra = '') {
+// run.note (breach, reason, changes) stays on the line: redraws of the HUD keep it.
+export function statusText(run, extra = run.note || '') {
   // While live, the newest simulated time; a stored run shows its time on the scrubber instead.
   const t = state.mode === 'live' && state.data?.latest ? ` · t = ${state.data.latest.t.toFixed(1)} s` : '';
   const waiting = run.status === 'queued' ? ' — waiting for a free worker' : '';
-  return `run <b>#${run.id}</b> <span class="status">${run.status}</span>${waiting}${t}${extra}`;
+  const text = `run <b>#${run.id}</b> <span class="status">${run.status}</span>${waiting}${t}${extra}`;
+  // The line is cut to one line on screen; its whole text is the tooltip.
+  const el = document.getElementById('run-status');
+  if (el) el.title = text.replace(/<[^>]+>/g, '');
+  return text;
 }
 
 // Leaves whatever the page was showing: closes a stream, stops a replay.
@@ -102,8 +106,7 @@ export function leaveRun() {
 export function attachData(scenario, data) {
   state.data = data;
   ui.scene.setScenario(scenario);
-  ui.scene.setLeaderPath(leaderReferencePath(scenario));
-  ui.scene.setFormation(formationOffsets(scenario));
+  ui.trajectory.show(scenario);
   ui.scene.setData(data);
   ui.plots.attach(data);
   renderLegend(scenario);

@@ -1,0 +1,122 @@
+// POST /api/scenarios/trajectory: the leader's reference q₀ʳ(t) and the formation offsets
+// hᵢ(t) of a scenario over a time window, evaluated with the engine's own compiled expressions
+// (BuildModel's ExpressionSet), so that the page draws exactly what the engine tracks instead
+// of re-implementing the expression language.
+//
+// Body: {"scenario" | "preset" | "scenario_id", "from"?: 0, "to"?: t_end, "samples"?: 1001,
+//        "formation"?: true}. Answer: {"t": [...], "leader": [[x, y, θ], ...] or null (network
+// mode: the leader follows no path), "h": [[x₁, y₁, θ₁, x₂, …], ...] per sample or null}.
+
+#include <cmath>
+#include <string>
+
+#include "engine/model.h"
+#include "engine/scenario_reader.h"
+#include "server/api/handlers.h"
+
+namespace guk::api {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr long kMaxSamples = 20001;
+// Numbers in one answer at most (samples × 3 per follower): about 40 MB of JSON text.
+constexpr double kMaxValues = 3e6;
+
+// A finite number at `key` of the body, `fallback` when the key is absent.
+std::variant<double, ApiResponse> ReadTime(const json& body, const char* key, double fallback) {
+  const auto it = body.find(key);
+  if (it == body.end()) return fallback;
+  if (!it->is_number() || !std::isfinite(it->get<double>())) {
+    return Error(400, "invalid_request",
+                 std::string("must be a finite number of seconds, got ") + detail::Describe(*it),
+                 std::string("/") + key);
+  }
+  return it->get<double>();
+}
+
+}  // namespace
+
+ApiResponse ScenarioTrajectory(const Call& call) {
+  auto body_or = ParseBody(call);
+  if (auto* error = std::get_if<ApiResponse>(&body_or)) return std::move(*error);
+  const json& body = std::get<json>(body_or);
+  auto source_or = ReadScenarioSource(call, body);
+  if (auto* error = std::get_if<ApiResponse>(&source_or)) return std::move(*error);
+  const ScenarioSource& source = std::get<ScenarioSource>(source_or);
+  ParseResult parsed = ParseScenario(source.document, call.context.limits);
+  if (!parsed.scenario) return InvalidScenario(parsed.errors, source.base);
+  const Scenario& scenario = *parsed.scenario;
+
+  auto from_or = ReadTime(body, "from", 0.0);
+  if (auto* error = std::get_if<ApiResponse>(&from_or)) return std::move(*error);
+  auto to_or = ReadTime(body, "to", scenario.sim.t_end);
+  if (auto* error = std::get_if<ApiResponse>(&to_or)) return std::move(*error);
+  const double from = std::get<double>(from_or);
+  const double to = std::get<double>(to_or);
+  if (to < from) {
+    return Error(400, "invalid_request",
+                 "must not be before from (" + detail::FormatNumber(from) + "), got " +
+                     detail::FormatNumber(to),
+                 "/to");
+  }
+  long samples = 1001;
+  if (const auto it = body.find("samples"); it != body.end()) {
+    if (!it->is_number_integer() || it->get<long>() < 1 || it->get<long>() > kMaxSamples) {
+      return Error(400, "invalid_request",
+                   "must be an integer from 1 to " + std::to_string(kMaxSamples) + ", got " +
+                       detail::Describe(*it),
+                   "/samples");
+    }
+    samples = it->get<long>();
+  }
+  bool with_formation = true;
+  if (const auto it = body.find("formation"); it != body.end()) {
+    if (!it->is_boolean()) {
+      return Error(400, "invalid_request", "must be true or false, got " + detail::Describe(*it),
+                   "/formation");
+    }
+    with_formation = it->get<bool>();
+  }
+  const int followers = scenario.followers();
+  if (with_formation && static_cast<double>(samples) * 3.0 * followers > kMaxValues) {
+    return Error(400, "too_large",
+                 std::to_string(samples) + " samples of " + std::to_string(followers) +
+                     " formation offsets are more than " + detail::FormatNumber(kMaxValues) +
+                     " numbers; ask for fewer samples or \"formation\": false",
+                 "/samples");
+  }
+
+  const Model model = BuildModel(scenario);
+  const bool reference = model.leader_mode == LeaderMode::kReference;
+  std::vector<Jet> jets(static_cast<std::size_t>(model.references.size()));
+  ExpressionSet::Scratch scratch;
+  json times = json::array();
+  json leader = reference ? json::array() : json(nullptr);
+  json offsets = with_formation ? json::array() : json(nullptr);
+  const std::size_t leader_at = 3 * static_cast<std::size_t>(followers);  // after h₁..hₙ
+  for (long k = 0; k < samples; ++k) {
+    // The last sample is `to` itself, not from + (samples − 1)·step rounded.
+    const double t = samples == 1 || k == samples - 1
+                         ? (samples == 1 ? from : to)
+                         : from + (to - from) * static_cast<double>(k) / (samples - 1);
+    model.references.Evaluate(t, jets.data(), scratch);
+    times.push_back(t);
+    if (reference)
+      leader.push_back({jets[leader_at].v, jets[leader_at + 1].v, jets[leader_at + 2].v});
+    if (with_formation) {
+      json row = json::array();
+      for (std::size_t j = 0; j < leader_at; ++j) row.push_back(jets[j].v);
+      offsets.push_back(std::move(row));
+    }
+  }
+  return Json(200, {{"t", std::move(times)},
+                    {"leader", std::move(leader)},
+                    {"h", std::move(offsets)},
+                    {"followers", followers},
+                    {"leader_mode", reference ? "reference" : "network"},
+                    {"t_end", scenario.sim.t_end}});
+}
+
+}  // namespace guk::api

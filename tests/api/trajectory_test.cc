@@ -1,0 +1,110 @@
+// POST /api/scenarios/trajectory: q₀ʳ(t) and hᵢ(t) evaluated by the engine for a time window,
+// which the page draws (leader path, formation targets) instead of evaluating expressions itself.
+
+#include <cmath>
+#include <numbers>
+
+#include "tests/api/api_fixture.h"
+
+namespace guk::apitest {
+namespace {
+
+using nlohmann::json;
+
+// A figure-eight leader over 20 000 s (the case the page used to draw as a bow-tie) with a
+// param, a let and a ternary in the formation, so the answer must come from the real compiler.
+json FigureEight() {
+  return json::parse(R"json({
+    "version": 1, "name": "eight",
+    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1}, {"x": -1, "y": 1}]},
+    "topology": {"leader": [{"to": 1, "weight": 1}], "edges": [{"from": 1, "to": 2, "weight": 1}]},
+    "leader": {"q": ["10*sin(2*pi*t/200)", "5*sin(4*pi*t/200)", "0"]},
+    "formation": {"params": {"w": 0.5}, "let": {"R": "t < 100 ? 2 : 3"},
+                  "h": [["R*cos(w*t)", "R*sin(w*t)", "0"], ["-R", "0", "w*t"]]},
+    "gains": {"alpha": 2, "beta": 1},
+    "sim": {"t_end": 20000, "dt_out": 0.1}
+  })json");
+}
+
+TEST_F(ApiTest, TrajectoryEvaluatesTheLeaderPathAndOffsetsExactly) {
+  Start();
+  const HttpResult r =
+      Post(port(), "/api/scenarios/trajectory",
+           json{{"scenario", FigureEight()}, {"from", 50}, {"to", 150}, {"samples", 5}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json out = r.json();
+  EXPECT_EQ(out["t"], json::array({50.0, 75.0, 100.0, 125.0, 150.0}));
+  EXPECT_EQ(out["leader_mode"], "reference");
+  EXPECT_EQ(out["followers"], 2);
+  ASSERT_EQ(out["leader"].size(), 5u);
+  ASSERT_EQ(out["h"].size(), 5u);
+  const double pi = std::numbers::pi;
+  for (std::size_t k = 0; k < 5; ++k) {
+    const double t = out["t"][k];
+    const json& q = out["leader"][k];
+    EXPECT_NEAR(q[0].get<double>(), 10 * std::sin(2 * pi * t / 200), 1e-12) << "t = " << t;
+    EXPECT_NEAR(q[1].get<double>(), 5 * std::sin(4 * pi * t / 200), 1e-12) << "t = " << t;
+    EXPECT_EQ(q[2].get<double>(), 0.0);
+    const double radius = t < 100 ? 2 : 3;  // the let's ternary switches at t = 100
+    const json& h = out["h"][k];
+    ASSERT_EQ(h.size(), 6u);
+    EXPECT_NEAR(h[0].get<double>(), radius * std::cos(0.5 * t), 1e-12) << "t = " << t;
+    EXPECT_NEAR(h[1].get<double>(), radius * std::sin(0.5 * t), 1e-12);
+    EXPECT_NEAR(h[3].get<double>(), -radius, 1e-12);
+    EXPECT_NEAR(h[5].get<double>(), 0.5 * t, 1e-12);
+  }
+}
+
+TEST_F(ApiTest, TrajectoryDefaultsToTheWholeRunAndAPresetByName) {
+  Start();
+  const json whole =
+      Post(port(), "/api/scenarios/trajectory", json{{"scenario", FigureEight()}}.dump()).json();
+  ASSERT_EQ(whole["t"].size(), 1001u) << whole.dump().substr(0, 300);
+  EXPECT_EQ(whole["t"].front(), 0.0);
+  EXPECT_EQ(whole["t"].back(), 20000.0) << "the last sample is t_end itself";
+
+  const HttpResult preset =
+      Post(port(), "/api/scenarios/trajectory",
+           json{{"preset", "paper-fig6"}, {"samples", 3}, {"formation", false}}.dump());
+  ASSERT_EQ(preset.status, 200) << preset.body;
+  EXPECT_TRUE(preset.json()["h"].is_null());
+  EXPECT_EQ(preset.json()["leader"].size(), 3u);
+}
+
+TEST_F(ApiTest, TrajectoryOfANetworkLeaderHasNoPath) {
+  Start();
+  json doc = FigureEight();
+  doc.erase("leader");
+  const json out =
+      Post(port(), "/api/scenarios/trajectory", json{{"scenario", doc}, {"samples", 2}}.dump())
+          .json();
+  EXPECT_EQ(out["leader_mode"], "network");
+  EXPECT_TRUE(out["leader"].is_null());
+  EXPECT_EQ(out["h"].size(), 2u);
+}
+
+TEST_F(ApiTest, TrajectoryRejectsBadWindowsAndScenariosAtTheirField) {
+  Start();
+  const auto error = [&](const json& body) {
+    const HttpResult r = Post(port(), "/api/scenarios/trajectory", body.dump());
+    EXPECT_EQ(r.status, 400) << r.body;
+    return r.json()["error"];
+  };
+  json e = error({{"scenario", FigureEight()}, {"from", 10}, {"to", 5}});
+  EXPECT_EQ(e["path"], "/to");
+  EXPECT_EQ(e["message"], "must not be before from (10), got 5");
+  e = error({{"scenario", FigureEight()}, {"samples", 0}});
+  EXPECT_EQ(e["path"], "/samples");
+  EXPECT_EQ(e["message"], "must be an integer from 1 to 20001, got number 0");
+  e = error({{"scenario", FigureEight()}, {"from", "soon"}});
+  EXPECT_EQ(e["path"], "/from");
+  json bad = FigureEight();
+  bad["leader"]["q"][0] = "10*sin(";
+  e = error({{"scenario", bad}});
+  EXPECT_EQ(e["code"], "invalid_scenario");
+  EXPECT_EQ(e["path"], "/scenario/leader/q/0");
+  EXPECT_EQ(Http(port(), "GET", "/api/scenarios/trajectory").status, 405);
+}
+
+}  // namespace
+}  // namespace guk::apitest

@@ -1,0 +1,71 @@
+// Click a robot in the scene to inspect it: its state (x, y, θ, velocities), its formation
+// error ‖eᵢ‖ and its wheel torques Uᶜᵉ, Uᶜⁱ at the time shown, and its own torque plots. A live
+// run's newest frame carries all of it; a stored run's frame is read from its samples.
+
+import { api } from './api.js';
+import { state, ui } from './view.js';
+
+const el = () => document.getElementById('inspector');
+const fmt = (v) => (v === null || v === undefined || Number.isNaN(v) ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : (+v.toPrecision(5)).toString());
+
+export function initInspector() {
+  ui.scene.onPick = (id) => show(id);
+  el().querySelector('.close').addEventListener('click', () => {
+    ui.scene.selected = null;
+    ui.scene.requestDraw();
+    show(null);
+  });
+  el().querySelector('.plot-robot').addEventListener('click', () => {
+    if (ui.scene.selected !== null) ui.plots.chooseRobots([ui.scene.selected]);
+  });
+}
+
+let seq = 0;
+export async function show(id) {
+  const box = el();
+  box.hidden = id === null;
+  if (id === null) return;
+  const mine = ++seq;
+  const frame = ui.scene.currentFrame();
+  box.querySelector('.title').textContent = id === 0 ? 'robot 0 (leader)' : `robot ${id}`;
+  const body = box.querySelector('.body');
+  let robot = null;
+  if (frame && frame === state.data?.latest && state.data.latestRobots) robot = state.data.latestRobots[id];
+  else if (frame && state.run && state.mode === 'replay') robot = await storedRobot(state.run.id, frame.t, id);
+  if (mine !== seq) return;
+  const pose = frame?.pose;
+  const rows = [
+    ['t', frame ? `${fmt(frame.t)} s` : '–'],
+    ['x, y', robot ? `${fmt(robot.x)}, ${fmt(robot.y)} m` : pose ? `${fmt(pose[3 * id])}, ${fmt(pose[3 * id + 1])} m` : '–'],
+    ['θ', robot ? `${fmt(robot.theta)} rad` : pose ? `${fmt(pose[3 * id + 2])} rad` : '–'],
+    ['ẋ, ẏ', robot ? `${fmt(robot.vx)}, ${fmt(robot.vy)} m/s` : '–'],
+    ['θ̇', robot ? `${fmt(robot.omega)} rad/s` : '–'],
+    ['‖eᵢ‖', id === 0 ? '0 (leader)' : robot ? fmt(robot.e_norm) : frame?.e ? fmt(frame.e[id]) : '–'],
+    ['Uᶜᵉ r, l', robot?.uce ? `${fmt(robot.uce[0])}, ${fmt(robot.uce[1])} N·m` : '–'],
+    ['Uᶜⁱ r, l', robot?.uci ? `${fmt(robot.uci[0])}, ${fmt(robot.uci[1])} N·m` : '–'],
+  ];
+  body.replaceChildren(...rows.flatMap(([k, v]) => {
+    const dt = document.createElement('dt');
+    dt.textContent = k;
+    const dd = document.createElement('dd');
+    dd.textContent = v;
+    return [dt, dd];
+  }));
+  box.dataset.robot = String(id);
+}
+
+// One robot at one stored frame: GET samples from = to = t.
+async function storedRobot(runId, t, id) {
+  try {
+    const samples = await api.samples(runId, { from: t, to: t });
+    const col = Object.fromEntries(samples.columns.map((c, k) => [c, k]));
+    const row = samples.rows.find((r) => r[col.robot] === id);
+    if (!row) return null;
+    return {
+      x: row[col.x], y: row[col.y], theta: row[col.theta], vx: row[col.vx], vy: row[col.vy], omega: row[col.omega],
+      e_norm: row[col.e_norm], uce: [row[col.uce_r], row[col.uce_l]], uci: [row[col.uci_r], row[col.uci_l]],
+    };
+  } catch {
+    return null;
+  }
+}

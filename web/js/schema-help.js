@@ -1,0 +1,201 @@
+// Completion and hover help in the scenario editor from the scenario's JSON Schema, read from
+// one URL (SCHEMA_URL) the first time help is asked for: the server's OpenAPI document holding
+// the scenario schema, or the schema itself. Where the cursor is comes from CodeMirror's JSON
+// syntax tree: the chain of property names and array indices from the root, which is walked
+// through the schema ($ref, allOf/anyOf/oneOf, items, additionalProperties).
+
+import { syntaxTree } from '@codemirror/language';
+import { hoverTooltip } from '@codemirror/view';
+
+export const SCHEMA_URL = '/api/openapi.json';
+
+let loading = null;
+
+// {root, schema}: the document the refs point into and the scenario schema in it; null if
+// there is none (yet): help then offers nothing, editing works as before.
+export function loadSchema() {
+  loading ??= fetch(SCHEMA_URL)
+    .then((r) => (r.ok ? r.json() : null))
+    .then((doc) => (doc ? { root: doc, schema: scenarioSchemaIn(doc) } : null))
+    .then((found) => (found?.schema ? found : null))
+    .catch(() => null);
+  return loading;
+}
+
+// For the tests: forget what was loaded.
+export function resetSchema() { loading = null; }
+
+function scenarioSchemaIn(doc) {
+  const isScenario = (s) => s && typeof s === 'object' && s.properties && s.properties.robots && s.properties.formation;
+  if (isScenario(doc)) return doc;
+  const schemas = doc.components?.schemas || doc.$defs || {};
+  for (const [name, s] of Object.entries(schemas)) if (/scenario/i.test(name) && isScenario(s)) return s;
+  return Object.values(schemas).find(isScenario) || null;
+}
+
+function pointerGet(doc, pointer) {
+  let v = doc;
+  for (const raw of pointer.replace(/^#\/?/, '').split('/').filter(Boolean)) {
+    const key = decodeURIComponent(raw).replace(/~1/g, '/').replace(/~0/g, '~');
+    v = v?.[key];
+  }
+  return v;
+}
+
+// Follows $ref (against the scenario schema first: its own "#/$defs/…", then the document).
+function deref(ctx, schema, depth = 0) {
+  while (schema && schema.$ref && depth++ < 32) {
+    const ref = schema.$ref;
+    const local = ref.startsWith('#') ? pointerGet(ctx.schema, ref) ?? pointerGet(ctx.root, ref) : null;
+    schema = local ? { ...schema, ...local, $ref: local.$ref } : null;
+  }
+  return schema;
+}
+
+// The alternatives a value may take (allOf/anyOf/oneOf flattened), each dereferenced.
+function variants(ctx, schema, depth = 0) {
+  const s = deref(ctx, schema);
+  if (!s || depth > 8) return [];
+  const subs = [...(s.allOf || []), ...(s.anyOf || []), ...(s.oneOf || [])];
+  return [s, ...subs.flatMap((x) => variants(ctx, x, depth + 1))];
+}
+
+function child(ctx, schema, segment) {
+  const out = [];
+  for (const s of variants(ctx, schema)) {
+    if (typeof segment === 'number') {
+      if (Array.isArray(s.prefixItems) && s.prefixItems[segment]) out.push(s.prefixItems[segment]);
+      else if (s.items && typeof s.items === 'object') out.push(s.items);
+    } else if (s.properties && s.properties[segment]) {
+      out.push(s.properties[segment]);
+    } else if (s.additionalProperties && typeof s.additionalProperties === 'object') {
+      out.push(s.additionalProperties);
+    }
+  }
+  return out.length ? { anyOf: out } : null;
+}
+
+export function schemaAt(ctx, path) {
+  let s = ctx.schema;
+  for (const segment of path) {
+    s = child(ctx, s, segment);
+    if (!s) return null;
+  }
+  return s;
+}
+
+// {name: schema} of the properties an object at this schema may have.
+function propertiesOf(ctx, schema) {
+  const props = {};
+  for (const s of variants(ctx, schema)) for (const [k, v] of Object.entries(s.properties || {})) props[k] ??= v;
+  return props;
+}
+
+function describe(ctx, schema) {
+  const vs = variants(ctx, schema);
+  const text = vs.map((s) => s.description).find(Boolean) || '';
+  const types = [...new Set(vs.flatMap((s) => (s.type ? [].concat(s.type) : s.const !== undefined ? ['const'] : [])))];
+  const def = vs.map((s) => s.default).find((d) => d !== undefined);
+  const enums = vs.flatMap((s) => s.enum || (s.const !== undefined ? [s.const] : []));
+  return { text, types, def, enums };
+}
+
+// The JSON path of the node at the syntax-tree position: property names and array indices.
+function pathOf(state, node) {
+  const path = [];
+  for (let n = node; n; n = n.parent) {
+    const parent = n.parent;
+    if (!parent) break;
+    if (parent.name === 'Property' && n.name !== 'PropertyName') {
+      const key = parent.getChild('PropertyName');
+      if (key) path.unshift(readKey(state, key));
+    } else if (parent.name === 'Array') {
+      let index = 0;
+      for (let c = parent.firstChild; c && c.from < n.from; c = c.nextSibling) if (!['[', ']', ','].includes(c.name) && !c.type.isError) index++;
+      path.unshift(index);
+    }
+  }
+  return path;
+}
+
+function readKey(state, node) {
+  const raw = state.sliceDoc(node.from, node.to);
+  try {
+    return JSON.parse(raw);
+  } catch {
+    return raw.replace(/^"|"$/g, '');
+  }
+}
+
+// Completion of property names inside an object (with what each is), and of the values an
+// enum or const allows.
+export async function schemaCompletion(context) {
+  const { state, pos } = context;
+  const tree = syntaxTree(state);
+  const node = tree.resolveInner(pos, -1);
+  const word = context.matchBefore(/"?[\w$]*/);
+  let object = null;
+  if (node.name === 'PropertyName') object = node.parent?.parent;
+  else if (node.name === 'Object') object = node;
+  else if (node.type.isError || node.name === '⚠') object = node.parent?.name === 'Object' ? node.parent : node.parent?.parent?.name === 'Object' ? node.parent.parent : null;
+  const valueNode = !object && ['String', 'Number', 'True', 'False', 'Null'].includes(node.name) ? node : null;
+  if (!object && !valueNode) return null;
+  if (!context.explicit && (!word || word.from === word.to)) return null;
+  const ctx = await loadSchema();
+  if (!ctx) return null;
+  const from = word ? word.from : pos;
+  if (valueNode) {
+    const { enums } = describe(ctx, schemaAt(ctx, pathOf(state, valueNode)) || {});
+    if (!enums.length) return null;
+    return { from: valueNode.from, to: valueNode.to, options: enums.map((v) => ({ label: JSON.stringify(v), type: 'enum' })) };
+  }
+  const path = pathOf(state, object);
+  const schema = schemaAt(ctx, path);
+  if (!schema) return null;
+  const present = new Set();
+  for (let c = object.firstChild; c; c = c.nextSibling) {
+    const key = c.name === 'Property' ? c.getChild('PropertyName') : null;
+    if (key && !(pos >= key.from && pos <= key.to)) present.add(readKey(state, key));
+  }
+  const closing = state.sliceDoc(pos, pos + 1) === '"' ? 1 : 0; // a quote the editor closed
+  const options = Object.entries(propertiesOf(ctx, schema)).filter(([k]) => !present.has(k)).map(([k, s]) => {
+    const d = describe(ctx, s);
+    return {
+      label: k,
+      type: 'property',
+      detail: d.types.join(' | '),
+      info: d.text + (d.def !== undefined ? ` (default ${JSON.stringify(d.def)})` : ''),
+      apply: (view, completion, start, end) => {
+        view.dispatch({ changes: { from: start, to: end + closing, insert: `"${k}": ` }, selection: { anchor: start + k.length + 4 } });
+      },
+    };
+  });
+  return { from, to: pos, options, validFor: /^"?[\w$]*$/ };
+}
+
+// Hover over a property name: what the schema says about it.
+export const schemaHover = hoverTooltip(async (view, pos) => {
+  const node = syntaxTree(view.state).resolveInner(pos, 1);
+  if (node.name !== 'PropertyName') return null;
+  const ctx = await loadSchema();
+  if (!ctx) return null;
+  const path = [...pathOf(view.state, node.parent.parent), readKey(view.state, node)];
+  const schema = schemaAt(ctx, path);
+  if (!schema) return null;
+  const d = describe(ctx, schema);
+  return {
+    pos: node.from,
+    end: node.to,
+    above: true,
+    create: () => {
+      const dom = document.createElement('div');
+      dom.className = 'schema-hover';
+      const head = document.createElement('b');
+      head.textContent = `${path.join('/')}${d.types.length ? ` : ${d.types.join(' | ')}` : ''}`;
+      const text = document.createElement('div');
+      text.textContent = d.text + (d.def !== undefined ? ` Default: ${JSON.stringify(d.def)}.` : '') + (d.enums.length ? ` One of: ${d.enums.map((v) => JSON.stringify(v)).join(', ')}.` : '');
+      dom.append(head, text);
+      return { dom };
+    },
+  };
+});
