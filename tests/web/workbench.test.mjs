@@ -85,6 +85,9 @@ test('editor: CodeMirror with JSON mode, line wrap, errors underlined, completio
   const bad = JSON.parse(await editorText(page));
   bad.sim.t_end = -5;
   await setEditorText(page, JSON.stringify(bad, null, 2));
+  // The error's line is far down: a click on the listed error brings it into view.
+  await page.waitForSelector('.validation-error', { timeout: 10_000 });
+  await page.click('.validation-error');
   await page.waitForSelector('.cm-lintRange-error', { timeout: 10_000 });
   assert.match(await page.$$eval('.cm-lintRange-error', (d) => d.map((x) => x.textContent).join('')), /"t_end": -5/);
   await screenshot(page, 'editor-error-underlined');
@@ -310,8 +313,7 @@ test('smooth trails: frames the stream skipped at high speed are filled from the
   const streamed = await page.evaluate(() => window.guk.framesReceived);
   assert.ok(streamed < got.latest / 0.1 / 3, `the stream skipped frames: ${streamed} for ${got.latest} s`);
   await screenshot(page, 'trails-filled');
-  await page.click('#stop');
-  await until(() => page.evaluate(() => window.guk.state.mode === 'replay'), 'the end');
+  await until(() => page.evaluate(() => window.guk.state.mode === 'replay'), 'the end (470 s at 100×)', 30_000);
   assert.ok(id > 0);
   assert.deepEqual(consoleErrors, []);
   await context.close();

@@ -134,16 +134,21 @@ export async function schemaCompletion(context) {
   const tree = syntaxTree(state);
   const node = tree.resolveInner(pos, -1);
   const word = context.matchBefore(/"?[\w$]*/);
+  // A key is being typed when the text before the word ends in '{' or ',' (a half-typed key
+  // has no ':' yet, so the parser sees an error node there, not a PropertyName).
+  const start = word ? word.from : pos;
+  const keyPosition = /[{,]$/.test(state.sliceDoc(Math.max(0, start - 400), start).replace(/\s+$/, ''));
   let object = null;
-  if (node.name === 'PropertyName') object = node.parent?.parent;
-  else if (node.name === 'Object') object = node;
-  else if (node.type.isError || node.name === '⚠') object = node.parent?.name === 'Object' ? node.parent : node.parent?.parent?.name === 'Object' ? node.parent.parent : null;
-  const valueNode = !object && ['String', 'Number', 'True', 'False', 'Null'].includes(node.name) ? node : null;
+  if (keyPosition) for (let n = node; n; n = n.parent) if (n.name === 'Object') { object = n; break; }
+  const valueNode = !keyPosition && ['String', 'Number', 'True', 'False', 'Null'].includes(node.name) ? node : null;
   if (!object && !valueNode) return null;
   if (!context.explicit && (!word || word.from === word.to)) return null;
   const ctx = await loadSchema();
   if (!ctx) return null;
-  const from = word ? word.from : pos;
+  // Options are matched against what follows the opening quote; applying one replaces the
+  // quote too (and a closing quote the editor added) with the full "key": .
+  const quoted = Boolean(word && state.sliceDoc(word.from, word.from + 1) === '"');
+  const from = word ? word.from + (quoted ? 1 : 0) : pos;
   if (valueNode) {
     const { enums } = describe(ctx, schemaAt(ctx, pathOf(state, valueNode)) || {});
     if (!enums.length) return null;
@@ -166,11 +171,12 @@ export async function schemaCompletion(context) {
       detail: d.types.join(' | '),
       info: d.text + (d.def !== undefined ? ` (default ${JSON.stringify(d.def)})` : ''),
       apply: (view, completion, start, end) => {
-        view.dispatch({ changes: { from: start, to: end + closing, insert: `"${k}": ` }, selection: { anchor: start + k.length + 4 } });
+        const at = start - (quoted ? 1 : 0);
+        view.dispatch({ changes: { from: at, to: end + closing, insert: `"${k}": ` }, selection: { anchor: at + k.length + 4 } });
       },
     };
   });
-  return { from, to: pos, options, validFor: /^"?[\w$]*$/ };
+  return { from, to: pos, options, validFor: /^[\w$]*$/ };
 }
 
 // Hover over a property name: what the schema says about it.
