@@ -6,6 +6,7 @@
 
 import { syntaxTree } from '@codemirror/language';
 import { hoverTooltip } from '@codemirror/view';
+import { withToken } from './api.js';
 
 export const SCHEMA_URL = '/api/openapi.json';
 
@@ -14,7 +15,7 @@ let loading = null;
 // {root, schema}: the document the refs point into and the scenario schema in it; null if
 // there is none (yet): help then offers nothing, editing works as before.
 export function loadSchema() {
-  loading ??= fetch(SCHEMA_URL)
+  loading ??= fetch(withToken(SCHEMA_URL))
     .then((r) => (r.ok ? r.json() : null))
     .then((doc) => (doc ? { root: doc, schema: scenarioSchemaIn(doc) } : null))
     .then((found) => (found?.schema ? found : null))
