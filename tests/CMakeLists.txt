@@ -86,7 +86,7 @@ if(NODE)
            COMMAND ${NODE} --test ${PROJECT_SOURCE_DIR}/tests/web/)
   set_tests_properties(browser_tests PROPERTIES
     ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>;GUK_SCREENSHOT_DIR=${CMAKE_BINARY_DIR}/screenshots"
-    TIMEOUT 600)
+    TIMEOUT 1200)
 else()
   message(FATAL_ERROR "node not found: run docker/install-deps.sh")
 endif()

@@ -10,7 +10,7 @@ import { RunPlots } from './run-plots.js';
 import { ScenarioPanel } from './scenario-panel.js';
 import { Controls } from './controls.js';
 import { History, isActive } from './history.js';
-import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep } from './view.js';
+import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep, renderLegend } from './view.js';
 import { watchLive, send, markSet } from './live.js';
 import { openRun, scrubTo, toggleReplay, stepReplay } from './replay.js';
 import { initRegionControl } from './region-control.js';
@@ -228,6 +228,7 @@ document.getElementById('show-graph').addEventListener('change', (e) => {
 document.getElementById('color-mode').addEventListener('change', (e) => {
   scene.colorMode = e.target.value;
   scene.requestDraw();
+  renderLegend(state.run?.scenario || state.scenario);
 });
 const sceneName = () => `guk-scene${state.run ? `-run${state.run.id}` : ''}`;
 document.getElementById('scene-png').addEventListener('click', async () => download(await scenePng(scene), `${sceneName()}.png`));

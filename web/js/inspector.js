@@ -4,6 +4,24 @@
 
 import { api } from './api.js';
 import { state, ui } from './view.js';
+import { TimePlot, subscript } from './plots.js';
+import { robotColor } from './scene.js';
+
+let errorPlot = null;
+
+// ‖eᵢ‖(t) of the inspected robot over the frames on screen (each keeps every robot's error).
+function plotError(id) {
+  const host = el().querySelector('.inspector-plot');
+  const data = state.data;
+  host.hidden = id === 0 || !data?.frames.length;
+  if (host.hidden) return;
+  const series = [{ label: `‖e${subscript(id)}‖`, stroke: robotColor(id), width: 1.4 }];
+  if (!errorPlot) errorPlot = new TimePlot(host, { series, yLabel: '‖eᵢ‖', title: `Formation error of robot ${id}` });
+  else errorPlot.setSeries(series);
+  errorPlot.title = `Formation error of robot ${id}`;
+  errorPlot.setData([data.frames.map((f) => f.t), data.frames.map((f) => f.e?.[id] ?? null)]);
+  errorPlot.setMarker(ui.scene.currentFrame()?.t ?? null);
+}
 
 const el = () => document.getElementById('inspector');
 const fmt = (v) => (v === null || v === undefined || Number.isNaN(v) ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : (+v.toPrecision(5)).toString());
@@ -39,7 +57,7 @@ export async function show(id) {
     ['x, y', robot ? `${fmt(robot.x)}, ${fmt(robot.y)} m` : pose ? `${fmt(pose[3 * id])}, ${fmt(pose[3 * id + 1])} m` : '–'],
     ['θ', robot ? `${fmt(robot.theta)} rad` : pose ? `${fmt(pose[3 * id + 2])} rad` : '–'],
     ['ẋ, ẏ', robot ? `${fmt(robot.vx)}, ${fmt(robot.vy)} m/s` : '–'],
-    ['θ̇', robot ? `${fmt(robot.omega)} rad/s` : '–'],
+    ['ω = θ̇', robot ? `${fmt(robot.omega)} rad/s` : '–'],
     ['‖eᵢ‖', id === 0 ? '0 (leader)' : robot ? fmt(robot.e_norm) : frame?.e ? fmt(frame.e[id]) : '–'],
     ['Uᶜᵉ r, l', robot?.uce ? `${fmt(robot.uce[0])}, ${fmt(robot.uce[1])} N·m` : '–'],
     ['Uᶜⁱ r, l', robot?.uci ? `${fmt(robot.uci[0])}, ${fmt(robot.uci[1])} N·m` : '–'],
@@ -52,6 +70,7 @@ export async function show(id) {
     return [dt, dd];
   }));
   box.dataset.robot = String(id);
+  plotError(id);
 }
 
 // One robot at one stored frame: GET samples from = to = t.

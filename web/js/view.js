@@ -51,8 +51,9 @@ export function renderLegend(scenario) {
   const n1 = robotCount(scenario);
   const legend = document.getElementById('scene-legend');
   const items = [`<span><i style="border-color:${LEADER_COLOR}"></i>leader (L)</span>`];
-  if (n1 <= 10) for (let i = 1; i < n1; i++) items.push(`<span><i style="border-color:${robotColor(i, n1)}"></i>${i}</span>`);
-  else items.push(`<span><i style="border-color:${robotColor(1, n1)}"></i>${n1 - 1} followers</span>`);
+  if (ui.scene?.colorMode === 'error') items.push(`<span>followers coloured by ‖eᵢ‖ (scale in the scene)</span>`);
+  else if (n1 <= 10) for (let i = 1; i < n1; i++) items.push(`<span><i style="border-color:${robotColor(i, n1)}"></i>${i}</span>`);
+  else items.push(`<span>${[1, 2, 3, 4, 5, 6].map((i) => `<i style="border-color:${robotColor(i)}"></i>`).join('')}${n1 - 1} followers, colour by id (24 colours)</span>`);
   if (hasLeaderPath(scenario)) items.push('<span><i style="border-color:rgba(214,39,40,.35);border-top-width:3px"></i>leader reference q₀ʳ(t)</span>');
   if (scenario?.region) {
     items.push('<span><i style="border-color:#344054"></i>inner boundary</span>');
