@@ -57,7 +57,7 @@ export async function show(id) {
     ['x, y', robot ? `${fmt(robot.x)}, ${fmt(robot.y)} m` : pose ? `${fmt(pose[3 * id])}, ${fmt(pose[3 * id + 1])} m` : '–'],
     ['θ', robot ? `${fmt(robot.theta)} rad` : pose ? `${fmt(pose[3 * id + 2])} rad` : '–'],
     ['ẋ, ẏ', robot ? `${fmt(robot.vx)}, ${fmt(robot.vy)} m/s` : '–'],
-    ['ω = θ̇', robot ? `${fmt(robot.omega)} rad/s` : '–'],
+    ['ω', robot ? `${fmt(robot.omega)} rad/s` : '–'],
     ['‖eᵢ‖', id === 0 ? '0 (leader)' : robot ? fmt(robot.e_norm) : frame?.e ? fmt(frame.e[id]) : '–'],
     ['Uᶜᵉ r, l', robot?.uce ? `${fmt(robot.uce[0])}, ${fmt(robot.uce[1])} N·m` : '–'],
     ['Uᶜⁱ r, l', robot?.uci ? `${fmt(robot.uci[0])}, ${fmt(robot.uci[1])} N·m` : '–'],

@@ -65,7 +65,7 @@ export function renderLegend(scenario) {
 }
 
 export function updateHud(frame, scenario = state.run?.scenario || state.scenario) {
-  const idle = state.run ? 'waiting for the first frame…' : 'ready: press ▶ Run live, or open a run from the History';
+  const idle = state.run ? 'waiting for the first frame…' : 'ready: ▶ Run live, or open a run (History)';
   document.getElementById('hud-time').textContent = frame ? `t = ${frame.t.toFixed(2)} s` : idle;
   const badge = document.getElementById('hud-region');
   const region = scenario?.region;
