@@ -5,6 +5,7 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import fs from 'node:fs';
 import { withServerAndBrowser, openPage, screenshot, until, api, loadPreset, editorText, setEditorText } from './harness.mjs';
 
 const env = withServerAndBrowser();
@@ -52,6 +53,10 @@ test('bug 1: log ticks below 1e-3 read as their value, not 0 (error plot and Com
   await page.evaluate(() => window.guk.history.comparePlot.plot.setScale('x', { min: 0, max: 470 }));
   assertLogTicks(await ticks(page, 'compare'), 'compare');
   await screenshot(page, 'bug1-log-ticks');
+  // The comparison exports too, its columns named after the runs.
+  const [file] = await Promise.all([page.waitForEvent('download'), page.click('.compare-head .plot-export button[data-format=csv]')]);
+  const csv = fs.readFileSync(await file.path(), 'utf8').split('\n');
+  assert.equal(csv[0], `t,#${id} α=4 β=0.5`);
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });

@@ -60,6 +60,9 @@ export class History {
       const visible = document.getElementById('tab-history').classList.contains('active');
       if (visible && this.runs.some((r) => isActive(r.status))) this.refresh();
     }, 3000);
+    for (const button of document.querySelectorAll('.compare-head .plot-export button')) {
+      button.addEventListener('click', () => this.comparePlot?.export(button.dataset.format, 'guk-compare'));
+    }
     document.getElementById('compare-log').addEventListener('change', (e) => {
       if (this.comparePlot) { this.comparePlot.setLog(e.target.checked); this.comparePlot.setData(this.compareData); }
     });
@@ -247,7 +250,7 @@ export class History {
     const log = document.getElementById('compare-log').checked;
     if (!this.comparePlot) {
       container.replaceChildren();
-      this.comparePlot = new TimePlot(container, { series, yLabel: '‖e‖ = Σ‖eᵢ‖', log });
+      this.comparePlot = new TimePlot(container, { series, yLabel: '‖e‖ = Σ‖eᵢ‖', log, title: 'Compare: total error ‖e‖(t) = Σ‖eᵢ‖' });
     } else {
       this.comparePlot.setSeries(series);
     }

@@ -73,7 +73,8 @@ export class TimePlot {
         {
           label: this.yLabel, labelSize: 16, size: 58, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"',
           // uPlot writes log ticks with a fixed number of decimals, so 1e-4 read "0".
-          ...(this.log ? { values: (u, splits) => splits.map(tickLabel), filter: logTickFilter } : {}),
+          // Grid and ticks at the labelled decades only: nine lines a decade made a grey band.
+          ...(this.log ? { values: (u, splits) => splits.map(tickLabel), filter: logTickFilter, grid: { filter: logTickFilter }, ticks: { filter: logTickFilter } } : {}),
         },
       ],
       series: [{ label: 't', value: (u, v) => (v === null || v === undefined ? '–' : v.toFixed(1)) }, ...this.seriesSpec.map((s) => ({

@@ -30,7 +30,7 @@ export class RunPlots {
     });
     this.robotSelect.addEventListener('change', () => this.chooseRobots());
     this.moreInput.addEventListener('change', () => this.chooseRobots());
-    for (const button of document.querySelectorAll('.plot-export button')) {
+    for (const button of document.querySelectorAll('.plots .plot-export button')) {
       button.addEventListener('click', () => {
         const plot = this.all[button.closest('.plot-export').dataset.plot];
         plot.export(button.dataset.format, `guk-${button.closest('.plot-export').dataset.plot}${this.runTag()}`);
