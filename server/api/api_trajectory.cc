@@ -5,7 +5,8 @@
 //
 // Body: {"scenario" | "preset" | "scenario_id", "from"?: 0, "to"?: t_end, "samples"?: 1001,
 //        "formation"?: true}. Answer: {"t": [...], "leader": [[x, y, θ], ...] or null (network
-// mode: the leader follows no path), "h": [[x₁, y₁, θ₁, x₂, …], ...] per sample or null}.
+// mode: the leader follows no path), "h": [[x₁, y₁, θ₁, x₂, …], ...] per sample or null,
+// "edges": [[j, i], ...] (i hears j; leader links from 0) as the generators expanded them}.
 
 #include <cmath>
 #include <string>
@@ -111,7 +112,12 @@ ApiResponse ScenarioTrajectory(const Call& call) {
       offsets.push_back(std::move(row));
     }
   }
+  // The graph as the engine expanded it (generators included): the page draws it as arrows.
+  json edges = json::array();
+  for (const Edge& e : scenario.edges) edges.push_back({e.from, e.to});
+  for (const LeaderLink& l : scenario.leader_links) edges.push_back({0, l.to});
   return Json(200, {{"t", std::move(times)},
+                    {"edges", std::move(edges)},
                     {"leader", std::move(leader)},
                     {"h", std::move(offsets)},
                     {"followers", followers},

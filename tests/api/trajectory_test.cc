@@ -36,6 +36,7 @@ TEST_F(ApiTest, TrajectoryEvaluatesTheLeaderPathAndOffsetsExactly) {
   EXPECT_EQ(out["t"], json::array({50.0, 75.0, 100.0, 125.0, 150.0}));
   EXPECT_EQ(out["leader_mode"], "reference");
   EXPECT_EQ(out["followers"], 2);
+  EXPECT_EQ(out["edges"], json::parse("[[1, 2], [0, 1]]")) << "edges, then the leader's links";
   ASSERT_EQ(out["leader"].size(), 5u);
   ASSERT_EQ(out["h"].size(), 5u);
   const double pi = std::numbers::pi;

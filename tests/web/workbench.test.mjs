@@ -153,6 +153,11 @@ test('quick edit writes gains, t_end, the region and a follower generator into t
   assert.deepEqual(now.formation.h, { generator: { kind: 'circle', radius: 3, angular_velocity: 0 } });
   assert.equal(now.topology.generator.kind, 'ring');
   await until(async () => /✓ scenario is valid/.test(await page.textContent('#validation')), 'a valid 12-follower scenario');
+  // The generated ring has no edge list in the text: the arrows come from the engine's expansion.
+  await page.check('#show-graph');
+  const edges = await until(() => page.evaluate(() => (window.guk.scene.edges.length === 13 ? window.guk.scene.edges : null)), 'the ring\'s 12 edges and the leader link');
+  const has = (e) => edges.some(([a, b]) => a === e[0] && b === e[1]);
+  assert.ok(has([0, 1]) && has([1, 2]) && has([12, 1]), `the leader link, 2 hears 1, 1 hears 12: ${JSON.stringify(edges)}`);
   await screenshot(page, 'quick-form');
   assert.deepEqual(consoleErrors, []);
   await context.close();

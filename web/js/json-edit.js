@@ -4,6 +4,15 @@
 
 import { scanPointers } from './json-pointer.js';
 
+// One line with a space after ',' and ':', as the editor's presets read ({"x": 0, "y": 1}).
+export function inlineJson(value) {
+  if (Array.isArray(value)) return `[${value.map(inlineJson).join(', ')}]`;
+  if (value !== null && typeof value === 'object') {
+    return `{${Object.entries(value).map(([k, v]) => `${JSON.stringify(k)}: ${inlineJson(v)}`).join(', ')}}`;
+  }
+  return JSON.stringify(value);
+}
+
 function unescapeToken(token) {
   return token.replace(/~1/g, '/').replace(/~0/g, '~');
 }
@@ -12,7 +21,7 @@ function unescapeToken(token) {
 export function setAt(text, pointer, value) {
   const ranges = scanPointers(text).ranges;
   const r = ranges.get(pointer);
-  if (r) return text.slice(0, r.start) + JSON.stringify(value) + text.slice(r.end);
+  if (r) return text.slice(0, r.start) + inlineJson(value) + text.slice(r.end);
   if (!pointer) return null;
   const cut = pointer.lastIndexOf('/');
   const parentPointer = pointer.slice(0, cut);
@@ -23,7 +32,7 @@ export function setAt(text, pointer, value) {
   let close = parent.end - 1; // the object's '}'
   let last = close - 1;
   while (last > parent.start && /\s/.test(text[last])) last--;
-  const member = `${JSON.stringify(key)}: ${JSON.stringify(value)}`;
+  const member = `${JSON.stringify(key)}: ${inlineJson(value)}`;
   if (text[last] === '{') return `${text.slice(0, last + 1)}${member}${text.slice(close)}`;
   // After the last member, on its own line when the object is laid out over several lines.
   const multiline = text.slice(parent.start, close).includes('\n');

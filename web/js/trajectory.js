@@ -37,7 +37,7 @@ export class Trajectory {
   // The plots' time axis changed (zoom): draw the path of just that window, sampled as finely.
   async setWindow(from, to) {
     const scenario = this.scenario;
-    if (!hasLeaderPath(scenario) || !(to >= from)) {
+    if (!(to >= from)) {
       this.scene.setLeaderPath(null);
       return;
     }
@@ -53,7 +53,9 @@ export class Trajectory {
     }
     if (seq !== this.seq || this.window?.[0] !== from || this.window?.[1] !== to) return;
     this.pathScenario = scenario; // whose path the scene draws (the tests wait for it)
-    this.scene.setLeaderPath(answer.leader ? answer.leader.map(([x, y]) => [x, y]) : null);
+    // A generated topology has no edge list in the text: take the engine's expansion.
+    if (Array.isArray(answer.edges) && !Array.isArray(scenario.topology?.edges)) this.scene.edges = answer.edges;
+    this.scene.setLeaderPath(hasLeaderPath(scenario) && answer.leader ? answer.leader.map(([x, y]) => [x, y]) : null);
   }
 
   // [[x, y]] per follower at time t, or null until the chunk holding t has arrived.
