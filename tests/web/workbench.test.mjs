@@ -338,3 +338,28 @@ test('record: the scene\'s animation downloads as a WebM clip', async () => {
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
+
+test('a replay at 1280×720: scene, four plots and the controls fit without page scroll', async () => {
+  const id = await storedRun(loadPreset('paper-fig6'));
+  const { page, context, consoleErrors } = await replayOf(id, { width: 1280, height: 720 });
+  await page.$eval('#scrubber', (s) => { s.value = '600'; s.dispatchEvent(new Event('input')); });
+  const box = await page.evaluate(() => {
+    const r = (el) => el.getBoundingClientRect();
+    return {
+      scroll: [document.documentElement.scrollWidth, document.documentElement.scrollHeight],
+      scene: r(document.getElementById('scene')),
+      plots: [...document.querySelectorAll('.plot')].map((p) => r(p)),
+      tools: r(document.querySelector('.scene-tools')),
+      hud: r(document.getElementById('hud-time')),
+      controls: r(document.getElementById('controls')),
+    };
+  });
+  assert.ok(box.scroll[0] <= 1280 && box.scroll[1] <= 720, `page scrolls: ${box.scroll}`);
+  assert.ok(box.scene.height > 200 && box.scene.width > 600, `scene ${box.scene.width}×${box.scene.height}`);
+  for (const p of box.plots) assert.ok(p.height > 90 && p.bottom <= 720 && p.right <= 1280, `plot ${p.width}×${p.height} at ${p.bottom}`);
+  assert.ok(box.tools.left >= box.hud.right || box.tools.top >= box.hud.bottom, 'the scene tools leave the HUD readable');
+  assert.ok(box.controls.height < 80, `controls in two rows: ${box.controls.height}`);
+  await screenshot(page, 'replay-1280x720');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
