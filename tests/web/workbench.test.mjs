@@ -78,7 +78,12 @@ test('editor: CodeMirror with JSON mode, line wrap, errors underlined, completio
   });
   await page.mouse.move(beta.x, beta.y);
   await page.waitForSelector('.schema-hover', { timeout: 10_000 });
-  assert.match(await page.textContent('.schema-hover'), /stiffness|β/i);
+  // The real schema explains β by its object (gains: "α, β of the Baumgarte vector ζ …"), the
+  // stand-in on its own; both name β, and the real one says it must be > 0.
+  const hover = await page.textContent('.schema-hover');
+  assert.match(hover, /^gains\/beta/);
+  assert.match(hover, /β/);
+  if (source === 'server') assert.match(hover, /Must be > 0/);
   await screenshot(page, 'editor-hover');
 
   // An error from /api/scenarios/validate is underlined at its pointer.

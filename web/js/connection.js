@@ -8,7 +8,10 @@ import { api } from './api.js';
 import { setOffline } from './errors.js';
 
 const EVERY_MS = 2000;
-const TIMEOUT_MS = 2500;
+const TIMEOUT_MS = 4000;
+// A refused connection is certain at once; a slow answer may be a busy server on a loaded
+// machine, so only this many in a row count as unreachable.
+const SLOW_ANSWERS = 2;
 
 export class Connection {
   constructor({ onBack, onLost }) {
@@ -34,13 +37,16 @@ export class Connection {
     if (this.checking) return;
     this.checking = true;
     let health = null;
+    let slow = false;
     try {
       health = await withTimeout(api.health(), TIMEOUT_MS);
-    } catch {
-      health = null;
+    } catch (error) {
+      slow = error.timeout === true;
     }
     this.checking = false;
-    if (health && health.status) this.up(health); else this.down();
+    this.slow = slow ? (this.slow || 0) + 1 : 0;
+    if (health && health.status) this.up(health);
+    else if (!slow || this.slow >= SLOW_ANSWERS) this.down();
     clearTimeout(this.timer);
     this.timer = setTimeout(() => this.check(), EVERY_MS);
   }
@@ -68,6 +74,6 @@ function withTimeout(promise, ms) {
   let timer;
   return Promise.race([
     promise,
-    new Promise((_, reject) => { timer = setTimeout(() => reject(new Error(`no answer within ${ms} ms`)), ms); }),
+    new Promise((_, reject) => { timer = setTimeout(() => reject(Object.assign(new Error(`no answer within ${ms} ms`), { timeout: true })), ms); }),
   ]).finally(() => clearTimeout(timer));
 }

@@ -1,7 +1,7 @@
 // A live run on screen: the stream's hello (with the history of a viewer joining late), frames,
 // status and end, and the commands sent back (over the stream, or REST when it is gone).
 
-import { api } from './api.js';
+import { api, withToken } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunStream } from './stream.js';
 import { startTrailFill } from './trail-fill.js';
@@ -97,7 +97,7 @@ async function loadHistory(id, url) {
   const current = () => seq === historySeq && state.run?.id === id;
   state.pendingFrames = [];
   try {
-    const response = await fetch(url);
+    const response = await fetch(withToken(url)); // a plain fetch: the token goes in the URL
     const body = await response.json();
     if (!response.ok) throw Object.assign(new Error(body?.error?.message || response.statusText), { name: 'ApiError', status: response.status, code: body?.error?.code || 'http_error', path: body?.error?.path || null });
     if (!current()) return;

@@ -6,6 +6,7 @@
 
 import { syntaxTree } from '@codemirror/language';
 import { hoverTooltip } from '@codemirror/view';
+import { withToken } from './api.js';
 
 export const SCHEMA_URL = '/api/openapi.json';
 
@@ -14,7 +15,7 @@ let loading = null;
 // {root, schema}: the document the refs point into and the scenario schema in it; null if
 // there is none (yet): help then offers nothing, editing works as before.
 export function loadSchema() {
-  loading ??= fetch(SCHEMA_URL)
+  loading ??= fetch(withToken(SCHEMA_URL))
     .then((r) => (r.ok ? r.json() : null))
     .then((doc) => (doc ? { root: doc, schema: scenarioSchemaIn(doc) } : null))
     .then((found) => (found?.schema ? found : null))
@@ -97,7 +98,13 @@ function describe(ctx, schema) {
   const types = [...new Set(vs.flatMap((s) => (s.type ? [].concat(s.type) : s.const !== undefined ? ['const'] : [])))];
   const def = vs.map((s) => s.default).find((d) => d !== undefined);
   const enums = vs.flatMap((s) => s.enum || (s.const !== undefined ? [s.const] : []));
-  return { text, types, def, enums };
+  const bounds = [];
+  for (const s of vs) {
+    if (s.exclusiveMinimum !== undefined) bounds.push(`> ${s.exclusiveMinimum}`);
+    if (s.minimum !== undefined) bounds.push(`≥ ${s.minimum}`);
+    if (s.maximum !== undefined) bounds.push(`≤ ${s.maximum}`);
+  }
+  return { text, types, def, enums, bounds: [...new Set(bounds)] };
 }
 
 // The JSON path of the node at the syntax-tree position: property names and array indices.
@@ -189,6 +196,9 @@ export const schemaHover = hoverTooltip(async (view, pos) => {
   const schema = schemaAt(ctx, path);
   if (!schema) return null;
   const d = describe(ctx, schema);
+  // A field the schema describes only by its type (gains/beta: a positive number) is explained
+  // by the object it belongs to.
+  const parent = d.text ? null : describe(ctx, schemaAt(ctx, path.slice(0, -1)) || {});
   return {
     pos: node.from,
     end: node.to,
@@ -199,7 +209,12 @@ export const schemaHover = hoverTooltip(async (view, pos) => {
       const head = document.createElement('b');
       head.textContent = `${path.join('/')}${d.types.length ? ` : ${d.types.join(' | ')}` : ''}`;
       const text = document.createElement('div');
-      text.textContent = d.text + (d.def !== undefined ? ` Default: ${JSON.stringify(d.def)}.` : '') + (d.enums.length ? ` One of: ${d.enums.map((v) => JSON.stringify(v)).join(', ')}.` : '');
+      text.textContent = [
+        d.text || (parent?.text ? `In ${path.slice(0, -1).join('/') || 'the scenario'}: ${parent.text}` : ''),
+        d.bounds.length ? `Must be ${d.bounds.join(' and ')}.` : '',
+        d.def !== undefined ? `Default: ${JSON.stringify(d.def)}.` : '',
+        d.enums.length ? `One of: ${d.enums.map((v) => JSON.stringify(v)).join(', ')}.` : '',
+      ].filter(Boolean).join(' ');
       dom.append(head, text);
       return { dom };
     },
