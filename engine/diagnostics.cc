@@ -5,7 +5,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/formation_extent.h"
 #include "engine/graph.h"
+#include "engine/graph_spectrum.h"
+#include "engine/region_geometry.h"
 
 namespace guk {
 
@@ -44,8 +47,8 @@ void FillGraphFacts(const Graph& graph, std::optional<GainsUsed> gains, Diagnost
   out.unreachable = UnreachableFromLeader(graph);
   out.spanning_tree = out.unreachable.empty();
 
-  const bool dense = graph.nodes <= kMaxSpectrumNodes;
-  const int rank = dense ? RankLaplacianBar(graph) : StructuralRankLaplacianBar(graph);
+  // Exact from the structure for any positive weights, O(n + edges) (graph.h).
+  const int rank = StructuralRankLaplacianBar(graph);
   out.rank_A = 3 * rank;                              // A = L̄ ⊗ I₃
   out.null_space_dim = 3 * graph.nodes - out.rank_A;  // dof − rank A
   if (out.null_space_dim == 0) {
@@ -55,23 +58,26 @@ void FillGraphFacts(const Graph& graph, std::optional<GainsUsed> gains, Diagnost
   }
 
   std::vector<std::complex<double>> followers;
+  const LaplacianBarSpectrum spectrum = SpectrumLaplacianBar(graph);
+  const bool dense = spectrum.computed();
   if (dense) {
-    out.eigenvalues = EigenvaluesLaplacianBar(graph);
+    out.eigenvalues = spectrum.eigenvalues;
     followers.assign(out.eigenvalues.begin() + 1, out.eigenvalues.end());
     out.theorem1.bound = Theorem1Bound(followers);
   } else {
     out.eigenvalues.clear();
     out.theorem1.bound = kNaN;
-    out.warnings.push_back("spectrum not computed: " + std::to_string(graph.nodes) +
-                           " nodes exceed " + std::to_string(kMaxSpectrumNodes) +
-                           " (dense eigenvalues are O(n³)); Theorem 1 and the slowest root are "
+    out.warnings.push_back("spectrum not computed: a strongly connected block of " +
+                           std::to_string(spectrum.largest_block) + " nodes exceeds " +
+                           std::to_string(kMaxSpectrumBlock) +
+                           " (dense eigenvalues are O(s³)); Theorem 1 and the slowest root are "
                            "not checked");
   }
 
   out.slowest_root = {kNaN, kNaN};
   out.theorem1.satisfied = false;
   if (!gains) return;
-  out.theorem1.ratio = gains->alpha * gains->alpha / gains->beta;  // α²/β (eq. 77)
+  out.theorem1.ratio = gains->alpha * gains->alpha / gains->beta;  // α²/β (43)
   if (!dense) return;
   out.theorem1.satisfied = out.theorem1.ratio > out.theorem1.bound;
   out.slowest_root = SlowestRoot(followers, gains->alpha, gains->beta);
@@ -90,7 +96,7 @@ void CheckRegion(const Scenario& scenario, Diagnostics& out) {
   std::vector<int> outside_outer, outside_inner;
   for (int i = 0; i < scenario.nodes(); ++i) {
     const RobotInitial& robot = scenario.robots[i];
-    if (!region.outer.StrictlyContains(robot.x, robot.y)) outside_outer.push_back(i);
+    if (!InsideOuterBox(region.outer, robot.x, robot.y)) outside_outer.push_back(i);
     if (!region.inner.Contains(robot.x, robot.y)) outside_inner.push_back(i);
   }
   out.initial_inside_region = outside_outer.empty();
@@ -160,6 +166,11 @@ Diagnostics Diagnose(const Scenario& scenario) {
                                            " hear it neither directly nor through others"});
   }
   CheckRegion(scenario, out);
+  if (out.valid) {
+    if (std::string fit = FormationFitWarning(scenario); !fit.empty()) {
+      out.warnings.push_back(std::move(fit));
+    }
+  }
   return out;
 }
 

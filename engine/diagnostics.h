@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/graph_spectrum.h"
 #include "engine/scenario.h"
 
 namespace guk {
@@ -35,11 +36,10 @@ struct Diagnostics {
   std::optional<bool> initial_inside_region;  // null without a region
 };
 
-// Graphs with more nodes than this skip the dense spectrum (O(n³) time, O(n²) memory; measured
-// 0.5 s at 500 nodes, 3.7 s at 1000 and 19 s at 2000): the eigenvalues stay empty, Theorem 1's
-// bound and the slowest root are NaN (null in JSON), a warning says so, and the rank comes from
-// StructuralRankLaplacianBar (exact) instead of the dense LU.
-inline constexpr int kMaxSpectrumNodes = 500;
+// The spectrum is computed per strongly connected component (graph_spectrum.h); a scenario
+// with a component above kMaxSpectrumBlock nodes skips it: the eigenvalues stay empty, Theorem
+// 1's bound and the slowest root are NaN (null in JSON) and a warning names the block's size.
+// rank_A is always exact from the structure (StructuralRankLaplacianBar).
 
 // Diagnostics of a parsed document: on parse errors, valid = false with the errors and
 // whatever graph facts could still be computed (see DiagnoseTopology).

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/model.h"
+#include "engine/sim_warnings.h"
 #include "engine/workspace.h"
 
 namespace guk {
@@ -16,7 +17,12 @@ struct Dynamics {
   const Model* model;
   const Controls* controls;
   Workspace* ws;
-  bool region_active = false;  // held from the last control instant
+  // The region's on/off, discrete state held from the last control instant (DESIGN §2
+  // "Switching"): changed only by the owner's sampling at control instants, never here.
+  bool region_active = false;
+  // Where the tan-wrap guard is recorded; nullptr records nothing (a caller that checks
+  // states itself).
+  SimWarnings* warnings = nullptr;
 
   void operator()(const State& x, State& dxdt, double t) const;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "engine/expr_graph.h"
 #include "engine/expr_message.h"
 #include "engine/expr_parser.h"
 #include "engine/expr_program.h"
@@ -65,6 +66,10 @@ struct ExpressionSet::Impl {
   std::vector<int> let_order;       // every let after the lets it refers to
   std::vector<expr::Program> expressions;
   int max_stack = 1;  // over all programs
+  // What Evaluate runs: every let and expression merged into one graph (expr_graph.h).
+  expr::ExpressionGraph graph;
+  std::vector<expr::ExpressionGraph::Operand> let_operands;         // per let
+  std::vector<expr::ExpressionGraph::Operand> expression_operands;  // per expression
 };
 
 namespace {
@@ -142,6 +147,10 @@ ExpressionSet::ExpressionSet(std::vector<NamedValue> params, std::vector<NamedSo
     impl_->max_stack = std::max(impl_->max_stack, let.program.max_stack);
     impl_->lets.push_back(std::move(let.program));
   }
+  impl_->let_operands.assign(impl_->lets.size(), 0);
+  for (const int let : impl_->let_order) {
+    impl_->let_operands[let] = impl_->graph.Add(impl_->lets[let], impl_->let_operands);
+  }
 }
 
 ExpressionSet::~ExpressionSet() = default;
@@ -151,6 +160,7 @@ ExpressionSet& ExpressionSet::operator=(ExpressionSet&&) noexcept = default;
 int ExpressionSet::Add(std::string_view source, const std::string& path) {
   expr::CompiledExpression compiled = expr::Compile(source, path, impl_->scope, impl_->limits);
   impl_->max_stack = std::max(impl_->max_stack, compiled.program.max_stack);
+  impl_->expression_operands.push_back(impl_->graph.Add(compiled.program, impl_->let_operands));
   impl_->expressions.push_back(std::move(compiled.program));
   return static_cast<int>(impl_->expressions.size()) - 1;
 }
@@ -158,18 +168,22 @@ int ExpressionSet::Add(std::string_view source, const std::string& path) {
 int ExpressionSet::size() const { return impl_ ? static_cast<int>(impl_->expressions.size()) : 0; }
 
 void ExpressionSet::PrepareScratch(Scratch& scratch) const {
-  const auto stack_size = static_cast<std::size_t>(impl_->max_stack);
+  // `lets` holds the value of every node of the graph (the lets among them).
+  const auto stack_size =
+      static_cast<std::size_t>(std::max(impl_->max_stack, impl_->graph.max_stack()));
+  const auto nodes = static_cast<std::size_t>(impl_->graph.node_count());
   if (scratch.stack.size() < stack_size) scratch.stack.resize(stack_size);
-  if (scratch.lets.size() < impl_->lets.size()) scratch.lets.resize(impl_->lets.size());
+  if (scratch.lets.size() < nodes) scratch.lets.resize(nodes);
 }
 
 void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {
   PrepareScratch(scratch);  // allocates on first use only
-  Jet* const lets = scratch.lets.data();
-  Jet* const stack = scratch.stack.data();
-  for (const int let : impl_->let_order) lets[let] = expr::Run(impl_->lets[let], t, lets, stack);
-  const std::size_t count = impl_->expressions.size();
-  for (std::size_t i = 0; i < count; ++i) out[i] = expr::Run(impl_->expressions[i], t, lets, stack);
+  Jet* const values = scratch.lets.data();
+  impl_->graph.Evaluate(t, values, scratch.stack.data());
+  const std::size_t count = impl_->expression_operands.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    out[i] = impl_->graph.Value(impl_->expression_operands[i], values);
+  }
 }
 
 Jet EvaluateExpression(std::string_view source, double t) {

@@ -29,6 +29,8 @@ constexpr std::array<FunctionInfo, 17> kFunctions = {{
     {"pow", OpCode::kPow, 2, 2},
 }};
 
+}  // namespace
+
 Jet ApplyUnary(OpCode op, const Jet& u) {
   switch (op) {
     case OpCode::kNegate:
@@ -104,8 +106,6 @@ Jet ApplyBinary(OpCode op, const Jet& a, const Jet& b) {
       return a;  // unreachable: Run only passes binary opcodes
   }
 }
-
-}  // namespace
 
 Jet Run(const Program& program, double t, const Jet* lets, Jet* stack) {
   const Instruction* const code = program.code.data();

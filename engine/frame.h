@@ -2,6 +2,7 @@
 
 // One output frame: the state at t = k·dt_out with the derived values of DESIGN §5.
 
+#include <limits>
 #include <vector>
 
 namespace guk {
@@ -9,7 +10,7 @@ namespace guk {
 struct RobotSample {
   double x = 0, y = 0, theta = 0;  // θ unwrapped
   double vx = 0, vy = 0, omega = 0;
-  double ex = 0, ey = 0, etheta = 0;  // eᵢ of eq. 21 (zero for the leader)
+  double ex = 0, ey = 0, etheta = 0;  // eᵢ of (34) (zero for the leader)
   double e_norm = 0;                  // ‖eᵢ‖
   double uce_r = 0, uce_l = 0;        // Uᶜᵉ: the equality tasks (levels 1 and 3)
   double uci_r = 0, uci_l = 0;        // Uᶜⁱ: the region (level 2)
@@ -22,6 +23,9 @@ struct Frame {
   std::vector<RobotSample> robots;
   double e_norm_total = 0;        // ‖e‖ = Σᵢ‖eᵢ‖
   double unrealizable_force = 0;  // ‖(I − PP⁺)Fᶜ‖ over all robots (wheels actuation)
+  // The closest pair of robots in the plane at this frame (∞ and -1 with a single robot).
+  double min_robot_distance = std::numeric_limits<double>::infinity();
+  int closest_first = -1, closest_second = -1;  // its robot ids, first < second
 };
 
 }  // namespace guk

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/graph_components.h"
+
 namespace guk {
 
 namespace {
@@ -37,11 +39,6 @@ void MergeRow(std::vector<GraphEntry>& row) {
     }
   }
   row.resize(out);
-}
-
-// The n × n block L + B̄ of L̄ (eq. 34), the followers' rows and columns.
-Eigen::MatrixXd FollowerBlock(const Graph& graph) {
-  return LaplacianBar(graph).bottomRightCorner(graph.nodes - 1, graph.nodes - 1);
 }
 
 }  // namespace
@@ -82,7 +79,7 @@ Graph BuildGraph(int nodes, const std::vector<Edge>& edges,
       graph.degree[i] += entry.weight;  // l̄_ii = Σ_j a_ij + b_i0
       graph.eta[entry.node] -= entry.weight;
     }
-    graph.eta[i] += graph.degree[i];  // η_j = Σ_i l̄_ij (eq. 40)
+    graph.eta[i] += graph.degree[i];  // η_j = Σ_i l̄_ij (29)
   }
   return graph;
 }
@@ -145,29 +142,13 @@ std::vector<int> UnreachableFromLeader(const Graph& graph) {
   return unreachable;
 }
 
-std::vector<std::complex<double>> EigenvaluesLaplacianBar(const Graph& graph) {
-  std::vector<std::complex<double>> eigenvalues{{0.0, 0.0}};
-  if (graph.nodes <= 1) return eigenvalues;
-  Eigen::EigenSolver<Eigen::MatrixXd> solver(FollowerBlock(graph), /*computeEigenvectors=*/false);
-  if (solver.info() != Eigen::Success) {
-    throw std::runtime_error("EigenvaluesLaplacianBar: the eigenvalue iteration did not converge");
-  }
-  const Eigen::VectorXcd& values = solver.eigenvalues();
-  eigenvalues.insert(eigenvalues.end(), values.data(), values.data() + values.size());
-  std::sort(eigenvalues.begin() + 1, eigenvalues.end(),
-            [](const std::complex<double>& a, const std::complex<double>& b) {
-              return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();
-            });
-  return eigenvalues;
-}
-
 double Theorem1Bound(const std::vector<std::complex<double>>& follower_eigenvalues) {
   double bound = 0.0;
   for (const std::complex<double>& lambda : follower_eigenvalues) {
     const double p = lambda.real() + 1.0;
     const double q2 = lambda.imag() * lambda.imag();
     // Routh–Hurwitz for s² + a s + b with a = α(p + iq), b = β(p + iq): Re a > 0 and
-    // Re a (Re a Re b + Im a Im b) > (Im b)², i.e. α²β p (p² + q²) > β² q² (eq. 77).
+    // Re a (Re a Re b + Im a Im b) > (Im b)², i.e. α²β p (p² + q²) > β² q² (43).
     if (p <= 0.0) return std::numeric_limits<double>::infinity();
     if (q2 == 0.0) continue;
     bound = std::max(bound, q2 / (p * q2 + p * p * p));
@@ -206,57 +187,19 @@ int RankLaplacianBar(const Graph& graph) {
 }
 
 int StructuralRankLaplacianBar(const Graph& graph) {
-  // Tarjan's strongly connected components along i → j for every j that i hears, without
-  // recursion (a chain of 10⁵ robots would overflow the stack).
-  const int n = graph.nodes;
-  std::vector<int> index(n, -1), low(n, 0), component(n, -1), stack;
-  std::vector<char> on_stack(n, 0);
-  std::vector<std::pair<int, std::size_t>> call;  // (node, next in-edge to look at)
-  int next_index = 0, components = 0;
-  for (int root = 0; root < n; ++root) {
-    if (index[root] >= 0) continue;
-    call.push_back({root, 0});
-    while (!call.empty()) {
-      auto& [v, k] = call.back();
-      if (k == 0 && index[v] < 0) {
-        index[v] = low[v] = next_index++;
-        stack.push_back(v);
-        on_stack[v] = 1;
-      }
-      if (k < graph.in_edges[v].size()) {
-        const int w = graph.in_edges[v][k++].node;
-        if (index[w] < 0) {
-          call.push_back({w, 0});
-        } else if (on_stack[w]) {
-          low[v] = std::min(low[v], index[w]);
-        }
-        continue;
-      }
-      if (low[v] == index[v]) {
-        int w;
-        do {
-          w = stack.back();
-          stack.pop_back();
-          on_stack[w] = 0;
-          component[w] = components;
-        } while (w != v);
-        ++components;
-      }
-      const int done = v;
-      call.pop_back();
-      if (!call.empty()) low[call.back().first] = std::min(low[call.back().first], low[done]);
-    }
-  }
+  const GraphComponents components = StronglyConnectedComponents(graph);
   // A component is a root of the in-forest when none of its nodes hears outside it.
-  std::vector<char> hears_outside(components, 0);
-  for (int i = 0; i < n; ++i) {
+  std::vector<char> hears_outside(components.count(), 0);
+  for (int i = 0; i < graph.nodes; ++i) {
     for (const GraphEntry& entry : graph.in_edges[i]) {
-      if (component[entry.node] != component[i]) hears_outside[component[i]] = 1;
+      if (components.component[entry.node] != components.component[i]) {
+        hears_outside[components.component[i]] = 1;
+      }
     }
   }
   const int roots =
       static_cast<int>(std::count(hears_outside.begin(), hears_outside.end(), char{0}));
-  return n - roots;
+  return graph.nodes - roots;
 }
 
 }  // namespace guk

@@ -1,7 +1,7 @@
 #pragma once
 
 // The communication graph Ḡ of §4: node 0 is the leader, nodes 1..n the followers.
-// L̄ (eq. 34), the spanning-tree check rooted at the leader, the eigenvalues of L̄ and
+// L̄ (21), the spanning-tree check rooted at the leader, the eigenvalues of L̄ and
 // Theorem 1's gain condition.
 
 #include <array>
@@ -24,7 +24,7 @@ struct Graph {
   int nodes = 0;                                  // n + 1
   std::vector<std::vector<GraphEntry>> in_edges;  // in_edges[i]: (j, a_ij), leader as j = 0
   std::vector<double> degree;                     // l̄_ii = Σ_j a_ij + b_i0 (0 for the leader)
-  std::vector<double> eta;                        // η_j = Σ_i l̄_ij, column sums of L̄ (eq. 40)
+  std::vector<double> eta;                        // η_j = Σ_i l̄_ij, column sums of L̄ (29)
 };
 
 // Checks its input (throws std::invalid_argument naming the offending entry): nodes >= 1,
@@ -44,18 +44,18 @@ void MultiplyLaplacianBar(const Graph& graph, const double* x, double* y);
 std::vector<int> UnreachableFromLeader(const Graph& graph);
 
 // Eigenvalues of L̄: the leader's zero first, then those of L + B̄ (n values, sorted by real
-// part, then imaginary part). Dense Eigen::EigenSolver on the n × n block: O(n³) time and
-// O(n²) memory, meant for diagnostics (see kMaxSpectrumNodes in diagnostics.h).
+// part, then imaginary part), block by strongly connected component with no size limit
+// (graph_spectrum.h, where it is defined, has the limited form diagnostics use).
 std::vector<std::complex<double>> EigenvaluesLaplacianBar(const Graph& graph);
 
-// Theorem 1 (eq. 77): max over the follower eigenvalues λ of
+// Theorem 1 (43): max over the follower eigenvalues λ of
 // Im²λ / ((Reλ+1) Im²λ + (Reλ+1)³). The leader's zero eigenvalue is left out. For Reλ > −1
 // (always true for a graph with positive weights) α²/β > bound is exactly the Routh–Hurwitz
 // condition for s² + α(λ+1)s + β(λ+1); an eigenvalue with Reλ <= −1 makes the bound +∞.
 // 0 when every eigenvalue is real or there is none.
 double Theorem1Bound(const std::vector<std::complex<double>>& follower_eigenvalues);
 
-// Roots of s² + α(λ+1)s + β(λ+1) (eq. 78, 25) for one eigenvalue, the one with the larger
+// Roots of s² + α(λ+1)s + β(λ+1) (see (38), (39)) for one eigenvalue, the one with the larger
 // real part first. Computed without cancellation (the smaller-magnitude root from Vieta).
 std::array<std::complex<double>, 2> CharacteristicRoots(std::complex<double> lambda, double alpha,
                                                         double beta);

@@ -56,7 +56,7 @@ void CalcFormationCorrection(const Model& model, const Controls& controls, const
   const double beta = controls.gains.beta;
   const double inv_nodes = 1.0 / model.nodes;
 
-  // ζ (eq. 38), ḧ + ζ − a, and the sums that the rank-one terms need.
+  // ζ (26), ḧ + ζ − a, and the sums that the rank-one terms need.
   double mean[3] = {0, 0, 0};      // (1/(n+1)) Σᵢ (ḧ + ζ − a)ᵢ: the Q part of (I − Q)
   double eta_zeta[3] = {0, 0, 0};  // (1/(n+1)) Σⱼ ηⱼ ζⱼ
   for (int j = 0; j < model.nodes; ++j) {
@@ -74,7 +74,7 @@ void CalcFormationCorrection(const Model& model, const Controls& controls, const
     eta_zeta[k] *= inv_nodes;
   }
 
-  // aᶜᵉ = (ḧ + ζ − a) − mean + (L̄ζ) − (1/(n+1)) Σⱼ ηⱼ ζⱼ  (eq. 101).
+  // aᶜᵉ = (ḧ + ζ − a) − mean + (L̄ζ) − (1/(n+1)) Σⱼ ηⱼ ζⱼ  (30).
   for (int i = 0; i < model.nodes; ++i) {
     double laplacian_zeta[3] = {0, 0, 0};
     for (const GraphEntry& entry : model.graph.in_edges[i]) {
@@ -91,20 +91,18 @@ void CalcFormationCorrection(const Model& model, const Controls& controls, const
 
 namespace {
 
-// One axis of the diffeomorphism of eq. 73: ξ = tan(k (x − c)), k = π/(x_f − x_o).
+// One axis of the diffeomorphism of (45): ξ = tan(k (x − c)), k = π/(x_f − x_o).
 struct RegionAxis {
   double scale;   // k
   double centre;  // c = (x_o + x_f)/2
-  double lo, hi;  // the outer bounds
 };
 
-RegionAxis AxisOf(double lo, double hi) {
-  return {std::numbers::pi / (hi - lo), 0.5 * (lo + hi), lo, hi};
-}
+RegionAxis AxisOf(double lo, double hi) { return {std::numbers::pi / (hi - lo), 0.5 * (lo + hi)}; }
 
 // r*_axis = −Σᵢ gᵢ wᵢ / Σᵢ gᵢ² over all robots for one axis (offset 0 for x, 1 for y).
 double CommonRegionCorrection(const Model& model, const Controls& controls, const RegionAxis& axis,
-                              int offset, const double* q, const double* q_dot, Workspace& ws) {
+                              int offset, const double* q, const double* q_dot,
+                              const Workspace& ws) {
   const double gamma1 = controls.gains.gamma1;
   const double gamma2 = controls.gains.gamma2;
   double numerator = 0.0;
@@ -112,10 +110,6 @@ double CommonRegionCorrection(const Model& model, const Controls& controls, cons
   for (int i = 0; i < model.nodes; ++i) {
     const int idx = 3 * i + offset;
     const double position = q[idx];
-    if (!(axis.lo < position && position < axis.hi) && !ws.left_outer_box) {
-      ws.left_outer_box = true;
-      ws.left_outer_robot = i;
-    }
     const double xi = std::tan(axis.scale * (position - axis.centre));
     const double sec2 = 1.0 + xi * xi;
     const double slope = axis.scale * sec2;  // gᵢ = ∂ξ/∂x
@@ -144,7 +138,7 @@ void CalcRegionCorrection(const Model& model, const Controls& controls, bool reg
       CommonRegionCorrection(model, controls, AxisOf(outer.x_lo, outer.x_hi), 0, q, q_dot, ws);
   const double r_y =
       CommonRegionCorrection(model, controls, AxisOf(outer.y_lo, outer.y_hi), 1, q, q_dot, ws);
-  // aᶜⁱ = N₁ r* = r*: r* is already a common motion (eq. 105).
+  // aᶜⁱ = N₁ r* = r*: r* is already a common motion (50).
   for (int i = 0; i < model.nodes; ++i) {
     ws.accel_region[3 * i + 0] = r_x;
     ws.accel_region[3 * i + 1] = r_y;

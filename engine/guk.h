@@ -17,7 +17,7 @@ void EvalReferences(const Model& model, double t, Workspace& ws);
 // a = M⁻¹F for every robot.
 void CalcFreeAcceleration(const Model& model, const double* q_dot, Workspace& ws);
 
-// Level 1, eq. 101: aᶜᵉ = [(I−Q)⊗I₃](ḧ + ζ − a) + (L̄⊗I₃)ζ − (1/(n+1))[(𝟙ηᵀ)⊗I₃]ζ,
+// Level 1, (30): aᶜᵉ = [(I−Q)⊗I₃](ḧ + ζ − a) + (L̄⊗I₃)ζ − (1/(n+1))[(𝟙ηᵀ)⊗I₃]ζ,
 // the exact A⁺(b − A a) for A = L̄⊗I₃ when Ḡ has a spanning tree. Needs references and a.
 void CalcFormationCorrection(const Model& model, const Controls& controls, const double* q,
                              const double* q_dot, Workspace& ws);

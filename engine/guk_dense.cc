@@ -55,7 +55,7 @@ DenseStack CalcDenseStack(const Model& model, const Controls& controls, bool reg
   const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(dof, dof);
 
   DenseStack out;
-  // Level 1: A = L̄⊗I₃, Ā = (L̄+I)⊗I₃, b = Aḧ + ĀAζ (eq. 38).
+  // Level 1: A = L̄⊗I₃, Ā = (L̄+I)⊗I₃, b = Aḧ + ĀAζ (26).
   const Eigen::MatrixXd laplacian_bar = LaplacianBar(model.graph);
   out.jacobian = KroneckerI3(laplacian_bar);
   const Eigen::MatrixXd a_bar =

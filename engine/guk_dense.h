@@ -22,7 +22,7 @@ Eigen::VectorXd ConstraintCorrection(const Eigen::MatrixXd& jacobian, const Eige
                                      const Eigen::VectorXd& base, double relative_tolerance);
 
 struct DenseStack {
-  Eigen::VectorXd formation;  // aᶜᵉ = A⁺(b − A a), A = L̄⊗I₃, b = Aḧ + ĀAζ (eq. 37–39)
+  Eigen::VectorXd formation;  // aᶜᵉ = A⁺(b − A a), A = L̄⊗I₃, b = Aḧ + ĀAζ ((25)–(27))
   Eigen::VectorXd region;  // aᶜⁱ = N₁r*, N₁ = I − A⁺A, r* = −p₂⁺(p₁ + γ₁ξ̇ + γ₂ξ)
   Eigen::VectorXd leader;    // aᴸ = N₁₂(E₀N₁₂)⁺(b₃ − E₀q̈₁₂)
   Eigen::MatrixXd jacobian;  // A

@@ -5,6 +5,7 @@
 #include <boost/numeric/odeint.hpp>
 
 #include "engine/guk.h"
+#include "engine/region_geometry.h"
 
 namespace guk {
 
@@ -12,6 +13,10 @@ namespace odeint = boost::numeric::odeint;
 
 void Dynamics::operator()(const State& x, State& dxdt, double t) const {
   const int dof = model->dof;
+  if (region_active && warnings != nullptr && controls->region) {
+    const int robot = FirstRobotOutsideOuterBox(controls->region->outer, x.data(), model->nodes);
+    if (robot >= 0) warnings->Record(WarningKind::kTanWrap, t, robot);
+  }
   CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof, *ws);
   for (int k = 0; k < dof; ++k) {
     dxdt[k] = x[dof + k];
@@ -56,11 +61,11 @@ bool AllFinite(const State& x) {
 
 StepOutcome Integrator::Step(Dynamics& dynamics) {
   for (;;) {
-    dynamics.ws->left_outer_box = false;
+    const long wraps = dynamics.warnings ? dynamics.warnings->count(WarningKind::kTanWrap) : 0;
     double t = t_new_;
     const odeint::controlled_step_result result =
         stepper_->controlled.try_step(dynamics, x_new_, dxdt_new_, t, x_try_, dxdt_try_, dt_);
-    if (dynamics.ws->left_outer_box) {
+    if (dynamics.warnings && dynamics.warnings->count(WarningKind::kTanWrap) > wraps) {
       // A stage left the outer box: refuse the step whatever its error estimate said.
       const double tried = result == odeint::success ? t - t_new_ : 2.0 * dt_;
       dt_ = 0.25 * tried;

@@ -3,6 +3,8 @@
 // Adaptive Dormand–Prince 5(4) (Boost.Odeint) with dense output, driven step by step so that a
 // step can be refused after the fact: while the region acts, a step one of whose stages lands
 // outside the outer box is retried smaller (tan(·) would have wrapped, DESIGN §2 "Numerics").
+// The right-hand side records such a stage as a kTanWrap warning; a step during which the
+// count rose is refused whatever its error estimate said.
 
 #include <memory>
 
@@ -12,7 +14,8 @@ namespace guk {
 
 enum class StepOutcome {
   kAccepted,
-  kLeftRegion,  // no step of at least min_step stays inside the outer box
+  kLeftRegion,  // no step of at least kMinStep stays inside the outer box (the last kTanWrap
+                // warning names the robot)
   kNonFinite,   // NaN or Inf in the state
   kStepUnderflow,
   kStalled,  // the step budget ran out before t was reached

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/region_geometry.h"
 #include "engine/robot.h"
 
 namespace guk {
@@ -83,6 +84,11 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
     max_unrealizable_force = std::max(*max_unrealizable_force, frame.unrealizable_force);
   }
   if (frame.region_active) ++region_active_frames;
+  if (frame.closest_first >= 0 &&
+      (!min_robot_distance || frame.min_robot_distance < min_robot_distance->distance)) {
+    min_robot_distance =
+        RobotDistance{frame.min_robot_distance, frame.t, frame.closest_first, frame.closest_second};
+  }
   times.push_back(frame.t);
   e_norm_totals.push_back(frame.e_norm_total);
 
@@ -90,12 +96,10 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
   const Box& outer = controls.region->outer;
   for (int i = 0; i <= followers; ++i) {
     const RobotSample& r = frame.robots[i];
-    const double distance =
-        std::min({r.x - outer.x_lo, outer.x_hi - r.x, r.y - outer.y_lo, outer.y_hi - r.y});
+    const double distance = OuterBoxDistance(outer, r.x, r.y);
     if (!min_boundary_distance || distance < *min_boundary_distance) {
       min_boundary_distance = distance;
     }
-    if (!first_breach && !outer.StrictlyContains(r.x, r.y)) first_breach = Breach{frame.t, i};
   }
 }
 

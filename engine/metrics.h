@@ -14,7 +14,7 @@
 
 namespace guk {
 
-// eᵢ = Σⱼ āᵢⱼ[(qᵢ − qⱼ) − (hᵢ − hⱼ)] (eq. 21) with the leader as j = 0. Computed from
+// eᵢ = Σⱼ āᵢⱼ[(qᵢ − qⱼ) − (hᵢ − hⱼ)] (34) with the leader as j = 0. Computed from
 // differences, so a common motion of all robots (the region's) cancels exactly. ws.h must hold
 // h(t). Writes ex, ey, etheta, e_norm of every robot and the frame's total.
 void CalcFormationError(const Model& model, const double* q, const Workspace& ws, Frame& frame);
@@ -41,7 +41,13 @@ class SummaryAccumulator {
   std::vector<double> max_e_norm;    // per follower, over all frames
   double max_e_norm_total = 0;
   std::optional<double> min_boundary_distance;  // outer box, positive inside
-  std::optional<Breach> first_breach;
+  // The closest two robots came over all frames: the first frame of the smallest distance.
+  struct RobotDistance {
+    double distance = 0;
+    double t = 0;
+    int first = -1, second = -1;
+  };
+  std::optional<RobotDistance> min_robot_distance;  // none with a single robot
   std::optional<double> max_unrealizable_force;
   long region_active_frames = 0;
   std::vector<double> times, e_norm_totals;  // for the settling time

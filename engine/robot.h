@@ -1,6 +1,6 @@
 #pragma once
 
-// The wheeled robot of §2.3 (eq. 1): M(q) q̈ = F(q, q̇) + P U, q = (x, y, θ).
+// The wheeled robot of §2.3 (1): M(q) q̈ = F(q, q̇) + P U, q = (x, y, θ).
 //
 // M = [[m d cosθ, m d sinθ, 0], [0, 0, J d/l], [sinθ, −cosθ, 0]] is not symmetric; with the
 // paper's weighting N = M⁻² every correction is a plain pseudo-inverse in acceleration space:
@@ -27,7 +27,7 @@ Eigen::Matrix3d MassMatrix(const RobotParams& params, double theta);
 // The input matrix P = [[1, 1], [1, −1], [0, 0]].
 Eigen::Matrix<double, 3, 2> InputMatrix();
 
-// F(q, q̇) of eq. 1.
+// F(q, q̇) of (1).
 Vec3 NaturalForce(const RobotParams& params, double theta, const Vec3& velocity);
 
 // a = M⁻¹F in closed form: (−θ̇ ẏ, θ̇ ẋ, 0), the same for every m, J, d, l.

@@ -80,11 +80,10 @@ struct Gains {
 struct Box {
   double x_lo = 0, x_hi = 0;
   double y_lo = 0, y_hi = 0;
+  // The closed box (the inner box's test); strictly inside the outer one is InsideOuterBox
+  // (engine/region_geometry.h).
   bool Contains(double x, double y) const {
     return x_lo <= x && x <= x_hi && y_lo <= y && y <= y_hi;
-  }
-  bool StrictlyContains(double x, double y) const {
-    return x_lo < x && x < x_hi && y_lo < y && y < y_hi;
   }
 
   friend bool operator==(const Box&, const Box&) = default;
@@ -92,7 +91,7 @@ struct Box {
 
 struct RegionConfig {
   bool enforce = true;
-  Box outer;  // x_o, x_f, y_o, y_f: the constraint (eq. 76)
+  Box outer;  // x_o, x_f, y_o, y_f: the constraint (44)
   Box inner;  // x_b, x_c, y_b, y_c: the region force acts once a robot leaves it
 
   friend bool operator==(const RegionConfig&, const RegionConfig&) = default;

@@ -12,23 +12,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/error_format.h"
 #include "engine/scenario.h"
 
 namespace guk::detail {
 
 using Errors = std::vector<ValidationError>;
 
-// parent + "/" + key, with '~' and '/' in key escaped as ~0 and ~1.
-std::string Pointer(std::string_view parent, std::string_view key);
-std::string Pointer(std::string_view parent, std::size_t index);
-
-// Integers as integers ("50", "-3"), everything else in shortest round-trip form ("0.1").
-std::string FormatNumber(double value);
-// A string as a JSON literal for messages: quoted, escaped, invalid UTF-8 replaced, and cut
-// after about 40 characters.
-std::string Quote(std::string_view text);
-// "string \"abc\"", "number 3", "array", "object", "null", "true" — what was found instead.
-std::string Describe(const nlohmann::json& value);
+// The message helpers are public (engine/error_format.h); the readers use them unqualified.
+using guk::Describe;
+using guk::FormatNumber;
+using guk::Pointer;
+using guk::Quote;
 
 // What a number must satisfy besides being finite.
 enum class Bound { kAny, kPositive };

@@ -1,19 +1,15 @@
-// The `region` section of a scenario: the outer box of the constraint (eq. 76) and the inner
+// The `region` section of a scenario: the outer box of the constraint (44) and the inner
 // box past which the region force acts (Theorem 2).
 
 #include <array>
 
+#include "engine/region_geometry.h"
 #include "engine/scenario_sections.h"
 
 namespace guk::detail {
 namespace {
 
 using nlohmann::json;
-
-std::string BoxText(const Box& box) {
-  return "x∈[" + FormatNumber(box.x_lo) + "," + FormatNumber(box.x_hi) + "], y∈[" +
-         FormatNumber(box.y_lo) + "," + FormatNumber(box.y_hi) + "]";
-}
 
 std::optional<std::array<double, 2>> ReadRange(const ObjectReader& box, const char* axis) {
   const json* value = box.Require(axis);
@@ -82,11 +78,11 @@ std::optional<RegionConfig> ReadRegion(const json& region_json,
   // Strictly inside: on the boundary ξ = tan(±π/2) is infinite.
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const RobotInitial& robot = robots[i];
-    if (region.outer.StrictlyContains(robot.x, robot.y)) continue;
+    if (InsideOuterBox(region.outer, robot.x, robot.y)) continue;
     const std::string who = origins.generated ? "robot " + std::to_string(i) + " " : "";
     errors.push_back({origins.paths[i], who + "starts at (" + FormatNumber(robot.x) + ", " +
                                             FormatNumber(robot.y) + "), outside the outer box " +
-                                            BoxText(region.outer) + " of the enforced region"});
+                                            FormatBox(region.outer) + " of the enforced region"});
   }
   return region;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/guk.h"
+#include "engine/region_geometry.h"
 
 namespace guk {
 
@@ -37,37 +38,58 @@ Simulation::Simulation(const Scenario& scenario)
       model_(BuildModel(scenario_)),
       controls_(InitialControls(scenario_)),
       ws_(model_),
-      dynamics_{&model_, &controls_, &ws_, false},
+      dynamics_{&model_, &controls_, &ws_, false, &warnings_},
       integrator_(scenario_.sim.rtol, scenario_.sim.atol),
       metrics_(model_, controls_),
+      clock_(scenario_.sim),
       state_(InitialState(scenario_)) {
   const auto start = std::chrono::steady_clock::now();
   frame_.robots.resize(model_.nodes);
   last_frame_ = scenario_.frame_count() - 1;
   controls_per_frame_ = scenario_.controls_per_frame();
-  dynamics_.region_active = RegionActive(model_, controls_, state_.data());
+  SampleRegionFlag(state_);
   integrator_.Restart(dynamics_, 0.0, state_);
   ComputeFrame(0, 0.0);
   if (status_ == RunStatus::kRunning && last_frame_ == 0) status_ = RunStatus::kCompleted;
   wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void Simulation::SetControls(const Controls& controls) {
+ControlsVerdict Simulation::SetControls(const Controls& controls) {
+  ControlsVerdict verdict;
+  verdict.t = frame_.t;
+  if (controls.region) {
+    if (auto misfit = RegionMisfit(*controls.region, state_.data(), model_.nodes)) {
+      verdict.path = "/region/outer";
+      verdict.message = *misfit;
+      return verdict;
+    }
+  }
   controls_ = controls;
   restart_pending_ = true;
+  verdict.applied = true;
+  return verdict;
+}
+
+bool Simulation::SampleRegionFlag(const State& x) {
+  const bool active = RegionActive(model_, controls_, x.data());
+  const bool changed = active != dynamics_.region_active;
+  dynamics_.region_active = active;
+  return changed;
 }
 
 bool Simulation::HandleOutcome(StepOutcome outcome) {
   switch (outcome) {
     case StepOutcome::kAccepted:
       return true;
-    case StepOutcome::kLeftRegion:
+    case StepOutcome::kLeftRegion: {
+      const int robot = warnings_[WarningKind::kTanWrap].last_robot;
       status_ = RunStatus::kBreached;
-      breach_ = Breach{integrator_.t_new(), ws_.left_outer_robot};
-      failure_ = "robot " + std::to_string(ws_.left_outer_robot) +
+      breach_ = Breach{integrator_.t_new(), robot};
+      failure_ = "robot " + std::to_string(robot) +
                  " leaves the outer box at t = " + Describe(integrator_.t_new()) +
                  ": no step of at least 1e-12 s stays inside";
       return false;
+    }
     case StepOutcome::kNonFinite:
       status_ = RunStatus::kFailed;
       failure_ = "the state became NaN or Inf after t = " + Describe(integrator_.t_new());
@@ -90,13 +112,12 @@ bool Simulation::Advance() {
   if (done()) return false;
   const auto start = std::chrono::steady_clock::now();
   const long k = frame_.index;
-  const double dt_out = scenario_.sim.dt_out;
-  const double control_dt = scenario_.sim.control_dt;
-  const double t_k = static_cast<double>(k) * dt_out;
+  const double t_k = clock_.FrameTime(k);
 
-  // Frame k's instant is a control instant: the flag was computed there by ComputeFrame.
-  if (restart_pending_ || frame_.region_active != dynamics_.region_active) {
-    dynamics_.region_active = RegionActive(model_, controls_, state_.data());
+  // Frame k's instant is a control instant, sampled when the frame was computed; new controls
+  // act from here, so it is sampled again with them.
+  if (restart_pending_) {
+    SampleRegionFlag(state_);
     frame_.region_active = dynamics_.region_active;
     integrator_.Restart(dynamics_, t_k, state_);
     restart_pending_ = false;
@@ -108,21 +129,18 @@ bool Simulation::Advance() {
   State& x = state_;
   if (controls_.region_enforced()) {
     for (long c = 1; c < controls_per_frame_; ++c) {
-      const double t_c = t_k + static_cast<double>(c) * control_dt;
+      const double t_c = clock_.ControlTime(k, c);
       if (!HandleOutcome(integrator_.AdvanceTo(dynamics_, t_c, step_limit))) break;
       integrator_.StateAt(t_c, x);
-      const bool active = RegionActive(model_, controls_, x.data());
-      if (active != dynamics_.region_active) {
-        dynamics_.region_active = active;
-        integrator_.Restart(dynamics_, t_c, x);
-      }
+      if (SampleRegionFlag(x)) integrator_.Restart(dynamics_, t_c, x);
     }
   }
-  const double t_next = static_cast<double>(k + 1) * dt_out;
+  const double t_next = clock_.FrameTime(k + 1);
   const bool framed =
       !done() && HandleOutcome(integrator_.AdvanceTo(dynamics_, t_next, step_limit));
   if (framed) {
     integrator_.StateAt(t_next, x);
+    if (SampleRegionFlag(x)) integrator_.Restart(dynamics_, t_next, x);
     ComputeFrame(k + 1, t_next);
     if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
   }
@@ -136,7 +154,7 @@ void Simulation::ComputeFrame(long index, double t) {
   const double* q_dot = state_.data() + dof;
   frame_.index = index;
   frame_.t = t;
-  frame_.region_active = RegionActive(model_, controls_, q);
+  frame_.region_active = dynamics_.region_active;  // sampled at this instant by the caller
   CalcAcceleration(model_, controls_, frame_.region_active, t, q, q_dot, ws_);
   for (int i = 0; i < model_.nodes; ++i) {
     RobotSample& r = frame_.robots[i];
@@ -149,6 +167,10 @@ void Simulation::ComputeFrame(long index, double t) {
   }
   CalcFormationError(model_, q, ws_, frame_);
   CalcTorques(model_, q, ws_, frame_);
+  const ClosestPair closest = closest_pair_.Find(q, model_.nodes);
+  frame_.min_robot_distance = closest.distance;
+  frame_.closest_first = closest.first;
+  frame_.closest_second = closest.second;
   metrics_.Add(frame_, controls_);
 
   for (double v : state_) {
@@ -158,8 +180,13 @@ void Simulation::ComputeFrame(long index, double t) {
       return;
     }
   }
-  if (metrics_.first_breach && !breach_) {
-    breach_ = metrics_.first_breach;
+  // The one breach detector of a frame: the first frame with a robot not inside the outer box.
+  // (The tan-wrap guard refuses steps between frames; HandleOutcome reports when none is left.)
+  const int outside = controls_.region && !breach_
+                          ? FirstRobotOutsideOuterBox(controls_.region->outer, q, model_.nodes)
+                          : -1;
+  if (outside >= 0) {
+    breach_ = Breach{t, outside};
     if (controls_.region_enforced()) {
       status_ = RunStatus::kBreached;
       failure_ = "robot " + std::to_string(breach_->robot) +

@@ -17,6 +17,24 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
   if (simulation.breach()) {
     breach = {{"t", simulation.breach()->t}, {"robot", simulation.breach()->robot}};
   }
+  // {distance, t, robots: [i, j]}: the closest pair over all frames, at its first frame.
+  nlohmann::json min_robot_distance = nullptr;
+  if (m.min_robot_distance) {
+    min_robot_distance = {{"distance", m.min_robot_distance->distance},
+                          {"t", m.min_robot_distance->t},
+                          {"robots", {m.min_robot_distance->first, m.min_robot_distance->second}}};
+  }
+  // The guards that fired during the run (each kind once, with how often and where).
+  nlohmann::json warnings = nlohmann::json::array();
+  for (std::size_t k = 0; k < kWarningKinds; ++k) {
+    const auto kind = static_cast<WarningKind>(k);
+    const WarningRecord& record = simulation.warnings()[kind];
+    if (record.count == 0) continue;
+    warnings.push_back({{"kind", WarningName(kind)},
+                        {"count", record.count},
+                        {"first", {{"t", record.first_t}, {"robot", record.first_robot}}},
+                        {"last", {{"t", record.last_t}, {"robot", record.last_robot}}}});
+  }
   nlohmann::json summary = {
       {"status", ToString(simulation.status())},
       {"t_end", simulation.frame().t},
@@ -29,8 +47,10 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
       {"max_e_norm_total", m.max_e_norm_total},
       {"settling_time", OrNull(m.SettlingTime())},
       {"min_boundary_distance", OrNull(m.min_boundary_distance)},
+      {"min_robot_distance", min_robot_distance},
       {"breach", breach},
       {"region_active_frames", m.region_active_frames},
+      {"warnings", std::move(warnings)},
       {"max_unrealizable_force", OrNull(m.max_unrealizable_force)},
       {"error", simulation.failure().empty() ? nlohmann::json(nullptr)
                                              : nlohmann::json(simulation.failure())},

@@ -26,11 +26,6 @@ struct Workspace {
   std::vector<double> accel_leader;     // aᴸ, level 3 (dof)
   std::vector<double> qddot;            // the acceleration integrated (dof)
 
-  // Set when, with the region acting, a robot is at or past the outer box: tan(·) has wrapped
-  // and the step must be retried smaller (DESIGN §2 "Numerics").
-  bool left_outer_box = false;
-  int left_outer_robot = -1;
-
   std::vector<Jet> reference_jets;
   ExpressionSet::Scratch expr_scratch;
 };

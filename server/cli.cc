@@ -11,7 +11,9 @@ constexpr const char* kUsage =
     "  guk run SCENARIO.json|PRESET [--out DIR]   run to DIR/samples.csv and DIR/summary.json\n"
     "                                             (default DIR: ./out/NAME); a sweep writes one\n"
     "                                             folder per point\n"
-    "  guk validate SCENARIO.json|PRESET          print the diagnostics JSON\n"
+    "  guk validate [--expanded] SCENARIO.json|PRESET\n"
+    "                                             print the diagnostics JSON (--expanded: with\n"
+    "                                             the explicit scenario, generators expanded)\n"
     "  guk serve [--host H] [--port P] [--db F] [--web DIR] [--workers N]   the server\n"
     "                                             (guk serve --help lists every option)\n"
     "exit status: 0 completed/valid, 1 run failed or breached, 2 bad input\n";

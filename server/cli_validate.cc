@@ -1,27 +1,45 @@
-// `guk validate S.json|PRESET`: prints the diagnostics JSON; exit 2 when invalid.
+// `guk validate [--expanded] S.json|PRESET`: prints the diagnostics JSON; exit 2 when invalid.
+// --expanded adds "expanded": the scenario in its explicit v1 form, generators expanded (what
+// the engine runs; stored runs keep the document as given).
 
 #include <iostream>
 
 #include "engine/diagnostics.h"
+#include "engine/scenario.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
 
 namespace guk::cli {
 
 int ValidateCommand(const std::vector<std::string>& args) {
-  if (args.size() != 1) {
-    std::cerr << "error: usage: guk validate SCENARIO.json|PRESET\n";
+  std::vector<std::string> inputs;
+  bool expanded = false;
+  for (const std::string& arg : args) {
+    if (arg == "--expanded") {
+      expanded = true;
+    } else {
+      inputs.push_back(arg);
+    }
+  }
+  if (inputs.size() != 1) {
+    std::cerr << "error: usage: guk validate [--expanded] SCENARIO.json|PRESET\n";
     return kExitBadInput;
   }
-  LoadedDocument loaded = LoadDocument(args[0]);
+  const std::string& input = inputs[0];
+  LoadedDocument loaded = LoadDocument(input);
   if (!loaded.doc) {
-    PrintErrors(loaded.errors, args[0]);
+    PrintErrors(loaded.errors, input);
     return kExitBadInput;
   }
   const Diagnostics diagnostics = Diagnose(*loaded.doc);
-  std::cout << ToJson(diagnostics).dump(2) << '\n';
+  nlohmann::json out = ToJson(diagnostics);
+  if (expanded && diagnostics.valid) {
+    const ParseResult parsed = ParseScenario(*loaded.doc);
+    if (parsed.scenario) out["expanded"] = ScenarioToJson(*parsed.scenario);
+  }
+  std::cout << out.dump(2) << '\n';
   if (!diagnostics.valid) {
-    PrintErrors(diagnostics.errors, args[0]);
+    PrintErrors(diagnostics.errors, input);
     return kExitBadInput;
   }
   return kExitOk;

@@ -135,7 +135,26 @@ ApiResponse GetRun(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   auto row = id ? Reader(call.context).GetRun(*id) : std::nullopt;
   if (!row) return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
-  return Json(200, RunJson(*row, true, call.context));
+  json run = RunJson(*row, true, call.context);
+  // ?expanded=true: the scenario in its explicit v1 form, generators expanded; without it, the
+  // document as it was given (stored as given).
+  if (const auto it = call.target.query.find("expanded"); it != call.target.query.end()) {
+    if (it->second != "true" && it->second != "false") {
+      return Error(400, "invalid_parameter", "must be true or false, got " + Quote(it->second),
+                   "?expanded");
+    }
+    if (it->second == "true") {
+      const ParseResult parsed = ParseScenario(run["scenario"]);
+      if (!parsed.scenario) {
+        return Error(500, "internal_error",
+                     "the stored scenario no longer parses: " + parsed.errors.front().path + ": " +
+                         parsed.errors.front().message,
+                     "");
+      }
+      run["scenario"] = ScenarioToJson(*parsed.scenario);
+    }
+  }
+  return Json(200, std::move(run));
 }
 
 // Cancels a run that has not finished; deletes a finished one with its samples and events.

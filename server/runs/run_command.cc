@@ -4,7 +4,9 @@
 #include <cmath>
 #include <string_view>
 #include <utility>
+#include <vector>
 
+#include "engine/region_geometry.h"
 #include "engine/scenario_reader.h"
 #include "engine/scenario_sections.h"
 
@@ -157,15 +159,14 @@ nlohmann::json ControlsJson(const Controls& controls) {
 }
 
 std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame& frame) {
-  if (!region.enforce) return std::nullopt;
+  // The engine owns the check (Simulation::SetControls makes it too); this adapts a frame.
+  std::vector<double> q(3 * frame.robots.size());
   for (std::size_t i = 0; i < frame.robots.size(); ++i) {
-    const RobotSample& r = frame.robots[i];
-    if (!region.outer.StrictlyContains(r.x, r.y)) {
-      return "robot " + std::to_string(i) + " is at (" + detail::FormatNumber(r.x) + ", " +
-             detail::FormatNumber(r.y) + "), not strictly inside the new outer box";
-    }
+    q[3 * i] = frame.robots[i].x;
+    q[3 * i + 1] = frame.robots[i].y;
+    q[3 * i + 2] = frame.robots[i].theta;
   }
-  return std::nullopt;
+  return guk::RegionMisfit(region, q.data(), static_cast<int>(frame.robots.size()));
 }
 
 }  // namespace guk::runs

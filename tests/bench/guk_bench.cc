@@ -7,6 +7,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <nlohmann/json.hpp>
+
+#include "engine/dynamics.h"
 #include "engine/guk.h"
 #include "engine/guk_dense.h"
 #include "engine/presets.h"
@@ -75,6 +78,48 @@ void BM_Fig3Run(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Fig3Run)->Unit(benchmark::kMillisecond);
+
+// One right-hand side evaluation (references, the stack, q̈) as the integrator calls it, for the
+// shape a new user builds first: a `tree` topology and a rotating `circle` formation from the
+// generators. The counter ns_per_robot is the issue-11 target (≤ 60 ns at n = 10⁵).
+void BM_TreeCircleRhs(benchmark::State& state) {
+  const int followers = static_cast<int>(state.range(0));
+  nlohmann::json doc = nlohmann::json::parse(R"({
+    "version": 1,
+    "robots": {"initial": {"generator": {"kind": "circle", "followers": 2, "radius": 50}}},
+    "topology": {"generator": {"kind": "tree", "seed": 7}},
+    "formation": {"params": {"w": 0.05},
+                  "h": {"generator": {"kind": "circle", "radius": 50, "angular_velocity": "w"}}},
+    "gains": {"alpha": 2, "beta": 1},
+    "sim": {"t_end": 1, "dt_out": 1, "control_dt": 1}
+  })");
+  doc["robots"]["initial"]["generator"]["followers"] = followers;
+  const ParseResult parsed = ParseScenario(doc);
+  if (!parsed.scenario) {
+    state.SkipWithError(parsed.errors.front().message.c_str());
+    return;
+  }
+  const Model model = BuildModel(*parsed.scenario);
+  const Controls controls = InitialControls(*parsed.scenario);
+  Workspace ws(model);
+  Dynamics dynamics{&model, &controls, &ws, false, nullptr};
+  State x(2 * model.dof, 0.0), dxdt(2 * model.dof, 0.0);
+  for (int i = 0; i < model.nodes; ++i) {
+    x[3 * i] = parsed.scenario->robots[i].x;
+    x[3 * i + 1] = parsed.scenario->robots[i].y;
+  }
+  double t = 0.0;
+  for (auto _ : state) {
+    dynamics(x, dxdt, t);
+    t += 1e-3;
+    benchmark::DoNotOptimize(dxdt.data());
+  }
+  state.counters["robots"] = static_cast<double>(model.nodes);
+  state.counters["ns_per_robot"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * model.nodes * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_TreeCircleRhs)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace guk

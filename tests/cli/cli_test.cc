@@ -95,6 +95,49 @@ TEST_F(CliTest, ValidateNamesTheFieldAndColumnOfAnExpressionError) {
   EXPECT_FALSE(nlohmann::json::parse(r.out)["valid"]);
 }
 
+TEST_F(CliTest, ValidateExpandedAddsTheExplicitForm) {
+  Write("gen.json", R"({"version": 1,
+    "robots": {"initial": {"generator": {"kind": "line", "followers": 3}}},
+    "topology": {"generator": {"kind": "chain"}},
+    "formation": {"h": {"generator": {"kind": "line"}}},
+    "gains": {"alpha": 2, "beta": 1}, "sim": {"t_end": 1}})");
+  const Result plain = Guk("validate gen.json");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("expanded"));
+  const Result r = Guk("validate --expanded gen.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json out = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(out["valid"]);
+  ASSERT_TRUE(out["expanded"]["robots"]["initial"].is_array()) << r.out;
+  EXPECT_EQ(out["expanded"]["robots"]["initial"].size(), 4u);
+  EXPECT_EQ(out["expanded"]["topology"]["edges"].size(), 2u);  // 1 → 2 → 3
+  EXPECT_EQ(out["expanded"]["formation"]["h"][2][0], "-3");
+  // A chain's follower eigenvalues are exactly its weights.
+  for (std::size_t k = 1; k < out["eigenvalues"].size(); ++k) {
+    EXPECT_EQ(out["eigenvalues"][k], nlohmann::json::array({1.0, 0.0}));
+  }
+}
+
+TEST_F(CliTest, FrameTimesInTheCsvAreTheDecimals) {
+  const Result r = Guk("run paper-fig3 --out o");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = ReadFile(dir_ / "o/samples.csv");
+  EXPECT_NE(csv.find("\n121.6,0,"), std::string::npos);
+  EXPECT_EQ(csv.find("121.60000000000001"), std::string::npos);
+  // Every t is k/10 written with at most one decimal, the way it reads.
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);  // the header
+  long rows = 0;
+  while (std::getline(lines, line)) {
+    const std::string t = line.substr(0, line.find(','));
+    const auto dot = t.find('.');
+    ASSERT_TRUE(dot == std::string::npos || t.size() - dot == 2) << t;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4701 * 5);
+}
+
 TEST_F(CliTest, InvalidJsonGivesLineAndColumn) {
   Write("broken.json", "{\n  \"version\": 1,\n  \"name\": }\n");
   const Result r = Guk("run broken.json");

@@ -53,7 +53,8 @@ TEST(Allocation, IntegrationStepsAllocateNothingAfterTheFirst) {
   const Model model = BuildModel(scenario);
   const Controls controls = InitialControls(scenario);
   Workspace ws(model);
-  Dynamics dynamics{&model, &controls, &ws, false};
+  SimWarnings warnings;  // the guard's list is written in place, never grown
+  Dynamics dynamics{&model, &controls, &ws, false, &warnings};
   Integrator integrator(1e-8, 1e-10);
   State x(2 * model.dof, 0.0);
   for (int k = 0; k < model.dof; ++k) x[k] = 0.1 * k;

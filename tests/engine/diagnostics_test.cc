@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
+#include "engine/formation_extent.h"
+
 namespace guk {
 namespace {
 
@@ -68,7 +70,7 @@ TEST(DiagnosticsTest, Fig3Values) {
     remaining.erase(nearest);
   }
 
-  // Theorem 1 (eq. 77) with α = 4, β = 0.5.
+  // Theorem 1 (43) with α = 4, β = 0.5.
   double bound = 0;
   for (const Complex& lambda : reference) {
     const double p = lambda.real() + 1, q2 = lambda.imag() * lambda.imag();
@@ -214,25 +216,124 @@ TEST(DiagnosticsTest, BadTopologyInAHandBuiltScenario) {
   EXPECT_EQ(diagnostics.errors[0].message, "BuildGraph: edge 6 to: node 7 out of range [1, 4]");
 }
 
-TEST(DiagnosticsTest, LargeGraphsSkipTheDenseSpectrum) {
+TEST(DiagnosticsTest, AStronglyConnectedBlockAboveTheLimitSkipsTheSpectrum) {
+  // A directed ring of 501 followers is one block of 501 nodes.
   Scenario scenario = Fig3Scenario();
   scenario.region.reset();
-  scenario.robots.assign(kMaxSpectrumNodes + 1, {});
+  scenario.robots.assign(kMaxSpectrumBlock + 2, {});
   scenario.edges.clear();
   scenario.leader_links = {{1, 1.0}};
-  for (int i = 2; i <= kMaxSpectrumNodes; ++i) scenario.edges.push_back({i - 1, i, 1.0});
+  for (int i = 2; i <= kMaxSpectrumBlock + 1; ++i) scenario.edges.push_back({i - 1, i, 1.0});
+  scenario.edges.push_back({kMaxSpectrumBlock + 1, 1, 1.0});
   const Diagnostics diagnostics = Diagnose(scenario);
   EXPECT_TRUE(diagnostics.valid);
   EXPECT_TRUE(diagnostics.spanning_tree);
   EXPECT_TRUE(diagnostics.eigenvalues.empty());
-  EXPECT_EQ(diagnostics.rank_A, 3 * kMaxSpectrumNodes);
+  EXPECT_EQ(diagnostics.rank_A, 3 * (kMaxSpectrumBlock + 1));
   EXPECT_EQ(diagnostics.null_space_dim, 3);
-  EXPECT_TRUE(HasWarning(diagnostics, "spectrum not computed"));
+  EXPECT_TRUE(HasWarning(diagnostics,
+                         "spectrum not computed: a strongly connected block of 501 "
+                         "nodes exceeds 500"));
   const nlohmann::json json = ToJson(diagnostics);
   EXPECT_TRUE(json["theorem1"]["bound"].is_null());
   EXPECT_TRUE(json["theorem1"]["satisfied"].is_null());
   EXPECT_TRUE(json["slowest_root"].is_null());
   EXPECT_EQ(json["theorem1"]["ratio"], 32.0);
+}
+
+TEST(DiagnosticsTest, ALongChainGetsItsFullSpectrumAndTheorem1) {
+  // 100 000 followers in a chain: every block is one node, so the spectrum is exact and O(n).
+  constexpr int kFollowers = 100000;
+  Scenario scenario = Fig3Scenario();
+  scenario.region.reset();
+  scenario.robots.assign(kFollowers + 1, {});
+  scenario.edges.clear();
+  scenario.leader_links = {{1, 1.0}};
+  for (int i = 2; i <= kFollowers; ++i) scenario.edges.push_back({i - 1, i, 1.0});
+  const Diagnostics diagnostics = Diagnose(scenario);
+  EXPECT_TRUE(diagnostics.valid);
+  ASSERT_EQ(diagnostics.eigenvalues.size(), static_cast<std::size_t>(kFollowers + 1));
+  for (std::size_t k = 1; k < diagnostics.eigenvalues.size(); ++k) {
+    ASSERT_EQ(diagnostics.eigenvalues[k], Complex(1, 0)) << k;
+  }
+  EXPECT_EQ(diagnostics.theorem1.bound, 0.0);
+  EXPECT_TRUE(diagnostics.theorem1.satisfied);
+  // Every follower has s² + 2αs + 2β (λ = 1), so the slowest root is that polynomial's.
+  EXPECT_EQ(diagnostics.slowest_root, CharacteristicRoots({1, 0}, 4, 0.5)[0]);
+  EXPECT_FALSE(HasWarning(diagnostics, "spectrum not computed"));
+}
+
+TEST(DiagnosticsTest, TheTreeGeneratorWithUnitWeightsHasEveryFollowerEigenvalueExactlyOne) {
+  // As a new user tries it: seed 7, unit weights. A dense solver on the whole (defective) L̄
+  // gave 0.9757, 0.9778 ± 0.0114i, … and a bound of 8.9e-5.
+  const auto doc = nlohmann::json::parse(R"({
+    "version": 1,
+    "robots": {"initial": {"generator": {"kind": "circle", "followers": 60, "radius": 5}}},
+    "topology": {"generator": {"kind": "tree", "seed": 7}},
+    "formation": {"h": {"generator": {"kind": "circle", "radius": 5}}},
+    "gains": {"alpha": 1, "beta": 0.5},
+    "sim": {"t_end": 1}
+  })");
+  const Diagnostics diagnostics = Diagnose(doc);
+  ASSERT_TRUE(diagnostics.valid) << ToJson(diagnostics).dump();
+  ASSERT_EQ(diagnostics.eigenvalues.size(), 61u);
+  for (std::size_t k = 1; k < diagnostics.eigenvalues.size(); ++k) {
+    EXPECT_EQ(diagnostics.eigenvalues[k], Complex(1, 0)) << k;
+  }
+  EXPECT_EQ(diagnostics.theorem1.bound, 0.0);
+  EXPECT_EQ(diagnostics.theorem1.margin(), 2.0);
+  // s² + 2s + 1 = (s + 1)²: the slowest root is −1, a double root.
+  EXPECT_NEAR(diagnostics.slowest_root.real(), -1.0, 1e-15);
+  EXPECT_EQ(diagnostics.slowest_root.imag(), 0.0);
+}
+
+TEST(DiagnosticsTest, AFormationWiderThanTheInnerBoxWarns) {
+  // A radius-8 circle (16 m across) in a 10 × 10 box validates, and would breach at t = 1.84 s.
+  auto doc = nlohmann::json::parse(R"({
+    "version": 1,
+    "robots": {"initial": {"generator": {"kind": "circle", "followers": 8, "radius": 4}}},
+    "topology": {"generator": {"kind": "ring"}},
+    "formation": {"h": {"generator": {"kind": "circle", "radius": 8, "angular_velocity": 0.1}}},
+    "gains": {"alpha": 2, "beta": 1},
+    "region": {"outer": {"x": [-5, 5], "y": [-5, 5]}, "inner": {"x": [-4.5, 4.5], "y": [-4.5, 4.5]}},
+    "sim": {"t_end": 10}
+  })");
+  const Diagnostics wide = Diagnose(doc);
+  EXPECT_TRUE(wide.valid);
+  EXPECT_TRUE(HasWarning(wide,
+                         "the formation cannot fit the inner box x∈[-4.5,4.5], y∈[-4.5,4.5] "
+                         "(9 × 9 m)"))
+      << ToJson(wide).dump(1);
+  const auto fits = [&](double radius) {
+    doc["formation"]["h"]["generator"]["radius"] = radius;
+    return !HasWarning(Diagnose(doc), "the formation cannot fit");
+  };
+  EXPECT_TRUE(fits(4.4));   // 8.8 m across at most: fits the 9 m box
+  EXPECT_FALSE(fits(4.6));  // 9.2 m
+  doc.erase("region");
+  EXPECT_FALSE(HasWarning(Diagnose(doc), "the formation cannot fit"));  // no box, no warning
+}
+
+TEST(DiagnosticsTest, TheFormationExtentIsSampledOverTheRun) {
+  // h₁ = (t, 0): 0 wide at t = 0, 10 wide at t_end = 10; the box is 6 wide.
+  const auto doc = nlohmann::json::parse(R"({
+    "version": 1,
+    "robots": {"initial": [{}, {}]},
+    "topology": {"leader": [{"to": 1, "weight": 1}]},
+    "formation": {"h": [["t", "0", "0"]]},
+    "gains": {"alpha": 2, "beta": 1},
+    "region": {"enforce": false, "outer": {"x": [-4, 4], "y": [-4, 4]},
+               "inner": {"x": [-3, 3], "y": [-3, 3]}},
+    "sim": {"t_end": 10}
+  })");
+  const ParseResult parsed = ParseScenario(doc);
+  ASSERT_TRUE(parsed.scenario);
+  const FormationExtent extent = SampleFormationExtent(*parsed.scenario);
+  EXPECT_EQ(extent.samples, 101);  // every frame of a small scenario
+  EXPECT_EQ(extent.width, 10.0);
+  EXPECT_EQ(extent.width_t, 10.0);
+  EXPECT_EQ(extent.height, 0.0);
+  EXPECT_TRUE(HasWarning(Diagnose(doc), "10 m wide at t = 10; robots will be outside it"));
 }
 
 TEST(DiagnosticsTest, TopologyOfAnUnparsedDocument) {

@@ -129,7 +129,7 @@ TEST(GraphTest, DegreeAndEtaAreDiagonalAndColumnSums) {
     const Eigen::MatrixXd l = LaplacianBar(graph);
     for (int j = 0; j < graph.nodes; ++j) {
       EXPECT_NEAR(graph.degree[j], l(j, j), 1e-14);
-      EXPECT_NEAR(graph.eta[j], l.col(j).sum(), 1e-12);  // η_j = Σ_i l̄_ij (eq. 40)
+      EXPECT_NEAR(graph.eta[j], l.col(j).sum(), 1e-12);  // η_j = Σ_i l̄_ij (29)
     }
     EXPECT_EQ(graph.degree[0], 0.0);
   }
@@ -182,7 +182,7 @@ TEST(GraphTest, MultiplyLaplacianBarWithTheLeaderAlone) {
   EXPECT_EQ(y[2], 0.0);
 }
 
-// Eq. 40, which makes the closed form (eq. 101) exact: with a spanning tree,
+// (29), which makes the closed form (30) exact: with a spanning tree,
 // L̄⁺L̄ = I − Q and L̄⁺L̄² = L̄ − (1/(n+1)) 1 ηᵀ.
 TEST(GraphTest, PseudoInverseIdentitiesOfEquation40) {
   std::mt19937 rng(14);

@@ -66,7 +66,7 @@ TEST_P(GukTest, FormationLevelEqualsDensePseudoInverse) {
 }
 
 TEST_P(GukTest, LevelOneSatisfiesTheFormationConstraint) {
-  // A(a + aᶜᵉ) = b exactly (eq. 38): the spanning tree makes b lie in the range of A.
+  // A(a + aᶜᵉ) = b exactly (26): the spanning tree makes b lie in the range of A.
   std::mt19937_64 rng(100 + GetParam());
   for (int trial = 0; trial < 20; ++trial) {
     Case c = MakeCase(2 + trial % 7, rng, false, false);

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/presets.h"
+#include "engine/region_geometry.h"
 #include "engine/simulation.h"
 #include "engine/sweep.h"
 
@@ -109,7 +110,7 @@ TEST_F(Fig3Test, LeaderEndsOnItsPathAndRobotsLeaveTheDrawnRegion) {
   double early_outside = 0, late_excursion = 0;
   for (const Frame& f : recorded_->all) {
     for (const RobotSample& r : f.robots) {
-      if (f.t < 50 && !outer.StrictlyContains(r.x, r.y))
+      if (f.t < 50 && !InsideOuterBox(outer, r.x, r.y))
         early_outside = std::max(early_outside, 1.0);
       if (f.t > 400) late_excursion = std::max(late_excursion, r.x - 50.0);
     }
@@ -128,7 +129,7 @@ TEST(Fig6Test, StaysInsideTheRegionAndKeepsTheFormation) {
   bool active_at_start = false, active_near_end = false;
   for (const Frame& f : r.all) {
     for (const RobotSample& s : f.robots) {
-      ASSERT_TRUE(outer.StrictlyContains(s.x, s.y)) << "t = " << f.t;
+      ASSERT_TRUE(InsideOuterBox(outer, s.x, s.y)) << "t = " << f.t;
     }
     if (f.t < 10 && f.region_active) active_at_start = true;
     if (f.t > 400 && f.region_active) active_near_end = true;

@@ -1,4 +1,4 @@
-// The closed forms of robot.cc against the dense matrices of eq. 1.
+// The closed forms of robot.cc against the dense matrices of (1).
 
 #include "engine/robot.h"
 

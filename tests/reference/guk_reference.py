@@ -72,7 +72,7 @@ class Reference:
         self.dof = 3 * self.nodes
         self.state0 = np.array(x0 + v0, dtype=float)
 
-        # L̄ (eq. 34): row 0 zero; follower i: l̄ᵢᵢ = Σⱼaᵢⱼ + bᵢ₀, l̄ᵢⱼ = −aᵢⱼ, l̄ᵢ₀ = −bᵢ₀.
+        # L̄ (21): row 0 zero; follower i: l̄ᵢᵢ = Σⱼaᵢⱼ + bᵢ₀, l̄ᵢⱼ = −aᵢⱼ, l̄ᵢ₀ = −bᵢ₀.
         adjacency = np.zeros((self.nodes, self.nodes))
         topology = scenario["topology"]
         for e in topology.get("edges", []):
@@ -211,7 +211,7 @@ class Reference:
         rows = []
         for i in range(self.nodes):
             s = slice(3 * i, 3 * i + 3)
-            e = np.zeros(3)  # eq. 21, from differences
+            e = np.zeros(3)  # (34), from differences
             for j in range(self.nodes):
                 w = self.adjacency[i, j]
                 if w:

@@ -1,0 +1,149 @@
+#include "engine/expr_graph.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "engine/jet_math.h"
+
+namespace guk::expr {
+
+namespace {
+
+bool IsUnary(OpCode op) { return op >= OpCode::kNegate && op <= OpCode::kAbs; }
+
+bool HasJumps(const Program& program) {
+  return std::any_of(program.code.begin(), program.code.end(), [](const Instruction& i) {
+    return i.op == OpCode::kJumpIfFalse || i.op == OpCode::kJump;
+  });
+}
+
+// A jet that a constant can stand for: its derivatives are exactly zero (a NaN value keeps
+// NaN derivatives at run time, so it is not folded).
+bool IsConstantJet(const Jet& jet) { return jet.d == 0.0 && jet.dd == 0.0; }
+
+}  // namespace
+
+std::size_t ExpressionGraph::KeyHash::operator()(const Key& k) const {
+  std::uint64_t h = (static_cast<std::uint64_t>(k.kind) << 8) | k.op;
+  h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(k.a);
+  h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(k.b);
+  return static_cast<std::size_t>(h ^ (h >> 29));
+}
+
+ExpressionGraph::Operand ExpressionGraph::Constant(double value) {
+  const auto bits = std::bit_cast<std::uint64_t>(value);
+  const auto [it, added] =
+      constant_index_.try_emplace(bits, -static_cast<Operand>(constants_.size()) - 1);
+  if (added) constants_.push_back(Jet::Constant(value));
+  return it->second;
+}
+
+ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a, Operand b) {
+  // Fold: an operation on constants is computed now, by the function that would run later.
+  if (kind == Kind::kUnary && a < 0) {
+    const Jet folded = ApplyUnary(op, constants_[-a - 1]);
+    if (IsConstantJet(folded)) return Constant(folded.v);
+  }
+  if (kind == Kind::kBinary && a < 0 && b < 0) {
+    const Jet folded = ApplyBinary(op, constants_[-a - 1], constants_[-b - 1]);
+    if (IsConstantJet(folded)) return Constant(folded.v);
+  }
+  const Key key{static_cast<std::uint8_t>(kind), static_cast<std::uint8_t>(op), a, b};
+  const auto [it, added] = node_index_.try_emplace(key, static_cast<Operand>(nodes_.size()));
+  if (!added) return it->second;
+  const auto index = static_cast<Operand>(nodes_.size());
+  nodes_.push_back(Node{kind, op, a, b, -1});
+  // sin(u) and cos(u) of one u: the earlier node computes both (one sin/cos pair of u.v) and
+  // the later one is never run. Whatever uses either comes after both.
+  if (kind == Kind::kUnary && (op == OpCode::kSin || op == OpCode::kCos)) {
+    const OpCode other = op == OpCode::kSin ? OpCode::kCos : OpCode::kSin;
+    const auto pair = node_index_.find(Key{key.kind, static_cast<std::uint8_t>(other), a, 0});
+    if (pair != node_index_.end()) {
+      nodes_[pair->second] = Node{Kind::kSinCos, other, a, index, -1};
+      return index;  // not in order_
+    }
+  }
+  order_.push_back(index);
+  return index;
+}
+
+ExpressionGraph::Operand ExpressionGraph::Add(const Program& program,
+                                              const std::vector<Operand>& let_operands) {
+  if (HasJumps(program)) {
+    // Kept whole; its lets read from the values array (or become constants).
+    Program opaque = program;
+    for (Instruction& instruction : opaque.code) {
+      if (instruction.op != OpCode::kLet) continue;
+      const Operand let = let_operands[instruction.argument];
+      if (let < 0) {
+        instruction = Instruction{OpCode::kConstant, 0, constants_[-let - 1].v};
+      } else {
+        instruction.argument = let;
+      }
+    }
+    max_stack_ = std::max(max_stack_, opaque.max_stack);
+    programs_.push_back(std::move(opaque));
+    nodes_.push_back(Node{Kind::kOpaque, OpCode::kConstant, 0, 0,
+                          static_cast<std::int32_t>(programs_.size()) - 1});
+    order_.push_back(static_cast<Operand>(nodes_.size()) - 1);
+    return static_cast<Operand>(nodes_.size()) - 1;
+  }
+  std::vector<Operand> stack;
+  stack.reserve(static_cast<std::size_t>(program.max_stack));
+  for (const Instruction& instruction : program.code) {
+    switch (instruction.op) {
+      case OpCode::kConstant:
+        stack.push_back(Constant(instruction.value));
+        break;
+      case OpCode::kTime:
+        stack.push_back(Intern(Kind::kTime, OpCode::kTime, 0, 0));
+        break;
+      case OpCode::kLet:
+        stack.push_back(let_operands[instruction.argument]);
+        break;
+      default:
+        if (IsUnary(instruction.op)) {
+          stack.back() = Intern(Kind::kUnary, instruction.op, stack.back(), 0);
+        } else {
+          const Operand b = stack.back();
+          stack.pop_back();
+          stack.back() = Intern(Kind::kBinary, instruction.op, stack.back(), b);
+        }
+        break;
+    }
+  }
+  return stack.back();
+}
+
+void ExpressionGraph::Evaluate(double t, Jet* values, Jet* stack) const {
+  for (const std::int32_t k : order_) {
+    const Node& node = nodes_[k];
+    switch (node.kind) {
+      case Kind::kTime:
+        values[k] = Jet::Time(t);
+        break;
+      case Kind::kUnary:
+        values[k] = ApplyUnary(node.op, Value(node.a, values));
+        break;
+      case Kind::kBinary:
+        values[k] = ApplyBinary(node.op, Value(node.a, values), Value(node.b, values));
+        break;
+      case Kind::kSinCos: {
+        const Jet& u = Value(node.a, values);
+        const double s = std::sin(u.v);
+        const double c = std::cos(u.v);
+        const Operand sin_k = node.op == OpCode::kSin ? k : node.b;
+        const Operand cos_k = node.op == OpCode::kSin ? node.b : k;
+        values[sin_k] = ChainRule(u, s, c, -s);   // exactly Sin(u)
+        values[cos_k] = ChainRule(u, c, -s, -c);  // exactly Cos(u)
+        break;
+      }
+      case Kind::kOpaque:
+        values[k] = Run(programs_[node.program], t, values, stack);
+        break;
+    }
+  }
+}
+
+}  // namespace guk::expr

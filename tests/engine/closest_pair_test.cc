@@ -1,0 +1,116 @@
+// The grid's closest pair against comparing every pair (the independent route), on spread,
+// clustered, collinear and coincident robots, and at 10⁵ robots against the known spacing.
+
+#include "engine/closest_pair.h"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace guk {
+namespace {
+
+// Computed as the grid does (no std::hypot), so that equal means equal to the last bit.
+double Distance(const std::vector<double>& q, int i, int j) {
+  const double dx = q[3 * j] - q[3 * i], dy = q[3 * j + 1] - q[3 * i + 1];
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+ClosestPair BruteForce(const std::vector<double>& q) {
+  ClosestPair best;
+  const int n = static_cast<int>(q.size() / 3);
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const double d = Distance(q, i, j);
+      if (d < best.distance) best = {d, i, j};
+    }
+  }
+  return best;
+}
+
+std::vector<double> Stack(const std::vector<std::pair<double, double>>& points) {
+  std::vector<double> q;
+  for (const auto& [x, y] : points) q.insert(q.end(), {x, y, 0.0});
+  return q;
+}
+
+TEST(ClosestPairTest, AgreesWithAllPairsOnRandomLayouts) {
+  std::mt19937 rng(5);
+  ClosestPairFinder finder;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 2 + trial % 120;
+    std::vector<std::pair<double, double>> points;
+    std::normal_distribution<double> spread(0.0, 1.0 + trial % 7);
+    std::uniform_int_distribution<int> cluster(0, trial % 4);
+    for (int i = 0; i < n; ++i) {
+      // Up to four clusters far apart, some layouts squashed onto a line.
+      const double cx = 1000.0 * cluster(rng), x = cx + spread(rng);
+      const double y = trial % 5 == 0 ? 0.0 : spread(rng) * (trial % 3 == 0 ? 1e-6 : 1.0);
+      points.push_back({x, y});
+    }
+    const std::vector<double> q = Stack(points);
+    const ClosestPair got = finder.Find(q.data(), n);
+    const ClosestPair want = BruteForce(q);
+    ASSERT_EQ(got.distance, want.distance) << "trial " << trial;
+    EXPECT_EQ(Distance(q, got.first, got.second), want.distance)
+        << "trial " << trial;  // the pair named is that close
+    EXPECT_LT(got.first, got.second);
+  }
+}
+
+TEST(ClosestPairTest, EdgeCases) {
+  ClosestPairFinder finder;
+  const std::vector<double> one = Stack({{1, 2}});
+  EXPECT_EQ(finder.Find(one.data(), 1).first, -1);
+  EXPECT_TRUE(std::isinf(finder.Find(one.data(), 1).distance));
+  const std::vector<double> same = Stack({{3, 3}, {3, 3}, {3, 3}});
+  EXPECT_EQ(finder.Find(same.data(), 3).distance, 0.0);
+  const std::vector<double> duplicate = Stack({{0, 0}, {5, 5}, {9, 1}, {5, 5}});
+  const ClosestPair d = finder.Find(duplicate.data(), 4);
+  EXPECT_EQ(d.distance, 0.0);
+  EXPECT_EQ(d.first, 1);
+  EXPECT_EQ(d.second, 3);
+  // One near-duplicate pair far from a spread crowd: a tiny true distance, a large box.
+  std::vector<std::pair<double, double>> points;
+  for (int i = 0; i < 200; ++i) points.push_back({i % 20 * 1.0, i / 20 * 1.0});
+  points.push_back({1e6, 1e6});
+  points.push_back({1e6, 1e6 + 1e-9});
+  const std::vector<double> q = Stack(points);
+  EXPECT_EQ(finder.Find(q.data(), static_cast<int>(points.size())).distance,
+            BruteForce(q).distance);
+}
+
+TEST(ClosestPairTest, AHundredThousandRobotsOnACircleAndAGrid) {
+  // 10⁵ robots evenly on a circle of radius 8: neighbours are 2R sin(π/n) apart.
+  constexpr int kRobots = 100000;
+  const double radius = 8.0;
+  std::vector<double> q(3 * kRobots);
+  for (int i = 0; i < kRobots; ++i) {
+    const double phi = 2 * std::numbers::pi * i / kRobots;
+    q[3 * i] = radius * std::sin(phi);
+    q[3 * i + 1] = radius * std::cos(phi);
+  }
+  ClosestPairFinder finder;
+  const ClosestPair circle = finder.Find(q.data(), kRobots);
+  EXPECT_NEAR(circle.distance, 2 * radius * std::sin(std::numbers::pi / kRobots), 1e-12);
+  EXPECT_EQ(std::abs(circle.second - circle.first) % (kRobots - 1) <= 1, true);
+
+  // A 316 × 316 grid of spacing 0.5 with one robot nudged 0.1 towards its neighbour.
+  const int side = 316;
+  q.assign(3 * side * side, 0.0);
+  for (int i = 0; i < side * side; ++i) {
+    q[3 * i] = 0.5 * (i % side);
+    q[3 * i + 1] = 0.5 * (i / side);
+  }
+  q[3 * 5000] += 0.1;
+  const ClosestPair grid = finder.Find(q.data(), side * side);
+  EXPECT_NEAR(grid.distance, 0.4, 1e-12);
+  EXPECT_EQ(grid.first, 5000);
+  EXPECT_EQ(grid.second, 5001);
+}
+
+}  // namespace
+}  // namespace guk

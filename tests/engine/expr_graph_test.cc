@@ -1,0 +1,110 @@
+// The merged graph of a set's expressions computes, bit for bit, what running each postfix
+// program alone computes (the interpreter, the independent route), while evaluating shared
+// subexpressions once and folding constants.
+
+#include "engine/expr_graph.h"
+
+#include <bit>
+#include <cmath>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/expr_parser.h"
+
+namespace guk::expr {
+namespace {
+
+bool SameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+// Concatenation by append (GCC 12's -Wrestrict misfires on string + literal at -O3).
+std::string Join(std::initializer_list<std::string> parts) {
+  std::string out;
+  for (const std::string& part : parts) out.append(part);
+  return out;
+}
+
+struct Case {
+  std::vector<std::string> lets;  // let i is named L<i>; each may use the earlier ones
+  std::vector<std::string> expressions;
+};
+
+void ExpectSameAsInterpreter(const Case& c) {
+  Scope scope{{"w", Binding{Binding::Kind::kParam, 0.6, 0}}};
+  for (std::size_t i = 0; i < c.lets.size(); ++i) {
+    scope.emplace(Join({"L", std::to_string(i)}),
+                  Binding{Binding::Kind::kLet, 0.0, static_cast<int>(i)});
+  }
+  ExpressionGraph graph;
+  std::vector<ExpressionGraph::Operand> let_operands(c.lets.size(), 0);
+  std::vector<Program> lets, expressions;
+  int max_stack = 1;
+  for (std::size_t i = 0; i < c.lets.size(); ++i) {
+    lets.push_back(Compile(c.lets[i], "/let", scope, {}).program);
+    let_operands[i] = graph.Add(lets.back(), let_operands);
+    max_stack = std::max(max_stack, lets.back().max_stack);
+  }
+  std::vector<ExpressionGraph::Operand> operands;
+  for (const std::string& source : c.expressions) {
+    expressions.push_back(Compile(source, "/h", scope, {}).program);
+    operands.push_back(graph.Add(expressions.back(), let_operands));
+    max_stack = std::max(max_stack, expressions.back().max_stack);
+  }
+  std::vector<Jet> values(static_cast<std::size_t>(graph.node_count()));
+  std::vector<Jet> stack(static_cast<std::size_t>(std::max(max_stack, graph.max_stack())));
+  std::vector<Jet> let_values(c.lets.size()), run_stack(static_cast<std::size_t>(max_stack));
+  for (double t : {0.0, 0.37, 1.0, 2.5, 299.9, 300.0, 310.0, -4.0}) {
+    graph.Evaluate(t, values.data(), stack.data());
+    for (std::size_t i = 0; i < lets.size(); ++i) {
+      let_values[i] = Run(lets[i], t, let_values.data(), run_stack.data());
+    }
+    for (std::size_t i = 0; i < expressions.size(); ++i) {
+      const Jet want = Run(expressions[i], t, let_values.data(), run_stack.data());
+      const Jet got = graph.Value(operands[i], values.data());
+      EXPECT_TRUE(SameBits(got.v, want.v) && SameBits(got.d, want.d) && SameBits(got.dd, want.dd))
+          << c.expressions[i] << " at t = " << t << ": got (" << got.v << ", " << got.d << ", "
+          << got.dd << "), want (" << want.v << ", " << want.d << ", " << want.dd << ")";
+    }
+  }
+}
+
+TEST(ExpressionGraphTest, TheFig3FormationIsTheInterpretersBitForBit) {
+  Case fig3{{"t <= 300 ? 4 + 2*cos(2*pi*t/500) : 4 + 2*cos(6*pi/5) + 2*sin(pi*(t-300)/300)"}, {}};
+  for (const std::string phase : {"", " + pi/2", " + pi", " + 3*pi/2"}) {
+    fig3.expressions.push_back(Join({"L0*sin(w*t", phase, ")"}));
+    fig3.expressions.push_back(Join({"L0*cos(w*t", phase, ")"}));
+    fig3.expressions.push_back(Join({"w*t", phase}));
+  }
+  ExpectSameAsInterpreter(fig3);
+}
+
+TEST(ExpressionGraphTest, SharingFoldingPairsAndTernariesAgreeWithTheInterpreter) {
+  ExpectSameAsInterpreter(
+      {{"2*pi", "L0*t", "t > 1 ? L1 : -L1", "cos(L1) + sin(L1)"},
+       {"cos(t) * sin(t)",  // cos first, then sin of the same argument
+        "sin(t) - cos(t)", "sin(2*t) + sin(2*t)", "sqrt(-1) + t", "L0 + L3", "L2 ^ 2", "-2^2 + t",
+        "t < 2 && t > 0 ? t^3 : exp(-t)", "atan2(sin(w*t), cos(w*t))", "min(t, 1, L1) + max(L0, t)",
+        "abs(t - 1) + log(1 + t*t) + tanh(t) + pow(t*t + 1, 0.5)", "3", "pi", "L0", "w", "!t",
+        "tan(t/3) + asin(0.1*sin(t)) + acos(0.5)"}});
+}
+
+TEST(ExpressionGraphTest, SharedSubexpressionsAreOneNode) {
+  Scope scope{{"w", Binding{Binding::Kind::kParam, 0.6, 0}}};
+  ExpressionGraph graph;
+  for (int i = 0; i < 100; ++i) {
+    const std::string phase = Join({std::to_string(i), "*2*pi/100"});
+    for (const std::string f : {"5*sin(w*t + ", "5*cos(w*t + ", "(w*t + "}) {
+      graph.Add(Compile(Join({f, phase, ")"}), "/h", scope, {}).program, {});
+    }
+  }
+  // t, w*t once; per robot one sum, its sin and cos (one computed pair) and two products;
+  // the phases are folded constants, not nodes.
+  EXPECT_EQ(graph.node_count(), 2 + 100 * 5);
+}
+
+}  // namespace
+}  // namespace guk::expr
