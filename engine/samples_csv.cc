@@ -2,7 +2,33 @@
 
 #include <charconv>
 
+#include "engine/frame_fields.h"
+
 namespace guk {
+
+namespace {
+
+// The header is a fixed contract (DESIGN §5) and the rows come from the field table: the two
+// must name the same columns in the same order.
+constexpr bool HeaderMatchesFieldTable() {
+  std::string_view rest = kSamplesCsvHeader;
+  const auto take = [&rest](std::string_view name) {
+    if (!rest.starts_with(name)) return false;
+    rest.remove_prefix(name.size());
+    if (rest.empty()) return true;
+    if (rest.front() != ',') return false;
+    rest.remove_prefix(1);
+    return true;
+  };
+  if (!take("t") || !take("robot")) return false;
+  for (const FrameField& field : kFrameFields) {
+    if (!take(field.name)) return false;
+  }
+  return take("region_active") && rest.empty();
+}
+static_assert(HeaderMatchesFieldTable(), "kSamplesCsvHeader and kFrameFields disagree");
+
+}  // namespace
 
 void AppendNumber(std::string& out, double value) {
   char buffer[32];
@@ -16,10 +42,9 @@ void AppendFrameRows(const Frame& frame, std::string& out) {
     AppendNumber(out, frame.t);
     out += ',';
     out += std::to_string(i);
-    for (double v : {r.x, r.y, r.theta, r.vx, r.vy, r.omega, r.ex, r.ey, r.etheta, r.e_norm,
-                     r.uce_r, r.uce_l, r.uci_r, r.uci_l}) {
+    for (const FrameField& field : kFrameFields) {
       out += ',';
-      AppendNumber(out, v);
+      AppendNumber(out, r.*field.member);
     }
     out += frame.region_active ? ",1\n" : ",0\n";
   }

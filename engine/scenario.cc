@@ -400,6 +400,13 @@ class Parser {
                                          " (dt_out/control_dt = " + FormatNumber(ratio) + ")"});
       }
     }
+    if (t_end && sim.t_end / sim.control_dt > limits_.max_control_instants) {
+      errors_.push_back({r.PathOf("control_dt"),
+                         "t_end / control_dt = " + FormatNumber(sim.t_end / sim.control_dt) +
+                             " control instants, the limit is " +
+                             FormatNumber(limits_.max_control_instants) +
+                             ": raise control_dt or shorten t_end"});
+    }
     if (!t_end || !KnowsFollowers()) return;
     const double frames = std::floor(sim.t_end / sim.dt_out + 1e-9) + 1;
     const double robot_frames = frames * scenario_.nodes();

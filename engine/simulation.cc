@@ -1,5 +1,6 @@
 #include "engine/simulation.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -86,14 +87,27 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
   return false;
 }
 
-bool Simulation::Advance() {
-  if (done()) return false;
-  const auto start = std::chrono::steady_clock::now();
-  const long k = frame_.index;
-  const double dt_out = scenario_.sim.dt_out;
-  const double control_dt = scenario_.sim.control_dt;
-  const double t_k = static_cast<double>(k) * dt_out;
+namespace {
 
+// How often the limits are looked at: rare enough to cost nothing, often enough that a check
+// comes within a millisecond or so at any size the limits allow.
+constexpr long kCheckEveryControls = 1024;
+constexpr long kCheckEverySteps = 256;
+
+std::optional<AdvanceResult> Interruption(const AdvanceLimits& limits) {
+  if (limits.stop != nullptr && limits.stop->load(std::memory_order_relaxed)) {
+    return AdvanceResult::kStopped;
+  }
+  if (limits.deadline && std::chrono::steady_clock::now() >= *limits.deadline) {
+    return AdvanceResult::kOutOfBudget;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+void Simulation::BeginFrame() {
+  const double t_k = static_cast<double>(frame_.index) * scenario_.sim.dt_out;
   // Frame k's instant is a control instant: the flag was computed there by ComputeFrame.
   if (restart_pending_ || frame_.region_active != dynamics_.region_active) {
     dynamics_.region_active = RegionActive(model_, controls_, state_.data());
@@ -101,15 +115,55 @@ bool Simulation::Advance() {
     integrator_.Restart(dynamics_, t_k, state_);
     restart_pending_ = false;
   }
-
   // A stiff corner (a robot pressed against the barrier it cannot move away from, as with
   // `wheels`) would otherwise crawl on forever at the explicit method's stability limit.
-  const long step_limit = integrator_.steps() + kMaxStepsPerFrame;
+  frame_step_limit_ = integrator_.steps() + kMaxStepsPerFrame;
+  next_control_ = 1;
+  within_frame_ = true;
+}
+
+std::optional<AdvanceResult> Simulation::IntegrateTo(double t, const AdvanceLimits& limits) {
+  for (;;) {
+    const long chunk_limit = std::min(frame_step_limit_, integrator_.steps() + kCheckEverySteps);
+    const StepOutcome outcome = integrator_.AdvanceTo(dynamics_, t, chunk_limit);
+    if (outcome == StepOutcome::kAccepted) return std::nullopt;
+    if (outcome != StepOutcome::kStalled || integrator_.steps() >= frame_step_limit_) {
+      HandleOutcome(outcome);
+      return AdvanceResult::kNoFrame;
+    }
+    if (auto cut = Interruption(limits)) return cut;
+  }
+}
+
+AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
+  if (done()) return AdvanceResult::kNoFrame;
+  const auto start = std::chrono::steady_clock::now();
+  const auto account = [this, start](AdvanceResult result) {
+    wall_seconds_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (result == AdvanceResult::kFrame || result == AdvanceResult::kNoFrame) {
+      within_frame_ = false;
+    }
+    return result;
+  };
+  if (!within_frame_) BeginFrame();
+  const long k = frame_.index;
+  const double t_k = static_cast<double>(k) * scenario_.sim.dt_out;
+  const double control_dt = scenario_.sim.control_dt;
+
   State& x = state_;
   if (controls_.region_enforced()) {
-    for (long c = 1; c < controls_per_frame_; ++c) {
-      const double t_c = t_k + static_cast<double>(c) * control_dt;
-      if (!HandleOutcome(integrator_.AdvanceTo(dynamics_, t_c, step_limit))) break;
+    // Counted from this call, so that every call makes progress before it looks at the limits.
+    long since_check = 0;
+    for (; next_control_ < controls_per_frame_; ++next_control_) {
+      if (++since_check % kCheckEveryControls == 0) {
+        if (auto cut = Interruption(limits)) return account(*cut);
+      }
+      const double t_c = t_k + static_cast<double>(next_control_) * control_dt;
+      if (auto cut = IntegrateTo(t_c, limits)) {
+        if (*cut == AdvanceResult::kNoFrame) break;
+        return account(*cut);
+      }
       integrator_.StateAt(t_c, x);
       const bool active = RegionActive(model_, controls_, x.data());
       if (active != dynamics_.region_active) {
@@ -118,16 +172,13 @@ bool Simulation::Advance() {
       }
     }
   }
-  const double t_next = static_cast<double>(k + 1) * dt_out;
-  const bool framed =
-      !done() && HandleOutcome(integrator_.AdvanceTo(dynamics_, t_next, step_limit));
-  if (framed) {
-    integrator_.StateAt(t_next, x);
-    ComputeFrame(k + 1, t_next);
-    if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
-  }
-  wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return framed;
+  if (done()) return account(AdvanceResult::kNoFrame);
+  const double t_next = static_cast<double>(k + 1) * scenario_.sim.dt_out;
+  if (auto cut = IntegrateTo(t_next, limits)) return account(*cut);
+  integrator_.StateAt(t_next, x);
+  ComputeFrame(k + 1, t_next);
+  if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
+  return account(AdvanceResult::kFrame);
 }
 
 void Simulation::ComputeFrame(long index, double t) {

@@ -9,6 +9,8 @@
 // instants and held until the next one; integration restarts where the flag or the controls
 // change, and runs straight through otherwise.
 
+#include <atomic>
+#include <chrono>
 #include <optional>
 #include <string>
 
@@ -20,6 +22,21 @@
 #include "engine/workspace.h"
 
 namespace guk {
+
+// What may cut a frame short, checked inside it every few thousand control instants or
+// integrator steps (a frame of 10¹⁵ control instants must still end when asked). The engine
+// has no threads or timers of its own: the owner reads the clock and sets the flag.
+struct AdvanceLimits {
+  std::optional<std::chrono::steady_clock::time_point> deadline;  // out of budget after this
+  const std::atomic<bool>* stop = nullptr;                        // stopped once it is true
+};
+
+enum class AdvanceResult {
+  kFrame,        // the next frame was computed
+  kNoFrame,      // done already, or failed or breached before the next frame
+  kOutOfBudget,  // the deadline passed inside the frame: Advance again to go on from there
+  kStopped,      // the stop flag was set inside the frame: Advance again to go on from there
+};
 
 class Simulation {
  public:
@@ -42,7 +59,12 @@ class Simulation {
 
   // Integrates to the next frame and computes it. False when no new frame came: the run was
   // done already, or failed or breached before reaching the next frame.
-  bool Advance();
+  bool Advance() { return Advance(AdvanceLimits{}) == AdvanceResult::kFrame; }
+  // The same, cut short by the limits; a frame cut short is resumed exactly where it was, so
+  // the frames computed do not depend on where the cuts fell.
+  AdvanceResult Advance(const AdvanceLimits& limits);
+  // True while a frame is begun and not finished (cut short by the limits).
+  bool within_frame() const { return within_frame_; }
 
   // New controls from the current frame's time on: its instant is the next control instant.
   void SetControls(const Controls& controls);
@@ -50,6 +72,10 @@ class Simulation {
  private:
   void ComputeFrame(long index, double t);
   bool HandleOutcome(StepOutcome outcome);
+  void BeginFrame();
+  // Integrates to t in chunks of steps, checking the limits between chunks; the chunks do not
+  // change the steps taken. nullopt when t was reached, else why not (kNoFrame: failed).
+  std::optional<AdvanceResult> IntegrateTo(double t, const AdvanceLimits& limits);
 
   Scenario scenario_;
   Model model_;
@@ -63,6 +89,9 @@ class Simulation {
   long last_frame_ = 0;
   long controls_per_frame_ = 1;
   bool restart_pending_ = false;
+  bool within_frame_ = false;  // a frame begun by Advance and cut short by its limits
+  long next_control_ = 1;      // the control instant of the frame interval to reach next
+  long frame_step_limit_ = 0;  // the integrator's step count at which this frame stalls
   RunStatus status_ = RunStatus::kRunning;
   std::string failure_;
   std::optional<Breach> breach_;

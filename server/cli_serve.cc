@@ -84,7 +84,13 @@ int ServeCommand(const std::vector<std::string>& args) {
               << " run(s) left unfinished by the last server are now interrupted\n";
   }
 
-  runs::RunManager manager({options.workers, options.max_queued, 256}, *writer);
+  runs::ManagerOptions run_options;
+  run_options.workers = options.workers;
+  run_options.max_queued = options.max_queued;
+  run_options.max_live_runs = options.max_live_runs;
+  run_options.run.max_frame_seconds = options.max_frame_seconds;
+  run_options.run.live_idle_timeout = options.live_idle_timeout;
+  runs::RunManager manager(run_options, *writer);
   const api::Api api({options.db, writer.get(), &manager, options.limits, options.max_json_depth,
                       options.max_sample_rows});
   net::thread_pool pool(static_cast<std::size_t>(options.blocking_threads));

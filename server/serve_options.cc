@@ -13,7 +13,8 @@ const char* const kServeUsage =
     "                 [--max-robots 100000] [--max-robot-frames 5e7] [--max-expression 4096]\n"
     "                 [--max-expression-depth 64] [--max-ws-message BYTES]\n"
     "                 [--max-sample-rows 50000000] [--request-timeout SECONDS]\n"
-    "                 [--idle-timeout SECONDS]\n"
+    "                 [--idle-timeout SECONDS] [--max-live-runs 1000]\n"
+    "                 [--live-idle-timeout 1800] [--max-frame-seconds 60]\n"
     "defaults: body 16 MiB, header 8 KiB, WebSocket message 64 KiB, request 15 s, idle 60 s,\n"
     "workers one per core\n";
 
@@ -86,6 +87,17 @@ std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args)
     } else if (key == "--max-robot-frames") {
       if (!ParseNumber(value, x) || !(x >= 1)) return bad("a number ≥ 1");
       o.limits.max_robot_frames = x;
+    } else if (key == "--max-live-runs") {
+      if (!ParseNumber(value, n) || n < 1 || n > 10'000'000) return bad("a positive integer");
+      o.max_live_runs = static_cast<std::size_t>(n);
+    } else if (key == "--live-idle-timeout" || key == "--max-frame-seconds") {
+      // A live run nobody watches or commands ends `abandoned` after the first; a frame
+      // computing longer than the second fails its run (issue 7, issue 8 item 2).
+      if (!ParseNumber(value, x) || !(x > 0) || x > 1e7) return bad("seconds in (0, 1e7]");
+      if (key == "--max-frame-seconds") o.max_frame_seconds = x;
+      if (key == "--live-idle-timeout") {
+        o.live_idle_timeout = std::chrono::milliseconds(static_cast<long long>(x * 1000));
+      }
     } else if (key == "--request-timeout" || key == "--idle-timeout") {
       if (!ParseNumber(value, x) || !(x > 0) || x > 86400) return bad("seconds in (0, 86400]");
       const auto ms = std::chrono::milliseconds(static_cast<long long>(x * 1000));

@@ -30,6 +30,9 @@ struct ServeOptions {
   std::size_t max_sample_rows = 50'000'000;
   std::chrono::milliseconds request_timeout{15000};  // a whole request must arrive in this
   std::chrono::milliseconds idle_timeout{60000};     // keep-alive and WebSocket idle
+  std::size_t max_live_runs = 1000;
+  std::chrono::milliseconds live_idle_timeout{30 * 60 * 1000};  // no viewer, no command
+  double max_frame_seconds = 60;                                // compute for one frame
 };
 
 // Parses `guk serve` arguments; nullopt with a message on stderr when they are wrong.

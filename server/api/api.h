@@ -25,11 +25,14 @@ struct ApiContext {
   std::size_t max_sample_rows = 50'000'000;  // rows (frames × robots) in one samples answer
 };
 
-// What a WebSocket viewer starts with: its `hello`, and either the run to follow or its `end`.
+// What a WebSocket viewer starts with: the run to follow, or a finished run's hello and end.
+// A live viewer's hello is made once it has joined the run (LiveHello): its history must end
+// exactly before the first live frame the join gave it.
 struct StreamStart {
-  runs::Message hello;
+  runs::Message hello;                      // a finished run's
   std::shared_ptr<runs::ActiveRun> active;  // null when the run has finished
   runs::Message end;                        // when it has finished
+  nlohmann::json hello_base;                // an active run's hello before the join
 };
 
 class Api {
@@ -39,6 +42,10 @@ class Api {
   ApiResponse Handle(const ApiRequest& request) const;
   // The stream of a run; nullopt when there is no such run.
   std::optional<StreamStart> PrepareStream(std::int64_t run_id, int fps) const;
+  // The hello of a viewer that has joined an active run: the frames before its first live one
+  // are flushed to the store, and the hello says how to fetch them. Blocks on the writer: call
+  // it on the blocking pool.
+  runs::Message LiveHello(const StreamStart& start, const runs::ViewerJoin& join) const;
 
   const ApiContext& context() const { return context_; }
 

@@ -130,10 +130,20 @@ json RunJson(const storage::RunRow& row, bool with_scenario, const ApiContext& c
               {"summary", ParseStored(row.summary)},
               {"error", opt(row.error)}};
   if (with_scenario) out["scenario"] = ParseStored(row.scenario);
+  // Why a run ended when the status alone does not say (a live run nobody watched: abandoned).
+  const json& summary = out["summary"];
+  out["reason"] = summary.is_object() && summary.contains("reason") ? summary["reason"] : json();
+  // While the run is active its snapshot is the one source of its state; the row is what the
+  // run stored, and is the source once it has finished.
   if (auto active = context.manager->Find(row.id)) {
-    const runs::RunSnapshot s = active->Snapshot();
-    out["status"] = storage::RunStatusName(s.status);
-    out["live"] = {{"t", s.t}, {"frames", s.frames}, {"speed", s.speed}, {"viewers", s.viewers}};
+    const std::shared_ptr<const runs::RunSnapshot> s = active->Snapshot();
+    out["status"] = storage::RunStatusName(s->status);
+    out["frames"] = s->frames;
+    out["live"] = {{"t", s->t},
+                   {"frames", s->frames},
+                   {"speed", s->speed},
+                   {"viewers", s->viewers},
+                   {"controls", s->controls ? *s->controls : json()}};
   }
   return out;
 }

@@ -3,7 +3,7 @@
 
 #include <chrono>
 #include <cmath>
-#include <future>
+#include <variant>
 
 #include "engine/json_text.h"
 #include "engine/scenario_reader.h"
@@ -17,9 +17,6 @@ using nlohmann::json;
 
 namespace {
 
-// How long POST …/control waits for the worker to apply or refuse a set.
-constexpr std::chrono::seconds kSetVerdictWait{2};
-
 ApiResponse QueueFull(const runs::RunManager& manager, std::size_t places) {
   return Error(503, "queue_full",
                "the run queue is full (" + std::to_string(manager.queued()) + " of " +
@@ -29,8 +26,17 @@ ApiResponse QueueFull(const runs::RunManager& manager, std::size_t places) {
                "", {{"max_queued", manager.options().max_queued}});
 }
 
-// A replay: the run's exact scenario and its `set` events, each applied at its stored t, so the
-// replay computes the same frames as the run did.
+ApiResponse TooManyLiveRuns(const runs::RunManager& manager) {
+  return Error(503, "too_many_live_runs",
+               "the server runs " + std::to_string(manager.live_runs()) +
+                   " live runs, its limit (" + std::to_string(manager.options().max_live_runs) +
+                   ", --max-live-runs); stop one or start this one as a batch run",
+               "", {{"max_live_runs", manager.options().max_live_runs}});
+}
+
+// A replay: the run's exact scenario and the events that shape its frames, each applied at its
+// stored t: a set changes the controls, a stop ends the replay where the run ended, a speed
+// paces a live replay. Pause, resume and step change when frames come, not what they are.
 std::variant<ScenarioSource, ApiResponse> ReadReplaySource(
     const Call& call, const json& replay_of, std::vector<runs::ScheduledCommand>& schedule) {
   if (!replay_of.is_number_integer() || replay_of.get<std::int64_t>() <= 0) {
@@ -42,10 +48,10 @@ std::variant<ScenarioSource, ApiResponse> ReadReplaySource(
   auto row = store.GetRun(id);
   if (!row) return Error(404, "not_found", "no run " + std::to_string(id), "/replay_of");
   for (const storage::EventRow& event : store.ListEvents(id)) {
-    if (event.cmd != "set") continue;
+    if (event.cmd != "set" && event.cmd != "stop" && event.cmd != "speed") continue;
     json command = ParseStored(event.params);
-    if (!command.is_object()) continue;
-    command["cmd"] = "set";
+    if (!command.is_object()) command = json::object();
+    command["cmd"] = event.cmd;
     auto parsed = runs::ParseCommand(command);
     if (auto* set = std::get_if<runs::RunCommand>(&parsed)) {
       schedule.push_back({event.t, std::move(*set)});
@@ -81,9 +87,9 @@ ApiResponse CreateRun(const Call& call) {
   }
   double speed = 1;
   if (const auto it = body.find("speed"); it != body.end()) {
-    if (!it->is_number() || !(it->get<double>() > 0) || it->get<double>() > runs::kMaxSpeed) {
-      return Error(400, "invalid_request",
-                   "must be a number in (0, 1000] (× real time), got " + detail::Describe(*it),
+    if (!it->is_number() || !(it->get<double>() >= runs::kMinSpeed) ||
+        !(it->get<double>() <= runs::kMaxSpeed)) {
+      return Error(400, "invalid_request", runs::SpeedRange() + ", got " + detail::Describe(*it),
                    "/speed");
     }
     speed = it->get<double>();
@@ -98,8 +104,12 @@ ApiResponse CreateRun(const Call& call) {
   if (!parsed.scenario) return InvalidScenario(parsed.errors, source.base);
 
   runs::RunManager& manager = *call.context.manager;
-  auto reservation = manager.Reserve(1);
-  if (!reservation) return QueueFull(manager, 1);
+  auto reserved = manager.ReserveFor(mode);
+  if (const auto* refusal = std::get_if<runs::ReserveRefusal>(&reserved)) {
+    return *refusal == runs::ReserveRefusal::kTooManyLiveRuns ? TooManyLiveRuns(manager)
+                                                              : QueueFull(manager, 1);
+  }
+  auto* reservation = &std::get<runs::Reservation>(reserved);
   runs::RunSpec spec;
   spec.row.scenario_id = source.scenario_id;
   spec.row.name = body.contains("name") && body["name"].is_string()
@@ -158,7 +168,10 @@ ApiResponse DeleteRun(const Call& call) {
   return Json(200, {{"id", run_id}, {"deleted", true}});
 }
 
-// The same object as a WebSocket command: 202 when the worker has it, applied between frames.
+// The same object as a WebSocket command. The answer comes when the run has taken it (no
+// thread waits for that): a set 200 with the t it was applied at, other commands 202, a
+// queued run's 202 (applied when it starts), or the refusal (409 for a region that cannot
+// hold the robots, a step on a run not paused, …).
 ApiResponse ControlRun(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   if (!id) return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
@@ -178,34 +191,32 @@ ApiResponse ControlRun(const Call& call) {
                      "; it takes no more commands",
                  "");
   }
-  runs::RunCommand& run_command = std::get<runs::RunCommand>(command);
-  const std::string name = runs::CommandName(run_command.kind);
-  // A set can still be refused by the worker (a region that does not hold the robots where
-  // they are): wait a little for its verdict so that a script learns it from the answer.
-  std::future<runs::SetOutcome> outcome;
-  if (run_command.kind == runs::CommandKind::kSet) {
-    run_command.outcome = std::make_shared<std::promise<runs::SetOutcome>>();
-    outcome = run_command.outcome->get_future();
-  }
-  if (auto refusal = active->Submit(std::move(run_command))) {
-    return Error(refusal->http_status, refusal->code, refusal->message, "");
-  }
-  if (outcome.valid() && outcome.wait_for(kSetVerdictWait) == std::future_status::ready) {
-    try {
-      const runs::SetOutcome verdict = outcome.get();
-      if (verdict.refusal) {
-        return Error(
-            409, "invalid_command",
-            "set not applied at t = " + detail::FormatNumber(verdict.t) + ": " + *verdict.refusal,
-            "/region/outer");
-      }
-      return Json(200, {{"id", *id}, {"cmd", name}, {"applied", true}, {"t", verdict.t}});
-    } catch (const std::future_error&) {
-      return Error(409, "run_finished", "run " + std::to_string(*id) + " ended before the set", "");
+  ApiResponse later;
+  later.deferred = [active, run_id = *id, command = std::get<runs::RunCommand>(std::move(command))](
+                       std::function<void(ApiResponse)> answer) mutable {
+    const std::string name = runs::CommandName(command.kind);
+    auto shared_answer = std::make_shared<std::function<void(ApiResponse)>>(std::move(answer));
+    const auto refusal = active->Submit(
+        std::move(command), [shared_answer, run_id, name](const runs::CommandVerdict& verdict) {
+          if (verdict.refusal) {
+            return (*shared_answer)(Error(verdict.refusal->http_status, verdict.refusal->code,
+                                          verdict.refusal->message, verdict.refusal->path));
+          }
+          // A set tells the t it took effect at (200); the others, and anything a queued
+          // run holds until it starts, are accepted (202).
+          if (name != "set" || verdict.pending) {
+            json accepted = {{"id", run_id}, {"cmd", name}, {"accepted", true}};
+            if (!verdict.pending) accepted["t"] = verdict.t;
+            return (*shared_answer)(Json(202, accepted));
+          }
+          (*shared_answer)(
+              Json(200, {{"id", run_id}, {"cmd", name}, {"applied", true}, {"t", verdict.t}}));
+        });
+    if (refusal) {
+      (*shared_answer)(Error(refusal->http_status, refusal->code, refusal->message, refusal->path));
     }
-  }
-  // Not taken yet (a queued run): it will be, between two frames.
-  return Json(202, {{"id", *id}, {"cmd", name}, {"accepted", true}});
+  };
+  return later;
 }
 
 }  // namespace guk::api

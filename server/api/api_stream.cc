@@ -1,6 +1,6 @@
-// Api::PrepareStream: the `hello` of a viewer joining /api/runs/ID/stream (DESIGN §4, §5): the
-// run, its scenario and diagnostics, and where to fetch the frames so far; then either the run
-// to follow live or, for a finished run, its `end`.
+// Api::PrepareStream and Api::LiveHello: the `hello` of a viewer joining /api/runs/ID/stream
+// (DESIGN §4, §5): the run, its scenario and diagnostics, and where to fetch the frames so far;
+// then either the run to follow live or, for a finished run, its `end`.
 
 #include "engine/diagnostics.h"
 #include "engine/samples_csv.h"
@@ -17,6 +17,8 @@ runs::Message Share(const json& message) {
       message.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
+// `to` is the t of the last frame the history holds, exactly as stored (shortest round-trip
+// form), so the samples answer ends at that frame and not one later.
 json History(std::int64_t id, long frames, std::optional<double> to) {
   if (frames == 0) return {{"frames", 0}, {"t", nullptr}, {"samples_url", nullptr}};
   std::string url = "/api/runs/" + std::to_string(id) + "/samples?format=json";
@@ -32,9 +34,6 @@ json History(std::int64_t id, long frames, std::optional<double> to) {
 std::optional<StreamStart> Api::PrepareStream(std::int64_t run_id, int fps) const {
   StreamStart out;
   out.active = context_.manager->Find(run_id);
-  if (out.active) {
-    context_.writer->Flush();  // the frames handed to the writer so far can be fetched
-  }
   auto row = Reader(context_).GetRun(run_id);
   if (!row) return std::nullopt;
   json run = RunJson(*row, false, context_);
@@ -42,27 +41,42 @@ std::optional<StreamStart> Api::PrepareStream(std::int64_t run_id, int fps) cons
   json hello = {
       {"type", "hello"}, {"run", run}, {"fps", fps}, {"scenario", ParseStored(row->scenario)}};
   if (out.active) {
-    const runs::RunSnapshot s = out.active->Snapshot();
     hello["diagnostics"] = ToJson(*out.active->Diagnostics());
-    hello["controls"] = out.active->ControlsNow();
-    hello["speed"] = s.speed;
-    hello["history"] = History(run_id, s.stored_frames, s.stored_t);
-  } else {
-    const json summary = ParseStored(row->summary);
-    if (summary.is_object() && summary.contains("diagnostics")) {
-      hello["diagnostics"] = summary["diagnostics"];
-    } else {
-      hello["diagnostics"] = ToJson(Diagnose(hello["scenario"], context_.limits));
-    }
-    hello["history"] = History(run_id, row->frames, std::nullopt);
-    hello["controls"] = nullptr;
-    out.end = Share({{"type", "end"},
-                     {"status", storage::RunStatusName(row->status)},
-                     {"summary", summary},
-                     {"error", row->error ? json(*row->error) : json()}});
+    out.hello_base = std::move(hello);
+    return out;
   }
+  const json summary = ParseStored(row->summary);
+  if (summary.is_object() && summary.contains("diagnostics")) {
+    hello["diagnostics"] = summary["diagnostics"];
+  } else {
+    hello["diagnostics"] = ToJson(Diagnose(hello["scenario"], context_.limits));
+  }
+  hello["history"] = History(run_id, row->frames, std::nullopt);
+  hello["controls"] = nullptr;
+  out.end = Share({{"type", "end"},
+                   {"status", storage::RunStatusName(row->status)},
+                   {"summary", summary},
+                   {"error", row->error ? json(*row->error) : json()}});
   out.hello = Share(hello);
   return out;
+}
+
+runs::Message Api::LiveHello(const StreamStart& start, const runs::ViewerJoin& join) const {
+  context_.writer->Flush();  // the frames the join handed to the writer can be fetched
+  json hello = start.hello_base;
+  const runs::RunSnapshot& s = *join.snapshot;
+  hello["run"]["status"] = storage::RunStatusName(s.status);
+  hello["run"]["live"] = {
+      {"t", s.t}, {"frames", s.frames}, {"speed", s.speed}, {"viewers", s.viewers}};
+  hello["controls"] = s.controls ? *s.controls : json();
+  hello["speed"] = s.speed;
+  if (join.finished) {
+    const long frames = s.frames;
+    hello["history"] = History(start.active->id(), frames, std::nullopt);
+  } else {
+    hello["history"] = History(start.active->id(), join.history_frames, join.history_t);
+  }
+  return Share(hello);
 }
 
 }  // namespace guk::api

@@ -32,6 +32,9 @@ struct ApiResponse {
   // When set, the body is produced by this (on the blocking pool) and sent chunked, part by
   // part, instead of `body`: a large answer is never held whole in memory.
   std::function<void(const BodyWriter& write)> stream;
+  // When set, the answer comes later: this is called (on the blocking pool) with the function
+  // that sends it, which any thread may call once. Nothing waits for it meanwhile.
+  std::function<void(std::function<void(ApiResponse)> answer)> deferred;
 };
 
 ApiResponse Json(int status, const nlohmann::json& body);

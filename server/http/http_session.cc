@@ -106,6 +106,16 @@ void HttpSession::Dispatch(Request request) {
     }
     if (answer.stream)
       return self->StreamOnPool(std::move(answer), request.version(), request.keep_alive());
+    if (answer.deferred) {
+      const auto later = std::move(answer.deferred);
+      return later([self, version = request.version(), keep_alive = request.keep_alive(),
+                    head](api::ApiResponse late) {
+        Response response = ToResponse(std::move(late), version, keep_alive, head);
+        net::post(self->stream_.get_executor(), [self, response = std::move(response)]() mutable {
+          self->DoWrite(std::move(response));
+        });
+      });
+    }
     Response response =
         ToResponse(std::move(answer), request.version(), request.keep_alive(), head);
     net::post(self->stream_.get_executor(), [self, response = std::move(response)]() mutable {
@@ -148,28 +158,34 @@ void HttpSession::StartStream(Request request) {
           request.version(), false, false));
     }
   }
+  const auto format_or = runs::ParseStreamFormat(target.query);
+  if (const auto* error = std::get_if<runs::StreamFormatError>(&format_or)) {
+    return DoWrite(ToResponse(api::Error(400, "invalid_parameter", error->message, error->path),
+                              request.version(), false, false));
+  }
+  const runs::StreamFormat format = std::get<runs::StreamFormat>(format_or);
   // The hello needs the database: it is made on the blocking pool.
   stream_.expires_never();
-  net::post(
-      state_->pool, [self = shared_from_this(), request = std::move(request), id, fps]() mutable {
-        std::optional<api::StreamStart> start;
-        try {
-          start = self->state_->api.PrepareStream(id, fps);
-        } catch (const std::exception&) {
-          start.reset();
-        }
-        net::post(self->stream_.get_executor(), [self, request = std::move(request),
-                                                 start = std::move(start), id, fps]() mutable {
-          if (!start) {
-            return self->DoWrite(
-                ToResponse(api::Error(404, "not_found", "no run " + std::to_string(id), ""),
-                           request.version(), false, false));
-          }
-          std::make_shared<WebSocketSession>(self->stream_.release_socket(), self->state_,
-                                             std::move(*start), fps)
-              ->Run(std::move(request));
-        });
-      });
+  net::post(state_->pool, [self = shared_from_this(), request = std::move(request), id, fps,
+                           format]() mutable {
+    std::optional<api::StreamStart> start;
+    try {
+      start = self->state_->api.PrepareStream(id, fps);
+    } catch (const std::exception&) {
+      start.reset();
+    }
+    net::post(self->stream_.get_executor(), [self, request = std::move(request),
+                                             start = std::move(start), id, fps, format]() mutable {
+      if (!start) {
+        return self->DoWrite(
+            ToResponse(api::Error(404, "not_found", "no run " + std::to_string(id), ""),
+                       request.version(), false, false));
+      }
+      std::make_shared<WebSocketSession>(self->stream_.release_socket(), self->state_,
+                                         std::move(*start), fps, format)
+          ->Run(std::move(request));
+    });
+  });
 }
 
 template <class Start>

@@ -8,12 +8,18 @@ namespace guk::http {
 using nlohmann::json;
 
 WebSocketSession::WebSocketSession(tcp::socket&& socket, std::shared_ptr<const SharedState> state,
-                                   api::StreamStart start, int fps)
+                                   api::StreamStart start, int fps, runs::StreamFormat format)
     : ws_(std::move(socket)),
       timer_(ws_.get_executor()),
       state_(std::move(state)),
       start_(std::move(start)),
-      fps_(fps) {}
+      fps_(fps),
+      format_(format),
+      binary_(format.encoding != runs::StreamEncoding::kJson) {}
+
+WebSocketSession::~WebSocketSession() {
+  if (start_.active) start_.active->Leave(this);  // the run's viewer count drops now
+}
 
 void WebSocketSession::Run(Request request) {
   // Beast's own timeouts for WebSockets: handshake, idle with keep-alive pings.
@@ -31,22 +37,52 @@ void WebSocketSession::Run(Request request) {
 
 void WebSocketSession::OnAccept(beast::error_code ec) {
   if (ec) return;
-  // hello first, then the status the run has now (it may have moved since hello was made).
-  queue_.push_back(start_.hello);
-  if (start_.active) {
-    const runs::ViewerJoin join = start_.active->AddViewer(shared_from_this());
-    queue_.push_back(runs::StatusMessage(join.snapshot.status, join.snapshot.t));
-    if (join.finished) {
-      queue_.push_back(join.end);
-      ended_ = true;
-    }
-  } else {
-    queue_.push_back(start_.end);
+  DoRead();
+  if (!start_.active) {
+    // A finished run: hello with its whole history, then end.
+    queue_.push_back({start_.hello, false});
+    queue_.push_back({start_.end, false});
     ended_ = true;
+    ready_ = true;
+    return MaybeWrite();
+  }
+  // Join on the run's strand; the hello (it needs the writer flushed) on the blocking pool;
+  // then back here. Frames delivered meanwhile wait in newest_frame_.
+  start_.active->Join(shared_from_this(), [self = shared_from_this()](runs::ViewerJoin join) {
+    net::post(self->state_->pool, [self, join = std::move(join)]() mutable {
+      runs::Message hello;
+      try {
+        hello = self->state_->api.LiveHello(self->start_, join);
+      } catch (const std::exception& e) {
+        hello = std::make_shared<const std::string>(
+            json{{"type", "error"}, {"code", "internal_error"}, {"message", e.what()}}.dump());
+      }
+      net::post(self->ws_.get_executor(),
+                [self, hello = std::move(hello), join = std::move(join)]() mutable {
+                  self->OnJoined(std::move(hello), std::move(join));
+                });
+    });
+  });
+}
+
+void WebSocketSession::OnJoined(runs::Message hello, runs::ViewerJoin join) {
+  if (closed_) return;
+  // hello, the status the run has now, then the first live frame: the one right after the
+  // history hello names.
+  queue_.push_front({hello, false});
+  if (join.finished) {
+    queue_.push_back({join.end, false});
+    ended_ = true;
+  } else {
+    queue_.push_back({runs::StatusMessage(join.snapshot->status, join.snapshot->t), false});
+    if (join.first_frame) {
+      queue_.push_back({join.first_frame, binary_});
+    } else {
+      pin_next_frame_ = true;
+    }
   }
   ready_ = true;
   MaybeWrite();
-  DoRead();
   if (!ended_) DoTick();
 }
 
@@ -69,7 +105,7 @@ void WebSocketSession::OnRead(beast::error_code ec, std::size_t) {
     // No client message may end the server: whatever a command throws is told to its sender.
     SendError("internal_error", std::string("the command failed: ") + e.what(), "");
   }
-  DoRead();
+  if (!closed_) DoRead();
 }
 
 void WebSocketSession::HandleCommand(const std::string& text) {
@@ -86,9 +122,22 @@ void WebSocketSession::HandleCommand(const std::string& text) {
     if (std::get<runs::RunCommand>(command).kind == runs::CommandKind::kSpeed) return;
     return SendError("run_finished", "the run has finished; it takes no more commands", "");
   }
-  if (auto refusal = start_.active->Submit(std::move(std::get<runs::RunCommand>(command)))) {
-    SendError(refusal->code, refusal->message, "");
+  const auto refusal = start_.active->Submit(
+      std::move(std::get<runs::RunCommand>(command)),
+      [self = shared_from_this()](const runs::CommandVerdict& verdict) {
+        net::post(self->ws_.get_executor(), [self, verdict] { self->OnVerdict(verdict); });
+      });
+  if (refusal) return SendError(refusal->code, refusal->message, refusal->path);
+}
+
+void WebSocketSession::OnVerdict(const runs::CommandVerdict& verdict) {
+  if (!verdict.refusal) {
+    refused_in_a_row_ = 0;
+    return;
   }
+  // A refused set's error is broadcast by the run to every viewer already.
+  if (verdict.refusal->code == "invalid_command") return CountRefusal();
+  SendError(verdict.refusal->code, verdict.refusal->message, verdict.refusal->path);
 }
 
 void WebSocketSession::SendError(const std::string& code, const std::string& message,
@@ -96,6 +145,41 @@ void WebSocketSession::SendError(const std::string& code, const std::string& mes
   Push(std::make_shared<const std::string>(
       json{{"type", "error"}, {"code", code}, {"message", message}, {"path", path}}.dump(
           -1, ' ', false, json::error_handler_t::replace)));
+  CountRefusal();
+}
+
+void WebSocketSession::CountRefusal() {
+  if (++refused_in_a_row_ >= kMaxRefusedInARow) {
+    ClosePolicy("too many refused commands (" + std::to_string(kMaxRefusedInARow) +
+                " in a row); fix the client and reconnect");
+  }
+}
+
+void WebSocketSession::ClosePolicy(const std::string& reason) {
+  if (closed_) return;
+  closed_ = true;
+  timer_.cancel();
+  queue_.clear();
+  newest_frame_.reset();
+  // A close frame (1008, policy violation) with the reason, after the write in flight.
+  websocket::close_reason close(websocket::close_code::policy_error, reason.substr(0, 120));
+  ws_.async_close(close, [self = shared_from_this()](beast::error_code) {});
+}
+
+void WebSocketSession::DeliverFrame(runs::Message frame) {
+  net::post(ws_.get_executor(), beast::bind_front_handler(&WebSocketSession::OnDeliverFrame,
+                                                          shared_from_this(), std::move(frame)));
+}
+
+void WebSocketSession::OnDeliverFrame(runs::Message frame) {
+  if (ended_ || closed_) return;
+  if (pin_next_frame_) {
+    // The run had no frame when this viewer joined: its very first one must arrive.
+    pin_next_frame_ = false;
+    return Push(std::move(frame), binary_);
+  }
+  newest_frame_ = std::move(frame);
+  MaybeWrite();
 }
 
 void WebSocketSession::Deliver(runs::Message message, bool last) {
@@ -108,18 +192,15 @@ void WebSocketSession::OnDeliver(runs::Message message, bool last) {
   if (ended_ || closed_) return;
   if (last) {
     // The final frame before `end`, unless it was sent already.
-    const runs::FrameSnapshot frame = start_.active->LatestFrame();
-    if (frame.seq > sent_seq_) {
-      sent_seq_ = frame.seq;
-      Push(frame.message);
-    }
+    if (newest_frame_) queue_.push_back({std::move(newest_frame_), binary_});
+    newest_frame_.reset();
     ended_ = true;
     timer_.cancel();
   }
   Push(std::move(message));
 }
 
-void WebSocketSession::Push(runs::Message message) {
+void WebSocketSession::Push(runs::Message message, bool binary) {
   if (closed_) return;
   if (queue_.size() >= kMaxQueued) {
     // Not reading at all: drop the connection rather than grow.
@@ -128,7 +209,7 @@ void WebSocketSession::Push(runs::Message message) {
     beast::get_lowest_layer(ws_).close();
     return;
   }
-  queue_.push_back(std::move(message));
+  queue_.push_back({std::move(message), binary});
   MaybeWrite();
 }
 
@@ -146,16 +227,17 @@ void WebSocketSession::OnTick(beast::error_code ec) {
 
 void WebSocketSession::MaybeWrite() {
   if (!ready_ || in_flight_ || closed_) return;
+  bool binary = false;
   if (!queue_.empty()) {
-    in_flight_ = std::move(queue_.front());
+    in_flight_ = std::move(queue_.front().message);
+    binary = queue_.front().binary;
     queue_.pop_front();
-  } else if (frame_due_ && start_.active && !ended_) {
-    // Newest frame wins: whatever came in between is skipped.
-    runs::FrameSnapshot frame = start_.active->LatestFrame();
-    if (frame.seq <= sent_seq_) return;
-    sent_seq_ = frame.seq;
+  } else if (frame_due_ && newest_frame_ && !ended_) {
+    // Newest frame wins: whatever came in between was replaced.
     frame_due_ = false;
-    in_flight_ = std::move(frame.message);
+    in_flight_ = std::move(newest_frame_);
+    newest_frame_.reset();
+    binary = binary_;
   } else {
     if (ended_) {
       closed_ = true;
@@ -164,7 +246,7 @@ void WebSocketSession::MaybeWrite() {
     }
     return;
   }
-  ws_.text(true);
+  ws_.binary(binary);
   ws_.async_write(net::buffer(*in_flight_),
                   beast::bind_front_handler(&WebSocketSession::OnWrite, shared_from_this()));
 }

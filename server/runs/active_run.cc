@@ -1,10 +1,16 @@
+// ActiveRun, the side other threads call: each call either reads the published snapshot or
+// posts its work onto the run's strand. The strand's side is in run_worker.cc.
+
 #include "server/runs/active_run.h"
+
+#include <boost/asio/post.hpp>
 
 #include "engine/diagnostics.h"
 #include "server/runs/frame_codec.h"
 
 namespace guk::runs {
 
+namespace net = boost::asio;
 using storage::RunStatus;
 
 Message StatusMessage(RunStatus status, double t) {
@@ -17,103 +23,100 @@ Message StatusMessage(RunStatus status, double t) {
 }
 
 ActiveRun::ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario,
-                     nlohmann::json document, double speed, std::vector<ScheduledCommand> schedule)
+                     nlohmann::json document, double speed, std::vector<ScheduledCommand> schedule,
+                     storage::StoreWriter& writer, Executor executor, const RunOptions& options,
+                     std::function<void(ActiveRun&, storage::RunStatus)> on_finished)
     : id_(id),
       mode_(mode),
       scenario_(std::move(scenario)),
       document_(std::move(document)),
-      schedule_(std::move(schedule)) {
-  snapshot_.speed = speed;
-  controls_ = ControlsJson(InitialControls(scenario_));
+      schedule_(std::move(schedule)),
+      writer_(writer),
+      options_(options),
+      on_finished_(std::move(on_finished)),
+      strand_(net::make_strand(executor)),
+      pace_timer_(strand_),
+      idle_timer_(strand_) {
+  state_.speed = speed;
+  state_.controls =
+      std::make_shared<const nlohmann::json>(ControlsJson(InitialControls(scenario_)));
+  snapshot_ = std::make_shared<const RunSnapshot>(state_);
+  last_activity_ = Clock::now();
 }
 
-nlohmann::json ActiveRun::ControlsNow() const {
-  std::lock_guard lock(mutex_);
-  return controls_;
+ActiveRun::~ActiveRun() = default;
+
+std::shared_ptr<const RunSnapshot> ActiveRun::Snapshot() const {
+  std::lock_guard lock(snapshot_mutex_);
+  return snapshot_;
 }
 
-void ActiveRun::SetControlsNow(nlohmann::json controls) {
-  std::lock_guard lock(mutex_);
-  controls_ = std::move(controls);
-}
-
-std::optional<Refusal> ActiveRun::Submit(RunCommand command) {
-  std::lock_guard lock(mutex_);
-  const char* name = CommandName(command.kind);
-  if (finished_ || stop_queued_) {
-    return Refusal{
-        409, "run_finished",
-        "run " + std::to_string(id_) + " is " +
-            std::string(finished_ ? storage::RunStatusName(snapshot_.status) : "stopping") +
-            "; it takes no more commands"};
+std::optional<Refusal> ActiveRun::Submit(RunCommand command, VerdictHandler on_verdict) {
+  if (finished_.load()) {
+    return Refusal{409, "run_finished",
+                   "run " + std::to_string(id_) + " is " +
+                       std::string(storage::RunStatusName(Snapshot()->status)) +
+                       "; it takes no more commands",
+                   ""};
   }
-  // A batch run goes as fast as it can: a speed means nothing to it and is let pass.
-  if (mode_ == storage::RunMode::kBatch && command.kind == CommandKind::kSpeed) return std::nullopt;
-  if (mode_ == storage::RunMode::kBatch && command.kind != CommandKind::kStop) {
-    return Refusal{
-        409, "not_live",
-        "run " + std::to_string(id_) + " is a batch run: it takes only stop, not " + name};
+  // A client flooding commands faster than the run applies them is refused, not queued:
+  // each waiting command holds memory until the strand gets to it (issue 8 item 4).
+  if (pending_commands_.fetch_add(1) >= options_.max_pending_commands) {
+    pending_commands_.fetch_sub(1);
+    return Refusal{429, "too_many_commands",
+                   "run " + std::to_string(id_) + " has " +
+                       std::to_string(options_.max_pending_commands) +
+                       " commands waiting to be applied; send the next one after those",
+                   ""};
   }
-  if (command.kind == CommandKind::kStep && !expect_paused_) {
-    return Refusal{409, "not_paused", "step advances a paused run by one frame; pause it first"};
-  }
-  if (command.kind == CommandKind::kPause) expect_paused_ = true;
-  if (command.kind == CommandKind::kResume) expect_paused_ = false;
-  if (command.kind == CommandKind::kStop) stop_queued_ = true;
-  commands_.push_back(std::move(command));
-  command_cv_.notify_all();
+  // A stop must end a frame that takes long: the engine looks at this flag inside it.
+  if (command.kind == CommandKind::kStop) stop_.store(true);
+  net::post(strand_, [self = shared_from_this(), command = std::move(command),
+                      on_verdict = std::move(on_verdict)]() mutable {
+    self->pending_commands_.fetch_sub(1);
+    self->OnCommand(std::move(command), on_verdict);
+  });
   return std::nullopt;
 }
 
-RunSnapshot ActiveRun::Snapshot() const {
-  std::lock_guard lock(mutex_);
-  RunSnapshot out = snapshot_;
-  out.viewers = 0;
-  for (const auto& viewer : viewers_) out.viewers += viewer.expired() ? 0 : 1;
-  return out;
+void ActiveRun::Join(const std::shared_ptr<Viewer>& viewer,
+                     std::function<void(ViewerJoin)> joined) {
+  net::post(strand_, [self = shared_from_this(), viewer, joined = std::move(joined)] {
+    self->OnJoin(viewer, joined);
+  });
 }
 
-ViewerJoin ActiveRun::AddViewer(const std::shared_ptr<Viewer>& viewer) {
-  std::lock_guard lock(mutex_);
-  std::erase_if(viewers_, [](const std::weak_ptr<Viewer>& v) { return v.expired(); });
-  if (!finished_) {
-    viewers_.push_back(viewer);
-    frame_requested_ = true;
-    command_cv_.notify_all();
-  }
-  return {snapshot_, finished_, end_};
+void ActiveRun::Leave(const Viewer* viewer) {
+  net::post(strand_, [self = shared_from_this(), viewer] { self->OnLeave(viewer); });
 }
 
-FrameSnapshot ActiveRun::LatestFrame() const {
-  std::lock_guard lock(mutex_);
-  return latest_;
+std::shared_ptr<const guk::Diagnostics> ActiveRun::Diagnostics() {
+  std::lock_guard lock(diagnostics_mutex_);
+  if (!diagnostics_) diagnostics_ = std::make_shared<const guk::Diagnostics>(Diagnose(scenario_));
+  return diagnostics_;
 }
 
-int ActiveRun::viewers() const {
-  std::lock_guard lock(mutex_);
-  int count = 0;
-  for (const auto& viewer : viewers_) count += viewer.expired() ? 0 : 1;
-  return count;
+void ActiveRun::Start() {
+  started_.store(true);
+  net::post(strand_, [self = shared_from_this()] { self->OnStart(); });
 }
 
-bool ActiveRun::TakeFrameRequest() {
-  std::lock_guard lock(mutex_);
-  return std::exchange(frame_requested_, false);
+void ActiveRun::CancelQueued() {
+  net::post(strand_, [self = shared_from_this()] {
+    self->FinishUnstarted(RunStatus::kCancelled, "cancelled before it started");
+  });
 }
 
-std::deque<RunCommand> ActiveRun::TakeCommands() {
-  std::lock_guard lock(mutex_);
-  return std::exchange(commands_, {});
-}
-
-void ActiveRun::WaitForCommand(std::optional<std::chrono::steady_clock::time_point> deadline) {
-  std::unique_lock lock(mutex_);
-  const auto ready = [this] { return !commands_.empty() || interrupted_ || frame_requested_; };
-  if (deadline) {
-    command_cv_.wait_until(lock, *deadline, ready);
-  } else {
-    command_cv_.wait(lock, ready);
-  }
+void ActiveRun::Interrupt() {
+  stop_.store(true);
+  net::post(strand_, [self = shared_from_this()] {
+    if (self->finished_.load()) return;
+    if (!self->simulation_) {
+      return self->FinishUnstarted(RunStatus::kInterrupted,
+                                   "the server stopped before the run started");
+    }
+    self->Finish(RunStatus::kInterrupted, "the server stopped during the run");
+  });
 }
 
 std::vector<std::shared_ptr<Viewer>> ActiveRun::LiveViewers() {
@@ -129,75 +132,7 @@ std::vector<std::shared_ptr<Viewer>> ActiveRun::LiveViewers() {
 }
 
 void ActiveRun::Broadcast(const Message& message) {
-  std::vector<std::shared_ptr<Viewer>> viewers;
-  {
-    std::lock_guard lock(mutex_);
-    viewers = LiveViewers();
-  }
-  for (const auto& viewer : viewers) viewer->Deliver(message, false);
-}
-
-void ActiveRun::SetStatus(RunStatus status, double t) {
-  {
-    std::lock_guard lock(mutex_);
-    snapshot_.status = status;
-    snapshot_.t = t;
-  }
-  Broadcast(StatusMessage(status, t));
-}
-
-void ActiveRun::SetProgress(long frames, double t, double speed) {
-  std::lock_guard lock(mutex_);
-  snapshot_.frames = frames;
-  snapshot_.t = t;
-  snapshot_.speed = speed;
-}
-
-void ActiveRun::SetStored(long frames, double t) {
-  std::lock_guard lock(mutex_);
-  snapshot_.stored_frames = frames;
-  snapshot_.stored_t = t;
-}
-
-void ActiveRun::PublishFrame(Message frame) {
-  std::lock_guard lock(mutex_);
-  latest_.seq += 1;
-  latest_.message = std::move(frame);
-}
-
-void ActiveRun::Finish(RunStatus status, double t, Message end) {
-  std::vector<std::shared_ptr<Viewer>> viewers;
-  {
-    std::lock_guard lock(mutex_);
-    snapshot_.status = status;
-    snapshot_.t = t;
-    finished_ = true;
-    end_ = end;
-    viewers = LiveViewers();
-    viewers_.clear();
-  }
-  const Message status_message = StatusMessage(status, t);
-  for (const auto& viewer : viewers) {
-    viewer->Deliver(status_message, false);
-    viewer->Deliver(end, true);
-  }
-}
-
-std::shared_ptr<const guk::Diagnostics> ActiveRun::Diagnostics() {
-  std::lock_guard lock(diagnostics_mutex_);
-  if (!diagnostics_) diagnostics_ = std::make_shared<const guk::Diagnostics>(Diagnose(scenario_));
-  return diagnostics_;
-}
-
-void ActiveRun::Interrupt() {
-  std::lock_guard lock(mutex_);
-  interrupted_ = true;
-  command_cv_.notify_all();
-}
-
-bool ActiveRun::interrupted() const {
-  std::lock_guard lock(mutex_);
-  return interrupted_;
+  for (const auto& viewer : LiveViewers()) viewer->Deliver(message, false);
 }
 
 }  // namespace guk::runs

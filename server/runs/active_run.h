@@ -1,27 +1,37 @@
 #pragma once
 
-// One run from the moment it is queued until it has finished: its scenario, the commands
-// waiting for the worker, its live status and the viewers watching it (Beast's shared_state,
-// one per run). The worker thread and the I/O threads meet here, under one mutex; a frame
-// message is serialised once and shared by every viewer, newest wins.
+// One run from the moment it is queued until it has finished: a state machine advanced by
+// short tasks on the worker pool (DESIGN §4, issue 7). Everything that changes the run happens
+// on its strand: computing frames (a slice of about 20 ms, then the task yields), a live run's
+// next frame (an Asio timer at its pace deadline), commands, viewers joining and leaving. A
+// paused run has no task at all. After each change the strand publishes one immutable
+// RunSnapshot, and every reader (REST, the WebSocket hello, the history list) reads that.
+// Nothing here sleeps a thread; the engine is told when to stop through AdvanceLimits.
 
+#include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/asio/thread_pool.hpp>
 #include <nlohmann/json.hpp>
 
 #include "engine/diagnostics.h"
 #include "engine/scenario.h"
+#include "engine/simulation.h"
 #include "server/runs/run_command.h"
+#include "server/runs/run_status.h"
 #include "server/runs/viewer.h"
 #include "server/storage/store.h"
+#include "server/storage/writer.h"
 
 namespace guk::runs {
 
@@ -30,104 +40,159 @@ struct Refusal {
   int http_status = 409;
   std::string code;
   std::string message;
+  std::string path;
 };
 
-struct FrameSnapshot {
-  std::uint64_t seq = 0;  // 0: no frame yet
-  Message message;
+// What became of a command, told on the run's strand: applied at t, held until the run
+// starts (a queued run), or refused.
+struct CommandVerdict {
+  std::optional<Refusal> refusal;
+  bool pending = false;  // held for a queued run
+  double t = 0;          // applied at this simulated time
 };
+using VerdictHandler = std::function<void(const CommandVerdict&)>;
 
+// The state every reader sees, replaced as a whole on each change.
 struct RunSnapshot {
   storage::RunStatus status = storage::RunStatus::kQueued;
   double t = 0;      // the newest frame's time
-  double speed = 1;  // live runs
+  double speed = 1;  // live runs: × real time
   long frames = 0;   // frames computed
   int viewers = 0;
   long stored_frames = 0;  // frames handed to the writer
   double stored_t = 0;     // the newest of them
+  bool finished = false;
+  std::shared_ptr<const nlohmann::json> controls;  // ControlsJson of the controls now
 };
 
-// A command a replay applies when the run reaches its time (a stored `set` event).
+// A command a replay applies when the run reaches its time (a stored event).
 struct ScheduledCommand {
   double t = 0;
   RunCommand command;
 };
 
+// What a joining viewer starts from, decided on the run's strand: the store holds frames
+// [0, history_frames) once the writer is flushed, and first_frame is frame history_frames in
+// the viewer's format (null when the run has none yet: its first frame comes live).
 struct ViewerJoin {
-  RunSnapshot snapshot;
+  std::shared_ptr<const RunSnapshot> snapshot;
+  long history_frames = 0;
+  double history_t = 0;  // t of frame history_frames - 1
+  Message first_frame;
   bool finished = false;
   Message end;  // the `end` message when finished
 };
 
-class ActiveRun {
+// What every run of one manager shares.
+struct RunOptions {
+  std::size_t batch_frames = 256;             // frames per hand-over to the writer
+  std::chrono::milliseconds slice{20};        // compute before a task yields
+  double max_frame_seconds = 60;              // compute for one frame before the run fails
+  std::chrono::milliseconds live_idle_timeout{// no viewer, no command: `abandoned`
+                                              std::chrono::minutes(30)};
+  std::size_t max_pending_commands = 64;  // sent, not yet applied (a queued run holds them)
+};
+
+using Executor = boost::asio::thread_pool::executor_type;
+
+class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
  public:
   ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario, nlohmann::json document,
-            double speed, std::vector<ScheduledCommand> schedule = {});
+            double speed, std::vector<ScheduledCommand> schedule, storage::StoreWriter& writer,
+            Executor executor, const RunOptions& options,
+            std::function<void(ActiveRun&, storage::RunStatus)> on_finished);
+  ~ActiveRun();
 
   std::int64_t id() const { return id_; }
   storage::RunMode mode() const { return mode_; }
+  bool live() const { return mode_ == storage::RunMode::kLive; }
   const Scenario& scenario() const { return scenario_; }
   const nlohmann::json& document() const { return document_; }
-  const std::vector<ScheduledCommand>& schedule() const { return schedule_; }  // by t
 
-  // Client side (I/O or API threads). Accepts the command for the worker, or says why not.
-  std::optional<Refusal> Submit(RunCommand command);
-  RunSnapshot Snapshot() const;
-  ViewerJoin AddViewer(const std::shared_ptr<Viewer>& viewer);
-  FrameSnapshot LatestFrame() const;
-  int viewers() const;
-
-  // Worker side.
-  std::deque<RunCommand> TakeCommands();
-  // True once after a viewer joined: the current frame should be published (a paused run
-  // would otherwise show a new viewer nothing).
-  bool TakeFrameRequest();
-  // Waits until a command arrives or the deadline passes (none: until a command).
-  void WaitForCommand(std::optional<std::chrono::steady_clock::time_point> deadline);
-  void SetStatus(storage::RunStatus status, double t);  // tells the viewers
-  void SetProgress(long frames, double t, double speed);
-  void SetStored(long frames, double t);
-  void PublishFrame(Message frame);
-  // The run is over: viewers get `status` and `end`; later viewers get them on joining.
-  void Finish(storage::RunStatus status, double t, Message end);
-  void Broadcast(const Message& message);
-
-  // The controls now (gains, region), as JSON: the scenario's until the worker sets them.
-  nlohmann::json ControlsNow() const;
-  void SetControlsNow(nlohmann::json controls);
-
-  // The diagnostics of the scenario, computed once by whoever needs them first.
+  // Any thread.
+  std::shared_ptr<const RunSnapshot> Snapshot() const;
+  // Refused at once when the run has finished or has too many commands waiting; otherwise
+  // the verdict comes from the strand (through on_verdict, if given).
+  std::optional<Refusal> Submit(RunCommand command, VerdictHandler on_verdict = {});
+  void Join(const std::shared_ptr<Viewer>& viewer, std::function<void(ViewerJoin)> joined);
+  void Leave(const Viewer* viewer);
   std::shared_ptr<const guk::Diagnostics> Diagnostics();
 
-  // For the run manager's shutdown: the worker stops the run as `interrupted`.
-  void Interrupt();
-  bool interrupted() const;
+  // The run manager's.
+  void Start();
+  bool started() const { return started_.load(); }  // Start() was called
+  void CancelQueued();                              // never started: stored as cancelled
+  void Interrupt();  // the server stops: ends `interrupted` within a slice
 
  private:
-  std::vector<std::shared_ptr<Viewer>> LiveViewers();  // with mutex_ held
+  // On the strand (run_worker.cc).
+  void OnStart();
+  void OnCommand(RunCommand command, const VerdictHandler& on_verdict);
+  CommandVerdict Apply(RunCommand& command);
+  bool TrySet(const RunCommand& command, CommandVerdict& verdict);
+  void ApplySchedule();
+  void ApplyHeld();
+  void Compute();
+  void ScheduleNext();
+  void OnIdleCheck(std::uint64_t generation);
+  void ArmIdleTimer();
+  void StoreFrame();
+  void HandOver();
+  void PublishFrame(bool force);
+  void Publish();
+  void Event(const RunCommand& command);
+  void Finish(storage::RunStatus status, std::optional<std::string> error,
+              std::optional<std::string> reason = std::nullopt);
+  void FinishUnstarted(storage::RunStatus status, const std::string& error);
+  void OnJoin(const std::shared_ptr<Viewer>& viewer, const std::function<void(ViewerJoin)>& joined);
+  void OnLeave(const Viewer* viewer);
+  std::vector<std::shared_ptr<Viewer>> LiveViewers();
+  void Broadcast(const Message& message);
 
   const std::int64_t id_;
   const storage::RunMode mode_;
   const Scenario scenario_;
   const nlohmann::json document_;
   const std::vector<ScheduledCommand> schedule_;
+  storage::StoreWriter& writer_;
+  const RunOptions& options_;
+  const std::function<void(ActiveRun&, storage::RunStatus)> on_finished_;
+  boost::asio::strand<Executor> strand_;
+  boost::asio::steady_timer pace_timer_;
+  boost::asio::steady_timer idle_timer_;
 
-  mutable std::mutex mutex_;
-  std::condition_variable command_cv_;
-  std::deque<RunCommand> commands_;
-  bool frame_requested_ = false;
-  bool expect_paused_ = false;  // as it will be once the queued commands are applied
-  bool stop_queued_ = false;
-  bool interrupted_ = false;
-  RunSnapshot snapshot_;
-  bool finished_ = false;
-  Message end_;
-  FrameSnapshot latest_;
-  std::vector<std::weak_ptr<Viewer>> viewers_;
-  nlohmann::json controls_;
-
+  // Any thread.
+  mutable std::mutex snapshot_mutex_;
+  std::shared_ptr<const RunSnapshot> snapshot_;
+  std::atomic<bool> stop_{false};  // the engine looks at it inside a frame
+  std::atomic<bool> finished_{false};
+  std::atomic<bool> started_{false};
+  std::atomic<std::size_t> pending_commands_{0};
   std::mutex diagnostics_mutex_;
   std::shared_ptr<const guk::Diagnostics> diagnostics_;
+
+  // The strand's own.
+  using Clock = std::chrono::steady_clock;
+  std::unique_ptr<Simulation> simulation_;  // from the start on
+  RunSnapshot state_;                       // what the next Publish() makes a snapshot of
+  std::deque<std::pair<RunCommand, VerdictHandler>> held_;  // until started / frame ends
+  std::vector<storage::FrameRow> pending_;
+  std::vector<std::weak_ptr<Viewer>> viewers_;
+  bool paused_ = false;
+  bool stopping_ = false;  // a stop or an interrupt is being applied
+  long steps_ = 0;         // paused: frames still to compute for `step`
+  std::size_t next_scheduled_ = 0;
+  Clock::time_point anchor_wall_;
+  double anchor_t_ = 0;
+  double frame_compute_s_ = 0;  // compute spent on the frame being made
+  std::uint64_t pace_generation_ = 0;
+  std::uint64_t idle_generation_ = 0;
+  bool task_pending_ = false;  // a Compute is posted or its timer armed
+  Clock::time_point last_activity_;
+  double previous_t_ = 0;  // the t of the frame before the newest
+  Message end_;            // once finished
+  Clock::time_point last_publish_{};
+  long last_published_ = -1;
 };
 
 // {"type":"status","status":S,"t":T}

@@ -1,7 +1,12 @@
 #include "server/runs/frame_codec.h"
 
+#include <bit>
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <string_view>
 
+#include "engine/frame_fields.h"
 #include "engine/samples_csv.h"
 
 namespace guk::runs {
@@ -13,10 +18,7 @@ storage::FrameRow ToFrameRow(const Frame& frame) {
   row.region_active = frame.region_active;
   row.values.reserve(frame.robots.size() * storage::kValuesPerRobot);
   for (const RobotSample& r : frame.robots) {
-    for (double v : {r.x, r.y, r.theta, r.vx, r.vy, r.omega, r.ex, r.ey, r.etheta, r.e_norm,
-                     r.uce_r, r.uce_l, r.uci_r, r.uci_l}) {
-      row.values.push_back(v);
-    }
+    for (const FrameField& field : kFrameFields) row.values.push_back(r.*field.member);
   }
   return row;
 }
@@ -31,9 +33,7 @@ Frame FromFrameRow(const storage::FrameRow& row) {
   for (std::size_t i = 0; i < robots; ++i) {
     const double* v = row.values.data() + i * storage::kValuesPerRobot;
     RobotSample& r = frame.robots[i];
-    r.x = v[0], r.y = v[1], r.theta = v[2], r.vx = v[3], r.vy = v[4], r.omega = v[5];
-    r.ex = v[6], r.ey = v[7], r.etheta = v[8], r.e_norm = v[9];
-    r.uce_r = v[10], r.uce_l = v[11], r.uci_r = v[12], r.uci_l = v[13];
+    for (std::size_t k = 0; k < kFrameFieldCount; ++k) r.*kFrameFields[k].member = v[k];
     frame.e_norm_total += r.e_norm;
   }
   return frame;
@@ -60,26 +60,134 @@ std::string FrameMessage(const Frame& frame) {
   out += R"(,"robots":[)";
   for (std::size_t i = 0; i < frame.robots.size(); ++i) {
     const RobotSample& r = frame.robots[i];
-    if (i > 0) out += ',';
-    const auto field = [&out](const char* name, double value) {
-      out += name;
-      AppendJsonNumber(out, value);
-    };
-    field(R"({"x":)", r.x);
-    field(R"(,"y":)", r.y);
-    field(R"(,"theta":)", r.theta);
-    field(R"(,"vx":)", r.vx);
-    field(R"(,"vy":)", r.vy);
-    field(R"(,"omega":)", r.omega);
-    field(R"(,"e_norm":)", r.e_norm);
-    field(R"(,"uce":[)", r.uce_r);
-    field(",", r.uce_l);
-    field(R"(],"uci":[)", r.uci_r);
-    field(",", r.uci_l);
-    out += "]}";
+    out += i > 0 ? ",{" : "{";
+    // The table's JSON keys in order; a wheel pair [r, l] opens at slot 0 and closes at 1.
+    bool first = true;
+    for (const FrameField& field : kFrameFields) {
+      if (field.json_key.empty()) continue;
+      if (field.json_slot <= 0) {
+        if (!first) out += ',';
+        first = false;
+        out += '"';
+        out += field.json_key;
+        out += field.json_slot == 0 ? "\":[" : "\":";
+      } else {
+        out += ',';
+      }
+      AppendJsonNumber(out, r.*field.member);
+      if (field.json_slot == 1) out += ']';
+    }
+    out += '}';
   }
   out += "]}";
   return out;
+}
+
+namespace {
+
+constexpr std::uint32_t kDefaultStreamFields =
+    (1u << *FindFrameField("x")) | (1u << *FindFrameField("y")) | (1u << *FindFrameField("theta")) |
+    (1u << *FindFrameField("e_norm"));
+
+template <class T>
+void AppendLittleEndian(std::string& out, T value) {
+  using Bits = std::conditional_t<sizeof(T) == 8, std::uint64_t,
+                                  std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint8_t>>;
+  const Bits bits = std::bit_cast<Bits>(value);
+  for (std::size_t b = 0; b < sizeof(T); ++b) out += static_cast<char>((bits >> (8 * b)) & 0xff);
+}
+
+// A double beyond float's range is ±infinity in f32, as IEEE rounding gives it (a plain cast
+// would be undefined behaviour there).
+float ToF32(double value) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (value > kMax) return std::numeric_limits<float>::infinity();
+  if (value < -kMax) return -std::numeric_limits<float>::infinity();
+  return static_cast<float>(value);
+}
+
+}  // namespace
+
+std::variant<StreamFormat, StreamFormatError> ParseStreamFormat(
+    const std::map<std::string, std::string>& query) {
+  StreamFormat format;
+  if (const auto it = query.find("encoding"); it != query.end()) {
+    if (it->second == "json") {
+      format.encoding = StreamEncoding::kJson;
+    } else if (it->second == "f32") {
+      format.encoding = StreamEncoding::kF32;
+    } else if (it->second == "f64") {
+      format.encoding = StreamEncoding::kF64;
+    } else {
+      return StreamFormatError{"unknown encoding '" + it->second + "', valid: json, f32, f64",
+                               "?encoding"};
+    }
+  }
+  const auto fields = query.find("fields");
+  if (format.encoding == StreamEncoding::kJson) {
+    if (fields != query.end()) {
+      return StreamFormatError{
+          "fields choose the columns of a binary stream: give encoding=f32 "
+          "or f64 with them (JSON frames have their fixed shape)",
+          "?fields"};
+    }
+    return format;
+  }
+  if (fields == query.end()) {
+    format.fields = kDefaultStreamFields;
+    return format;
+  }
+  std::string_view rest = fields->second;
+  while (true) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view name = rest.substr(0, comma);
+    const auto k = FindFrameField(name);
+    if (!k) {
+      std::string valid;
+      for (const FrameField& f : kFrameFields)
+        valid += (valid.empty() ? "" : ", ") + std::string(f.name);
+      return StreamFormatError{"unknown field '" + std::string(name) + "', valid: " + valid,
+                               "?fields"};
+    }
+    format.fields |= 1u << *k;
+    if (comma == std::string_view::npos) break;
+    rest.remove_prefix(comma + 1);
+  }
+  return format;
+}
+
+std::string BinaryFrameMessage(const Frame& frame, std::int64_t run_id,
+                               const StreamFormat& format) {
+  const bool f32 = format.encoding == StreamEncoding::kF32;
+  const std::size_t robots = frame.robots.size();
+  std::string out;
+  out.reserve(kBinaryFrameHeader +
+              static_cast<std::size_t>(std::popcount(format.fields)) * robots * (f32 ? 4 : 8));
+  AppendLittleEndian(out, std::uint8_t{1});
+  AppendLittleEndian(out, static_cast<std::uint8_t>(f32 ? 4 : 8));
+  AppendLittleEndian(out, static_cast<std::uint8_t>(frame.region_active ? 1 : 0));
+  AppendLittleEndian(out, std::uint8_t{0});
+  AppendLittleEndian(out, static_cast<std::uint32_t>(robots));
+  AppendLittleEndian(out, static_cast<std::int64_t>(run_id));
+  AppendLittleEndian(out, static_cast<std::int64_t>(frame.index));
+  AppendLittleEndian(out, frame.t);
+  AppendLittleEndian(out, format.fields);
+  AppendLittleEndian(out, std::uint32_t{0});
+  for (std::size_t k = 0; k < kFrameFieldCount; ++k) {
+    if ((format.fields & (1u << k)) == 0) continue;
+    const auto member = kFrameFields[k].member;
+    if (f32) {
+      for (const RobotSample& r : frame.robots) AppendLittleEndian(out, ToF32(r.*member));
+    } else {
+      for (const RobotSample& r : frame.robots) AppendLittleEndian(out, r.*member);
+    }
+  }
+  return out;
+}
+
+std::string EncodeFrame(const Frame& frame, std::int64_t run_id, const StreamFormat& format) {
+  if (format.encoding == StreamEncoding::kJson) return FrameMessage(frame);
+  return BinaryFrameMessage(frame, run_id, format);
 }
 
 }  // namespace guk::runs

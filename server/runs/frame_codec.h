@@ -4,7 +4,10 @@
 // the WebSocket `frame` message of DESIGN §5. A stored frame turned back into a Frame gives the
 // same CSV rows as the frame the engine computed, so `guk run` and the server write one CSV.
 
+#include <cstdint>
+#include <map>
 #include <string>
+#include <variant>
 
 #include "engine/frame.h"
 #include "server/storage/store.h"
@@ -17,6 +20,32 @@ Frame FromFrameRow(const storage::FrameRow& row);
 // {"type":"frame","index","t","region_active","e_norm_total","robots":[{x,y,theta,vx,vy,omega,
 // e_norm,uce:[r,l],uci:[r,l]}]}; a NaN or infinite value is written as null.
 std::string FrameMessage(const Frame& frame);
+
+// How a viewer takes frames: ?encoding=json|f32|f64 and, for the binary ones,
+// ?fields=x,y,theta,e_norm (names of engine/frame_fields.h; that list is the default).
+enum class StreamEncoding { kJson, kF32, kF64 };
+struct StreamFormat {
+  StreamEncoding encoding = StreamEncoding::kJson;
+  std::uint32_t fields = 0;  // bit k: kFrameFields[k]; 0 for JSON (which has its fixed shape)
+  friend bool operator==(const StreamFormat&, const StreamFormat&) = default;
+  friend auto operator<=>(const StreamFormat&, const StreamFormat&) = default;
+};
+struct StreamFormatError {
+  std::string message;
+  std::string path;  // "?encoding" or "?fields"
+};
+std::variant<StreamFormat, StreamFormatError> ParseStreamFormat(
+    const std::map<std::string, std::string>& query);
+
+// The binary frame message (README "Binary frame stream"), all little-endian: a 40-byte
+// header {u8 type = 1, u8 bytes per value (4 | 8), u8 region_active, u8 0, u32 robots,
+// i64 run id, i64 frame index, f64 t, u32 field mask, u32 0}, then per set bit of the mask,
+// from the lowest, one column of `robots` values (f32 or f64) of that field.
+inline constexpr std::size_t kBinaryFrameHeader = 40;
+std::string BinaryFrameMessage(const Frame& frame, std::int64_t run_id, const StreamFormat& format);
+
+// The frame in the viewer's format: FrameMessage or BinaryFrameMessage.
+std::string EncodeFrame(const Frame& frame, std::int64_t run_id, const StreamFormat& format);
 
 // Appends a double as JSON: shortest round-trip form, null when not finite.
 void AppendJsonNumber(std::string& out, double value);

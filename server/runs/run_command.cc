@@ -114,11 +114,9 @@ std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
   if (*kind == CommandKind::kSpeed) {
     const auto value = command.find("value");
     if (value == command.end()) return Invalid("speed needs \"value\" (× real time)", "/value");
-    if (!value->is_number() || !std::isfinite(value->get<double>()) || value->get<double>() <= 0 ||
-        value->get<double>() > kMaxSpeed) {
-      return Invalid("must be a number in (0, " + detail::FormatNumber(kMaxSpeed) + "], got " +
-                         detail::Describe(*value),
-                     "/value");
+    if (!value->is_number() || !(value->get<double>() >= kMinSpeed) ||
+        !(value->get<double>() <= kMaxSpeed)) {
+      return Invalid(SpeedRange() + ", got " + detail::Describe(*value), "/value");
     }
     out.speed = value->get<double>();
   }
@@ -166,6 +164,11 @@ std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame&
     }
   }
   return std::nullopt;
+}
+
+std::string SpeedRange() {
+  return "must be a number in [" + detail::FormatNumber(kMinSpeed) + ", " +
+         detail::FormatNumber(kMaxSpeed) + "] (× real time)";
 }
 
 }  // namespace guk::runs

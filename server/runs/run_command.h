@@ -6,7 +6,6 @@
 // (any subset of the set keys, at least one). The keys after cmd may also come wrapped as
 // {"cmd": …, "params": {…}}, the shape of a stored event.
 
-#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,21 +23,18 @@ enum class CommandKind { kPause, kResume, kStep, kSpeed, kSet, kStop };
 const char* CommandName(CommandKind kind);
 
 inline constexpr double kMaxSpeed = 1000;  // × real time
-
-// What became of a `set` a REST client waits for: applied at t, or refused and why.
-struct SetOutcome {
-  double t = 0;
-  std::optional<std::string> refusal;
-};
+// Below this a pace deadline is further away than the clock can count (1e-320 overflowed a
+// duration_cast, issue 8 item 6); a thousandth of real time is slow enough for anyone.
+inline constexpr double kMinSpeed = 1e-3;
+// "must be a number in [0.001, 1000] (× real time)", for the error messages.
+std::string SpeedRange();
 
 struct RunCommand {
   CommandKind kind = CommandKind::kPause;
-  double speed = 1;  // kSpeed: (0, kMaxSpeed]
+  double speed = 1;  // kSpeed: [kMinSpeed, kMaxSpeed]
   std::optional<double> alpha, beta, gamma1, gamma2;
   std::optional<RegionConfig> region;
   nlohmann::json params = nlohmann::json::object();  // the event's params: the command minus cmd
-  // Set by POST …/control for a `set`: the worker tells what became of it.
-  std::shared_ptr<std::promise<SetOutcome>> outcome;
 };
 
 // What was wrong with a command, with the JSON pointer into it.

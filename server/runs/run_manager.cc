@@ -3,19 +3,20 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <stdexcept>
 
 namespace guk::runs {
 
 using storage::RunStatus;
 
 Reservation::~Reservation() {
-  if (manager_ != nullptr && places_ > 0) manager_->Release(places_);
+  if (manager_ != nullptr && places_ > 0) manager_->Release(places_, live_);
 }
 
 RunManager::RunManager(ManagerOptions options, storage::StoreWriter& writer)
-    : options_(options), writer_(writer) {
-  for (int k = 0; k < options_.workers; ++k) workers_.emplace_back([this] { WorkerLoop(); });
-}
+    : options_(options),
+      writer_(writer),
+      pool_(static_cast<std::size_t>(std::max(1, options_.workers))) {}
 
 RunManager::~RunManager() { Shutdown(); }
 
@@ -23,12 +24,25 @@ std::optional<Reservation> RunManager::Reserve(std::size_t places) {
   std::lock_guard lock(mutex_);
   if (stopping_ || queue_.size() + reserved_ + places > options_.max_queued) return std::nullopt;
   reserved_ += places;
-  return Reservation(this, places);
+  return Reservation(this, places, false);
 }
 
-void RunManager::Release(std::size_t places) {
+std::variant<Reservation, ReserveRefusal> RunManager::ReserveFor(storage::RunMode mode) {
+  if (mode == storage::RunMode::kBatch) {
+    auto reservation = Reserve(1);
+    if (!reservation) return ReserveRefusal::kQueueFull;
+    return std::move(*reservation);
+  }
   std::lock_guard lock(mutex_);
-  reserved_ -= places;
+  if (stopping_) return ReserveRefusal::kQueueFull;
+  if (live_ + reserved_live_ + 1 > options_.max_live_runs) return ReserveRefusal::kTooManyLiveRuns;
+  reserved_live_ += 1;
+  return Reservation(this, 1, true);
+}
+
+void RunManager::Release(std::size_t places, bool live) {
+  std::lock_guard lock(mutex_);
+  (live ? reserved_live_ : reserved_) -= places;
 }
 
 std::shared_ptr<ActiveRun> RunManager::Submit(Reservation& reservation, RunSpec spec) {
@@ -37,18 +51,32 @@ std::shared_ptr<ActiveRun> RunManager::Submit(Reservation& reservation, RunSpec 
   const storage::NewRun row = spec.row;
   const std::int64_t id =
       writer_.Submit([row](storage::Store& s) { return s.CreateRun(row); }).get();
-  auto run =
-      std::make_shared<ActiveRun>(id, spec.row.mode, std::move(spec.scenario),
-                                  std::move(spec.document), spec.speed, std::move(spec.schedule));
-  {
-    std::lock_guard lock(mutex_);
-    reservation.places_ -= 1;
+  auto run = std::make_shared<ActiveRun>(
+      id, spec.row.mode, std::move(spec.scenario), std::move(spec.document), spec.speed,
+      std::move(spec.schedule), writer_, pool_.get_executor(), options_.run,
+      [this](ActiveRun& finished, RunStatus status) { OnFinished(finished, status); });
+  std::lock_guard lock(mutex_);
+  reservation.places_ -= 1;
+  active_[id] = run;
+  if (reservation.live_) {
+    reserved_live_ -= 1;
+    ++live_;
+    run->Start();
+  } else {
     reserved_ -= 1;
-    active_[id] = run;
     queue_.push_back(run);
+    StartQueued();
   }
-  work_cv_.notify_one();
   return run;
+}
+
+void RunManager::StartQueued() {
+  while (!stopping_ && !queue_.empty() &&
+         batch_running_ < static_cast<std::size_t>(std::max(1, options_.workers))) {
+    ++batch_running_;
+    queue_.front()->Start();
+    queue_.pop_front();
+  }
 }
 
 std::shared_ptr<ActiveRun> RunManager::Find(std::int64_t id) const {
@@ -59,31 +87,48 @@ std::shared_ptr<ActiveRun> RunManager::Find(std::int64_t id) const {
 
 CancelOutcome RunManager::Cancel(std::int64_t id) {
   std::shared_ptr<ActiveRun> run;
+  bool queued = false;
   {
     std::lock_guard lock(mutex_);
     const auto it = active_.find(id);
     if (it == active_.end()) return CancelOutcome::kNotActive;
     run = it->second;
-    const auto queued = std::find(queue_.begin(), queue_.end(), run);
-    if (queued != queue_.end())
-      queue_.erase(queued);
-    else
-      run = nullptr;
+    const auto place = std::find(queue_.begin(), queue_.end(), run);
+    if (place != queue_.end()) {
+      queue_.erase(place);
+      queued = true;
+    }
   }
-  if (run) {
-    // Never started: stored as cancelled at once, then forgotten.
-    writer_.FinishRun(id, RunStatus::kCancelled, std::nullopt, "cancelled before it started");
-    writer_.Flush();
-    run->Finish(RunStatus::kCancelled, 0,
-                std::make_shared<const std::string>(
-                    R"({"type":"end","status":"cancelled","summary":null})"));
-    Forget(id);
+  if (queued) {
+    // Never started: stored as cancelled on its strand, then forgotten.
+    run->CancelQueued();
     return CancelOutcome::kCancelled;
   }
   RunCommand stop;
   stop.kind = CommandKind::kStop;
-  if (auto active = Find(id)) active->Submit(stop);  // refused only when already stopping
+  run->Submit(stop);  // refused only when it has finished meanwhile
   return CancelOutcome::kStopping;
+}
+
+void RunManager::OnFinished(ActiveRun& run, RunStatus status) {
+  const std::shared_ptr<const RunSnapshot> last = run.Snapshot();
+  std::cerr << "guk serve: run " << run.id() << " (" << storage::RunModeName(run.mode()) << ") "
+            << storage::RunStatusName(status) << ": " << last->frames
+            << " frames to t = " << last->t << "\n";
+  std::lock_guard lock(mutex_);
+  const auto it = active_.find(run.id());
+  if (it == active_.end()) return;
+  const bool queued = std::find(queue_.begin(), queue_.end(), it->second) != queue_.end();
+  if (queued) {
+    std::erase(queue_, it->second);
+  } else if (run.live()) {
+    --live_;
+  } else if (run.started()) {
+    --batch_running_;
+  }
+  active_.erase(it);
+  StartQueued();
+  finished_cv_.notify_all();
 }
 
 std::size_t RunManager::queued() const {
@@ -93,55 +138,30 @@ std::size_t RunManager::queued() const {
 
 std::size_t RunManager::running() const {
   std::lock_guard lock(mutex_);
-  return running_;
+  return active_.size() - queue_.size();
 }
 
-void RunManager::Forget(std::int64_t id) {
+std::size_t RunManager::live_runs() const {
   std::lock_guard lock(mutex_);
-  active_.erase(id);
+  return live_;
 }
 
-void RunManager::WorkerLoop() {
-  for (;;) {
-    std::shared_ptr<ActiveRun> run;
-    {
-      std::unique_lock lock(mutex_);
-      work_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
-      if (stopping_) return;
-      run = queue_.front();
-      queue_.pop_front();
-      ++running_;
-    }
-    const auto started = std::chrono::steady_clock::now();
-    Execute(run);
-    const RunSnapshot end = run->Snapshot();
-    std::cerr << "guk serve: run " << run->id() << " (" << storage::RunModeName(run->mode()) << ") "
-              << storage::RunStatusName(end.status) << ": " << end.frames
-              << " frames to t = " << end.t << " in "
-              << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
-              << " s\n";
-    Forget(run->id());
-    std::lock_guard lock(mutex_);
-    --running_;
-  }
-}
-
-void RunManager::Shutdown() {
-  std::deque<std::shared_ptr<ActiveRun>> queued;
+void RunManager::Shutdown(std::chrono::milliseconds wait) {
   {
-    std::lock_guard lock(mutex_);
-    if (stopping_) return;
+    std::unique_lock lock(mutex_);
+    if (joined_) return;
+    joined_ = true;
     stopping_ = true;
-    queued.swap(queue_);
     for (auto& [id, run] : active_) run->Interrupt();
+    // Each run ends within a slice: the engine sees the stop flag inside a frame.
+    finished_cv_.wait_for(lock, wait, [this] { return active_.empty(); });
+    if (!active_.empty()) {
+      std::cerr << "guk serve: " << active_.size()
+                << " run(s) did not end in time; they stay `running` until the next start\n";
+    }
   }
-  work_cv_.notify_all();
-  for (std::thread& worker : workers_) worker.join();
-  workers_.clear();
-  for (const auto& run : queued) {
-    writer_.FinishRun(run->id(), RunStatus::kInterrupted, std::nullopt,
-                      "the server stopped before the run started");
-  }
+  pool_.stop();
+  pool_.join();
   writer_.Flush();
 }
 

@@ -1,8 +1,10 @@
 #pragma once
 
-// The run manager of DESIGN §4: a bounded pool of worker threads, a queue with a limit, the
-// registry of runs that have not finished yet, and cancellation. Simulations run only on the
-// workers; every database write goes through the StoreWriter.
+// The run manager of DESIGN §4: the worker pool every run's tasks share, the registry of runs
+// that have not finished, a queue with a limit for batch runs waiting for a place, a limit on
+// live runs, and cancellation. A batch run takes one of `workers` places while it computes
+// (its tasks yield after each slice); a live run takes none: it costs a task per frame, and
+// nothing while paused. Every database write goes through the StoreWriter.
 
 #include <condition_variable>
 #include <cstdint>
@@ -11,9 +13,10 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <thread>
+#include <variant>
 #include <vector>
 
+#include <boost/asio/thread_pool.hpp>
 #include <nlohmann/json.hpp>
 
 #include "engine/scenario.h"
@@ -25,7 +28,8 @@ namespace guk::runs {
 struct ManagerOptions {
   int workers = 2;
   std::size_t max_queued = 64;
-  std::size_t batch_frames = 256;  // frames per hand-over to the writer in a batch run
+  std::size_t max_live_runs = 1000;
+  RunOptions run;
 };
 
 struct RunSpec {
@@ -33,17 +37,21 @@ struct RunSpec {
   Scenario scenario;
   nlohmann::json document;
   double speed = 1;                        // live runs: × real time
-  std::vector<ScheduledCommand> schedule;  // a replay's `set` events, by t
+  std::vector<ScheduledCommand> schedule;  // a replay's events, by t
 };
 
 class RunManager;
 
-// Queue places held for runs about to be created (a sweep takes all of its places at once).
+// Places held for runs about to be created (a sweep takes all of its places at once): queue
+// places for batch runs, live places for live ones.
 class Reservation {
  public:
-  Reservation(RunManager* manager, std::size_t places) : manager_(manager), places_(places) {}
+  Reservation(RunManager* manager, std::size_t places, bool live)
+      : manager_(manager), places_(places), live_(live) {}
   Reservation(Reservation&& other) noexcept
-      : manager_(std::exchange(other.manager_, nullptr)), places_(other.places_) {}
+      : manager_(std::exchange(other.manager_, nullptr)),
+        places_(other.places_),
+        live_(other.live_) {}
   Reservation(const Reservation&) = delete;
   Reservation& operator=(const Reservation&) = delete;
   Reservation& operator=(Reservation&&) = delete;
@@ -53,9 +61,11 @@ class Reservation {
   friend class RunManager;
   RunManager* manager_;
   std::size_t places_;
+  bool live_;
 };
 
 enum class CancelOutcome { kNotActive, kCancelled, kStopping };
+enum class ReserveRefusal { kQueueFull, kTooManyLiveRuns };
 
 class RunManager {
  public:
@@ -64,42 +74,48 @@ class RunManager {
   RunManager(const RunManager&) = delete;
   RunManager& operator=(const RunManager&) = delete;
 
-  // Places in the queue for `places` new runs, or nullopt when the queue is full.
+  // Places for `places` new batch runs, or nullopt when the queue is full.
   std::optional<Reservation> Reserve(std::size_t places);
-  // Creates the run row (queued) and queues the run on one reserved place. Returns the run.
+  // A place for one run of that mode, or why not.
+  std::variant<Reservation, ReserveRefusal> ReserveFor(storage::RunMode mode);
+  // Creates the run row (queued) and starts or queues the run on one reserved place.
   std::shared_ptr<ActiveRun> Submit(Reservation& reservation, RunSpec spec);
 
   // The run while it is queued, running or paused (and until its end is stored).
   std::shared_ptr<ActiveRun> Find(std::int64_t id) const;
   // A queued run is taken out of the queue and stored as cancelled; a running one is asked to
-  // stop and ends cancelled at its next frame.
+  // stop and ends cancelled within a slice.
   CancelOutcome Cancel(std::int64_t id);
 
   std::size_t queued() const;
   std::size_t running() const;
+  std::size_t live_runs() const;
   const ManagerOptions& options() const { return options_; }
 
-  // Stops accepting runs; queued and running runs end `interrupted`; joins the workers.
-  void Shutdown();
+  // Stops accepting runs; queued and running runs end `interrupted`; waits for them (at most
+  // `wait`), then joins the pool.
+  void Shutdown(std::chrono::milliseconds wait = std::chrono::seconds(3));
 
  private:
   friend class Reservation;
-  void Release(std::size_t places);
-  void WorkerLoop();
-  void Execute(const std::shared_ptr<ActiveRun>& run);
-  void Forget(std::int64_t id);
+  void Release(std::size_t places, bool live);
+  void OnFinished(ActiveRun& run, storage::RunStatus status);
+  void StartQueued();  // with mutex_ held
 
   ManagerOptions options_;
   storage::StoreWriter& writer_;
+  boost::asio::thread_pool pool_;
 
   mutable std::mutex mutex_;
-  std::condition_variable work_cv_;
-  std::deque<std::shared_ptr<ActiveRun>> queue_;
+  std::condition_variable finished_cv_;
+  std::deque<std::shared_ptr<ActiveRun>> queue_;  // batch runs waiting for a place
   std::map<std::int64_t, std::shared_ptr<ActiveRun>> active_;
-  std::size_t reserved_ = 0;
-  std::size_t running_ = 0;
+  std::size_t reserved_ = 0;       // queue places held by reservations
+  std::size_t reserved_live_ = 0;  // live places held by reservations
+  std::size_t batch_running_ = 0;
+  std::size_t live_ = 0;
   bool stopping_ = false;
-  std::vector<std::thread> workers_;
+  bool joined_ = false;
 };
 
 }  // namespace guk::runs

@@ -1,241 +1,464 @@
-// RunManager::Execute: one run on a worker thread, from `running` to its end. Batch runs go as
-// fast as the engine goes; live runs are paced at real time × speed and take commands between
-// frames. Frames go to the StoreWriter in batches; viewers get a frame message serialised once.
+// ActiveRun on its strand: the state machine of one run. A task computes frames for at most a
+// slice (RunOptions::slice) and yields; a live run computes one frame per task, the next one
+// scheduled by the pace timer at its deadline; a paused run has no task. Commands are applied
+// between frames (a live frame cut by the slice holds them until it is done), except a stop,
+// which the engine sees inside the frame through the stop flag.
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <map>
 
-#include "engine/simulation.h"
+#include <boost/asio/post.hpp>
+
 #include "engine/summary.h"
+#include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"
-#include "server/runs/run_manager.h"
+#include "server/runs/run_status.h"
 
 namespace guk::runs {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
+namespace net = boost::asio;
 using storage::RunStatus;
 
-// How often a batch run with viewers serialises a frame for them (they pull at their own fps).
+namespace {
+
+// How often a batch run with viewers encodes a frame for them (they pull at their own fps).
 constexpr auto kBatchPublishInterval = std::chrono::milliseconds(5);
+// A pace deadline further away than this is as good as never (and stays inside the clock's
+// range whatever t and speed are).
+constexpr double kMaxWaitSeconds = 1e6;
 
-class RunLoop {
- public:
-  RunLoop(const std::shared_ptr<ActiveRun>& run, storage::StoreWriter& writer,
-          std::size_t batch_frames)
-      : run_(*run),
-        writer_(writer),
-        batch_frames_(run->mode() == storage::RunMode::kLive ? 1 : batch_frames),
-        live_(run->mode() == storage::RunMode::kLive),
-        simulation_(run->scenario()) {
-    speed_ = run->Snapshot().speed;
-  }
+std::chrono::steady_clock::duration Seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(std::clamp(s, 0.0, kMaxWaitSeconds)));
+}
 
-  void Go() {
-    run_.SetStatus(RunStatus::kRunning, 0);
-    writer_.UpdateRunStatus(run_.id(), RunStatus::kRunning);
-    Store(simulation_.frame());
-    run_.SetProgress(1, 0, speed_);
-    Publish(true);
-    Anchor();
-    while (!simulation_.done() && !stopped_) {
-      ApplyCommands();
-      if (stopped_) break;
-      if (run_.TakeFrameRequest()) Publish(true);  // a new viewer sees where the run is
-      if (run_.interrupted()) {
-        interrupted_ = true;
-        break;
-      }
-      if (paused_ && steps_ == 0) {
-        run_.WaitForCommand(std::nullopt);
-        continue;
-      }
-      if (live_ && !paused_) {
-        const auto deadline = anchor_wall_ + Seconds((NextFrameTime() - anchor_t_) / speed_);
-        if (Clock::now() < deadline) {
-          run_.WaitForCommand(deadline);
-          if (Clock::now() < deadline) continue;  // woken by a command
-        }
-      }
-      if (steps_ > 0) --steps_;
-      if (simulation_.Advance()) Store(simulation_.frame());
-      run_.SetProgress(simulation_.frame().index + 1, simulation_.frame().t, speed_);
-      Publish(simulation_.done());
-    }
-    Finish();
-  }
-
- private:
-  static Clock::duration Seconds(double s) {
-    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
-  }
-  double NextFrameTime() const {
-    return static_cast<double>(simulation_.frame().index + 1) * simulation_.scenario().sim.dt_out;
-  }
-  void Anchor() {
-    anchor_wall_ = Clock::now();
-    anchor_t_ = simulation_.frame().t;
-  }
-
-  void Store(const Frame& frame) {
-    pending_.push_back(ToFrameRow(frame));
-    if (pending_.size() >= batch_frames_) HandOver();
-  }
-  void HandOver() {
-    if (pending_.empty()) return;
-    const long frames = pending_.back().index + 1;
-    const double t = pending_.back().t;
-    writer_.AppendFrames(run_.id(), std::move(pending_));
-    pending_.clear();
-    run_.SetStored(frames, t);
-  }
-
-  void Publish(bool force) {
-    if (run_.viewers() == 0 || simulation_.frame().index == last_published_) return;
-    const auto now = Clock::now();
-    if (!force && !live_ && now - last_publish_ < kBatchPublishInterval) return;
-    last_publish_ = now;
-    last_published_ = simulation_.frame().index;
-    run_.PublishFrame(std::make_shared<const std::string>(FrameMessage(simulation_.frame())));
-  }
-
-  void Event(const RunCommand& command) {
-    writer_.AddEvent(run_.id(), simulation_.frame().t, CommandName(command.kind),
-                     command.params.dump());
-  }
-
-  // A set, applied from this frame's instant: the next control instant of the integration, so
-  // the event's t is the time the engine applies it (DESIGN §2 "Switching"). False when its
-  // region cannot hold the robots where they are.
-  bool ApplySetCommand(const RunCommand& command) {
-    const Controls next = ApplySet(simulation_.controls(), command);
-    const double t = simulation_.frame().t;
-    if (next.region) {
-      if (auto misfit = RegionMisfit(*next.region, simulation_.frame())) {
-        if (command.outcome) command.outcome->set_value({t, *misfit});
-        run_.Broadcast(std::make_shared<const std::string>(nlohmann::json{
-            {"type", "error"},
-            {"code", "invalid_command"},
-            {"path", "/region/outer"},
-            {"message", "set not applied at t = " + std::to_string(simulation_.frame().t) + ": " +
-                            *misfit}}.dump()));
-        return false;
-      }
-    }
-    simulation_.SetControls(next);
-    run_.SetControlsNow(ControlsJson(next));
-    if (command.outcome) command.outcome->set_value({t, std::nullopt});
-    return true;
-  }
-
-  // A replay's stored sets, each at the frame whose time it was recorded with.
-  void ApplySchedule() {
-    const auto& schedule = run_.schedule();
-    const double t = simulation_.frame().t;
-    while (next_scheduled_ < schedule.size() &&
-           schedule[next_scheduled_].t <= t + 1e-9 * std::max(1.0, std::abs(t))) {
-      const RunCommand& command = schedule[next_scheduled_++].command;
-      if (ApplySetCommand(command)) Event(command);
-    }
-  }
-
-  void ApplyCommands() {
-    ApplySchedule();
-    for (RunCommand& command : run_.TakeCommands()) {
-      const double t = simulation_.frame().t;
-      switch (command.kind) {
-        case CommandKind::kPause:
-          if (paused_) continue;
-          paused_ = true;
-          run_.SetStatus(RunStatus::kPaused, t);
-          writer_.UpdateRunStatus(run_.id(), RunStatus::kPaused);
-          break;
-        case CommandKind::kResume:
-          if (!paused_) continue;
-          paused_ = false;
-          steps_ = 0;
-          Anchor();
-          run_.SetStatus(RunStatus::kRunning, t);
-          writer_.UpdateRunStatus(run_.id(), RunStatus::kRunning);
-          break;
-        case CommandKind::kStep:
-          if (!paused_) continue;
-          ++steps_;
-          break;
-        case CommandKind::kSpeed:
-          speed_ = command.speed;
-          Anchor();
-          run_.SetProgress(simulation_.frame().index + 1, t, speed_);
-          break;
-        case CommandKind::kSet:
-          if (!ApplySetCommand(command)) continue;
-          break;
-        case CommandKind::kStop:
-          stopped_ = true;
-          break;
-      }
-      Event(command);
-    }
-  }
-
-  void Finish() {
-    HandOver();
-    RunStatus status;
-    if (interrupted_) {
-      status = RunStatus::kInterrupted;
-    } else if (stopped_) {
-      status = RunStatus::kCancelled;
-    } else {
-      status = storage::ParseRunStatus(ToString(simulation_.status())).value_or(RunStatus::kFailed);
-    }
-    nlohmann::json summary = SummaryJson(simulation_, *run_.Diagnostics());
-    if (interrupted_ || stopped_) summary["status"] = storage::RunStatusName(status);
-    std::optional<std::string> error;
-    if (!simulation_.failure().empty()) error = simulation_.failure();
-    if (interrupted_) error = "the server stopped during the run";
-    writer_.FinishRun(run_.id(), status, summary.dump(), error);
-    writer_.Flush();  // a viewer or reader that comes after Forget() finds the end stored
-    nlohmann::json end = {{"type", "end"},
-                          {"status", storage::RunStatusName(status)},
-                          {"summary", std::move(summary)}};
-    if (run_.viewers() > 0) Publish(true);
-    run_.Finish(status, simulation_.frame().t, std::make_shared<const std::string>(end.dump()));
-  }
-
-  ActiveRun& run_;
-  storage::StoreWriter& writer_;
-  const std::size_t batch_frames_;
-  const bool live_;
-  Simulation simulation_;
-  std::vector<storage::FrameRow> pending_;
-  double speed_ = 1;
-  bool paused_ = false;
-  bool stopped_ = false;
-  bool interrupted_ = false;
-  long steps_ = 0;
-  std::size_t next_scheduled_ = 0;
-  Clock::time_point anchor_wall_;
-  double anchor_t_ = 0;
-  Clock::time_point last_publish_{};
-  long last_published_ = -1;  // the frame index last handed to the viewers
-};
+std::string Describe(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
 
 }  // namespace
 
-void RunManager::Execute(const std::shared_ptr<ActiveRun>& run) {
+void ActiveRun::OnStart() {
+  if (finished_.load()) return;  // cancelled while it was queued
   try {
-    RunLoop(run, writer_, options_.batch_frames).Go();
+    simulation_ = std::make_unique<Simulation>(scenario_);
+    state_.status = RunStatus::kRunning;
+    writer_.UpdateRunStatus(id_, RunStatus::kRunning);
+    StoreFrame();
+    Broadcast(StatusMessage(RunStatus::kRunning, 0));
+    PublishFrame(true);
+    anchor_wall_ = Clock::now();
+    anchor_t_ = simulation_->frame().t;
+    ApplySchedule();
+    ApplyHeld();  // what was sent while it was queued, in order
+    if (!finished_.load() && simulation_->done()) {
+      return Finish(StoredStatus(simulation_->status()), std::nullopt);
+    }
+    Publish();
+    ArmIdleTimer();
+    ScheduleNext();
   } catch (const std::exception& e) {
-    const std::string message = std::string("the run failed: ") + e.what();
-    writer_.FinishRun(run->id(), RunStatus::kFailed, std::nullopt, message);
-    writer_.Flush();
-    run->Finish(RunStatus::kFailed, 0,
-                std::make_shared<const std::string>(nlohmann::json{
-                    {"type", "end"}, {"status", "failed"}, {"summary", nullptr}, {"error", message}}
-                                                        .dump()));
+    Finish(RunStatus::kFailed, std::string("the run failed: ") + e.what());
   }
+}
+
+void ActiveRun::ScheduleNext() {
+  if (finished_.load() || task_pending_ || !simulation_) return;
+  if (live() && paused_ && steps_ == 0 && !simulation_->within_frame()) return;  // no task
+  const std::uint64_t generation = ++pace_generation_;
+  task_pending_ = true;
+  const auto go = [self = shared_from_this(), generation] {
+    if (generation != self->pace_generation_) return;  // cancelled by a pause or the end
+    self->task_pending_ = false;
+    self->Compute();
+  };
+  const bool paced = live() && !paused_ && !simulation_->within_frame();
+  const double next_t = static_cast<double>(simulation_->frame().index + 1) * scenario_.sim.dt_out;
+  const Clock::time_point deadline = anchor_wall_ + Seconds((next_t - anchor_t_) / state_.speed);
+  if (!paced || deadline <= Clock::now()) {
+    net::post(strand_, go);
+    return;
+  }
+  pace_timer_.expires_at(deadline);
+  pace_timer_.async_wait([go](const boost::system::error_code& ec) {
+    if (!ec) go();
+  });
+}
+
+void ActiveRun::Compute() {
+  if (finished_.load() || stopping_) return;
+  try {
+    const Clock::time_point slice_end = Clock::now() + options_.slice;
+    for (;;) {
+      const Clock::time_point start = Clock::now();
+      const Clock::time_point deadline =
+          std::min(slice_end, start + Seconds(options_.max_frame_seconds - frame_compute_s_));
+      const AdvanceResult result = simulation_->Advance(AdvanceLimits{deadline, &stop_});
+      frame_compute_s_ += std::chrono::duration<double>(Clock::now() - start).count();
+      switch (result) {
+        case AdvanceResult::kFrame:
+          frame_compute_s_ = 0;
+          if (steps_ > 0) --steps_;
+          StoreFrame();
+          PublishFrame(simulation_->done());
+          ApplySchedule();
+          ApplyHeld();
+          if (finished_.load()) return;
+          if (simulation_->done()) return Finish(StoredStatus(simulation_->status()), std::nullopt);
+          if (live()) {
+            Publish();
+            return ScheduleNext();
+          }
+          break;
+        case AdvanceResult::kNoFrame:
+          return Finish(StoredStatus(simulation_->status()), std::nullopt);
+        case AdvanceResult::kStopped:
+          return;  // the stop (or the interrupt) posted behind this task ends the run
+        case AdvanceResult::kOutOfBudget:
+          if (frame_compute_s_ >= options_.max_frame_seconds) {
+            const long next = simulation_->frame().index + 1;
+            return Finish(RunStatus::kFailed,
+                          "frame " + std::to_string(next) + " (t = " +
+                              Describe(static_cast<double>(next) * scenario_.sim.dt_out) +
+                              ") took more than " + Describe(options_.max_frame_seconds) +
+                              " s of compute (--max-frame-seconds); the run stops at t = " +
+                              Describe(simulation_->frame().t));
+          }
+          break;
+      }
+      if (Clock::now() >= slice_end) {
+        // Yield: what is due on the pool (live frames first among them) runs before the rest.
+        Publish();
+        return ScheduleNext();
+      }
+    }
+  } catch (const std::exception& e) {
+    Finish(RunStatus::kFailed, std::string("the run failed: ") + e.what());
+  }
+}
+
+void ActiveRun::OnCommand(RunCommand command, const VerdictHandler& on_verdict) {
+  last_activity_ = Clock::now();
+  CommandVerdict verdict;
+  if (finished_.load()) {
+    verdict.refusal = Refusal{409, "run_finished",
+                              "run " + std::to_string(id_) + " is " +
+                                  std::string(storage::RunStatusName(state_.status)) +
+                                  "; it takes no more commands",
+                              ""};
+  } else if (held_.size() >= options_.max_pending_commands) {
+    // A queued run holds what it is sent until it starts: a bounded list (issue 8 item 4).
+    verdict.refusal =
+        Refusal{429, "too_many_commands",
+                "run " + std::to_string(id_) + " holds " + std::to_string(held_.size()) +
+                    " commands until it starts; send more once it runs",
+                ""};
+  } else if (!simulation_) {
+    // Queued: applied when it starts, in the order sent.
+    held_.emplace_back(std::move(command), VerdictHandler{});
+    verdict.pending = true;
+  } else if (live() && simulation_->within_frame() && command.kind != CommandKind::kStop) {
+    // Between two frames only: its event's t must be the frame's (DESIGN §2 "Switching").
+    held_.emplace_back(std::move(command), on_verdict);
+    return;
+  } else {
+    verdict = Apply(command);
+  }
+  // The snapshot first: a client that reads the run after the answer sees the command's effect.
+  if (!finished_.load()) {
+    ArmIdleTimer();
+    Publish();
+    ScheduleNext();
+  }
+  if (on_verdict) on_verdict(verdict);
+}
+
+void ActiveRun::ApplyHeld() {
+  while (!held_.empty() && !finished_.load()) {
+    auto [command, on_verdict] = std::move(held_.front());
+    held_.pop_front();
+    const CommandVerdict verdict = Apply(command);
+    if (on_verdict) on_verdict(verdict);
+  }
+}
+
+CommandVerdict ActiveRun::Apply(RunCommand& command) {
+  CommandVerdict verdict;
+  const double t = simulation_->frame().t;
+  verdict.t = t;
+  const char* name = CommandName(command.kind);
+  // A batch run goes as fast as it can: a speed means nothing to it and is let pass.
+  if (!live() && command.kind == CommandKind::kSpeed) return verdict;
+  if (!live() && command.kind != CommandKind::kStop) {
+    verdict.refusal = Refusal{
+        409, "not_live",
+        "run " + std::to_string(id_) + " is a batch run: it takes only stop, not " + name, ""};
+    return verdict;
+  }
+  switch (command.kind) {
+    case CommandKind::kPause:
+      if (paused_) return verdict;
+      paused_ = true;
+      ++pace_generation_;  // no task while paused
+      pace_timer_.cancel();
+      task_pending_ = false;
+      state_.status = RunStatus::kPaused;
+      writer_.UpdateRunStatus(id_, RunStatus::kPaused);
+      Broadcast(StatusMessage(RunStatus::kPaused, t));
+      break;
+    case CommandKind::kResume:
+      if (!paused_) return verdict;
+      paused_ = false;
+      steps_ = 0;
+      anchor_wall_ = Clock::now();
+      anchor_t_ = t;
+      state_.status = RunStatus::kRunning;
+      writer_.UpdateRunStatus(id_, RunStatus::kRunning);
+      Broadcast(StatusMessage(RunStatus::kRunning, t));
+      break;
+    case CommandKind::kStep:
+      if (!paused_) {
+        verdict.refusal = Refusal{409, "not_paused",
+                                  "step advances a paused run by one frame; pause it first", ""};
+        return verdict;
+      }
+      ++steps_;
+      break;
+    case CommandKind::kSpeed:
+      state_.speed = command.speed;
+      anchor_wall_ = Clock::now();
+      anchor_t_ = t;
+      break;
+    case CommandKind::kSet:
+      if (!TrySet(command, verdict)) return verdict;
+      break;
+    case CommandKind::kStop:
+      Event(command);
+      Finish(RunStatus::kCancelled, std::nullopt);
+      return verdict;
+  }
+  Event(command);
+  return verdict;
+}
+
+// A set, applied from this frame's instant: the next control instant of the integration, so
+// the event's t is the time the engine applies it (DESIGN §2 "Switching"). False when its
+// region cannot hold the robots where they are.
+bool ActiveRun::TrySet(const RunCommand& command, CommandVerdict& verdict) {
+  const Controls next = guk::runs::ApplySet(simulation_->controls(), command);
+  if (next.region) {
+    if (auto misfit = RegionMisfit(*next.region, simulation_->frame())) {
+      const std::string message = "set not applied at t = " + Describe(verdict.t) + ": " + *misfit;
+      verdict.refusal = Refusal{409, "invalid_command", message, "/region/outer"};
+      Broadcast(std::make_shared<const std::string>(nlohmann::json{
+          {"type", "error"},
+          {"code", "invalid_command"},
+          {"path", "/region/outer"},
+          {"message", message}}.dump()));
+      return false;
+    }
+  }
+  simulation_->SetControls(next);
+  state_.controls = std::make_shared<const nlohmann::json>(ControlsJson(next));
+  return true;
+}
+
+// A replay's stored events, each at the frame whose time it was recorded with: a set changes
+// the controls, a stop ends the run there, a speed paces a live replay as the original was.
+void ActiveRun::ApplySchedule() {
+  const double t = simulation_->frame().t;
+  while (!finished_.load() && next_scheduled_ < schedule_.size() &&
+         schedule_[next_scheduled_].t <= t + 1e-9 * std::max(1.0, std::abs(t))) {
+    RunCommand command = schedule_[next_scheduled_++].command;
+    if (command.kind == CommandKind::kSet) {
+      // A batch replay takes the sets a live run took: not through Apply, which refuses them.
+      CommandVerdict verdict;
+      verdict.t = t;
+      if (TrySet(command, verdict)) Event(command);
+    } else if (command.kind == CommandKind::kStop ||
+               (command.kind == CommandKind::kSpeed && live())) {
+      Apply(command);
+    }
+  }
+}
+
+void ActiveRun::ArmIdleTimer() {
+  if (!live() || finished_.load()) return;
+  const std::uint64_t generation = ++idle_generation_;
+  idle_timer_.cancel();
+  if (!LiveViewers().empty()) return;  // watched: not idle
+  idle_timer_.expires_at(last_activity_ + options_.live_idle_timeout);
+  idle_timer_.async_wait(
+      [self = shared_from_this(), generation](const boost::system::error_code& ec) {
+        if (!ec) self->OnIdleCheck(generation);
+      });
+}
+
+void ActiveRun::OnIdleCheck(std::uint64_t generation) {
+  if (generation != idle_generation_ || finished_.load() || !LiveViewers().empty()) return;
+  if (Clock::now() < last_activity_ + options_.live_idle_timeout) return ArmIdleTimer();
+  const double seconds = std::chrono::duration<double>(options_.live_idle_timeout).count();
+  Finish(
+      RunStatus::kCancelled,
+      "abandoned: no viewer and no command for " + Describe(seconds) + " s (--live-idle-timeout)",
+      "abandoned");
+}
+
+void ActiveRun::StoreFrame() {
+  const Frame& frame = simulation_->frame();
+  pending_.push_back(ToFrameRow(frame));
+  previous_t_ = state_.t;
+  state_.frames = frame.index + 1;
+  state_.t = frame.t;
+  if (pending_.size() >= (live() ? 1 : options_.batch_frames)) HandOver();
+}
+
+void ActiveRun::HandOver() {
+  if (pending_.empty()) return;
+  state_.stored_frames = pending_.back().index + 1;
+  state_.stored_t = pending_.back().t;
+  writer_.AppendFrames(id_, std::move(pending_));
+  pending_.clear();
+}
+
+void ActiveRun::PublishFrame(bool force) {
+  const std::vector<std::shared_ptr<Viewer>> viewers = LiveViewers();
+  if (viewers.empty() || !simulation_) return;
+  const Frame& frame = simulation_->frame();
+  if (frame.index == last_published_) return;
+  const auto now = Clock::now();
+  if (!force && !live() && now - last_publish_ < kBatchPublishInterval) return;
+  last_publish_ = now;
+  last_published_ = frame.index;
+  // Once per format in use, shared by every viewer of that format.
+  std::map<StreamFormat, Message> encoded;
+  for (const auto& viewer : viewers) {
+    Message& message = encoded[viewer->format()];
+    if (!message) {
+      message = std::make_shared<const std::string>(EncodeFrame(frame, id_, viewer->format()));
+    }
+    viewer->DeliverFrame(message);
+  }
+}
+
+void ActiveRun::Publish() {
+  state_.viewers = static_cast<int>(LiveViewers().size());
+  auto snapshot = std::make_shared<const RunSnapshot>(state_);
+  std::lock_guard lock(snapshot_mutex_);
+  snapshot_ = std::move(snapshot);
+}
+
+void ActiveRun::Event(const RunCommand& command) {
+  writer_.AddEvent(id_, simulation_->frame().t, CommandName(command.kind), command.params.dump());
+}
+
+void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
+                       std::optional<std::string> reason) {
+  if (!simulation_) return FinishUnstarted(status, error.value_or("the run failed"));
+  if (finished_.exchange(true)) return;
+  ++pace_generation_;
+  ++idle_generation_;
+  pace_timer_.cancel();
+  idle_timer_.cancel();
+  HandOver();
+  nlohmann::json summary = SummaryJson(*simulation_, *Diagnostics());
+  if (status != StoredStatus(simulation_->status())) {
+    summary["status"] = storage::RunStatusName(status);
+  }
+  if (reason) summary["reason"] = *reason;
+  if (!error && !simulation_->failure().empty()) error = simulation_->failure();
+  writer_.FinishRun(id_, status, summary.dump(), error);
+  writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
+  // Forgotten before anyone hears of the end: a client told `end` may start the next run at
+  // once, and must find the live place free.
+  on_finished_(*this, status);
+  nlohmann::json end = {
+      {"type", "end"}, {"status", storage::RunStatusName(status)}, {"summary", std::move(summary)}};
+  if (error) end["error"] = *error;
+  PublishFrame(true);
+  state_.status = status;
+  state_.finished = true;
+  end_ = std::make_shared<const std::string>(
+      end.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  const Message status_message = StatusMessage(status, simulation_->frame().t);
+  for (const auto& viewer : LiveViewers()) {
+    viewer->Deliver(status_message, false);
+    viewer->Deliver(end_, true);
+  }
+  viewers_.clear();
+  for (auto& [command, on_verdict] : held_) {
+    if (on_verdict) {
+      CommandVerdict verdict;
+      verdict.refusal = Refusal{409, "run_finished",
+                                "run " + std::to_string(id_) + " ended before the command", ""};
+      on_verdict(verdict);
+    }
+  }
+  held_.clear();
+  Publish();
+}
+
+void ActiveRun::FinishUnstarted(RunStatus status, const std::string& error) {
+  if (finished_.exchange(true)) return;
+  writer_.FinishRun(id_, status, std::nullopt, error);
+  writer_.Flush();
+  on_finished_(*this, status);
+  state_.status = status;
+  state_.finished = true;
+  end_ = std::make_shared<const std::string>(nlohmann::json{
+      {"type", "end"},
+      {"status", storage::RunStatusName(status)},
+      {"summary", nullptr},
+      {"error", error}}.dump());
+  const Message status_message = StatusMessage(status, 0);
+  for (const auto& viewer : LiveViewers()) {
+    viewer->Deliver(status_message, false);
+    viewer->Deliver(end_, true);
+  }
+  viewers_.clear();
+  held_.clear();
+  Publish();
+}
+
+void ActiveRun::OnJoin(const std::shared_ptr<Viewer>& viewer,
+                       const std::function<void(ViewerJoin)>& joined) {
+  ViewerJoin join;
+  if (finished_.load()) {
+    join.finished = true;
+    join.end = end_;
+    join.snapshot = Snapshot();
+    return joined(std::move(join));
+  }
+  viewers_.push_back(viewer);
+  last_activity_ = Clock::now();
+  ArmIdleTimer();
+  if (simulation_) {
+    // Every frame before the current one goes to the writer now; the current one is this
+    // viewer's first live frame, so history and live meet with no gap and no overlap.
+    HandOver();
+    const Frame& frame = simulation_->frame();
+    join.history_frames = frame.index;
+    join.history_t = previous_t_;
+    join.first_frame =
+        std::make_shared<const std::string>(EncodeFrame(frame, id_, viewer->format()));
+  }
+  Publish();
+  join.snapshot = Snapshot();
+  joined(std::move(join));
+}
+
+void ActiveRun::OnLeave(const Viewer* viewer) {
+  std::erase_if(viewers_, [viewer](const std::weak_ptr<Viewer>& weak) {
+    const auto locked = weak.lock();
+    return !locked || locked.get() == viewer;
+  });
+  if (finished_.load()) return;
+  last_activity_ = Clock::now();
+  ArmIdleTimer();
+  Publish();
 }
 
 }  // namespace guk::runs

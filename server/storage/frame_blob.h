@@ -7,11 +7,14 @@
 #include <cstddef>
 #include <vector>
 
+#include "engine/frame_fields.h"
+
 namespace guk::storage {
 
-// Per robot, in this order (DESIGN §5's CSV columns after t and robot).
-inline constexpr int kValuesPerRobot = 14;  // x y theta vx vy omega ex ey etheta e_norm
-                                            // uce_r uce_l uci_r uci_l
+// Per robot, the fields of engine/frame_fields.h in its order (DESIGN §5's CSV columns after t
+// and robot). A blob written before a field is appended there keeps its meaning: the table
+// only ever grows at the end.
+inline constexpr int kValuesPerRobot = static_cast<int>(kFrameFieldCount);
 
 // Appends 8 × values.size() bytes to out (cleared first).
 void PackFrameValues(const std::vector<double>& values, std::vector<std::byte>& out);

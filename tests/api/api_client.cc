@@ -158,6 +158,7 @@ struct WsClient::Impl {
   bool reading = false;  // an async_read is pending
   bool have = false;     // a message arrived and was not returned yet
   bool closed = false;
+  bool binary = false;  // the message that arrived was binary
   std::string message;
 };
 
@@ -187,6 +188,7 @@ std::optional<nlohmann::json> WsClient::Read(std::chrono::milliseconds timeout) 
       }
       s.message = beast::buffers_to_string(s.buffer.data());
       s.buffer.consume(s.buffer.size());
+      s.binary = s.ws.got_binary();
       s.have = true;
     });
   }
@@ -198,7 +200,17 @@ std::optional<nlohmann::json> WsClient::Read(std::chrono::milliseconds timeout) 
   }
   if (!s.have) return std::nullopt;
   s.have = false;
+  if (s.binary) {
+    last_binary_ = s.message;
+    return nlohmann::json{{"type", "binary"}, {"bytes", s.message.size()}};
+  }
   return nlohmann::json::parse(s.message);
+}
+
+std::optional<std::pair<int, std::string>> WsClient::CloseReason() const {
+  if (!impl_->closed) return std::nullopt;
+  const websocket::close_reason& reason = impl_->ws.reason();
+  return std::pair<int, std::string>(reason.code, std::string(reason.reason.c_str()));
 }
 
 void WsClient::Send(const std::string& text) {

@@ -75,13 +75,18 @@ class WsClient {
   ~WsClient();
   // The next message, or nullopt when none came within the timeout (the read stays pending
   // and the next call continues it) or the connection is closed.
+  // A binary message comes as {"type": "binary", "bytes": N}, its bytes in last_binary().
   std::optional<nlohmann::json> Read(std::chrono::milliseconds timeout);
+  const std::string& last_binary() const { return last_binary_; }
   void Send(const std::string& text);
   bool open() const;
+  // Once closed: the close frame's code and reason the server sent (code 0 without one).
+  std::optional<std::pair<int, std::string>> CloseReason() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  std::string last_binary_;
 };
 
 // The HTTP status a refused WebSocket handshake gets (only for refusals: a 101 would hang).

@@ -194,13 +194,16 @@ TEST_F(ApiTest, SpeedAndARegionSetLive) {
   // Frames from the set on are region_active; before it they were not.
   const double t_set = events[1]["t"];
   const json rows = Get(port(), run_url + "/samples?format=json").json()["rows"];
+  bool acted = false;
   for (const json& row : rows) {
     const double t = row[0];
     if (t < t_set - 1e-9) {
       EXPECT_EQ(row[16], 0) << t;
     }
+    acted = acted || row[16] == 1;
   }
-  EXPECT_EQ(rows.back()[16], 1);
+  // Not necessarily at the last frame: both robots may stand inside the inner box there.
+  EXPECT_TRUE(acted);
 }
 
 TEST_F(ApiTest, TwoViewersBothFollowTheRun) {

@@ -256,16 +256,18 @@ TEST_F(ApiTest, SweepRunsEveryPointAndListsTheSummaries) {
 
 TEST_F(ApiTest, AFullQueueAnswers503) {
   Start({"--workers", "1", "--max-queued", "1"});
-  const json live = {{"scenario", json::parse(SmallScenario(1000))}, {"mode", "live"}};
-  const std::int64_t running = CreateRun(live.dump());
+  // Batch runs: one computes on the one worker place, one waits, and the queue is full. (Live
+  // runs take no worker place; they have --max-live-runs.)
+  const json long_batch = {{"scenario", json::parse(ChainScenario(60, 2000))}};
+  const std::int64_t running = CreateRun(long_batch.dump());
   // Wait until the worker has taken it, so the one queue place is free.
   for (int k = 0;
        k < 500 && Get(port(), "/api/runs/" + std::to_string(running)).json()["status"] != "running";
        ++k) {
     std::this_thread::sleep_for(10ms);
   }
-  const std::int64_t queued = CreateRun(live.dump());
-  const HttpResult full = Post(port(), "/api/runs", live.dump());
+  const std::int64_t queued = CreateRun(long_batch.dump());
+  const HttpResult full = Post(port(), "/api/runs", long_batch.dump());
   EXPECT_EQ(full.status, 503);
   EXPECT_EQ(full.json()["error"]["code"], "queue_full");
   EXPECT_NE(full.json()["error"]["message"].get<std::string>().find("queue is full"),

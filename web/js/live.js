@@ -4,6 +4,7 @@
 import { api } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunStream } from './stream.js';
+import { streamQuery } from './frame-decoder.js';
 import { RunData, robotCount } from './run-data.js';
 import { state, ui, refreshControls, statusText, leaveRun, attachData, updateHud, escapeHtml } from './view.js';
 
@@ -61,7 +62,7 @@ export function watchLive(id, scenario) {
     onClose: () => {
       if (state.mode === 'live' && state.run?.id === id) finishLive();
     },
-  }, liveFps(state.data.robotCount));
+  }, liveFps(state.data.robotCount), streamQuery());
 }
 
 // The sliders of a run joined late show the gains its `set` events left in force.

@@ -2,14 +2,18 @@
 // the server; pause, resume, step, speed, set, stop from us. Frames are handed on as they come;
 // the scene draws only the newest one per animation frame.
 
+import { decodeFrame } from './frame-decoder.js';
+
 export class RunStream {
-  constructor(runId, handlers, fps = 30) {
+  // query: more of the stream's parameters (the binary frame format, see frame-decoder.js).
+  constructor(runId, handlers, fps = 30, query = '') {
     this.runId = runId;
     this.handlers = handlers;
     this.ended = false;
     this.closedByUs = false;
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-    this.socket = new WebSocket(`${scheme}://${location.host}/api/runs/${runId}/stream?fps=${fps}`);
+    this.socket = new WebSocket(`${scheme}://${location.host}/api/runs/${runId}/stream?fps=${fps}${query ? `&${query}` : ''}`);
+    this.socket.binaryType = 'arraybuffer';
     this.socket.addEventListener('message', (event) => this.onMessage(event));
     this.socket.addEventListener('close', (event) => this.onClose(event));
     // A failed connection also closes it: onClose reports it once, with the close code.
@@ -22,6 +26,14 @@ export class RunStream {
   }
 
   onMessage(event) {
+    if (event.data instanceof ArrayBuffer) {
+      try {
+        this.handlers.onFrame?.(decodeFrame(event.data));
+      } catch (error) {
+        this.handlers.onError?.({ message: `stream sent a frame that does not decode: ${error.message}` });
+      }
+      return;
+    }
     let message;
     try {
       message = JSON.parse(event.data);

@@ -3,7 +3,9 @@
 #include "server/runs/frame_codec.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -63,6 +65,68 @@ TEST(FrameCodec, TheFrameMessageHasTheDesignShape) {
   for (const char* key : {"x", "y", "theta", "vx", "vy", "omega", "e_norm", "uce", "uci"}) {
     EXPECT_TRUE(r0.contains(key)) << key;
   }
+}
+
+TEST(FrameCodec, TheJsonFrameIsTheDesignShapeByteForByte) {
+  Frame frame;
+  frame.index = 3;
+  frame.t = 0.30000000000000004;
+  frame.robots.resize(1);
+  RobotSample& r = frame.robots[0];
+  r.x = 1, r.y = 2, r.theta = 3, r.vx = 4, r.vy = 5, r.omega = 6, r.ex = 7, r.ey = 8;
+  r.etheta = 9, r.e_norm = 10, r.uce_r = 11, r.uce_l = 12, r.uci_r = 13, r.uci_l = 14;
+  frame.e_norm_total = 10;
+  EXPECT_EQ(FrameMessage(frame),
+            R"({"type":"frame","index":3,"t":0.30000000000000004,"region_active":false,)"
+            R"("e_norm_total":10,"robots":[{"x":1,"y":2,"theta":3,"vx":4,"vy":5,"omega":6,)"
+            R"("e_norm":10,"uce":[11,12],"uci":[13,14]}]})");
+}
+
+TEST(FrameCodec, TheBinaryFrameHasTheDocumentedLayout) {
+  Frame frame = SomeFrame();
+  frame.robots[1].y = 1e300;  // beyond float: +inf in f32
+  StreamFormat format;
+  format.encoding = StreamEncoding::kF32;
+  format.fields = (1u << 1) | (1u << 13);  // y, uci_l
+  const std::string bytes = BinaryFrameMessage(frame, 42, format);
+  ASSERT_EQ(bytes.size(), kBinaryFrameHeader + 2 * 3 * 4);
+  const auto at = [&bytes](std::size_t offset, auto value) {
+    std::memcpy(&value, bytes.data() + offset, sizeof value);
+    return value;
+  };
+  EXPECT_EQ(bytes[0], 1);
+  EXPECT_EQ(bytes[1], 4);
+  EXPECT_EQ(bytes[2], 1);  // region_active
+  EXPECT_EQ(at(4, std::uint32_t{}), 3u);
+  EXPECT_EQ(at(8, std::int64_t{}), 42);
+  EXPECT_EQ(at(16, std::int64_t{}), 7);
+  EXPECT_EQ(at(24, double{}), frame.t);
+  EXPECT_EQ(at(32, std::uint32_t{}), format.fields);
+  EXPECT_EQ(at(40, float{}), static_cast<float>(frame.robots[0].y));
+  EXPECT_EQ(at(44, float{}), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(at(52, float{}), static_cast<float>(frame.robots[0].uci_l));
+  format.encoding = StreamEncoding::kF64;
+  const std::string wide = BinaryFrameMessage(frame, 42, format);
+  EXPECT_EQ(wide.size(), kBinaryFrameHeader + 2 * 3 * 8);
+  double ey = 0;
+  std::memcpy(&ey, wide.data() + 40 + 8, 8);
+  EXPECT_EQ(ey, 1e300);
+}
+
+TEST(FrameCodec, StreamFormatsAreParsedWithWhereTheyAreWrong) {
+  const auto parse = [](std::map<std::string, std::string> query) {
+    return ParseStreamFormat(query);
+  };
+  EXPECT_EQ(std::get<StreamFormat>(parse({})).encoding, StreamEncoding::kJson);
+  const auto f32 = std::get<StreamFormat>(parse({{"encoding", "f32"}}));
+  EXPECT_EQ(f32.fields, (1u << 0) | (1u << 1) | (1u << 2) | (1u << 9));
+  const auto chosen = std::get<StreamFormat>(parse({{"encoding", "f64"}, {"fields", "uce_r,x"}}));
+  EXPECT_EQ(chosen.fields, (1u << 10) | 1u);
+  const auto bad = std::get<StreamFormatError>(parse({{"encoding", "f32"}, {"fields", "x,,y"}}));
+  EXPECT_EQ(bad.path, "?fields");
+  EXPECT_NE(bad.message.find("valid: x, y, theta"), std::string::npos) << bad.message;
+  EXPECT_EQ(std::get<StreamFormatError>(parse({{"encoding", "bf16"}})).path, "?encoding");
+  EXPECT_EQ(std::get<StreamFormatError>(parse({{"fields", "x"}})).path, "?fields");
 }
 
 }  // namespace

@@ -1,0 +1,233 @@
+// The frame stream of issue 7: the binary layout (f32 and f64 against the JSON frame and the
+// stored CSV, bit for bit), late viewers with no gap and no overlap (repeated), a client
+// flooding bad commands closed with 1008, and replays exact for every command.
+
+#include <bit>
+#include <cstring>
+#include <sstream>
+
+#include "tests/api/api_fixture.h"
+
+namespace guk::apitest {
+namespace {
+
+using nlohmann::json;
+
+const std::vector<std::string> kFields = {"x",     "y",     "theta", "vx",     "vy",
+                                          "omega", "ex",    "ey",    "etheta", "e_norm",
+                                          "uce_r", "uce_l", "uci_r", "uci_l"};
+
+template <class T>
+T At(const std::string& bytes, std::size_t offset) {
+  T value;
+  std::memcpy(&value, bytes.data() + offset, sizeof(T));  // the test host is little-endian
+  return value;
+}
+
+struct Decoded {
+  int type = 0, width = 0, region = 0;
+  std::uint32_t robots = 0, mask = 0;
+  std::int64_t run = 0, index = 0;
+  double t = 0;
+  std::map<std::string, std::vector<double>> columns;
+};
+
+Decoded Decode(const std::string& bytes) {
+  Decoded d;
+  EXPECT_GE(bytes.size(), 40u);
+  d.type = static_cast<unsigned char>(bytes[0]);
+  d.width = static_cast<unsigned char>(bytes[1]);
+  d.region = static_cast<unsigned char>(bytes[2]);
+  d.robots = At<std::uint32_t>(bytes, 4);
+  d.run = At<std::int64_t>(bytes, 8);
+  d.index = At<std::int64_t>(bytes, 16);
+  d.t = At<double>(bytes, 24);
+  d.mask = At<std::uint32_t>(bytes, 32);
+  std::size_t offset = 40;
+  for (std::size_t k = 0; k < kFields.size(); ++k) {
+    if ((d.mask & (1u << k)) == 0) continue;
+    for (std::uint32_t i = 0; i < d.robots; ++i) {
+      d.columns[kFields[k]].push_back(d.width == 4 ? At<float>(bytes, offset)
+                                                   : At<double>(bytes, offset));
+      offset += d.width;
+    }
+  }
+  EXPECT_EQ(offset, bytes.size()) << "no bytes after the last column";
+  return d;
+}
+
+std::optional<json> FirstOf(WsClient& ws, const std::string& type) {
+  for (int k = 0; k < 50; ++k) {
+    const auto m = ws.Read(10s);
+    if (!m) return std::nullopt;
+    if ((*m)["type"] == type) return m;
+  }
+  return std::nullopt;
+}
+
+std::string Url(std::int64_t id) { return "/api/runs/" + std::to_string(id); }
+std::string Stream(std::int64_t id, const std::string& query) {
+  return Url(id) + "/stream?fps=30" + (query.empty() ? "" : "&" + query);
+}
+
+TEST_F(ApiTest, BinaryFramesMatchTheJsonFrameAndTheStoredCsvBitForBit) {
+  Start();
+  const std::int64_t id = CreateRun(
+      json{{"scenario", json::parse(SmallScenario(1000))}, {"mode", "live"}, {"speed", 5}}.dump());
+  std::this_thread::sleep_for(300ms);
+  ASSERT_EQ(Post(port(), Url(id) + "/control", R"({"cmd": "pause"})").status, 202);
+  // Paused: every viewer's first frame is the frame the run stands at.
+  WsClient as_json(port(), Stream(id, ""));
+  WsClient as_f64(port(), Stream(
+                              id, "encoding=f64&fields=" + [] {
+                                std::string all;
+                                for (const auto& f : kFields) all += (all.empty() ? "" : ",") + f;
+                                return all;
+                              }()));
+  WsClient as_f32(port(), Stream(id, "encoding=f32"));
+  const auto frame = FirstOf(as_json, "frame");
+  ASSERT_TRUE(FirstOf(as_f64, "binary"));
+  const Decoded f64 = Decode(as_f64.last_binary());
+  ASSERT_TRUE(FirstOf(as_f32, "binary"));
+  const Decoded f32 = Decode(as_f32.last_binary());
+  ASSERT_TRUE(frame);
+
+  EXPECT_EQ(f64.type, 1);
+  EXPECT_EQ(f64.width, 8);
+  EXPECT_EQ(f32.width, 4);
+  EXPECT_EQ(f64.run, id);
+  EXPECT_EQ(f64.robots, 2u);
+  EXPECT_EQ(f64.index, (*frame)["index"].get<std::int64_t>());
+  EXPECT_EQ(f32.index, f64.index);
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(f64.t),
+            std::bit_cast<std::uint64_t>((*frame)["t"].get<double>()));
+  EXPECT_EQ(f64.region, (*frame)["region_active"].get<bool>() ? 1 : 0);
+  EXPECT_EQ(f64.mask, (1u << 14) - 1);
+  EXPECT_EQ(f32.mask, (1u << 0) | (1u << 1) | (1u << 2) | (1u << 9)) << "x, y, theta, e_norm";
+  EXPECT_EQ(f32.columns.size(), 4u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const json& r = (*frame)["robots"][i];
+    for (const char* key : {"x", "y", "theta", "vx", "vy", "omega", "e_norm"}) {
+      EXPECT_EQ(f64.columns.at(key)[i], r[key].get<double>()) << key;
+    }
+    EXPECT_EQ(f64.columns.at("uce_l")[i], r["uce"][1].get<double>());
+    EXPECT_EQ(f64.columns.at("uci_r")[i], r["uci"][0].get<double>());
+    for (const char* key : {"x", "y", "theta", "e_norm"}) {
+      EXPECT_EQ(f32.columns.at(key)[i],
+                static_cast<double>(static_cast<float>(r[key].get<double>())))
+          << key;
+    }
+  }
+
+  // The same frame in the stored CSV, every column bit for bit.
+  Http(port(), "DELETE", Url(id));
+  WaitFinished(id);
+  std::istringstream csv(Get(port(), Url(id) + "/samples?format=csv").body);
+  std::string line;
+  std::getline(csv, line);
+  int matched = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 17u);
+    if (std::bit_cast<std::uint64_t>(std::stod(cells[0])) != std::bit_cast<std::uint64_t>(f64.t)) {
+      continue;
+    }
+    const std::size_t robot = std::stoul(cells[1]);
+    for (std::size_t k = 0; k < kFields.size(); ++k) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(std::strtod(cells[2 + k].c_str(), nullptr)),
+                std::bit_cast<std::uint64_t>(f64.columns.at(kFields[k])[robot]))
+          << kFields[k] << " of robot " << robot;
+    }
+    ++matched;
+  }
+  EXPECT_EQ(matched, 2);
+
+  EXPECT_EQ(WsHandshakeStatus(port(), Stream(id, "encoding=f16")), 400);
+  EXPECT_EQ(WsHandshakeStatus(port(), Stream(id, "encoding=f32&fields=x,speed")), 400);
+  EXPECT_EQ(WsHandshakeStatus(port(), Stream(id, "fields=x")), 400);
+}
+
+// Issue 7 item 3: the history a joining viewer is told to fetch ends exactly at the frame
+// before its first live frame. Repeated in one run (and by ctest under load, see README).
+TEST_F(ApiTest, LateViewersGetTheHistoryUpToTheirFirstLiveFrameNoGapNoOverlap) {
+  Start();
+  const std::int64_t id = CreateRun(json{
+      {"scenario", json::parse(SmallScenario(100000))},
+      {"mode", "live"},
+      {"speed", 20}}.dump());
+  for (int k = 0; k < 50; ++k) {
+    WsClient ws(port(), Stream(id, ""));
+    const auto hello = FirstOf(ws, "hello");
+    ASSERT_TRUE(hello);
+    const auto first = FirstOf(ws, "frame");
+    ASSERT_TRUE(first) << "round " << k;
+    const long frames = (*hello)["history"]["frames"];
+    EXPECT_EQ((*first)["index"].get<long>(), frames) << "round " << k;
+    if (frames == 0) continue;
+    const json history = Get(port(), (*hello)["history"]["samples_url"].get<std::string>()).json();
+    ASSERT_EQ(history["rows"].size(), static_cast<std::size_t>(2 * frames)) << "round " << k;
+    const double last_t = history["rows"].back()[0];
+    EXPECT_EQ(last_t, (*hello)["history"]["t"].get<double>());
+    EXPECT_LT(last_t, (*first)["t"].get<double>());
+  }
+  Http(port(), "DELETE", Url(id));
+}
+
+TEST_F(ApiTest, AClientFloodingBadCommandsIsClosedWith1008AndAReason) {
+  Start();
+  const std::int64_t id =
+      CreateRun(json{{"scenario", json::parse(SmallScenario(1000))}, {"mode", "live"}}.dump());
+  WsClient ws(port(), Stream(id, ""));
+  ASSERT_TRUE(FirstOf(ws, "hello"));
+  for (int k = 0; k < 300 && ws.open(); ++k) ws.Send(R"({"cmd": "fly"})");
+  for (int k = 0; k < 1000 && ws.Read(5s);) ++k;
+  const auto reason = ws.CloseReason();
+  ASSERT_TRUE(reason);
+  EXPECT_EQ(reason->first, 1008);
+  EXPECT_NE(reason->second.find("too many refused commands"), std::string::npos) << reason->second;
+  EXPECT_EQ(Get(port(), "/api/health").json()["status"], "ok");
+  EXPECT_EQ(Get(port(), Url(id)).json()["status"], "running");
+  Http(port(), "DELETE", Url(id));
+}
+
+// Issue 7 item 6: whatever commands a live run took, POST {"replay_of"} computes the same
+// frames and stops where it stopped: its CSV equals the original's byte for byte.
+TEST_F(ApiTest, AReplayIsExactForEveryCommand) {
+  Start();
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"stop", {}},
+      {"pause, resume", {R"({"cmd": "pause"})", R"({"cmd": "resume"})"}},
+      {"pause, step, resume",
+       {R"({"cmd": "pause"})", R"({"cmd": "step"})", R"({"cmd": "step"})", R"({"cmd": "resume"})"}},
+      {"speed", {R"({"cmd": "speed", "value": 7})"}},
+      {"set", {R"({"cmd": "set", "alpha": 6, "beta": 2})"}},
+  };
+  for (const auto& [name, commands] : cases) {
+    const std::int64_t id = CreateRun(json{
+        {"scenario", json::parse(SmallScenario(1000))},
+        {"mode", "live"},
+        {"speed", 20}}.dump());
+    std::this_thread::sleep_for(200ms);
+    for (const std::string& command : commands) {
+      const HttpResult r = Post(port(), Url(id) + "/control", command);
+      EXPECT_TRUE(r.status == 200 || r.status == 202) << name << ": " << r.body;
+      std::this_thread::sleep_for(100ms);
+    }
+    EXPECT_EQ(Post(port(), Url(id) + "/control", R"({"cmd": "stop"})").status, 202);
+    const json original = WaitFinished(id);
+    ASSERT_EQ(original["status"], "cancelled") << name;
+    const std::int64_t replay = CreateRun(json{{"replay_of", id}}.dump());
+    const json again = WaitFinished(replay);
+    EXPECT_EQ(again["status"], "cancelled") << name << ": the replay stops where the run did";
+    EXPECT_EQ(again["frames"], original["frames"]) << name;
+    EXPECT_LT(original["frames"].get<long>(), 10001) << name;
+    EXPECT_EQ(Get(port(), Url(replay) + "/samples?format=csv").body,
+              Get(port(), Url(id) + "/samples?format=csv").body)
+        << name;
+  }
+}
+
+}  // namespace
+}  // namespace guk::apitest
