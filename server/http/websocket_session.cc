@@ -1,6 +1,7 @@
 #include "server/http/websocket_session.h"
 
 #include "engine/json_text.h"
+#include "server/metrics.h"
 #include "server/runs/run_command.h"
 
 namespace guk::http {
@@ -15,9 +16,12 @@ WebSocketSession::WebSocketSession(tcp::socket&& socket, std::shared_ptr<const S
       start_(std::move(start)),
       fps_(fps),
       format_(format),
-      binary_(format.encoding != runs::StreamEncoding::kJson) {}
+      binary_(format.encoding != runs::StreamEncoding::kJson) {
+  metrics::ViewerOpened();  // GET /api/metrics (metrics.h)
+}
 
 WebSocketSession::~WebSocketSession() {
+  metrics::ViewerClosed();
   if (start_.active) start_.active->Leave(this);  // the run's viewer count drops now
 }
 
@@ -178,6 +182,7 @@ void WebSocketSession::OnDeliverFrame(runs::Message frame) {
     pin_next_frame_ = false;
     return Push(std::move(frame), binary_);
   }
+  if (newest_frame_) metrics::CountFramesDropped(1);  // replaced before it was sent
   newest_frame_ = std::move(frame);
   MaybeWrite();
 }
@@ -235,6 +240,7 @@ void WebSocketSession::MaybeWrite() {
   } else if (frame_due_ && newest_frame_ && !ended_) {
     // Newest frame wins: whatever came in between was replaced.
     frame_due_ = false;
+    metrics::CountFramesSent(1);
     in_flight_ = std::move(newest_frame_);
     newest_frame_.reset();
     binary = binary_;

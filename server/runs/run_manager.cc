@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
+
+#include "server/request_log.h"
 
 namespace guk::runs {
 
@@ -112,9 +115,10 @@ CancelOutcome RunManager::Cancel(std::int64_t id) {
 
 void RunManager::OnFinished(ActiveRun& run, RunStatus status) {
   const std::shared_ptr<const RunSnapshot> last = run.Snapshot();
-  std::cerr << "guk serve: run " << run.id() << " (" << storage::RunModeName(run.mode()) << ") "
-            << storage::RunStatusName(status) << ": " << last->frames
-            << " frames to t = " << last->t << "\n";
+  std::ostringstream line;  // the server log, text or JSON lines (request_log.h)
+  line << "run " << run.id() << " (" << storage::RunModeName(run.mode()) << ") "
+       << storage::RunStatusName(status) << ": " << last->frames << " frames to t = " << last->t;
+  log::Message(line.str());
   std::lock_guard lock(mutex_);
   const auto it = active_.find(run.id());
   if (it == active_.end()) return;
@@ -156,8 +160,8 @@ void RunManager::Shutdown(std::chrono::milliseconds wait) {
     // Each run ends within a slice: the engine sees the stop flag inside a frame.
     finished_cv_.wait_for(lock, wait, [this] { return active_.empty(); });
     if (!active_.empty()) {
-      std::cerr << "guk serve: " << active_.size()
-                << " run(s) did not end in time; they stay `running` until the next start\n";
+      log::Message(std::to_string(active_.size()) +
+                   " run(s) did not end in time; they stay `running` until the next start");
     }
   }
   pool_.stop();

@@ -11,6 +11,7 @@
 #include <boost/asio/post.hpp>
 
 #include "engine/summary.h"
+#include "server/request_log.h"
 #include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"
 #include "server/runs/run_status.h"
@@ -48,6 +49,7 @@ void ActiveRun::OnStart() {
     state_.status = RunStatus::kRunning;
     writer_.UpdateRunStatus(id_, RunStatus::kRunning);
     StoreFrame();
+    log::RunStatus(id_, storage::RunStatusName(RunStatus::kRunning), 0);
     Broadcast(StatusMessage(RunStatus::kRunning, 0));
     PublishFrame(true);
     anchor_wall_ = Clock::now();
@@ -207,6 +209,7 @@ CommandVerdict ActiveRun::Apply(RunCommand& command) {
       task_pending_ = false;
       state_.status = RunStatus::kPaused;
       writer_.UpdateRunStatus(id_, RunStatus::kPaused);
+      log::RunStatus(id_, storage::RunStatusName(RunStatus::kPaused), t);
       Broadcast(StatusMessage(RunStatus::kPaused, t));
       break;
     case CommandKind::kResume:
@@ -217,6 +220,7 @@ CommandVerdict ActiveRun::Apply(RunCommand& command) {
       anchor_t_ = t;
       state_.status = RunStatus::kRunning;
       writer_.UpdateRunStatus(id_, RunStatus::kRunning);
+      log::RunStatus(id_, storage::RunStatusName(RunStatus::kRunning), t);
       Broadcast(StatusMessage(RunStatus::kRunning, t));
       break;
     case CommandKind::kStep:
@@ -383,6 +387,7 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
   state_.finished = true;
   end_ = std::make_shared<const std::string>(
       end.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  log::RunStatus(id_, storage::RunStatusName(status), simulation_->frame().t);
   const Message status_message = StatusMessage(status, simulation_->frame().t);
   for (const auto& viewer : LiveViewers()) {
     viewer->Deliver(status_message, false);
@@ -413,6 +418,7 @@ void ActiveRun::FinishUnstarted(RunStatus status, const std::string& error) {
       {"status", storage::RunStatusName(status)},
       {"summary", nullptr},
       {"error", error}}.dump());
+  log::RunStatus(id_, storage::RunStatusName(status), 0);
   const Message status_message = StatusMessage(status, 0);
   for (const auto& viewer : LiveViewers()) {
     viewer->Deliver(status_message, false);
