@@ -80,6 +80,7 @@ void WebSocketSession::OnJoined(runs::Message hello, runs::ViewerJoin join) {
   } else {
     queue_.push_back({runs::StatusMessage(join.snapshot->status, join.snapshot->t), false});
     if (join.first_frame) {
+      metrics::CountFramesSent(1);
       queue_.push_back({join.first_frame, binary_});
     } else {
       pin_next_frame_ = true;
@@ -180,6 +181,7 @@ void WebSocketSession::OnDeliverFrame(runs::Message frame) {
   if (pin_next_frame_) {
     // The run had no frame when this viewer joined: its very first one must arrive.
     pin_next_frame_ = false;
+    metrics::CountFramesSent(1);
     return Push(std::move(frame), binary_);
   }
   if (newest_frame_) metrics::CountFramesDropped(1);  // replaced before it was sent
@@ -197,7 +199,10 @@ void WebSocketSession::OnDeliver(runs::Message message, bool last) {
   if (ended_ || closed_) return;
   if (last) {
     // The final frame before `end`, unless it was sent already.
-    if (newest_frame_) queue_.push_back({std::move(newest_frame_), binary_});
+    if (newest_frame_) {
+      metrics::CountFramesSent(1);
+      queue_.push_back({std::move(newest_frame_), binary_});
+    }
     newest_frame_.reset();
     ended_ = true;
     timer_.cancel();
