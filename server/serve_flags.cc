@@ -160,6 +160,20 @@ const std::vector<ServeFlag>& ServeFlags() {
       Seconds(
           "idle-timeout", "keep-alive and WebSocket idle time",
           [](auto& o) -> auto& { return o.idle_timeout; }),
+      Integer<std::size_t>(
+          "max-live-runs", "N", "live runs at once before 503 too_many_live_runs",
+          [](auto& o) -> auto& { return o.max_live_runs; }, 1, kMaxCount, "a positive integer"),
+      Seconds(
+          "live-idle-timeout", "a live run with no viewer and no command ends `abandoned`",
+          [](auto& o) -> auto& { return o.live_idle_timeout; }),
+      {"max-frame-seconds", "SECONDS", "compute for one frame before its run fails",
+       [](O& o, const std::string& text) -> std::string {
+         double x = 0;
+         if (!ParseNumber(text, x) || !(x > 0) || x > 1e7) return "seconds in (0, 1e7]";
+         o.max_frame_seconds = x;
+         return "";
+       },
+       [](const O& o) { return ShowNumber(o.max_frame_seconds); }},
       Text(
           "token", "TOKEN", "every change needs Authorization: Bearer TOKEN (default: none)",
           [](auto& o) -> auto& { return o.token; }, true),

@@ -4,6 +4,7 @@
 import { api, withToken } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunStream } from './stream.js';
+import { streamQuery } from './frame-decoder.js';
 import { startTrailFill } from './trail-fill.js';
 import { gainsAtEnd, describeChanges } from './gain-changes.js';
 import { RunData, robotCount } from './run-data.js';
@@ -73,7 +74,7 @@ export function watchLive(id, scenario) {
       ui.controls.status(`${statusText(state.run)} · <span class="lost">connection lost (code ${event.code}) — reconnecting…</span>`);
       ui.onStreamLost?.(id);
     },
-  }, liveFps(state.data.robotCount));
+  }, liveFps(state.data.robotCount), streamQuery());
   startTrailFill(id);
 }
 
