@@ -12,6 +12,7 @@ packages=(
   clang-format
   python3 python3-numpy python3-scipy python3-sympy
   chromium fonts-dejavu-core
+  slurm-wlm munge
 )
 
 # Node.js and npm for the web client (web/): Debian's nodejs and npm, unless a node and an npm are

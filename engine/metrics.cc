@@ -83,6 +83,10 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
     max_unrealizable_force = std::max(*max_unrealizable_force, frame.unrealizable_force);
   }
   if (frame.region_active) ++region_active_frames;
+  for (const RobotSample& r : frame.robots) {
+    max_abs_uce = std::max({max_abs_uce, std::abs(r.uce_r), std::abs(r.uce_l)});
+    max_abs_uci = std::max({max_abs_uci, std::abs(r.uci_r), std::abs(r.uci_l)});
+  }
   times.push_back(frame.t);
   e_norm_totals.push_back(frame.e_norm_total);
 

@@ -44,6 +44,8 @@ class SummaryAccumulator {
   std::optional<Breach> first_breach;
   std::optional<double> max_unrealizable_force;
   long region_active_frames = 0;
+  double max_abs_uce = 0;  // peak |Uᶜᵉ| over robots, wheels and frames (sweep summaries)
+  double max_abs_uci = 0;  // peak |Uᶜⁱ|
   std::vector<double> times, e_norm_totals;  // for the settling time
 
   // First t after which ‖e‖ stays below 1e-3 of its peak; nullopt if it never does.

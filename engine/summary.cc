@@ -32,6 +32,8 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
       {"breach", breach},
       {"region_active_frames", m.region_active_frames},
       {"max_unrealizable_force", OrNull(m.max_unrealizable_force)},
+      {"max_abs_uce", m.max_abs_uce},
+      {"max_abs_uci", m.max_abs_uci},
       {"error", simulation.failure().empty() ? nlohmann::json(nullptr)
                                              : nlohmann::json(simulation.failure())},
       {"engine_version", GUK_VERSION},

@@ -1,112 +1,270 @@
+// Planning a sweep: the base scenario parsed once, the definition checked, the number of points
+// known before any point is made (sweep_point.cc makes them).
+
 #include "engine/sweep.h"
 
-#include <array>
-#include <string_view>
+#include <cmath>
+#include <limits>
 
-#include "engine/samples_csv.h"
+#include "engine/scenario_reader.h"
 
 namespace guk {
 
 namespace {
 
-constexpr std::array<const char*, 4> kGainKeys = {"alpha", "beta", "gamma1", "gamma2"};
+using detail::Describe;
+using nlohmann::json;
 
-bool IsGainKey(const std::string& key) {
-  for (const char* gain : kGainKeys) {
-    if (key == gain) return true;
+bool IsParameter(std::string_view key) {
+  for (std::string_view p : kSweepParameters) {
+    if (key == p) return true;
   }
   return false;
 }
 
-std::string LabelOf(const nlohmann::json& point) {
-  std::string label;
-  for (const auto& [key, value] : point.items()) {
-    if (!label.empty()) label += ',';
-    label += key + "=";
-    if (value.is_number()) {
-      AppendNumber(label, value.get<double>());
-    } else {
-      label += value.dump();
+std::string ParameterList() {
+  std::string out;
+  for (std::string_view p : kSweepParameters) {
+    if (!out.empty()) out += ", ";
+    out += p;
+  }
+  return out;
+}
+
+void PlanGrid(const json& grid, SweepPlan& plan) {
+  if (!grid.is_object() || grid.empty()) {
+    plan.errors.push_back(
+        {"/grid", "must be an object of value lists, e.g. {\"alpha\": [1, 2], \"beta\": [1]}"});
+    return;
+  }
+  for (const auto& [key, values] : grid.items()) {
+    if (!IsParameter(key)) {
+      plan.errors.push_back({"/grid/" + key, "unknown parameter '" + key +
+                                                 "'; valid parameters: " + ParameterList()});
     }
   }
-  return label.empty() ? "base" : label;
+  std::size_t count = 1;
+  for (std::string_view key : kSweepParameters) {
+    const auto it = grid.find(key);
+    if (it == grid.end()) continue;
+    const std::string path = "/grid/" + std::string(key);
+    if (!it->is_array() || it->empty()) {
+      plan.errors.push_back({path, "must be a non-empty list of numbers, got " + Describe(*it)});
+      continue;
+    }
+    std::vector<json> values;  // as written: 2 stays 2, not 2.0
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const json& v = (*it)[i];
+      if (!v.is_number() || !std::isfinite(v.get<double>())) {
+        plan.errors.push_back(
+            {path + "/" + std::to_string(i), "must be a number, got " + Describe(v)});
+        continue;
+      }
+      values.push_back(v);
+    }
+    // The product is checked as it grows: it must not overflow before it is compared.
+    if (values.size() > plan.limits.max_points / count) {
+      plan.errors.push_back({"/grid", "expands to more than " +
+                                          std::to_string(plan.limits.max_points) +
+                                          " points (the limit); use fewer values"});
+      return;
+    }
+    count *= values.size();
+    plan.grid.emplace_back(std::string(key), std::move(values));
+  }
+  plan.count = plan.errors.empty() ? count : 0;
+}
+
+std::optional<ParameterDistribution> ReadDistribution(const json& spec, const std::string& path,
+                                                      std::vector<ValidationError>& errors) {
+  const char* const hint = "must be {\"uniform\": [a, b]} or {\"normal\": [mean, sigma]}";
+  if (!spec.is_object() || spec.size() != 1) {
+    errors.push_back({path, std::string(hint) + ", got " + Describe(spec)});
+    return std::nullopt;
+  }
+  const std::string name = spec.begin().key();
+  const json& range = spec.begin().value();
+  ParameterDistribution d;
+  if (name == "uniform") {
+    d.kind = Distribution::kUniform;
+  } else if (name == "normal") {
+    d.kind = Distribution::kNormal;
+  } else {
+    errors.push_back({path + "/" + name, "unknown distribution '" + name + "'; " + hint});
+    return std::nullopt;
+  }
+  const std::string at = path + "/" + name;
+  if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number() ||
+      !std::isfinite(range[0].get<double>()) || !std::isfinite(range[1].get<double>())) {
+    errors.push_back({at, "must be two numbers, got " + Describe(range)});
+    return std::nullopt;
+  }
+  d.a = range[0].get<double>();
+  d.b = range[1].get<double>();
+  if (d.kind == Distribution::kUniform && !(d.a <= d.b)) {
+    errors.push_back({at, "must be [a, b] with a <= b, got " + range.dump()});
+    return std::nullopt;
+  }
+  if (d.kind == Distribution::kNormal && !(d.b >= 0)) {
+    errors.push_back({at + "/1", "sigma must be >= 0, got " + range[1].dump()});
+    return std::nullopt;
+  }
+  return d;
+}
+
+void PlanRandom(const json& random, SweepPlan& plan) {
+  if (!random.is_object()) {
+    plan.errors.push_back({"/random",
+                           "must be an object {\"count\", \"seed\", PARAMETER: "
+                           "{\"uniform\": [a, b]} | {\"normal\": [mean, sigma]}}"});
+    return;
+  }
+  const auto count = random.find("count");
+  if (count == random.end()) {
+    plan.errors.push_back({"/random/count", "is required: how many points to draw"});
+  } else if (!count->is_number_integer() || count->get<long long>() < 1 ||
+             static_cast<unsigned long long>(count->get<long long>()) > plan.limits.max_points) {
+    plan.errors.push_back({"/random/count", "must be an integer in [1, " +
+                                                std::to_string(plan.limits.max_points) + "], got " +
+                                                count->dump()});
+  } else {
+    plan.count = count->get<std::size_t>();
+  }
+  const auto seed = random.find("seed");
+  if (seed == random.end()) {
+    plan.errors.push_back({"/random/seed", "is required: the same seed draws the same points"});
+  } else if (!seed->is_number_unsigned()) {
+    plan.errors.push_back({"/random/seed", "must be an integer >= 0, got " + Describe(*seed)});
+  } else {
+    plan.seed = seed->get<std::uint64_t>();
+  }
+  for (const auto& [key, value] : random.items()) {
+    if (key != "count" && key != "seed" && !IsParameter(key)) {
+      plan.errors.push_back({"/random/" + key, "unknown parameter '" + key +
+                                                   "'; valid: count, seed, " + ParameterList()});
+    }
+  }
+  for (std::string_view key : kSweepParameters) {
+    const auto it = random.find(key);
+    if (it == random.end()) continue;
+    if (auto d = ReadDistribution(*it, "/random/" + std::string(key), plan.errors)) {
+      plan.distributions.emplace_back(std::string(key), *d);
+    }
+  }
+  if (plan.distributions.empty() && plan.errors.empty()) {
+    plan.errors.push_back({"/random", "names no parameter to draw; valid: " + ParameterList()});
+  }
+  if (!plan.errors.empty()) plan.count = 0;
 }
 
 }  // namespace
 
-bool IsSweep(const nlohmann::json& doc) {
+bool IsSweep(const json& doc) {
   return doc.is_object() && doc.contains("kind") && doc["kind"] == "sweep";
 }
 
-SweepExpansion ExpandPoints(const nlohmann::json& scenario, const nlohmann::json& points) {
-  SweepExpansion out;
-  out.name = scenario.is_object() ? scenario.value("name", std::string("scenario")) : "scenario";
-  if (!points.is_array() || points.empty()) {
-    out.errors.push_back({"/points", "must be a non-empty array of gain objects"});
-    return out;
+SweepPlan PlanSweepOf(const json& scenario, const json& definition, const SweepLimits& limits,
+                      const std::string& base_path) {
+  SweepPlan plan;
+  plan.limits = limits;
+  if (!scenario.is_object()) {
+    plan.errors.push_back({base_path, "must be a scenario object, got " + Describe(scenario)});
+    return plan;
   }
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const std::string at = "/points/" + std::to_string(k);
-    const nlohmann::json& point = points[k];
-    if (!point.is_object()) {
-      out.errors.push_back({at, "must be an object of gains, e.g. {\"alpha\": 2, \"beta\": 1}"});
-      continue;
-    }
-    nlohmann::json doc = scenario;
-    bool point_ok = true;
-    for (const auto& [key, value] : point.items()) {
-      if (!IsGainKey(key)) {
-        out.errors.push_back({at + "/" + key, "unknown gain '" + key +
-                                                  "'; valid gains: alpha, beta, gamma1, gamma2"});
-        point_ok = false;
-      } else if (!value.is_number()) {
-        out.errors.push_back({at + "/" + key, "must be a number, got " + value.dump()});
-        point_ok = false;
-      } else {
-        doc["gains"][key] = value;
-      }
-    }
-    if (!point_ok) continue;
-    const std::string label = LabelOf(point);
-    doc["name"] = out.name + " [" + label + "]";
-    ParseResult parsed = ParseScenario(doc);
-    if (!parsed.scenario) {
-      for (const ValidationError& error : parsed.errors) {
-        // A gain the point set is the point's error; anything else is the scenario's.
-        constexpr std::string_view kGains = "/gains/";
-        const std::string key =
-            error.path.starts_with(kGains) ? error.path.substr(kGains.size()) : "";
-        if (!key.empty() && point.contains(key)) {
-          out.errors.push_back({at + "/" + key, error.message});
-        } else {
-          out.errors.push_back(
-              {"/scenario" + error.path, error.message + " (point " + label + ")"});
-        }
-      }
-      continue;
-    }
-    out.points.push_back({label, point, std::move(doc), std::move(*parsed.scenario)});
+  if (IsSweep(scenario)) {
+    plan.errors.push_back({base_path, "is itself a sweep; a sweep's scenario must be a scenario"});
+    return plan;
   }
-  return out;
+  // The base once, with the caller's limits: a point cannot add robots or frames to it.
+  ParseResult parsed = ParseScenario(scenario, limits.scenario);
+  if (!parsed.scenario) {
+    for (ValidationError& e : parsed.errors) plan.errors.push_back({base_path + e.path, e.message});
+    return plan;
+  }
+  plan.name = parsed.scenario->name;
+  plan.followers = parsed.scenario->followers();
+  const json* initial = scenario.contains("robots") ? &scenario["robots"] : nullptr;
+  const bool explicit_initial = initial && initial->is_object() && initial->contains("initial") &&
+                                (*initial)["initial"].is_array();
+  // A generated start (robots from a generator) is written out so that points can move robots.
+  plan.base = explicit_initial ? scenario : ScenarioToJson(*parsed.scenario);
+  plan.base_bytes = plan.base.dump().size();
+
+  const int given = static_cast<int>(definition.contains("points")) +
+                    static_cast<int>(definition.contains("grid")) +
+                    static_cast<int>(definition.contains("random"));
+  if (given != 1) {
+    plan.errors.push_back({given == 0 ? "/points" : "",
+                           given == 0 ? "a sweep needs \"points\": [{\"alpha\": …}, …], "
+                                        "\"grid\": {\"alpha\": […]} or \"random\": {\"count\", "
+                                        "\"seed\", …}"
+                                      : "give one of \"points\", \"grid\" and \"random\", not "
+                                        "several"});
+    return plan;
+  }
+  if (definition.contains("points")) {
+    plan.kind = SweepKind::kPoints;
+    plan.points = definition["points"];
+    if (!plan.points.is_array() || plan.points.empty()) {
+      plan.errors.push_back({"/points", "must be a non-empty array of parameter objects"});
+    } else if (plan.points.size() > limits.max_points) {
+      plan.errors.push_back({"/points", "has " + std::to_string(plan.points.size()) +
+                                            " points, the limit is " +
+                                            std::to_string(limits.max_points)});
+    } else {
+      plan.count = plan.points.size();
+    }
+  } else if (definition.contains("grid")) {
+    plan.kind = SweepKind::kGrid;
+    PlanGrid(definition["grid"], plan);
+  } else {
+    plan.kind = SweepKind::kRandom;
+    PlanRandom(definition["random"], plan);
+  }
+  return plan;
 }
 
-SweepExpansion ExpandSweep(const nlohmann::json& sweep, const ScenarioResolver& resolve) {
-  const nlohmann::json* scenario = sweep.contains("scenario") ? &sweep["scenario"] : nullptr;
-  std::optional<nlohmann::json> resolved;
+SweepPlan PlanSweep(const json& sweep, const ScenarioResolver& resolve, const SweepLimits& limits) {
+  SweepPlan failed;
+  if (!sweep.is_object()) {
+    failed.errors.push_back({"", "a sweep must be an object, got " + Describe(sweep)});
+    return failed;
+  }
+  for (const auto& [key, value] : sweep.items()) {
+    static const std::array<std::string_view, 9> kKeys = {
+        "kind", "name", "title", "description", "scenario", "points", "grid", "random", "executor"};
+    bool known = false;
+    for (std::string_view k : kKeys) known = known || key == k;
+    if (!known) {
+      failed.errors.push_back({"/" + key,
+                               "unknown key; valid: kind, name, title, description, "
+                               "scenario, points, grid, random, executor"});
+    }
+  }
+  if (!failed.errors.empty()) return failed;
+  const json* scenario = sweep.contains("scenario") ? &sweep["scenario"] : nullptr;
+  std::optional<json> resolved;
   if (scenario && scenario->is_string()) {
     resolved = resolve(scenario->get<std::string>());
     if (!resolved) {
-      return {{}, {}, {{"/scenario", "no scenario named '" + scenario->get<std::string>() + "'"}}};
+      failed.errors.push_back(
+          {"/scenario", "no scenario named " + detail::Quote(scenario->get<std::string>())});
+      return failed;
     }
     scenario = &*resolved;
   }
   if (!scenario || !scenario->is_object()) {
-    return {{}, {}, {{"/scenario", "must be a scenario name or a scenario object"}}};
+    failed.errors.push_back({"/scenario", "must be a scenario name or a scenario object"});
+    return failed;
   }
-  SweepExpansion out =
-      ExpandPoints(*scenario, sweep.contains("points") ? sweep["points"] : nlohmann::json());
-  if (sweep.contains("name") && sweep["name"].is_string()) out.name = sweep["name"];
-  return out;
+  SweepPlan plan = PlanSweepOf(*scenario, sweep, limits, "/scenario");
+  if (sweep.contains("name") && sweep["name"].is_string()) plan.name = sweep["name"];
+  return plan;
+}
+
+json ExpandedSweepDocument(const SweepPlan& plan, const std::vector<json>& params) {
+  return {
+      {"kind", "sweep"}, {"name", plan.name}, {"scenario", plan.base}, {"points", json(params)}};
 }
 
 }  // namespace guk

@@ -8,7 +8,7 @@ target_link_libraries(storage PUBLIC SQLite::SQLite3 Threads::Threads)
 # is Boost.Beast over Asio (header-only in Boost 1.74).
 file(GLOB server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/runs/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/runs/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/*.cc)
 list(FILTER server_sources EXCLUDE REGEX ".*/main\\.cc$")
 
 add_library(server STATIC ${server_sources})

@@ -10,7 +10,11 @@ constexpr const char* kUsage =
     "usage: guk COMMAND ...\n"
     "  guk run SCENARIO.json|PRESET [--out DIR]   run to DIR/samples.csv and DIR/summary.json\n"
     "                                             (default DIR: ./out/NAME); a sweep writes one\n"
-    "                                             folder per point\n"
+    "                                             folder per point and DIR/summary.csv\n"
+    "  guk run SWEEP --point K [--out DIR]        point K of a sweep alone (K from 0)\n"
+    "  guk run SWEEP --list                       the expanded points as JSON lines\n"
+    "  guk sweep submit SWEEP --slurm --spool DIR one Slurm job array for the sweep\n"
+    "  guk import SPOOL/SWEEP --db DB             store a spooled sweep's finished points\n"
     "  guk validate SCENARIO.json|PRESET          print the diagnostics JSON\n"
     "  guk serve [--host H] [--port P] [--db F] [--web DIR] [--workers N]   the server\n"
     "                                             (guk serve --help lists every option)\n"
@@ -27,6 +31,8 @@ int Main(const std::vector<std::string>& args) {
   if (args[0] == "run") return RunCommand(rest);
   if (args[0] == "validate") return ValidateCommand(rest);
   if (args[0] == "serve") return ServeCommand(rest);
+  if (args[0] == "sweep") return SweepCommand(rest);
+  if (args[0] == "import") return ImportCommand(rest);
   if (args[0] == "--version") {
     std::cout << "guk " << GUK_VERSION << '\n';
     return kExitOk;

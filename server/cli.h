@@ -17,5 +17,7 @@ int Main(const std::vector<std::string>& args);
 int RunCommand(const std::vector<std::string>& args);
 int ValidateCommand(const std::vector<std::string>& args);
 int ServeCommand(const std::vector<std::string>& args);
+int SweepCommand(const std::vector<std::string>& args);   // guk sweep submit
+int ImportCommand(const std::vector<std::string>& args);  // guk import
 
 }  // namespace guk::cli

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "engine/simulation.h"
 #include "engine/summary.h"
 #include "engine/sweep.h"
+#include "engine/sweep_summary.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
 
@@ -26,6 +28,8 @@ namespace {
 struct RunArgs {
   std::string input;
   std::optional<std::string> out;
+  std::optional<std::size_t> point;  // --point K: point K of a sweep alone
+  bool list = false;                 // --list: the expanded points as JSON lines
 };
 
 std::optional<RunArgs> ParseRunArgs(const std::vector<std::string>& args) {
@@ -35,6 +39,18 @@ std::optional<RunArgs> ParseRunArgs(const std::vector<std::string>& args) {
       out.out = args[++k];
     } else if (args[k].starts_with("--out=")) {
       out.out = args[k].substr(6);
+    } else if (args[k] == "--point" || args[k].starts_with("--point=")) {
+      const std::string value =
+          args[k] == "--point" ? (k + 1 < args.size() ? args[++k] : "") : args[k].substr(8);
+      std::size_t point = 0;
+      const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), point);
+      if (ec != std::errc() || end != value.data() + value.size()) {
+        std::cerr << "error: --point must be a point number K >= 0, got '" << value << "'\n";
+        return std::nullopt;
+      }
+      out.point = point;
+    } else if (args[k] == "--list") {
+      out.list = true;
     } else if (!args[k].starts_with("-") && out.input.empty()) {
       out.input = args[k];
     } else {
@@ -43,7 +59,8 @@ std::optional<RunArgs> ParseRunArgs(const std::vector<std::string>& args) {
     }
   }
   if (out.input.empty()) {
-    std::cerr << "error: missing scenario: guk run SCENARIO.json|PRESET [--out DIR]\n";
+    std::cerr << "error: missing scenario: guk run SCENARIO.json|PRESET [--out DIR] "
+                 "[--point K | --list]\n";
     return std::nullopt;
   }
   return out;
@@ -95,7 +112,12 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   }
   csv << buffer;
   const nlohmann::json summary = SummaryJson(simulation, Diagnose(scenario));
-  std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
+  csv.close();
+  // Written aside and renamed: a summary.json that exists is whole, and samples.csv beside it
+  // is complete (the Slurm spool watcher imports a point when its summary.json appears).
+  const fs::path partial = dir / "summary.json.partial";
+  std::ofstream(partial) << summary.dump(2) << '\n';
+  fs::rename(partial, dir / "summary.json");
   return summary;
 }
 
@@ -110,6 +132,82 @@ int ExitCodeOf(const nlohmann::json& summary) {
   return summary["status"] == "completed" ? kExitOk : kExitRunFailed;
 }
 
+// A sweep: every point (one folder each, summary.csv beside them), point K alone, or the list.
+int RunSweep(const RunArgs& args, const nlohmann::json& doc) {
+  const SweepPlan plan = PlanSweep(doc, [&](const std::string& name) {
+    // A relative file name is read beside the sweep file first, then as given.
+    const fs::path beside = fs::path(args.input).parent_path() / name;
+    const bool use_beside = fs::path(name).is_relative() && fs::is_regular_file(beside);
+    return LoadDocument(use_beside ? beside.string() : name).doc;
+  });
+  if (!plan.errors.empty()) {
+    PrintErrors(plan.errors, args.input);
+    return kExitBadInput;
+  }
+  if (args.point) {
+    if (*args.point >= plan.count) {
+      std::cerr << "error: --point " << *args.point << " is not in the sweep: it has " << plan.count
+                << " points (0 to " << plan.count - 1 << ")\n";
+      return kExitBadInput;
+    }
+    PointResult point = MakePoint(plan, *args.point, PointParameters(plan, *args.point));
+    if (!point.point) {
+      PrintErrors(point.errors, args.input);
+      return kExitBadInput;
+    }
+    const fs::path dir = args.out.value_or("out/" + plan.name + "/" + std::to_string(*args.point));
+    const nlohmann::json summary = RunToFolder(point.point->scenario, dir);
+    Report(summary, dir);
+    return ExitCodeOf(summary);
+  }
+  if (args.list) {
+    const std::vector<nlohmann::json> params = PointParameters(plan);
+    for (std::size_t k = 0; k < params.size(); ++k) {
+      PointResult point = MakePoint(plan, k, params[k]);
+      if (!point.point) {
+        PrintErrors(point.errors, args.input);
+        return kExitBadInput;
+      }
+      std::cout << nlohmann::json{{"point", k},
+                                  {"label", point.point->label},
+                                  {"params", params[k]},
+                                  {"scenario", point.point->document}}
+                       .dump()
+                << '\n';
+    }
+    return kExitOk;
+  }
+  SweepExpansion sweep = ExpandSweep(plan);
+  if (!sweep.errors.empty()) {
+    PrintErrors(sweep.errors, args.input);
+    return kExitBadInput;
+  }
+  const fs::path root = args.out.value_or("out/" + sweep.name);
+  nlohmann::json index = nlohmann::json::array();
+  std::vector<SweepSummaryRow> rows;
+  int exit_code = kExitOk;
+  for (const SweepPoint& point : sweep.points) {
+    // A listed point's folder is its label (alpha=2,beta=1); a grid's or a draw's its number.
+    const fs::path dir =
+        root / (plan.kind == SweepKind::kPoints ? point.label : std::to_string(point.index));
+    const nlohmann::json summary = RunToFolder(point.scenario, dir);
+    Report(summary, dir);
+    index.push_back({{"point", point.index},
+                     {"label", point.label},
+                     {"gains", point.params},
+                     {"folder", dir.filename().string()},
+                     {"status", summary["status"]},
+                     {"final_e_norm_total", summary["final_e_norm_total"]},
+                     {"max_e_norm_total", summary["max_e_norm_total"]},
+                     {"settling_time", summary["settling_time"]}});
+    rows.push_back({point.index, point.params, std::nullopt, summary["status"], summary});
+    if (ExitCodeOf(summary) != kExitOk) exit_code = kExitRunFailed;
+  }
+  std::ofstream(root / "sweep.json") << index.dump(2) << '\n';
+  std::ofstream(root / "summary.csv", std::ios::binary) << SweepSummaryCsv(rows);
+  return exit_code;
+}
+
 }  // namespace
 
 int RunCommand(const std::vector<std::string>& args) {
@@ -121,34 +219,11 @@ int RunCommand(const std::vector<std::string>& args) {
     return kExitBadInput;
   }
 
-  if (IsSweep(*loaded.doc)) {
-    SweepExpansion sweep = ExpandSweep(*loaded.doc, [&](const std::string& name) {
-      // A relative file name is read beside the sweep file first, then as given.
-      const fs::path beside = fs::path(run_args->input).parent_path() / name;
-      const bool use_beside = fs::path(name).is_relative() && fs::is_regular_file(beside);
-      return LoadDocument(use_beside ? beside.string() : name).doc;
-    });
-    if (!sweep.errors.empty()) {
-      PrintErrors(sweep.errors, run_args->input);
-      return kExitBadInput;
-    }
-    const fs::path root = run_args->out.value_or("out/" + sweep.name);
-    nlohmann::json index = nlohmann::json::array();
-    int exit_code = kExitOk;
-    for (const SweepPoint& point : sweep.points) {
-      const fs::path dir = root / point.label;
-      const nlohmann::json summary = RunToFolder(point.scenario, dir);
-      Report(summary, dir);
-      index.push_back({{"label", point.label},
-                       {"gains", point.gains},
-                       {"status", summary["status"]},
-                       {"final_e_norm_total", summary["final_e_norm_total"]},
-                       {"max_e_norm_total", summary["max_e_norm_total"]},
-                       {"settling_time", summary["settling_time"]}});
-      if (ExitCodeOf(summary) != kExitOk) exit_code = kExitRunFailed;
-    }
-    std::ofstream(root / "sweep.json") << index.dump(2) << '\n';
-    return exit_code;
+  if (IsSweep(*loaded.doc)) return RunSweep(*run_args, *loaded.doc);
+  if (run_args->point || run_args->list) {
+    std::cerr << "error: --point and --list are for sweeps ({\"kind\": \"sweep\", …}); "
+              << run_args->input << " is a scenario\n";
+    return kExitBadInput;
   }
 
   ParseResult parsed = ParseScenario(*loaded.doc);

@@ -14,6 +14,8 @@
 #include "server/runs/run_manager.h"
 #include "server/serve_options.h"
 #include "server/storage/writer.h"
+#include "server/sweeps/slurm_executor.h"
+#include "server/sweeps/slurm_tables.h"
 
 namespace guk::cli {
 
@@ -84,9 +86,21 @@ int ServeCommand(const std::vector<std::string>& args) {
               << " run(s) left unfinished by the last server are now interrupted\n";
   }
 
+  // The Slurm executor's tables exist whether or not it runs, so reads never miss them.
+  writer->Submit([](storage::Store& s) { sweeps::EnsureSlurmTables(s.db()); }).get();
+  std::unique_ptr<sweeps::SlurmExecutor> slurm;
+  if (!options.slurm_spool.empty()) {
+    std::filesystem::create_directories(options.slurm_spool, fs_error);
+    sweeps::SlurmSettings settings{std::filesystem::absolute(options.slurm_spool).string(),
+                                   options.slurm_max_parallel,
+                                   sweeps::SplitOptions(options.slurm_options), ""};
+    slurm = std::make_unique<sweeps::SlurmExecutor>(std::move(settings), *writer);
+    std::cout << "guk serve: Slurm sweeps spool in " << options.slurm_spool << '\n';
+  }
+
   runs::RunManager manager({options.workers, options.max_queued, 256}, *writer);
   const api::Api api({options.db, writer.get(), &manager, options.limits, options.max_json_depth,
-                      options.max_sample_rows});
+                      options.max_sample_rows, slurm.get()});
   net::thread_pool pool(static_cast<std::size_t>(options.blocking_threads));
   {
     net::io_context ioc(options.io_threads);
@@ -121,6 +135,7 @@ int ServeCommand(const std::vector<std::string>& args) {
     manager.Shutdown();
     pool.join();
   }
+  slurm.reset();   // its watcher writes through the writer: stop it first
   writer.reset();  // flushes every queued write
   return kExitOk;
 }

@@ -14,6 +14,7 @@ const char* const kServeUsage =
     "                 [--max-expression-depth 64] [--max-ws-message BYTES]\n"
     "                 [--max-sample-rows 50000000] [--request-timeout SECONDS]\n"
     "                 [--idle-timeout SECONDS]\n"
+    "                 [--slurm-spool DIR] [--slurm-max-parallel P] [--slurm-options \"...\"]\n"
     "defaults: body 16 MiB, header 8 KiB, WebSocket message 64 KiB, request 15 s, idle 60 s,\n"
     "workers one per core\n";
 
@@ -83,6 +84,14 @@ std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args)
       if (key == "--max-expression") o.limits.expr.max_length = v;
       if (key == "--max-ws-message") o.max_ws_message = v;
       if (key == "--max-sample-rows") o.max_sample_rows = v;
+    } else if (key == "--slurm-spool") {
+      if (value.empty()) return bad("a folder the compute nodes share");
+      o.slurm_spool = value;
+    } else if (key == "--slurm-options") {
+      o.slurm_options = value;
+    } else if (key == "--slurm-max-parallel") {
+      if (!ParseNumber(value, n) || n < 0 || n > 1'000'000) return bad("an integer >= 0");
+      o.slurm_max_parallel = static_cast<int>(n);
     } else if (key == "--max-robot-frames") {
       if (!ParseNumber(value, x) || !(x >= 1)) return bad("a number ≥ 1");
       o.limits.max_robot_frames = x;

@@ -30,6 +30,9 @@ struct ServeOptions {
   std::size_t max_sample_rows = 50'000'000;
   std::chrono::milliseconds request_timeout{15000};  // a whole request must arrive in this
   std::chrono::milliseconds idle_timeout{60000};     // keep-alive and WebSocket idle
+  std::string slurm_spool;     // --slurm-spool DIR: enables "executor": "slurm" sweeps
+  int slurm_max_parallel = 0;  // --slurm-max-parallel P: array tasks at once (0: Slurm's)
+  std::string slurm_options;   // --slurm-options "…": extra sbatch options
 };
 
 // Parses `guk serve` arguments; nullopt with a message on stderr when they are wrong.

@@ -90,3 +90,24 @@ if(NODE)
 else()
   message(FATAL_ERROR "node not found: run docker/install-deps.sh")
 endif()
+
+# Sweeps on a real one-node Slurm (Debian's slurm-wlm and munge): tests/slurm/cluster.sh starts
+# munged, slurmctld and slurmd in a temp folder, runs the binary with SLURM_CONF set, stops them.
+find_program(SLURMCTLD slurmctld PATHS /usr/sbin)
+if(SLURMCTLD)
+  add_executable(slurm_tests ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.cc
+                             ${CMAKE_CURRENT_SOURCE_DIR}/api/api_client.cc)
+  target_include_directories(slurm_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(slurm_tests PRIVATE Boost::headers nlohmann_json::nlohmann_json
+                                            Threads::Threads GTest::gtest_main)
+  target_compile_definitions(slurm_tests PRIVATE GUK_BINARY="$<TARGET_FILE:guk>"
+                                                 GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                 GUK_VERSION="${PROJECT_VERSION}")
+  add_dependencies(slurm_tests guk)
+  add_test(NAME slurm_tests
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster.sh run
+                   $<TARGET_FILE:slurm_tests>)
+  set_tests_properties(slurm_tests PROPERTIES TIMEOUT 1200 RESOURCE_LOCK slurm)
+else()
+  message(FATAL_ERROR "slurmctld not found: run docker/install-deps.sh")
+endif()

@@ -42,6 +42,8 @@ const std::vector<Route>& Routes() {
       {{"api", "runs", ":id", "stream"}, {{"GET", StreamNeedsUpgrade}}},
       {{"api", "sweeps"}, {{"GET", ListSweeps}, {"POST", CreateSweep}}},
       {{"api", "sweeps", ":id"}, {{"GET", GetSweep}}},
+      {{"api", "sweeps", ":id", "summary"}, {{"GET", GetSweepSummary}}},
+      {{"api", "sweeps", ":id", "cancel"}, {{"POST", CancelSweep}}},
   };
   return routes;
 }

@@ -14,6 +14,10 @@
 #include "server/runs/run_manager.h"
 #include "server/storage/writer.h"
 
+namespace guk::sweeps {
+class SlurmExecutor;
+}
+
 namespace guk::api {
 
 struct ApiContext {
@@ -23,6 +27,7 @@ struct ApiContext {
   ScenarioLimits limits;
   int max_json_depth = 64;
   std::size_t max_sample_rows = 50'000'000;  // rows (frames × robots) in one samples answer
+  sweeps::SlurmExecutor* slurm = nullptr;    // --slurm-spool: sweeps with "executor": "slurm"
 };
 
 // What a WebSocket viewer starts with: its `hello`, and either the run to follow or its `end`.

@@ -1,11 +1,14 @@
-// POST|GET /api/sweeps and GET /api/sweeps/ID: a scenario and a grid of gain points (the paper's
-// Fig. 9), each point a batch run; the sweep lists its runs with their summaries.
+// POST|GET /api/sweeps, GET /api/sweeps/ID[/summary], POST /api/sweeps/ID/cancel: a base
+// scenario and its points (a list, a grid or a Monte Carlo study, engine/sweep.h), each point a
+// batch run, on the local worker pool or as one Slurm job array (server/sweeps/).
 
 #include "engine/presets.h"
 #include "engine/scenario_reader.h"
 #include "engine/sweep.h"
+#include "engine/sweep_summary.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
+#include "server/sweeps/slurm_executor.h"
 
 namespace guk::api {
 
@@ -13,69 +16,72 @@ using nlohmann::json;
 
 namespace {
 
+// A local sweep holds every point's document and parsed scenario until it runs: points ×
+// scenario text beyond this is refused before any point is made (a 986 KB scenario at 300
+// points reached 3.3 GB). The slurm executor keeps one point at a time and is not bound by it.
+constexpr std::size_t kMaxLocalSweepBytes = std::size_t{64} << 20;
+
 std::optional<json> ResolvePreset(const std::string& name) { return FindPreset(name); }
 
-}  // namespace
+std::string Bytes(std::size_t n) {
+  return n >= (1u << 20) ? std::to_string(n >> 20) + " MiB" : std::to_string(n >> 10) + " KiB";
+}
 
-// {"scenario" | "preset" | "scenario_id", "points": [{"alpha": 2, "beta": 1}, …], "name"?}, or
-// a sweep document {"kind": "sweep", "scenario": NAME | {…}, "points": […]}, or
-// {"preset": "paper-fig9"} naming a sweep preset.
-ApiResponse CreateSweep(const Call& call) {
-  auto body_or = ParseBody(call);
-  if (auto* error = std::get_if<ApiResponse>(&body_or)) return std::move(*error);
-  json body = std::move(std::get<json>(body_or));
-  if (!body.is_object()) {
-    return Error(400, "invalid_request",
-                 "the body must be a JSON object, got " + detail::Describe(body), "");
+ApiResponse CreateSlurmSweep(const Call& call, const SweepPlan& plan, const std::string& name) {
+  sweeps::SlurmExecutor* slurm = call.context.slurm;
+  // Every point is checked, one at a time, before anything is written or submitted.
+  const std::vector<json> params = PointParameters(plan);
+  const std::vector<ValidationError> errors = CheckEveryPoint(plan, params);
+  if (!errors.empty()) return InvalidScenario(errors, "");
+  const std::string scenario_text = plan.base.dump();
+  const std::string points_text = json(params).dump();
+  const std::int64_t sweep_id = call.context.writer
+                                    ->Submit([&](storage::Store& s) {
+                                      return s.CreateSweep(name, scenario_text, points_text);
+                                    })
+                                    .get();
+  std::string job_id;
+  try {
+    job_id = slurm->Submit(sweep_id, ExpandedSweepDocument(plan, params), params.size());
+  } catch (const std::exception& e) {
+    return Error(502, "slurm_error",
+                 "sweep " + std::to_string(sweep_id) + " was not submitted: " + e.what(), "");
   }
-  if (body.contains("preset") && body["preset"].is_string()) {
-    auto preset = FindPreset(body["preset"].get<std::string>());
-    if (preset && IsSweep(*preset)) body = std::move(*preset);
-  }
+  return Json(201, {{"id", sweep_id},
+                    {"name", name},
+                    {"executor", "slurm"},
+                    {"job_id", job_id},
+                    {"points", params.size()},
+                    {"spool", slurm->Status(sweep_id)->spool},
+                    {"runs", json::array()}});
+}
 
-  SweepExpansion sweep;
-  std::optional<std::int64_t> scenario_id;
-  if (IsSweep(body)) {
-    sweep = ExpandSweep(body, ResolvePreset);
-  } else {
-    auto source_or = ReadScenarioSource(call, body);
-    if (auto* error = std::get_if<ApiResponse>(&source_or)) return std::move(*error);
-    ScenarioSource& source = std::get<ScenarioSource>(source_or);
-    scenario_id = source.scenario_id;
-    if (!body.contains("points")) {
-      return Error(400, "invalid_request", "a sweep needs \"points\": [{\"alpha\": …}, …]",
-                   "/points");
-    }
-    // The server's limits first: ExpandPoints parses each point with the default ones.
-    if (ParseResult parsed = ParseScenario(source.document, call.context.limits);
-        !parsed.scenario) {
-      return InvalidScenario(parsed.errors, source.base);
-    }
-    sweep = ExpandPoints(source.document, body["points"]);
-    if (body.contains("name") && body["name"].is_string()) {
-      sweep.name = body["name"].get<std::string>();
-    }
+ApiResponse CreateLocalSweep(const Call& call, const SweepPlan& plan, const std::string& name,
+                             std::optional<std::int64_t> scenario_id) {
+  // Bounded before the expansion: the bytes it would hold, then places in the queue.
+  if (plan.count > kMaxLocalSweepBytes / std::max<std::size_t>(plan.base_bytes, 1)) {
+    return Error(413, "sweep_too_large",
+                 "the sweep expands to " + std::to_string(plan.count) + " points of a " +
+                     Bytes(plan.base_bytes) + " scenario, more than the " +
+                     Bytes(kMaxLocalSweepBytes) +
+                     " a local sweep may hold; use fewer points or \"executor\": \"slurm\"",
+                 "");
   }
-  if (!sweep.errors.empty()) return InvalidScenario(sweep.errors, "");
-  if (sweep.points.empty()) {
-    return Error(400, "invalid_request", "a sweep needs at least one point", "/points");
-  }
-
   runs::RunManager& manager = *call.context.manager;
-  auto reservation = manager.Reserve(sweep.points.size());
+  auto reservation = manager.Reserve(plan.count);
   if (!reservation) {
     return Error(503, "queue_full",
-                 "the run queue has no room for " + std::to_string(sweep.points.size()) +
-                     " runs (" + std::to_string(manager.queued()) + " of " +
+                 "the run queue has no room for " + std::to_string(plan.count) + " runs (" +
+                     std::to_string(manager.queued()) + " of " +
                      std::to_string(manager.options().max_queued) +
                      " places taken); try again when runs have finished",
                  "");
   }
+  SweepExpansion sweep = ExpandSweep(plan);
+  if (!sweep.errors.empty()) return InvalidScenario(sweep.errors, "");
   json points = json::array();
-  for (const SweepPoint& point : sweep.points) points.push_back(point.gains);
-  const json scenario = sweep.points.front().document;
-  const std::string name = sweep.name.empty() ? "sweep" : sweep.name;
-  const std::string scenario_text = scenario.dump();
+  for (const SweepPoint& point : sweep.points) points.push_back(point.params);
+  const std::string scenario_text = plan.base.dump();
   const std::string points_text = points.dump();
   const std::int64_t sweep_id = call.context.writer
                                     ->Submit([&](storage::Store& s) {
@@ -96,7 +102,102 @@ ApiResponse CreateSweep(const Call& call) {
     spec.document = std::move(point.document);
     run_ids.push_back(manager.Submit(*reservation, std::move(spec))->id());
   }
-  return Json(201, {{"id", sweep_id}, {"name", name}, {"runs", std::move(run_ids)}});
+  return Json(201, {{"id", sweep_id},
+                    {"name", name},
+                    {"executor", "local"},
+                    {"points", run_ids.size()},
+                    {"runs", std::move(run_ids)}});
+}
+
+// The rows of the summary table: a local sweep's runs in creation (= point) order; a Slurm
+// sweep's points from the executor (or, without one, from its tables), with their runs.
+std::vector<SweepSummaryRow> SummaryRows(const Call& call, std::int64_t id, const json& points,
+                                         const std::optional<sweeps::SlurmSweepStatus>& slurm) {
+  storage::Store& store = Reader(call.context);
+  std::map<std::int64_t, storage::RunRow> runs;
+  std::vector<storage::RunRow> ordered = store.ListSweepRuns(id);
+  for (const storage::RunRow& row : ordered) runs[row.id] = row;
+  std::vector<SweepSummaryRow> rows;
+  const std::size_t n = points.is_array() ? points.size() : 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    SweepSummaryRow row{k, points[k], std::nullopt, "pending", nullptr};
+    const storage::RunRow* run = nullptr;
+    if (slurm) {
+      const sweeps::PointState& p = slurm->points.at(k);
+      row.status = p.state;
+      if (p.run_id && runs.contains(*p.run_id)) run = &runs[*p.run_id];
+    } else if (k < ordered.size()) {
+      run = &ordered[k];
+    }
+    if (run) {
+      row.run = run->id;
+      row.status = RunJson(*run, false, call.context)["status"];
+      row.summary = ParseStored(run->summary);
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::optional<sweeps::SlurmSweepStatus> SlurmStatus(const Call& call, std::int64_t id) {
+  if (call.context.slurm) return call.context.slurm->Status(id);
+  return std::nullopt;
+}
+
+}  // namespace
+
+// {"scenario" | "preset" | "scenario_id", "points" | "grid" | "random", "name"?, "executor"?},
+// or a sweep document {"kind": "sweep", "scenario": NAME | {…}, …}, or {"preset": "paper-fig9"}
+// naming a sweep preset. "executor": "local" (the default) or "slurm".
+ApiResponse CreateSweep(const Call& call) {
+  auto body_or = ParseBody(call);
+  if (auto* error = std::get_if<ApiResponse>(&body_or)) return std::move(*error);
+  json body = std::move(std::get<json>(body_or));
+  if (!body.is_object()) {
+    return Error(400, "invalid_request",
+                 "the body must be a JSON object, got " + detail::Describe(body), "");
+  }
+  std::string executor = "local";
+  if (const auto it = body.find("executor"); it != body.end()) {
+    if (!it->is_string() || (*it != "local" && *it != "slurm")) {
+      return Error(400, "invalid_request",
+                   "must be \"local\" or \"slurm\", got " + detail::Describe(*it), "/executor");
+    }
+    executor = it->get<std::string>();
+  }
+  if (executor == "slurm" && !call.context.slurm) {
+    return Error(400, "slurm_unavailable",
+                 "this server has no Slurm spool: start it with guk serve --slurm-spool DIR",
+                 "/executor");
+  }
+  if (body.contains("preset") && body["preset"].is_string()) {
+    auto preset = FindPreset(body["preset"].get<std::string>());
+    if (preset && IsSweep(*preset)) {
+      body = std::move(*preset);
+      body["executor"] = executor;
+    }
+  }
+
+  // The server's own limits (--max-robots, …) for the base and every point.
+  SweepLimits limits;
+  limits.scenario = call.context.limits;
+  SweepPlan plan;
+  std::optional<std::int64_t> scenario_id;
+  if (IsSweep(body)) {
+    plan = PlanSweep(body, ResolvePreset, limits);
+  } else {
+    auto source_or = ReadScenarioSource(call, body);
+    if (auto* error = std::get_if<ApiResponse>(&source_or)) return std::move(*error);
+    ScenarioSource& source = std::get<ScenarioSource>(source_or);
+    scenario_id = source.scenario_id;
+    plan =
+        PlanSweepOf(source.document, body, limits, source.base.empty() ? "/scenario" : source.base);
+  }
+  if (!plan.errors.empty()) return InvalidScenario(plan.errors, "");
+  if (body.contains("name") && body["name"].is_string()) plan.name = body["name"];
+  const std::string name = plan.name.empty() ? "sweep" : plan.name;
+  if (executor == "slurm") return CreateSlurmSweep(call, plan, name);
+  return CreateLocalSweep(call, plan, name, scenario_id);
 }
 
 // Newest first: {"sweeps": [{"id", "name", "created_at", "points", "runs": [ids]}], "total"}.
@@ -112,6 +213,7 @@ ApiResponse ListSweeps(const Call& call) {
     list.push_back({{"id", sweep.id},
                     {"name", sweep.name},
                     {"created_at", sweep.created_at},
+                    {"executor", SlurmStatus(call, sweep.id) ? "slurm" : "local"},
                     {"points", ParseStored(sweep.points)},
                     {"runs", std::move(run_ids)}});
   }
@@ -124,20 +226,89 @@ ApiResponse GetSweep(const Call& call) {
   auto sweep = id ? store.GetSweep(*id) : std::nullopt;
   if (!sweep) return Error(404, "not_found", "no sweep " + detail::Quote(call.captures[0]), "");
   const json points = ParseStored(sweep->points);
+  const auto slurm = SlurmStatus(call, *id);
   json runs = json::array();
+  std::map<std::int64_t, std::size_t> point_of;  // run id → point (a Slurm sweep's import order)
+  if (slurm) {
+    for (std::size_t k = 0; k < slurm->points.size(); ++k) {
+      if (slurm->points[k].run_id) point_of[*slurm->points[k].run_id] = k;
+    }
+  }
   std::size_t k = 0;
   for (const storage::RunRow& row : store.ListSweepRuns(*id)) {
     json run = RunJson(row, false, call.context);
-    run["gains"] = points.is_array() && k < points.size() ? points[k] : json(nullptr);
+    const std::size_t point = slurm ? (point_of.contains(row.id) ? point_of[row.id] : k) : k;
+    run["point"] = point;
+    run["gains"] = points.is_array() && point < points.size() ? points[point] : json(nullptr);
     ++k;
     runs.push_back(std::move(run));
   }
-  return Json(200, {{"id", sweep->id},
-                    {"name", sweep->name},
-                    {"created_at", sweep->created_at},
-                    {"scenario", ParseStored(sweep->scenario)},
-                    {"points", points},
-                    {"runs", std::move(runs)}});
+  json out = {{"id", sweep->id},
+              {"name", sweep->name},
+              {"created_at", sweep->created_at},
+              {"executor", slurm ? "slurm" : "local"},
+              {"scenario", ParseStored(sweep->scenario)},
+              {"points", points},
+              {"runs", std::move(runs)}};
+  if (slurm) {
+    json states = json::array();
+    for (const sweeps::PointState& p : slurm->points) {
+      states.push_back({{"state", p.state},
+                        {"run", p.run_id ? json(*p.run_id) : json(nullptr)},
+                        {"error", p.error.empty() ? json(nullptr) : json(p.error)}});
+    }
+    out["slurm"] = {{"job_id", slurm->job_id},
+                    {"spool", slurm->spool},
+                    {"state", slurm->state},
+                    {"points", std::move(states)}};
+  }
+  return Json(200, out);
+}
+
+// ?format=json (default) | csv: one row per point (engine/sweep_summary.h).
+ApiResponse GetSweepSummary(const Call& call) {
+  const auto id = ParseId(call.captures.at(0));
+  storage::Store& store = Reader(call.context);
+  auto sweep = id ? store.GetSweep(*id) : std::nullopt;
+  if (!sweep) return Error(404, "not_found", "no sweep " + detail::Quote(call.captures[0]), "");
+  const auto format = call.target.query.find("format");
+  const std::string f = format == call.target.query.end() ? "json" : format->second;
+  if (f != "json" && f != "csv") {
+    return Error(400, "invalid_parameter", "format must be json or csv, got " + detail::Quote(f),
+                 "?format");
+  }
+  const auto slurm = SlurmStatus(call, *id);
+  const std::vector<SweepSummaryRow> rows =
+      SummaryRows(call, *id, ParseStored(sweep->points), slurm);
+  if (f == "csv") {
+    ApiResponse response;
+    response.content_type = "text/csv; charset=utf-8";
+    response.body = SweepSummaryCsv(rows);
+    return response;
+  }
+  json out = SweepSummaryJson(rows);
+  out["id"] = *id;
+  out["name"] = sweep->name;
+  out["executor"] = slurm ? "slurm" : "local";
+  return Json(200, out);
+}
+
+// A local sweep's unfinished runs are cancelled one by one; a Slurm sweep's array with scancel.
+ApiResponse CancelSweep(const Call& call) {
+  const auto id = ParseId(call.captures.at(0));
+  storage::Store& store = Reader(call.context);
+  auto sweep = id ? store.GetSweep(*id) : std::nullopt;
+  if (!sweep) return Error(404, "not_found", "no sweep " + detail::Quote(call.captures[0]), "");
+  if (SlurmStatus(call, *id)) {
+    std::string error;
+    if (!call.context.slurm->Cancel(*id, error)) return Error(409, "not_running", error, "");
+    return Json(202, {{"id", *id}, {"executor", "slurm"}, {"status", "cancelling"}});
+  }
+  std::size_t cancelled = 0;
+  for (const storage::RunRow& row : store.ListSweepRuns(*id)) {
+    if (call.context.manager->Cancel(row.id) != runs::CancelOutcome::kNotActive) ++cancelled;
+  }
+  return Json(202, {{"id", *id}, {"executor", "local"}, {"cancelled", cancelled}});
 }
 
 }  // namespace guk::api

@@ -32,5 +32,7 @@ ApiResponse GetEvents(const Call& call);
 ApiResponse CreateSweep(const Call& call);
 ApiResponse ListSweeps(const Call& call);
 ApiResponse GetSweep(const Call& call);
+ApiResponse GetSweepSummary(const Call& call);
+ApiResponse CancelSweep(const Call& call);
 
 }  // namespace guk::api

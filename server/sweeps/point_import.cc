@@ -1,0 +1,135 @@
+#include "server/sweeps/point_import.h"
+
+#include <charconv>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+
+#include "engine/samples_csv.h"
+#include "server/sweeps/slurm_tables.h"
+
+namespace guk::sweeps {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kValuesPerRobot = 14;  // x … uci_l, the CSV columns between robot and flag
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+double ParseDouble(std::string_view cell, const fs::path& file, std::size_t line) {
+  double value = 0;
+  const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
+  if (ec != std::errc() || end != cell.data() + cell.size()) {
+    throw std::runtime_error(file.string() + ":" + std::to_string(line) + ": '" +
+                             std::string(cell) + "' is not a number");
+  }
+  return value;
+}
+
+}  // namespace
+
+bool PointFinished(const fs::path& dir) { return fs::is_regular_file(dir / "summary.json"); }
+
+PointOutput LoadPointOutput(const fs::path& dir, int expected_robots) {
+  PointOutput out;
+  out.summary = nlohmann::json::parse(ReadAll(dir / "summary.json"), nullptr, false);
+  if (!out.summary.is_object() || !out.summary.contains("status")) {
+    throw std::runtime_error((dir / "summary.json").string() + ": not a summary");
+  }
+  const auto status = storage::ParseRunStatus(out.summary["status"].get<std::string>());
+  if (!status || !storage::IsFinished(*status)) {
+    throw std::runtime_error((dir / "summary.json").string() + ": status " +
+                             out.summary["status"].dump() + " is not a finished one");
+  }
+  out.status = *status;
+  out.robots = expected_robots;
+
+  const fs::path csv_path = dir / "samples.csv";
+  const std::string csv = ReadAll(csv_path);
+  std::string_view rest(csv);
+  std::size_t line = 1;
+  const std::size_t header_end = rest.find('\n');
+  if (rest.substr(0, header_end) != kSamplesCsvHeader) {
+    throw std::runtime_error(csv_path.string() + ":1: not the samples.csv header");
+  }
+  rest.remove_prefix(header_end + 1);
+  const std::size_t columns = 2 + kValuesPerRobot + 1;
+  std::vector<std::string_view> cells(columns);
+  while (!rest.empty()) {
+    ++line;
+    const std::size_t end = rest.find('\n');
+    std::string_view row = rest.substr(0, end);
+    rest.remove_prefix(end == std::string_view::npos ? rest.size() : end + 1);
+    for (std::size_t c = 0; c < columns; ++c) {
+      const std::size_t comma = row.find(',');
+      if ((comma == std::string_view::npos) != (c + 1 == columns)) {
+        throw std::runtime_error(csv_path.string() + ":" + std::to_string(line) + ": expected " +
+                                 std::to_string(columns) + " columns");
+      }
+      cells[c] = row.substr(0, comma);
+      row.remove_prefix(comma == std::string_view::npos ? row.size() : comma + 1);
+    }
+    const double robot = ParseDouble(cells[1], csv_path, line);
+    if (robot == 0) {  // the leader's row opens a frame
+      storage::FrameRow frame;
+      frame.index = static_cast<long>(out.frames.size());
+      frame.t = ParseDouble(cells[0], csv_path, line);
+      frame.region_active = cells[columns - 1] == "1";
+      frame.values.reserve(kValuesPerRobot * static_cast<std::size_t>(expected_robots));
+      out.frames.push_back(std::move(frame));
+    } else if (out.frames.empty() ||
+               robot != static_cast<double>(out.frames.back().values.size() / kValuesPerRobot)) {
+      throw std::runtime_error(csv_path.string() + ":" + std::to_string(line) +
+                               ": robots out of order");
+    }
+    for (std::size_t c = 2; c < 2 + kValuesPerRobot; ++c) {
+      out.frames.back().values.push_back(ParseDouble(cells[c], csv_path, line));
+    }
+  }
+  for (const storage::FrameRow& frame : out.frames) {
+    if (frame.values.size() != kValuesPerRobot * static_cast<std::size_t>(expected_robots)) {
+      throw std::runtime_error(csv_path.string() + ": frame " + std::to_string(frame.index) +
+                               " has " + std::to_string(frame.values.size() / kValuesPerRobot) +
+                               " robots, the scenario " + std::to_string(expected_robots));
+    }
+  }
+  return out;
+}
+
+std::int64_t StorePoint(storage::Store& store, std::int64_t sweep_id, const SweepPoint& point,
+                        const std::string& run_name, const PointOutput& output) {
+  storage::Transaction transaction(store.db());
+  storage::NewRun row;
+  row.sweep_id = sweep_id;
+  row.name = run_name;
+  row.mode = storage::RunMode::kBatch;
+  row.status = storage::RunStatus::kRunning;
+  row.scenario = point.document.dump();
+  row.engine_version = output.summary.value("engine_version", std::string(GUK_VERSION));
+  row.robots = output.robots;
+  const std::int64_t run_id = store.CreateRun(row);
+  constexpr std::size_t kBatch = 512;
+  for (std::size_t k = 0; k < output.frames.size(); k += kBatch) {
+    const std::size_t n = std::min(kBatch, output.frames.size() - k);
+    store.AppendFrames(run_id, std::span(output.frames).subspan(k, n));
+  }
+  const auto error = output.summary.value("error", nlohmann::json(nullptr));
+  store.FinishRun(
+      run_id, output.status, output.summary.dump(),
+      error.is_string() ? std::optional<std::string>(error.get<std::string>()) : std::nullopt);
+  InsertSlurmPoint(store.db(),
+                   {sweep_id, static_cast<std::int64_t>(point.index), run_id, "done", ""});
+  transaction.Commit();
+  return run_id;
+}
+
+}  // namespace guk::sweeps

@@ -1,0 +1,105 @@
+#include "server/sweeps/slurm_tables.h"
+
+namespace guk::sweeps {
+
+using storage::Statement;
+
+void EnsureSlurmTables(storage::Db& db) {
+  db.Exec(R"sql(
+CREATE TABLE IF NOT EXISTS slurm_sweeps (
+  sweep_id INTEGER PRIMARY KEY,
+  job_id   TEXT NOT NULL,
+  spool    TEXT NOT NULL UNIQUE,
+  points   INTEGER NOT NULL CHECK (points >= 0),
+  state    TEXT NOT NULL CHECK (state IN ('running', 'finished', 'cancelled'))
+);
+CREATE TABLE IF NOT EXISTS slurm_points (
+  sweep_id INTEGER NOT NULL,
+  point    INTEGER NOT NULL CHECK (point >= 0),
+  run_id   INTEGER,
+  state    TEXT NOT NULL CHECK (state IN ('done', 'failed', 'cancelled')),
+  error    TEXT NOT NULL DEFAULT '',
+  PRIMARY KEY (sweep_id, point)
+);
+)sql");
+}
+
+namespace {
+
+SlurmSweepRow ReadSweep(const Statement& s) {
+  return {s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnInt64(3), s.ColumnText(4)};
+}
+
+constexpr const char* kSelectSweep =
+    "SELECT sweep_id, job_id, spool, points, state FROM slurm_sweeps ";
+
+}  // namespace
+
+void InsertSlurmSweep(storage::Db& db, const SlurmSweepRow& row) {
+  Statement s(db,
+              "INSERT OR REPLACE INTO slurm_sweeps (sweep_id, job_id, spool, points, state) "
+              "VALUES (?1, ?2, ?3, ?4, ?5)");
+  s.BindInt64(1, row.sweep_id)
+      .BindText(2, row.job_id)
+      .BindText(3, row.spool)
+      .BindInt64(4, row.points)
+      .BindText(5, row.state)
+      .Run();
+}
+
+void SetSlurmSweepState(storage::Db& db, std::int64_t sweep_id, const std::string& state) {
+  Statement s(db, "UPDATE slurm_sweeps SET state = ?2 WHERE sweep_id = ?1");
+  s.BindInt64(1, sweep_id).BindText(2, state).Run();
+}
+
+std::optional<SlurmSweepRow> GetSlurmSweep(storage::Db& db, std::int64_t sweep_id) {
+  Statement s(db, std::string(kSelectSweep) + "WHERE sweep_id = ?1");
+  s.BindInt64(1, sweep_id);
+  if (!s.Step()) return std::nullopt;
+  return ReadSweep(s);
+}
+
+std::optional<SlurmSweepRow> FindSlurmSweepBySpool(storage::Db& db, const std::string& spool) {
+  Statement s(db, std::string(kSelectSweep) + "WHERE spool = ?1");
+  s.BindText(1, spool);
+  if (!s.Step()) return std::nullopt;
+  return ReadSweep(s);
+}
+
+std::vector<SlurmSweepRow> ListSlurmSweeps(storage::Db& db, const std::string& state) {
+  Statement s(db, std::string(kSelectSweep) + "WHERE state = ?1 ORDER BY sweep_id");
+  s.BindText(1, state);
+  std::vector<SlurmSweepRow> rows;
+  while (s.Step()) rows.push_back(ReadSweep(s));
+  return rows;
+}
+
+void InsertSlurmPoint(storage::Db& db, const SlurmPointRow& row) {
+  Statement s(db,
+              "INSERT OR REPLACE INTO slurm_points (sweep_id, point, run_id, state, error) "
+              "VALUES (?1, ?2, ?3, ?4, ?5)");
+  s.BindInt64(1, row.sweep_id).BindInt64(2, row.point);
+  if (row.run_id) {
+    s.BindInt64(3, *row.run_id);
+  } else {
+    s.BindNull(3);
+  }
+  s.BindText(4, row.state).BindText(5, row.error).Run();
+}
+
+std::vector<SlurmPointRow> ListSlurmPoints(storage::Db& db, std::int64_t sweep_id) {
+  Statement s(db,
+              "SELECT sweep_id, point, run_id, state, error FROM slurm_points WHERE sweep_id = ?1 "
+              "ORDER BY point");
+  s.BindInt64(1, sweep_id);
+  std::vector<SlurmPointRow> rows;
+  while (s.Step()) {
+    SlurmPointRow row{s.ColumnInt64(0), s.ColumnInt64(1), std::nullopt, s.ColumnText(3),
+                      s.ColumnText(4)};
+    if (!s.ColumnIsNull(2)) row.run_id = s.ColumnInt64(2);
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+}  // namespace guk::sweeps

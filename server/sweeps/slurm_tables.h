@@ -1,0 +1,46 @@
+#pragma once
+
+// What the Slurm executor keeps in SQLite: the job of each Slurm sweep (its spool folder and
+// Slurm job id) and the end of each of its points (the imported run, or why there is none).
+// Its own two tables, created if missing (CREATE TABLE IF NOT EXISTS) beside the schema's
+// migrations, so this module adds to the database without touching the storage schema; they
+// refer to sweeps and runs by id without foreign keys, and a run deleted later is simply gone
+// from a point.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "server/storage/sqlite.h"
+
+namespace guk::sweeps {
+
+void EnsureSlurmTables(storage::Db& db);
+
+struct SlurmSweepRow {
+  std::int64_t sweep_id = 0;
+  std::string job_id;  // empty until sbatch answered
+  std::string spool;   // DIR/ID, the sweep's folder
+  std::int64_t points = 0;
+  std::string state;  // running, finished, cancelled
+};
+
+struct SlurmPointRow {
+  std::int64_t sweep_id = 0;
+  std::int64_t point = 0;
+  std::optional<std::int64_t> run_id;  // the imported run
+  std::string state;                   // done, failed, cancelled
+  std::string error;
+};
+
+void InsertSlurmSweep(storage::Db& db, const SlurmSweepRow& row);
+void SetSlurmSweepState(storage::Db& db, std::int64_t sweep_id, const std::string& state);
+std::optional<SlurmSweepRow> GetSlurmSweep(storage::Db& db, std::int64_t sweep_id);
+std::optional<SlurmSweepRow> FindSlurmSweepBySpool(storage::Db& db, const std::string& spool);
+std::vector<SlurmSweepRow> ListSlurmSweeps(storage::Db& db, const std::string& state);
+
+void InsertSlurmPoint(storage::Db& db, const SlurmPointRow& row);  // replaces an earlier one
+std::vector<SlurmPointRow> ListSlurmPoints(storage::Db& db, std::int64_t sweep_id);
+
+}  // namespace guk::sweeps

@@ -1,0 +1,246 @@
+// Sweeps on a real one-node Slurm cluster (tests/slurm/cluster.sh runs this binary inside one,
+// with SLURM_CONF set): the slurm executor against the local one point for point, cancelling,
+// a server restart while the array runs, a breaching point, and `guk sweep submit` + `guk import`.
+
+#include <csignal>
+#include <cstdlib>
+
+#include "tests/api/api_fixture.h"
+
+namespace guk::apitest {
+namespace {
+
+using nlohmann::json;
+
+// A 20-point grid of the small two-robot scenario (5 α × 4 β).
+json Grid20(double t_end) {
+  return {{"scenario", json::parse(SmallScenario(t_end))},
+          {"grid", {{"alpha", {1, 2, 3, 4, 5}}, {"beta", {0.5, 1, 2, 4}}}}};
+}
+
+class SlurmTest : public ApiTest {
+ protected:
+  fs::path spool() const { return dir_ / "spool"; }
+  void StartWithSlurm(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {"--slurm-spool", spool().string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Start(args);
+  }
+
+  // Polls GET /api/sweeps/ID until the Slurm part says state (finished or cancelled).
+  json WaitSlurm(std::int64_t id, const std::string& state, std::chrono::seconds limit = 300s) {
+    json sweep;
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < deadline) {
+      sweep = Get(port(), "/api/sweeps/" + std::to_string(id)).json();
+      if (sweep["slurm"]["state"] == state) return sweep;
+      std::this_thread::sleep_for(200ms);
+    }
+    ADD_FAILURE() << "sweep " << id << " did not reach " << state << ": " << sweep.dump();
+    return sweep;
+  }
+
+  std::size_t Count(const json& sweep, const std::string& state) {
+    std::size_t n = 0;
+    for (const json& p : sweep["slurm"]["points"]) n += p["state"] == state ? 1 : 0;
+    return n;
+  }
+
+  std::size_t FinishedOnDisk(std::int64_t id) {
+    std::size_t n = 0;
+    for (int k = 0; k < 100; ++k) {
+      n += fs::exists(spool() / std::to_string(id) / "points" / std::to_string(k) / "summary.json");
+    }
+    return n;
+  }
+
+  std::string Csv(std::int64_t run) {
+    return Get(port(), "/api/runs/" + std::to_string(run) + "/samples?format=csv").body;
+  }
+};
+
+// The summary table without the columns that must differ (run ids, wall time).
+std::vector<json> Comparable(const json& summary) {
+  std::vector<json> rows;
+  for (json row : summary["rows"]) {
+    row.erase("run");
+    row.erase("wall_s");
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST_F(SlurmTest, ASlurmSweepEqualsTheLocalOnePointForPoint) {
+  StartWithSlurm();
+  const HttpResult local = Post(port(), "/api/sweeps", Grid20(3).dump());
+  ASSERT_EQ(local.status, 201) << local.body;
+  json slurm_body = Grid20(3);
+  slurm_body["executor"] = "slurm";
+  const HttpResult slurm = Post(port(), "/api/sweeps", slurm_body.dump());
+  ASSERT_EQ(slurm.status, 201) << slurm.body;
+  EXPECT_EQ(slurm.json()["points"], 20);
+  EXPECT_FALSE(slurm.json()["job_id"].get<std::string>().empty());
+  const std::int64_t local_id = local.json()["id"], slurm_id = slurm.json()["id"];
+  for (const json& run : local.json()["runs"]) WaitFinished(run.get<std::int64_t>());
+  const json done = WaitSlurm(slurm_id, "finished");
+  ASSERT_EQ(Count(done, "done"), 20u) << done.dump();
+
+  const json a = Get(port(), "/api/sweeps/" + std::to_string(local_id) + "/summary").json();
+  const json b = Get(port(), "/api/sweeps/" + std::to_string(slurm_id) + "/summary").json();
+  EXPECT_EQ(b["executor"], "slurm");
+  ASSERT_EQ(a["rows"].size(), 20u);
+  EXPECT_EQ(Comparable(a), Comparable(b));
+  EXPECT_EQ(b["counts"]["completed"], 20);
+  for (std::size_t k = 0; k < 20; ++k) {
+    const std::string local_csv = Csv(a["rows"][k]["run"]);
+    ASSERT_GT(local_csv.size(), 1000u);
+    EXPECT_EQ(local_csv, Csv(b["rows"][k]["run"])) << "point " << k;
+    // The stored point is the ordinary scenario of the point.
+    const json run = Get(port(), "/api/runs/" + b["rows"][k]["run"].dump()).json();
+    EXPECT_EQ(run["scenario"]["gains"]["alpha"], a["rows"][k]["params"]["alpha"]);
+    EXPECT_EQ(run["sweep_id"], slurm_id);
+  }
+  const std::string csv =
+      Get(port(), "/api/sweeps/" + std::to_string(slurm_id) + "/summary?format=csv").body;
+  EXPECT_TRUE(csv.starts_with("point,alpha,beta,run,status,final_e_norm_total,")) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 21);
+  // The spool keeps what Slurm was given.
+  EXPECT_TRUE(fs::exists(spool() / std::to_string(slurm_id) / "sweep.json"));
+  EXPECT_EQ(ReadFile(spool() / std::to_string(slurm_id) / "job_id"),
+            slurm.json()["job_id"].get<std::string>() + "\n");
+}
+
+TEST_F(SlurmTest, CancellingStopsTheArrayInTheMiddle) {
+  StartWithSlurm({"--slurm-max-parallel", "1"});
+  json body = Grid20(60);
+  body["executor"] = "slurm";
+  const HttpResult created = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::int64_t id = created.json()["id"];
+  json sweep;
+  for (int k = 0; k < 1500; ++k) {
+    sweep = Get(port(), "/api/sweeps/" + std::to_string(id)).json();
+    if (Count(sweep, "done") >= 2) break;
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_GE(Count(sweep, "done"), 2u);
+  const HttpResult cancel = Post(port(), "/api/sweeps/" + std::to_string(id) + "/cancel", "{}");
+  EXPECT_EQ(cancel.status, 202) << cancel.body;
+  const json end = WaitSlurm(id, "cancelled");
+  const std::size_t done = Count(end, "done"), cancelled = Count(end, "cancelled");
+  EXPECT_GE(done, 2u);
+  EXPECT_GE(cancelled, 10u) << "one task at a time: most had not started";
+  EXPECT_EQ(done + cancelled, 20u) << end.dump();
+  const json summary = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
+  EXPECT_EQ(summary["counts"]["cancelled"], cancelled);
+  EXPECT_EQ(summary["finished"], done);
+  EXPECT_EQ(Post(port(), "/api/sweeps/" + std::to_string(id) + "/cancel", "{}").status, 409);
+}
+
+TEST_F(SlurmTest, ARestartedServerPicksTheSweepUpWhereItStands) {
+  StartWithSlurm({"--slurm-max-parallel", "1"});
+  json body = Grid20(30);
+  body["grid"]["beta"] = {1, 2};  // 10 points
+  body["executor"] = "slurm";
+  const HttpResult created = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::int64_t id = created.json()["id"];
+  const std::string job_id = created.json()["job_id"];
+  json sweep;
+  for (int k = 0; k < 1500 && Count(sweep, "done") < 1; ++k) {
+    sweep = Get(port(), "/api/sweeps/" + std::to_string(id)).json();
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_GE(Count(sweep, "done"), 1u);
+  EXPECT_EQ(server_->Stop(SIGTERM), 0);
+  // The array goes on without the server: wait until more points are on disk than were imported.
+  const std::size_t imported = Count(sweep, "done");
+  for (int k = 0; k < 1500 && FinishedOnDisk(id) <= imported + 1; ++k) {
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_GT(FinishedOnDisk(id), imported + 1);
+  StartWithSlurm({"--slurm-max-parallel", "1"});
+  const json end = WaitSlurm(id, "finished");
+  EXPECT_EQ(end["slurm"]["job_id"], job_id);
+  EXPECT_EQ(Count(end, "done"), 10u) << end.dump();
+  EXPECT_EQ(end["runs"].size(), 10u) << "each point imported once";
+  std::set<std::int64_t> points;
+  for (const json& run : end["runs"]) points.insert(run["point"].get<std::int64_t>());
+  EXPECT_EQ(points.size(), 10u);
+}
+
+TEST_F(SlurmTest, ABreachingPointIsReportedAsBreached) {
+  StartWithSlurm();
+  json scenario = json::parse(SmallScenario(2));
+  scenario["region"] = {{"enforce", true},
+                        {"outer", {{"x", {-10, 10}}, {"y", {-10, 10}}}},
+                        {"inner", {{"x", {-9, 9}}, {"y", {-9, 9}}}}};
+  // Displaced 30 m, the follower starts outside the outer box.
+  const json body = {
+      {"scenario", scenario}, {"grid", {{"initial.position", {0, 30}}}}, {"executor", "slurm"}};
+  const HttpResult created = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::int64_t id = created.json()["id"];
+  WaitSlurm(id, "finished");
+  const json summary = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
+  ASSERT_EQ(summary["rows"].size(), 2u);
+  EXPECT_EQ(summary["rows"][0]["status"], "completed");
+  EXPECT_EQ(summary["rows"][1]["status"], "breached");
+  EXPECT_EQ(summary["rows"][1]["breach_robot"], 1);
+  EXPECT_EQ(summary["rows"][1]["breach_t"], 0);
+  EXPECT_EQ(summary["inside"], 1);
+  EXPECT_EQ(summary["inside_fraction"], 0.5);
+  const json run = Get(port(), "/api/runs/" + summary["rows"][1]["run"].dump()).json();
+  EXPECT_EQ(run["status"], "breached");
+}
+
+TEST_F(SlurmTest, SweepSubmitThenImportWithoutAServer) {
+  std::ofstream(dir_ / "small.json") << SmallScenario(3);
+  std::ofstream(dir_ / "sweep.json")
+      << R"({"kind": "sweep", "scenario": "small.json", "grid": {"alpha": [1, 2], "beta": [1, 3]}})";
+  const std::string submit = "cd '" + dir_.string() +
+                             "' && '" GUK_BINARY
+                             "' sweep submit sweep.json --slurm --spool spool --max-parallel 2 "
+                             ">submit.txt 2>&1";
+  ASSERT_EQ(std::system(submit.c_str()), 0) << ReadFile(dir_ / "submit.txt");
+  EXPECT_NE(ReadFile(dir_ / "submit.txt").find("submitted 4 points as Slurm job"),
+            std::string::npos);
+  const fs::path folder = spool() / "cli-1";
+  for (int k = 0; k < 1500; ++k) {
+    int n = 0;
+    for (int p = 0; p < 4; ++p)
+      n += fs::exists(folder / "points" / std::to_string(p) / "summary.json");
+    if (n == 4) break;
+    std::this_thread::sleep_for(200ms);
+  }
+  const std::string import = "'" GUK_BINARY "' import '" + folder.string() + "' --db '" +
+                             db().string() + "' >import.txt 2>&1";
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " + import).c_str()), 0)
+      << ReadFile(dir_ / "import.txt");
+  EXPECT_NE(ReadFile(dir_ / "import.txt").find("imported 4 point(s), 0 already there"),
+            std::string::npos)
+      << ReadFile(dir_ / "import.txt");
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " + import).c_str()), 0);
+  EXPECT_NE(ReadFile(dir_ / "import.txt").find("imported 0 point(s), 4 already there"),
+            std::string::npos);
+
+  Start();
+  const json sweeps = Get(port(), "/api/sweeps").json();
+  ASSERT_EQ(sweeps["total"], 1);
+  const std::int64_t id = sweeps["sweeps"][0]["id"];
+  const json summary = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
+  ASSERT_EQ(summary["rows"].size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(summary["rows"][k]["status"], "completed");
+    const std::string point = "cd '" + dir_.string() +
+                              "' && '" GUK_BINARY "' run sweep.json --point " + std::to_string(k) +
+                              " --out p" + std::to_string(k) + " >/dev/null 2>&1";
+    ASSERT_EQ(std::system(point.c_str()), 0);
+    EXPECT_EQ(Csv(summary["rows"][k]["run"]),
+              ReadFile(dir_ / ("p" + std::to_string(k)) / "samples.csv"))
+        << "point " << k;
+  }
+}
+
+}  // namespace
+}  // namespace guk::apitest
