@@ -138,8 +138,9 @@ TEST_F(ApiTest, SweepErrorsPointIntoTheSweep) {
 
 TEST_F(ApiTest, AMonteCarloSweepRunsItsDrawsAndCancels) {
   Start({"--workers", "1"});
+  // 10⁶ frames each: none has finished when the cancel arrives.
   const json body = {
-      {"scenario", json::parse(SmallScenario(1000))},
+      {"scenario", json::parse(SmallScenario(100000))},
       {"random", {{"count", 3}, {"seed", 5}, {"initial.position", {{"uniform", {-1, 1}}}}}}};
   const HttpResult created = Post(port(), "/api/sweeps", body.dump());
   ASSERT_EQ(created.status, 201) << created.body;
@@ -153,8 +154,14 @@ TEST_F(ApiTest, AMonteCarloSweepRunsItsDrawsAndCancels) {
   for (const json& run : created.json()["runs"]) {
     EXPECT_EQ(WaitFinished(run.get<std::int64_t>())["status"], "cancelled");
   }
-  const json s = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
-  EXPECT_EQ(s["counts"]["cancelled"], 3);
+  // The summary reads the stored rows: wait for the last end to be written.
+  json s;
+  for (int k = 0; k < 300; ++k) {
+    s = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
+    if (s["counts"].value("cancelled", 0) == 3) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(s["counts"]["cancelled"], 3) << s.dump();
 }
 
 }  // namespace

@@ -41,6 +41,7 @@ class SlurmTest : public ApiTest {
   }
 
   std::size_t Count(const json& sweep, const std::string& state) {
+    if (!sweep.is_object() || !sweep.contains("slurm")) return 0;
     std::size_t n = 0;
     for (const json& p : sweep["slurm"]["points"]) n += p["state"] == state ? 1 : 0;
     return n;
@@ -146,7 +147,7 @@ TEST_F(SlurmTest, ARestartedServerPicksTheSweepUpWhereItStands) {
   ASSERT_EQ(created.status, 201) << created.body;
   const std::int64_t id = created.json()["id"];
   const std::string job_id = created.json()["job_id"];
-  json sweep;
+  json sweep = json::object();
   for (int k = 0; k < 1500 && Count(sweep, "done") < 1; ++k) {
     sweep = Get(port(), "/api/sweeps/" + std::to_string(id)).json();
     std::this_thread::sleep_for(200ms);
@@ -171,27 +172,34 @@ TEST_F(SlurmTest, ARestartedServerPicksTheSweepUpWhereItStands) {
 
 TEST_F(SlurmTest, ABreachingPointIsReportedAsBreached) {
   StartWithSlurm();
-  json scenario = json::parse(SmallScenario(2));
+  // The formation asks for 30 m between the two robots in a 20 m wide enforced box: the region
+  // only moves the formation as a whole, so it cannot keep both inside (CliTest's breach).
+  json scenario = json::parse(SmallScenario(20));
+  scenario["formation"]["h"][0][0] = "30";
   scenario["region"] = {{"enforce", true},
                         {"outer", {{"x", {-10, 10}}, {"y", {-10, 10}}}},
                         {"inner", {{"x", {-9, 9}}, {"y", {-9, 9}}}}};
-  // Displaced 30 m, the follower starts outside the outer box.
-  const json body = {
-      {"scenario", scenario}, {"grid", {{"initial.position", {0, 30}}}}, {"executor", "slurm"}};
+  const json body = {{"scenario", scenario}, {"grid", {{"alpha", {2, 4}}}}, {"executor", "slurm"}};
   const HttpResult created = Post(port(), "/api/sweeps", body.dump());
   ASSERT_EQ(created.status, 201) << created.body;
   const std::int64_t id = created.json()["id"];
-  WaitSlurm(id, "finished");
+  const json end = WaitSlurm(id, "finished");
+  EXPECT_EQ(Count(end, "done"), 2u) << "a breached run is a finished point, imported";
   const json summary = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
   ASSERT_EQ(summary["rows"].size(), 2u);
-  EXPECT_EQ(summary["rows"][0]["status"], "completed");
-  EXPECT_EQ(summary["rows"][1]["status"], "breached");
-  EXPECT_EQ(summary["rows"][1]["breach_robot"], 1);
-  EXPECT_EQ(summary["rows"][1]["breach_t"], 0);
-  EXPECT_EQ(summary["inside"], 1);
-  EXPECT_EQ(summary["inside_fraction"], 0.5);
-  const json run = Get(port(), "/api/runs/" + summary["rows"][1]["run"].dump()).json();
-  EXPECT_EQ(run["status"], "breached");
+  for (const json& row : summary["rows"]) {
+    EXPECT_EQ(row["status"], "breached");
+    EXPECT_EQ(row["breach_robot"], 0);
+    EXPECT_GT(row["breach_t"].get<double>(), 0);
+    const json run = Get(port(), "/api/runs/" + row["run"].dump()).json();
+    EXPECT_EQ(run["status"], "breached");
+    EXPECT_EQ(run["summary"]["breach"]["t"], row["breach_t"]);
+  }
+  EXPECT_EQ(summary["inside"], 0);
+  EXPECT_EQ(summary["inside_fraction"], 0.0);
+  const std::string csv =
+      Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary?format=csv").body;
+  EXPECT_NE(csv.find(",breached,"), std::string::npos) << csv;
 }
 
 TEST_F(SlurmTest, SweepSubmitThenImportWithoutAServer) {
