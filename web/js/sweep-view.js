@@ -66,7 +66,7 @@ function el(tag, props = {}, ...children) {
 
 function fmt(v) {
   if (v === null || v === undefined) return '';
-  if (typeof v === 'number') return Number.isInteger(v) ? String(v) : v.toPrecision(5);
+  if (typeof v === 'number') return Number.isInteger(v) ? String(v) : String(Number(v.toPrecision(5)));
   if (Array.isArray(v)) return `[${v.length}]`;
   return String(v);
 }
@@ -212,6 +212,7 @@ class SweepView {
     this.open();
     this.id = id;
     this.chosen.clear();
+    this.comparePlot.replaceChildren();
     clearTimeout(this.timer);
     const poll = async () => {
       try {

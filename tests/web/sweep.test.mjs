@@ -1,0 +1,92 @@
+// The sweep view (web/js/sweep-view.js): a grid and a Monte Carlo study built from the editor's
+// scenario run to the end, the results table sorts, the 2-D grid's heat map has a legend and
+// opens a run on click, the fraction inside the region is shown, and ‖e‖(t) of ticked points
+// is compared at full size.
+
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { withServerAndBrowser, openPage, screenshot, until } from './harness.mjs';
+
+const env = withServerAndBrowser();
+
+const SMALL = {
+  version: 1, name: 'small',
+  robots: { initial: [{ x: 0, y: 0 }, { x: 1, y: 1, vx: 0.5 }] },
+  topology: { leader: [{ to: 1, weight: 1 }] },
+  leader: { q: ['0.2*t', '0', '0'] },
+  formation: { h: [['2*cos(t)', '2*sin(t)', 't']] },
+  gains: { alpha: 2, beta: 1 },
+  region: { enforce: true, outer: { x: [-10, 10], y: [-10, 10] }, inner: { x: [-9, 9], y: [-9, 9] } },
+  sim: { t_end: 5, dt_out: 0.1 },
+};
+
+test('a sweep study from the editor: progress, table, heat map, compare, open a run', async (t) => {
+  const { page, consoleErrors } = await openPage(env.browser, env.server.url);
+  await page.$eval('#scenario-text', (el, text) => {
+    el.value = text;
+    el.dispatchEvent(new Event('input'));
+  }, JSON.stringify(SMALL, null, 1));
+  await page.click('#sweep-open');
+  assert.equal(await page.isVisible('#sweep-view'), true);
+
+  await t.test('a 3 × 3 grid runs to the end with a heat map and its legend', async () => {
+    await page.click('#sv-run');
+    await until(async () => /9 of 9 finished/.test(await page.textContent('#sv-status')), 'the grid to finish', 60_000);
+    assert.equal(await page.locator('#sv-table tbody tr').count(), 9);
+    assert.equal(await page.isVisible('#sv-heat'), true);
+    const coloured = await page.$eval('#sv-heat', (c) => {
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      const colours = new Set();
+      for (let k = 0; k < d.length; k += 4 * 97) if (d[k + 3]) colours.add(`${d[k]},${d[k + 1]},${d[k + 2]}`);
+      return colours.size;
+    });
+    assert.ok(coloured >= 4, `the cells differ in colour (${coloured} colours)`);
+    const legend = await page.textContent('#sv-legend');
+    assert.match(legend, /final_e_norm_total/);
+    await page.selectOption('#sv-figure', 'max_e_norm_total');
+    assert.match(await page.textContent('#sv-legend'), /max_e_norm_total/);
+    assert.match(await page.textContent('#sv-inside'), /100\.0 % \(9 of 9\)/);
+    await screenshot(page, 'sweep-grid');
+  });
+
+  await t.test('the table sorts by a column, both ways', async () => {
+    const column = async () => page.$$eval('#sv-table tbody tr', (rows) => rows.map((r) => Number(r.children[6].textContent)));
+    await page.click('#sv-table th:nth-child(7)');
+    const up = await column();
+    assert.deepEqual(up, [...up].sort((a, b) => a - b));
+    await page.click('#sv-table th:nth-child(7)');
+    const down = await column();
+    assert.deepEqual(down, [...up].reverse());
+  });
+
+  await t.test('ticked points are compared at full size', async () => {
+    await page.click('#sv-table tbody tr:nth-child(1) input');
+    await page.click('#sv-table tbody tr:nth-child(2) input');
+    await page.click('#sv-compare');
+    await until(() => page.$('#sv-compare-plot .uplot'), 'the comparison plot');
+    const width = await page.$eval('#sv-compare-plot .uplot', (el) => el.getBoundingClientRect().width);
+    assert.ok(width > 600, `full size, not the sidebar (${width} px)`);
+    assert.equal(await page.locator('#sv-compare-plot .u-legend .u-series').count(), 3, 't and two runs');
+    await screenshot(page, 'sweep-compare');
+  });
+
+  await t.test('a click on a row opens its run', async () => {
+    const run = Number(await page.$eval('#sv-table tbody tr:nth-child(3)', (r) => r.children[4].textContent));
+    await page.click('#sv-table tbody tr:nth-child(3) td:nth-child(2)');
+    assert.equal(await page.isVisible('#sweep-view'), false);
+    await until(() => page.evaluate((id) => window.guk.state.run?.id === id, run), 'the run to open');
+  });
+
+  await t.test('a Monte Carlo study shows the fraction inside the region', async () => {
+    await page.click('#sweep-open');
+    await page.selectOption('#sv-kind', 'random');
+    await page.fill('#sv-count', '6');
+    await page.click('#sv-run');
+    await until(async () => /6 of 6 finished/.test(await page.textContent('#sv-status')), 'the study to finish', 60_000);
+    assert.match(await page.textContent('#sv-inside'), /inside the region: \d+\.\d % \(\d of 6\)/);
+    assert.equal(await page.isVisible('#sv-heat'), false, 'no heat map without a 2-D grid');
+    await screenshot(page, 'sweep-monte-carlo');
+  });
+
+  assert.deepEqual(consoleErrors, []);
+});
