@@ -28,11 +28,20 @@ ApiResponse ControlRun(const Call& call);
 ApiResponse GetSamples(const Call& call);
 ApiResponse GetEvents(const Call& call);
 
+// api_trajectory.cc
+ApiResponse ScenarioTrajectory(const Call& call);
+
 // api_sweeps.cc
 ApiResponse CreateSweep(const Call& call);
 ApiResponse ListSweeps(const Call& call);
 ApiResponse GetSweep(const Call& call);
 ApiResponse GetSweepSummary(const Call& call);
 ApiResponse CancelSweep(const Call& call);
+
+// api_metrics.cc
+ApiResponse GetMetrics(const Call& call);
+
+// api_openapi.cc
+ApiResponse GetOpenApi(const Call& call);
 
 }  // namespace guk::api

@@ -5,7 +5,7 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { withServerAndBrowser, openPage, screenshot, until } from './harness.mjs';
+import { withServerAndBrowser, openPage, screenshot, until, setEditorText } from './harness.mjs';
 
 const env = withServerAndBrowser();
 
@@ -22,10 +22,7 @@ const SMALL = {
 
 test('a sweep study from the editor: progress, table, heat map, compare, open a run', async (t) => {
   const { page, consoleErrors } = await openPage(env.browser, env.server.url);
-  await page.$eval('#scenario-text', (el, text) => {
-    el.value = text;
-    el.dispatchEvent(new Event('input'));
-  }, JSON.stringify(SMALL, null, 1));
+  await setEditorText(page, JSON.stringify(SMALL, null, 1));
   await page.click('#sweep-open');
   assert.equal(await page.isVisible('#sweep-view'), true);
 

@@ -168,7 +168,8 @@ class SweepView {
 
   // The editor's scenario (a sweep in the editor lends its base scenario).
   async baseScenario() {
-    const text = document.getElementById('scenario-text')?.value ?? '';
+    // The editor's text as the page holds it (CodeMirror keeps it off the DOM's value).
+    const text = window.guk?.panel?.editor?.text ?? '';
     let doc;
     try {
       doc = JSON.parse(text);
