@@ -27,13 +27,17 @@ def call(url, method="GET", body=None):
 
 
 def serve(guk, folder, extra):
+    # Its output goes to a file: a pipe nobody drains fills after ~900 run lines and blocks the
+    # server's workers on the write (the first 1000-point attempt stalled at point 888 so).
+    log = open(os.path.join(folder, "serve.log"), "w")
     proc = subprocess.Popen([guk, "serve", "--port", "0", "--db", os.path.join(folder, "guk.db"),
-                             "--web", folder] + extra,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    for line in proc.stdout:
-        m = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+                             "--web", folder] + extra, stdout=log, stderr=subprocess.STDOUT)
+    for _ in range(600):
+        with open(os.path.join(folder, "serve.log")) as text:
+            m = re.search(r"http://127\.0\.0\.1:(\d+)/", text.read())
         if m:
             return proc, f"http://127.0.0.1:{m.group(1)}"
+        time.sleep(0.1)
     raise RuntimeError("guk serve printed no URL")
 
 
