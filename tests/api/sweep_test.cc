@@ -82,7 +82,13 @@ TEST_F(ApiTest, AGridSweepHasASummaryTable) {
   EXPECT_EQ(created.json()["executor"], "local");
   const std::int64_t id = created.json()["id"];
   for (const json& run : created.json()["runs"]) WaitFinished(run.get<std::int64_t>());
-  const json s = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
+  // The table reads the stored rows, which can trail the run's own end by a writer batch.
+  json s;
+  for (int k = 0; k < 500; ++k) {
+    s = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
+    if (s.value("finished", 0) == 4) break;
+    std::this_thread::sleep_for(20ms);
+  }
   EXPECT_EQ(s["parameters"], json({"alpha", "beta"}));
   ASSERT_EQ(s["rows"].size(), 4u);
   const double order[4][2] = {{2, 1}, {2, 2}, {4, 1}, {4, 2}};  // alpha slowest
