@@ -89,6 +89,10 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
     min_robot_distance =
         RobotDistance{frame.min_robot_distance, frame.t, frame.closest_first, frame.closest_second};
   }
+  for (const RobotSample& r : frame.robots) {
+    max_abs_uce = std::max({max_abs_uce, std::abs(r.uce_r), std::abs(r.uce_l)});
+    max_abs_uci = std::max({max_abs_uci, std::abs(r.uci_r), std::abs(r.uci_l)});
+  }
   times.push_back(frame.t);
   e_norm_totals.push_back(frame.e_norm_total);
 

@@ -222,6 +222,16 @@ const std::vector<ServeFlag>& ServeFlags() {
       Switch(
           "check-config", "print the resolved configuration and exit",
           [](auto& o) -> auto& { return o.check_config; }),
+      Text(
+          "slurm-spool", "DIR",
+          "a folder the Slurm compute nodes share: sweeps may use \"executor\": \"slurm\"",
+          [](auto& o) -> auto& { return o.slurm_spool; }),
+      Integer<int>(
+          "slurm-max-parallel", "P", "array tasks of one sweep at once (%P; 0: Slurm decides)",
+          [](auto& o) -> auto& { return o.slurm_max_parallel; }, 0, 1'000'000, "an integer >= 0"),
+      Text(
+          "slurm-options", "\"OPTIONS\"", "extra sbatch options, split at spaces",
+          [](auto& o) -> auto& { return o.slurm_options; }),
   };
   return flags;
 }

@@ -52,6 +52,10 @@ struct ServeOptions {
   double retain_days = 0;
 
   bool check_config = false;  // parse, print the configuration, exit
+
+  std::string slurm_spool;     // --slurm-spool DIR: enables "executor": "slurm" sweeps
+  int slurm_max_parallel = 0;  // --slurm-max-parallel P: array tasks at once (0: Slurm's)
+  std::string slurm_options;   // --slurm-options "…": extra sbatch options
 };
 
 // Where option values come from besides the command line: the process environment by default.

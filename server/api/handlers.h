@@ -35,6 +35,8 @@ ApiResponse ScenarioTrajectory(const Call& call);
 ApiResponse CreateSweep(const Call& call);
 ApiResponse ListSweeps(const Call& call);
 ApiResponse GetSweep(const Call& call);
+ApiResponse GetSweepSummary(const Call& call);
+ApiResponse CancelSweep(const Call& call);
 
 // api_metrics.cc
 ApiResponse GetMetrics(const Call& call);
