@@ -19,6 +19,14 @@ endif()
 # Our code only: third-party headers come in as SYSTEM so -Werror judges us alone.
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 
+# libFuzzer targets (tests/fuzz): a clang build in which every library is instrumented.
+option(GUK_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(GUK_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -33,4 +41,8 @@ add_subdirectory(server)
 if(GUK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GUK_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()

@@ -72,7 +72,9 @@ int ServeCommand(const std::vector<std::string>& args) {
     std::filesystem::create_directories(db_path.parent_path(), fs_error);
   std::unique_ptr<storage::StoreWriter> writer;
   try {
-    writer = std::make_unique<storage::StoreWriter>(options.db);
+    storage::WriterOptions writer_options;
+    writer_options.max_db_bytes = options.max_db_bytes;
+    writer = std::make_unique<storage::StoreWriter>(options.db, writer_options);
   } catch (const std::exception& e) {
     std::cerr << "error: cannot open the database " << options.db << ": " << e.what() << '\n';
     return kExitBadInput;
@@ -86,7 +88,7 @@ int ServeCommand(const std::vector<std::string>& args) {
 
   runs::RunManager manager({options.workers, options.max_queued, 256}, *writer);
   const api::Api api({options.db, writer.get(), &manager, options.limits, options.max_json_depth,
-                      options.max_sample_rows});
+                      options.max_sample_rows, options.max_run_bytes, options.max_db_bytes});
   net::thread_pool pool(static_cast<std::size_t>(options.blocking_threads));
   {
     net::io_context ioc(options.io_threads);
@@ -120,6 +122,9 @@ int ServeCommand(const std::vector<std::string>& args) {
     // Runs still going end `interrupted`; the pool finishes what it has; then the sockets go.
     manager.Shutdown();
     pool.join();
+    // Writes whose completion a connection waits for end now, while the I/O context they
+    // post their answer to still exists.
+    writer->Flush();
   }
   writer.reset();  // flushes every queued write
   return kExitOk;

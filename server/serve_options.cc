@@ -13,9 +13,10 @@ const char* const kServeUsage =
     "                 [--max-robots 100000] [--max-robot-frames 5e7] [--max-expression 4096]\n"
     "                 [--max-expression-depth 64] [--max-ws-message BYTES]\n"
     "                 [--max-sample-rows 50000000] [--request-timeout SECONDS]\n"
-    "                 [--idle-timeout SECONDS]\n"
-    "defaults: body 16 MiB, header 8 KiB, WebSocket message 64 KiB, request 15 s, idle 60 s,\n"
-    "workers one per core\n";
+    "                 [--idle-timeout SECONDS] [--max-run-bytes BYTES] [--max-db-bytes BYTES]\n"
+    "defaults: body 16 MiB, header 8 KiB, WebSocket message 64 KiB, request 15 s (a request\n"
+    "must arrive whole in it), idle 60 s (keep-alive between requests, WebSocket), workers one\n"
+    "per core, no storage quota (the free disk space still bounds a run)\n";
 
 namespace {
 
@@ -83,6 +84,9 @@ std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args)
       if (key == "--max-expression") o.limits.expr.max_length = v;
       if (key == "--max-ws-message") o.max_ws_message = v;
       if (key == "--max-sample-rows") o.max_sample_rows = v;
+    } else if (key == "--max-run-bytes" || key == "--max-db-bytes") {
+      if (!ParseNumber(value, n) || n < 0) return bad("a number of bytes (0: no limit)");
+      (key == "--max-run-bytes" ? o.max_run_bytes : o.max_db_bytes) = n;
     } else if (key == "--max-robot-frames") {
       if (!ParseNumber(value, x) || !(x >= 1)) return bad("a number ≥ 1");
       o.limits.max_robot_frames = x;

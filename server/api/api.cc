@@ -88,6 +88,8 @@ ApiResponse Api::Handle(const ApiRequest& request) const {
       if (method == request.method) {
         try {
           return handler(Call{context_, request, target, captures});
+        } catch (const storage::DbError& e) {
+          return StorageError(e);
         } catch (const std::exception& e) {
           return Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
         }

@@ -23,6 +23,8 @@ struct ApiContext {
   ScenarioLimits limits;
   int max_json_depth = 64;
   std::size_t max_sample_rows = 50'000'000;  // rows (frames × robots) in one samples answer
+  std::int64_t max_run_bytes = 0;            // --max-run-bytes; 0: none
+  std::int64_t max_db_bytes = 0;             // --max-db-bytes; 0: none
 };
 
 // What a WebSocket viewer starts with: its `hello`, and either the run to follow or its `end`.

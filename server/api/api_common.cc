@@ -1,6 +1,9 @@
 #include "server/api/api_common.h"
 
 #include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <limits>
 #include <memory>
 
 #include "engine/json_text.h"
@@ -140,6 +143,56 @@ json RunJson(const storage::RunRow& row, bool with_scenario, const ApiContext& c
 
 ApiResponse NoRun(std::int64_t id) {
   return Error(404, "not_found", "no run " + std::to_string(id), "");
+}
+
+ApiResponse StorageError(const storage::DbError& error) {
+  if (error.full()) {
+    return Error(507, "insufficient_storage",
+                 "the database is full (the disk, or --max-db-bytes); delete runs to free space",
+                 "");
+  }
+  return Error(503, "storage_error", "the database cannot be used now: " + error.reason(), "");
+}
+
+std::int64_t EstimatedRunBytes(const Scenario& scenario) {
+  // A frame row: robots × 14 doubles of blob plus ~64 bytes of key, time, flag and index entry.
+  const double frames = std::floor(scenario.sim.t_end / scenario.sim.dt_out + 1e-9) + 1;
+  const double bytes = frames * (static_cast<double>(scenario.nodes()) * 14 * 8 + 64);
+  return bytes > 9e18 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(bytes);
+}
+
+std::optional<ApiResponse> CheckStorageRoom(const ApiContext& context, std::int64_t bytes,
+                                            const std::string& path) {
+  const auto refuse = [&](const std::string& why, std::int64_t limit) {
+    return Error(507, "insufficient_storage",
+                 "the run's frames may take " + std::to_string(bytes) + " bytes, " + why, path,
+                 {{"bytes", bytes}, {"limit", limit}});
+  };
+  if (context.max_run_bytes > 0 && bytes > context.max_run_bytes) {
+    return refuse("more than --max-run-bytes " + std::to_string(context.max_run_bytes) +
+                      "; shorten t_end, raise dt_out or use fewer robots",
+                  context.max_run_bytes);
+  }
+  if (context.max_db_bytes > 0) {
+    const std::int64_t used = Reader(context).UsedBytes();
+    if (used + bytes > context.max_db_bytes) {
+      return refuse("and the database holds " + std::to_string(used) + " of its --max-db-bytes " +
+                        std::to_string(context.max_db_bytes) + "; delete runs to make room",
+                    context.max_db_bytes);
+    }
+  }
+  std::error_code ec;
+  const auto space =
+      std::filesystem::space(std::filesystem::path(context.db_path).parent_path().empty()
+                                 ? std::filesystem::path(".")
+                                 : std::filesystem::path(context.db_path).parent_path(),
+                             ec);
+  if (!ec && space.available < static_cast<std::uintmax_t>(bytes)) {
+    return refuse(
+        "more than the " + std::to_string(space.available) + " bytes free on the database's disk",
+        static_cast<std::int64_t>(space.available));
+  }
+  return std::nullopt;
 }
 
 }  // namespace guk::api

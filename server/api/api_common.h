@@ -3,7 +3,10 @@
 // What the handlers share: the matched call, the thread's reading connection, request bodies,
 // where a run's scenario comes from, and the run object of GET /api/runs/ID.
 
+#include <chrono>
 #include <cstdint>
+#include <future>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -52,5 +55,36 @@ nlohmann::json RunJson(const storage::RunRow& row, bool with_scenario, const Api
 nlohmann::json ParseStored(const std::optional<std::string>& text);
 
 ApiResponse NoRun(std::int64_t id);
+
+// A database failure as a clean answer, without SQLite's SQL text: 507 insufficient_storage
+// when it is full, else 503 storage_error (issue 8 item 5).
+ApiResponse StorageError(const storage::DbError& error);
+
+// The answer of a future (the writer's), polled on the connection's strand: `make` turns the
+// value into the answer; a DbError becomes StorageError. At the deadline: 503 timeout.
+template <class T, class Make>
+AnswerPoll PollFuture(std::shared_ptr<std::future<T>> future, Make make) {
+  return [future, make](bool, ApiResponse& out) {
+    if (future->wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+    try {
+      out = make(future->get());
+    } catch (const storage::DbError& e) {
+      out = StorageError(e);
+    } catch (const std::exception& e) {
+      out = Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
+    }
+    return true;
+  };
+}
+
+// 507 insufficient_storage when a run of `bytes` (an upper bound of its frames) would not fit
+// --max-run-bytes, --max-db-bytes or the free space of the database's disk; checked before the
+// run is created (issue 8 item 7). `path` is where the scenario is in the request.
+std::optional<ApiResponse> CheckStorageRoom(const ApiContext& context, std::int64_t bytes,
+                                            const std::string& path);
+
+// The bytes a run's frames take at most: frames (t_end / dt_out + 1) × robots × 14 doubles,
+// plus the per-frame row overhead.
+std::int64_t EstimatedRunBytes(const Scenario& scenario);
 
 }  // namespace guk::api

@@ -9,14 +9,25 @@ namespace guk::api {
 
 using nlohmann::json;
 
+// Answered on the I/O thread (http_session.cc): it reads counters, never the database. A
+// database that refuses writes (full, I/O errors) makes it "degraded" with the reason, still
+// 200: reads keep working and a client decides what to do.
 ApiResponse Health(const Call& call) {
   const runs::RunManager& manager = *call.context.manager;
-  return Json(200, {{"status", "ok"},
-                    {"version", GUK_VERSION},
-                    {"workers", manager.options().workers},
-                    {"running", manager.running()},
-                    {"queued", manager.queued()},
-                    {"max_queued", manager.options().max_queued}});
+  json out = {{"status", "ok"},
+              {"version", GUK_VERSION},
+              {"workers", manager.options().workers},
+              {"running", manager.running()},
+              {"queued", manager.queued()},
+              {"max_queued", manager.options().max_queued}};
+  if (call.context.writer != nullptr) {
+    const storage::StoreWriter::Health storage = call.context.writer->health();
+    if (storage.degraded) {
+      out["status"] = "degraded";
+      out["storage"] = {{"ok", false}, {"reason", storage.reason}};
+    }
+  }
+  return Json(200, out);
 }
 
 ApiResponse ListPresetsHandler(const Call&) {

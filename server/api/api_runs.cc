@@ -96,6 +96,10 @@ ApiResponse CreateRun(const Call& call) {
   }
   ParseResult parsed = ParseScenario(source.document, call.context.limits);
   if (!parsed.scenario) return InvalidScenario(parsed.errors, source.base);
+  if (auto full =
+          CheckStorageRoom(call.context, EstimatedRunBytes(*parsed.scenario), source.base)) {
+    return std::move(*full);
+  }
 
   runs::RunManager& manager = *call.context.manager;
   auto reservation = manager.Reserve(1);
@@ -150,12 +154,18 @@ ApiResponse DeleteRun(const Call& call) {
     case runs::CancelOutcome::kNotActive:
       break;
   }
+  // The writer hides the run at once and frees its samples step by step behind other writes;
+  // the answer waits for the first step without holding a thread (issue 8 items 3 and 7).
   const std::int64_t run_id = *id;
-  const bool deleted =
-      call.context.writer->Submit([run_id](storage::Store& s) { return s.DeleteRun(run_id); })
-          .get();
-  if (!deleted) return NoRun(run_id);
-  return Json(200, {{"id", run_id}, {"deleted", true}});
+  ApiResponse answer;
+  answer.poll =
+      PollFuture(std::make_shared<std::future<bool>>(call.context.writer->DeleteRun(run_id)),
+                 [run_id](bool deleted) {
+                   if (!deleted) return NoRun(run_id);
+                   return Json(200, {{"id", run_id}, {"deleted", true}});
+                 });
+  answer.poll_deadline = std::chrono::seconds(30);
+  return answer;
 }
 
 // The same object as a WebSocket command: 202 when the worker has it, applied between frames.
@@ -190,22 +200,38 @@ ApiResponse ControlRun(const Call& call) {
   if (auto refusal = active->Submit(std::move(run_command))) {
     return Error(refusal->http_status, refusal->code, refusal->message, "");
   }
-  if (outcome.valid() && outcome.wait_for(kSetVerdictWait) == std::future_status::ready) {
+  const auto accepted = [run_id = *id, name] {
+    // Not taken yet (a queued run): it will be, between two frames.
+    return Json(202, {{"id", run_id}, {"cmd", name}, {"accepted", true}});
+  };
+  if (!outcome.valid()) return accepted();
+  // The verdict is polled on the connection's strand: no pool thread waits for the worker.
+  ApiResponse answer;
+  answer.poll_deadline = kSetVerdictWait;
+  answer.poll = [future = std::make_shared<std::future<runs::SetOutcome>>(std::move(outcome)),
+                 run_id = *id, name, accepted](bool last, ApiResponse& out) {
+    if (future->wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+      if (!last) return false;
+      out = accepted();
+      return true;
+    }
     try {
-      const runs::SetOutcome verdict = outcome.get();
+      const runs::SetOutcome verdict = future->get();
       if (verdict.refusal) {
-        return Error(
+        out = Error(
             409, "invalid_command",
             "set not applied at t = " + detail::FormatNumber(verdict.t) + ": " + *verdict.refusal,
             "/region/outer");
+      } else {
+        out = Json(200, {{"id", run_id}, {"cmd", name}, {"applied", true}, {"t", verdict.t}});
       }
-      return Json(200, {{"id", *id}, {"cmd", name}, {"applied", true}, {"t", verdict.t}});
     } catch (const std::future_error&) {
-      return Error(409, "run_finished", "run " + std::to_string(*id) + " ended before the set", "");
+      out =
+          Error(409, "run_finished", "run " + std::to_string(run_id) + " ended before the set", "");
     }
-  }
-  // Not taken yet (a queued run): it will be, between two frames.
-  return Json(202, {{"id", *id}, {"cmd", name}, {"accepted", true}});
+    return true;
+  };
+  return answer;
 }
 
 }  // namespace guk::api

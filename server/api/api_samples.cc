@@ -32,6 +32,63 @@ void AppendJsonRows(const storage::FrameRow& row, std::string& out, bool& first)
   }
 }
 
+// The text before the first row: the CSV header line, or the JSON object up to its rows.
+std::string AnswerHead(bool csv) {
+  std::string out;
+  if (csv) {
+    out.append(kSamplesCsvHeader);
+    out += '\n';
+    return out;
+  }
+  out = R"({"columns":[)";
+  std::string_view header = kSamplesCsvHeader;
+  for (bool first = true; !header.empty(); first = false) {
+    const std::size_t comma = header.find(',');
+    out += first ? "\"" : ",\"";
+    out.append(header.substr(0, comma));
+    out += '"';
+    header = comma == std::string_view::npos ? std::string_view() : header.substr(comma + 1);
+  }
+  out += R"(],"rows":[)";
+  return out;
+}
+
+// The state of one streamed answer, shared by its pieces (each on some pool thread, one at a
+// time).
+struct SamplesStream {
+  const ApiContext* context;
+  storage::FrameCursor cursor;
+  bool csv = false;
+  std::size_t frames_per_piece = 1;
+  bool started = false;
+  bool first_row = true;
+  bool ended = false;
+
+  std::optional<std::string> Next() {
+    if (ended) return std::nullopt;
+    std::string out;
+    if (!started) {
+      started = true;
+      out = AnswerHead(csv);
+    }
+    for (const storage::FrameRow& row : Reader(*context).ReadPiece(cursor, frames_per_piece)) {
+      if (csv) {
+        AppendFrameRows(runs::FromFrameRow(row), out);
+      } else {
+        AppendJsonRows(row, out, first_row);
+      }
+    }
+    if (cursor.done()) {
+      ended = true;
+      if (!csv) out += "]}";
+    }
+    return out;
+  }
+};
+
+// A piece is about this many CSV rows (~1 MiB of text); a frame is never split.
+constexpr std::int64_t kRowsPerPiece = 8192;
+
 }  // namespace
 
 ApiResponse GetSamples(const Call& call) {
@@ -54,11 +111,18 @@ ApiResponse GetSamples(const Call& call) {
   auto stride = QueryInteger(call.target, "stride", 1, 1, std::int64_t{1} << 40);
   if (auto* error = std::get_if<ApiResponse>(&stride)) return std::move(*error);
 
-  // An upper bound of the rows, before reading any: the stored frames over the stride.
-  const std::int64_t s = std::get<std::int64_t>(stride);
-  const std::int64_t rows = (run->frames + s - 1) / s * run->robots;
-  if (static_cast<std::size_t>(rows) > call.context.max_sample_rows &&
-      !call.target.query.contains("from") && !call.target.query.contains("to")) {
+  // The rows of the answer, counted from the stored frames in the range before any is read,
+  // whatever from and to are (from=-1e300 is the whole run, and is capped like it).
+  const long s = static_cast<long>(std::get<std::int64_t>(stride));
+  auto stream = std::make_shared<SamplesStream>();
+  stream->context = &call.context;
+  stream->cursor = store.OpenFrames(*id, std::get<double>(from), std::get<double>(to), s);
+  stream->csv = format == "csv";
+  const std::int64_t robots = std::max<std::int64_t>(run->robots, 1);
+  stream->frames_per_piece =
+      static_cast<std::size_t>(std::max<std::int64_t>(1, kRowsPerPiece / robots));
+  const std::int64_t rows = stream->cursor.frames() * run->robots;
+  if (static_cast<std::size_t>(rows) > call.context.max_sample_rows) {
     return Error(413, "too_many_samples",
                  "this answer would hold " + std::to_string(rows) + " rows, more than " +
                      std::to_string(call.context.max_sample_rows) +
@@ -66,52 +130,13 @@ ApiResponse GetSamples(const Call& call) {
                  "?stride");
   }
 
-  // The body streams from the database in parts of about 1 MiB.
   ApiResponse response;
-  if (format == "csv") {
+  if (stream->csv) {
     response.content_type = "text/csv; charset=utf-8";
     response.headers.emplace_back("Content-Disposition",
                                   "attachment; filename=\"run-" + std::to_string(*id) + ".csv\"");
   }
-  response.stream = [context = &call.context, run_id = *id, csv = format == "csv",
-                     from = std::get<double>(from), to = std::get<double>(to),
-                     s](const BodyWriter& write) {
-    constexpr std::size_t kPart = std::size_t{1} << 20;
-    std::string out;
-    out.reserve(kPart + (1 << 16));
-    if (csv) {
-      out.append(kSamplesCsvHeader);
-      out += '\n';
-    } else {
-      out = R"({"columns":[)";
-      std::string_view header = kSamplesCsvHeader;
-      for (bool first = true; !header.empty(); first = false) {
-        const std::size_t comma = header.find(',');
-        out += first ? "\"" : ",\"";
-        out.append(header.substr(0, comma));
-        out += '"';
-        header = comma == std::string_view::npos ? std::string_view() : header.substr(comma + 1);
-      }
-      out += R"(],"rows":[)";
-    }
-    bool first = true;
-    bool client_gone = false;
-    Reader(*context).ForEachFrame(run_id, from, to, s, [&](const storage::FrameRow& row) {
-      if (csv) {
-        AppendFrameRows(runs::FromFrameRow(row), out);
-      } else {
-        AppendJsonRows(row, out, first);
-      }
-      if (out.size() >= kPart) {
-        client_gone = !write(std::move(out));
-        out.clear();
-      }
-      return !client_gone;
-    });
-    if (client_gone) return;
-    if (!csv) out += "]}";
-    write(std::move(out));
-  };
+  response.pieces = [stream] { return stream->Next(); };
   return response;
 }
 
@@ -121,11 +146,22 @@ ApiResponse GetEvents(const Call& call) {
   if (!id || !store.RunExists(*id)) {
     return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
   }
+  // Paged (issue 8 item 7). The body stays DESIGN §5's array; the total is a header. The
+  // default page holds every event a run can keep (storage::kMaxEventsPerRun), so a client
+  // that does not page still gets them all.
+  auto limit =
+      QueryInteger(call.target, "limit", storage::kMaxEventsPerRun, 1, storage::kMaxEventsPerRun);
+  if (auto* error = std::get_if<ApiResponse>(&limit)) return std::move(*error);
+  auto offset = QueryInteger(call.target, "offset", 0, 0, std::int64_t{1} << 53);
+  if (auto* error = std::get_if<ApiResponse>(&offset)) return std::move(*error);
   json out = json::array();
-  for (const storage::EventRow& e : store.ListEvents(*id)) {
+  for (const storage::EventRow& e :
+       store.ListEvents(*id, std::get<std::int64_t>(limit), std::get<std::int64_t>(offset))) {
     out.push_back({{"t", e.t}, {"cmd", e.cmd}, {"params", ParseStored(e.params)}});
   }
-  return Json(200, out);
+  ApiResponse answer = Json(200, out);
+  answer.headers.emplace_back("X-Total-Count", std::to_string(store.CountEvents(*id)));
+  return answer;
 }
 
 }  // namespace guk::api

@@ -3,6 +3,7 @@
 // The REST layer's own request and response, free of Beast: the HTTP session converts, the
 // handlers (on the blocking pool, where SQLite may be used) only see these.
 
+#include <chrono>
 #include <functional>
 #include <map>
 #include <optional>
@@ -21,17 +22,29 @@ struct ApiRequest {
   std::string body;
 };
 
-// Sends one part of a streamed body; false when the client is gone (stop producing).
-using BodyWriter = std::function<bool(std::string&& part)>;
+// The next piece of a streamed body, or nullopt after the last one. Each call is one short task
+// on the blocking pool (its own read of the database, so no snapshot is held between pieces);
+// the connection writes the piece asynchronously and asks for the next once it is sent, so a
+// slow reader holds neither a thread nor a WAL snapshot. Throws to cut the answer short.
+using BodyPieces = std::function<std::optional<std::string>()>;
+
+struct ApiResponse;
+// An answer that waits for a worker or the writer: checked on the connection's strand without
+// blocking, every few milliseconds, until it fills `out` and returns true; called once more with
+// `last` = true at the deadline, when it must answer.
+using AnswerPoll = std::function<bool(bool last, ApiResponse& out)>;
 
 struct ApiResponse {
   int status = 200;
   std::string content_type = "application/json";
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;
-  // When set, the body is produced by this (on the blocking pool) and sent chunked, part by
-  // part, instead of `body`: a large answer is never held whole in memory.
-  std::function<void(const BodyWriter& write)> stream;
+  // When set, the body is these pieces, sent chunked instead of `body`: a large answer is never
+  // held whole in memory.
+  BodyPieces pieces;
+  // When set, the answer is not known yet: see AnswerPoll. Nothing waits on a thread for it.
+  AnswerPoll poll;
+  std::chrono::milliseconds poll_deadline{2000};
 };
 
 ApiResponse Json(int status, const nlohmann::json& body);

@@ -1,12 +1,28 @@
 #include "server/http/http_session.h"
 
 #include <charconv>
-#include <future>
 
 #include "server/api/api_types.h"
+#include "server/http/request_checks.h"
 #include "server/http/websocket_session.h"
 
 namespace guk::http {
+
+namespace {
+
+// Room for a whole header plus one chunk header or trailer line of a sensible size.
+std::size_t BufferLimit(const ServeOptions& options) { return options.max_header + (16 << 10); }
+
+bool IsApiTarget(std::string_view target) {
+  return target == "/api" || target.starts_with("/api/") || target.starts_with("/api?");
+}
+
+// GET or HEAD /api/health: answered on the I/O thread, so that a busy pool never delays it.
+bool IsHealth(std::string_view target) {
+  return target == "/api/health" || target.starts_with("/api/health?");
+}
+
+}  // namespace
 
 Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head) {
   Response res{static_cast<bhttp::status>(answer.status), version};
@@ -25,7 +41,16 @@ Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive
 }
 
 HttpSession::HttpSession(tcp::socket&& socket, std::shared_ptr<const SharedState> state)
-    : stream_(std::move(socket)), state_(std::move(state)) {}
+    : stream_(std::move(socket)),
+      buffer_(BufferLimit(state->options)),
+      state_(std::move(state)),
+      poll_timer_(stream_.get_executor()) {
+  count_chunk_extensions_ = [this](std::uint64_t, beast::string_view extensions,
+                                   beast::error_code& ec) {
+    chunk_extension_bytes_ += extensions.size();
+    if (chunk_extension_bytes_ > kMaxChunkExtensionBytes) ec = bhttp::error::bad_chunk_extension;
+  };
+}
 
 void HttpSession::Run() {
   // On the session's strand from the start.
@@ -38,6 +63,25 @@ void HttpSession::DoRead() {
   parser_.emplace();
   parser_->header_limit(static_cast<std::uint32_t>(state_->options.max_header));
   parser_->body_limit(state_->options.max_body);
+  chunk_extension_bytes_ = 0;
+  parser_->on_chunk_header(count_chunk_extensions_);
+  // A keep-alive connection may idle between requests for the idle timeout (what --help
+  // says); a request that has begun must arrive whole within the request timeout.
+  if (first_request_ || buffer_.size() > 0) return DoReadHeader();
+  stream_.expires_after(state_->options.idle_timeout);
+  stream_.async_read_some(
+      buffer_.prepare(std::min<std::size_t>(4096, buffer_.max_size() - buffer_.size())),
+      beast::bind_front_handler(&HttpSession::OnFirstBytes, shared_from_this()));
+}
+
+void HttpSession::OnFirstBytes(beast::error_code ec, std::size_t bytes) {
+  if (ec) return DoClose();  // idle too long, or gone
+  buffer_.commit(bytes);
+  DoReadHeader();
+}
+
+void HttpSession::DoReadHeader() {
+  first_request_ = false;
   // The whole request must arrive within the deadline: a slow-loris client is cut off.
   stream_.expires_after(state_->options.request_timeout);
   bhttp::async_read_header(
@@ -46,7 +90,13 @@ void HttpSession::DoRead() {
 }
 
 void HttpSession::OnReadHeader(beast::error_code ec, std::size_t bytes) {
-  if (ec || parser_->is_done()) return OnRead(ec, bytes);
+  if (ec) return OnRead(ec, bytes);
+  // Framing the parser would get wrong (a second request hidden in a body) or a request
+  // HTTP/1.1 forbids: refused before any body is read.
+  if (auto refusal = CheckRequestHeader(parser_->get())) {
+    return Refuse(static_cast<bhttp::status>(refusal->status), refusal->code, refusal->message);
+  }
+  if (parser_->is_done()) return OnRead(ec, bytes);
   // curl and others wait for "100 Continue" before they send a larger body.
   if (beast::iequals(parser_->get()[bhttp::field::expect], "100-continue")) {
     auto go_on = std::make_shared<bhttp::response<bhttp::empty_body>>(bhttp::status::continue_,
@@ -78,6 +128,16 @@ void HttpSession::OnRead(beast::error_code ec, std::size_t) {
                   "the request header is larger than " +
                       std::to_string(state_->options.max_header) + " bytes");
   }
+  if (ec == bhttp::error::buffer_overflow) {
+    return Refuse(bhttp::status::bad_request, "bad_request",
+                  "a chunk header or the trailer of the request is larger than " +
+                      std::to_string(buffer_.max_size()) + " bytes");
+  }
+  if (ec == bhttp::error::bad_chunk_extension) {
+    return Refuse(bhttp::status::bad_request, "bad_request",
+                  "malformed chunk extension, or more than " +
+                      std::to_string(kMaxChunkExtensionBytes) + " bytes of them in one request");
+  }
   if (ec.category() == bhttp::make_error_code(bhttp::error::bad_target).category()) {
     return Refuse(bhttp::status::bad_request, "bad_request",
                   "malformed HTTP request: " + ec.message());
@@ -89,28 +149,63 @@ void HttpSession::OnRead(beast::error_code ec, std::size_t) {
 }
 
 void HttpSession::Dispatch(Request request) {
-  // Files and API answers are made on the blocking pool, never on an I/O thread.
-  net::post(state_->pool, [self = shared_from_this(), request = std::move(request)]() mutable {
-    const std::string target(request.target());
-    const bool head = request.method() == bhttp::verb::head;
+  version_ = request.version();
+  keep_alive_ = request.keep_alive();
+  head_ = request.method() == bhttp::verb::head;
+  const std::string target(request.target());
+  // HEAD is GET without the body, for the API as for files.
+  const std::string method = head_ ? "GET" : std::string(request.method_string());
+  if (IsHealth(target) && method == "GET") {
+    return Answer(state_->api.Handle({method, target, std::string()}));
+  }
+  // Files and other API answers are made on the blocking pool, never on an I/O thread.
+  net::post(state_->pool, [self = shared_from_this(), request = std::move(request), target,
+                           method]() mutable {
     api::ApiResponse answer;
-    // Answers that stream stay on this pool thread until their last part is written.
-    if (target == "/api" || target.starts_with("/api/") || target.starts_with("/api?")) {
-      answer = self->state_->api.Handle(
-          {std::string(request.method_string()), target, std::move(request.body())});
-    } else if (request.method() == bhttp::verb::get || head) {
+    if (IsApiTarget(target)) {
+      answer = self->state_->api.Handle({method, target, std::move(request.body())});
+    } else if (method == "GET") {
       answer = self->state_->files.Get(target);
     } else {
       answer = api::Error(405, "method_not_allowed", "files are read with GET or HEAD", "");
       answer.headers.emplace_back("Allow", "GET, HEAD");
     }
-    if (answer.stream)
-      return self->StreamOnPool(std::move(answer), request.version(), request.keep_alive());
-    Response response =
-        ToResponse(std::move(answer), request.version(), request.keep_alive(), head);
-    net::post(self->stream_.get_executor(), [self, response = std::move(response)]() mutable {
-      self->DoWrite(std::move(response));
-    });
+    net::post(self->stream_.get_executor(),
+              [self, answer = std::move(answer)]() mutable { self->Answer(std::move(answer)); });
+  });
+}
+
+void HttpSession::Answer(api::ApiResponse answer) {
+  if (answer.poll) {
+    poll_ = std::move(answer.poll);
+    poll_deadline_ = std::chrono::steady_clock::now() + answer.poll_deadline;
+    return DoPoll();
+  }
+  if (answer.pieces) return StartPieces(std::move(answer));
+  DoWrite(ToResponse(std::move(answer), version_, keep_alive_, head_));
+}
+
+void HttpSession::DoPoll() {
+  const bool last = std::chrono::steady_clock::now() >= poll_deadline_;
+  api::ApiResponse out;
+  bool ready = false;
+  try {
+    ready = poll_(last, out);
+    if (!ready && last) {
+      ready = true;
+      out = api::Error(503, "timeout", "the server did not finish the request in time", "");
+    }
+  } catch (const std::exception& e) {
+    ready = true;
+    out = api::Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
+  }
+  if (ready) {
+    poll_ = nullptr;
+    return Answer(std::move(out));
+  }
+  poll_timer_.expires_after(kPollInterval);
+  poll_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+    if (!ec) self->DoPoll();
   });
 }
 
@@ -172,49 +267,83 @@ void HttpSession::StartStream(Request request) {
       });
 }
 
-template <class Start>
-bool HttpSession::BlockingWrite(const Start& start) {
-  std::promise<bool> written;
-  std::future<bool> result = written.get_future();
-  net::post(stream_.get_executor(), [this, &start, &written] {
-    stream_.expires_after(kWriteTimeout);
-    start([&written](beast::error_code ec, std::size_t) { written.set_value(!ec); });
-  });
-  return result.get();
-}
+// ---------------------------------------------------------------------------------------------
+// A streamed body
 
-void HttpSession::StreamOnPool(api::ApiResponse answer, unsigned version, bool keep_alive) {
-  bhttp::response<bhttp::empty_body> header{static_cast<bhttp::status>(answer.status), version};
+void HttpSession::StartPieces(api::ApiResponse answer) {
+  stream_header_.emplace(static_cast<bhttp::status>(answer.status), version_);
+  auto& header = *stream_header_;
   header.set(bhttp::field::server, "guk/" GUK_VERSION);
   header.set(bhttp::field::content_type, answer.content_type);
   header.set(bhttp::field::cache_control, "no-store");
   for (const auto& [name, value] : answer.headers) header.set(name, value);
-  header.keep_alive(keep_alive);
+  header.keep_alive(keep_alive_);
   header.chunked(true);
-  bhttp::response_serializer<bhttp::empty_body> serializer{header};
-  bool ok = BlockingWrite(
-      [&](auto&& done) { bhttp::async_write_header(stream_, serializer, std::move(done)); });
-  const api::BodyWriter write = [&](std::string&& part) {
-    if (!ok || part.empty()) return ok;
-    const std::string chunk = std::move(part);
-    const auto body = bhttp::make_chunk(net::buffer(chunk));
-    ok = BlockingWrite([&](auto&& done) { net::async_write(stream_, body, std::move(done)); });
-    return ok;
-  };
-  try {
-    answer.stream(write);
-  } catch (const std::exception&) {
-    ok = false;  // the status is sent already: cut the connection short
+  pieces_ = head_ ? nullptr : std::move(answer.pieces);
+  serializer_.emplace(header);
+  stream_.expires_after(kWriteTimeout);
+  bhttp::async_write_header(
+      stream_, *serializer_,
+      beast::bind_front_handler(&HttpSession::OnHeaderWritten, shared_from_this()));
+}
+
+void HttpSession::OnHeaderWritten(beast::error_code ec, std::size_t) {
+  if (ec) return EndPieces(false);
+  if (!pieces_) {  // HEAD: the header is the whole answer
+    serializer_.reset();
+    stream_header_.reset();
+    return keep_alive_ ? DoRead() : DoClose();
   }
-  if (ok) {
-    const auto last = bhttp::make_chunk_last();
-    ok = BlockingWrite([&](auto&& done) { net::async_write(stream_, last, std::move(done)); });
-  }
-  net::post(stream_.get_executor(), [self = shared_from_this(), ok, keep_alive] {
-    if (ok && keep_alive) return self->DoRead();
-    self->DoClose();
+  DoNextPiece();
+}
+
+void HttpSession::DoNextPiece() {
+  // The piece is read and formatted on the pool; the connection's strand only writes it.
+  net::post(state_->pool, [self = shared_from_this()] {
+    std::optional<std::string> piece;
+    bool failed = false;
+    try {
+      piece = self->pieces_();
+    } catch (const std::exception&) {
+      failed = true;  // the status is sent already: the answer is cut short
+    }
+    net::post(self->stream_.get_executor(), [self, piece = std::move(piece), failed]() mutable {
+      self->OnPiece(std::move(piece), failed);
+    });
   });
 }
+
+void HttpSession::OnPiece(std::optional<std::string> piece, bool failed) {
+  if (failed) return EndPieces(false);
+  stream_.expires_after(kWriteTimeout);
+  if (!piece) {
+    return net::async_write(
+        stream_, bhttp::make_chunk_last(),
+        beast::bind_front_handler(&HttpSession::OnPieceWritten, shared_from_this(), true));
+  }
+  if (piece->empty()) return DoNextPiece();  // an empty chunk would end the body
+  piece_ = std::move(*piece);
+  net::async_write(
+      stream_, bhttp::make_chunk(net::buffer(piece_)),
+      beast::bind_front_handler(&HttpSession::OnPieceWritten, shared_from_this(), false));
+}
+
+void HttpSession::OnPieceWritten(bool last, beast::error_code ec, std::size_t) {
+  if (ec) return EndPieces(false);
+  if (last) return EndPieces(true);
+  DoNextPiece();
+}
+
+void HttpSession::EndPieces(bool ok) {
+  pieces_ = nullptr;
+  piece_ = std::string();
+  serializer_.reset();
+  stream_header_.reset();
+  if (ok && keep_alive_) return DoRead();
+  DoClose();
+}
+
+// ---------------------------------------------------------------------------------------------
 
 void HttpSession::DoWrite(Response response) {
   response_ = std::make_shared<Response>(std::move(response));

@@ -2,12 +2,16 @@
 
 // One HTTP connection (Beast advanced-server's http_session): reads a request with the size
 // limits and a deadline, hands it to the blocking pool (API and files), writes the answer, and
-// upgrades /api/runs/ID/stream to a WebSocketSession.
+// upgrades /api/runs/ID/stream to a WebSocketSession. Nothing here blocks a thread: a streamed
+// body is written piece by piece on the connection's strand, each piece made by a short pool
+// task, and an answer that waits for a worker is polled on a timer.
 
 #include <array>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
+#include <string_view>
 
 #include "server/http/beast.h"
 #include "server/http/shared_state.h"
@@ -23,27 +27,64 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void Run();
 
  private:
+  // Reading a request: the first bytes within the idle (keep-alive) timeout, then the whole
+  // request within the request timeout.
   void DoRead();
+  void OnFirstBytes(beast::error_code ec, std::size_t bytes);
+  void DoReadHeader();
   void OnReadHeader(beast::error_code ec, std::size_t bytes);
   void DoReadBody();
   void OnRead(beast::error_code ec, std::size_t bytes);
   void Dispatch(Request request);
   void StartStream(Request request);
   void Refuse(bhttp::status status, const std::string& code, const std::string& message);
+
+  // Answering, on the strand.
+  void Answer(api::ApiResponse answer);
+  void DoPoll();
   void DoWrite(Response response);
-  // On the pool thread: the header, then each part as a chunk, each write waited for.
-  void StreamOnPool(api::ApiResponse answer, unsigned version, bool keep_alive);
-  template <class Start>
-  bool BlockingWrite(const Start& start);
   void OnWrite(bool close, beast::error_code ec, std::size_t bytes);
+
+  // A streamed body: the header, then each piece as a chunk, then the last chunk.
+  void StartPieces(api::ApiResponse answer);
+  void OnHeaderWritten(beast::error_code ec, std::size_t bytes);
+  void DoNextPiece();
+  void OnPiece(std::optional<std::string> piece, bool failed);
+  void OnPieceWritten(bool last, beast::error_code ec, std::size_t bytes);
+  void EndPieces(bool ok);
+
   void DoClose();
   void DoDrain();
 
   beast::tcp_stream stream_;
+  // Bounded: a chunk header (its extensions) or the trailer must fit in it, so neither can grow
+  // a connection's memory without end (issue 8 item 4).
   beast::flat_buffer buffer_;
   std::shared_ptr<const SharedState> state_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
+  std::size_t chunk_extension_bytes_ = 0;  // of the request being read
+  // The parser keeps a reference to its chunk callback: it lives here, as long as the session.
+  std::function<void(std::uint64_t, beast::string_view, beast::error_code&)>
+      count_chunk_extensions_;
+  bool first_request_ = true;
   std::shared_ptr<Response> response_;  // alive until its write completes
+
+  // The request being answered.
+  unsigned version_ = 11;
+  bool keep_alive_ = false;
+  bool head_ = false;
+
+  // A polled answer.
+  net::steady_timer poll_timer_;
+  api::AnswerPoll poll_;
+  std::chrono::steady_clock::time_point poll_deadline_;
+
+  // A streamed answer.
+  api::BodyPieces pieces_;
+  std::optional<bhttp::response<bhttp::empty_body>> stream_header_;
+  std::optional<bhttp::response_serializer<bhttp::empty_body>> serializer_;
+  std::string piece_;  // the chunk being written
+
   bool draining_ = false;
   std::unique_ptr<std::array<char, 65536>> drain_buffer_;
   std::size_t drained_ = 0;
@@ -51,6 +92,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
 // A write (an answer, or a part of a streamed one) not done within this is a client gone.
 inline constexpr std::chrono::seconds kWriteTimeout{30};
+// How often a polled answer (a worker's verdict, a write of the writer) is checked.
+inline constexpr std::chrono::milliseconds kPollInterval{5};
+// Chunk extensions are not used by any client of ours; a few are tolerated, a flood is not.
+inline constexpr std::size_t kMaxChunkExtensionBytes = 1024;
 
 // The Beast response for an API or file answer.
 Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head);

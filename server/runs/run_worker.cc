@@ -40,7 +40,7 @@ class RunLoop {
     run_.SetProgress(1, 0, speed_);
     Publish(true);
     Anchor();
-    while (!simulation_.done() && !stopped_) {
+    while (!simulation_.done() && !stopped_ && !storage_failed_) {
       ApplyCommands();
       if (stopped_) break;
       if (run_.TakeFrameRequest()) Publish(true);  // a new viewer sees where the run is
@@ -90,6 +90,8 @@ class RunLoop {
     writer_.AppendFrames(run_.id(), std::move(pending_));
     pending_.clear();
     run_.SetStored(frames, t);
+    // The database refused an earlier batch of this run (full disk): computing on is useless.
+    if (writer_.RunFault(run_.id())) storage_failed_ = true;
   }
 
   void Publish(bool force) {
@@ -195,6 +197,12 @@ class RunLoop {
     std::optional<std::string> error;
     if (!simulation_.failure().empty()) error = simulation_.failure();
     if (interrupted_) error = "the server stopped during the run";
+    writer_.Flush();  // a fault of the last frames is known before the end is told
+    if (auto fault = writer_.RunFault(run_.id())) {
+      status = RunStatus::kFailed;
+      summary["status"] = "failed";
+      error = "storage: " + *fault;
+    }
     writer_.FinishRun(run_.id(), status, summary.dump(), error);
     writer_.Flush();  // a viewer or reader that comes after Forget() finds the end stored
     nlohmann::json end = {{"type", "end"},
@@ -214,6 +222,7 @@ class RunLoop {
   bool paused_ = false;
   bool stopped_ = false;
   bool interrupted_ = false;
+  bool storage_failed_ = false;
   long steps_ = 0;
   std::size_t next_scheduled_ = 0;
   Clock::time_point anchor_wall_;

@@ -12,7 +12,7 @@ namespace {
 // Migration k (1-based) takes user_version from k - 1 to k. Append new ones; never edit one
 // that has shipped. Timestamps are ISO-8601 UTC text ("2024-05-01T12:00:00.000Z"); JSON columns
 // are checked with json_valid so a half-written document cannot get in.
-constexpr std::array<const char*, 1> kMigrations = {
+constexpr std::array<const char*, 2> kMigrations = {
     // 1: scenarios, sweeps, runs, samples, events.
     R"sql(
 CREATE TABLE scenarios (
@@ -77,6 +77,65 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_run ON events(run_id, t, id);
 )sql",
+    // 2: ids are never reused (issue 8 item 5: without AUTOINCREMENT a stale DELETE of run 4
+    // deleted the next run given id 4), and a run being deleted is hidden at once (`deleted`)
+    // while its samples go in batches that each hold the writer briefly. The tables are rebuilt
+    // as SQLite's ALTER TABLE documentation describes, with foreign keys off (see Migrate).
+    R"sql(
+CREATE TABLE scenarios_v2 (
+  id         INTEGER PRIMARY KEY AUTOINCREMENT,
+  name       TEXT NOT NULL,
+  document   TEXT NOT NULL CHECK (json_valid(document)),
+  created_at TEXT NOT NULL
+);
+INSERT INTO scenarios_v2 (id, name, document, created_at)
+  SELECT id, name, document, created_at FROM scenarios;
+DROP TABLE scenarios;
+ALTER TABLE scenarios_v2 RENAME TO scenarios;
+
+CREATE TABLE sweeps_v2 (
+  id         INTEGER PRIMARY KEY AUTOINCREMENT,
+  name       TEXT NOT NULL,
+  scenario   TEXT NOT NULL CHECK (json_valid(scenario)),
+  points     TEXT NOT NULL CHECK (json_valid(points)),
+  created_at TEXT NOT NULL
+);
+INSERT INTO sweeps_v2 (id, name, scenario, points, created_at)
+  SELECT id, name, scenario, points, created_at FROM sweeps;
+DROP TABLE sweeps;
+ALTER TABLE sweeps_v2 RENAME TO sweeps;
+
+CREATE TABLE runs_v2 (
+  id             INTEGER PRIMARY KEY AUTOINCREMENT,
+  scenario_id    INTEGER REFERENCES scenarios(id) ON DELETE SET NULL,
+  sweep_id       INTEGER REFERENCES sweeps(id) ON DELETE SET NULL,
+  name           TEXT NOT NULL,
+  mode           TEXT NOT NULL CHECK (mode IN ('batch', 'live')),
+  status         TEXT NOT NULL CHECK (status IN ('queued', 'running', 'paused', 'completed',
+                                                 'failed', 'breached', 'cancelled',
+                                                 'interrupted')),
+  scenario       TEXT NOT NULL CHECK (json_valid(scenario)),
+  engine_version TEXT NOT NULL,
+  created_at     TEXT NOT NULL,
+  started_at     TEXT,
+  finished_at    TEXT,
+  summary        TEXT CHECK (summary IS NULL OR json_valid(summary)),
+  error          TEXT,
+  frames         INTEGER NOT NULL DEFAULT 0,
+  robots         INTEGER NOT NULL CHECK (robots >= 0),
+  deleted        INTEGER NOT NULL DEFAULT 0 CHECK (deleted IN (0, 1))
+);
+INSERT INTO runs_v2 (id, scenario_id, sweep_id, name, mode, status, scenario, engine_version,
+                     created_at, started_at, finished_at, summary, error, frames, robots)
+  SELECT id, scenario_id, sweep_id, name, mode, status, scenario, engine_version, created_at,
+         started_at, finished_at, summary, error, frames, robots FROM runs;
+DROP TABLE runs;
+ALTER TABLE runs_v2 RENAME TO runs;
+CREATE INDEX runs_by_status ON runs(status);
+CREATE INDEX runs_by_sweep ON runs(sweep_id);
+CREATE INDEX runs_by_scenario ON runs(scenario_id);
+CREATE INDEX runs_deleted ON runs(deleted) WHERE deleted = 1;
+)sql",
 };
 
 }  // namespace
@@ -94,6 +153,19 @@ void Migrate(Db& db) {
   // Fast path for every open after the first: no write lock taken.
   int version = SchemaVersion(db);
   if (version == latest) return;
+  // A migration that rebuilds a table drops the old one, and with foreign keys on that drop
+  // would delete (cascade) every sample and event of every run. The pragma has no effect inside
+  // a transaction, so it is switched here, around the loop, and back on however it ends.
+  db.Exec("PRAGMA foreign_keys=OFF");
+  struct ForeignKeysBackOn {
+    Db& db;
+    ~ForeignKeysBackOn() {
+      try {
+        db.Exec("PRAGMA foreign_keys=ON");
+      } catch (...) {
+      }
+    }
+  } back_on{db};
   for (;;) {
     Transaction transaction(db, TransactionKind::kImmediate);
     // Read again under the write lock: another connection may have migrated meanwhile.
@@ -106,6 +178,16 @@ void Migrate(Db& db) {
     }
     if (version == latest) return;
     db.Exec(kMigrations[static_cast<std::size_t>(version)]);
+    // The rebuilt tables must still hold together before the version moves on.
+    {
+      Statement check(db, "PRAGMA foreign_key_check");
+      if (check.Step()) {
+        throw DbError(SQLITE_CONSTRAINT_FOREIGNKEY,
+                      "migration " + std::to_string(version + 1) + " of '" + db.path() +
+                          "' left a dangling reference in table " + check.ColumnText(0),
+                      check.sql());
+      }
+    }
     // PRAGMA takes no parameters; the number is ours, never user text.
     db.Exec("PRAGMA user_version=" + std::to_string(version + 1));
     transaction.Commit();

@@ -30,7 +30,27 @@ DbError::DbError(int code, const std::string& message, std::string sql)
     : std::runtime_error(sql.empty() ? "sqlite: " + message
                                      : "sqlite: " + message + " (in: " + Abbreviated(sql) + ")"),
       code_(code),
-      sql_(std::move(sql)) {}
+      sql_(std::move(sql)),
+      reason_(message) {}
+
+bool DbError::full() const { return (code_ & 0xff) == SQLITE_FULL; }
+
+bool DbError::storage_fault() const {
+  switch (code_ & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+    case SQLITE_CANTOPEN:
+    case SQLITE_NOMEM:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return true;
+    default:
+      return false;
+  }
+}
 
 // ---------------------------------------------------------------------------------------------
 // Db

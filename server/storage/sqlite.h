@@ -23,10 +23,18 @@ class DbError : public std::runtime_error {
   DbError(int code, const std::string& message, std::string sql);
   int code() const { return code_; }  // extended result code, e.g. SQLITE_CONSTRAINT_FOREIGNKEY
   const std::string& sql() const { return sql_; }
+  // The library's message alone, without the SQL: what a user may be shown.
+  const std::string& reason() const { return reason_; }
+  // SQLITE_FULL: the disk, or the database's page limit (--max-db-bytes), has no room.
+  bool full() const;
+  // The file cannot be written at all (I/O error, read-only, corrupt, gone), as opposed to a
+  // statement that failed on its data (a constraint): the server is degraded.
+  bool storage_fault() const;
 
  private:
   int code_;
   std::string sql_;
+  std::string reason_;
 };
 
 struct DbOptions {

@@ -105,6 +105,11 @@ double Widened(double bound, double direction) {
 RunNotFound::RunNotFound(std::int64_t run_id)
     : std::invalid_argument("there is no run " + std::to_string(run_id)), run_id_(run_id) {}
 
+EventLimitReached::EventLimitReached(std::int64_t run_id, std::int64_t limit)
+    : std::length_error("run " + std::to_string(run_id) + " has its " + std::to_string(limit) +
+                        " events already"),
+      run_id_(run_id) {}
+
 std::string_view RunStatusName(RunStatus status) {
   return kStatusNames[static_cast<std::size_t>(status)];
 }
@@ -156,27 +161,34 @@ struct Store::Statements {
                    "INSERT INTO runs (scenario_id, sweep_id, name, mode, status, scenario, "
                    "engine_version, created_at, robots) "
                    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"),
-        get_run(db, SelectRuns("scenario", "WHERE id = ?1")),
-        list_runs(db, SelectRuns("scenario", "ORDER BY id DESC LIMIT ?1 OFFSET ?2")),
-        list_runs_light(db, SelectRuns("''", "ORDER BY id DESC LIMIT ?1 OFFSET ?2")),
-        count_runs(db, "SELECT COUNT(*) FROM runs"),
+        get_run(db, SelectRuns("scenario", "WHERE id = ?1 AND deleted = 0")),
+        list_runs(db,
+                  SelectRuns("scenario", "WHERE deleted = 0 ORDER BY id DESC LIMIT ?1 OFFSET ?2")),
+        list_runs_light(db,
+                        SelectRuns("''", "WHERE deleted = 0 ORDER BY id DESC LIMIT ?1 OFFSET ?2")),
+        count_runs(db, "SELECT COUNT(*) FROM runs WHERE deleted = 0"),
         update_status(db,
                       "UPDATE runs SET status = ?2, "
                       "started_at = CASE WHEN ?2 = 'running' THEN COALESCE(started_at, ?3) "
                       "ELSE started_at END, "
                       "finished_at = CASE WHEN ?4 THEN COALESCE(finished_at, ?3) "
                       "ELSE finished_at END "
-                      "WHERE id = ?1"),
+                      "WHERE id = ?1 AND deleted = 0"),
         finish_run(db,
                    "UPDATE runs SET status = ?2, summary = ?3, error = ?4, finished_at = ?5 "
-                   "WHERE id = ?1"),
-        delete_run(db, "DELETE FROM runs WHERE id = ?1"),
+                   "WHERE id = ?1 AND deleted = 0"),
+        mark_deleted(db, "UPDATE runs SET deleted = 1 WHERE id = ?1 AND deleted = 0"),
+        delete_samples_piece(db,
+                             "DELETE FROM samples WHERE run_id = ?1 AND frame < "
+                             "(SELECT MIN(frame) FROM samples WHERE run_id = ?1) + ?2"),
+        purge_run(db, "DELETE FROM runs WHERE id = ?1 AND deleted = 1"),
+        deleted_runs(db, "SELECT id, robots FROM runs WHERE deleted = 1 ORDER BY id"),
         mark_interrupted(db,
                          "UPDATE runs SET status = 'interrupted', "
                          "finished_at = COALESCE(finished_at, ?1), "
                          "error = COALESCE(error, 'the server stopped before the run finished') "
-                         "WHERE status IN ('queued', 'running', 'paused')"),
-        run_robots(db, "SELECT robots FROM runs WHERE id = ?1"),
+                         "WHERE status IN ('queued', 'running', 'paused') AND deleted = 0"),
+        run_robots(db, "SELECT robots FROM runs WHERE id = ?1 AND deleted = 0"),
         insert_sample(db,
                       "INSERT INTO samples (run_id, frame, t, region_active, data) "
                       "VALUES (?1, ?2, ?3, ?4, ?5)"),
@@ -187,17 +199,27 @@ struct Store::Statements {
                     "WHERE run_id = ?1 AND t >= ?2 AND t <= ?3 AND (frame - "
                     "(SELECT MIN(frame) FROM samples WHERE run_id = ?1 AND t >= ?2 AND t <= ?3)"
                     ") % ?4 = 0 ORDER BY t, frame"),
+        frame_span(db,
+                   "SELECT MIN(frame), MAX(frame) FROM samples "
+                   "WHERE run_id = ?1 AND t >= ?2 AND t <= ?3"),
+        // The time index decides on (t, frame) alone; only returned rows fetch their blob.
+        frame_piece(db,
+                    "SELECT frame, t, region_active, data FROM samples "
+                    "WHERE run_id = ?1 AND t >= ?2 AND t <= ?3 AND frame >= ?4 AND frame <= ?5 "
+                    "AND (frame - ?6) % ?7 = 0 ORDER BY t, frame LIMIT ?8"),
         insert_event(db,
                      "INSERT INTO events (run_id, t, cmd, params, created_at) "
                      "VALUES (?1, ?2, ?3, ?4, ?5)"),
         list_events(db,
                     "SELECT id, run_id, t, cmd, params, created_at FROM events "
-                    "WHERE run_id = ?1 ORDER BY t, id"),
+                    "WHERE run_id = ?1 ORDER BY t, id LIMIT ?2 OFFSET ?3"),
+        count_events(db, "SELECT COUNT(*) FROM events WHERE run_id = ?1"),
         insert_sweep(db,
                      "INSERT INTO sweeps (name, scenario, points, created_at) "
                      "VALUES (?1, ?2, ?3, ?4)"),
         get_sweep(db, "SELECT id, name, scenario, points, created_at FROM sweeps WHERE id = ?1"),
-        list_sweep_runs(db, SelectRuns("scenario", "WHERE sweep_id = ?1 ORDER BY id")),
+        list_sweep_runs(db,
+                        SelectRuns("scenario", "WHERE sweep_id = ?1 AND deleted = 0 ORDER BY id")),
         list_sweeps(db,
                     "SELECT id, name, '', points, created_at FROM sweeps "
                     "ORDER BY id DESC LIMIT ?1 OFFSET ?2"),
@@ -205,14 +227,16 @@ struct Store::Statements {
 
   Statement insert_scenario, get_scenario, list_scenarios, count_scenarios;
   Statement insert_run, get_run, list_runs, list_runs_light, count_runs;
-  Statement update_status, finish_run, delete_run, mark_interrupted;
-  Statement run_robots, insert_sample, add_frames, read_frames;
-  Statement insert_event, list_events;
+  Statement update_status, finish_run, mark_deleted, delete_samples_piece, purge_run, deleted_runs,
+      mark_interrupted;
+  Statement run_robots, insert_sample, add_frames, read_frames, frame_span, frame_piece;
+  Statement insert_event, list_events, count_events;
   Statement insert_sweep, get_sweep, list_sweep_runs, list_sweeps, count_sweeps;
   std::vector<std::byte> blob;  // reused packing buffer
 };
 
-Store::Store(const std::string& path, StoreOptions options) : db_(path, options.db) {
+Store::Store(const std::string& path, StoreOptions options)
+    : options_(options), db_(path, options.db) {
   Migrate(db_);
   if (options.read_only) db_.Exec("PRAGMA query_only=ON");
   st_ = std::make_unique<Statements>(db_);
@@ -323,10 +347,61 @@ bool Store::FinishRun(std::int64_t id, RunStatus status, const std::optional<std
 }
 
 bool Store::DeleteRun(std::int64_t id) {
-  Statement& s = st_->delete_run;
+  Transaction transaction(db_);
+  if (!MarkRunDeleted(id)) return false;
+  while (DeleteSamplesPiece(id, 4096) > 0) {
+  }
+  PurgeRun(id);
+  transaction.Commit();
+  return true;
+}
+
+bool Store::MarkRunDeleted(std::int64_t id) {
+  Statement& s = st_->mark_deleted;
   ResetOnExit reset(s);
   s.BindInt64(1, id).Run();
   return db_.Changes() > 0;
+}
+
+std::int64_t Store::DeleteSamplesPiece(std::int64_t id, std::int64_t max_frames) {
+  Statement& s = st_->delete_samples_piece;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id).BindInt64(2, max_frames).Run();
+  return db_.Changes();
+}
+
+bool Store::PurgeRun(std::int64_t id) {
+  Statement& s = st_->purge_run;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id).Run();
+  return db_.Changes() > 0;
+}
+
+std::vector<std::pair<std::int64_t, std::int64_t>> Store::DeletedRuns() {
+  Statement& s = st_->deleted_runs;
+  ResetOnExit reset(s);
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  while (s.Step()) out.emplace_back(s.ColumnInt64(0), s.ColumnInt64(1));
+  return out;
+}
+
+std::int64_t Store::UsedBytes() {
+  const auto pragma = [this](const char* sql) {
+    Statement s(db_, sql);
+    s.Step();
+    return s.ColumnInt64(0);
+  };
+  return pragma("PRAGMA page_size") *
+         (pragma("PRAGMA page_count") - pragma("PRAGMA freelist_count"));
+}
+
+void Store::LimitBytes(std::int64_t max_bytes) {
+  Statement size(db_, "PRAGMA page_size");
+  size.Step();
+  const std::int64_t page = size.ColumnInt64(0);
+  size.Reset();
+  // PRAGMA takes no parameters; the number is computed here, never user text.
+  db_.Exec("PRAGMA max_page_count=" + std::to_string(std::max<std::int64_t>(1, max_bytes / page)));
 }
 
 std::int64_t Store::MarkInterrupted(const std::string& at) {
@@ -344,6 +419,14 @@ bool Store::RunExists(std::int64_t id) {
   ResetOnExit reset(s);
   s.BindInt64(1, id);
   return s.Step();
+}
+
+std::optional<std::int64_t> Store::RunRobots(std::int64_t id) {
+  Statement& s = st_->run_robots;
+  ResetOnExit reset(s);
+  s.BindInt64(1, id);
+  if (!s.Step()) return std::nullopt;
+  return s.ColumnInt64(0);
 }
 
 void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) {
@@ -420,11 +503,67 @@ std::int64_t Store::ForEachFrame(std::int64_t run_id, double from_t, double to_t
   return visited;
 }
 
+FrameCursor Store::OpenFrames(std::int64_t run_id, double from_t, double to_t, long stride) {
+  if (std::isnan(from_t) || std::isnan(to_t)) {
+    throw std::invalid_argument("frame range bounds must be numbers, got NaN");
+  }
+  if (stride < 1) {
+    throw std::invalid_argument("stride must be >= 1, got " + std::to_string(stride));
+  }
+  FrameCursor cursor;
+  cursor.run_id = run_id;
+  cursor.from_t = Widened(from_t, -1);
+  cursor.to_t = Widened(to_t, +1);
+  cursor.stride = stride;
+  Statement& s = st_->frame_span;
+  ResetOnExit reset(s);
+  s.BindInt64(1, run_id).BindDouble(2, cursor.from_t).BindDouble(3, cursor.to_t);
+  if (s.Step() && !s.ColumnIsNull(0)) {
+    cursor.first = static_cast<long>(s.ColumnInt64(0));
+    cursor.last = static_cast<long>(s.ColumnInt64(1));
+  }
+  cursor.next = cursor.first;
+  cursor.next_t = cursor.from_t;
+  return cursor;
+}
+
+std::vector<FrameRow> Store::ReadPiece(FrameCursor& cursor, std::size_t max_frames) {
+  std::vector<FrameRow> frames;
+  if (cursor.done() || max_frames == 0) return frames;
+  Statement& s = st_->frame_piece;
+  ResetOnExit reset(s);  // the snapshot ends with this call
+  s.BindInt64(1, cursor.run_id)
+      .BindDouble(2, cursor.next_t)
+      .BindDouble(3, cursor.to_t)
+      .BindInt64(4, cursor.next)
+      .BindInt64(5, cursor.last)
+      .BindInt64(6, cursor.first)
+      .BindInt64(7, cursor.stride)
+      .BindInt64(8, static_cast<std::int64_t>(max_frames));
+  while (s.Step()) {
+    FrameRow& frame = frames.emplace_back();
+    frame.index = static_cast<long>(s.ColumnInt64(0));
+    frame.t = s.ColumnDouble(1);
+    frame.region_active = s.ColumnInt64(2) != 0;
+    frame.values = UnpackFrameValues(s.ColumnBlob(3), s.ColumnBytes(3));
+  }
+  if (frames.size() < max_frames) {
+    cursor.next = cursor.last + 1;  // the rest is gone (a deleted run) or was never there
+  } else {
+    cursor.next = frames.back().index + 1;
+    cursor.next_t = frames.back().t;
+  }
+  return frames;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Events
 
 std::int64_t Store::AddEvent(std::int64_t run_id, double t, std::string_view cmd,
                              std::string_view params, const std::string& at) {
+  if (options_.max_events_per_run > 0 && CountEvents(run_id) >= options_.max_events_per_run) {
+    throw EventLimitReached(run_id, options_.max_events_per_run);
+  }
   Statement& s = st_->insert_event;
   ResetOnExit reset(s);
   s.BindInt64(1, run_id).BindDouble(2, t).BindText(3, cmd).BindText(4, params).BindText(5, at);
@@ -438,10 +577,17 @@ std::int64_t Store::AddEvent(std::int64_t run_id, double t, std::string_view cmd
   return db_.LastInsertRowid();
 }
 
-std::vector<EventRow> Store::ListEvents(std::int64_t run_id) {
+std::int64_t Store::CountEvents(std::int64_t run_id) {
+  Statement& s = st_->count_events;
+  s.BindInt64(1, run_id);
+  return Count(s);
+}
+
+std::vector<EventRow> Store::ListEvents(std::int64_t run_id, std::int64_t limit,
+                                        std::int64_t offset) {
   Statement& s = st_->list_events;
   ResetOnExit reset(s);
-  s.BindInt64(1, run_id);
+  s.BindInt64(1, run_id).BindInt64(2, limit).BindInt64(3, offset);
   std::vector<EventRow> rows;
   while (s.Step()) {
     rows.push_back({s.ColumnInt64(0), s.ColumnInt64(1), s.ColumnDouble(2), s.ColumnText(3),

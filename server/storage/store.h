@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "server/storage/frame_blob.h"
@@ -45,6 +46,16 @@ std::optional<RunMode> ParseRunMode(std::string_view name);
 class RunNotFound : public std::invalid_argument {
  public:
   explicit RunNotFound(std::int64_t run_id);
+  std::int64_t run_id() const { return run_id_; }
+
+ private:
+  std::int64_t run_id_;
+};
+
+// An event past StoreOptions::max_events_per_run: not stored.
+class EventLimitReached : public std::length_error {
+ public:
+  EventLimitReached(std::int64_t run_id, std::int64_t limit);
   std::int64_t run_id() const { return run_id_; }
 
  private:
@@ -104,6 +115,20 @@ struct FrameRow {
   std::vector<double> values;
 };
 
+// Where a samples answer is: see Store::OpenFrames.
+struct FrameCursor {
+  std::int64_t run_id = 0;
+  double from_t = 0, to_t = 0;  // widened bounds
+  long stride = 1;
+  long first = 0;  // the first frame index in the range
+  long last = -1;  // the last one when the answer began
+  long next = 0;   // the next index to return
+  double next_t = 0;
+  // Frames the answer holds at most: every stride-th index from first to last.
+  std::int64_t frames() const { return last < first ? 0 : (last - first) / stride + 1; }
+  bool done() const { return next > last; }
+};
+
 struct EventRow {
   std::int64_t id = 0;
   std::int64_t run_id = 0;
@@ -121,10 +146,15 @@ struct SweepRow {
   std::string created_at;
 };
 
+inline constexpr std::int64_t kMaxEventsPerRun = 10000;
+
 struct StoreOptions {
   DbOptions db;
   // Refuse writes on this connection (PRAGMA query_only) after the schema is up to date.
   bool read_only = false;
+  // Events stored per run at most (issue 8 item 7: a command flood stored 162 600 in 10 s);
+  // AddEvent throws EventLimitReached beyond. 0: no limit.
+  std::int64_t max_events_per_run = kMaxEventsPerRun;
 };
 
 class Store {
@@ -146,6 +176,8 @@ class Store {
   std::optional<RunRow> GetRun(std::int64_t id);
   // Whether the run is there, without loading its scenario document.
   bool RunExists(std::int64_t id);
+  // Its robots (n + 1), nullopt without the run.
+  std::optional<std::int64_t> RunRobots(std::int64_t id);
   // limit < 0: all. The scenario documents are only loaded when asked for.
   RunPage ListRuns(std::int64_t limit, std::int64_t offset, bool with_scenario = false);
   std::int64_t CountRuns();
@@ -156,8 +188,17 @@ class Store {
   // (JSON text and a message, either may be absent) and finished_at = at.
   bool FinishRun(std::int64_t id, RunStatus status, const std::optional<std::string>& summary,
                  const std::optional<std::string>& error, const std::string& at = UtcTimestamp());
-  // Deletes the run with its samples and events. False when there is no such run.
+  // Deletes the run with its samples and events in one transaction. False when there is no
+  // such run. The server deletes in steps instead (StoreWriter::DeleteRun):
   bool DeleteRun(std::int64_t id);
+  // 1. hides the run from every read (it is `deleted`; false when there is no such run);
+  bool MarkRunDeleted(std::int64_t id);
+  // 2. deletes the first max_frames frames of a hidden run's samples; returns how many;
+  std::int64_t DeleteSamplesPiece(std::int64_t id, std::int64_t max_frames);
+  // 3. deletes the hidden run's row with its events (and any samples left).
+  bool PurgeRun(std::int64_t id);
+  // Runs hidden but not yet purged (a server stopped while deleting), with their robots.
+  std::vector<std::pair<std::int64_t, std::int64_t>> DeletedRuns();
   // For server start: runs left queued, running or paused become interrupted (with
   // finished_at and an error text unless they had one). Returns how many.
   std::int64_t MarkInterrupted(const std::string& at = UtcTimestamp());
@@ -179,10 +220,27 @@ class Store {
   std::int64_t ForEachFrame(std::int64_t run_id, double from_t, double to_t, long stride,
                             const std::function<bool(const FrameRow&)>& visit);
 
+  // A samples answer read in pieces (issue 8 items 3 and 7): the range is fixed when it opens
+  // (the first and last frame stored in [from_t, to_t], bounds as in ReadFrames), and each
+  // ReadPiece is one short statement of its own, so a slow reader between two pieces holds no
+  // read snapshot and the WAL can be checkpointed. Any Store on the same file may read a piece.
+  FrameCursor OpenFrames(std::int64_t run_id, double from_t, double to_t, long stride);
+  // Up to max_frames frames from where the cursor is, which then moves past them.
+  std::vector<FrameRow> ReadPiece(FrameCursor& cursor, std::size_t max_frames);
+
   // Events (ordered by t, then insertion). AddEvent throws RunNotFound without the run.
   std::int64_t AddEvent(std::int64_t run_id, double t, std::string_view cmd,
                         std::string_view params, const std::string& at = UtcTimestamp());
-  std::vector<EventRow> ListEvents(std::int64_t run_id);
+  // limit < 0: all.
+  std::vector<EventRow> ListEvents(std::int64_t run_id, std::int64_t limit = -1,
+                                   std::int64_t offset = 0);
+  std::int64_t CountEvents(std::int64_t run_id);
+
+  // The bytes the database's pages hold (free pages not counted).
+  std::int64_t UsedBytes();
+  // Writes that would grow the file past max_bytes fail with SQLITE_FULL (PRAGMA
+  // max_page_count), as a full disk would: the --max-db-bytes quota.
+  void LimitBytes(std::int64_t max_bytes);
 
   // Sweeps: the sweep row; its runs are runs with sweep_id set (in creation order).
   std::int64_t CreateSweep(std::string_view name, std::string_view scenario,
@@ -198,6 +256,7 @@ class Store {
 
  private:
   struct Statements;
+  StoreOptions options_;
   Db db_;
   std::unique_ptr<Statements> st_;  // declared after db_: finalized before it closes
 };

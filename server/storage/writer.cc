@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <iostream>
+#include <map>
+#include <set>
 #include <span>
 #include <stdexcept>
 #include <utility>
@@ -18,7 +20,28 @@ std::size_t EstimatedBytes(const std::vector<FrameRow>& frames) {
 
 constexpr std::size_t kCallBytes = 256;
 
+// What a user may read of a storage failure: the library's words, never the SQL.
+std::string StorageReason(const std::exception& e) {
+  if (const auto* db = dynamic_cast<const DbError*>(&e)) {
+    if (db->full()) return "the database is full (the disk, or its --max-db-bytes)";
+    return "the database failed: " + db->reason();
+  }
+  return e.what();
+}
+
+bool IsStorageFault(const std::exception& e) {
+  const auto* db = dynamic_cast<const DbError*>(&e);
+  return db != nullptr && db->storage_fault();
+}
+
 }  // namespace
+
+std::int64_t StoreWriter::FramesPerDeleteStep(std::int64_t robots) const {
+  const auto frame_bytes = static_cast<std::size_t>(std::max<std::int64_t>(robots, 1)) * 8 *
+                           static_cast<std::size_t>(kValuesPerRobot);
+  return static_cast<std::int64_t>(
+      std::clamp<std::size_t>(options_.delete_step_bytes / frame_bytes, 1, 65536));
+}
 
 StoreWriter::StoreWriter(const std::string& path, WriterOptions options)
     : options_(std::move(options)) {
@@ -32,6 +55,11 @@ StoreWriter::StoreWriter(const std::string& path, WriterOptions options)
   }
   options_.max_batch_frames = std::max<std::size_t>(options_.max_batch_frames, 1);
   options_.max_queued_jobs = std::max<std::size_t>(options_.max_queued_jobs, 1);
+  if (options_.max_db_bytes > 0) store_->LimitBytes(options_.max_db_bytes);
+  // Deletions a stopped server left half-done go on.
+  for (const auto& [run_id, robots] : store_->DeletedRuns()) {
+    QueueDeleteStep(run_id, FramesPerDeleteStep(robots));
+  }
   thread_ = std::thread([this] { Loop(); });
 }
 
@@ -78,8 +106,15 @@ void StoreWriter::FinishRun(std::int64_t run_id, RunStatus status,
                                 std::string(RunStatusName(status)) + "'");
   }
   Call call;
-  call.apply = [run_id, status, summary = std::move(summary), error = std::move(error),
+  call.apply = [this, run_id, status, summary = std::move(summary), error = std::move(error),
                 at = UtcTimestamp()](Store& store) {
+    // A run whose frames could not all be stored did not complete, whatever the engine says.
+    if (auto fault = RunFault(run_id)) {
+      if (!store.FinishRun(run_id, RunStatus::kFailed, std::nullopt, "storage: " + *fault, at)) {
+        throw RunNotFound(run_id);
+      }
+      return;
+    }
     if (!store.FinishRun(run_id, status, summary, error, at)) throw RunNotFound(run_id);
   };
   call.describe = [run_id] { return "the end of run " + std::to_string(run_id); };
@@ -94,20 +129,82 @@ void StoreWriter::AddEvent(std::int64_t run_id, double t, std::string cmd, std::
   EnqueueCall(std::move(call), /*urgent=*/false);
 }
 
-void StoreWriter::EnqueueCall(Call call, bool urgent) {
-  Enqueue(std::move(call), kCallBytes, urgent);
+std::future<bool> StoreWriter::DeleteRun(std::int64_t run_id) {
+  auto promise = std::make_shared<std::promise<bool>>();
+  auto found = std::make_shared<std::optional<std::int64_t>>();  // the run's robots
+  Call call;
+  call.describe = [run_id] { return "the deletion of run " + std::to_string(run_id); };
+  call.apply = [run_id, found](Store& store) {
+    found->reset();
+    if (auto robots = store.RunRobots(run_id); robots && store.MarkRunDeleted(run_id)) {
+      *found = robots;
+    }
+  };
+  call.done = [this, run_id, promise, found](std::exception_ptr error) {
+    if (error) return promise->set_exception(error);
+    // Committed: the run is hidden; its samples go step by step from here.
+    if (*found) QueueDeleteStep(run_id, FramesPerDeleteStep(**found));
+    promise->set_value(found->has_value());
+  };
+  auto future = promise->get_future();
+  EnqueueCall(std::move(call), /*urgent=*/true);
+  return future;
 }
 
-void StoreWriter::Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bool urgent) {
+void StoreWriter::QueueDeleteStep(std::int64_t run_id, std::int64_t frames_per_step) {
+  auto left = std::make_shared<std::int64_t>(0);
+  Call call;
+  call.describe = [run_id] { return "a step of deleting run " + std::to_string(run_id); };
+  call.apply = [run_id, frames_per_step, left](Store& store) {
+    *left = store.DeleteSamplesPiece(run_id, frames_per_step);
+    if (*left == 0) store.PurgeRun(run_id);
+  };
+  call.done = [this, run_id, frames_per_step, left](std::exception_ptr error) {
+    if (error) return;  // reported; the next start takes the deletion up again
+    if (*left > 0) return QueueDeleteStep(run_id, frames_per_step);
+    std::lock_guard lock(mutex_);
+    health_ = Health{};  // space was freed: the next write may well succeed
+  };
+  // Behind everything queued, so other writes go between the steps; never waits for room, as
+  // the writer thread queues it itself. A stopping writer leaves the rest to the next start.
+  EnqueueCall(std::move(call), /*urgent=*/true, /*wait=*/false);
+}
+
+std::optional<std::string> StoreWriter::RunFault(std::int64_t run_id) const {
+  std::lock_guard lock(mutex_);
+  const auto it = run_faults_.find(run_id);
+  if (it == run_faults_.end()) return std::nullopt;
+  return it->second;
+}
+
+StoreWriter::Health StoreWriter::health() const {
+  std::lock_guard lock(mutex_);
+  return health_;
+}
+
+void StoreWriter::Fault(std::int64_t run_id, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  run_faults_.emplace(run_id, reason);
+}
+
+void StoreWriter::EnqueueCall(Call call, bool urgent, bool wait) {
+  Enqueue(std::move(call), kCallBytes, urgent, wait);
+}
+
+void StoreWriter::Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bool urgent,
+                          bool wait) {
   const std::size_t frames =
       std::holds_alternative<Frames>(work) ? std::get<Frames>(work).frames.size() : 0;
   std::unique_lock lock(mutex_);
   // Back-pressure: wait for room, but never refuse a job an empty queue could take.
-  space_cv_.wait(lock, [&] {
-    return stop_ || queue_.empty() ||
-           (queued_bytes_ + bytes <= options_.max_queued_bytes &&
-            queue_.size() < options_.max_queued_jobs);
-  });
+  if (wait) {
+    space_cv_.wait(lock, [&] {
+      return stop_ || queue_.empty() ||
+             (queued_bytes_ + bytes <= options_.max_queued_bytes &&
+              queue_.size() < options_.max_queued_jobs);
+    });
+  }
+  if (stop_ && !wait) return;  // the writer's own follow-up while stopping: left for later
   if (stop_) throw std::logic_error("StoreWriter: a write was queued after shutdown began");
   const bool was_empty = queue_.empty();
   queue_.push_back(
@@ -194,6 +291,12 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
     Call* call = nullptr;
     std::vector<Part> parts;
   };
+  std::map<std::int64_t, std::string> faults;
+  {
+    std::lock_guard lock(mutex_);
+    faults = run_faults_;
+  }
+  std::uint64_t dropped = 0;
   std::vector<Group> groups;
   for (Job& job : batch) {
     if (auto* call = std::get_if<Call>(&job.work)) {
@@ -201,6 +304,11 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
       continue;
     }
     auto& frames = std::get<Frames>(job.work);
+    // After a failed write of its frames a run stores no more: what is stored stays a prefix.
+    if (faults.contains(frames.run_id)) {
+      dropped += frames.frames.size();
+      continue;
+    }
     if (groups.empty() || groups.back().call || groups.back().run_id != frames.run_id) {
       groups.push_back(Group{frames.run_id, {}, nullptr, {}});
     }
@@ -271,9 +379,21 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
   // Publish results only now, after the commit: a reader opened after a future resolves sees
   // its write.
   std::uint64_t frames_written = 0;
-  std::uint64_t dropped = 0;
+  bool fault = false;  // a write failed on the file itself
+  std::string fault_reason;
   for (Group& group : groups) {
     if (group.call && group.call->done) {
+      if (group.parts[0].error) {
+        try {
+          std::rethrow_exception(group.parts[0].error);
+        } catch (const std::exception& e) {
+          if (IsStorageFault(e)) {
+            fault = true;
+            fault_reason = StorageReason(e);
+          }
+        } catch (...) {
+        }
+      }
       group.call->done(group.parts[0].error);
       continue;
     }
@@ -286,12 +406,23 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
         std::rethrow_exception(part.error);
       } catch (const RunNotFound&) {
         ++dropped;  // the run was deleted while its writes were queued
+      } catch (const EventLimitReached&) {
+        ++dropped;  // a run past its events cap: the first refusal is logged below
+        if (event_capped_.insert(group.run_id).second) {
+          Report(group.call->describe() + " not stored: the run has " +
+                 std::to_string(kMaxEventsPerRun) + " events, the most a run keeps");
+        }
       } catch (const std::exception& e) {
         const std::string what =
             group.call ? group.call->describe()
                        : "frames " + std::to_string(group.frames[part.begin].index) + ".." +
                              std::to_string(group.frames[part.begin + part.count - 1].index) +
                              " of run " + std::to_string(group.run_id);
+        if (IsStorageFault(e)) {
+          fault = true;
+          fault_reason = "cannot write " + what + ": " + StorageReason(e);
+          if (!group.call) Fault(group.run_id, fault_reason);
+        }
         Report("cannot write " + what + ": " + e.what());
       } catch (...) {
         Report("cannot write: unknown error");
@@ -303,6 +434,11 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
   stats_.frames_written += frames_written;
   stats_.transactions += transactions;
   stats_.dropped += dropped;
+  if (fault) {
+    health_ = Health{true, fault_reason};
+  } else if (frames_written > 0) {
+    health_ = Health{};  // frames go in again
+  }
 }
 
 void StoreWriter::Report(const std::string& message) {

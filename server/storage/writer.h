@@ -13,9 +13,11 @@
 #include <exception>
 #include <functional>
 #include <future>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -34,6 +36,11 @@ struct WriterOptions {
   // jobs); a single larger job is still accepted into an empty queue.
   std::size_t max_queued_bytes = std::size_t{64} << 20;
   std::size_t max_queued_jobs = 4096;
+  // --max-db-bytes: the file may not grow past this (Store::LimitBytes); 0: no limit.
+  std::int64_t max_db_bytes = 0;
+  // A run's samples are deleted in steps of about this many bytes of frames, each a write job
+  // of its own, so that deleting a large run holds the writer for one step at a time.
+  std::size_t delete_step_bytes = std::size_t{8} << 20;
   // Called on the writer thread for a queued write that failed (not for Submit(), whose
   // future carries the error, nor for writes to a run deleted meanwhile, which are dropped).
   // Default: a line on stderr.
@@ -58,6 +65,24 @@ class StoreWriter {
   void FinishRun(std::int64_t run_id, RunStatus status, std::optional<std::string> summary,
                  std::optional<std::string> error);
   void AddEvent(std::int64_t run_id, double t, std::string cmd, std::string params);
+
+  // Hides the run from every read at once (the future: whether there was such a run), then
+  // deletes its samples in steps queued one after the other behind other writes, then its row.
+  // A server stopped half-way finishes the deletion when it starts again.
+  std::future<bool> DeleteRun(std::int64_t run_id);
+
+  // What went wrong with storing a run's frames (issue 8 item 5): once one write of a run's
+  // frames has failed, its later frames are not written (the stored ones stay a prefix of the
+  // run), its FinishRun is stored as `failed` with this reason, and the run should stop.
+  std::optional<std::string> RunFault(std::int64_t run_id) const;
+
+  // Whether the database takes writes. degraded after a write failed on the file itself (full,
+  // I/O error, read-only), until a later write succeeds again.
+  struct Health {
+    bool degraded = false;
+    std::string reason;  // what failed, for /api/health
+  };
+  Health health() const;
 
   // Runs fn(store) on the writer thread, in queue order, and makes its result (or exception)
   // available once its batch has committed: a reader that opens after get() sees the write.
@@ -97,8 +122,13 @@ class StoreWriter {
     std::variant<Frames, Call> work;
   };
 
-  void Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bool urgent);
-  void EnqueueCall(Call call, bool urgent);
+  // wait: block for room (producers); the writer thread itself queues its follow-ups without.
+  void Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bool urgent, bool wait = true);
+  void EnqueueCall(Call call, bool urgent, bool wait = true);
+  // The next step of deleting a hidden run, queued by the writer thread.
+  void QueueDeleteStep(std::int64_t run_id, std::int64_t frames_per_step);
+  void Fault(std::int64_t run_id, const std::string& reason);
+  std::int64_t FramesPerDeleteStep(std::int64_t robots) const;
   bool BatchReady() const;  // with mutex_ held
   void Loop();
   void WriteBatch(std::vector<Job>& batch);
@@ -120,6 +150,9 @@ class StoreWriter {
   std::uint64_t flush_seq_ = 0;    // a Flush() waits for this seq
   bool stop_ = false;
   Stats stats_;
+  std::map<std::int64_t, std::string> run_faults_;
+  Health health_;
+  std::set<std::int64_t> event_capped_;  // writer thread only
 
   std::thread thread_;  // last: starts after everything above exists
 };

@@ -22,14 +22,16 @@ std::set<std::string> Tables(Db& db) {
   return names;
 }
 
-TEST(Schema, MigrationOneCreatesEveryTableAndSetsUserVersion) {
+TEST(Schema, TheMigrationsCreateEveryTableAndSetUserVersion) {
   TempDb temp;
   Db db(temp.path());
   EXPECT_EQ(SchemaVersion(db), 0);
   Migrate(db);
-  EXPECT_EQ(LatestSchemaVersion(), 1);
-  EXPECT_EQ(SchemaVersion(db), 1);
-  const std::set<std::string> expected = {"scenarios", "sweeps", "runs", "samples", "events"};
+  EXPECT_EQ(LatestSchemaVersion(), 2);
+  EXPECT_EQ(SchemaVersion(db), 2);
+  // sqlite_sequence holds the AUTOINCREMENT counters of migration 2.
+  const std::set<std::string> expected = {"scenarios", "sweeps",          "runs",
+                                          "samples",   "sqlite_sequence", "events"};
   EXPECT_EQ(Tables(db), expected);
 }
 
@@ -77,7 +79,7 @@ TEST(Schema, NewerFileIsRefusedWithAClearMessage) {
     Store store(temp.path());
     FAIL() << "opened a file from the future";
   } catch (const DbError& e) {
-    EXPECT_NE(std::string(e.what()).find("has schema version 99, newer than this build's 1"),
+    EXPECT_NE(std::string(e.what()).find("has schema version 99, newer than this build's 2"),
               std::string::npos)
         << e.what();
   }
