@@ -1,0 +1,112 @@
+// Storage quotas and faults through the server (issue 8 items 5 and 7), and the HTTP edge cases
+// of item 9 that are not refusals: HEAD, keep-alive idling as --help says.
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "tests/api/api_fixture.h"
+
+namespace guk::apitest {
+namespace {
+
+using nlohmann::json;
+
+TEST_F(ApiTest, ARunLargerThanMaxRunBytesIs507BeforeItStarts) {
+  Start({"--max-run-bytes", "10000"});
+  const HttpResult r =
+      Post(port(), "/api/runs", json{{"scenario", json::parse(SmallScenario(100))}}.dump());
+  EXPECT_EQ(r.status, 507) << r.body;
+  EXPECT_EQ(r.json()["error"]["code"], "insufficient_storage");
+  EXPECT_EQ(r.json()["error"]["path"], "/scenario");
+  EXPECT_EQ(Get(port(), "/api/runs").json()["total"], 0) << "nothing was created";
+}
+
+TEST_F(ApiTest, AFullDatabaseFailsTheRunDegradesHealthAndDeleteFreesIt) {
+  // Each run's frames (~2.5 MB at most) fit the quota alone, both together do not: the two are
+  // admitted at once (one worker), and the second fills the database while it runs.
+  Start({"--max-db-bytes", "4000000", "--workers", "1"});
+  const std::string scenario = json{{"scenario", json::parse(ChainScenario(20, 60))}}.dump();
+  const HttpResult first = Post(port(), "/api/runs", scenario);
+  const HttpResult second = Post(port(), "/api/runs", scenario);
+  ASSERT_EQ(first.status, 201) << first.body;
+  if (second.status == 507) GTEST_SKIP() << "the first run was stored already: " << second.body;
+  ASSERT_EQ(second.status, 201) << second.body;
+  const json kept = WaitFinished(first.json()["id"]);
+  ASSERT_EQ(kept["status"], "completed");
+  const std::string kept_csv = Get(port(), "/api/runs/1/samples?format=csv").body;
+  const json run = WaitFinished(second.json()["id"]);
+  EXPECT_EQ(run["status"], "failed");
+  EXPECT_NE(run["error"].dump().find("storage"), std::string::npos) << run.dump();
+  EXPECT_EQ(Get(port(), "/api/health").json()["status"], "degraded");
+  // Reads go on, the stored run is as it was, and DELETE frees the space.
+  EXPECT_EQ(Get(port(), "/api/runs/1/samples?format=csv").body, kept_csv);
+  const HttpResult deleted = Http(port(), "DELETE", "/api/runs/" + run["id"].dump());
+  EXPECT_EQ(deleted.status, 200) << deleted.body;
+  EXPECT_EQ(deleted.body.find("sqlite"), std::string::npos);
+  std::string status;
+  for (int k = 0; k < 300 && status != "ok"; ++k) {
+    status = Get(port(), "/api/health").json()["status"];
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(status, "ok") << "health recovers once the deletion freed room";
+}
+
+TEST_F(ApiTest, HeadOfHealthIs200WithoutABody) {
+  Start();
+  const HttpResult r = Http(port(), "HEAD", "/api/health");
+  EXPECT_EQ(r.status, 200);
+  EXPECT_TRUE(r.body.empty());
+  ASSERT_TRUE(r.headers.contains("content-length"));
+  EXPECT_NE(r.headers.at("content-length"), "0");
+}
+
+TEST_F(ApiTest, EventsArePagedWithTheirTotal) {
+  Start();
+  const std::int64_t id =
+      CreateRun(json{{"scenario", json::parse(SmallScenario(1000))}, {"mode", "live"}}.dump());
+  for (int k = 0; k < 3; ++k) Post(port(), "/api/runs/1/control", R"({"cmd": "pause"})");
+  Post(port(), "/api/runs/1/control", R"({"cmd": "stop"})");
+  WaitFinished(id);
+  const HttpResult all = Get(port(), "/api/runs/1/events");
+  ASSERT_EQ(all.status, 200);
+  const auto total = std::stoll(all.headers.at("x-total-count"));
+  EXPECT_EQ(total, static_cast<long long>(all.json().size()));
+  const HttpResult page = Get(port(), "/api/runs/1/events?limit=1&offset=1");
+  EXPECT_EQ(page.json().size(), total > 1 ? 1u : 0u);
+  EXPECT_EQ(page.headers.at("x-total-count"), all.headers.at("x-total-count"));
+}
+
+// Sends a request on an open socket and reads until a whole small answer has come (or 3 s).
+std::string Exchange(int fd, const std::string& request) {
+  send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  std::string got;
+  char buffer[4096];
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  while (got.find("}") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    const ssize_t n = recv(fd, buffer, sizeof buffer, MSG_DONTWAIT);
+    if (n > 0) got.append(buffer, static_cast<std::size_t>(n));
+    if (n == 0) break;
+    std::this_thread::sleep_for(10ms);
+  }
+  return got;
+}
+
+TEST_F(ApiTest, AKeepAliveConnectionMayIdlePastTheRequestTimeout) {
+  Start({"--request-timeout", "1", "--idle-timeout", "4"});
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(port());
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  const std::string request = "GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n";
+  EXPECT_NE(Exchange(fd, request).find("200 OK"), std::string::npos);
+  // Idle for twice the request timeout, well within the idle timeout: still open.
+  std::this_thread::sleep_for(2s);
+  EXPECT_NE(Exchange(fd, request).find("200 OK"), std::string::npos) << "closed while idle";
+  close(fd);
+}
+
+}  // namespace
+}  // namespace guk::apitest
