@@ -111,6 +111,7 @@ int ServeCommand(const std::vector<std::string>& args) {
     writer_options.on_error = [](const std::string& message) {
       log::Message("storage: " + message);
     };
+    writer_options.max_db_bytes = options.max_db_bytes;
     writer = std::make_unique<storage::StoreWriter>(options.db, writer_options);
   } catch (const std::exception& e) {
     std::cerr << "error: cannot open the database " << options.db << ": " << e.what() << '\n';
@@ -143,7 +144,8 @@ int ServeCommand(const std::vector<std::string>& args) {
   run_options.run.live_idle_timeout = options.live_idle_timeout;
   runs::RunManager manager(run_options, *writer);
   const api::Api api({options.db, writer.get(), &manager, options.limits, options.max_json_depth,
-                      options.max_sample_rows, slurm.get()});
+                      options.max_sample_rows, slurm.get(), options.max_run_bytes,
+                      options.max_db_bytes});
   net::thread_pool pool(static_cast<std::size_t>(options.blocking_threads));
   {
     net::io_context ioc(options.io_threads);
@@ -190,6 +192,9 @@ int ServeCommand(const std::vector<std::string>& args) {
     // Runs still going end `interrupted`; the pool finishes what it has; then the sockets go.
     manager.Shutdown();
     pool.join();
+    // Writes whose completion a connection waits for end now, while the I/O context they
+    // post their answer to still exists.
+    writer->Flush();
   }
   slurm.reset();   // its watcher writes through the writer: stop it first
   writer.reset();  // flushes every queued write

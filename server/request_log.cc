@@ -102,24 +102,26 @@ api::ApiResponse ObserveRequest(std::string_view method, std::string_view target
       Pending{g_next_request++, std::string(method), std::string(target),
               api::RouteLabel(std::string(target)), answer.status, started});
   answer.headers.emplace_back("X-Request-Id", std::to_string(pending->id));
-  if (!answer.stream) {
+  if (!answer.pieces) {
     pending->bytes = answer.body.size();
     Finish(*pending);
     return answer;
   }
-  // A streamed body is logged when its producer returns, with what it handed on.
-  answer.stream = [pending, stream = std::move(answer.stream)](const api::BodyWriter& write) {
-    const api::BodyWriter counting = [&](std::string&& part) {
-      pending->bytes += part.size();
-      return write(std::move(part));
-    };
+  // A body sent in pieces is logged after its last piece, with what it handed on.
+  answer.pieces = [pending, pieces = std::move(answer.pieces)]() -> std::optional<std::string> {
+    std::optional<std::string> piece;
     try {
-      stream(counting);
+      piece = pieces();
     } catch (...) {
       Finish(*pending);
       throw;
     }
-    Finish(*pending);
+    if (piece) {
+      pending->bytes += piece->size();
+    } else {
+      Finish(*pending);
+    }
+    return piece;
   };
   return answer;
 }

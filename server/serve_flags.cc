@@ -160,6 +160,16 @@ const std::vector<ServeFlag>& ServeFlags() {
       Seconds(
           "idle-timeout", "keep-alive and WebSocket idle time",
           [](auto& o) -> auto& { return o.idle_timeout; }),
+      Integer<std::int64_t>(
+          "max-run-bytes", "BYTES",
+          "stored bytes one run may reach; 0: no limit (507 before it starts)",
+          [](auto& o) -> auto& { return o.max_run_bytes; }, 0, kMaxBytes,
+          "a number of bytes (0: no limit)"),
+      Integer<std::int64_t>(
+          "max-db-bytes", "BYTES",
+          "size the database may reach; 0: no limit (507 before a run starts)",
+          [](auto& o) -> auto& { return o.max_db_bytes; }, 0, kMaxBytes,
+          "a number of bytes (0: no limit)"),
       Integer<std::size_t>(
           "max-live-runs", "N", "live runs at once before 503 too_many_live_runs",
           [](auto& o) -> auto& { return o.max_live_runs; }, 1, kMaxCount, "a positive integer"),

@@ -29,6 +29,8 @@ struct ApiContext {
   int max_json_depth = 64;
   std::size_t max_sample_rows = 50'000'000;  // rows (frames × robots) in one samples answer
   sweeps::SlurmExecutor* slurm = nullptr;    // --slurm-spool: sweeps with "executor": "slurm"
+  std::int64_t max_run_bytes = 0;            // --max-run-bytes; 0: none
+  std::int64_t max_db_bytes = 0;             // --max-db-bytes; 0: none
 };
 
 // What a WebSocket viewer starts with: the run to follow, or a finished run's hello and end.

@@ -102,6 +102,10 @@ ApiResponse CreateRun(const Call& call) {
   }
   ParseResult parsed = ParseScenario(source.document, call.context.limits);
   if (!parsed.scenario) return InvalidScenario(parsed.errors, source.base);
+  if (auto full =
+          CheckStorageRoom(call.context, EstimatedRunBytes(*parsed.scenario), source.base)) {
+    return std::move(*full);
+  }
 
   runs::RunManager& manager = *call.context.manager;
   auto reserved = manager.ReserveFor(mode);
@@ -179,12 +183,18 @@ ApiResponse DeleteRun(const Call& call) {
     case runs::CancelOutcome::kNotActive:
       break;
   }
+  // The writer hides the run at once and frees its samples step by step behind other writes;
+  // the answer waits for the first step without holding a thread (issue 8 items 3 and 7).
   const std::int64_t run_id = *id;
-  const bool deleted =
-      call.context.writer->Submit([run_id](storage::Store& s) { return s.DeleteRun(run_id); })
-          .get();
-  if (!deleted) return NoRun(run_id);
-  return Json(200, {{"id", run_id}, {"deleted", true}});
+  ApiResponse answer;
+  answer.poll =
+      PollFuture(std::make_shared<std::future<bool>>(call.context.writer->DeleteRun(run_id)),
+                 [run_id](bool deleted) {
+                   if (!deleted) return NoRun(run_id);
+                   return Json(200, {{"id", run_id}, {"deleted", true}});
+                 });
+  answer.poll_deadline = std::chrono::seconds(30);
+  return answer;
 }
 
 // The same object as a WebSocket command. The answer comes when the run has taken it (no

@@ -105,6 +105,11 @@ void ActiveRun::Compute() {
           frame_compute_s_ = 0;
           if (steps_ > 0) --steps_;
           StoreFrame();
+          // The database refused an earlier batch of this run (a full disk): computing on is
+          // useless, and the frames stored stay a gap-free prefix (issue 8 item 5).
+          if (auto fault = writer_.RunFault(id_)) {
+            return Finish(RunStatus::kFailed, "storage: " + *fault);
+          }
           PublishFrame(simulation_->done());
           ApplySchedule();
           ApplyHeld();
@@ -374,6 +379,12 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
   }
   if (reason) summary["reason"] = *reason;
   if (!error && !simulation_->failure().empty()) error = simulation_->failure();
+  writer_.Flush();  // a fault of the last frames is known before the end is told
+  if (auto fault = writer_.RunFault(id_); fault && status != RunStatus::kFailed) {
+    status = RunStatus::kFailed;
+    summary["status"] = "failed";
+    error = "storage: " + *fault;
+  }
   writer_.FinishRun(id_, status, summary.dump(), error);
   writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
   // Forgotten before anyone hears of the end: a client told `end` may start the next run at
