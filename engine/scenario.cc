@@ -400,7 +400,10 @@ class Parser {
                                          " (dt_out/control_dt = " + FormatNumber(ratio) + ")"});
       }
     }
-    if (t_end && sim.t_end / sim.control_dt > limits_.max_control_instants) {
+    // Control instants exist only while a region is enforced (DESIGN §2 "Switching"); a run
+    // whose region a live `set` enforces later is still cut short by the stop flag.
+    const bool enforced = scenario_.region && scenario_.region->enforce;
+    if (t_end && enforced && sim.t_end / sim.control_dt > limits_.max_control_instants) {
       errors_.push_back({r.PathOf("control_dt"),
                          "t_end / control_dt = " + FormatNumber(sim.t_end / sim.control_dt) +
                              " control instants, the limit is " +
