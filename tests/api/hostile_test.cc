@@ -117,7 +117,7 @@ std::vector<HostileCase> HostileCases() {
       {"a string for a number", "POST", "/api/runs", Edited("/gains/beta", "0.5"), 400,
        "invalid_scenario", "number", "/scenario/gains/beta"},
       {"a string for the speed", "POST", "/api/runs", R"({"scenario": "paper-fig3", "speed": "2"})",
-       400, "invalid_request", "(0, 1000]", "/speed"},
+       400, "invalid_request", "[0.001, 1000]", "/speed"},
       {"a robot id out of range", "POST", "/api/runs",
        Edited("/topology/edges", json::array({{{"from", 99}, {"to", 1}, {"weight", 1}}})), 400,
        "invalid_scenario", "99", "/scenario/topology/edges/0/from"},
@@ -173,33 +173,40 @@ struct RawCase {
 
 std::vector<RawCase> RawCases() {
   std::string extensions =
-      "POST /api/scenarios/validate HTTP/1.1\r\nHost: x\r\n"
+      "POST /api/scenarios/validate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+      "application/json\r\n"
       "Transfer-Encoding: chunked\r\n\r\n";
   for (int k = 0; k < 200; ++k) extensions += "1;" + std::string(100, 'e') + "\r\n{\r\n";
   const std::string trailer =
-      "POST /api/scenarios/validate HTTP/1.1\r\nHost: x\r\n"
+      "POST /api/scenarios/validate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+      "application/json\r\n"
       "Transfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\nX-T: " +
       std::string(200000, 't') + "\r\n\r\n";
   return {
       // Finding 9: framing that could smuggle a second request.
       {"Transfer-Encoding: gzip",
-       "POST /api/runs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip\r\n"
-       "\r\nGET /api/runs HTTP/1.1\r\nHost: x\r\n\r\n",
+       "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+       "application/json\r\nTransfer-Encoding: gzip\r\n"
+       "\r\nGET /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n\r\n",
        "HTTP/1.1 501", "gzip"},
       {"chunked twice",
-       "POST /api/runs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked, chunked"
+       "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+       "application/json\r\nTransfer-Encoding: chunked, chunked"
        "\r\n\r\n0\r\n\r\n",
        "HTTP/1.1 400", "chunked 2 times"},
       {"chunked in two fields",
-       "POST /api/runs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked"
+       "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+       "application/json\r\nTransfer-Encoding: chunked"
        "\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n",
        "HTTP/1.1 400", "Transfer-Encoding"},
       {"Content-Length and chunked",
-       "POST /api/runs HTTP/1.1\r\nHost: x\r\nContent-Length: 5\r\n"
+       "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+       "application/json\r\nContent-Length: 5\r\n"
        "Transfer-Encoding: chunked\r\n\r\n0\r\n\r\n",
        "HTTP/1.1 400", "malformed HTTP request"},
       {"two Content-Lengths",
-       "POST /api/runs HTTP/1.1\r\nHost: x\r\nContent-Length: 2\r\n"
+       "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+       "application/json\r\nContent-Length: 2\r\n"
        "Content-Length: 3\r\n\r\n{}",
        "HTTP/1.1 400", "malformed HTTP request"},
       {"HTTP/1.1 without Host", "GET /api/health HTTP/1.1\r\n\r\n", "HTTP/1.1 400", "Host header"},
@@ -207,10 +214,12 @@ std::vector<RawCase> RawCases() {
       {"a flood of chunk extensions", extensions, "HTTP/1.1 400", "chunk extension"},
       {"a 200 KB trailer", trailer, "HTTP/1.1 400", "trailer"},
       {"a request line of garbage", "NONSENSE\r\n\r\n", "HTTP/1.1 400", "malformed"},
-      {"an unknown method", "BREW /api/health HTTP/1.1\r\nHost: x\r\n\r\n", "HTTP/1.1 405",
-       "allowed: GET"},
+      {"an unknown method",
+       "BREW /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n\r\n",
+       "HTTP/1.1 405", "allowed: GET"},
       {"a bad chunk size",
-       "POST /api/runs HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked"
+       "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+       "application/json\r\nTransfer-Encoding: chunked"
        "\r\n\r\nzz\r\n",
        "HTTP/1.1 400", "malformed"},
   };

@@ -123,7 +123,7 @@ TEST_F(ApiTest, ALongBatchRunBesideALiveRunLeavesItsFramesOnTime) {
   const std::int64_t id = CreateRun(
       json{{"scenario", json::parse(SmallScenario(1000))}, {"mode", "live"}, {"speed", 1}}.dump());
   const std::int64_t batch =
-      CreateRun(json{{"scenario", json::parse(ChainScenario(200, 2000))}}.dump());
+      CreateRun(json{{"scenario", json::parse(ChainScenario(200, 24000))}}.dump());
   WsClient ws(port(), "/api/runs/" + std::to_string(id) + "/stream?fps=60");
   ASSERT_TRUE(ws.Read(10s));  // hello
   // dt_out 0.1 at speed 1: ten frames a second, while the batch run computes beside it.
@@ -210,7 +210,7 @@ TEST_F(ApiTest, ASpeedOutsideItsRangeIsRefusedAtValue) {
 TEST_F(ApiTest, CommandsToAQueuedRunAreBounded) {
   Start({"--workers", "1"});
   const std::int64_t running =
-      CreateRun(json{{"scenario", json::parse(ChainScenario(200, 2000))}}.dump());
+      CreateRun(json{{"scenario", json::parse(ChainScenario(200, 24000))}}.dump());
   const std::int64_t queued = CreateRun(json{{"scenario", json::parse(SmallScenario(1))}}.dump());
   int accepted = 0;
   int refused = 0;

@@ -100,7 +100,7 @@ TEST_F(ApiTest, AKeepAliveConnectionMayIdlePastTheRequestTimeout) {
   address.sin_port = htons(port());
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
-  const std::string request = "GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::string request = "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   EXPECT_NE(Exchange(fd, request).find("200 OK"), std::string::npos);
   // Idle for twice the request timeout, well within the idle timeout: still open.
   std::this_thread::sleep_for(2s);
