@@ -78,7 +78,12 @@ test('editor: CodeMirror with JSON mode, line wrap, errors underlined, completio
   });
   await page.mouse.move(beta.x, beta.y);
   await page.waitForSelector('.schema-hover', { timeout: 10_000 });
-  assert.match(await page.textContent('.schema-hover'), /stiffness|β/i);
+  // The real schema explains β by its object (gains: "α, β of the Baumgarte vector ζ …"), the
+  // stand-in on its own; both name β, and the real one says it must be > 0.
+  const hover = await page.textContent('.schema-hover');
+  assert.match(hover, /^gains\/beta/);
+  assert.match(hover, /β/);
+  if (source === 'server') assert.match(hover, /Must be > 0/);
   await screenshot(page, 'editor-hover');
 
   // An error from /api/scenarios/validate is underlined at its pointer.
@@ -153,6 +158,11 @@ test('quick edit writes gains, t_end, the region and a follower generator into t
   assert.deepEqual(now.formation.h, { generator: { kind: 'circle', radius: 3, angular_velocity: 0 } });
   assert.equal(now.topology.generator.kind, 'ring');
   await until(async () => /✓ scenario is valid/.test(await page.textContent('#validation')), 'a valid 12-follower scenario');
+  // The generated ring has no edge list in the text: the arrows come from the engine's expansion.
+  await page.check('#show-graph');
+  const edges = await until(() => page.evaluate(() => (window.guk.scene.edges.length === 13 ? window.guk.scene.edges : null)), 'the ring\'s 12 edges and the leader link');
+  const has = (e) => edges.some(([a, b]) => a === e[0] && b === e[1]);
+  assert.ok(has([0, 1]) && has([1, 2]) && has([12, 1]), `the leader link, 2 hears 1, 1 hears 12: ${JSON.stringify(edges)}`);
   await screenshot(page, 'quick-form');
   assert.deepEqual(consoleErrors, []);
   await context.close();
@@ -330,6 +340,31 @@ test('record: the scene\'s animation downloads as a WebM clip', async () => {
   assert.equal(clip.bytes.subarray(0, 4).toString('hex'), '1a45dfa3', 'an EBML (WebM) file');
   assert.ok(clip.bytes.length > 2000, `${clip.bytes.length} bytes`);
   await screenshot(page, 'record-webm');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
+
+test('a replay at 1280×720: scene, four plots and the controls fit without page scroll', async () => {
+  const id = await storedRun(loadPreset('paper-fig6'));
+  const { page, context, consoleErrors } = await replayOf(id, { width: 1280, height: 720 });
+  await page.$eval('#scrubber', (s) => { s.value = '600'; s.dispatchEvent(new Event('input')); });
+  const box = await page.evaluate(() => {
+    const r = (el) => el.getBoundingClientRect();
+    return {
+      scroll: [document.documentElement.scrollWidth, document.documentElement.scrollHeight],
+      scene: r(document.getElementById('scene')),
+      plots: [...document.querySelectorAll('.plot')].map((p) => r(p)),
+      tools: r(document.querySelector('.scene-tools')),
+      hud: r(document.getElementById('hud-time')),
+      controls: r(document.getElementById('controls')),
+    };
+  });
+  assert.ok(box.scroll[0] <= 1280 && box.scroll[1] <= 720, `page scrolls: ${box.scroll}`);
+  assert.ok(box.scene.height > 200 && box.scene.width > 600, `scene ${box.scene.width}×${box.scene.height}`);
+  for (const p of box.plots) assert.ok(p.height > 90 && p.bottom <= 720 && p.right <= 1280, `plot ${p.width}×${p.height} at ${p.bottom}`);
+  assert.ok(box.tools.left >= box.hud.right || box.tools.top >= box.hud.bottom, 'the scene tools leave the HUD readable');
+  assert.ok(box.controls.height < 80, `controls in two rows: ${box.controls.height}`);
+  await screenshot(page, 'replay-1280x720');
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
