@@ -140,6 +140,8 @@ def main():
                 ("get", "/api/runs", "/api/runs?limit=2&offset=0", None),
                 ("get", "/api/runs/{id}", f"/api/runs/{batch}", None),
                 ("get", "/api/runs/{id}", f"/api/runs/{live}", None),
+                ("get", "/api/runs/{id}", f"/api/runs/{batch}?expanded=true", None),
+                ("get", "/api/runs/{id}", f"/api/runs/{batch}?expanded=maybe", None),
                 ("get", "/api/runs/{id}", "/api/runs/999999", None),
                 ("get", "/api/runs/{id}/samples", f"/api/runs/{batch}/samples?format=json&stride=5", None),
                 ("get", "/api/runs/{id}/samples", f"/api/runs/{batch}/samples?format=csv", None),
