@@ -14,9 +14,7 @@ usage: openapi_check.py GUK_BINARY
 import base64
 import json
 import os
-import re
 import socket
-import subprocess
 import sys
 import tempfile
 import time
@@ -25,26 +23,10 @@ import urllib.request
 
 import jsonschema
 
-SMALL = {
-    "version": 1, "name": "small",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 2, "dt_out": 0.1},
-}
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from guk_testing import SMALL, start_server  # noqa: E402
 
 
-def start(guk, folder):
-    proc = subprocess.Popen([guk, "serve", "--port", "0", "--db", os.path.join(folder, "guk.db"),
-                             "--web", os.path.join(folder, "web")],
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-    for line in proc.stdout:
-        match = re.search(r"listening on (http://[^/]+)/", line)
-        if match:
-            return proc, match.group(1)
-    raise SystemExit("guk serve did not start")
 
 
 class Client:
@@ -86,7 +68,7 @@ def main():
     failures = []
     with tempfile.TemporaryDirectory() as folder:
         os.makedirs(os.path.join(folder, "web"))
-        proc, base = start(guk, folder)
+        proc, base = start_server(guk, folder, "--web", os.path.join(folder, "web"))
         try:
             client = Client(base)
             status, _, text = client.call("GET", "/api/openapi.json")

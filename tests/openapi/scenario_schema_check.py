@@ -24,6 +24,9 @@ import tempfile
 
 import jsonschema
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from guk_testing import SMALL  # noqa: E402
+
 root = sys.argv[1]
 folder = os.path.join(root, "server", "api", "openapi")
 scenario_schema = json.load(open(os.path.join(folder, "scenario.schema.json")))
@@ -49,15 +52,6 @@ for path in presets:
     if doc.get("name") == "paper-fig6":
         fig6 = doc
 
-SMALL = {
-    "version": 1, "name": "small",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 2, "dt_out": 0.1},
-}
 GENERATED = {
     "version": 1,
     "robots": {"initial": {"leader": {"x": 0}, "generator": {"kind": "circle", "followers": 8, "radius": 3}}},

@@ -4,39 +4,23 @@
 """
 
 import os
-import re
-import subprocess
 import sys
 import tempfile
 import unittest
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, here)
+sys.path.insert(0, os.path.join(here, "..", "..", "support"))
 from guk_client import GukClient, GukError, SAMPLE_DTYPE  # noqa: E402
-
-SMALL = {
-    "version": 1, "name": "small",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 2, "dt_out": 0.1},
-}
+from guk_testing import SMALL, start_server as start_guk  # noqa: E402
 
 
 def start_server(folder, *args):
-    binary = os.environ.get("GUK_BINARY", "build/server/guk")
-    env = {k: v for k, v in os.environ.items() if not k.startswith("GUK_")}
-    proc = subprocess.Popen([binary, "serve", "--port", "0", "--db", os.path.join(folder, "guk.db"),
-                             *args], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
-                            env=env)
-    for line in proc.stdout:
-        match = re.search(r"listening on (http://[^/]+)/", line)
-        if match:
-            return proc, match.group(1)
-    raise RuntimeError("guk serve did not start")
+    return start_guk(os.environ.get("GUK_BINARY", "build/server/guk"), folder, *args)
+
+
 
 
 class ClientTest(unittest.TestCase):
