@@ -1,27 +1,27 @@
 // The sidebar's width and the plots' height are the user's: drag the handle between (or use the
 // arrow keys on it), kept in localStorage. The scene and plots refit through their ResizeObservers.
 
-const KEY = 'guk.sidebar-width';
-const MIN = 280;
+const STEP = 20;
 
-export function initSidebarResize() {
-  const handle = document.getElementById('sidebar-handle');
+// One handle that sets one length (a CSS variable): dragged with the pointer or moved by arrow
+// keys, clamped by `clamp`, and remembered under `key`. `along` reads the pointer's coordinate on
+// the axis that makes the length grow; `measure` reads the length as laid out now.
+function initHandle({ handle, key, property, clamp, measure, along, growKey, shrinkKey }) {
   const root = document.documentElement;
-  const max = () => Math.max(MIN, Math.floor(window.innerWidth * 0.6));
   const set = (px) => {
-    const w = Math.round(Math.min(Math.max(px, MIN), max()));
-    root.style.setProperty('--sidebar', `${w}px`);
-    return w;
+    const length = Math.round(clamp(px));
+    root.style.setProperty(property, `${length}px`);
+    localStorage.setItem(key, String(length));
   };
-  const saved = Number(localStorage.getItem(KEY));
+  const saved = Number(localStorage.getItem(key));
   if (saved) set(saved);
   handle.addEventListener('pointerdown', (e) => {
     e.preventDefault();
     handle.setPointerCapture(e.pointerId);
     handle.classList.add('dragging');
     // Where on the handle it was grabbed: the edge follows the pointer without a jump.
-    const offset = e.clientX - document.querySelector('.sidebar').getBoundingClientRect().width;
-    const move = (ev) => localStorage.setItem(KEY, String(set(ev.clientX - offset)));
+    const offset = along(e) - measure();
+    const move = (ev) => set(along(ev) - offset);
     const up = () => {
       handle.classList.remove('dragging');
       handle.removeEventListener('pointermove', move);
@@ -31,44 +31,36 @@ export function initSidebarResize() {
     handle.addEventListener('pointerup', up);
   });
   handle.addEventListener('keydown', (e) => {
-    if (e.key !== 'ArrowLeft' && e.key !== 'ArrowRight') return;
-    const now = document.querySelector('.sidebar').getBoundingClientRect().width;
-    localStorage.setItem(KEY, String(set(now + (e.key === 'ArrowRight' ? 20 : -20))));
+    if (e.key === growKey) set(measure() + STEP);
+    else if (e.key === shrinkKey) set(measure() - STEP);
   });
 }
 
-const PLOTS_KEY = 'guk.plots-height';
+export function initSidebarResize() {
+  const MIN = 280;
+  initHandle({
+    handle: document.getElementById('sidebar-handle'),
+    key: 'guk.sidebar-width',
+    property: '--sidebar',
+    clamp: (px) => Math.min(Math.max(px, MIN), Math.max(MIN, Math.floor(window.innerWidth * 0.6))),
+    measure: () => document.querySelector('.sidebar').getBoundingClientRect().width,
+    along: (e) => e.clientX,
+    growKey: 'ArrowRight',
+    shrinkKey: 'ArrowLeft',
+  });
+}
 
 export function initPlotsResize() {
-  const handle = document.getElementById('plots-handle');
-  const root = document.documentElement;
   const workspace = document.querySelector('.workspace');
-  const set = (px) => {
-    const total = workspace.getBoundingClientRect().height;
-    const h = Math.round(Math.min(Math.max(px, 140), total - 200));
-    root.style.setProperty('--plots-h', `${h}px`);
-    return h;
-  };
-  const saved = Number(localStorage.getItem(PLOTS_KEY));
-  if (saved) set(saved);
-  handle.addEventListener('pointerdown', (e) => {
-    e.preventDefault();
-    handle.setPointerCapture(e.pointerId);
-    handle.classList.add('dragging');
-    const start = document.querySelector('.plots').getBoundingClientRect().height;
-    const y0 = e.clientY;
-    const move = (ev) => localStorage.setItem(PLOTS_KEY, String(set(start + y0 - ev.clientY)));
-    const up = () => {
-      handle.classList.remove('dragging');
-      handle.removeEventListener('pointermove', move);
-      handle.removeEventListener('pointerup', up);
-    };
-    handle.addEventListener('pointermove', move);
-    handle.addEventListener('pointerup', up);
-  });
-  handle.addEventListener('keydown', (e) => {
-    if (e.key !== 'ArrowUp' && e.key !== 'ArrowDown') return;
-    const now = document.querySelector('.plots').getBoundingClientRect().height;
-    localStorage.setItem(PLOTS_KEY, String(set(now + (e.key === 'ArrowUp' ? 20 : -20))));
+  initHandle({
+    handle: document.getElementById('plots-handle'),
+    key: 'guk.plots-height',
+    property: '--plots-h',
+    clamp: (px) => Math.min(Math.max(px, 140), workspace.getBoundingClientRect().height - 200),
+    measure: () => document.querySelector('.plots').getBoundingClientRect().height,
+    // The plots sit below their handle: dragging up makes them taller.
+    along: (e) => -e.clientY,
+    growKey: 'ArrowUp',
+    shrinkKey: 'ArrowDown',
   });
 }
