@@ -10,47 +10,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/cli/cli_fixture.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code;
-  std::string out;
-  std::string err;
-};
+using Result = guk::testing::CliResult;
+using guk::testing::ReadFile;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-class CliTest : public ::testing::Test {
+class CliTest : public guk::testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ =
-        fs::temp_directory_path() /
-        ("guk_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs `guk ARGS` in the test's folder.
-  Result Guk(const std::string& args) {
-    const std::string command =
-        "cd '" + dir_.string() + "' && '" GUK_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
-    const int status = std::system(command.c_str());
-    return {WEXITSTATUS(status), ReadFile(dir_ / "stdout.txt"), ReadFile(dir_ / "stderr.txt")};
-  }
-
-  void Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-  }
-
-  fs::path dir_;
+  CliTest() : CliFixture("guk_cli_") {}
 };
 
 // A two-robot scenario small enough to run in milliseconds; extra adds top-level keys.

@@ -14,23 +14,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/cli/cli_fixture.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int exit_code;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using Result = guk::testing::CliResult;
+using guk::testing::ReadFile;
 
 std::vector<json> JsonLines(const std::string& text) {
   std::vector<json> out;
@@ -39,14 +31,12 @@ std::vector<json> JsonLines(const std::string& text) {
   return out;
 }
 
-class SweepCliTest : public ::testing::Test {
+class SweepCliTest : public guk::testing::CliFixture {
  protected:
+  SweepCliTest() : CliFixture("guk_sweep_cli_") {}
+
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("guk_sweep_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    CliFixture::SetUp();
     std::ofstream(dir_ / "small.json") << R"json({
       "version": 1, "name": "small",
       "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5},
@@ -57,19 +47,6 @@ class SweepCliTest : public ::testing::Test {
       "gains": {"alpha": 2, "beta": 1},
       "sim": {"t_end": 0.5, "dt_out": 0.1}})json";
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Result Guk(const std::string& args) {
-    const std::string command =
-        "cd '" + dir_.string() + "' && '" GUK_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
-    const int status = std::system(command.c_str());
-    return {WEXITSTATUS(status), ReadFile(dir_ / "stdout.txt"), ReadFile(dir_ / "stderr.txt")};
-  }
-  void Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-  }
-
-  fs::path dir_;
 };
 
 TEST_F(SweepCliTest, AGridIsTheCartesianProductWithTheFirstParameterSlowest) {
