@@ -54,6 +54,8 @@ int ImportCommand(const std::vector<std::string>& args) {
     if (fs::path(db).has_parent_path()) fs::create_directories(fs::path(db).parent_path());
     storage::Store store(db);
     sweeps::EnsureSlurmTables(store.db());
+    // An earlier `guk import` stopped in the middle of a point: that point starts again.
+    sweeps::DropUnfinishedImports(store);
     std::int64_t sweep_id = 0;
     if (auto known = sweeps::FindSlurmSweepBySpool(store.db(), dir.string())) {
       sweep_id = known->sweep_id;

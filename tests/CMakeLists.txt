@@ -17,7 +17,8 @@ gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
 # Unit tests of the serve parts (tests/server/{api,http,runs} mirror server/{api,http,runs}).
 file(GLOB serve_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/api/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/server/http/*_test.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/server/runs/*_test.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/runs/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/sweeps/*_test.cc)
 add_executable(serve_tests ${serve_test_sources})
 target_link_libraries(serve_tests PRIVATE server GTest::gtest_main)
 gtest_discover_tests(serve_tests DISCOVERY_TIMEOUT 60)

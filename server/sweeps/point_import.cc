@@ -105,8 +105,8 @@ PointOutput LoadPointOutput(const fs::path& dir, int expected_robots) {
   return out;
 }
 
-std::int64_t StorePoint(storage::Store& store, std::int64_t sweep_id, const SweepPoint& point,
-                        const std::string& run_name, const PointOutput& output) {
+std::int64_t BeginPointImport(storage::Store& store, std::int64_t sweep_id, const SweepPoint& point,
+                              const std::string& run_name, const PointOutput& output) {
   storage::Transaction transaction(store.db());
   storage::NewRun row;
   row.sweep_id = sweep_id;
@@ -117,19 +117,107 @@ std::int64_t StorePoint(storage::Store& store, std::int64_t sweep_id, const Swee
   row.engine_version = output.summary.value("engine_version", std::string(GUK_VERSION));
   row.robots = output.robots;
   const std::int64_t run_id = store.CreateRun(row);
-  constexpr std::size_t kBatch = 512;
-  for (std::size_t k = 0; k < output.frames.size(); k += kBatch) {
-    const std::size_t n = std::min(kBatch, output.frames.size() - k);
-    store.AppendFrames(run_id, std::span(output.frames).subspan(k, n));
-  }
-  const auto error = output.summary.value("error", nlohmann::json(nullptr));
-  store.FinishRun(
-      run_id, output.status, output.summary.dump(),
-      error.is_string() ? std::optional<std::string>(error.get<std::string>()) : std::nullopt);
-  InsertSlurmPoint(store.db(),
-                   {sweep_id, static_cast<std::int64_t>(point.index), run_id, "done", ""});
+  InsertSlurmImport(store.db(), {sweep_id, static_cast<std::int64_t>(point.index), run_id});
   transaction.Commit();
   return run_id;
+}
+
+void FinishPointImport(storage::Store& store, std::int64_t sweep_id, const SweepPoint& point,
+                       std::int64_t run_id, const PointOutput& output,
+                       const std::optional<std::string>& fault) {
+  storage::Transaction transaction(store.db());
+  const auto index = static_cast<std::int64_t>(point.index);
+  if (fault) {
+    // As StoreWriter::FinishRun ends a local run whose frames could not all be stored.
+    store.FinishRun(run_id, storage::RunStatus::kFailed, std::nullopt, "storage: " + *fault);
+    InsertSlurmPoint(store.db(), {sweep_id, index, run_id, "failed", "storage: " + *fault});
+  } else {
+    const auto error = output.summary.value("error", nlohmann::json(nullptr));
+    // False when the run was deleted meanwhile: the point is done, its run simply gone.
+    store.FinishRun(
+        run_id, output.status, output.summary.dump(),
+        error.is_string() ? std::optional<std::string>(error.get<std::string>()) : std::nullopt);
+    InsertSlurmPoint(store.db(), {sweep_id, index, run_id, "done", ""});
+  }
+  DeleteSlurmImport(store.db(), sweep_id, index);
+  transaction.Commit();
+}
+
+std::int64_t StorePoint(storage::Store& store, std::int64_t sweep_id, const SweepPoint& point,
+                        const std::string& run_name, const PointOutput& output,
+                        const ImportProgress& progress) {
+  const std::int64_t run_id = BeginPointImport(store, sweep_id, point, run_name, output);
+  const std::span frames(output.frames);
+  for (std::size_t k = 0; k < frames.size(); k += kImportBatchFrames) {
+    const std::size_t n = std::min(kImportBatchFrames, frames.size() - k);
+    store.AppendFrames(run_id, frames.subspan(k, n));  // a transaction of its own
+    if (progress) progress(k + n);
+  }
+  FinishPointImport(store, sweep_id, point, run_id, output);
+  return run_id;
+}
+
+ImportedPoint ImportPoint(storage::StoreWriter& writer, std::int64_t sweep_id,
+                          const SweepPoint& point, const std::string& run_name,
+                          const PointOutput& output, const ImportProgress& progress) {
+  ImportedPoint out;
+  out.run_id = writer
+                   .Submit([&](storage::Store& s) {
+                     return BeginPointImport(s, sweep_id, point, run_name, output);
+                   })
+                   .get();
+  try {
+    for (std::size_t k = 0; k < output.frames.size(); k += kImportBatchFrames) {
+      const std::size_t n = std::min(kImportBatchFrames, output.frames.size() - k);
+      const auto first = output.frames.begin() + static_cast<std::ptrdiff_t>(k);
+      writer.AppendFrames(out.run_id, std::vector<storage::FrameRow>(
+                                          first, first + static_cast<std::ptrdiff_t>(n)));
+      // Wait for the batch to commit before queuing the next one: a write another producer
+      // queues meanwhile then goes before the rest of this point, not after all of it.
+      writer.Flush();
+      if (progress) progress(k + n);
+    }
+    out.fault = writer.RunFault(out.run_id);
+    writer
+        .Submit([&](storage::Store& s) {
+          FinishPointImport(s, sweep_id, point, out.run_id, output, out.fault);
+        })
+        .get();
+  } catch (...) {
+    // Leave no half-imported run behind; the point is imported again or reported failed.
+    try {
+      writer.DeleteRun(out.run_id).get();
+      writer
+          .Submit([&](storage::Store& s) {
+            DeleteSlurmImport(s.db(), sweep_id, static_cast<std::int64_t>(point.index));
+          })
+          .get();
+    } catch (...) {
+    }
+    throw;
+  }
+  return out;
+}
+
+std::size_t DropUnfinishedImports(storage::Store& store) {
+  const auto left = ListSlurmImports(store.db());
+  for (const SlurmImportRow& row : left) {
+    storage::Transaction transaction(store.db());
+    store.DeleteRun(row.run_id);  // false when it is gone already
+    DeleteSlurmImport(store.db(), row.sweep_id, row.point);
+    transaction.Commit();
+  }
+  return left.size();
+}
+
+std::size_t DropUnfinishedImports(storage::StoreWriter& writer) {
+  const auto left = writer.Submit([](storage::Store& s) { return ListSlurmImports(s.db()); }).get();
+  for (const SlurmImportRow& row : left) {
+    writer.DeleteRun(row.run_id).get();  // in steps, like any large deletion
+    writer.Submit([row](storage::Store& s) { DeleteSlurmImport(s.db(), row.sweep_id, row.point); })
+        .get();
+  }
+  return left.size();
 }
 
 }  // namespace guk::sweeps

@@ -34,10 +34,14 @@ SlurmExecutor::SlurmExecutor(SlurmSettings settings, storage::StoreWriter& write
                              std::chrono::milliseconds poll_interval)
     : settings_(std::move(settings)), writer_(writer), poll_interval_(poll_interval) {
   if (settings_.guk_binary.empty()) settings_.guk_binary = SelfExecutable();
+  writer_.Submit([](storage::Store& s) { EnsureSlurmTables(s.db()); }).get();
+  // Points whose import a stop cut short: their partial runs go, and they import again.
+  if (const std::size_t dropped = DropUnfinishedImports(writer_); dropped > 0) {
+    std::cerr << "guk serve: " << dropped << " Slurm point import(s) cut short; importing again\n";
+  }
   // Every Slurm sweep the database knows, with the ends of its points.
   auto known = writer_
                    .Submit([](storage::Store& s) {
-                     EnsureSlurmTables(s.db());
                      std::vector<std::pair<SlurmSweepRow, std::vector<SlurmPointRow>>> out;
                      for (const char* state : {"running", "finished", "cancelled"}) {
                        for (SlurmSweepRow& row : ListSlurmSweeps(s.db(), state)) {
@@ -176,11 +180,10 @@ void SlurmExecutor::PollSweep(std::int64_t sweep_id) {
         const PointOutput output = LoadPointOutput(dir, point.point->scenario.nodes());
         const std::string name = w->plan->name + " " + point.point->label;
         const SweepPoint& p = *point.point;
-        next.run_id =
-            writer_
-                .Submit([&](storage::Store& s) { return StorePoint(s, sweep_id, p, name, output); })
-                .get();
-        next.state = "done";
+        const ImportedPoint imported = ImportPoint(writer_, sweep_id, p, name, output);
+        next.run_id = imported.run_id;
+        next.state = imported.fault ? "failed" : "done";
+        if (imported.fault) next.error = "storage: " + *imported.fault;
       } catch (const std::exception& e) {
         next.state = "failed";
         next.error = std::string("the point's output could not be imported: ") + e.what();
@@ -221,7 +224,8 @@ void SlurmExecutor::PollSweep(std::int64_t sweep_id) {
 }
 
 void SlurmExecutor::Resolve(std::int64_t sweep_id, std::size_t point, PointState state) {
-  if (state.state != "done") {
+  // An imported point (done, or failed storing its frames) has its row from the import.
+  if (!state.run_id) {
     const SlurmPointRow row{sweep_id, static_cast<std::int64_t>(point), std::nullopt, state.state,
                             state.error};
     writer_.Submit([row](storage::Store& s) { InsertSlurmPoint(s.db(), row); }).get();

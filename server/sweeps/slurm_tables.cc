@@ -21,6 +21,12 @@ CREATE TABLE IF NOT EXISTS slurm_points (
   error    TEXT NOT NULL DEFAULT '',
   PRIMARY KEY (sweep_id, point)
 );
+CREATE TABLE IF NOT EXISTS slurm_imports (
+  sweep_id INTEGER NOT NULL,
+  point    INTEGER NOT NULL CHECK (point >= 0),
+  run_id   INTEGER NOT NULL,
+  PRIMARY KEY (sweep_id, point)
+);
 )sql");
 }
 
@@ -99,6 +105,24 @@ std::vector<SlurmPointRow> ListSlurmPoints(storage::Db& db, std::int64_t sweep_i
     if (!s.ColumnIsNull(2)) row.run_id = s.ColumnInt64(2);
     rows.push_back(std::move(row));
   }
+  return rows;
+}
+
+void InsertSlurmImport(storage::Db& db, const SlurmImportRow& row) {
+  Statement s(db,
+              "INSERT OR REPLACE INTO slurm_imports (sweep_id, point, run_id) VALUES (?1, ?2, ?3)");
+  s.BindInt64(1, row.sweep_id).BindInt64(2, row.point).BindInt64(3, row.run_id).Run();
+}
+
+void DeleteSlurmImport(storage::Db& db, std::int64_t sweep_id, std::int64_t point) {
+  Statement s(db, "DELETE FROM slurm_imports WHERE sweep_id = ?1 AND point = ?2");
+  s.BindInt64(1, sweep_id).BindInt64(2, point).Run();
+}
+
+std::vector<SlurmImportRow> ListSlurmImports(storage::Db& db) {
+  Statement s(db, "SELECT sweep_id, point, run_id FROM slurm_imports ORDER BY sweep_id, point");
+  std::vector<SlurmImportRow> rows;
+  while (s.Step()) rows.push_back({s.ColumnInt64(0), s.ColumnInt64(1), s.ColumnInt64(2)});
   return rows;
 }
 

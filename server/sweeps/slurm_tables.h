@@ -2,7 +2,7 @@
 
 // What the Slurm executor keeps in SQLite: the job of each Slurm sweep (its spool folder and
 // Slurm job id) and the end of each of its points (the imported run, or why there is none).
-// Its own two tables, created if missing (CREATE TABLE IF NOT EXISTS) beside the schema's
+// Its own tables, created if missing (CREATE TABLE IF NOT EXISTS) beside the schema's
 // migrations, so this module adds to the database without touching the storage schema; they
 // refer to sweeps and runs by id without foreign keys, and a run deleted later is simply gone
 // from a point.
@@ -42,5 +42,18 @@ std::vector<SlurmSweepRow> ListSlurmSweeps(storage::Db& db, const std::string& s
 
 void InsertSlurmPoint(storage::Db& db, const SlurmPointRow& row);  // replaces an earlier one
 std::vector<SlurmPointRow> ListSlurmPoints(storage::Db& db, std::int64_t sweep_id);
+
+// A point being imported: its run exists but holds only some of its frames (the import writes
+// them a batch per transaction). The row goes in the transaction that ends the import; one
+// left behind is an import cut short (a stopped server or `guk import`), whose run is deleted
+// before the point is imported again.
+struct SlurmImportRow {
+  std::int64_t sweep_id = 0;
+  std::int64_t point = 0;
+  std::int64_t run_id = 0;
+};
+void InsertSlurmImport(storage::Db& db, const SlurmImportRow& row);
+void DeleteSlurmImport(storage::Db& db, std::int64_t sweep_id, std::int64_t point);
+std::vector<SlurmImportRow> ListSlurmImports(storage::Db& db);
 
 }  // namespace guk::sweeps

@@ -73,9 +73,10 @@ std::vector<json> Comparable(const json& summary) {
 
 TEST_F(SlurmTest, ASlurmSweepEqualsTheLocalOnePointForPoint) {
   StartWithSlurm();
-  const HttpResult local = Post(port(), "/api/sweeps", Grid20(3).dump());
+  // 1201 frames a point: an import writes them in three batches (kImportBatchFrames = 512).
+  const HttpResult local = Post(port(), "/api/sweeps", Grid20(120).dump());
   ASSERT_EQ(local.status, 201) << local.body;
-  json slurm_body = Grid20(3);
+  json slurm_body = Grid20(120);
   slurm_body["executor"] = "slurm";
   const HttpResult slurm = Post(port(), "/api/sweeps", slurm_body.dump());
   ASSERT_EQ(slurm.status, 201) << slurm.body;
@@ -203,7 +204,8 @@ TEST_F(SlurmTest, ABreachingPointIsReportedAsBreached) {
 }
 
 TEST_F(SlurmTest, SweepSubmitThenImportWithoutAServer) {
-  std::ofstream(dir_ / "small.json") << SmallScenario(3);
+  // 601 frames a point: `guk import` stores them in two transactions.
+  std::ofstream(dir_ / "small.json") << SmallScenario(60);
   std::ofstream(dir_ / "sweep.json")
       << R"({"kind": "sweep", "scenario": "small.json", "grid": {"alpha": [1, 2], "beta": [1, 3]}})";
   const std::string submit = "cd '" + dir_.string() +
