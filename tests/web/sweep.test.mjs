@@ -1,7 +1,9 @@
 // The sweep view (web/js/sweep-view.js): a grid and a Monte Carlo study built from the editor's
 // scenario run to the end, the results table sorts, the 2-D grid's heat map has a legend and
 // opens a run on click, the fraction inside the region is shown, and ‖e‖(t) of ticked points
-// is compared at full size.
+// is compared at full size. The heat map starts on the settling time (a figure that varies over
+// gains), results built from an editor text that has changed since say so, and a refused study
+// says why where its status is.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -17,7 +19,9 @@ const SMALL = {
   formation: { h: [['2*cos(t)', '2*sin(t)', 't']] },
   gains: { alpha: 2, beta: 1 },
   region: { enforce: true, outer: { x: [-10, 10], y: [-10, 10] }, inner: { x: [-9, 9], y: [-9, 9] } },
-  sim: { t_end: 5, dt_out: 0.1 },
+  // Long enough for every point of the 3 × 3 gain grid to settle (the slowest, α = 4, β = 0.5, at
+  // about 55 s), so that the default figure has a value in every cell.
+  sim: { t_end: 80, dt_out: 0.1 },
 };
 
 test('a sweep study from the editor: progress, table, heat map, compare, open a run', async (t) => {
@@ -38,12 +42,28 @@ test('a sweep study from the editor: progress, table, heat map, compare, open a 
       return colours.size;
     });
     assert.ok(coloured >= 4, `the cells differ in colour (${coloured} colours)`);
+    assert.equal(await page.inputValue('#sv-figure'), 'settling_time');
     const legend = await page.textContent('#sv-legend');
-    assert.match(legend, /final_e_norm_total/);
+    assert.match(legend, /settling_time/);
+    // Every cell has a settling time, and they span more than a factor of 2 over the gains.
+    const settling = await page.evaluate(() => window.gukSweepView.summary.rows.map((r) => r.settling_time));
+    assert.ok(settling.every((v) => typeof v === 'number'), `settled everywhere: ${settling}`);
+    assert.ok(Math.max(...settling) > 2 * Math.min(...settling), `varies over the gains: ${settling}`);
+    await screenshot(page, 'sweep-grid-settling');
     await page.selectOption('#sv-figure', 'max_e_norm_total');
     assert.match(await page.textContent('#sv-legend'), /max_e_norm_total/);
     assert.match(await page.textContent('#sv-inside'), /100\.0 % \(9 of 9\)/);
     await screenshot(page, 'sweep-grid');
+  });
+
+  await t.test('results say so once the editor text has changed since they were built', async () => {
+    assert.equal(await page.isVisible('#sv-stale'), false);
+    const edited = { ...SMALL, gains: { alpha: 3, beta: 3 } };
+    await setEditorText(page, JSON.stringify(edited, null, 1));
+    await until(() => page.isVisible('#sv-stale'), 'the stale note');
+    assert.match(await page.textContent('#sv-stale'), /editor has changed/);
+    await setEditorText(page, JSON.stringify(SMALL, null, 1)); // the very text they were built from
+    await until(async () => !(await page.isVisible('#sv-stale')), 'the stale note to go');
   });
 
   await t.test('the table sorts by a column, both ways', async () => {
@@ -86,4 +106,18 @@ test('a sweep study from the editor: progress, table, heat map, compare, open a 
   });
 
   assert.deepEqual(consoleErrors, []);
+});
+
+test('a refused study says why in the view, with its path once', async () => {
+  const { page, consoleErrors } = await openPage(env.browser, env.server.url);
+  await setEditorText(page, JSON.stringify({ ...SMALL, sim: { t_end: -1 } }, null, 1));
+  await page.click('#sweep-open');
+  await page.click('#sv-run');
+  await until(async () => /not started/.test(await page.textContent('#sv-status')), 'the refusal');
+  const status = await page.textContent('#sv-status');
+  assert.match(status, /^not started: \/scenario\/sim\/t_end: /);
+  assert.equal(status.split('/scenario/sim/t_end').length, 2, `the path once: ${status}`);
+  assert.equal(await page.$eval('#sv-status', (e) => e.classList.contains('sv-error')), true);
+  // The only console error is the browser's note of the refused POST.
+  assert.deepEqual(consoleErrors.filter((e) => !/status of 400/.test(e)), []);
 });

@@ -12,7 +12,13 @@ import { showError } from './errors.js';
 const PARAMETERS = ['alpha', 'beta', 'gamma1', 'gamma2', 'initial.position', 'initial.theta', 'initial.speed'];
 const FIGURES = ['final_e_norm_total', 'max_e_norm_total', 'settling_time', 'min_boundary_distance',
   'breach_t', 'region_active_frames', 'max_abs_uce', 'max_abs_uci', 'steps', 'wall_s'];
+// The heat map's figure at first: the settling time varies over a gain grid the way Theorem 1's
+// slowest root does (an α × β grid of paper-fig6 spans 5 s to 55 s), whereas the peak ‖e‖ is the
+// initial error whatever the gains (≈ 20 in every cell) and the final ‖e‖ after a long run is at
+// the integrator's tolerance (1e-10 … 1e-8: noise on a linear colour scale).
+export const DEFAULT_FIGURE = 'settling_time';
 const POLL_MS = 500;
+const STALE_CHECK_MS = 700;
 
 const STYLE = `
 .workspace { position: relative; }
@@ -22,7 +28,7 @@ const STYLE = `
 .sweep-view .sv-row { display: flex; flex-wrap: wrap; gap: 8px; align-items: center; }
 .sweep-view input[type=text] { width: 11em; }
 .sweep-view input[type=number] { width: 6em; }
-.sweep-view .sv-results { display: grid; grid-template-columns: minmax(0, 3fr) minmax(320px, 2fr); gap: 12px; min-height: 0; }
+.sweep-view .sv-results { display: grid; grid-template-columns: minmax(0, 3fr) minmax(430px, 2fr); gap: 12px; min-height: 0; }
 .sweep-view .sv-table-wrap { overflow: auto; max-height: 46vh; border: 1px solid #ccc; }
 .sweep-view table { border-collapse: collapse; width: 100%; }
 .sweep-view th, .sweep-view td { padding: 2px 6px; border-bottom: 1px solid #eee; text-align: right; white-space: nowrap; }
@@ -32,7 +38,11 @@ const STYLE = `
 .sweep-view td.sv-breached { color: #b00020; }
 .sweep-view .sv-progress { flex: 1; min-width: 160px; height: 10px; }
 .sweep-view .sv-heat { display: flex; gap: 6px; align-items: flex-start; }
-.sweep-view .sv-legend { display: flex; flex-direction: column; align-items: center; font-size: 11px; }
+.sweep-view .sv-legend { display: flex; flex-direction: column; align-items: center; font-size: 11px;
+  max-width: 90px; overflow-wrap: anywhere; text-align: center; }
+.sweep-view .sv-error { color: #b00020; }
+.sweep-view .sv-stale { color: #8a5a00; background: #fff4d6; padding: 1px 6px; border-radius: 3px; }
+.sweep-view .sv-stale[hidden] { display: none; }
 .sweep-view .sv-compare { min-height: 320px; }
 .sweep-view .sv-inside { font-weight: bold; }
 `;
@@ -104,12 +114,15 @@ class SweepView {
     this.executor.id = 'sv-executor';
     this.kind.addEventListener('change', () => this.resetRows());
     more.addEventListener('click', () => this.addRow());
-    run.addEventListener('click', () => this.start().catch((e) => showError(e, 'Starting the sweep')));
+    run.addEventListener('click', () => this.start().catch((e) => this.refused(e)));
     close.addEventListener('click', () => this.close());
     this.progress = el('progress', { className: 'sv-progress', max: 1, value: 0 });
     this.status = el('span', { id: 'sv-status', textContent: 'Build a study from the scenario in the editor.' });
     this.inside = el('span', { className: 'sv-inside', id: 'sv-inside' });
-    this.figure = select(FIGURES, 'final_e_norm_total');
+    // The results shown were built from an editor text that has changed since (checked while open).
+    this.stale = el('span', { className: 'sv-stale', id: 'sv-stale', hidden: true,
+      textContent: 'the editor has changed since this study was built: these results are of the earlier scenario' });
+    this.figure = select(FIGURES, DEFAULT_FIGURE);
     this.figure.id = 'sv-figure';
     this.figure.addEventListener('change', () => this.renderHeat());
     this.table = el('table', { id: 'sv-table' });
@@ -126,6 +139,7 @@ class SweepView {
         this.randomBox, 'executor ', this.executor, 'name ', this.name, run, close),
       this.rows, el('div', { className: 'sv-row' }, more),
       el('div', { className: 'sv-row' }, this.progress, this.status, this.inside),
+      el('div', { className: 'sv-row' }, this.stale),
       el('div', { className: 'sv-results' },
         el('div', { className: 'sv-table-wrap' }, this.table),
         el('div', {}, this.heatBox)),
@@ -166,10 +180,13 @@ class SweepView {
     this.rows.append(row);
   }
 
+  // The editor's text as the page holds it now (CodeMirror keeps it off the DOM's value).
+  editorText() {
+    return window.guk?.panel?.editor?.text ?? '';
+  }
+
   // The editor's scenario (a sweep in the editor lends its base scenario).
-  async baseScenario() {
-    // The editor's text as the page holds it (CodeMirror keeps it off the DOM's value).
-    const text = window.guk?.panel?.editor?.text ?? '';
+  async baseScenario(text) {
     let doc;
     try {
       doc = JSON.parse(text);
@@ -182,7 +199,9 @@ class SweepView {
   }
 
   async start() {
-    const body = { scenario: await this.baseScenario(), executor: this.executor.value, name: this.name.value || 'study' };
+    // Read once: the study, and what staleness is judged against, are this text.
+    const text = this.editorText();
+    const body = { scenario: await this.baseScenario(text), executor: this.executor.value, name: this.name.value || 'study' };
     const params = Object.fromEntries([...this.rows.querySelectorAll('.sv-param')].map((r) => r.read()));
     if (this.kind.value === 'random') {
       body.random = { count: Number(this.count.value), seed: Number(this.seed.value), ...params };
@@ -194,22 +213,49 @@ class SweepView {
     }).then(async (r) => ({ ok: r.ok, data: await r.json() }));
     if (!created.ok) {
       const e = created.data.error || {};
-      throw new Error(`${e.path ? `${e.path}: ` : ''}${e.message || 'the sweep was refused'}`);
+      const message = e.message || 'the sweep was refused';
+      // The server's message may already start with the path it names.
+      throw new Error(e.path && !message.startsWith(e.path) ? `${e.path}: ${message}` : message);
     }
-    this.show(created.data.id);
+    this.show(created.data.id, text);
+  }
+
+  // A study the server refused: said where the study's status is, so the results of an earlier
+  // study below are not taken for this one's.
+  refused(error) {
+    this.status.textContent = `not started: ${error.message}`;
+    this.status.classList.add('sv-error');
+    this.inside.textContent = '';
+    this.checkStale();
+    showError(error, 'Starting the sweep');
   }
 
   open() {
     this.root.hidden = false;
+    clearInterval(this.staleTimer);
+    this.staleTimer = setInterval(() => this.checkStale(), STALE_CHECK_MS);
+    this.checkStale();
   }
 
   close() {
     this.root.hidden = true;
     clearTimeout(this.timer);
+    clearInterval(this.staleTimer);
   }
 
-  // Follows sweep ID until every point has finished.
-  show(id) {
+  // Results built from the editor say so once its text differs from what they were built from.
+  checkStale() {
+    this.stale.hidden = !this.summary || this.builtText === null || this.builtText === undefined ||
+      this.editorText() === this.builtText;
+  }
+
+  // Follows sweep ID until every point has finished; builtText: the editor text it was built
+  // from (none for a sweep opened otherwise).
+  show(id, builtText = null) {
+    this.builtText = builtText;
+    this.summary = null;
+    this.status.classList.remove('sv-error');
+    this.status.textContent = `sweep #${id}: starting…`;
     this.open();
     this.id = id;
     this.chosen.clear();
@@ -219,8 +265,10 @@ class SweepView {
       try {
         const summary = await fetch(`/api/sweeps/${id}/summary?format=json`).then((r) => r.json());
         if (summary.error) throw new Error(summary.error.message);
+        if (this.id !== id) return; // a newer study is shown
         this.summary = summary;
         this.render();
+        this.checkStale();
         const open = summary.rows.some((r) => ['queued', 'running', 'pending', 'paused'].includes(r.status));
         if (open && !this.root.hidden && this.id === id) this.timer = setTimeout(poll, POLL_MS);
       } catch (error) {
@@ -235,6 +283,7 @@ class SweepView {
     this.progress.max = s.points;
     this.progress.value = s.finished;
     const counts = Object.entries(s.counts).map(([k, v]) => `${v} ${k}`).join(', ');
+    this.status.classList.remove('sv-error');
     this.status.textContent = `sweep #${s.id} (${s.executor}): ${s.finished} of ${s.points} finished — ${counts}`;
     this.inside.textContent = s.finished
       ? `inside the region: ${(100 * s.inside_fraction).toFixed(1)} % (${s.inside} of ${s.finished})`
