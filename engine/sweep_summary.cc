@@ -47,6 +47,39 @@ bool Inside(const SweepSummaryRow& row) {
   return row.summary.is_object() && row.summary.value("breach", json(nullptr)).is_null();
 }
 
+// The table once: its columns (point, the parameters, run, status, the figures) and a row's
+// value in each. The CSV and the JSON are two ways of writing it, so they cannot disagree.
+class SummaryTable {
+ public:
+  explicit SummaryTable(const std::vector<SweepSummaryRow>& rows)
+      : parameters_(SweepParameterNames(rows)) {
+    columns_.emplace_back("point");
+    columns_.insert(columns_.end(), parameters_.begin(), parameters_.end());
+    columns_.emplace_back("run");
+    columns_.emplace_back("status");
+    for (const char* column : kSweepFigureColumns) columns_.emplace_back(column);
+  }
+
+  const std::vector<std::string>& parameters() const { return parameters_; }
+  const std::vector<std::string>& columns() const { return columns_; }
+  bool IsParameter(std::size_t column) const { return column >= 1 && column <= parameters_.size(); }
+
+  // Row's value in column k; null where it has none.
+  json Cell(const SweepSummaryRow& row, std::size_t k) const {
+    if (k == 0) return row.point;
+    if (IsParameter(k)) {
+      return row.params.is_object() ? row.params.value(columns_[k], json(nullptr)) : json();
+    }
+    if (k == parameters_.size() + 1) return row.run ? json(*row.run) : json(nullptr);
+    if (k == parameters_.size() + 2) return row.status;
+    return Figure(row.summary, columns_[k]);
+  }
+
+ private:
+  std::vector<std::string> parameters_;
+  std::vector<std::string> columns_;
+};
+
 }  // namespace
 
 std::vector<std::string> SweepParameterNames(const std::vector<SweepSummaryRow>& rows) {
@@ -63,24 +96,18 @@ std::vector<std::string> SweepParameterNames(const std::vector<SweepSummaryRow>&
 }
 
 std::string SweepSummaryCsv(const std::vector<SweepSummaryRow>& rows) {
-  const std::vector<std::string> names = SweepParameterNames(rows);
-  std::string out = "point";
-  for (const std::string& name : names) out += "," + name;
-  out += ",run,status";
-  for (const char* column : kSweepFigureColumns) out += std::string(",") + column;
+  const SummaryTable table(rows);
+  const std::vector<std::string>& columns = table.columns();
+  std::string out;
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    if (k > 0) out += ',';
+    out += columns[k];
+  }
   out += '\n';
   for (const SweepSummaryRow& row : rows) {
-    out += std::to_string(row.point);
-    for (const std::string& name : names) {
-      out += ',';
-      AppendCell(out, row.params.is_object() ? row.params.value(name, json(nullptr)) : json());
-    }
-    out += ',';
-    if (row.run) out += std::to_string(*row.run);
-    out += ',' + row.status;
-    for (const char* column : kSweepFigureColumns) {
-      out += ',';
-      AppendCell(out, Figure(row.summary, column));
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (k > 0) out += ',';
+      AppendCell(out, table.Cell(row, k));
     }
     out += '\n';
   }
@@ -88,21 +115,17 @@ std::string SweepSummaryCsv(const std::vector<SweepSummaryRow>& rows) {
 }
 
 json SweepSummaryJson(const std::vector<SweepSummaryRow>& rows) {
-  const std::vector<std::string> names = SweepParameterNames(rows);
-  json columns = json::array({"point"});
-  for (const std::string& name : names) columns.push_back(name);
-  columns.push_back("run");
-  columns.push_back("status");
-  for (const char* column : kSweepFigureColumns) columns.push_back(column);
+  const SummaryTable table(rows);
+  const std::vector<std::string>& columns = table.columns();
   json list = json::array();
   json counts = json::object();
   std::size_t finished = 0, inside = 0;
   for (const SweepSummaryRow& row : rows) {
-    json item = {{"point", row.point},
-                 {"params", row.params},
-                 {"run", row.run ? json(*row.run) : json(nullptr)},
-                 {"status", row.status}};
-    for (const char* column : kSweepFigureColumns) item[column] = Figure(row.summary, column);
+    // The parameters stay together under "params", as the point was given them.
+    json item = {{"params", row.params}};
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (!table.IsParameter(k)) item[columns[k]] = table.Cell(row, k);
+    }
     list.push_back(std::move(item));
     counts[row.status] = counts.value(row.status, 0) + 1;
     if (row.summary.is_object()) {
@@ -110,8 +133,8 @@ json SweepSummaryJson(const std::vector<SweepSummaryRow>& rows) {
       if (Inside(row)) ++inside;
     }
   }
-  return {{"parameters", names},
-          {"columns", std::move(columns)},
+  return {{"parameters", table.parameters()},
+          {"columns", columns},
           {"rows", std::move(list)},
           {"counts", std::move(counts)},
           {"points", rows.size()},

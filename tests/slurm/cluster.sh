@@ -6,6 +6,9 @@
 #   tests/slurm/cluster.sh stop DIR    stops the three daemons by their pids, removes DIR
 #   tests/slurm/cluster.sh run CMD…    start in a new temp folder, run CMD with SLURM_CONF set,
 #                                      stop (whatever CMD did), exit with CMD's status
+# GUK_SLURM_PORT moves slurmctld (and slurmd, one above) off 6817 so that two clusters can run
+# side by side; GUK_SLURM_SCHEDULER_PARAMETERS sets SchedulerParameters (measure_sweep.py with
+# sched_min_interval=100000: how much of a point's overhead is the controller's cadence).
 set -euo pipefail
 
 sbin_path() { command -v "$1" || echo "/usr/sbin/$1"; }
@@ -45,6 +48,7 @@ TaskPlugin=task/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 SchedulerType=sched/backfill
+${GUK_SLURM_SCHEDULER_PARAMETERS:+SchedulerParameters=$GUK_SLURM_SCHEDULER_PARAMETERS}
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 MpiDefault=none
