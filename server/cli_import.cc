@@ -55,7 +55,9 @@ int ImportCommand(const std::vector<std::string>& args) {
     storage::Store store(db);
     sweeps::EnsureSlurmTables(store.db());
     // An earlier `guk import` stopped in the middle of a point: that point starts again.
-    sweeps::DropUnfinishedImports(store);
+    if (const std::size_t dropped = sweeps::DropUnfinishedImports(store); dropped > 0) {
+      std::cout << dropped << " point import(s) cut short earlier: their partial runs deleted\n";
+    }
     std::int64_t sweep_id = 0;
     if (auto known = sweeps::FindSlurmSweepBySpool(store.db(), dir.string())) {
       sweep_id = known->sweep_id;

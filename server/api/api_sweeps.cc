@@ -236,8 +236,11 @@ ApiResponse GetSweep(const Call& call) {
   }
   std::size_t k = 0;
   for (const storage::RunRow& row : store.ListSweepRuns(*id)) {
+    // A Slurm point's run is listed once its import has ended: before, it holds only the
+    // batches written so far (point_import.h) and belongs to no point yet.
+    if (slurm && !point_of.contains(row.id)) continue;
     json run = RunJson(row, false, call.context);
-    const std::size_t point = slurm ? (point_of.contains(row.id) ? point_of[row.id] : k) : k;
+    const std::size_t point = slurm ? point_of[row.id] : k;
     run["point"] = point;
     run["gains"] = points.is_array() && point < points.size() ? points[point] : json(nullptr);
     ++k;
