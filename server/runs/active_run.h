@@ -85,7 +85,11 @@ struct ViewerJoin {
 
 // What every run of one manager shares.
 struct RunOptions {
-  std::size_t batch_frames = 256;             // frames per hand-over to the writer
+  std::size_t batch_frames = 256;  // frames per hand-over to the writer
+  // A live run hands its frames to the writer at least this often (and when paused, joined,
+  // or finished) rather than one job per frame: 500 live runs at 10 frames/s each, one job
+  // per frame, filled the writer's queue and blocked the workers behind it (issue 7 targets).
+  std::chrono::milliseconds live_store_interval{1000};
   std::chrono::milliseconds slice{20};        // compute before a task yields
   double max_frame_seconds = 60;              // compute for one frame before the run fails
   std::chrono::milliseconds live_idle_timeout{// no viewer, no command: `abandoned`
@@ -177,6 +181,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   RunSnapshot state_;                       // what the next Publish() makes a snapshot of
   std::deque<std::pair<RunCommand, VerdictHandler>> held_;  // until started / frame ends
   std::vector<storage::FrameRow> pending_;
+  Clock::time_point pending_since_;  // when the oldest of pending_ was computed
   std::vector<std::weak_ptr<Viewer>> viewers_;
   bool paused_ = false;
   bool stopping_ = false;  // a stop or an interrupt is being applied

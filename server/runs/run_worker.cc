@@ -69,7 +69,9 @@ void ActiveRun::OnStart() {
 
 void ActiveRun::ScheduleNext() {
   if (finished_.load() || task_pending_ || !simulation_) return;
-  if (live() && paused_ && steps_ == 0 && !simulation_->within_frame()) return;  // no task
+  if (live() && paused_ && steps_ == 0 && !simulation_->within_frame()) {
+    return HandOver();  // no task: what a paused run has computed is stored now
+  }
   const std::uint64_t generation = ++pace_generation_;
   task_pending_ = true;
   const auto go = [self = shared_from_this(), generation] {
@@ -84,6 +86,8 @@ void ActiveRun::ScheduleNext() {
     net::post(strand_, go);
     return;
   }
+  // A slow pace (a low speed) would keep the frames computed so far from the store longer.
+  if (!pending_.empty() && deadline > pending_since_ + options_.live_store_interval) HandOver();
   pace_timer_.expires_at(deadline);
   pace_timer_.async_wait([go](const boost::system::error_code& ec) {
     if (!ec) go();
@@ -318,11 +322,17 @@ void ActiveRun::OnIdleCheck(std::uint64_t generation) {
 
 void ActiveRun::StoreFrame() {
   const Frame& frame = simulation_->frame();
+  if (pending_.empty()) pending_since_ = Clock::now();
   pending_.push_back(ToFrameRow(frame));
   previous_t_ = state_.t;
   state_.frames = frame.index + 1;
   state_.t = frame.t;
-  if (pending_.size() >= (live() ? 1 : options_.batch_frames)) HandOver();
+  // A live run's frames wait at most live_store_interval (ScheduleNext hands them over before
+  // a pace wait that would keep them longer); a batch run's go in batches of batch_frames.
+  if (pending_.size() >= options_.batch_frames ||
+      (live() && Clock::now() - pending_since_ >= options_.live_store_interval)) {
+    HandOver();
+  }
 }
 
 void ActiveRun::HandOver() {

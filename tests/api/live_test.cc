@@ -206,6 +206,48 @@ TEST_F(ApiTest, SpeedAndARegionSetLive) {
   EXPECT_TRUE(acted);
 }
 
+// A live run hands its frames to the writer in batches (at least once a second), so 500 live
+// runs do not fill the writer's queue; a pause, and a pace slower than that interval, store
+// every frame computed so far at once.
+TEST_F(ApiTest, ALiveRunStoresEveryFrameItComputedWhenPausedAndWhenSlow) {
+  Start();
+  const auto stored_rows = [&](std::int64_t id) {
+    return Get(port(), "/api/runs/" + std::to_string(id) + "/samples?format=json")
+        .json()["rows"]
+        .size();
+  };
+  // Paused after some frames: the samples reach the paused frame (2 robots a frame).
+  const std::int64_t fast = CreateRun(
+      json{{"scenario", json::parse(SmallScenario(1000))}, {"mode", "live"}, {"speed", 20}}.dump());
+  const std::string fast_url = "/api/runs/" + std::to_string(fast);
+  for (int k = 0; k < 2000 && Get(port(), fast_url).json()["live"]["frames"] < 12; ++k) {
+    std::this_thread::sleep_for(5ms);
+  }
+  const HttpResult paused = Post(port(), fast_url + "/control", R"({"cmd": "pause"})");
+  ASSERT_EQ(paused.status, 202) << paused.body;
+  const std::size_t frames = Get(port(), fast_url).json()["live"]["frames"];
+  ASSERT_GE(frames, 12u);
+  std::size_t rows = 0;
+  for (int k = 0; k < 1000 && rows < 2u * frames; ++k) {
+    rows = stored_rows(fast);
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(rows, 2u * frames) << "every frame of the paused run is stored";
+
+  // A frame every 50 s of wall time: the first is stored at once, not when the second comes.
+  const std::int64_t slow = CreateRun(json{
+      {"scenario", json::parse(SmallScenario(1000))},
+      {"mode", "live"},
+      {"speed", 0.002}}.dump());
+  rows = 0;
+  for (int k = 0; k < 2000 && rows < 2u; ++k) {
+    rows = stored_rows(slow);
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(rows, 2u) << "frame 0 is stored long before frame 1 comes";
+  EXPECT_EQ(Get(port(), "/api/runs/" + std::to_string(slow)).json()["live"]["frames"], 1);
+}
+
 TEST_F(ApiTest, TwoViewersBothFollowTheRun) {
   Start();
   const std::int64_t id = CreateRun(
