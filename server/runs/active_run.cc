@@ -25,7 +25,7 @@ Message StatusMessage(RunStatus status, double t) {
 ActiveRun::ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario,
                      nlohmann::json document, double speed, std::vector<ScheduledCommand> schedule,
                      storage::StoreWriter& writer, Executor executor, const RunOptions& options,
-                     std::function<void(ActiveRun&, storage::RunStatus)> on_finished)
+                     std::function<void(ActiveRun&, const RunEnd&)> on_finished)
     : id_(id),
       mode_(mode),
       scenario_(std::move(scenario)),

@@ -65,6 +65,14 @@ struct RunSnapshot {
   std::shared_ptr<const nlohmann::json> controls;  // ControlsJson of the controls now
 };
 
+// How a run ended, from its final state: told to the run manager before anyone hears of the
+// end (the published snapshot may still be one taken before the last frames).
+struct RunEnd {
+  storage::RunStatus status = storage::RunStatus::kCompleted;
+  long frames = 0;  // frames computed, the last one included
+  double t = 0;     // the last frame's time
+};
+
 // A command a replay applies when the run reaches its time (a stored event).
 struct ScheduledCommand {
   double t = 0;
@@ -104,7 +112,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario, nlohmann::json document,
             double speed, std::vector<ScheduledCommand> schedule, storage::StoreWriter& writer,
             Executor executor, const RunOptions& options,
-            std::function<void(ActiveRun&, storage::RunStatus)> on_finished);
+            std::function<void(ActiveRun&, const RunEnd&)> on_finished);
   ~ActiveRun();
 
   std::int64_t id() const { return id_; }
@@ -160,7 +168,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   const std::vector<ScheduledCommand> schedule_;
   storage::StoreWriter& writer_;
   const RunOptions& options_;
-  const std::function<void(ActiveRun&, storage::RunStatus)> on_finished_;
+  const std::function<void(ActiveRun&, const RunEnd&)> on_finished_;
   boost::asio::strand<Executor> strand_;
   boost::asio::steady_timer pace_timer_;
   boost::asio::steady_timer idle_timer_;

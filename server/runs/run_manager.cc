@@ -57,7 +57,7 @@ std::shared_ptr<ActiveRun> RunManager::Submit(Reservation& reservation, RunSpec 
   auto run = std::make_shared<ActiveRun>(
       id, spec.row.mode, std::move(spec.scenario), std::move(spec.document), spec.speed,
       std::move(spec.schedule), writer_, pool_.get_executor(), options_.run,
-      [this](ActiveRun& finished, RunStatus status) { OnFinished(finished, status); });
+      [this](ActiveRun& finished, const RunEnd& end) { OnFinished(finished, end); });
   std::lock_guard lock(mutex_);
   reservation.places_ -= 1;
   active_[id] = run;
@@ -113,11 +113,11 @@ CancelOutcome RunManager::Cancel(std::int64_t id) {
   return CancelOutcome::kStopping;
 }
 
-void RunManager::OnFinished(ActiveRun& run, RunStatus status) {
-  const std::shared_ptr<const RunSnapshot> last = run.Snapshot();
+void RunManager::OnFinished(ActiveRun& run, const RunEnd& end) {
+  // From the run's final state: its last snapshot can be from before the last slice.
   std::ostringstream line;  // the server log, text or JSON lines (request_log.h)
   line << "run " << run.id() << " (" << storage::RunModeName(run.mode()) << ") "
-       << storage::RunStatusName(status) << ": " << last->frames << " frames to t = " << last->t;
+       << storage::RunStatusName(end.status) << ": " << end.frames << " frames to t = " << end.t;
   log::Message(line.str());
   std::lock_guard lock(mutex_);
   const auto it = active_.find(run.id());

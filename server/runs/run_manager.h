@@ -99,7 +99,7 @@ class RunManager {
  private:
   friend class Reservation;
   void Release(std::size_t places, bool live);
-  void OnFinished(ActiveRun& run, storage::RunStatus status);
+  void OnFinished(ActiveRun& run, const RunEnd& end);
   void StartQueued();  // with mutex_ held
 
   ManagerOptions options_;

@@ -399,7 +399,7 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
   writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
   // Forgotten before anyone hears of the end: a client told `end` may start the next run at
   // once, and must find the live place free.
-  on_finished_(*this, status);
+  on_finished_(*this, RunEnd{status, state_.frames, state_.t});
   nlohmann::json end = {
       {"type", "end"}, {"status", storage::RunStatusName(status)}, {"summary", std::move(summary)}};
   if (error) end["error"] = *error;
@@ -431,7 +431,7 @@ void ActiveRun::FinishUnstarted(RunStatus status, const std::string& error) {
   if (finished_.exchange(true)) return;
   writer_.FinishRun(id_, status, std::nullopt, error);
   writer_.Flush();
-  on_finished_(*this, status);
+  on_finished_(*this, RunEnd{status, state_.frames, state_.t});
   state_.status = status;
   state_.finished = true;
   end_ = std::make_shared<const std::string>(nlohmann::json{
