@@ -34,9 +34,10 @@ ApiResponse TooManyLiveRuns(const runs::RunManager& manager) {
                "", {{"max_live_runs", manager.options().max_live_runs}});
 }
 
-// A replay: the run's exact scenario and the events that shape its frames, each applied at its
-// stored t: a set changes the controls, a stop ends the replay where the run ended, a speed
-// paces a live replay. Pause, resume and step change when frames come, not what they are.
+// A replay: the run's exact scenario and its events, each applied at its stored t: a set
+// changes the controls, a stop ends the replay where the run ended, a speed paces a live
+// replay; pause, resume and step change when frames came, not what they are, and are recorded
+// only (ActiveRun::ApplySchedule), so that the replay's events are the original's.
 std::variant<ScenarioSource, ApiResponse> ReadReplaySource(
     const Call& call, const json& replay_of, std::vector<runs::ScheduledCommand>& schedule) {
   if (!replay_of.is_number_integer() || replay_of.get<std::int64_t>() <= 0) {
@@ -48,7 +49,6 @@ std::variant<ScenarioSource, ApiResponse> ReadReplaySource(
   auto row = store.GetRun(id);
   if (!row) return Error(404, "not_found", "no run " + std::to_string(id), "/replay_of");
   for (const storage::EventRow& event : store.ListEvents(id)) {
-    if (event.cmd != "set" && event.cmd != "stop" && event.cmd != "speed") continue;
     json command = ParseStored(event.params);
     if (!command.is_object()) command = json::object();
     command["cmd"] = event.cmd;

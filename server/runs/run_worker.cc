@@ -281,6 +281,9 @@ bool ActiveRun::TrySet(const RunCommand& command, CommandVerdict& verdict) {
 
 // A replay's stored events, each at the frame whose time it was recorded with: a set changes
 // the controls, a stop ends the run there, a speed paces a live replay as the original was.
+// Pause, resume and step (and a speed in a batch replay) are recorded at their t and change
+// nothing else: a run's frames are the same whether it stood still or not, and an event holds
+// no wall time to stand still for. So the replay's events are the original's.
 void ActiveRun::ApplySchedule() {
   const double t = simulation_->frame().t;
   while (!finished_.load() && next_scheduled_ < schedule_.size() &&
@@ -294,6 +297,8 @@ void ActiveRun::ApplySchedule() {
     } else if (command.kind == CommandKind::kStop ||
                (command.kind == CommandKind::kSpeed && live())) {
       Apply(command);
+    } else {
+      Event(command);
     }
   }
 }

@@ -130,14 +130,14 @@ TEST_F(ApiTest, LiveRunPauseSetStepResumeAndEnd) {
   }
   EXPECT_NE(live_rows.back(), batch_rows.back());
 
-  // A replay applies the stored set at its t: the same frames, byte for byte.
+  // A replay applies the stored set at its t: the same frames, byte for byte; the pause, step
+  // and resume are recorded at their t too, and change nothing else.
   const std::int64_t replay = CreateRun(json{{"replay_of", id}}.dump());
   EXPECT_EQ(WaitFinished(replay)["status"], "completed");
   EXPECT_EQ(Get(port(), "/api/runs/" + std::to_string(replay) + "/samples?format=csv").body,
             Get(port(), run_url + "/samples?format=csv").body);
   const json replay_events = Get(port(), "/api/runs/" + std::to_string(replay) + "/events").json();
-  ASSERT_EQ(replay_events.size(), 1u);
-  EXPECT_EQ(replay_events[0]["t"], events[1]["t"]);
+  EXPECT_EQ(replay_events, events);
   EXPECT_EQ(Post(port(), "/api/runs", R"({"replay_of": 9999})").status, 404);
 }
 

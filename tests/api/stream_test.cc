@@ -1,6 +1,6 @@
 // The frame stream of issue 7: the binary layout (f32 and f64 against the JSON frame and the
 // stored CSV, bit for bit), late viewers with no gap and no overlap (repeated), a client
-// flooding bad commands closed with 1008, and replays exact for every command.
+// flooding bad commands closed with 1008, and replays exact for every command (one test each).
 
 #include <bit>
 #include <cstring>
@@ -194,39 +194,119 @@ TEST_F(ApiTest, AClientFloodingBadCommandsIsClosedWith1008AndAReason) {
 
 // Issue 7 item 6: whatever commands a live run took, POST {"replay_of"} computes the same
 // frames and stops where it stopped: its CSV equals the original's byte for byte.
-TEST_F(ApiTest, AReplayIsExactForEveryCommand) {
-  Start();
-  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
-      {"stop", {}},
-      {"pause, resume", {R"({"cmd": "pause"})", R"({"cmd": "resume"})"}},
-      {"pause, step, resume",
-       {R"({"cmd": "pause"})", R"({"cmd": "step"})", R"({"cmd": "step"})", R"({"cmd": "resume"})"}},
-      {"speed", {R"({"cmd": "speed", "value": 7})"}},
-      {"set", {R"({"cmd": "set", "alpha": 6, "beta": 2})"}},
-  };
-  for (const auto& [name, commands] : cases) {
+// A live run at 20× real time takes `commands`, each sent once the one before has been applied
+// (a step: once its frame is there), then runs on for a few frames and is stopped. Its replay, a
+// batch run, must end where it did, with the same CSV byte for byte and the same events (t, cmd,
+// params): every command replays, whether it shapes the frames (set, stop) or only when they
+// came (pause, resume, step, speed: recorded at their t, and nothing else).
+class ApiReplayTest : public ApiTest {
+ protected:
+  long Frames(std::int64_t id) { return Get(port(), Url(id)).json()["live"].value("frames", 0L); }
+  void WaitFrames(std::int64_t id, long frames) {
+    for (int k = 0; k < 3000 && Frames(id) < frames; ++k) std::this_thread::sleep_for(5ms);
+    ASSERT_GE(Frames(id), frames) << "run " << id << " did not reach frame " << frames;
+  }
+  json Events(std::int64_t id) {
+    json out = json::array();
+    for (const json& e : Get(port(), Url(id) + "/events").json()) {
+      out.push_back({e["t"], e["cmd"], e["params"]});
+    }
+    return out;
+  }
+
+  // Returns the original run's id.
+  std::int64_t ExpectExactReplay(const std::vector<std::string>& commands) {
     const std::int64_t id = CreateRun(json{
         {"scenario", json::parse(SmallScenario(1000))},
         {"mode", "live"},
         {"speed", 20}}.dump());
-    std::this_thread::sleep_for(200ms);
+    WaitFrames(id, 10);
+    std::vector<std::string> sent;
     for (const std::string& command : commands) {
+      const long before = Frames(id);
       const HttpResult r = Post(port(), Url(id) + "/control", command);
-      EXPECT_TRUE(r.status == 200 || r.status == 202) << name << ": " << r.body;
-      std::this_thread::sleep_for(100ms);
+      EXPECT_TRUE(r.status == 200 || r.status == 202) << command << ": " << r.body;
+      EXPECT_TRUE(r.json().contains("t")) << "applied, not held: " << r.body;
+      sent.push_back(json::parse(command)["cmd"]);
+      if (sent.back() == "step") WaitFrames(id, before + 1);
+      if (sent.back() == "pause") {
+        const long at = Frames(id);
+        std::this_thread::sleep_for(200ms);  // a pause that lasts: time stands still meanwhile
+        EXPECT_EQ(Frames(id), at) << "a paused run computes no frame";
+      }
     }
+    WaitFrames(id, Frames(id) + 5);
     EXPECT_EQ(Post(port(), Url(id) + "/control", R"({"cmd": "stop"})").status, 202);
     const json original = WaitFinished(id);
-    ASSERT_EQ(original["status"], "cancelled") << name;
+    EXPECT_EQ(original["status"], "cancelled");
+    const json events = Events(id);
+    sent.push_back("stop");
+    EXPECT_EQ(events.size(), sent.size()) << events.dump();
+    for (std::size_t k = 0; k < std::min(events.size(), sent.size()); ++k) {
+      EXPECT_EQ(events[k][1], sent[k]) << events.dump();
+    }
+
     const std::int64_t replay = CreateRun(json{{"replay_of", id}}.dump());
     const json again = WaitFinished(replay);
-    EXPECT_EQ(again["status"], "cancelled") << name << ": the replay stops where the run did";
-    EXPECT_EQ(again["frames"], original["frames"]) << name;
-    EXPECT_LT(original["frames"].get<long>(), 10001) << name;
+    EXPECT_EQ(again["mode"], "batch");
+    EXPECT_EQ(again["status"], "cancelled") << "the replay stops where the run did";
+    EXPECT_EQ(again["summary"]["frames"], original["summary"]["frames"]);
+    EXPECT_LT(original["summary"]["frames"].get<long>(), 10001);
     EXPECT_EQ(Get(port(), Url(replay) + "/samples?format=csv").body,
-              Get(port(), Url(id) + "/samples?format=csv").body)
-        << name;
+              Get(port(), Url(id) + "/samples?format=csv").body);
+    EXPECT_EQ(Events(replay), events) << "every event replays at its t";
+    return id;
   }
+};
+
+TEST_F(ApiReplayTest, AReplayOfAStopIsExact) {
+  Start();
+  ExpectExactReplay({});
+}
+
+TEST_F(ApiReplayTest, AReplayOfAPauseAndAResumeIsExact) {
+  Start();
+  ExpectExactReplay({R"({"cmd": "pause"})", R"({"cmd": "resume"})"});
+}
+
+TEST_F(ApiReplayTest, AReplayOfStepsWhilePausedIsExact) {
+  Start();
+  const std::int64_t id = ExpectExactReplay(
+      {R"({"cmd": "pause"})", R"({"cmd": "step"})", R"({"cmd": "step"})", R"({"cmd": "resume"})"});
+  // Each step is stored at the frame it advanced from: pause and the first step at one t.
+  const json events = Events(id);
+  ASSERT_EQ(events.size(), 5u);
+  EXPECT_EQ(events[1][0], events[0][0]);
+  EXPECT_NEAR(events[2][0].get<double>(), events[1][0].get<double>() + 0.1, 1e-9);
+  EXPECT_NEAR(events[3][0].get<double>(), events[2][0].get<double>() + 0.1, 1e-9);
+}
+
+TEST_F(ApiReplayTest, AReplayOfASpeedChangeIsExact) {
+  Start();
+  ExpectExactReplay({R"({"cmd": "speed", "value": 7})"});
+}
+
+TEST_F(ApiReplayTest, AReplayOfASetIsExactAndTheSetChangedTheFrames) {
+  Start();
+  const std::int64_t id = ExpectExactReplay({R"({"cmd": "set", "alpha": 6, "beta": 2})"});
+  // The set mattered: the batch run without it differs from the set's t on.
+  const std::int64_t plain = CreateRun(json{{"scenario", json::parse(SmallScenario(1000))}}.dump());
+  WaitFinished(plain);
+  const double t_set = Events(id)[0][0];
+  const json with = Get(port(), Url(id) + "/samples?format=json").json()["rows"];
+  const json without =
+      Get(port(), Url(plain) + "/samples?format=json&to=" + std::to_string(t_set + 1))
+          .json()["rows"];
+  ASSERT_GT(without.size(), 40u);
+  bool differs = false;
+  for (std::size_t k = 0; k < without.size() && k < with.size(); ++k) {
+    const double t = with[k][0];
+    if (t <= t_set + 1e-9) {
+      EXPECT_EQ(with[k], without[k]) << "t = " << t;
+    }
+    differs = differs || with[k] != without[k];
+  }
+  EXPECT_TRUE(differs);
 }
 
 }  // namespace
