@@ -1,5 +1,7 @@
 #include "server/http/websocket_session.h"
 
+#include <algorithm>
+
 #include "engine/json_text.h"
 #include "server/metrics.h"
 #include "server/runs/run_command.h"
@@ -165,6 +167,7 @@ void WebSocketSession::ClosePolicy(const std::string& reason) {
   closed_ = true;
   timer_.cancel();
   queue_.clear();
+  backlog_.clear();
   newest_frame_.reset();
   // A close frame (1008, policy violation) with the reason, after the write in flight.
   websocket::close_reason close(websocket::close_code::policy_error, reason.substr(0, 120));
@@ -184,7 +187,18 @@ void WebSocketSession::OnDeliverFrame(runs::Message frame) {
     metrics::CountFramesSent(1);
     return Push(std::move(frame), binary_);
   }
-  if (newest_frame_) metrics::CountFramesDropped(1);  // replaced before it was sent
+  if (newest_frame_) {
+    if (due_ > backlog_.size()) {
+      // Its fps allowed it and only the write in flight held it back: it is kept.
+      backlog_.push_back(std::move(newest_frame_));
+      if (backlog_.size() > kMaxBacklog) {
+        backlog_.pop_front();
+        metrics::CountFramesDropped(1);
+      }
+    } else {
+      metrics::CountFramesDropped(1);  // replaced before it was sent: newest wins
+    }
+  }
   newest_frame_ = std::move(frame);
   MaybeWrite();
 }
@@ -198,7 +212,12 @@ void WebSocketSession::Deliver(runs::Message message, bool last) {
 void WebSocketSession::OnDeliver(runs::Message message, bool last) {
   if (ended_ || closed_) return;
   if (last) {
-    // The final frame before `end`, unless it was sent already.
+    // The final frames before `end`, unless they were sent already.
+    for (runs::Message& frame : backlog_) {
+      metrics::CountFramesSent(1);
+      queue_.push_back({std::move(frame), binary_});
+    }
+    backlog_.clear();
     if (newest_frame_) {
       metrics::CountFramesSent(1);
       queue_.push_back({std::move(newest_frame_), binary_});
@@ -230,7 +249,7 @@ void WebSocketSession::DoTick() {
 
 void WebSocketSession::OnTick(beast::error_code ec) {
   if (ec || ended_ || closed_) return;
-  frame_due_ = true;
+  due_ = std::min(due_ + 1, kMaxBacklog + 1);
   MaybeWrite();
   DoTick();
 }
@@ -242,12 +261,17 @@ void WebSocketSession::MaybeWrite() {
     in_flight_ = std::move(queue_.front().message);
     binary = queue_.front().binary;
     queue_.pop_front();
-  } else if (frame_due_ && newest_frame_ && !ended_) {
-    // Newest frame wins: whatever came in between was replaced.
-    frame_due_ = false;
+  } else if (due_ > 0 && (!backlog_.empty() || newest_frame_) && !ended_) {
+    // Held-back frames first, in order; then the newest (whatever else came was replaced).
+    --due_;
     metrics::CountFramesSent(1);
-    in_flight_ = std::move(newest_frame_);
-    newest_frame_.reset();
+    if (!backlog_.empty()) {
+      in_flight_ = std::move(backlog_.front());
+      backlog_.pop_front();
+    } else {
+      in_flight_ = std::move(newest_frame_);
+      newest_frame_.reset();
+    }
     binary = binary_;
   } else {
     if (ended_) {

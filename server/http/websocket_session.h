@@ -2,7 +2,8 @@
 
 // One WebSocket viewer of a run (Beast chat-multi's websocket_session): joins the run, sends
 // `hello` (whose history ends right before its first live frame), that frame, then the
-// newest frame at the viewer's fps (a slow viewer skips frames, never queues them), `status`
+// newest frame at the viewer's fps (a viewer slower than the run skips frames; frames its fps
+// allowed that a slow write held back are kept, at most kMaxBacklog of them), `status`
 // and `end`; reads commands and answers one it refuses with `error`. Frames are JSON text or
 // binary columns (?encoding=f32|f64&fields=…), encoded by the run once per format. One write
 // in flight; besides the newest frame, a short queue of the messages that must all arrive.
@@ -35,6 +36,10 @@ class WebSocketSession : public runs::Viewer,
   static constexpr std::size_t kMaxQueued = 256;
   // A client whose commands are refused this often in a row is closed with 1008.
   static constexpr int kMaxRefusedInARow = 100;
+  // Frames its fps allowed that a write in flight held back, kept so that a stall of the
+  // connection shorter than this many frames loses none (200 viewers of a 1 000-robot run on a
+  // loaded machine got 88 % of the frames with none kept); beyond it the oldest go.
+  static constexpr std::size_t kMaxBacklog = 3;
 
  private:
   struct Out {
@@ -67,10 +72,11 @@ class WebSocketSession : public runs::Viewer,
   const runs::StreamFormat format_;
   const bool binary_;
 
-  std::deque<Out> queue_;       // hello, first frame, status, end, error: all are sent
-  runs::Message newest_frame_;  // the newest frame not yet sent (newest wins)
+  std::deque<Out> queue_;              // hello, first frame, status, end, error: all are sent
+  runs::Message newest_frame_;         // the newest frame not yet sent (newest wins)
+  std::deque<runs::Message> backlog_;  // due frames held back by a write, oldest first
   runs::Message in_flight_;
-  bool frame_due_ = false;       // the fps timer has fired since the last frame
+  std::size_t due_ = 0;          // fps ticks no frame has used yet, at most kMaxBacklog + 1
   bool ready_ = false;           // joined: hello is first in the queue
   bool pin_next_frame_ = false;  // the run had no frame at the join: its first one must arrive
   bool ended_ = false;           // `end` queued: close once the queue is empty
