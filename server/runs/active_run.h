@@ -65,6 +65,14 @@ struct RunSnapshot {
   std::shared_ptr<const nlohmann::json> controls;  // ControlsJson of the controls now
 };
 
+// How a run ended, from its final state: told to the run manager before anyone hears of the
+// end (the published snapshot may still be one taken before the last frames).
+struct RunEnd {
+  storage::RunStatus status = storage::RunStatus::kCompleted;
+  long frames = 0;  // frames computed, the last one included
+  double t = 0;     // the last frame's time
+};
+
 // A command a replay applies when the run reaches its time (a stored event).
 struct ScheduledCommand {
   double t = 0;
@@ -85,7 +93,11 @@ struct ViewerJoin {
 
 // What every run of one manager shares.
 struct RunOptions {
-  std::size_t batch_frames = 256;             // frames per hand-over to the writer
+  std::size_t batch_frames = 256;  // frames per hand-over to the writer
+  // A live run hands its frames to the writer at least this often (and when paused, joined,
+  // or finished) rather than one job per frame: 500 live runs at 10 frames/s each, one job
+  // per frame, filled the writer's queue and blocked the workers behind it (issue 7 targets).
+  std::chrono::milliseconds live_store_interval{1000};
   std::chrono::milliseconds slice{20};        // compute before a task yields
   double max_frame_seconds = 60;              // compute for one frame before the run fails
   std::chrono::milliseconds live_idle_timeout{// no viewer, no command: `abandoned`
@@ -100,7 +112,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario, nlohmann::json document,
             double speed, std::vector<ScheduledCommand> schedule, storage::StoreWriter& writer,
             Executor executor, const RunOptions& options,
-            std::function<void(ActiveRun&, storage::RunStatus)> on_finished);
+            std::function<void(ActiveRun&, const RunEnd&)> on_finished);
   ~ActiveRun();
 
   std::int64_t id() const { return id_; }
@@ -156,7 +168,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   const std::vector<ScheduledCommand> schedule_;
   storage::StoreWriter& writer_;
   const RunOptions& options_;
-  const std::function<void(ActiveRun&, storage::RunStatus)> on_finished_;
+  const std::function<void(ActiveRun&, const RunEnd&)> on_finished_;
   boost::asio::strand<Executor> strand_;
   boost::asio::steady_timer pace_timer_;
   boost::asio::steady_timer idle_timer_;
@@ -177,6 +189,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   RunSnapshot state_;                       // what the next Publish() makes a snapshot of
   std::deque<std::pair<RunCommand, VerdictHandler>> held_;  // until started / frame ends
   std::vector<storage::FrameRow> pending_;
+  Clock::time_point pending_since_;  // when the oldest of pending_ was computed
   std::vector<std::weak_ptr<Viewer>> viewers_;
   bool paused_ = false;
   bool stopping_ = false;  // a stop or an interrupt is being applied

@@ -69,7 +69,9 @@ void ActiveRun::OnStart() {
 
 void ActiveRun::ScheduleNext() {
   if (finished_.load() || task_pending_ || !simulation_) return;
-  if (live() && paused_ && steps_ == 0 && !simulation_->within_frame()) return;  // no task
+  if (live() && paused_ && steps_ == 0 && !simulation_->within_frame()) {
+    return HandOver();  // no task: what a paused run has computed is stored now
+  }
   const std::uint64_t generation = ++pace_generation_;
   task_pending_ = true;
   const auto go = [self = shared_from_this(), generation] {
@@ -84,6 +86,8 @@ void ActiveRun::ScheduleNext() {
     net::post(strand_, go);
     return;
   }
+  // A slow pace (a low speed) would keep the frames computed so far from the store longer.
+  if (!pending_.empty() && deadline > pending_since_ + options_.live_store_interval) HandOver();
   pace_timer_.expires_at(deadline);
   pace_timer_.async_wait([go](const boost::system::error_code& ec) {
     if (!ec) go();
@@ -277,6 +281,9 @@ bool ActiveRun::TrySet(const RunCommand& command, CommandVerdict& verdict) {
 
 // A replay's stored events, each at the frame whose time it was recorded with: a set changes
 // the controls, a stop ends the run there, a speed paces a live replay as the original was.
+// Pause, resume and step (and a speed in a batch replay) are recorded at their t and change
+// nothing else: a run's frames are the same whether it stood still or not, and an event holds
+// no wall time to stand still for. So the replay's events are the original's.
 void ActiveRun::ApplySchedule() {
   const double t = simulation_->frame().t;
   while (!finished_.load() && next_scheduled_ < schedule_.size() &&
@@ -290,6 +297,8 @@ void ActiveRun::ApplySchedule() {
     } else if (command.kind == CommandKind::kStop ||
                (command.kind == CommandKind::kSpeed && live())) {
       Apply(command);
+    } else {
+      Event(command);
     }
   }
 }
@@ -318,11 +327,17 @@ void ActiveRun::OnIdleCheck(std::uint64_t generation) {
 
 void ActiveRun::StoreFrame() {
   const Frame& frame = simulation_->frame();
+  if (pending_.empty()) pending_since_ = Clock::now();
   pending_.push_back(ToFrameRow(frame));
   previous_t_ = state_.t;
   state_.frames = frame.index + 1;
   state_.t = frame.t;
-  if (pending_.size() >= (live() ? 1 : options_.batch_frames)) HandOver();
+  // A live run's frames wait at most live_store_interval (ScheduleNext hands them over before
+  // a pace wait that would keep them longer); a batch run's go in batches of batch_frames.
+  if (pending_.size() >= options_.batch_frames ||
+      (live() && Clock::now() - pending_since_ >= options_.live_store_interval)) {
+    HandOver();
+  }
 }
 
 void ActiveRun::HandOver() {
@@ -389,7 +404,7 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
   writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
   // Forgotten before anyone hears of the end: a client told `end` may start the next run at
   // once, and must find the live place free.
-  on_finished_(*this, status);
+  on_finished_(*this, RunEnd{status, state_.frames, state_.t});
   nlohmann::json end = {
       {"type", "end"}, {"status", storage::RunStatusName(status)}, {"summary", std::move(summary)}};
   if (error) end["error"] = *error;
@@ -421,7 +436,7 @@ void ActiveRun::FinishUnstarted(RunStatus status, const std::string& error) {
   if (finished_.exchange(true)) return;
   writer_.FinishRun(id_, status, std::nullopt, error);
   writer_.Flush();
-  on_finished_(*this, status);
+  on_finished_(*this, RunEnd{status, state_.frames, state_.t});
   state_.status = status;
   state_.finished = true;
   end_ = std::make_shared<const std::string>(nlohmann::json{
