@@ -167,10 +167,13 @@ int ExpressionSet::Add(std::string_view source, const std::string& path) {
 
 int ExpressionSet::size() const { return impl_ ? static_cast<int>(impl_->expressions.size()) : 0; }
 
+bool ExpressionSet::IsConstant(int i) const {
+  return impl_->expression_operands[static_cast<std::size_t>(i)] < 0;
+}
+
 void ExpressionSet::PrepareScratch(Scratch& scratch) const {
   // `lets` holds the value of every node of the graph (the lets among them).
-  const auto stack_size =
-      static_cast<std::size_t>(std::max(impl_->max_stack, impl_->graph.max_stack()));
+  const auto stack_size = static_cast<std::size_t>(impl_->max_stack);
   const auto nodes = static_cast<std::size_t>(impl_->graph.node_count());
   if (scratch.stack.size() < stack_size) scratch.stack.resize(stack_size);
   if (scratch.lets.size() < nodes) scratch.lets.resize(nodes);
@@ -179,7 +182,7 @@ void ExpressionSet::PrepareScratch(Scratch& scratch) const {
 void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {
   PrepareScratch(scratch);  // allocates on first use only
   Jet* const values = scratch.lets.data();
-  impl_->graph.Evaluate(t, values, scratch.stack.data());
+  impl_->graph.Evaluate(t, values);
   const std::size_t count = impl_->expression_operands.size();
   for (std::size_t i = 0; i < count; ++i) {
     out[i] = impl_->graph.Value(impl_->expression_operands[i], values);

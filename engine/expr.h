@@ -85,6 +85,9 @@ class ExpressionSet {
   // Compiles one expression; returns its index into the output of Evaluate.
   int Add(std::string_view source, const std::string& path);
   int size() const;
+  // Whether expression i folded to a constant when compiled (its jet is Jet::Constant, the same
+  // at every t): what an expression built on it folds too.
+  bool IsConstant(int i) const;
 
   // Writes one jet per added expression into out[0..size()). t is the time.
   // The scratch is owned by the caller (the simulation workspace), so a const set can be

@@ -4,19 +4,13 @@
 #include <bit>
 #include <cmath>
 
-#include "engine/jet_math.h"
+#include "engine/expr_apply.h"
 
 namespace guk::expr {
 
 namespace {
 
 bool IsUnary(OpCode op) { return op >= OpCode::kNegate && op <= OpCode::kAbs; }
-
-bool HasJumps(const Program& program) {
-  return std::any_of(program.code.begin(), program.code.end(), [](const Instruction& i) {
-    return i.op == OpCode::kJumpIfFalse || i.op == OpCode::kJump;
-  });
-}
 
 // A jet that a constant can stand for: its derivatives are exactly zero (a NaN value keeps
 // NaN derivatives at run time, so it is not folded).
@@ -28,6 +22,7 @@ std::size_t ExpressionGraph::KeyHash::operator()(const Key& k) const {
   std::uint64_t h = (static_cast<std::uint64_t>(k.kind) << 8) | k.op;
   h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(k.a);
   h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(k.b);
+  h = h * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint32_t>(k.c);
   return static_cast<std::size_t>(h ^ (h >> 29));
 }
 
@@ -39,7 +34,8 @@ ExpressionGraph::Operand ExpressionGraph::Constant(double value) {
   return it->second;
 }
 
-ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a, Operand b) {
+ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a, Operand b,
+                                                 Operand c) {
   // Fold: an operation on constants is computed now, by the function that would run later.
   if (kind == Kind::kUnary && a < 0) {
     const Jet folded = ApplyUnary(op, constants_[-a - 1]);
@@ -49,18 +45,20 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
     const Jet folded = ApplyBinary(op, constants_[-a - 1], constants_[-b - 1]);
     if (IsConstantJet(folded)) return Constant(folded.v);
   }
-  const Key key{static_cast<std::uint8_t>(kind), static_cast<std::uint8_t>(op), a, b};
+  // A constant condition: the branch it picks, as running the program would.
+  if (kind == Kind::kSelect && a < 0) return IsTrue(constants_[-a - 1]) ? b : c;
+  const Key key{static_cast<std::uint8_t>(kind), static_cast<std::uint8_t>(op), a, b, c};
   const auto [it, added] = node_index_.try_emplace(key, static_cast<Operand>(nodes_.size()));
   if (!added) return it->second;
   const auto index = static_cast<Operand>(nodes_.size());
-  nodes_.push_back(Node{kind, op, a, b, -1});
+  nodes_.push_back(Node{kind, op, a, b, c});
   // sin(u) and cos(u) of one u: the earlier node computes both (one sin/cos pair of u.v) and
   // the later one is never run. Whatever uses either comes after both.
   if (kind == Kind::kUnary && (op == OpCode::kSin || op == OpCode::kCos)) {
     const OpCode other = op == OpCode::kSin ? OpCode::kCos : OpCode::kSin;
-    const auto pair = node_index_.find(Key{key.kind, static_cast<std::uint8_t>(other), a, 0});
+    const auto pair = node_index_.find(Key{key.kind, static_cast<std::uint8_t>(other), a, 0, 0});
     if (pair != node_index_.end()) {
-      nodes_[pair->second] = Node{Kind::kSinCos, other, a, index, -1};
+      nodes_[pair->second] = Node{Kind::kSinCos, other, a, index, 0};
       return index;  // not in order_
     }
   }
@@ -68,30 +66,11 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
   return index;
 }
 
-ExpressionGraph::Operand ExpressionGraph::Add(const Program& program,
-                                              const std::vector<Operand>& let_operands) {
-  if (HasJumps(program)) {
-    // Kept whole; its lets read from the values array (or become constants).
-    Program opaque = program;
-    for (Instruction& instruction : opaque.code) {
-      if (instruction.op != OpCode::kLet) continue;
-      const Operand let = let_operands[instruction.argument];
-      if (let < 0) {
-        instruction = Instruction{OpCode::kConstant, 0, constants_[-let - 1].v};
-      } else {
-        instruction.argument = let;
-      }
-    }
-    max_stack_ = std::max(max_stack_, opaque.max_stack);
-    programs_.push_back(std::move(opaque));
-    nodes_.push_back(Node{Kind::kOpaque, OpCode::kConstant, 0, 0,
-                          static_cast<std::int32_t>(programs_.size()) - 1});
-    order_.push_back(static_cast<Operand>(nodes_.size()) - 1);
-    return static_cast<Operand>(nodes_.size()) - 1;
-  }
-  std::vector<Operand> stack;
-  stack.reserve(static_cast<std::size_t>(program.max_stack));
-  for (const Instruction& instruction : program.code) {
+void ExpressionGraph::AddRange(const std::vector<Instruction>& code, std::size_t begin,
+                               std::size_t end, const std::vector<Operand>& let_operands,
+                               std::vector<Operand>& stack) {
+  for (std::size_t pc = begin; pc < end; ++pc) {
+    const Instruction& instruction = code[pc];
     switch (instruction.op) {
       case OpCode::kConstant:
         stack.push_back(Constant(instruction.value));
@@ -102,6 +81,24 @@ ExpressionGraph::Operand ExpressionGraph::Add(const Program& program,
       case OpCode::kLet:
         stack.push_back(let_operands[instruction.argument]);
         break;
+      case OpCode::kJumpIfFalse: {
+        // cond JumpIfFalse(else) [then] Jump(end) [else] end: each branch adds one operand.
+        const Operand condition = stack.back();
+        stack.pop_back();
+        const auto else_begin = static_cast<std::size_t>(instruction.argument);
+        const auto branch_end = static_cast<std::size_t>(code[else_begin - 1].argument);
+        AddRange(code, pc + 1, else_begin - 1, let_operands, stack);
+        const Operand then_operand = stack.back();
+        stack.pop_back();
+        AddRange(code, else_begin, branch_end, let_operands, stack);
+        const Operand else_operand = stack.back();
+        stack.back() =
+            Intern(Kind::kSelect, OpCode::kConstant, condition, then_operand, else_operand);
+        pc = branch_end - 1;
+        break;
+      }
+      case OpCode::kJump:
+        break;  // unreachable: a branch's range ends before its jump
       default:
         if (IsUnary(instruction.op)) {
           stack.back() = Intern(Kind::kUnary, instruction.op, stack.back(), 0);
@@ -113,10 +110,17 @@ ExpressionGraph::Operand ExpressionGraph::Add(const Program& program,
         break;
     }
   }
+}
+
+ExpressionGraph::Operand ExpressionGraph::Add(const Program& program,
+                                              const std::vector<Operand>& let_operands) {
+  std::vector<Operand> stack;
+  stack.reserve(static_cast<std::size_t>(program.max_stack));
+  AddRange(program.code, 0, program.code.size(), let_operands, stack);
   return stack.back();
 }
 
-void ExpressionGraph::Evaluate(double t, Jet* values, Jet* stack) const {
+void ExpressionGraph::Evaluate(double t, Jet* values) const {
   for (const std::int32_t k : order_) {
     const Node& node = nodes_[k];
     switch (node.kind) {
@@ -139,8 +143,8 @@ void ExpressionGraph::Evaluate(double t, Jet* values, Jet* stack) const {
         values[cos_k] = ChainRule(u, c, -s, -c);  // exactly Cos(u)
         break;
       }
-      case Kind::kOpaque:
-        values[k] = Run(programs_[node.program], t, values, stack);
+      case Kind::kSelect:
+        values[k] = IsTrue(Value(node.a, values)) ? Value(node.b, values) : Value(node.c, values);
         break;
     }
   }

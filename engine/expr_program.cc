@@ -3,7 +3,7 @@
 #include <array>
 #include <climits>
 
-#include "engine/jet_math.h"
+#include "engine/expr_apply.h"
 
 namespace guk::expr {
 
@@ -30,82 +30,6 @@ constexpr std::array<FunctionInfo, 17> kFunctions = {{
 }};
 
 }  // namespace
-
-Jet ApplyUnary(OpCode op, const Jet& u) {
-  switch (op) {
-    case OpCode::kNegate:
-      return -u;
-    case OpCode::kNot:
-      return Not(u);
-    case OpCode::kSin:
-      return Sin(u);
-    case OpCode::kCos:
-      return Cos(u);
-    case OpCode::kTan:
-      return Tan(u);
-    case OpCode::kAsin:
-      return Asin(u);
-    case OpCode::kAcos:
-      return Acos(u);
-    case OpCode::kAtan:
-      return Atan(u);
-    case OpCode::kSinh:
-      return Sinh(u);
-    case OpCode::kCosh:
-      return Cosh(u);
-    case OpCode::kTanh:
-      return Tanh(u);
-    case OpCode::kExp:
-      return Exp(u);
-    case OpCode::kLog:
-      return Log(u);
-    case OpCode::kSqrt:
-      return Sqrt(u);
-    case OpCode::kAbs:
-      return Abs(u);
-    default:
-      return u;  // unreachable: Run only passes unary opcodes
-  }
-}
-
-Jet ApplyBinary(OpCode op, const Jet& a, const Jet& b) {
-  switch (op) {
-    case OpCode::kAdd:
-      return a + b;
-    case OpCode::kSubtract:
-      return a - b;
-    case OpCode::kMultiply:
-      return a * b;
-    case OpCode::kDivide:
-      return a / b;
-    case OpCode::kPow:
-      return Pow(a, b);
-    case OpCode::kAtan2:
-      return Atan2(a, b);
-    case OpCode::kMin:
-      return Min(a, b);
-    case OpCode::kMax:
-      return Max(a, b);
-    case OpCode::kLess:
-      return Less(a, b);
-    case OpCode::kLessEqual:
-      return LessEqual(a, b);
-    case OpCode::kGreater:
-      return Greater(a, b);
-    case OpCode::kGreaterEqual:
-      return GreaterEqual(a, b);
-    case OpCode::kEqual:
-      return Equal(a, b);
-    case OpCode::kNotEqual:
-      return NotEqual(a, b);
-    case OpCode::kAnd:
-      return And(a, b);
-    case OpCode::kOr:
-      return Or(a, b);
-    default:
-      return a;  // unreachable: Run only passes binary opcodes
-  }
-}
 
 Jet Run(const Program& program, double t, const Jet* lets, Jet* stack) {
   const Instruction* const code = program.code.data();

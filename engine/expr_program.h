@@ -65,10 +65,8 @@ struct Program {
   int max_stack = 0;  // jets the stack must hold to run this program
 };
 
-// One operation on jets: a unary opcode (kNegate .. kAbs) on u, a binary one (kAdd .. kOr)
-// on a and b.
-Jet ApplyUnary(OpCode op, const Jet& u);
-Jet ApplyBinary(OpCode op, const Jet& a, const Jet& b);
+// One operation on jets, ApplyUnary (kNegate .. kAbs) and ApplyBinary (kAdd .. kOr): inline in
+// engine/expr_apply.h.
 
 // Runs a program at time t. lets holds the values of the let bindings it refers to; stack has
 // room for program.max_stack jets. Never allocates.

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <vector>
 
 #include "engine/error_format.h"
-#include "engine/expr.h"
+#include "engine/formation_reference.h"
 #include "engine/frame_clock.h"
 
 namespace guk {
@@ -13,21 +16,17 @@ FormationExtent SampleFormationExtent(const Scenario& scenario) {
   FormationExtent out;
   const int followers = scenario.followers();
   // A scenario built in code may lack h (or not compile): nothing to sample then.
-  if (followers < 1 || scenario.formation.h.size() != static_cast<std::size_t>(followers)) {
-    return out;
-  }
-  ExpressionSet h({}, {});
+  const bool has_h = scenario.formation.generator ||
+                     scenario.formation.h.size() == static_cast<std::size_t>(followers);
+  if (followers < 1 || !has_h) return out;
+  std::optional<References> references;
   try {
-    h = ExpressionSet(scenario.formation.params, scenario.formation.lets);
-    for (std::size_t i = 0; i < scenario.formation.h.size(); ++i) {
-      h.Add(scenario.formation.h[i][0], "/formation/h/" + std::to_string(i) + "/0");
-      h.Add(scenario.formation.h[i][1], "/formation/h/" + std::to_string(i) + "/1");
-    }
-  } catch (const ExprError&) {
+    references.emplace(scenario);
+  } catch (const std::exception&) {
     return out;
   }
-  std::vector<Jet> values(static_cast<std::size_t>(h.size()));
-  ExpressionSet::Scratch scratch;
+  std::vector<double> h(3 * static_cast<std::size_t>(followers)), h_dot(h.size()), h_ddot(h.size());
+  References::Scratch scratch;
 
   const long frames = std::max(1L, scenario.frame_count());
   const long affordable =
@@ -40,13 +39,13 @@ FormationExtent SampleFormationExtent(const Scenario& scenario) {
             ? 0
             : std::lround(static_cast<double>(s) * (frames - 1) / static_cast<double>(samples - 1));
     const double t = clock.FrameTime(k);
-    h.Evaluate(t, values.data(), scratch);
+    references->Evaluate(t, scratch, h.data(), h_dot.data(), h_ddot.data(), nullptr);
     double x_lo = 0, x_hi = 0, y_lo = 0, y_hi = 0;  // h₀ = 0: the leader's own place
     for (int i = 0; i < followers; ++i) {
-      x_lo = std::min(x_lo, values[2 * i].v);
-      x_hi = std::max(x_hi, values[2 * i].v);
-      y_lo = std::min(y_lo, values[2 * i + 1].v);
-      y_hi = std::max(y_hi, values[2 * i + 1].v);
+      x_lo = std::min(x_lo, h[3 * i]);
+      x_hi = std::max(x_hi, h[3 * i]);
+      y_lo = std::min(y_lo, h[3 * i + 1]);
+      y_hi = std::max(y_hi, h[3 * i + 1]);
     }
     if (x_hi - x_lo > out.width) {
       out.width = x_hi - x_lo;

@@ -1,7 +1,9 @@
 #include "engine/guk.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "engine/robot.h"
@@ -16,28 +18,25 @@ Workspace::Workspace(const Model& model)
       zeta(model.dof, 0.0),
       scratch(model.dof, 0.0),
       accel_formation(model.dof, 0.0),
-      accel_region(model.dof, 0.0),
-      accel_leader(model.dof, 0.0),
-      qddot(model.dof, 0.0),
-      reference_jets(model.references.size()) {
-  model.references.PrepareScratch(expr_scratch);  // so that no evaluation allocates
+      qddot(model.dof, 0.0) {
+  model.references.PrepareScratch(reference_scratch);  // so that no evaluation allocates
 }
 
 void EvalReferences(const Model& model, double t, Workspace& ws) {
-  model.references.Evaluate(t, ws.reference_jets.data(), ws.expr_scratch);
-  const int follower_entries = 3 * (model.nodes - 1);
-  for (int k = 0; k < follower_entries; ++k) {
-    const Jet& jet = ws.reference_jets[k];
-    ws.h[3 + k] = jet.v;
-    ws.h_dot[3 + k] = jet.d;
-    ws.h_ddot[3 + k] = jet.dd;
+  // Bit for bit the same t (0 and −0 differ in sin): the same references.
+  if (ws.references_t &&
+      std::bit_cast<std::uint64_t>(*ws.references_t) == std::bit_cast<std::uint64_t>(t)) {
+    return;
   }
+  ws.references_t = t;
+  Jet leader[3];
+  model.references.Evaluate(t, ws.reference_scratch, ws.h.data() + 3, ws.h_dot.data() + 3,
+                            ws.h_ddot.data() + 3, leader);
   if (model.leader_mode == LeaderMode::kReference) {
     for (int k = 0; k < 3; ++k) {
-      const Jet& jet = ws.reference_jets[follower_entries + k];
-      ws.leader_ref[k] = jet.v;
-      ws.leader_ref_dot[k] = jet.d;
-      ws.leader_ref_ddot[k] = jet.dd;
+      ws.leader_ref[k] = leader[k].v;
+      ws.leader_ref_dot[k] = leader[k].d;
+      ws.leader_ref_ddot[k] = leader[k].dd;
     }
   }
 }
@@ -130,7 +129,7 @@ double CommonRegionCorrection(const Model& model, const Controls& controls, cons
 void CalcRegionCorrection(const Model& model, const Controls& controls, bool region_active,
                           const double* q, const double* q_dot, Workspace& ws) {
   if (!region_active || !controls.region) {
-    std::fill(ws.accel_region.begin(), ws.accel_region.end(), 0.0);
+    ws.accel_region = {0.0, 0.0, 0.0};
     return;
   }
   const Box& outer = controls.region->outer;
@@ -139,17 +138,13 @@ void CalcRegionCorrection(const Model& model, const Controls& controls, bool reg
   const double r_y =
       CommonRegionCorrection(model, controls, AxisOf(outer.y_lo, outer.y_hi), 1, q, q_dot, ws);
   // aᶜⁱ = N₁ r* = r*: r* is already a common motion (50).
-  for (int i = 0; i < model.nodes; ++i) {
-    ws.accel_region[3 * i + 0] = r_x;
-    ws.accel_region[3 * i + 1] = r_y;
-    ws.accel_region[3 * i + 2] = 0.0;
-  }
+  ws.accel_region = {r_x, r_y, 0.0};
 }
 
 void CalcLeaderCorrection(const Model& model, const Controls& controls, bool region_active,
                           const double* q, const double* q_dot, Workspace& ws) {
   if (model.leader_mode != LeaderMode::kReference) {
-    std::fill(ws.accel_leader.begin(), ws.accel_leader.end(), 0.0);
+    ws.accel_leader = {0.0, 0.0, 0.0};
     return;
   }
   const double alpha = controls.AlphaLeader();
@@ -165,9 +160,7 @@ void CalcLeaderCorrection(const Model& model, const Controls& controls, bool reg
     residual[0] = 0.0;  // the region owns the common x and y motions
     residual[1] = 0.0;
   }
-  for (int i = 0; i < model.nodes; ++i) {
-    for (int k = 0; k < 3; ++k) ws.accel_leader[3 * i + k] = residual[k];
-  }
+  ws.accel_leader = {residual[0], residual[1], residual[2]};
 }
 
 bool RegionActive(const Model& model, const Controls& controls, const double* q) {
@@ -180,7 +173,8 @@ bool RegionActive(const Model& model, const Controls& controls, const double* q)
 }
 
 void CalcAcceleration(const Model& model, const Controls& controls, bool region_active, double t,
-                      const double* q, const double* q_dot, Workspace& ws) {
+                      const double* q, const double* q_dot, Workspace& ws, double* qddot) {
+  if (qddot == nullptr) qddot = ws.qddot.data();
   EvalReferences(model, t, ws);
   CalcFreeAcceleration(model, q_dot, ws);
   CalcFormationCorrection(model, controls, q, q_dot, ws);
@@ -190,12 +184,12 @@ void CalcAcceleration(const Model& model, const Controls& controls, bool region_
     Vec3 correction;
     for (int k = 0; k < 3; ++k) {
       const int idx = 3 * i + k;
-      correction[k] = ws.accel_formation[idx] + ws.accel_region[idx] + ws.accel_leader[idx];
+      correction[k] = ws.accel_formation[idx] + ws.accel_region[k] + ws.accel_leader[k];
     }
     if (model.actuation == Actuation::kWheels) {
       correction = RealizableCorrection(q[3 * i + 2], correction);
     }
-    for (int k = 0; k < 3; ++k) ws.qddot[3 * i + k] = ws.free_accel[3 * i + k] + correction[k];
+    for (int k = 0; k < 3; ++k) qddot[3 * i + k] = ws.free_accel[3 * i + k] + correction[k];
   }
 }
 

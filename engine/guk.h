@@ -36,9 +36,11 @@ void CalcLeaderCorrection(const Model& model, const Controls& controls, bool reg
                           const double* q, const double* q_dot, Workspace& ws);
 
 // The whole stack at (t, q, q̇): references, a, the three levels and q̈ under the model's
-// actuation (ideal: q̈ = a + aᶜ; wheels: q̈ = a + M⁻¹PP⁺M aᶜ).
+// actuation (ideal: q̈ = a + aᶜ; wheels: q̈ = a + M⁻¹PP⁺M aᶜ). q̈ goes to qddot (dof doubles) when
+// given, else to ws.qddot: the integrator passes its derivative's q̈ half, so at 10⁵ robots the
+// step does not write and read a dof vector more (the right-hand side is memory-bound there).
 void CalcAcceleration(const Model& model, const Controls& controls, bool region_active, double t,
-                      const double* q, const double* q_dot, Workspace& ws);
+                      const double* q, const double* q_dot, Workspace& ws, double* qddot = nullptr);
 
 // Whether the region force acts at this state (Theorem 2): enforced and some robot outside
 // the closed inner box.

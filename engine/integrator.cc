@@ -1,5 +1,6 @@
 #include "engine/integrator.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <boost/numeric/odeint.hpp>
@@ -17,11 +18,9 @@ void Dynamics::operator()(const State& x, State& dxdt, double t) const {
     const int robot = FirstRobotOutsideOuterBox(controls->region->outer, x.data(), model->nodes);
     if (robot >= 0) warnings->Record(WarningKind::kTanWrap, t, robot);
   }
-  CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof, *ws);
-  for (int k = 0; k < dof; ++k) {
-    dxdt[k] = x[dof + k];
-    dxdt[dof + k] = ws->qddot[k];
-  }
+  CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof, *ws,
+                   dxdt.data() + dof);
+  std::copy(x.begin() + dof, x.end(), dxdt.begin());  // d/dt q = q̇
 }
 
 struct Integrator::Stepper {

@@ -37,8 +37,8 @@ void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame
     Vec3 equality, inequality, total;
     for (int k = 0; k < 3; ++k) {
       const int idx = 3 * i + k;
-      equality[k] = ws.accel_formation[idx] + ws.accel_leader[idx];
-      inequality[k] = ws.accel_region[idx];
+      equality[k] = ws.accel_formation[idx] + ws.accel_leader[k];
+      inequality[k] = ws.accel_region[k];
       total[k] = equality[k] + inequality[k];
     }
     const WheelTorques uce = TorquesFromForce(ControlForce(params, theta, equality));

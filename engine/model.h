@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-#include "engine/expr.h"
+#include "engine/formation_reference.h"
 #include "engine/graph.h"
 #include "engine/scenario.h"
 
@@ -17,8 +17,8 @@ struct Model {
   int dof = 0;    // 3(n + 1)
   Graph graph;
   std::vector<RobotParams> robot_params;  // (n + 1)
-  // h_1..h_n (3 entries each, robot-major), then q₀ʳ's 3 entries in reference mode.
-  ExpressionSet references;
+  // h_1..h_n and, in reference mode, q₀ʳ: compiled, or a generator's closed form.
+  References references;
   LeaderMode leader_mode = LeaderMode::kNetwork;
   Actuation actuation = Actuation::kIdeal;
   bool has_region = false;

@@ -27,12 +27,6 @@ Vec3 NaturalForce(const RobotParams& p, double theta, const Vec3& v) {
   return {p.m * p.d * omega * (s * v[0] - c * v[1]), 0.0, -omega * (c * v[0] + s * v[1])};
 }
 
-Vec3 FreeAcceleration(double /*theta*/, const Vec3& v) {
-  // Solving M a = F: rows 1 and 3 give c·a_x + s·a_y = θ̇(s ẋ − c ẏ) and
-  // s·a_x − c·a_y = −θ̇(c ẋ + s ẏ), row 2 gives a_θ = 0.
-  return {-v[2] * v[1], v[2] * v[0], 0.0};
-}
-
 Vec3 ControlForce(const RobotParams& p, double theta, const Vec3& a) {
   const double c = std::cos(theta);
   const double s = std::sin(theta);

@@ -30,8 +30,12 @@ Eigen::Matrix<double, 3, 2> InputMatrix();
 // F(q, q̇) of (1).
 Vec3 NaturalForce(const RobotParams& params, double theta, const Vec3& velocity);
 
-// a = M⁻¹F in closed form: (−θ̇ ẏ, θ̇ ẋ, 0), the same for every m, J, d, l.
-Vec3 FreeAcceleration(double theta, const Vec3& velocity);
+// a = M⁻¹F in closed form: (−θ̇ ẏ, θ̇ ẋ, 0), the same for every m, J, d, l. Solving M a = F:
+// rows 1 and 3 give c·a_x + s·a_y = θ̇(s ẋ − c ẏ) and s·a_x − c·a_y = −θ̇(c ẋ + s ẏ), row 2
+// gives a_θ = 0. Inline: the right-hand side calls it for every robot.
+inline Vec3 FreeAcceleration(double /*theta*/, const Vec3& v) {
+  return {-v[2] * v[1], v[2] * v[0], 0.0};
+}
 
 // Fᶜ = M aᶜ.
 Vec3 ControlForce(const RobotParams& params, double theta, const Vec3& correction);

@@ -37,11 +37,16 @@ void AppendNumber(std::string& out, double value) {
 }
 
 void AppendFrameRows(const Frame& frame, std::string& out) {
+  // t is the same on every row of the frame: formatted once (to_chars is most of this loop).
+  char t_text[32];
+  const std::size_t t_size =
+      static_cast<std::size_t>(std::to_chars(t_text, t_text + sizeof t_text, frame.t).ptr - t_text);
   for (std::size_t i = 0; i < frame.robots.size(); ++i) {
     const RobotSample& r = frame.robots[i];
-    AppendNumber(out, frame.t);
-    out += ',';
-    out += std::to_string(i);
+    out.append(t_text, t_size);
+    char id[24];
+    id[0] = ',';
+    out.append(id, std::to_chars(id + 1, id + sizeof id, i).ptr);
     for (const FrameField& field : kFrameFields) {
       out += ',';
       AppendNumber(out, r.*field.member);

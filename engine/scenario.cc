@@ -299,8 +299,7 @@ class Parser {
       auto generated = detail::ExpandFormationGenerator(
           h->at("generator"), generator_path, KnowsFollowers() ? followers_ : -1, errors_);
       if (!generated) return;
-      config.h = std::move(generated->h);
-      config.h_paths.assign(config.h.size(), {generator_path, generator_path, generator_path});
+      config.generator = std::move(generated->generator);
       generator_sources_ = std::move(generated->sources);
     } else {
       errors_.push_back(
@@ -335,7 +334,8 @@ class Parser {
       for (const NamedSource& source : generator_sources_) {
         generator_ok = add(source.source, source.path) && generator_ok;
       }
-      if (!generator_ok) return;  // the generated h would repeat the same error
+      if (!generator_ok) return;
+      // A generator's h is its expressions in closed form: nothing more to compile.
       for (std::size_t i = 0; i < formation.h.size(); ++i) {
         for (int k = 0; k < 3; ++k) add(formation.h[i][k], formation.h_paths[i][k]);
       }

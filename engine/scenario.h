@@ -57,14 +57,37 @@ struct LeaderConfig {
   friend bool operator==(const LeaderConfig&, const LeaderConfig&) = default;
 };
 
+enum class FormationShape { kCircle, kLine, kGrid };
+
+// formation.h.generator as written (README "Scenario generators"). Kept rather than expanded to
+// 3n expression strings: the engine evaluates its few expressions once per call and each
+// robot's h_i in closed form (engine/formation_reference.h), with the very doubles the expanded
+// strings would give (FormationGeneratorText in engine/scenario_generators.h writes those).
+// Every expression sees the formation's params and lets.
+struct FormationGenerator {
+  FormationShape shape = FormationShape::kCircle;
+  int followers = 0;                          // n
+  std::string radius;                         // circle: R
+  std::string angular_velocity = "0";         // circle: ω, φ_i = ω t + phase + 2π(i−1)/n
+  std::string phase = "0";                    // circle
+  std::string spacing = "1";                  // line, grid
+  std::string theta = "0";                    // line, grid: h_i,θ
+  std::array<double, 2> direction = {-1, 0};  // line: unit vector
+  long long columns = 1;                      // grid
+  std::string path;                           // JSON pointer of the generator object
+
+  friend bool operator==(const FormationGenerator&, const FormationGenerator&) = default;
+};
+
 struct FormationConfig {
   std::vector<NamedValue> params;
   std::vector<NamedSource> lets;                    // path of each is /formation/let/NAME
-  std::vector<std::array<std::string, 3>> h;        // h_1..h_n (h_0 = 0)
+  std::vector<std::array<std::string, 3>> h;        // h_1..h_n (h_0 = 0); empty with a generator
   std::vector<std::array<std::string, 3>> h_paths;  // JSON pointer of each h entry
+  std::optional<FormationGenerator> generator;      // h given by a generator
 
-  // Same params, lets (name and source) and h; the JSON pointers are where the text came
-  // from, not what it says, so they are left out.
+  // Same params, lets (name and source) and h, a generator compared by the h it expands to;
+  // the JSON pointers are where the text came from, not what it says, so they are left out.
   friend bool operator==(const FormationConfig& a, const FormationConfig& b);
 };
 
@@ -157,7 +180,8 @@ struct ParseResult {
 
 // Parses and validates a scenario document: structure, types, ranges, graph (spanning tree
 // rooted at the leader), expressions (compiled once to check them) and the region.
-// Generators (see README "Scenario generators") are expanded here.
+// Generators (see README "Scenario generators") are expanded here, except formation.h's, which
+// is kept as FormationGenerator and evaluated in closed form.
 ParseResult ParseScenario(const nlohmann::json& doc, const ScenarioLimits& limits = {});
 
 // The scenario as a JSON document in the explicit v1 form (generators expanded).

@@ -17,6 +17,8 @@
 #include <string_view>
 #include <utility>
 
+#include "engine/formation_reference.h"
+
 namespace guk::detail {
 namespace {
 
@@ -82,14 +84,7 @@ long long DefaultColumns(int followers) {
   return static_cast<long long>(std::ceil(std::sqrt(static_cast<double>(followers))));
 }
 
-// Grid slot of follower i (1-based): rows of `columns` behind the reference point, each row
-// centred on it: (−(row+1), col − (columns−1)/2) in units of the spacing.
-std::array<double, 2> GridSlot(int i, long long columns) {
-  const long long k = i - 1;
-  const long long row = k / columns;
-  const long long col = k % columns;
-  return {-static_cast<double>(row + 1), static_cast<double>(col) - (columns - 1) / 2.0};
-}
+std::array<double, 2> GridSlot(int i, long long columns) { return FormationGridSlot(i, columns); }
 
 // A uniform integer in [0, bound) from the raw 64-bit stream by rejection, identical on every
 // platform (std::uniform_int_distribution and std::shuffle are not specified bit for bit).
@@ -177,13 +172,10 @@ std::string Operand(const std::string& source) {
   return name || IsPlainNumber(source) ? source : "(" + source + ")";
 }
 
-// c·s as text: "0", "s", "-s", "2*s", "-0.5*(a+b)"; a plain number s is multiplied out.
+// c·s as text: "0", "s", "-s", "2*s", "-0.5*(a+b)"; a plain number s is multiplied out
+// (References::Evaluate computes the same in closed form).
 std::string Scaled(double c, const std::string& s) {
-  if (IsPlainNumber(s)) {
-    char* end = nullptr;
-    const double value = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() + s.size()) return FormatNumber(c * value);
-  }
+  if (auto value = PlainNumber(s)) return FormatNumber(c * *value);
   if (c == 0) return "0";
   if (c == 1) return Operand(s);
   if (c == -1) return std::string("-").append(Operand(s));
@@ -192,12 +184,8 @@ std::string Scaled(double c, const std::string& s) {
 
 // 2π(i−1)/n as a reduced multiple of pi: "", "pi/2", "pi", "3*pi/2".
 std::string CircleOffset(int i, int followers) {
-  long long p = 2LL * (i - 1);
-  long long q = followers;
-  const long long g = std::gcd(p, q);
+  const auto [p, q] = CircleOffsetFraction(i, followers);
   if (p == 0) return "";
-  p /= g;
-  q /= g;
   std::string text = p == 1 ? "pi" : std::to_string(p) + "*pi";
   if (q != 1) text += "/" + std::to_string(q);
   return text;
@@ -307,50 +295,66 @@ std::optional<GeneratedFormation> ExpandFormationGenerator(const json& generator
   r.RejectUnknownKeys(
       {"kind", "radius", "angular_velocity", "phase", "spacing", "direction", "columns", "theta"});
   GeneratedFormation out;
-  auto expression = [&](const char* key, std::optional<std::string> fallback) {
+  FormationGenerator& g = out.generator;
+  auto expression = [&](const char* key, std::string& field) {
     auto source = r.Expression(key);
-    if (source) out.sources.push_back({key, *source, r.PathOf(key)});
-    return source ? source : fallback;
+    if (source) {
+      out.sources.push_back({key, *source, r.PathOf(key)});
+      field = *source;
+    }
   };
   auto kind = ReadKind(r, {"circle", "line", "grid"});
-  std::optional<std::string> radius, angular_velocity, phase, spacing, theta;
   std::optional<std::array<double, 2>> direction;
   std::optional<long long> columns;
   if (kind == "circle") {
-    if (r.Require("radius") != nullptr) radius = expression("radius", std::nullopt);
-    angular_velocity = expression("angular_velocity", "0");
-    phase = expression("phase", "0");
+    g.shape = FormationShape::kCircle;
+    if (r.Require("radius") != nullptr) expression("radius", g.radius);
+    expression("angular_velocity", g.angular_velocity);
+    expression("phase", g.phase);
   } else if (kind) {
-    spacing = expression("spacing", "1");
-    theta = expression("theta", "0");
+    g.shape = *kind == "line" ? FormationShape::kLine : FormationShape::kGrid;
+    expression("spacing", g.spacing);
+    expression("theta", g.theta);
     if (*kind == "line") direction = ReadDirection(r);
     if (*kind == "grid") columns = ReadAtLeast(r, "columns", 1);
   }
   if (errors.size() != errors_before || followers < 1) return std::nullopt;
-  if (!columns) columns = DefaultColumns(followers);
+  g.followers = followers;
+  if (direction) g.direction = *direction;
+  g.columns = columns ? *columns : DefaultColumns(followers);
+  g.path = path;
+  return out;
+}
 
-  for (int i = 1; i <= followers; ++i) {
-    if (*kind == "circle") {
+std::vector<std::array<std::string, 3>> FormationGeneratorText(const FormationGenerator& g) {
+  std::vector<std::array<std::string, 3>> h;
+  h.reserve(static_cast<std::size_t>(std::max(g.followers, 0)));
+  for (int i = 1; i <= g.followers; ++i) {
+    if (g.shape == FormationShape::kCircle) {
       // φ_i = ω t + phase + 2π(i−1)/n; h_i = (R sin φ_i, R cos φ_i, φ_i) as in Fig. 3.
       std::string angle;
       auto term = [&](const std::string& text) {
         if (!text.empty()) angle += (angle.empty() ? "" : " + ") + text;
       };
-      if (*angular_velocity != "0") term(Operand(*angular_velocity) + "*t");
-      if (*phase != "0") term(Operand(*phase));
-      term(CircleOffset(i, followers));
+      if (g.angular_velocity != "0") term(Operand(g.angular_velocity) + "*t");
+      if (g.phase != "0") term(Operand(g.phase));
+      term(CircleOffset(i, g.followers));
       if (angle.empty()) angle = "0";
-      const std::string r_text = Operand(*radius);
-      out.h.push_back({r_text + "*sin(" + angle + ")", r_text + "*cos(" + angle + ")", angle});
-    } else if (*kind == "line") {
-      out.h.push_back(
-          {Scaled(i * (*direction)[0], *spacing), Scaled(i * (*direction)[1], *spacing), *theta});
+      const std::string r_text = Operand(g.radius);
+      h.push_back({r_text + "*sin(" + angle + ")", r_text + "*cos(" + angle + ")", angle});
+    } else if (g.shape == FormationShape::kLine) {
+      h.push_back(
+          {Scaled(i * g.direction[0], g.spacing), Scaled(i * g.direction[1], g.spacing), g.theta});
     } else {
-      const auto slot = GridSlot(i, *columns);
-      out.h.push_back({Scaled(slot[0], *spacing), Scaled(slot[1], *spacing), *theta});
+      const auto slot = GridSlot(i, g.columns);
+      h.push_back({Scaled(slot[0], g.spacing), Scaled(slot[1], g.spacing), g.theta});
     }
   }
-  return out;
+  return h;
+}
+
+std::vector<std::array<std::string, 3>> ExplicitFormationH(const FormationConfig& formation) {
+  return formation.generator ? FormationGeneratorText(*formation.generator) : formation.h;
 }
 
 }  // namespace guk::detail

@@ -35,9 +35,9 @@ std::optional<std::vector<RobotInitial>> ExpandRobotsGenerator(const nlohmann::j
                                                                int max_robots, Errors& errors);
 
 struct GeneratedFormation {
-  std::vector<std::array<std::string, 3>> h;  // h_1..h_n
-  // The generator's own expressions (radius, spacing, …) with their pointers: compile these
-  // first, so that an error is reported where the user wrote it.
+  FormationGenerator generator;  // kept as written: evaluated natively (formation_reference.h)
+  // The generator's own expressions (radius, spacing, …) with their pointers: compile these,
+  // so that an error is reported where the user wrote it.
   std::vector<NamedSource> sources;
 };
 
@@ -45,5 +45,13 @@ struct GeneratedFormation {
 std::optional<GeneratedFormation> ExpandFormationGenerator(const nlohmann::json& generator,
                                                            const std::string& path, int followers,
                                                            Errors& errors);
+
+// The explicit h_1..h_n a generator stands for, as expression text ("R*sin(w*t + pi/2)"): what
+// the explicit v1 form writes. Evaluating these strings gives bit for bit what the engine's
+// closed form gives (tests/engine/formation_reference_test.cc).
+std::vector<std::array<std::string, 3>> FormationGeneratorText(const FormationGenerator& generator);
+
+// The h of a formation as text: its own, or its generator's expansion.
+std::vector<std::array<std::string, 3>> ExplicitFormationH(const FormationConfig& formation);
 
 }  // namespace guk::detail

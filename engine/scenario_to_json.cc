@@ -5,6 +5,8 @@
 
 #include <algorithm>
 
+#include "engine/scenario_generators.h"
+
 namespace guk {
 namespace {
 
@@ -45,7 +47,7 @@ bool operator==(const FormationConfig& a, const FormationConfig& b) {
   return std::equal(a.params.begin(), a.params.end(), b.params.begin(), b.params.end(),
                     same_params) &&
          std::equal(a.lets.begin(), a.lets.end(), b.lets.begin(), b.lets.end(), same_lets) &&
-         a.h == b.h;
+         detail::ExplicitFormationH(a) == detail::ExplicitFormationH(b);
 }
 
 json ScenarioToJson(const Scenario& scenario) {
@@ -86,7 +88,8 @@ json ScenarioToJson(const Scenario& scenario) {
   json lets = json::object();
   for (const NamedSource& let : formation.lets) lets[let.name] = let.source;
   json h = json::array();
-  for (const auto& triple : formation.h) h.push_back(TripleToJson(triple));
+  for (const auto& triple : detail::ExplicitFormationH(formation))
+    h.push_back(TripleToJson(triple));
   doc["formation"] = {{"params", std::move(params)}, {"let", std::move(lets)}, {"h", std::move(h)}};
 
   const Gains& gains = scenario.gains;

@@ -3,9 +3,11 @@
 // Everything a step writes (MuJoCo's mjData): preallocated once, so the right-hand side
 // allocates nothing. Shapes in the comments: dof = 3(n + 1), robot-major (x, y, θ) triples.
 
+#include <array>
+#include <optional>
 #include <vector>
 
-#include "engine/expr.h"
+#include "engine/formation_reference.h"
 #include "engine/model.h"
 
 namespace guk {
@@ -22,12 +24,16 @@ struct Workspace {
   std::vector<double> zeta;        // Baumgarte vector ζ = −α(q̇ − ḣ) − β(q − h) (dof)
   std::vector<double> scratch;     // ḧ + ζ − a, then L̄ζ (dof)
   std::vector<double> accel_formation;  // aᶜᵉ, level 1 (dof)
-  std::vector<double> accel_region;     // aᶜⁱ, level 2 (dof)
-  std::vector<double> accel_leader;     // aᴸ, level 3 (dof)
-  std::vector<double> qddot;            // the acceleration integrated (dof)
+  // Levels 2 and 3 are common motions, the same 3-vector for every robot (aᶜⁱ = N₁ r* with
+  // N₁ = Q⊗I₃, aᴸ along N₁₂): kept once, not n + 1 times, so the step does not fill 2·dof.
+  std::array<double, 3> accel_region = {};  // aᶜⁱ of each robot, level 2
+  std::array<double, 3> accel_leader = {};  // aᴸ of each robot, level 3
+  std::vector<double> qddot;                // the acceleration integrated (dof)
 
-  std::vector<Jet> reference_jets;
-  ExpressionSet::Scratch expr_scratch;
+  References::Scratch reference_scratch;
+  // The t the references above are of: they depend on t alone, and the integrator asks for
+  // one t more than once (dopri5's last two stages share it), so a repeat is not recomputed.
+  std::optional<double> references_t;
 };
 
 }  // namespace guk

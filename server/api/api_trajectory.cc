@@ -91,24 +91,24 @@ ApiResponse ScenarioTrajectory(const Call& call) {
 
   const Model model = BuildModel(scenario);
   const bool reference = model.leader_mode == LeaderMode::kReference;
-  std::vector<Jet> jets(static_cast<std::size_t>(model.references.size()));
-  ExpressionSet::Scratch scratch;
+  const std::size_t entries = 3 * static_cast<std::size_t>(followers);  // h₁..hₙ
+  std::vector<double> h(entries), h_dot(entries), h_ddot(entries);
+  Jet leader_ref[3];
+  References::Scratch scratch;
   json times = json::array();
   json leader = reference ? json::array() : json(nullptr);
   json offsets = with_formation ? json::array() : json(nullptr);
-  const std::size_t leader_at = 3 * static_cast<std::size_t>(followers);  // after h₁..hₙ
   for (long k = 0; k < samples; ++k) {
     // The last sample is `to` itself, not from + (samples − 1)·step rounded.
     const double t = samples == 1 || k == samples - 1
                          ? (samples == 1 ? from : to)
                          : from + (to - from) * static_cast<double>(k) / (samples - 1);
-    model.references.Evaluate(t, jets.data(), scratch);
+    model.references.Evaluate(t, scratch, h.data(), h_dot.data(), h_ddot.data(), leader_ref);
     times.push_back(t);
-    if (reference)
-      leader.push_back({jets[leader_at].v, jets[leader_at + 1].v, jets[leader_at + 2].v});
+    if (reference) leader.push_back({leader_ref[0].v, leader_ref[1].v, leader_ref[2].v});
     if (with_formation) {
       json row = json::array();
-      for (std::size_t j = 0; j < leader_at; ++j) row.push_back(jets[j].v);
+      for (std::size_t j = 0; j < entries; ++j) row.push_back(h[j]);
       offsets.push_back(std::move(row));
     }
   }

@@ -119,7 +119,48 @@ void BM_TreeCircleRhs(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * model.nodes * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_TreeCircleRhs)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+// Followers: 10³, 10⁴ and 10⁵ robots with the leader (10⁵ is the scenario limit).
+BENCHMARK(BM_TreeCircleRhs)->Arg(999)->Arg(9999)->Arg(99999)->Unit(benchmark::kMicrosecond);
+
+// A whole run of a ring (issue 11 item 11: cost growth from 10³ to 10⁴ robots ≤ 12×): n robots
+// start on a circle of 1 m spacing, off their rotating circle formation by a common offset, and
+// run 2 s of simulated time with frames every 0.1 s (closest pair, metrics and all), as
+// `guk run` would (without the CSV). Counters: steps, and CPU ns per robot per step.
+void BM_RingRun(benchmark::State& state) {
+  const int followers = static_cast<int>(state.range(0));
+  const double radius = (followers + 1) / (2 * 3.141592653589793);
+  nlohmann::json doc = {
+      {"version", 1},
+      {"robots",
+       {{"initial",
+         {{"generator", {{"kind", "circle"}, {"followers", followers}, {"radius", radius}}}}}}},
+      {"topology", {{"generator", {{"kind", "ring"}}}}},
+      {"formation",
+       {{"params", {{"w", 0.05}}},
+        {"h",
+         {{"generator",
+           {{"kind", "circle"}, {"radius", radius + 0.5}, {"angular_velocity", "w"}}}}}}},
+      {"gains", {{"alpha", 2}, {"beta", 1}}},
+      {"sim", {{"t_end", 2}, {"dt_out", 0.1}}}};
+  const ParseResult parsed = ParseScenario(doc);
+  if (!parsed.scenario) {
+    state.SkipWithError(parsed.errors.front().message.c_str());
+    return;
+  }
+  long steps = 0;
+  for (auto _ : state) {
+    Simulation simulation(*parsed.scenario);
+    while (!simulation.done()) simulation.Advance();
+    steps = simulation.steps();
+    benchmark::DoNotOptimize(simulation.frame().t);
+  }
+  state.counters["robots"] = followers + 1;
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["ns_per_robot_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * (followers + 1) * static_cast<double>(steps) * 1e-9,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RingRun)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace guk

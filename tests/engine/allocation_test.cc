@@ -61,6 +61,35 @@ TEST(Allocation, TheStructuredStackAllocatesNothing) {
   }
 }
 
+TEST(Allocation, AGeneratedFormationAllocatesNothing) {
+  // The closed form of a formation generator (formation_reference.h), for each shape.
+  std::mt19937_64 rng(9);
+  for (const FormationShape shape :
+       {FormationShape::kCircle, FormationShape::kLine, FormationShape::kGrid}) {
+    Scenario scenario = testing::RandomScenario(40, rng, true);
+    scenario.formation.h.clear();
+    scenario.formation.generator = FormationGenerator{.shape = shape,
+                                                      .followers = 40,
+                                                      .radius = "3 + sin(t)",
+                                                      .angular_velocity = "0.5",
+                                                      .phase = "0.1*t",
+                                                      .spacing = "1 + 0.1*t",
+                                                      .theta = "0.2",
+                                                      .direction = {-1, 0},
+                                                      .columns = 7,
+                                                      .path = "/formation/h/generator"};
+    const Model model = BuildModel(scenario);
+    const Controls controls = InitialControls(scenario);
+    Workspace ws(model);
+    std::vector<double> q(model.dof, 1.0), q_dot(model.dof, 0.5);
+    const long before = allocations.load();
+    for (int k = 0; k < 100; ++k) {
+      CalcAcceleration(model, controls, false, 0.01 * k, q.data(), q_dot.data(), ws);
+    }
+    EXPECT_EQ(allocations.load() - before, 0) << static_cast<int>(shape);
+  }
+}
+
 TEST(Allocation, IntegrationStepsAllocateNothingAfterTheFirst) {
   std::mt19937_64 rng(11);
   const Scenario scenario = testing::RandomScenario(40, rng, true);

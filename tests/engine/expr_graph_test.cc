@@ -55,10 +55,9 @@ void ExpectSameAsInterpreter(const Case& c) {
     max_stack = std::max(max_stack, expressions.back().max_stack);
   }
   std::vector<Jet> values(static_cast<std::size_t>(graph.node_count()));
-  std::vector<Jet> stack(static_cast<std::size_t>(std::max(max_stack, graph.max_stack())));
   std::vector<Jet> let_values(c.lets.size()), run_stack(static_cast<std::size_t>(max_stack));
   for (double t : {0.0, 0.37, 1.0, 2.5, 299.9, 300.0, 310.0, -4.0}) {
-    graph.Evaluate(t, values.data(), stack.data());
+    graph.Evaluate(t, values.data());
     for (std::size_t i = 0; i < lets.size(); ++i) {
       let_values[i] = Run(lets[i], t, let_values.data(), run_stack.data());
     }
@@ -90,6 +89,17 @@ TEST(ExpressionGraphTest, SharingFoldingPairsAndTernariesAgreeWithTheInterpreter
         "t < 2 && t > 0 ? t^3 : exp(-t)", "atan2(sin(w*t), cos(w*t))", "min(t, 1, L1) + max(L0, t)",
         "abs(t - 1) + log(1 + t*t) + tanh(t) + pow(t*t + 1, 0.5)", "3", "pi", "L0", "w", "!t",
         "tan(t/3) + asin(0.1*sin(t)) + acos(0.5)"}});
+}
+
+TEST(ExpressionGraphTest, TernariesAsSelectNodesAreTheInterpretersBitForBit) {
+  // Both branches are computed and one is picked: a NaN or an Inf in the branch not taken must
+  // not reach the value, nested and embedded ternaries must pick as the jumps would, and a
+  // branch's nodes may be shared with the rest of the graph.
+  ExpectSameAsInterpreter(
+      {{"t <= 1 ? 2*cos(t) : 3*sin(t)", "t < 0 ? sqrt(t) : log(t)"},
+       {"1 + (t < 1 ? sqrt(-1) : t)", "t > 2 ? (t > 300 ? t^2 : -t) : (t > 0.5 ? 1/t : 1/0)",
+        "2*cos(t) + L0", "(t < 1 ? t : 2*t) * (t < 2 ? 3 : 4*t)", "1 > 0 ? t : log(-1)",
+        "0 ? t : 5", "L1 + (L0 > 0 ? L0 : -L0)", "t == 300 ? 1 : 0", "w > 0.5 ? w*t : t"}});
 }
 
 TEST(ExpressionGraphTest, SharedSubexpressionsAreOneNode) {

@@ -3,6 +3,7 @@
 
 #include "engine/guk.h"
 
+#include <array>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -24,6 +25,13 @@ double RelativeError(const VectorXd& a, const VectorXd& b) {
 
 VectorXd AsVector(const std::vector<double>& v) {
   return Map<const VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+// A common motion (levels 2 and 3: one 3-vector for every robot) as the dof vector it stands for.
+VectorXd EveryRobot(const std::array<double, 3>& common, int nodes) {
+  VectorXd out(3 * nodes);
+  for (int i = 0; i < nodes; ++i) out.segment<3>(3 * i) << common[0], common[1], common[2];
+  return out;
 }
 
 struct Case {
@@ -61,7 +69,7 @@ TEST_P(GukTest, FormationLevelEqualsDensePseudoInverse) {
     const DenseStack dense =
         CalcDenseStack(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
     EXPECT_LT(RelativeError(AsVector(ws.accel_formation), dense.formation), 1e-10);
-    EXPECT_LT(RelativeError(AsVector(ws.accel_leader), dense.leader), 1e-10);
+    EXPECT_LT(RelativeError(EveryRobot(ws.accel_leader, c.model.nodes), dense.leader), 1e-10);
   }
 }
 
@@ -93,11 +101,13 @@ TEST_P(GukTest, RegionLevelEqualsDenseAndIsACommonMotion) {
     ASSERT_GT(sigma(1), 0.0);
     if (sigma(1) / sigma(0) <= 1e-8) continue;  // DESIGN §2: compare where p₂ is not degenerate
     ++compared;
-    EXPECT_LT(RelativeError(AsVector(ws.accel_region), dense.region), 1e-9);
-    EXPECT_LT(RelativeError(AsVector(ws.accel_leader), dense.leader), 1e-9);
+    EXPECT_LT(RelativeError(EveryRobot(ws.accel_region, c.model.nodes), dense.region), 1e-9);
+    EXPECT_LT(RelativeError(EveryRobot(ws.accel_leader, c.model.nodes), dense.leader), 1e-9);
+    // The dense N₁ r* is a common motion too: the structured path's one 3-vector loses nothing.
     for (int i = 1; i < c.model.nodes; ++i) {
       for (int k = 0; k < 3; ++k) {
-        EXPECT_EQ(ws.accel_region[3 * i + k], ws.accel_region[k]) << "robot " << i;
+        EXPECT_NEAR(dense.region(3 * i + k), dense.region(k), 1e-9 * (1 + dense.region.norm()))
+            << "robot " << i;
       }
     }
     EXPECT_EQ(ws.accel_region[2], 0.0);

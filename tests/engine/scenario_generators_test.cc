@@ -235,6 +235,11 @@ TEST(RobotsGenerator, EnforcedRegionNamesTheRobot) {
 
 // ---- Formation ----
 
+// The explicit h a generated formation stands for (what the v1 form writes).
+std::vector<std::array<std::string, 3>> H(const Scenario& s) {
+  return detail::ExplicitFormationH(s.formation);
+}
+
 TEST(FormationGenerator, CircleOfFourIsThePapersFormation) {
   const json paper = LoadFig3();
   json doc = paper;
@@ -242,7 +247,9 @@ TEST(FormationGenerator, CircleOfFourIsThePapersFormation) {
       {"generator", {{"kind", "circle"}, {"radius", "R"}, {"angular_velocity", "w"}}}};
   const Scenario generated = ParseValid(doc);
   EXPECT_EQ(generated, ParseValid(paper));
-  EXPECT_EQ(generated.formation.h_paths[2][1], "/formation/h/generator");
+  ASSERT_TRUE(generated.formation.generator);
+  EXPECT_EQ(generated.formation.generator->path, "/formation/h/generator");
+  EXPECT_TRUE(generated.formation.h.empty());  // kept as the generator, not 3n strings
 }
 
 TEST(FormationGenerator, CircleLineGridText) {
@@ -251,33 +258,31 @@ TEST(FormationGenerator, CircleLineGridText) {
   doc["formation"]["h"]["generator"] = {
       {"kind", "circle"}, {"radius", 2}, {"angular_velocity", "w/2"}, {"phase", "-1"}};
   Scenario s = ParseValid(doc);
-  EXPECT_EQ(s.formation.h[0],
-            (std::array<std::string, 3>{"2*sin((w/2)*t + (-1))", "2*cos((w/2)*t + (-1))",
-                                        "(w/2)*t + (-1)"}));
-  EXPECT_EQ(s.formation.h[1][2], "(w/2)*t + (-1) + 2*pi/3");
+  EXPECT_EQ(H(s)[0], (std::array<std::string, 3>{"2*sin((w/2)*t + (-1))", "2*cos((w/2)*t + (-1))",
+                                                 "(w/2)*t + (-1)"}));
+  EXPECT_EQ(H(s)[1][2], "(w/2)*t + (-1) + 2*pi/3");
   doc["formation"]["h"]["generator"] = {{"kind", "circle"}, {"radius", "1 + w"}};
   s = ParseValid(doc);
-  EXPECT_EQ(s.formation.h[0][0], "(1 + w)*sin(0)");
-  EXPECT_EQ(s.formation.h[2][1], "(1 + w)*cos(4*pi/3)");
+  EXPECT_EQ(H(s)[0][0], "(1 + w)*sin(0)");
+  EXPECT_EQ(H(s)[2][1], "(1 + w)*cos(4*pi/3)");
 
   doc["formation"]["h"]["generator"] = {{"kind", "line"}, {"spacing", "w"}, {"theta", "0.5"}};
   s = ParseValid(doc);
-  EXPECT_EQ(s.formation.h, (std::vector<std::array<std::string, 3>>{
-                               {"-w", "0", "0.5"}, {"-2*w", "0", "0.5"}, {"-3*w", "0", "0.5"}}));
+  EXPECT_EQ(H(s), (std::vector<std::array<std::string, 3>>{
+                      {"-w", "0", "0.5"}, {"-2*w", "0", "0.5"}, {"-3*w", "0", "0.5"}}));
   doc["formation"]["h"]["generator"] = {{"kind", "line"}, {"direction", {0, 1}}};
   s = ParseValid(doc);
-  EXPECT_EQ(s.formation.h[1], (std::array<std::string, 3>{"0", "2", "0"}));
+  EXPECT_EQ(H(s)[1], (std::array<std::string, 3>{"0", "2", "0"}));
 
   doc["robots"]["initial"]["generator"]["followers"] = 5;
   doc["topology"]["generator"]["kind"] = "star";
   doc["formation"]["h"]["generator"] = {{"kind", "grid"}, {"spacing", "2*w"}, {"columns", 2}};
   s = ParseValid(doc);
-  EXPECT_EQ(s.formation.h,
-            (std::vector<std::array<std::string, 3>>{{"-(2*w)", "-0.5*(2*w)", "0"},
-                                                     {"-(2*w)", "0.5*(2*w)", "0"},
-                                                     {"-2*(2*w)", "-0.5*(2*w)", "0"},
-                                                     {"-2*(2*w)", "0.5*(2*w)", "0"},
-                                                     {"-3*(2*w)", "-0.5*(2*w)", "0"}}));
+  EXPECT_EQ(H(s), (std::vector<std::array<std::string, 3>>{{"-(2*w)", "-0.5*(2*w)", "0"},
+                                                           {"-(2*w)", "0.5*(2*w)", "0"},
+                                                           {"-2*(2*w)", "-0.5*(2*w)", "0"},
+                                                           {"-2*(2*w)", "0.5*(2*w)", "0"},
+                                                           {"-3*(2*w)", "-0.5*(2*w)", "0"}}));
 }
 
 TEST(FormationGenerator, MatchesTheRobotsGeneratorAtTimeZero) {
@@ -287,7 +292,7 @@ TEST(FormationGenerator, MatchesTheRobotsGeneratorAtTimeZero) {
   doc["formation"]["h"]["generator"] = {{"kind", "grid"}};
   const Scenario s = ParseValid(doc);
   for (int i = 1; i <= 7; ++i) {
-    const auto& h = s.formation.h[i - 1];
+    const std::array<std::string, 3> h = H(s)[i - 1];
     auto coefficient = [](const std::string& text) {
       return text == "0" ? 0.0 : text == "1" ? 1.0 : text == "-1" ? -1.0 : std::stod(text);
     };
@@ -326,7 +331,7 @@ TEST(Generators, LargeScenarioExpandsAndRoundTrips) {
   const Scenario s = ParseValid(doc);
   EXPECT_EQ(s.followers(), 2000);
   EXPECT_EQ(s.edges.size(), 1997u);
-  EXPECT_EQ(s.formation.h.size(), 2000u);
+  EXPECT_EQ(H(s).size(), 2000u);
   const json explicit_form = ScenarioToJson(s);
   EXPECT_TRUE(explicit_form["robots"]["initial"].is_array());
   EXPECT_TRUE(explicit_form["topology"]["edges"].is_array());
