@@ -112,13 +112,36 @@ int ServeCommand(const std::vector<std::string>& args) {
       log::Message("storage: " + message);
     };
     writer_options.max_db_bytes = options.max_db_bytes;
+    writer_options.store.max_events_per_run = options.max_events_per_run;
     writer = std::make_unique<storage::StoreWriter>(options.db, writer_options);
   } catch (const std::exception& e) {
     std::cerr << "error: cannot open the database " << options.db << ": " << e.what() << '\n';
     return kExitBadInput;
   }
-  const std::int64_t interrupted =
-      writer->Submit([](storage::Store& s) { return s.MarkInterrupted(); }).get();
+  std::int64_t interrupted = 0;
+  try {
+    // Beyond --max-db-bytes if need be: each run's row is rewritten, a bounded write, and a
+    // run must not stay `running` when no server runs it (issue 8 item 4).
+    interrupted = writer
+                      ->Submit([max = options.max_db_bytes](storage::Store& s) {
+                        s.LimitBytes(0);
+                        try {
+                          const std::int64_t n = s.MarkInterrupted();
+                          s.LimitBytes(max);
+                          return n;
+                        } catch (...) {
+                          s.LimitBytes(max);  // the quota holds whatever happened
+                          throw;
+                        }
+                      })
+                      .get();
+  } catch (const storage::DbError& e) {
+    // A full database must not keep the server from starting: DELETE is how room is made.
+    if (!e.storage_fault()) throw;
+    std::cerr << "guk serve: warning: cannot mark the runs the last server left unfinished as "
+                 "interrupted ("
+              << e.reason() << "); the next start tries again\n";
+  }
   if (interrupted > 0) {
     std::cout << "guk serve: " << interrupted
               << " run(s) left unfinished by the last server are now interrupted\n";
@@ -142,6 +165,7 @@ int ServeCommand(const std::vector<std::string>& args) {
   run_options.max_live_runs = options.max_live_runs;
   run_options.run.max_frame_seconds = options.max_frame_seconds;
   run_options.run.live_idle_timeout = options.live_idle_timeout;
+  run_options.run.max_events = options.max_events_per_run;
   runs::RunManager manager(run_options, *writer);
   const api::Api api({options.db, writer.get(), &manager, options.limits, options.max_json_depth,
                       options.max_sample_rows, slurm.get(), options.max_run_bytes,

@@ -170,6 +170,11 @@ const std::vector<ServeFlag>& ServeFlags() {
           "size the database may reach; 0: no limit (507 before a run starts)",
           [](auto& o) -> auto& { return o.max_db_bytes; }, 0, kMaxBytes,
           "a number of bytes (0: no limit)"),
+      Integer<std::int64_t>(
+          "max-events-per-run", "N",
+          "commands one run stores as events; then only stop (409 too_many_events)",
+          [](auto& o) -> auto& { return o.max_events_per_run; }, 2, kMaxCount,
+          "an integer of at least 2"),
       Integer<std::size_t>(
           "max-live-runs", "N", "live runs at once before 503 too_many_live_runs",
           [](auto& o) -> auto& { return o.max_live_runs; }, 1, kMaxCount, "a positive integer"),

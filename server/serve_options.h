@@ -38,6 +38,8 @@ struct ServeOptions {
   // is refused with 507 before it starts; the database file never grows past max_db_bytes.
   std::int64_t max_run_bytes = 0;
   std::int64_t max_db_bytes = 0;
+  // Events (commands) one run stores; a command past them is refused with 409 too_many_events.
+  std::int64_t max_events_per_run = 10000;
   std::chrono::milliseconds request_timeout{15000};  // a whole request must arrive in this
   std::chrono::milliseconds idle_timeout{60000};     // keep-alive and WebSocket idle
   std::size_t max_live_runs = 1000;

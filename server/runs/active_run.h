@@ -91,6 +91,9 @@ struct RunOptions {
   std::chrono::milliseconds live_idle_timeout{// no viewer, no command: `abandoned`
                                               std::chrono::minutes(30)};
   std::size_t max_pending_commands = 64;  // sent, not yet applied (a queued run holds them)
+  // Events a run stores (--max-events-per-run); past them a command is refused, the last place
+  // kept for a stop (issue 8: dropping one silently would make a replay inexact).
+  std::int64_t max_events = storage::kMaxEventsPerRun;
 };
 
 using Executor = boost::asio::thread_pool::executor_type;
@@ -128,7 +131,8 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   // On the strand (run_worker.cc).
   void OnStart();
   void OnCommand(RunCommand command, const VerdictHandler& on_verdict);
-  CommandVerdict Apply(RunCommand& command);
+  CommandVerdict Apply(RunCommand& command, bool scheduled = false);  // scheduled: a replay's
+  std::optional<Refusal> EventCapRefusal(const RunCommand& command, std::int64_t events) const;
   bool TrySet(const RunCommand& command, CommandVerdict& verdict);
   void ApplySchedule();
   void ApplyHeld();
@@ -179,8 +183,9 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   std::vector<storage::FrameRow> pending_;
   std::vector<std::weak_ptr<Viewer>> viewers_;
   bool paused_ = false;
-  bool stopping_ = false;  // a stop or an interrupt is being applied
-  long steps_ = 0;         // paused: frames still to compute for `step`
+  bool stopping_ = false;    // a stop or an interrupt is being applied
+  long steps_ = 0;           // paused: frames still to compute for `step`
+  std::int64_t events_ = 0;  // events handed to the writer
   std::size_t next_scheduled_ = 0;
   Clock::time_point anchor_wall_;
   double anchor_t_ = 0;

@@ -163,6 +163,9 @@ void ActiveRun::OnCommand(RunCommand command, const VerdictHandler& on_verdict) 
                 "run " + std::to_string(id_) + " holds " + std::to_string(held_.size()) +
                     " commands until it starts; send more once it runs",
                 ""};
+  } else if (auto refusal =
+                 simulation_ ? std::nullopt : EventCapRefusal(command, std::ssize(held_))) {
+    verdict.refusal = std::move(refusal);  // a queued run's held commands become its events
   } else if (!simulation_) {
     // Queued: applied when it starts, in the order sent.
     held_.emplace_back(std::move(command), VerdictHandler{});
@@ -192,7 +195,19 @@ void ActiveRun::ApplyHeld() {
   }
 }
 
-CommandVerdict ActiveRun::Apply(RunCommand& command) {
+// Every applied command is stored as an event that a replay applies again, so one past the
+// cap is refused, not dropped; the last place is a stop's, so a run can always be stopped.
+std::optional<Refusal> ActiveRun::EventCapRefusal(const RunCommand& command,
+                                                  std::int64_t events) const {
+  if (command.kind == CommandKind::kStop || events + 1 < options_.max_events) return std::nullopt;
+  return Refusal{409, "too_many_events",
+                 "run " + std::to_string(id_) + " has " + std::to_string(events) +
+                     " events, the most it keeps besides a stop (--max-events-per-run " +
+                     std::to_string(options_.max_events) + "); it takes only stop now",
+                 ""};
+}
+
+CommandVerdict ActiveRun::Apply(RunCommand& command, bool scheduled) {
   CommandVerdict verdict;
   const double t = simulation_->frame().t;
   verdict.t = t;
@@ -204,6 +219,12 @@ CommandVerdict ActiveRun::Apply(RunCommand& command) {
         409, "not_live",
         "run " + std::to_string(id_) + " is a batch run: it takes only stop, not " + name, ""};
     return verdict;
+  }
+  if (!scheduled) {
+    if (auto refusal = EventCapRefusal(command, events_)) {
+      verdict.refusal = std::move(refusal);
+      return verdict;
+    }
   }
   switch (command.kind) {
     case CommandKind::kPause:
@@ -289,7 +310,7 @@ void ActiveRun::ApplySchedule() {
       if (TrySet(command, verdict)) Event(command);
     } else if (command.kind == CommandKind::kStop ||
                (command.kind == CommandKind::kSpeed && live())) {
-      Apply(command);
+      Apply(command, /*scheduled=*/true);
     }
   }
 }
@@ -361,6 +382,7 @@ void ActiveRun::Publish() {
 }
 
 void ActiveRun::Event(const RunCommand& command) {
+  ++events_;
   writer_.AddEvent(id_, simulation_->frame().t, CommandName(command.kind), command.params.dump());
 }
 
@@ -387,6 +409,12 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
   }
   writer_.FinishRun(id_, status, summary.dump(), error);
   writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
+  // An end that found no room is stored as failed once it fits: the viewers hear that now.
+  if (auto fault = writer_.RunFault(id_); fault && status != RunStatus::kFailed) {
+    status = RunStatus::kFailed;
+    summary["status"] = "failed";
+    error = "storage: " + *fault;
+  }
   // Forgotten before anyone hears of the end: a client told `end` may start the next run at
   // once, and must find the live place free.
   on_finished_(*this, status);

@@ -400,8 +400,11 @@ void Store::LimitBytes(std::int64_t max_bytes) {
   size.Step();
   const std::int64_t page = size.ColumnInt64(0);
   size.Reset();
+  // SQLite's own largest page count when lifted.
+  const std::int64_t pages =
+      max_bytes <= 0 ? 4294967294 : std::max<std::int64_t>(1, max_bytes / page);
   // PRAGMA takes no parameters; the number is computed here, never user text.
-  db_.Exec("PRAGMA max_page_count=" + std::to_string(std::max<std::int64_t>(1, max_bytes / page)));
+  db_.Exec("PRAGMA max_page_count=" + std::to_string(pages));
 }
 
 std::int64_t Store::MarkInterrupted(const std::string& at) {

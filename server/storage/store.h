@@ -239,7 +239,7 @@ class Store {
   // The bytes the database's pages hold (free pages not counted).
   std::int64_t UsedBytes();
   // Writes that would grow the file past max_bytes fail with SQLITE_FULL (PRAGMA
-  // max_page_count), as a full disk would: the --max-db-bytes quota.
+  // max_page_count), as a full disk would: the --max-db-bytes quota. 0 lifts the limit.
   void LimitBytes(std::int64_t max_bytes);
 
   // Sweeps: the sweep row; its runs are runs with sweep_id set (in creation order).

@@ -19,6 +19,8 @@ std::size_t EstimatedBytes(const std::vector<FrameRow>& frames) {
 }
 
 constexpr std::size_t kCallBytes = 256;
+// How often a run's end that found no room is tried again while nothing else frees any.
+constexpr std::chrono::seconds kEndRetryInterval{1};
 
 // What a user may read of a storage failure: the library's words, never the SQL.
 std::string StorageReason(const std::exception& e) {
@@ -118,6 +120,14 @@ void StoreWriter::FinishRun(std::int64_t run_id, RunStatus status,
     if (!store.FinishRun(run_id, status, summary, error, at)) throw RunNotFound(run_id);
   };
   call.describe = [run_id] { return "the end of run " + std::to_string(run_id); };
+  // No room for the end: kept, and stored as failed as soon as it fits (issue 8 item 4).
+  call.on_fault = [this, run_id, status, at = UtcTimestamp()](const std::string& reason) {
+    unstored_ends_[run_id] =
+        UnstoredEnd{"storage: the end of the run (" + std::string(RunStatusName(status)) +
+                        ") could not be stored: " + reason,
+                    at};
+    Fault(run_id, "its end could not be stored: " + reason);
+  };
   EnqueueCall(std::move(call), /*urgent=*/false);
 }
 
@@ -160,7 +170,8 @@ void StoreWriter::QueueDeleteStep(std::int64_t run_id, std::int64_t frames_per_s
     if (*left == 0) store.PurgeRun(run_id);
   };
   call.done = [this, run_id, frames_per_step, left](std::exception_ptr error) {
-    if (error) return;  // reported; the next start takes the deletion up again
+    if (error) return;    // reported; the next start takes the deletion up again
+    space_freed_ = true;  // an end waiting for room may fit now
     if (*left > 0) return QueueDeleteStep(run_id, frames_per_step);
     std::lock_guard lock(mutex_);
     health_ = Health{};  // space was freed: the next write may well succeed
@@ -175,6 +186,11 @@ std::optional<std::string> StoreWriter::RunFault(std::int64_t run_id) const {
   const auto it = run_faults_.find(run_id);
   if (it == run_faults_.end()) return std::nullopt;
   return it->second;
+}
+
+std::size_t StoreWriter::UnstoredEnds() const {
+  std::lock_guard lock(mutex_);
+  return unstored_count_;
 }
 
 StoreWriter::Health StoreWriter::health() const {
@@ -242,8 +258,23 @@ bool StoreWriter::BatchReady() const {
 void StoreWriter::Loop() {
   std::unique_lock lock(mutex_);
   for (;;) {
-    work_cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
-    if (queue_.empty()) return;  // stopping, and everything is written
+    const auto has_work = [&] { return stop_ || !queue_.empty(); };
+    // Ends waiting for room are tried again now and then, even when nothing else is written.
+    const bool waiting_ends = !unstored_ends_.empty();
+    if (waiting_ends) {
+      work_cv_.wait_for(lock, kEndRetryInterval, has_work);
+    } else {
+      work_cv_.wait(lock, has_work);
+    }
+    if (queue_.empty()) {
+      if (waiting_ends || stop_) {
+        lock.unlock();
+        RetryUnstoredEnds(/*force=*/true);  // a last try when stopping
+        lock.lock();
+      }
+      if (stop_ && queue_.empty()) return;  // stopping, and everything is written
+      continue;
+    }
 
     // Let a batch fill up, but no write waits longer than max_delay.
     const auto deadline = queue_.front().queued_at + options_.max_delay;
@@ -379,6 +410,7 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
   // Publish results only now, after the commit: a reader opened after a future resolves sees
   // its write.
   std::uint64_t frames_written = 0;
+  bool new_unstored_end = false;
   bool fault = false;  // a write failed on the file itself
   std::string fault_reason;
   for (Group& group : groups) {
@@ -410,7 +442,8 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
         ++dropped;  // a run past its events cap: the first refusal is logged below
         if (event_capped_.insert(group.run_id).second) {
           Report(group.call->describe() + " not stored: the run has " +
-                 std::to_string(kMaxEventsPerRun) + " events, the most a run keeps");
+                 std::to_string(options_.store.max_events_per_run) +
+                 " events, the most a run keeps");
         }
       } catch (const std::exception& e) {
         const std::string what =
@@ -422,6 +455,10 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
           fault = true;
           fault_reason = "cannot write " + what + ": " + StorageReason(e);
           if (!group.call) Fault(group.run_id, fault_reason);
+          if (group.call && group.call->on_fault) {
+            group.call->on_fault(StorageReason(e));
+            new_unstored_end = true;
+          }
         }
         Report("cannot write " + what + ": " + e.what());
       } catch (...) {
@@ -429,6 +466,9 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
       }
     }
   }
+
+  // Before the batch counts as written, so that a Flush() after a FinishRun sees its end.
+  RetryUnstoredEnds(/*force=*/new_unstored_end);
 
   std::lock_guard lock(mutex_);
   stats_.frames_written += frames_written;
@@ -439,6 +479,50 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
   } else if (frames_written > 0) {
     health_ = Health{};  // frames go in again
   }
+}
+
+void StoreWriter::RetryUnstoredEnds(bool force) {
+  if (unstored_ends_.empty()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && !space_freed_ && now - last_end_retry_ < kEndRetryInterval) return;
+  last_end_retry_ = now;
+  space_freed_ = false;
+  for (auto it = unstored_ends_.begin(); it != unstored_ends_.end();) {
+    const auto& [run_id, end] = *it;
+    // The smallest write that ends the run: no summary (it may be what did not fit).
+    const auto store_end = [&] {
+      Transaction transaction(store_->db());
+      store_->FinishRun(run_id, RunStatus::kFailed, std::nullopt, end.error, end.at);
+      transaction.Commit();
+    };
+    try {
+      try {
+        store_end();
+      } catch (const DbError& e) {
+        // Past our own quota (not the disk's), a run's end may take the room of its row: a
+        // bounded write, better than a run that stays `running`.
+        if (!e.full() || options_.max_db_bytes <= 0) throw;
+        store_->LimitBytes(0);
+        try {
+          store_end();
+        } catch (...) {
+          store_->LimitBytes(options_.max_db_bytes);
+          throw;
+        }
+        store_->LimitBytes(options_.max_db_bytes);
+      }
+      it = unstored_ends_.erase(it);  // stored (or the run was deleted meanwhile)
+    } catch (const std::exception& e) {
+      if (IsStorageFault(e)) {
+        ++it;  // still no room: later
+        continue;
+      }
+      Report("cannot store the end of run " + std::to_string(run_id) + ": " + e.what());
+      it = unstored_ends_.erase(it);
+    }
+  }
+  std::lock_guard lock(mutex_);
+  unstored_count_ = unstored_ends_.size();
 }
 
 void StoreWriter::Report(const std::string& message) {

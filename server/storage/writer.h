@@ -76,6 +76,12 @@ class StoreWriter {
   // run), its FinishRun is stored as `failed` with this reason, and the run should stop.
   std::optional<std::string> RunFault(std::int64_t run_id) const;
 
+  // Runs whose end could not be stored for a storage fault (issue 8 item 4), waiting to be
+  // stored as `failed` with the reason: tried at once in the smallest form (no summary), then
+  // after a deletion freed room, about once a second, and a last time when the writer stops.
+  // What is still waiting then is `interrupted` at the next start (Store::MarkInterrupted).
+  std::size_t UnstoredEnds() const;
+
   // Whether the database takes writes. degraded after a write failed on the file itself (full,
   // I/O error, read-only), until a later write succeeds again.
   struct Health {
@@ -109,9 +115,15 @@ class StoreWriter {
     std::vector<FrameRow> frames;
   };
   struct Call {
-    std::function<void(Store&)> apply;             // may throw; may run twice
-    std::function<void(std::exception_ptr)> done;  // Submit(): publishes the result
-    std::function<std::string()> describe;         // for error messages
+    std::function<void(Store&)> apply;                 // may throw; may run twice
+    std::function<void(std::exception_ptr)> done;      // Submit(): publishes the result
+    std::function<std::string()> describe;             // for error messages
+    std::function<void(const std::string&)> on_fault;  // it failed for a storage fault: why
+  };
+  // A run's end waiting for room: stored as failed with this error, finished at `at`.
+  struct UnstoredEnd {
+    std::string error;
+    std::string at;
   };
   struct Job {
     std::uint64_t seq = 0;
@@ -133,6 +145,9 @@ class StoreWriter {
   void Loop();
   void WriteBatch(std::vector<Job>& batch);
   void Report(const std::string& message);
+  // Tries to store the ends waiting for room; unless forced, only after a deletion freed room
+  // or kEndRetryInterval after the last try. Writer thread, outside a batch.
+  void RetryUnstoredEnds(bool force);
 
   WriterOptions options_;
   std::unique_ptr<Store> store_;  // used by the writer thread only
@@ -153,6 +168,11 @@ class StoreWriter {
   std::map<std::int64_t, std::string> run_faults_;
   Health health_;
   std::set<std::int64_t> event_capped_;  // writer thread only
+  std::size_t unstored_count_ = 0;       // unstored_ends_.size(), for other threads
+  // Writer thread only:
+  std::map<std::int64_t, UnstoredEnd> unstored_ends_;
+  std::chrono::steady_clock::time_point last_end_retry_{};
+  bool space_freed_ = false;  // a deletion step committed since the last retry
 
   std::thread thread_;  // last: starts after everything above exists
 };

@@ -253,5 +253,161 @@ TEST(StoreFull, AFullDatabaseFailsTheRunBeingWrittenAndKeepsTheRest) {
   EXPECT_EQ(reader.ReadFrames(next).size(), 8u);
 }
 
+// The file may not grow from here on, as on a full disk (the limit is the connection's, so it
+// is not the writer's --max-db-bytes quota), and the filler run's frames take every free page.
+void FillTheDisk(StoreWriter& writer, std::int64_t filler) {
+  writer
+      .Submit([](Store& s) {
+        Statement pages(s.db(), "PRAGMA page_count");
+        pages.Step();
+        Statement size(s.db(), "PRAGMA page_size");
+        size.Step();
+        s.LimitBytes(pages.ColumnInt64(0) * size.ColumnInt64(0));
+      })
+      .get();
+  for (long k = 1000000; k < 1100000 && !writer.RunFault(filler); k += 20) {
+    writer.AppendFrames(filler, Frames(k, 20, 10));
+    writer.Flush();
+  }
+  ASSERT_TRUE(writer.RunFault(filler)) << "the database did not fill up";
+}
+
+std::int64_t FreePages(Store& store) {
+  Statement free(store.db(), "PRAGMA freelist_count");
+  free.Step();
+  return free.ColumnInt64(0);
+}
+
+// A scenario document too large for a page: rewriting its row needs new overflow pages.
+NewRun RunWithLargeScenario() {
+  NewRun run = TestRun(2, "large");
+  run.scenario = R"({"version": 1, "pad": ")" + std::string(100000, 'x') + "\"}";
+  return run;
+}
+
+TEST(StoreFull, AnEndWithNoRoomForItsSummaryIsStoredAsFailedAtOnce) {
+  TempDb temp;
+  WriterOptions options;
+  options.on_error = [](const std::string&) {};
+  StoreWriter writer(temp.path(), options);
+  const std::int64_t filler =
+      writer.Submit([](Store& s) { return s.CreateRun(TestRun(10, "filler")); }).get();
+  const std::int64_t id = writer.Submit([](Store& s) { return s.CreateRun(TestRun()); }).get();
+  writer.AppendFrames(id, Frames(0, 10));
+  writer.Flush();
+  FillTheDisk(writer, filler);
+  const std::string summary =
+      R"({"status": "completed", "pad": ")" + std::string(200000, 'x') + "\"}";
+  writer.FinishRun(id, RunStatus::kCompleted, summary, std::nullopt);
+  writer.Flush();
+  Store reader(temp.path());
+  const auto run = reader.GetRun(id);
+  ASSERT_TRUE(run);
+  EXPECT_EQ(run->status, RunStatus::kFailed) << "the run stayed " << RunStatusName(run->status);
+  EXPECT_FALSE(run->summary) << "the summary is what did not fit";
+  ASSERT_TRUE(run->error);
+  EXPECT_NE(run->error->find("storage: the end of the run (completed) could not be stored: the "
+                             "database is full"),
+            std::string::npos)
+      << *run->error;
+  EXPECT_TRUE(run->finished_at);
+  EXPECT_EQ(writer.UnstoredEnds(), 0u);
+  EXPECT_TRUE(writer.RunFault(id)) << "the run manager tells its viewers `failed`";
+  EXPECT_TRUE(writer.health().degraded);
+  EXPECT_EQ(reader.ReadFrames(id).size(), 10u) << "its frames are kept";
+}
+
+TEST(StoreFull, AnEndThatFindsNoRoomAtAllIsStoredAsFailedOnceADeletionFreesRoom) {
+  TempDb temp;
+  WriterOptions options;
+  options.on_error = [](const std::string&) {};
+  StoreWriter writer(temp.path(), options);
+  const std::int64_t filler =
+      writer.Submit([](Store& s) { return s.CreateRun(TestRun(10, "filler")); }).get();
+  writer.AppendFrames(filler, Frames(0, 200, 10));  // about 220 KB
+  const std::int64_t id =
+      writer.Submit([](Store& s) { return s.CreateRun(RunWithLargeScenario()); }).get();
+  writer.UpdateRunStatus(id, RunStatus::kRunning);
+  writer.AppendFrames(id, Frames(0, 10));
+  writer.Flush();
+  Store reader(temp.path());
+  FillTheDisk(writer, filler);
+  ASSERT_LT(FreePages(reader), 20) << "the free pages would take the end";
+  writer.FinishRun(id, RunStatus::kCompleted, R"({"status": "completed"})", std::nullopt);
+  writer.Flush();
+  // Not even the smallest end fits (its row is rewritten with its 100 KB scenario): it waits.
+  EXPECT_EQ(reader.GetRun(id)->status, RunStatus::kRunning);
+  EXPECT_EQ(writer.UnstoredEnds(), 1u);
+  EXPECT_TRUE(writer.health().degraded);
+  // Deleting the other run frees its pages, and the end is stored.
+  EXPECT_TRUE(writer.DeleteRun(filler).get());
+  for (int k = 0; k < 1000 && reader.GetRun(id)->status == RunStatus::kRunning; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const auto run = reader.GetRun(id);
+  EXPECT_EQ(run->status, RunStatus::kFailed) << "still " << RunStatusName(run->status);
+  ASSERT_TRUE(run->error);
+  EXPECT_NE(run->error->find("storage: the end of the run (completed) could not be stored"),
+            std::string::npos)
+      << *run->error;
+  EXPECT_EQ(writer.UnstoredEnds(), 0u);
+  EXPECT_EQ(reader.ReadFrames(id).size(), 10u);
+}
+
+TEST(StoreFull, OurOwnQuotaMakesRoomForARunsEnd) {
+  // With --max-db-bytes (not a full disk) the end may go past the quota by its row.
+  TempDb temp;
+  std::int64_t id = 0;
+  {
+    StoreWriter writer(temp.path());
+    id = writer.Submit([](Store& s) { return s.CreateRun(RunWithLargeScenario()); }).get();
+    writer.Flush();
+  }
+  Store reader(temp.path());
+  WriterOptions options;
+  options.max_db_bytes = reader.UsedBytes();
+  options.on_error = [](const std::string&) {};
+  StoreWriter writer(temp.path(), options);
+  writer.FinishRun(id, RunStatus::kCompleted, R"({"status": "completed"})", std::nullopt);
+  writer.Flush();
+  EXPECT_EQ(reader.GetRun(id)->status, RunStatus::kFailed);
+  EXPECT_EQ(writer.UnstoredEnds(), 0u);
+  // The quota holds again for everything else: the file may not grow past its size now (SQLite
+  // does not lower the limit below it).
+  const auto [max_pages, pages] = writer
+                                      .Submit([](Store& s) {
+                                        Statement max(s.db(), "PRAGMA max_page_count");
+                                        max.Step();
+                                        Statement count(s.db(), "PRAGMA page_count");
+                                        count.Step();
+                                        return std::pair{max.ColumnInt64(0), count.ColumnInt64(0)};
+                                      })
+                                      .get();
+  EXPECT_EQ(max_pages, pages);
+}
+
+TEST(StoreFull, AnEndStillWaitingWhenTheServerStopsIsInterruptedAtTheNextStart) {
+  TempDb temp;
+  std::int64_t id = 0;
+  {
+    WriterOptions options;
+    options.on_error = [](const std::string&) {};
+    StoreWriter writer(temp.path(), options);
+    const std::int64_t filler =
+        writer.Submit([](Store& s) { return s.CreateRun(TestRun(10, "filler")); }).get();
+    id = writer.Submit([](Store& s) { return s.CreateRun(RunWithLargeScenario()); }).get();
+    writer.UpdateRunStatus(id, RunStatus::kRunning);
+    writer.Flush();
+    FillTheDisk(writer, filler);
+    writer.FinishRun(id, RunStatus::kCompleted, std::nullopt, std::nullopt);
+    writer.Flush();
+    ASSERT_EQ(writer.UnstoredEnds(), 1u);
+  }  // the last try when the writer stops finds no room either
+  Store store(temp.path());
+  EXPECT_EQ(store.GetRun(id)->status, RunStatus::kRunning);
+  EXPECT_EQ(store.MarkInterrupted(), 2) << "the filler and the run";
+  EXPECT_EQ(store.GetRun(id)->status, RunStatus::kInterrupted);
+}
+
 }  // namespace
 }  // namespace guk::storage
