@@ -17,6 +17,7 @@ packages=(
   python3 python3-numpy python3-scipy python3-sympy python3-jsonschema
   chromium fonts-dejavu-core
   stress-ng python3-websockets slurm-wlm munge
+  clang libclang-rt-dev
 )
 
 # Node.js and npm for the web client (web/): Debian's nodejs and npm, unless a node and an npm are

@@ -77,6 +77,62 @@ TEST_F(ApiTest, EventsArePagedWithTheirTotal) {
   EXPECT_EQ(page.headers.at("x-total-count"), all.headers.at("x-total-count"));
 }
 
+TEST_F(ApiTest, ACommandPastTheEventCapIsRefusedOverRestAndWebSocketAndAStopStillEndsTheRun) {
+  // Four events a run: three commands, the fourth place kept for a stop.
+  Start({"--max-events-per-run", "4"});
+  const std::int64_t id =
+      CreateRun(json{{"scenario", json::parse(SmallScenario(1e6))}, {"mode", "live"}}.dump());
+  const std::string control = "/api/runs/" + std::to_string(id) + "/control";
+  for (const double speed : {2.0, 3.0, 4.0}) {
+    const HttpResult r = Post(port(), control, json{{"cmd", "speed"}, {"value", speed}}.dump());
+    ASSERT_EQ(r.status, 202) << r.body;
+  }
+  const HttpResult refused = Post(port(), control, R"({"cmd": "speed", "value": 5})");
+  EXPECT_EQ(refused.status, 409) << refused.body;
+  EXPECT_EQ(refused.json()["error"]["code"], "too_many_events");
+  EXPECT_NE(refused.body.find("--max-events-per-run 4"), std::string::npos) << refused.body;
+  EXPECT_NE(refused.body.find("takes only stop"), std::string::npos) << refused.body;
+
+  // The WebSocket is told the same, in an error message on its own connection.
+  WsClient ws(port(), "/api/runs/" + std::to_string(id) + "/stream");
+  ws.Send(R"({"cmd": "pause"})");
+  std::optional<json> error;
+  for (int k = 0; k < 500 && !error; ++k) {
+    const auto message = ws.Read(5s);
+    if (!message) break;
+    if ((*message)["type"] == "error") error = message;
+  }
+  ASSERT_TRUE(error) << "no error message for a command past the cap";
+  EXPECT_EQ((*error)["code"], "too_many_events") << error->dump();
+
+  // Nothing was dropped silently: the three speeds and the stop are the run's events.
+  const HttpResult stop = Post(port(), control, R"({"cmd": "stop"})");
+  EXPECT_EQ(stop.status, 202) << stop.body;
+  EXPECT_EQ(WaitFinished(id)["status"], "cancelled");
+  const HttpResult events = Get(port(), "/api/runs/" + std::to_string(id) + "/events");
+  ASSERT_EQ(events.status, 200) << events.body;
+  ASSERT_EQ(events.json().size(), 4u) << events.body;
+  EXPECT_EQ(events.json()[2]["params"]["value"], 4) << events.body;
+  EXPECT_EQ(events.json()[3]["cmd"], "stop") << events.body;
+}
+
+TEST_F(ApiTest, AQueuedRunRefusesHeldCommandsPastTheEventCap) {
+  // The one worker is busy with a long batch run, so the second run waits in the queue.
+  Start({"--max-events-per-run", "3", "--workers", "1"});
+  const std::int64_t busy =
+      CreateRun(json{{"scenario", json::parse(ChainScenario(200, 24000))}}.dump());
+  const std::int64_t id = CreateRun(json{{"scenario", json::parse(SmallScenario(1e6))}}.dump());
+  const std::string control = "/api/runs/" + std::to_string(id) + "/control";
+  EXPECT_EQ(Post(port(), control, R"({"cmd": "speed", "value": 2})").status, 202);
+  EXPECT_EQ(Post(port(), control, R"({"cmd": "speed", "value": 3})").status, 202);
+  const HttpResult refused = Post(port(), control, R"({"cmd": "speed", "value": 4})");
+  EXPECT_EQ(refused.status, 409) << refused.body;
+  EXPECT_EQ(refused.json()["error"]["code"], "too_many_events");
+  EXPECT_EQ(Post(port(), control, R"({"cmd": "stop"})").status, 202) << "a stop always fits";
+  Http(port(), "DELETE", "/api/runs/" + std::to_string(busy));
+  EXPECT_EQ(WaitFinished(id)["status"], "cancelled");
+}
+
 // Sends a request on an open socket and reads until a whole small answer has come (or 3 s).
 std::string Exchange(int fd, const std::string& request) {
   send(fd, request.data(), request.size(), MSG_NOSIGNAL);
