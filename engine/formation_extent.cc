@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "engine/error_format.h"
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 #include "engine/frame_clock.h"
 
 namespace guk {

@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 #include "engine/graph.h"
 #include "engine/scenario.h"
 

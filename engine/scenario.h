@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 
 namespace guk {
 

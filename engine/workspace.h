@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 #include "engine/model.h"
 
 namespace guk {

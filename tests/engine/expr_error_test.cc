@@ -1,7 +1,7 @@
 // Errors of time expressions (engine/expr.h): the path, the column and the message are part of
 // the interface, so every text is checked exactly.
 
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 
 #include <string>
 #include <vector>

@@ -2,7 +2,7 @@
 // program alone computes (the interpreter, the independent route), while evaluating shared
 // subexpressions once and folding constants.
 
-#include "engine/expr_graph.h"
+#include "engine/expr/graph.h"
 
 #include <bit>
 #include <cmath>
@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/expr_parser.h"
+#include "engine/expr/parser.h"
 
 namespace guk::expr {
 namespace {

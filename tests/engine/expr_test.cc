@@ -1,7 +1,7 @@
 // Time expressions (engine/expr.h): parsing, precedence, lets, jets through the compiled form
 // and the paper's R(t) and h(t). The error texts are tested in expr_error_test.cc.
 
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 
 #include <cmath>
 #include <numbers>

@@ -1,7 +1,7 @@
 // Jet arithmetic (engine/jet_math.h): every operator and function carries exact first and second
 // time derivatives. The reference is a central finite difference of the value alone.
 
-#include "engine/jet_math.h"
+#include "engine/expr/jet_math.h"
 
 #include <cmath>
 #include <functional>

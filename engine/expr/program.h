@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/jet.h"
+#include "engine/expr/jet.h"
 
 namespace guk::expr {
 

@@ -26,7 +26,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/jet.h"
+#include "engine/expr/jet.h"
 
 namespace guk {
 

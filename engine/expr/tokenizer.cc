@@ -1,11 +1,11 @@
-#include "engine/expr_tokenizer.h"
+#include "engine/expr/tokenizer.h"
 
 #include <charconv>
 #include <cstdio>
 #include <system_error>
 
-#include "engine/expr.h"
-#include "engine/expr_message.h"
+#include "engine/expr/expr.h"
+#include "engine/expr/message.h"
 
 namespace guk::expr {
 

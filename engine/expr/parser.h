@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/expr.h"
-#include "engine/expr_program.h"
+#include "engine/expr/expr.h"
+#include "engine/expr/program.h"
 
 namespace guk::expr {
 

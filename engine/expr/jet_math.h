@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "engine/jet.h"
+#include "engine/expr/jet.h"
 
 namespace guk {
 

@@ -1,10 +1,10 @@
-#include "engine/expr_parser.h"
+#include "engine/expr/parser.h"
 
 #include <algorithm>
 #include <numbers>
 
-#include "engine/expr_message.h"
-#include "engine/expr_tokenizer.h"
+#include "engine/expr/message.h"
+#include "engine/expr/tokenizer.h"
 
 namespace guk::expr {
 

@@ -1,11 +1,11 @@
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 
 #include <algorithm>
 
-#include "engine/expr_graph.h"
-#include "engine/expr_message.h"
-#include "engine/expr_parser.h"
-#include "engine/expr_program.h"
+#include "engine/expr/graph.h"
+#include "engine/expr/message.h"
+#include "engine/expr/parser.h"
+#include "engine/expr/program.h"
 
 namespace guk {
 

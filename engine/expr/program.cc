@@ -1,9 +1,9 @@
-#include "engine/expr_program.h"
+#include "engine/expr/program.h"
 
 #include <array>
 #include <climits>
 
-#include "engine/jet_math.h"
+#include "engine/expr/jet_math.h"
 
 namespace guk::expr {
 

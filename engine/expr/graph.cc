@@ -1,10 +1,10 @@
-#include "engine/expr_graph.h"
+#include "engine/expr/graph.h"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 
-#include "engine/jet_math.h"
+#include "engine/expr/jet_math.h"
 
 namespace guk::expr {
 

@@ -14,8 +14,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "engine/expr_program.h"
-#include "engine/jet.h"
+#include "engine/expr/jet.h"
+#include "engine/expr/program.h"
 
 namespace guk::expr {
 
