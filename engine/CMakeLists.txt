@@ -1,6 +1,6 @@
 # The simulation library: no Beast, no SQLite, no threads of its own.
 file(GLOB engine_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/expr/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/expr/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cc)
 
 # Presets ship inside the binary, so `guk run paper-fig3` works from any folder.
 file(GLOB preset_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/presets/*.json)

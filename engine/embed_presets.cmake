@@ -1,7 +1,7 @@
 # Writes a C++ source holding every presets/*.json file as a raw string literal.
 file(GLOB files ${PRESET_DIR}/*.json)
 list(SORT files)
-set(body "// Generated from engine/presets/*.json; do not edit.\n#include \"engine/presets.h\"\n\nnamespace guk {\n\nconst std::vector<PresetFile>& EmbeddedPresets() {\n  static const std::vector<PresetFile> presets = {\n")
+set(body "// Generated from engine/presets/*.json; do not edit.\n#include \"engine/scenario/presets.h\"\n\nnamespace guk {\n\nconst std::vector<PresetFile>& EmbeddedPresets() {\n  static const std::vector<PresetFile> presets = {\n")
 foreach(f ${files})
   get_filename_component(name ${f} NAME_WE)
   file(READ ${f} text)

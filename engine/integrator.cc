@@ -4,7 +4,7 @@
 
 #include <boost/numeric/odeint.hpp>
 
-#include "engine/guk.h"
+#include "engine/constraint_stack.h"
 #include "engine/region_geometry.h"
 
 namespace guk {

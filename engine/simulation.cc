@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "engine/guk.h"
+#include "engine/constraint_stack.h"
 #include "engine/region_geometry.h"
 
 namespace guk {

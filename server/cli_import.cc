@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/sweep.h"
+#include "engine/scenario/sweep.h"
 #include "server/cli.h"
 #include "server/storage/store.h"
 #include "server/sweeps/point_import.h"

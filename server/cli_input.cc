@@ -5,8 +5,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "engine/json_text.h"
-#include "engine/presets.h"
+#include "engine/scenario/json_text.h"
+#include "engine/scenario/presets.h"
 
 namespace guk::cli {
 

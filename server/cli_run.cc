@@ -11,11 +11,11 @@
 #include <iostream>
 
 #include "engine/diagnostics.h"
-#include "engine/samples_csv.h"
+#include "engine/scenario/samples_csv.h"
+#include "engine/scenario/summary.h"
+#include "engine/scenario/sweep.h"
+#include "engine/scenario/sweep_summary.h"
 #include "engine/simulation.h"
-#include "engine/summary.h"
-#include "engine/sweep.h"
-#include "engine/sweep_summary.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
 

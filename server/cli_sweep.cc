@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "engine/sweep.h"
+#include "engine/scenario/sweep.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
 #include "server/sweeps/slurm_spool.h"

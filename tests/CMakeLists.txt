@@ -1,8 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Unit tests of the engine, one file per engine module.
-file(GLOB engine_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
+# Unit tests of the engine, one file per engine module (tests/engine/{expr,scenario} mirror
+# engine/{expr,scenario}).
+file(GLOB engine_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/engine/expr/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/engine/scenario/*_test.cc)
 add_executable(engine_tests ${engine_test_sources})
 target_link_libraries(engine_tests PRIVATE engine GTest::gtest_main)
 target_compile_definitions(engine_tests PRIVATE GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

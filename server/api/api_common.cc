@@ -6,9 +6,9 @@
 #include <limits>
 #include <memory>
 
-#include "engine/json_text.h"
-#include "engine/presets.h"
-#include "engine/scenario_reader.h"
+#include "engine/scenario/json_text.h"
+#include "engine/scenario/presets.h"
+#include "engine/scenario/reader.h"
 
 namespace guk::api {
 

@@ -1,8 +1,8 @@
 // GET /api/health, GET /api/presets[/NAME], POST /api/scenarios/validate.
 
 #include "engine/diagnostics.h"
-#include "engine/presets.h"
-#include "engine/scenario_reader.h"
+#include "engine/scenario/presets.h"
+#include "engine/scenario/reader.h"
 #include "server/api/handlers.h"
 
 namespace guk::api {

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <variant>
 
-#include "engine/json_text.h"
-#include "engine/scenario_reader.h"
-#include "engine/sweep.h"
+#include "engine/scenario/json_text.h"
+#include "engine/scenario/reader.h"
+#include "engine/scenario/sweep.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
 

@@ -4,8 +4,8 @@
 
 #include <limits>
 
-#include "engine/samples_csv.h"
-#include "engine/scenario_reader.h"
+#include "engine/scenario/reader.h"
+#include "engine/scenario/samples_csv.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
 #include "server/runs/frame_codec.h"

@@ -1,7 +1,7 @@
 // POST /api/scenarios, GET /api/scenarios[?limit&offset], GET /api/scenarios/ID.
 
-#include "engine/scenario_reader.h"
-#include "engine/sweep.h"
+#include "engine/scenario/reader.h"
+#include "engine/scenario/sweep.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
 

@@ -2,10 +2,10 @@
 // scenario and its points (a list, a grid or a Monte Carlo study, engine/sweep.h), each point a
 // batch run, on the local worker pool or as one Slurm job array (server/sweeps/).
 
-#include "engine/presets.h"
-#include "engine/scenario_reader.h"
-#include "engine/sweep.h"
-#include "engine/sweep_summary.h"
+#include "engine/scenario/presets.h"
+#include "engine/scenario/reader.h"
+#include "engine/scenario/sweep.h"
+#include "engine/scenario/sweep_summary.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
 #include "server/sweeps/slurm_executor.h"

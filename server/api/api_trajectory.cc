@@ -12,7 +12,7 @@
 #include <string>
 
 #include "engine/model.h"
-#include "engine/scenario_reader.h"
+#include "engine/scenario/reader.h"
 #include "server/api/handlers.h"
 
 namespace guk::api {

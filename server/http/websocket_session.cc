@@ -1,6 +1,6 @@
 #include "server/http/websocket_session.h"
 
-#include "engine/json_text.h"
+#include "engine/scenario/json_text.h"
 #include "server/metrics.h"
 #include "server/runs/run_command.h"
 

@@ -7,7 +7,7 @@
 #include <string_view>
 
 #include "engine/frame_fields.h"
-#include "engine/samples_csv.h"
+#include "engine/scenario/samples_csv.h"
 
 namespace guk::runs {
 

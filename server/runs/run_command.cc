@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "engine/region_geometry.h"
-#include "engine/scenario_reader.h"
-#include "engine/scenario_sections.h"
+#include "engine/scenario/reader.h"
+#include "engine/scenario/sections.h"
 
 namespace guk::runs {
 

@@ -10,7 +10,7 @@
 
 #include <boost/asio/post.hpp>
 
-#include "engine/summary.h"
+#include "engine/scenario/summary.h"
 #include "server/request_log.h"
 #include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "engine/samples_csv.h"
+#include "engine/scenario/samples_csv.h"
 #include "server/sweeps/slurm_tables.h"
 
 namespace guk::sweeps {

@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/sweep.h"
+#include "engine/scenario/sweep.h"
 #include "server/storage/store.h"
 
 namespace guk::sweeps {

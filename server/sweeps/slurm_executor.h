@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/sweep.h"
+#include "engine/scenario/sweep.h"
 #include "server/storage/writer.h"
 #include "server/sweeps/slurm_spool.h"
 

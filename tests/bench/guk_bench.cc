@@ -9,10 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/constraint_stack.h"
+#include "engine/constraint_stack_dense.h"
 #include "engine/dynamics.h"
-#include "engine/guk.h"
-#include "engine/guk_dense.h"
-#include "engine/presets.h"
+#include "engine/scenario/presets.h"
 #include "engine/simulation.h"
 #include "tests/engine/test_scenarios.h"
 

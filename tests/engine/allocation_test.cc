@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/guk.h"
+#include "engine/constraint_stack.h"
 #include "engine/integrator.h"
 #include "tests/engine/test_scenarios.h"
 

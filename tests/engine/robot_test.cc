@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/guk_dense.h"
+#include "engine/constraint_stack_dense.h"
 
 namespace guk {
 namespace {

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/presets.h"
+#include "engine/scenario/presets.h"
 #include "engine/simulation.h"
 
 namespace guk {

@@ -14,7 +14,7 @@
 
 #include "engine/diagnostics.h"
 #include "engine/region_geometry.h"
-#include "engine/summary.h"
+#include "engine/scenario/summary.h"
 
 namespace guk {
 namespace {

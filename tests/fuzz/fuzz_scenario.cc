@@ -8,8 +8,8 @@
 #include <string_view>
 
 #include "engine/diagnostics.h"
-#include "engine/json_text.h"
 #include "engine/scenario.h"
+#include "engine/scenario/json_text.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string_view>
 
-#include "engine/json_text.h"
-#include "engine/presets.h"
-#include "engine/sweep.h"
+#include "engine/scenario/json_text.h"
+#include "engine/scenario/presets.h"
+#include "engine/scenario/sweep.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

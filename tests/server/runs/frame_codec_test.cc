@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "engine/samples_csv.h"
+#include "engine/scenario/samples_csv.h"
 
 namespace guk::runs {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/json_text.h"
+#include "engine/scenario/json_text.h"
 
 #include <algorithm>
 #include <optional>

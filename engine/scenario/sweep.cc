@@ -1,12 +1,12 @@
 // Planning a sweep: the base scenario parsed once, the definition checked, the number of points
 // known before any point is made (sweep_point.cc makes them).
 
-#include "engine/sweep.h"
+#include "engine/scenario/sweep.h"
 
 #include <cmath>
 #include <limits>
 
-#include "engine/scenario_reader.h"
+#include "engine/scenario/reader.h"
 
 namespace guk {
 

@@ -1,4 +1,4 @@
-#include "engine/samples_csv.h"
+#include "engine/scenario/samples_csv.h"
 
 #include <charconv>
 

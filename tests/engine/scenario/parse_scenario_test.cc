@@ -6,7 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "tests/engine/scenario_test_util.h"
+#include "tests/engine/scenario/scenario_test_util.h"
 
 namespace guk {
 namespace {

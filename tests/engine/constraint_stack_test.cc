@@ -1,14 +1,14 @@
 // The structured closed forms (guk.cc) against the generic dense path (guk_dense.cc), and the
 // facts the stack must satisfy.
 
-#include "engine/guk.h"
+#include "engine/constraint_stack.h"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "engine/constraint_stack_dense.h"
 #include "engine/graph.h"
-#include "engine/guk_dense.h"
 #include "tests/engine/test_scenarios.h"
 
 namespace guk {

@@ -1,4 +1,4 @@
-#include "engine/presets.h"
+#include "engine/scenario/presets.h"
 
 namespace guk {
 

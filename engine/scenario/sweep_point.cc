@@ -4,9 +4,9 @@
 #include <cmath>
 #include <set>
 
-#include "engine/samples_csv.h"
-#include "engine/scenario_reader.h"
-#include "engine/sweep.h"
+#include "engine/scenario/reader.h"
+#include "engine/scenario/samples_csv.h"
+#include "engine/scenario/sweep.h"
 
 namespace guk {
 

@@ -1,4 +1,4 @@
-#include "engine/summary.h"
+#include "engine/scenario/summary.h"
 
 namespace guk {
 

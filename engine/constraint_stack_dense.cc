@@ -1,9 +1,9 @@
-#include "engine/guk_dense.h"
+#include "engine/constraint_stack_dense.h"
 
 #include <cmath>
 #include <numbers>
 
-#include "engine/guk.h"
+#include "engine/constraint_stack.h"
 
 namespace guk {
 

@@ -1,4 +1,4 @@
-#include "engine/guk.h"
+#include "engine/constraint_stack.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
-#include "engine/sweep_summary.h"
+#include "engine/scenario/sweep_summary.h"
 
-#include "engine/samples_csv.h"
-#include "engine/sweep.h"
+#include "engine/scenario/samples_csv.h"
+#include "engine/scenario/sweep.h"
 
 namespace guk {
 

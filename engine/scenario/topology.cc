@@ -5,8 +5,8 @@
 #include <utility>
 
 #include "engine/graph.h"
-#include "engine/scenario_generators.h"
-#include "engine/scenario_sections.h"
+#include "engine/scenario/generators.h"
+#include "engine/scenario/sections.h"
 
 namespace guk::detail {
 namespace {

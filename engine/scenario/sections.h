@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/scenario.h"
-#include "engine/scenario_reader.h"
+#include "engine/scenario/reader.h"
 
 namespace guk::detail {
 

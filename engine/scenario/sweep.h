@@ -28,7 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/scenario.h"
-#include "engine/sweep_random.h"
+#include "engine/scenario/sweep_random.h"
 
 namespace guk {
 

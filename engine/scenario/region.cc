@@ -4,7 +4,7 @@
 #include <array>
 
 #include "engine/region_geometry.h"
-#include "engine/scenario_sections.h"
+#include "engine/scenario/sections.h"
 
 namespace guk::detail {
 namespace {

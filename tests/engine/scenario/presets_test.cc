@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/presets.h"
 #include "engine/region_geometry.h"
+#include "engine/scenario/presets.h"
+#include "engine/scenario/sweep.h"
 #include "engine/simulation.h"
-#include "engine/sweep.h"
 
 namespace guk {
 namespace {

@@ -1,7 +1,7 @@
 // Generators (README "Scenario generators"): topologies, initial positions and formations for
 // many robots, expanded to the explicit lists of DESIGN §3.
 
-#include "engine/scenario_generators.h"
+#include "engine/scenario/generators.h"
 
 #include <algorithm>
 #include <cctype>

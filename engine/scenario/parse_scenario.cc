@@ -4,9 +4,9 @@
 #include <cmath>
 #include <utility>
 
-#include "engine/scenario_generators.h"
-#include "engine/scenario_reader.h"
-#include "engine/scenario_sections.h"
+#include "engine/scenario/generators.h"
+#include "engine/scenario/reader.h"
+#include "engine/scenario/sections.h"
 
 namespace guk {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/sweep_random.h"
+#include "engine/scenario/sweep_random.h"
 
 #include <cmath>
 #include <numbers>
