@@ -12,14 +12,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/error_format.h"
 #include "engine/scenario.h"
+#include "engine/scenario/error_format.h"
 
 namespace guk::detail {
 
 using Errors = std::vector<ValidationError>;
 
-// The message helpers are public (engine/error_format.h); the readers use them unqualified.
+// The message helpers are public (engine/scenario/error_format.h); the readers use them
+// unqualified.
 using guk::Describe;
 using guk::FormatNumber;
 using guk::Pointer;

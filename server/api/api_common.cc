@@ -6,9 +6,9 @@
 #include <limits>
 #include <memory>
 
+#include "engine/scenario/error_format.h"
 #include "engine/scenario/json_text.h"
 #include "engine/scenario/presets.h"
-#include "engine/scenario/reader.h"
 
 namespace guk::api {
 
@@ -48,8 +48,8 @@ std::optional<std::int64_t> ParseId(const std::string& text) {
 
 std::variant<ScenarioSource, ApiResponse> ReadScenarioSource(const Call& call, const json& body) {
   if (!body.is_object()) {
-    return Error(400, "invalid_request",
-                 "the body must be a JSON object, got " + detail::Describe(body), "");
+    return Error(400, "invalid_request", "the body must be a JSON object, got " + Describe(body),
+                 "");
   }
   const auto preset = [](const std::string& name,
                          const std::string& path) -> std::variant<ScenarioSource, ApiResponse> {
@@ -57,8 +57,8 @@ std::variant<ScenarioSource, ApiResponse> ReadScenarioSource(const Call& call, c
     if (!doc) {
       std::string names;
       for (const PresetInfo& p : ListPresets()) names += (names.empty() ? "" : ", ") + p.name;
-      return Error(404, "not_found",
-                   "no preset " + detail::Quote(name) + " (presets: " + names + ")", path);
+      return Error(404, "not_found", "no preset " + Quote(name) + " (presets: " + names + ")",
+                   path);
     }
     return ScenarioSource{std::move(*doc), std::nullopt, ""};
   };
@@ -66,14 +66,13 @@ std::variant<ScenarioSource, ApiResponse> ReadScenarioSource(const Call& call, c
     if (it->is_string()) return preset(it->get<std::string>(), "/scenario");
     if (!it->is_object()) {
       return Error(400, "invalid_request",
-                   "must be a scenario object or a preset name, got " + detail::Describe(*it),
-                   "/scenario");
+                   "must be a scenario object or a preset name, got " + Describe(*it), "/scenario");
     }
     return ScenarioSource{*it, std::nullopt, "/scenario"};
   }
   if (const auto it = body.find("preset"); it != body.end()) {
     if (!it->is_string()) {
-      return Error(400, "invalid_request", "must be a preset name, got " + detail::Describe(*it),
+      return Error(400, "invalid_request", "must be a preset name, got " + Describe(*it),
                    "/preset");
     }
     return preset(it->get<std::string>(), "/preset");
@@ -81,8 +80,7 @@ std::variant<ScenarioSource, ApiResponse> ReadScenarioSource(const Call& call, c
   if (const auto it = body.find("scenario_id"); it != body.end()) {
     if (!it->is_number_integer() || it->get<std::int64_t>() <= 0) {
       return Error(400, "invalid_request",
-                   "must be the id of a saved scenario, got " + detail::Describe(*it),
-                   "/scenario_id");
+                   "must be the id of a saved scenario, got " + Describe(*it), "/scenario_id");
     }
     const std::int64_t id = it->get<std::int64_t>();
     auto row = Reader(call.context).GetScenario(id);

@@ -1,8 +1,8 @@
 // GET /api/health, GET /api/presets[/NAME], POST /api/scenarios/validate.
 
 #include "engine/diagnostics.h"
+#include "engine/scenario/error_format.h"
 #include "engine/scenario/presets.h"
-#include "engine/scenario/reader.h"
 #include "server/api/handlers.h"
 
 namespace guk::api {
@@ -41,7 +41,7 @@ ApiResponse ListPresetsHandler(const Call&) {
 ApiResponse GetPreset(const Call& call) {
   auto doc = FindPreset(call.captures.at(0));
   if (!doc) {
-    return Error(404, "not_found", "no preset " + detail::Quote(call.captures.at(0)), "");
+    return Error(404, "not_found", "no preset " + Quote(call.captures.at(0)), "");
   }
   return Json(200, *doc);
 }

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <variant>
 
+#include "engine/scenario/error_format.h"
 #include "engine/scenario/json_text.h"
-#include "engine/scenario/reader.h"
 #include "engine/scenario/sweep.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
@@ -40,8 +40,8 @@ ApiResponse TooManyLiveRuns(const runs::RunManager& manager) {
 std::variant<ScenarioSource, ApiResponse> ReadReplaySource(
     const Call& call, const json& replay_of, std::vector<runs::ScheduledCommand>& schedule) {
   if (!replay_of.is_number_integer() || replay_of.get<std::int64_t>() <= 0) {
-    return Error(400, "invalid_request",
-                 "must be the id of a run, got " + detail::Describe(replay_of), "/replay_of");
+    return Error(400, "invalid_request", "must be the id of a run, got " + Describe(replay_of),
+                 "/replay_of");
   }
   const std::int64_t id = replay_of.get<std::int64_t>();
   storage::Store& store = Reader(call.context);
@@ -80,8 +80,8 @@ ApiResponse CreateRun(const Call& call) {
     const auto parsed =
         it->is_string() ? storage::ParseRunMode(it->get<std::string>()) : std::nullopt;
     if (!parsed) {
-      return Error(400, "invalid_request",
-                   "must be \"batch\" or \"live\", got " + detail::Describe(*it), "/mode");
+      return Error(400, "invalid_request", "must be \"batch\" or \"live\", got " + Describe(*it),
+                   "/mode");
     }
     mode = *parsed;
   }
@@ -89,8 +89,7 @@ ApiResponse CreateRun(const Call& call) {
   if (const auto it = body.find("speed"); it != body.end()) {
     if (!it->is_number() || !(it->get<double>() >= runs::kMinSpeed) ||
         !(it->get<double>() <= runs::kMaxSpeed)) {
-      return Error(400, "invalid_request", runs::SpeedRange() + ", got " + detail::Describe(*it),
-                   "/speed");
+      return Error(400, "invalid_request", runs::SpeedRange() + ", got " + Describe(*it), "/speed");
     }
     speed = it->get<double>();
   }
@@ -148,7 +147,7 @@ ApiResponse ListRuns(const Call& call) {
 ApiResponse GetRun(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   auto row = id ? Reader(call.context).GetRun(*id) : std::nullopt;
-  if (!row) return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
+  if (!row) return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
   json run = RunJson(*row, true, call.context);
   // ?expanded=true: the scenario in its explicit v1 form, generators expanded; without it, the
   // document as it was given (stored as given).
@@ -174,7 +173,7 @@ ApiResponse GetRun(const Call& call) {
 // Cancels a run that has not finished; deletes a finished one with its samples and events.
 ApiResponse DeleteRun(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
-  if (!id) return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
+  if (!id) return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
   switch (call.context.manager->Cancel(*id)) {
     case runs::CancelOutcome::kCancelled:
       return Json(200, {{"id", *id}, {"status", "cancelled"}});
@@ -203,7 +202,7 @@ ApiResponse DeleteRun(const Call& call) {
 // hold the robots, a step on a run not paused, …).
 ApiResponse ControlRun(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
-  if (!id) return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
+  if (!id) return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
   auto body = ParseBody(call);
   if (auto* error = std::get_if<ApiResponse>(&body)) return std::move(*error);
   auto command = runs::ParseCommand(std::get<json>(body));

@@ -4,7 +4,7 @@
 
 #include <limits>
 
-#include "engine/scenario/reader.h"
+#include "engine/scenario/error_format.h"
 #include "engine/scenario/samples_csv.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
@@ -95,7 +95,7 @@ ApiResponse GetSamples(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   storage::Store& store = Reader(call.context);
   auto run = id ? store.GetRun(*id) : std::nullopt;
-  if (!run) return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
+  if (!run) return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
 
   const auto format_it = call.target.query.find("format");
   const std::string format = format_it == call.target.query.end() ? "json" : format_it->second;
@@ -144,7 +144,7 @@ ApiResponse GetEvents(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   storage::Store& store = Reader(call.context);
   if (!id || !store.RunExists(*id)) {
-    return Error(404, "not_found", "no run " + detail::Quote(call.captures[0]), "");
+    return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
   }
   // Paged (issue 8 item 7). The body stays DESIGN §5's array; the total is a header. The
   // default page holds every event a run can keep (storage::kMaxEventsPerRun), so a client

@@ -1,6 +1,6 @@
 // POST /api/scenarios, GET /api/scenarios[?limit&offset], GET /api/scenarios/ID.
 
-#include "engine/scenario/reader.h"
+#include "engine/scenario/error_format.h"
 #include "engine/scenario/sweep.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"
@@ -24,8 +24,8 @@ ApiResponse CreateScenario(const Call& call) {
     base = "/scenario";
   }
   if (!doc.is_object()) {
-    return Error(400, "invalid_request",
-                 "a scenario must be a JSON object, got " + detail::Describe(doc), base);
+    return Error(400, "invalid_request", "a scenario must be a JSON object, got " + Describe(doc),
+                 base);
   }
   if (IsSweep(doc)) {
     return Error(400, "invalid_request", "this is a sweep; POST it to /api/sweeps", base);
@@ -57,7 +57,7 @@ ApiResponse ListScenarios(const Call& call) {
 ApiResponse GetScenario(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   auto row = id ? Reader(call.context).GetScenario(*id) : std::nullopt;
-  if (!row) return Error(404, "not_found", "no scenario " + detail::Quote(call.captures[0]), "");
+  if (!row) return Error(404, "not_found", "no scenario " + Quote(call.captures[0]), "");
   return Json(200, {{"id", row->id},
                     {"name", row->name},
                     {"created_at", row->created_at},

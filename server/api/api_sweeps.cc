@@ -2,8 +2,8 @@
 // scenario and its points (a list, a grid or a Monte Carlo study, engine/sweep.h), each point a
 // batch run, on the local worker pool or as one Slurm job array (server/sweeps/).
 
+#include "engine/scenario/error_format.h"
 #include "engine/scenario/presets.h"
-#include "engine/scenario/reader.h"
 #include "engine/scenario/sweep.h"
 #include "engine/scenario/sweep_summary.h"
 #include "server/api/handlers.h"
@@ -154,14 +154,14 @@ ApiResponse CreateSweep(const Call& call) {
   if (auto* error = std::get_if<ApiResponse>(&body_or)) return std::move(*error);
   json body = std::move(std::get<json>(body_or));
   if (!body.is_object()) {
-    return Error(400, "invalid_request",
-                 "the body must be a JSON object, got " + detail::Describe(body), "");
+    return Error(400, "invalid_request", "the body must be a JSON object, got " + Describe(body),
+                 "");
   }
   std::string executor = "local";
   if (const auto it = body.find("executor"); it != body.end()) {
     if (!it->is_string() || (*it != "local" && *it != "slurm")) {
-      return Error(400, "invalid_request",
-                   "must be \"local\" or \"slurm\", got " + detail::Describe(*it), "/executor");
+      return Error(400, "invalid_request", "must be \"local\" or \"slurm\", got " + Describe(*it),
+                   "/executor");
     }
     executor = it->get<std::string>();
   }
@@ -224,7 +224,7 @@ ApiResponse GetSweep(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   storage::Store& store = Reader(call.context);
   auto sweep = id ? store.GetSweep(*id) : std::nullopt;
-  if (!sweep) return Error(404, "not_found", "no sweep " + detail::Quote(call.captures[0]), "");
+  if (!sweep) return Error(404, "not_found", "no sweep " + Quote(call.captures[0]), "");
   const json points = ParseStored(sweep->points);
   const auto slurm = SlurmStatus(call, *id);
   json runs = json::array();
@@ -270,11 +270,11 @@ ApiResponse GetSweepSummary(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   storage::Store& store = Reader(call.context);
   auto sweep = id ? store.GetSweep(*id) : std::nullopt;
-  if (!sweep) return Error(404, "not_found", "no sweep " + detail::Quote(call.captures[0]), "");
+  if (!sweep) return Error(404, "not_found", "no sweep " + Quote(call.captures[0]), "");
   const auto format = call.target.query.find("format");
   const std::string f = format == call.target.query.end() ? "json" : format->second;
   if (f != "json" && f != "csv") {
-    return Error(400, "invalid_parameter", "format must be json or csv, got " + detail::Quote(f),
+    return Error(400, "invalid_parameter", "format must be json or csv, got " + Quote(f),
                  "?format");
   }
   const auto slurm = SlurmStatus(call, *id);
@@ -298,7 +298,7 @@ ApiResponse CancelSweep(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
   storage::Store& store = Reader(call.context);
   auto sweep = id ? store.GetSweep(*id) : std::nullopt;
-  if (!sweep) return Error(404, "not_found", "no sweep " + detail::Quote(call.captures[0]), "");
+  if (!sweep) return Error(404, "not_found", "no sweep " + Quote(call.captures[0]), "");
   if (SlurmStatus(call, *id)) {
     std::string error;
     if (!call.context.slurm->Cancel(*id, error)) return Error(409, "not_running", error, "");

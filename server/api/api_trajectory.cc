@@ -12,7 +12,7 @@
 #include <string>
 
 #include "engine/model.h"
-#include "engine/scenario/reader.h"
+#include "engine/scenario/error_format.h"
 #include "server/api/handlers.h"
 
 namespace guk::api {
@@ -31,7 +31,7 @@ std::variant<double, ApiResponse> ReadTime(const json& body, const char* key, do
   if (it == body.end()) return fallback;
   if (!it->is_number() || !std::isfinite(it->get<double>())) {
     return Error(400, "invalid_request",
-                 std::string("must be a finite number of seconds, got ") + detail::Describe(*it),
+                 std::string("must be a finite number of seconds, got ") + Describe(*it),
                  std::string("/") + key);
   }
   return it->get<double>();
@@ -58,24 +58,23 @@ ApiResponse ScenarioTrajectory(const Call& call) {
   const double to = std::get<double>(to_or);
   if (to < from) {
     return Error(400, "invalid_request",
-                 "must not be before from (" + detail::FormatNumber(from) + "), got " +
-                     detail::FormatNumber(to),
+                 "must not be before from (" + FormatNumber(from) + "), got " + FormatNumber(to),
                  "/to");
   }
   long samples = 1001;
   if (const auto it = body.find("samples"); it != body.end()) {
     if (!it->is_number_integer() || it->get<long>() < 1 || it->get<long>() > kMaxSamples) {
-      return Error(400, "invalid_request",
-                   "must be an integer from 1 to " + std::to_string(kMaxSamples) + ", got " +
-                       detail::Describe(*it),
-                   "/samples");
+      return Error(
+          400, "invalid_request",
+          "must be an integer from 1 to " + std::to_string(kMaxSamples) + ", got " + Describe(*it),
+          "/samples");
     }
     samples = it->get<long>();
   }
   bool with_formation = true;
   if (const auto it = body.find("formation"); it != body.end()) {
     if (!it->is_boolean()) {
-      return Error(400, "invalid_request", "must be true or false, got " + detail::Describe(*it),
+      return Error(400, "invalid_request", "must be true or false, got " + Describe(*it),
                    "/formation");
     }
     with_formation = it->get<bool>();
@@ -84,7 +83,7 @@ ApiResponse ScenarioTrajectory(const Call& call) {
   if (with_formation && static_cast<double>(samples) * 3.0 * followers > kMaxValues) {
     return Error(400, "too_large",
                  std::to_string(samples) + " samples of " + std::to_string(followers) +
-                     " formation offsets are more than " + detail::FormatNumber(kMaxValues) +
+                     " formation offsets are more than " + FormatNumber(kMaxValues) +
                      " numbers; ask for fewer samples or \"formation\": false",
                  "/samples");
   }

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "engine/region_geometry.h"
-#include "engine/scenario/reader.h"
-#include "engine/scenario/sections.h"
+#include "engine/scenario/controls_json.h"
+#include "engine/scenario/error_format.h"
 
 namespace guk::runs {
 
@@ -45,13 +45,13 @@ std::string CommandList() {
 }
 
 std::variant<RunCommand, CommandError> ParseSet(const json& command, RunCommand out) {
-  detail::Errors errors;
+  std::vector<ValidationError> errors;
   bool any = false;
   for (const auto& [key, value] : command.items()) {
     if (key == "cmd") continue;
-    const std::string path = detail::Pointer("", key);
+    const std::string path = Pointer("", key);
     if (key == "alpha" || key == "beta" || key == "gamma1" || key == "gamma2") {
-      auto number = detail::ReadNumber(value, path, detail::Bound::kPositive, errors);
+      auto number = ReadGain(value, path, errors);
       if (!number) continue;
       (key == "alpha"    ? out.alpha
        : key == "beta"   ? out.beta
@@ -59,7 +59,7 @@ std::variant<RunCommand, CommandError> ParseSet(const json& command, RunCommand 
                          : out.gamma2) = *number;
     } else if (key == "region") {
       // Positions are checked when the set is applied, against where the robots are then.
-      out.region = detail::ReadRegion(value, {}, {}, errors);
+      out.region = ReadRegionBoxes(value, errors);
     } else {
       errors.push_back(
           {path, "unknown key for set; it takes alpha, beta, gamma1, gamma2 and region"});
@@ -95,8 +95,7 @@ std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
     }
   }
   if (!command.is_object()) {
-    return Invalid(
-        "a command must be a JSON object {\"cmd\": ...}, got " + detail::Describe(command), "");
+    return Invalid("a command must be a JSON object {\"cmd\": ...}, got " + Describe(command), "");
   }
   const auto cmd = command.find("cmd");
   if (cmd == command.end() || !cmd->is_string()) {
@@ -104,9 +103,9 @@ std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
   }
   const std::optional<CommandKind> kind = KindOf(cmd->get<std::string>());
   if (!kind) {
-    return Invalid("unknown command " + detail::Quote(cmd->get<std::string>()) +
-                       "; the commands are " + CommandList(),
-                   "/cmd");
+    return Invalid(
+        "unknown command " + Quote(cmd->get<std::string>()) + "; the commands are " + CommandList(),
+        "/cmd");
   }
   RunCommand out;
   out.kind = *kind;
@@ -118,13 +117,13 @@ std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
     if (value == command.end()) return Invalid("speed needs \"value\" (× real time)", "/value");
     if (!value->is_number() || !(value->get<double>() >= kMinSpeed) ||
         !(value->get<double>() <= kMaxSpeed)) {
-      return Invalid(SpeedRange() + ", got " + detail::Describe(*value), "/value");
+      return Invalid(SpeedRange() + ", got " + Describe(*value), "/value");
     }
     out.speed = value->get<double>();
   }
   for (const auto& [key, value] : command.items()) {
     if (key != "cmd" && !(key == "value" && *kind == CommandKind::kSpeed)) {
-      return Invalid("unknown key for " + cmd->get<std::string>(), detail::Pointer("", key));
+      return Invalid("unknown key for " + cmd->get<std::string>(), Pointer("", key));
     }
   }
   return out;
@@ -168,8 +167,8 @@ std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame&
 }
 
 std::string SpeedRange() {
-  return "must be a number in [" + detail::FormatNumber(kMinSpeed) + ", " +
-         detail::FormatNumber(kMaxSpeed) + "] (× real time)";
+  return "must be a number in [" + FormatNumber(kMinSpeed) + ", " + FormatNumber(kMaxSpeed) +
+         "] (× real time)";
 }
 
 }  // namespace guk::runs
