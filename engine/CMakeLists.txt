@@ -1,6 +1,17 @@
 # The simulation library: no Beast, no SQLite, no threads of its own.
-file(GLOB engine_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/expr/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cc)
+# Three libraries, one per folder, so that the direction expr <- core <- scenario is enforced:
+#   engine_expr      expr/: the expression language (no Eigen, no JSON);
+#   engine_core      *.cc: the numerics (model, graph, constraint stack, integrator, simulation,
+#                    metrics, diagnostics) on plain config structs;
+#   engine_scenario  scenario/: everything that speaks the file formats (JSON reading,
+#                    validation, generators, writers, presets, sweeps).
+# The core compiles against a poisoned nlohmann/json.hpp (json_poison/) that stops the build
+# with an #error, so no core file can include the JSON library, directly or through a
+# scenario/ header (they all include it). The link order (scenario before core) also makes a
+# call from the core into scenario/ an undefined symbol.
+file(GLOB engine_expr_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/expr/*.cc)
+file(GLOB engine_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+file(GLOB engine_scenario_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cc)
 
 # Presets ship inside the binary, so `guk run paper-fig3` works from any folder.
 file(GLOB preset_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/presets/*.json)
@@ -12,7 +23,18 @@ add_custom_command(
   DEPENDS ${preset_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_presets.cmake
   COMMENT "Embedding engine presets")
 
-add_library(engine STATIC ${engine_sources} ${preset_source})
-target_include_directories(engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(engine PUBLIC GUK_VERSION="${PROJECT_VERSION}")
-target_link_libraries(engine PUBLIC Eigen3::Eigen Boost::headers nlohmann_json::nlohmann_json)
+add_library(engine_expr STATIC ${engine_expr_sources})
+target_include_directories(engine_expr PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(engine_expr BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/json_poison)
+
+add_library(engine_core STATIC ${engine_core_sources})
+target_include_directories(engine_core BEFORE PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/json_poison)
+target_compile_definitions(engine_core PUBLIC GUK_VERSION="${PROJECT_VERSION}")
+target_link_libraries(engine_core PUBLIC engine_expr Eigen3::Eigen Boost::headers)
+
+add_library(engine_scenario STATIC ${engine_scenario_sources} ${preset_source})
+target_link_libraries(engine_scenario PUBLIC engine_core nlohmann_json::nlohmann_json)
+
+# What the server, the CLI and the tests link: all three.
+add_library(engine INTERFACE)
+target_link_libraries(engine INTERFACE engine_scenario)

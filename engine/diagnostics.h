@@ -1,15 +1,16 @@
 #pragma once
 
-// Diagnostics of a scenario before a run (DESIGN §2, §5): the JSON `guk validate` prints,
+// Diagnostics of a scenario before a run (DESIGN §2, §5): what `guk validate` prints,
 // `/api/scenarios/validate` answers, `summary.diagnostics` and the WebSocket `hello` carry.
+// Their JSON, and the diagnostics of a document that did not parse, are
+// engine/scenario/diagnostics_json.h.
 
 #include <complex>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "engine/graph.h"
 #include "engine/graph_spectrum.h"
 #include "engine/scenario.h"
 
@@ -40,23 +41,17 @@ struct Diagnostics {
 // with a component above kMaxSpectrumBlock nodes skips it: the eigenvalues stay empty, Theorem
 // 1's bound and the slowest root are NaN (null in JSON) and a warning names the block's size.
 // rank_A is always exact from the structure (StructuralRankLaplacianBar).
-
-// Diagnostics of a parsed document: on parse errors, valid = false with the errors and
-// whatever graph facts could still be computed (see DiagnoseTopology).
-// Defined in diagnostics_json.cc, the only part that needs ParseScenario.
-Diagnostics Diagnose(const nlohmann::json& doc, const ScenarioLimits& limits = {});
 Diagnostics Diagnose(const Scenario& scenario);
 
-// The graph facts of a document that did not parse: reads /robots/initial (its size only),
-// /topology/edges, /topology/leader and, if they are positive numbers, /gains/alpha and
-// /gains/beta, never throwing. When every topology entry is well formed, fills spanning_tree,
-// unreachable, eigenvalues, rank_A, null_space_dim, theorem1 and slowest_root (the last two
-// need the gains) and returns true; otherwise leaves diagnostics untouched and returns false.
-bool DiagnoseTopology(const nlohmann::json& doc, const ScenarioLimits& limits,
-                      Diagnostics& diagnostics);
+// α and β when they are known (a document that did not parse may lack them).
+struct GainsUsed {
+  double alpha;
+  double beta;
+};
 
-// The DESIGN §5 object. Numbers that were not computed (NaN) or are unbounded (a bound of +∞)
-// are null: theorem1.bound, ratio and margin, and slowest_root as a whole.
-nlohmann::json ToJson(const Diagnostics& diagnostics);
+// Everything that depends on the graph alone (and on α, β when known): spanning_tree,
+// unreachable, rank_A, null_space_dim, eigenvalues, theorem1 and slowest_root, with their
+// warnings.
+void FillGraphFacts(const Graph& graph, std::optional<GainsUsed> gains, Diagnostics& out);
 
 }  // namespace guk

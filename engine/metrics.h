@@ -6,8 +6,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "engine/frame.h"
 #include "engine/model.h"
 #include "engine/workspace.h"

@@ -1,14 +1,14 @@
 #pragma once
 
-// Scenario JSON version 1 (DESIGN §3) as plain config structs with defaults. Parsing validates
-// every rule and reports each violation with the JSON pointer of the field.
+// Scenario version 1 (DESIGN §3) as plain config structs with defaults, what the numerics read.
+// Reading them from JSON (every rule checked, each violation under the JSON pointer of the
+// field) and writing them back is engine/scenario/scenario_json.h; this header does not need
+// the JSON library.
 
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "engine/expr/expr.h"
 
@@ -149,18 +149,5 @@ struct ValidationError {
   std::string path;  // JSON pointer, "" for the whole document
   std::string message;
 };
-
-struct ParseResult {
-  std::optional<Scenario> scenario;     // set when errors is empty
-  std::vector<ValidationError> errors;  // every rule broken, in document order
-};
-
-// Parses and validates a scenario document: structure, types, ranges, graph (spanning tree
-// rooted at the leader), expressions (compiled once to check them) and the region.
-// Generators (see README "Scenario generators") are expanded here.
-ParseResult ParseScenario(const nlohmann::json& doc, const ScenarioLimits& limits = {});
-
-// The scenario as a JSON document in the explicit v1 form (generators expanded).
-nlohmann::json ScenarioToJson(const Scenario& scenario);
 
 }  // namespace guk

@@ -11,7 +11,9 @@
 #include <iostream>
 
 #include "engine/diagnostics.h"
+#include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/samples_csv.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/scenario/summary.h"
 #include "engine/scenario/sweep.h"
 #include "engine/scenario/sweep_summary.h"

@@ -6,6 +6,8 @@
 
 #include "engine/diagnostics.h"
 #include "engine/scenario.h"
+#include "engine/scenario/diagnostics_json.h"
+#include "engine/scenario/scenario_json.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
 

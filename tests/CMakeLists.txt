@@ -10,6 +10,9 @@ add_executable(engine_tests ${engine_test_sources})
 target_link_libraries(engine_tests PRIVATE engine GTest::gtest_main)
 target_compile_definitions(engine_tests PRIVATE GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
+# The engine's dependency direction expr/ <- core <- scenario/ (engine/CMakeLists.txt).
+add_test(NAME engine_layout COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/engine/check_layout.sh
+                                    ${PROJECT_SOURCE_DIR})
 
 # Unit tests of the server's parts; storage needs only SQLite, not the engine.
 file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)

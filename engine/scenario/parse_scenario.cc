@@ -1,4 +1,4 @@
-#include "engine/scenario.h"
+#include "engine/scenario/scenario_json.h"
 
 #include <algorithm>
 #include <cmath>
@@ -433,14 +433,6 @@ class Parser {
 };
 
 }  // namespace
-
-long Scenario::frame_count() const {
-  const double frames = std::floor(sim.t_end / sim.dt_out + 1e-9) + 1;
-  if (!(frames >= 1)) return 0;
-  return static_cast<long>(std::min(frames, 9e18));
-}
-
-long Scenario::controls_per_frame() const { return std::lround(sim.dt_out / sim.control_dt); }
 
 ParseResult ParseScenario(const nlohmann::json& doc, const ScenarioLimits& limits) {
   return Parser(doc, limits).Run();

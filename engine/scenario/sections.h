@@ -11,6 +11,7 @@
 
 #include "engine/scenario.h"
 #include "engine/scenario/reader.h"
+#include "engine/scenario/scenario_json.h"
 
 namespace guk::detail {
 

@@ -1,4 +1,5 @@
 #include "engine/scenario/summary.h"
+#include "engine/scenario/diagnostics_json.h"
 
 namespace guk {
 

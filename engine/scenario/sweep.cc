@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "engine/scenario/reader.h"
+#include "engine/scenario/scenario_json.h"
 
 namespace guk {
 

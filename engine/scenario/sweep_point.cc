@@ -6,6 +6,7 @@
 
 #include "engine/scenario/reader.h"
 #include "engine/scenario/samples_csv.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/scenario/sweep.h"
 
 namespace guk {

@@ -1,7 +1,7 @@
 // A Scenario written back as JSON in the explicit version-1 form: generators expanded, every
 // default spelled out, so that ParseScenario reads it back to an equal Scenario.
 
-#include "engine/scenario.h"
+#include "engine/scenario/scenario_json.h"
 
 #include <algorithm>
 
@@ -34,19 +34,6 @@ json TripleToJson(const std::array<std::string, 3>& triple) {
 }
 
 }  // namespace
-
-bool operator==(const FormationConfig& a, const FormationConfig& b) {
-  auto same_params = [](const NamedValue& x, const NamedValue& y) {
-    return x.name == y.name && x.value == y.value;
-  };
-  auto same_lets = [](const NamedSource& x, const NamedSource& y) {
-    return x.name == y.name && x.source == y.source;
-  };
-  return std::equal(a.params.begin(), a.params.end(), b.params.begin(), b.params.end(),
-                    same_params) &&
-         std::equal(a.lets.begin(), a.lets.end(), b.lets.begin(), b.lets.end(), same_lets) &&
-         a.h == b.h;
-}
 
 json ScenarioToJson(const Scenario& scenario) {
   json doc = {{"version", scenario.version}, {"name", scenario.name}};

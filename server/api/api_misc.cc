@@ -1,6 +1,7 @@
 // GET /api/health, GET /api/presets[/NAME], POST /api/scenarios/validate.
 
 #include "engine/diagnostics.h"
+#include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/error_format.h"
 #include "engine/scenario/presets.h"
 #include "server/api/handlers.h"

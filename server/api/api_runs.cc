@@ -7,6 +7,7 @@
 
 #include "engine/scenario/error_format.h"
 #include "engine/scenario/json_text.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/scenario/sweep.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"

@@ -1,6 +1,7 @@
 // POST /api/scenarios, GET /api/scenarios[?limit&offset], GET /api/scenarios/ID.
 
 #include "engine/scenario/error_format.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/scenario/sweep.h"
 #include "server/api/handlers.h"
 #include "server/api/query.h"

@@ -3,6 +3,7 @@
 // then either the run to follow live or, for a finished run, its `end`.
 
 #include "engine/diagnostics.h"
+#include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/samples_csv.h"
 #include "server/api/api_common.h"
 

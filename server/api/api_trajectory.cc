@@ -13,6 +13,7 @@
 
 #include "engine/model.h"
 #include "engine/scenario/error_format.h"
+#include "engine/scenario/scenario_json.h"
 #include "server/api/handlers.h"
 
 namespace guk::api {

@@ -6,6 +6,7 @@
 #include <boost/asio/post.hpp>
 
 #include "engine/diagnostics.h"
+#include "engine/scenario/diagnostics_json.h"
 #include "server/runs/frame_codec.h"
 
 namespace guk::runs {

@@ -13,6 +13,7 @@
 #include "engine/constraint_stack_dense.h"
 #include "engine/dynamics.h"
 #include "engine/scenario/presets.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
 #include "tests/engine/test_scenarios.h"
 

@@ -9,6 +9,8 @@
 #include <Eigen/Dense>
 
 #include "engine/formation_extent.h"
+#include "engine/scenario/diagnostics_json.h"
+#include "engine/scenario/scenario_json.h"
 
 namespace guk {
 namespace {

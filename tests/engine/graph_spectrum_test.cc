@@ -16,6 +16,7 @@
 #include "engine/diagnostics.h"
 #include "engine/graph.h"
 #include "engine/graph_components.h"
+#include "engine/scenario/diagnostics_json.h"
 
 namespace guk {
 namespace {

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/scenario/presets.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
 
 namespace guk {

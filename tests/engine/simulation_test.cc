@@ -14,6 +14,8 @@
 
 #include "engine/diagnostics.h"
 #include "engine/region_geometry.h"
+#include "engine/scenario/diagnostics_json.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/scenario/summary.h"
 
 namespace guk {

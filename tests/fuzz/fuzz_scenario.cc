@@ -9,7 +9,9 @@
 
 #include "engine/diagnostics.h"
 #include "engine/scenario.h"
+#include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/json_text.h"
+#include "engine/scenario/scenario_json.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -1,4 +1,5 @@
 #include "engine/scenario/generators.h"
+#include "engine/scenario/scenario_json.h"
 
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,5 @@
 #include "engine/scenario.h"
+#include "engine/scenario/scenario_json.h"
 
 #include <cmath>
 #include <numbers>

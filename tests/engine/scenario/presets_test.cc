@@ -9,6 +9,7 @@
 
 #include "engine/region_geometry.h"
 #include "engine/scenario/presets.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/scenario/sweep.h"
 #include "engine/simulation.h"
 

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/scenario.h"
+#include "engine/scenario/scenario_json.h"
 
 namespace guk {
 

@@ -1,0 +1,29 @@
+#pragma once
+
+// Scenario JSON version 1 (DESIGN §3) read into the config structs of engine/scenario.h, and
+// written back. Parsing validates every rule and reports each violation with the JSON pointer
+// of the field.
+
+#include <optional>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/scenario.h"
+
+namespace guk {
+
+struct ParseResult {
+  std::optional<Scenario> scenario;     // set when errors is empty
+  std::vector<ValidationError> errors;  // every rule broken, in document order
+};
+
+// Parses and validates a scenario document: structure, types, ranges, graph (spanning tree
+// rooted at the leader), expressions (compiled once to check them) and the region.
+// Generators (see README "Scenario generators") are expanded here.
+ParseResult ParseScenario(const nlohmann::json& doc, const ScenarioLimits& limits = {});
+
+// The scenario as a JSON document in the explicit v1 form (generators expanded).
+nlohmann::json ScenarioToJson(const Scenario& scenario);
+
+}  // namespace guk
