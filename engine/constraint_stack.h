@@ -2,7 +2,8 @@
 
 // The structured GUK constraint stack of DESIGN §2, O(n + edges) per evaluation, no
 // allocation. Each level is a free function that reads the state and the levels above it
-// from the workspace and writes its own correction; guk_dense.h is the generic reference.
+// from the workspace and writes its own correction; constraint_stack_dense.h is the
+// generic reference.
 //
 // q and q_dot point at dof doubles each (robot-major (x, y, θ)).
 

@@ -1,8 +1,8 @@
 #pragma once
 
 // The generic dense Udwadia–Kalaba path: any A, b, explicit pseudo-inverses. It is the
-// independent route the structured closed forms of guk.h are tested against; nothing runs it
-// in a simulation (it costs O(dof³) per evaluation).
+// independent route the structured closed forms of constraint_stack.h are tested against; nothing
+// runs it in a simulation (it costs O(dof³) per evaluation).
 
 #include <Eigen/Dense>
 

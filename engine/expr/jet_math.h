@@ -1,7 +1,7 @@
 #pragma once
 
-// Arithmetic and elementary functions on second-order jets (engine/jet.h). Every function of one
-// argument applies the chain rule to second order: for y = f(u), ẏ = f'(u) u̇ and
+// Arithmetic and elementary functions on second-order jets (engine/expr/jet.h). Every function
+// of one argument applies the chain rule to second order: for y = f(u), ẏ = f'(u) u̇ and
 // ÿ = f''(u) u̇² + f'(u) ü. The names are capitalised so that they never hide std::sin and
 // friends from unqualified calls on doubles inside namespace guk.
 

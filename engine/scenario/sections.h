@@ -1,7 +1,7 @@
 #pragma once
 
 // Readers of the scenario sections that stand on their own, used by ParseScenario
-// (scenario.cc). Each records every violation under its JSON pointer.
+// (parse_scenario.cc). Each records every violation under its JSON pointer.
 
 #include <optional>
 #include <string>

@@ -1,5 +1,5 @@
-// The structured closed forms (guk.cc) against the generic dense path (guk_dense.cc), and the
-// facts the stack must satisfy.
+// The structured closed forms (constraint_stack.cc) against the generic dense path
+// (constraint_stack_dense.cc), and the facts the stack must satisfy.
 
 #include "engine/constraint_stack.h"
 

@@ -1,5 +1,5 @@
-// Jet arithmetic (engine/jet_math.h): every operator and function carries exact first and second
-// time derivatives. The reference is a central finite difference of the value alone.
+// Jet arithmetic (engine/expr/jet_math.h): every operator and function carries exact first and
+// second time derivatives. The reference is a central finite difference of the value alone.
 
 #include "engine/expr/jet_math.h"
 
