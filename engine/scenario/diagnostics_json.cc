@@ -1,42 +1,14 @@
-// The diagnostics of a document: Diagnose(json), which needs ParseScenario, the graph facts of a
-// document that did not parse, and the JSON of DESIGN §5. Diagnose(Scenario) and the graph
-// facts themselves are the core's (engine/diagnostics.cc).
+// Diagnose(json): the part of the diagnostics that needs ParseScenario. The graph facts of a
+// document that did not parse and the JSON are diagnostics_to_json.cc; Diagnose(Scenario) and
+// the graph facts themselves are the core's (engine/diagnostics.cc).
 
 #include "engine/scenario/diagnostics_json.h"
 
-#include <cmath>
 #include <limits>
 
 #include "engine/scenario/scenario_json.h"
 
 namespace guk {
-
-namespace {
-
-// Reads a non-negative integer node id, or nothing.
-std::optional<int> NodeId(const nlohmann::json& entry, const char* key, int nodes) {
-  const auto it = entry.find(key);
-  if (it == entry.end() || !it->is_number_integer()) return std::nullopt;
-  const auto id = it->get<long long>();
-  if (id < 0 || id >= nodes) return std::nullopt;
-  return static_cast<int>(id);
-}
-
-std::optional<double> PositiveNumber(const nlohmann::json& object, const char* key) {
-  if (!object.is_object()) return std::nullopt;
-  const auto it = object.find(key);
-  if (it == object.end() || !it->is_number()) return std::nullopt;
-  const double value = it->get<double>();
-  if (!std::isfinite(value) || value <= 0) return std::nullopt;
-  return value;
-}
-
-// JSON has no NaN or ∞: what was not computed (or is unbounded) is null.
-nlohmann::json NumberOrNull(double value) {
-  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
-}
-
-}  // namespace
 
 Diagnostics Diagnose(const nlohmann::json& doc, const ScenarioLimits& limits) {
   ParseResult parsed = ParseScenario(doc, limits);
@@ -54,92 +26,6 @@ Diagnostics Diagnose(const nlohmann::json& doc, const ScenarioLimits& limits) {
         "graph facts not computed: /robots/initial or /topology could not be read");
   }
   return out;
-}
-
-bool DiagnoseTopology(const nlohmann::json& doc, const ScenarioLimits& limits,
-                      Diagnostics& diagnostics) {
-  if (!doc.is_object()) return false;
-  const auto robots = doc.find("robots");
-  if (robots == doc.end() || !robots->is_object()) return false;
-  const auto initial = robots->find("initial");
-  if (initial == robots->end() || !initial->is_array() || initial->empty() ||
-      initial->size() > static_cast<std::size_t>(limits.max_robots)) {
-    return false;
-  }
-  const int nodes = static_cast<int>(initial->size());
-
-  std::vector<Edge> edges;
-  std::vector<LeaderLink> links;
-  const auto topology = doc.find("topology");
-  if (topology != doc.end()) {
-    if (!topology->is_object()) return false;
-    if (const auto list = topology->find("edges"); list != topology->end()) {
-      if (!list->is_array()) return false;
-      for (const nlohmann::json& entry : *list) {
-        if (!entry.is_object()) return false;
-        const auto from = NodeId(entry, "from", nodes);
-        const auto to = NodeId(entry, "to", nodes);
-        const auto weight = PositiveNumber(entry, "weight");
-        if (!from || !to || !weight || *to == 0 || *from == *to) return false;
-        edges.push_back({*from, *to, *weight});
-      }
-    }
-    if (const auto list = topology->find("leader"); list != topology->end()) {
-      if (!list->is_array()) return false;
-      for (const nlohmann::json& entry : *list) {
-        if (!entry.is_object()) return false;
-        const auto to = NodeId(entry, "to", nodes);
-        const auto weight = PositiveNumber(entry, "weight");
-        if (!to || !weight || *to == 0) return false;
-        links.push_back({*to, *weight});
-      }
-    }
-  }
-
-  std::optional<GainsUsed> gains;
-  if (const auto it = doc.find("gains"); it != doc.end()) {
-    const auto alpha = PositiveNumber(*it, "alpha");
-    const auto beta = PositiveNumber(*it, "beta");
-    if (alpha && beta) gains = GainsUsed{*alpha, *beta};
-  }
-  FillGraphFacts(BuildGraph(nodes, edges, links), gains, diagnostics);
-  return true;
-}
-
-nlohmann::json ToJson(const Diagnostics& diagnostics) {
-  nlohmann::json errors = nlohmann::json::array();
-  for (const ValidationError& error : diagnostics.errors) {
-    errors.push_back({{"path", error.path}, {"message", error.message}});
-  }
-  nlohmann::json eigenvalues = nlohmann::json::array();
-  for (const std::complex<double>& lambda : diagnostics.eigenvalues) {
-    eigenvalues.push_back({lambda.real(), lambda.imag()});
-  }
-  const std::complex<double> root = diagnostics.slowest_root;
-  const bool root_known = std::isfinite(root.real()) && std::isfinite(root.imag());
-  return {
-      {"valid", diagnostics.valid},
-      {"errors", std::move(errors)},
-      {"warnings", diagnostics.warnings},
-      {"spanning_tree", diagnostics.spanning_tree},
-      {"unreachable", diagnostics.unreachable},
-      {"eigenvalues", std::move(eigenvalues)},
-      {"theorem1",
-       {{"bound", NumberOrNull(diagnostics.theorem1.bound)},
-        {"ratio", NumberOrNull(diagnostics.theorem1.ratio)},
-        // Not checked (no spectrum or no gains) is null, not false.
-        {"satisfied", std::isfinite(diagnostics.theorem1.margin())
-                          ? nlohmann::json(diagnostics.theorem1.satisfied)
-                          : nlohmann::json()},
-        {"margin", NumberOrNull(diagnostics.theorem1.margin())}}},
-      {"slowest_root",
-       root_known ? nlohmann::json::array({root.real(), root.imag()}) : nlohmann::json()},
-      {"rank_A", diagnostics.rank_A},
-      {"null_space_dim", diagnostics.null_space_dim},
-      {"initial_inside_region", diagnostics.initial_inside_region
-                                    ? nlohmann::json(*diagnostics.initial_inside_region)
-                                    : nlohmann::json()},
-  };
 }
 
 }  // namespace guk

@@ -1,3 +1,5 @@
+// The members of the config structs of engine/scenario.h (kept apart from the JSON parser).
+
 #include "engine/scenario.h"
 
 #include <algorithm>
