@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/jet_math.h"
+#include "engine/expr/jet_math.h"
 
 namespace guk {
 
@@ -140,7 +140,7 @@ Term operator+(const Term& a, const Term& b) {
 Term operator-(const Term& a) { return Fold(-a.jet, a.constant); }
 Term Constant(double value) { return {Jet::Constant(value), true}; }
 
-// c·s as the text expansion writes it (scenario_generators.cc Scaled): a plain number is
+// c·s as the text expansion writes it (engine/scenario/generators.cc Scaled): a plain number is
 // multiplied out and printed, so −0 prints as 0; otherwise "0", "s", "-s" or "c*(s)".
 Term Scaled(double c, const std::optional<double>& number, const Term& s) {
   if (number) {

@@ -3,7 +3,7 @@
 // The references of DESIGN §2 at a time t: the formation h_1..h_n with ḣ and ḧ, and in
 // reference mode the leader's path q₀ʳ with its rates, all exact from second-order jets.
 //
-// An explicit formation compiles its 3n expressions into one program (engine/expr.h). A
+// An explicit formation compiles its 3n expressions into one program (engine/expr/expr.h). A
 // generated one (circle, line, grid: FormationGenerator) compiles only the generator's few
 // expressions, evaluates them once per call, and computes each robot's h_i in closed form: the
 // same jet operations on the same doubles as the expanded text FormationGeneratorText would
@@ -14,14 +14,14 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/expr.h"
-#include "engine/jet.h"
+#include "engine/expr/expr.h"
+#include "engine/expr/jet.h"
 #include "engine/scenario.h"
 
 namespace guk {
 
 // Where generated robot i (1-based) sits, shared by the closed form here and the text and
-// initial positions of engine/scenario_generators.cc, so that all three agree.
+// initial positions of engine/scenario/generators.cc, so that all three agree.
 //
 // Grid: rows of `columns` behind the reference point, each row centred on it:
 // (−(row+1), col − (columns−1)/2) in units of the spacing.

@@ -1,16 +1,16 @@
 #pragma once
 
-// Scenario JSON version 1 (DESIGN §3) as plain config structs with defaults. Parsing validates
-// every rule and reports each violation with the JSON pointer of the field.
+// Scenario version 1 (DESIGN §3) as plain config structs with defaults, what the numerics read.
+// Reading them from JSON (every rule checked, each violation under the JSON pointer of the
+// field) and writing them back is engine/scenario/scenario_json.h; this header does not need
+// the JSON library.
 
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "engine/expr.h"
+#include "engine/expr/expr.h"
 
 namespace guk {
 
@@ -62,7 +62,7 @@ enum class FormationShape { kCircle, kLine, kGrid };
 // formation.h.generator as written (README "Scenario generators"). Kept rather than expanded to
 // 3n expression strings: the engine evaluates its few expressions once per call and each
 // robot's h_i in closed form (engine/formation_reference.h), with the very doubles the expanded
-// strings would give (FormationGeneratorText in engine/scenario_generators.h writes those).
+// strings would give (FormationGeneratorText in engine/scenario/generators.h writes those).
 // Every expression sees the formation's params and lets.
 struct FormationGenerator {
   FormationShape shape = FormationShape::kCircle;
@@ -172,19 +172,5 @@ struct ValidationError {
   std::string path;  // JSON pointer, "" for the whole document
   std::string message;
 };
-
-struct ParseResult {
-  std::optional<Scenario> scenario;     // set when errors is empty
-  std::vector<ValidationError> errors;  // every rule broken, in document order
-};
-
-// Parses and validates a scenario document: structure, types, ranges, graph (spanning tree
-// rooted at the leader), expressions (compiled once to check them) and the region.
-// Generators (see README "Scenario generators") are expanded here, except formation.h's, which
-// is kept as FormationGenerator and evaluated in closed form.
-ParseResult ParseScenario(const nlohmann::json& doc, const ScenarioLimits& limits = {});
-
-// The scenario as a JSON document in the explicit v1 form (generators expanded).
-nlohmann::json ScenarioToJson(const Scenario& scenario);
 
 }  // namespace guk

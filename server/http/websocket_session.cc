@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "engine/json_text.h"
+#include "engine/scenario/json_text.h"
 #include "server/metrics.h"
 #include "server/runs/run_command.h"
 

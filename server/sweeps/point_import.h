@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/sweep.h"
+#include "engine/scenario/sweep.h"
 #include "server/storage/store.h"
 #include "server/storage/writer.h"
 

@@ -1,4 +1,4 @@
-// Sweep definitions as `guk run` meets them (engine/sweep.h): grids in their stated order,
+// Sweep definitions as `guk run` meets them (engine/scenario/sweep.h): grids in their stated order,
 // Monte Carlo draws that depend only on the seed, --point K, --list, summary.csv, and errors
 // that point into the sweep.
 

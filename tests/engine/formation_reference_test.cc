@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/scenario_generators.h"
-#include "tests/engine/scenario_test_util.h"
+#include "engine/scenario/generators.h"
+#include "tests/engine/scenario/scenario_test_util.h"
 
 namespace guk {
 namespace {

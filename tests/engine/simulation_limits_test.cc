@@ -8,7 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/presets.h"
+#include "engine/scenario/presets.h"
+#include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
 
 namespace guk {

@@ -14,7 +14,9 @@
 
 #include "engine/diagnostics.h"
 #include "engine/region_geometry.h"
-#include "engine/summary.h"
+#include "engine/scenario/diagnostics_json.h"
+#include "engine/scenario/scenario_json.h"
+#include "engine/scenario/summary.h"
 
 namespace guk {
 namespace {

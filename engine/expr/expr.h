@@ -1,0 +1,113 @@
+#pragma once
+
+// Time expressions: parsed and compiled once, then evaluated with second-order jets.
+//
+// Grammar (lowest precedence first):
+//   ternary  := or ('?' ternary ':' ternary)?
+//   or       := and ('||' and)*
+//   and      := cmp ('&&' cmp)*
+//   cmp      := add (('<'|'<='|'>'|'>='|'=='|'!=') add)*
+//   add      := mul (('+'|'-') mul)*
+//   mul      := unary (('*'|'/') unary)*
+//   unary    := ('-'|'+'|'!') unary | power
+//   power    := primary ('^' unary)?          // right-associative, binds tighter than unary minus
+//   primary  := number | name | name '(' args ')' | '(' ternary ')'
+// Names: `t`, the constants `pi` and `e`, named params, `let` bindings. Functions: sin cos tan
+// asin acos atan atan2 sinh cosh tanh exp log sqrt abs min max pow (min and max take two or
+// more arguments). Numbers are decimal: 12, 0.5, .5, 2., 1.5e-3.
+// Comparisons and logic give 1 or 0 with zero derivatives, any non-zero value is true, and
+// c ? a : b runs only the chosen branch, so the result is that branch's jet.
+
+#include <cstddef>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "engine/expr/jet.h"
+
+namespace guk {
+
+struct ExprLimits {
+  // Characters (UTF-8 code points) per expression; a longer one is an error at the column just
+  // past the limit.
+  std::size_t max_length = 4096;
+  // Nesting of parentheses, calls and operators: every '(' (of a group or a call), unary
+  // operator, '^' and '?' opens one level until its operand ends. Bounds the parser's recursion.
+  int max_depth = 64;
+};
+
+// A user-facing error in an expression: the JSON pointer of the field, the 1-based column and
+// what was wrong. what() reads "/formation/h/1/0 col 7: unknown name 'q'".
+// Column 0 marks an error about a param's or let's name rather than a place in a source
+// ("let 'pi' shadows the constant pi"); what() then reads "PATH: MESSAGE" and message() has no
+// "col" part. With an empty path, what() equals message().
+class ExprError : public std::runtime_error {
+ public:
+  ExprError(std::string path, int column, std::string message);
+  const std::string& path() const { return path_; }
+  int column() const { return column_; }
+  // "col 7: unknown name 'q'" (no path), for errors reported as {path, message}.
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string path_;
+  int column_;
+  std::string message_;
+};
+
+struct NamedValue {
+  std::string name;
+  double value;
+  std::string path = {};  // JSON pointer used in errors about the name
+};
+
+struct NamedSource {
+  std::string name;
+  std::string source;
+  std::string path;  // JSON pointer used in error messages
+};
+
+// A set of expressions that share params and let bindings. Compile once (throws ExprError),
+// then Evaluate as often as needed; evaluation never allocates once the scratch is sized.
+class ExpressionSet {
+ public:
+  // params are constants; lets may refer to params and to each other in any order (a cycle is
+  // an ExprError naming the let). Names may not shadow t, pi, e, functions or each other.
+  ExpressionSet(std::vector<NamedValue> params, std::vector<NamedSource> lets,
+                ExprLimits limits = {});
+  ~ExpressionSet();
+  ExpressionSet(ExpressionSet&&) noexcept;
+  ExpressionSet& operator=(ExpressionSet&&) noexcept;
+
+  // Compiles one expression; returns its index into the output of Evaluate.
+  int Add(std::string_view source, const std::string& path);
+  int size() const;
+  // Whether expression i folded to a constant when compiled (its jet is Jet::Constant, the same
+  // at every t): what an expression built on it folds too.
+  bool IsConstant(int i) const;
+
+  // Writes one jet per added expression into out[0..size()). t is the time.
+  // The scratch is owned by the caller (the simulation workspace), so a const set can be
+  // evaluated from several threads with separate scratches.
+  struct Scratch {
+    std::vector<Jet> stack;
+    std::vector<Jet> lets;
+  };
+  void Evaluate(double t, Jet* out, Scratch& scratch) const;
+
+  // Sizes a scratch for every expression added so far (Evaluate does it on first use); after
+  // this, Evaluate does not allocate until another Add.
+  void PrepareScratch(Scratch& scratch) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Evaluates one standalone expression of t (no params, no lets); for tests and tools.
+Jet EvaluateExpression(std::string_view source, double t);
+
+}  // namespace guk
