@@ -6,6 +6,7 @@
 // engine/scenario/diagnostics_json.h.
 
 #include <complex>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,7 +19,8 @@ namespace guk {
 
 struct Theorem1Check {
   double bound = 0;  // max_i Im²λ/((Reλ+1)Im²λ + (Reλ+1)³) over the follower eigenvalues
-  double ratio = 0;  // α²/β
+  // α²/β; NaN (null in JSON) while α or β is not a positive number, so nothing is compared.
+  double ratio = std::numeric_limits<double>::quiet_NaN();
   bool satisfied = false;
   double margin() const { return ratio - bound; }
 };

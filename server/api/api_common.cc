@@ -135,8 +135,10 @@ json RunJson(const storage::RunRow& row, bool with_scenario, const ApiContext& c
   const json& summary = out["summary"];
   out["reason"] = summary.is_object() && summary.contains("reason") ? summary["reason"] : json();
   // While the run is active its snapshot is the one source of its state; the row is what the
-  // run stored, and is the source once it has finished.
-  if (auto active = context.manager->Find(row.id)) {
+  // run stored, and is the source once it has finished: its end (status, frames, summary) is
+  // stored before the run publishes its last snapshot, and a reader between the two must not
+  // see a finished summary beside a running status.
+  if (auto active = storage::IsFinished(row.status) ? nullptr : context.manager->Find(row.id)) {
     const std::shared_ptr<const runs::RunSnapshot> s = active->Snapshot();
     out["status"] = storage::RunStatusName(s->status);
     out["frames"] = s->frames;

@@ -353,6 +353,13 @@ TEST(DiagnosticsTest, TopologyOfAnUnparsedDocument) {
   EXPECT_EQ(diagnostics.rank_A, 9);
   EXPECT_EQ(diagnostics.eigenvalues.size(), 4u);
   EXPECT_TRUE(std::isnan(diagnostics.slowest_root.real()));  // α unreadable
+  // Nothing to compare: no α²/β, and Theorem 1 is neither satisfied nor violated in the JSON
+  // (it once read "α²/β = 0 ≤ bound 0").
+  EXPECT_TRUE(std::isnan(diagnostics.theorem1.ratio));
+  const nlohmann::json theorem1 = ToJson(diagnostics)["theorem1"];
+  EXPECT_TRUE(theorem1["ratio"].is_null());
+  EXPECT_TRUE(theorem1["satisfied"].is_null());
+  EXPECT_TRUE(theorem1["margin"].is_null());
 
   const auto no_tree = nlohmann::json::parse(R"({
     "robots": {"initial": [{}, {}, {}, {}]},

@@ -60,7 +60,9 @@ export function renderDiagnostics(container, diag) {
     const zero = diag.eigenvalues.some(([re, im]) => Math.abs(re) < 1e-12 && Math.abs(im || 0) < 1e-12);
     row('Eigenvalues of L̄', el('span', 'num', shown), zero ? ' (the 0 is the leader\'s row, left out of Theorem 1)' : '');
   }
-  if (diag.theorem1 && (diag.theorem1.bound === null || diag.theorem1.bound === undefined)) {
+  if (diag.theorem1 && (diag.theorem1.ratio === null || diag.theorem1.ratio === undefined)) {
+    row('Theorem 1', el('span', null, 'not checked'), ' (α and β must be positive numbers)');
+  } else if (diag.theorem1 && (diag.theorem1.bound === null || diag.theorem1.bound === undefined)) {
     row('Theorem 1', el('span', null, 'not checked'), ` (α²/β = ${fmt(diag.theorem1.ratio)}; the spectrum was not computed)`);
   } else if (diag.theorem1) {
     const t = diag.theorem1;
