@@ -19,6 +19,13 @@ std::atomic<long> allocations{0};
 
 }  // namespace
 
+// GCC (12, with ASan's instrumentation) inlines these into gtest's `new TestClass` and then
+// takes malloc in the replaced new and free in the replaced delete for a mismatch: they are a
+// pair by construction, so that warning is silenced here alone.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 void* operator new(std::size_t size) {
   allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
