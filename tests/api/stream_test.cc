@@ -2,6 +2,7 @@
 // stored CSV, bit for bit), late viewers with no gap and no overlap (repeated), a client
 // flooding bad commands closed with 1008, and replays exact for every command (one test each).
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <sstream>
@@ -297,7 +298,12 @@ TEST_F(ApiReplayTest, AReplayOfASetIsExactAndTheSetChangedTheFrames) {
   const json without =
       Get(port(), Url(plain) + "/samples?format=json&to=" + std::to_string(t_set + 1))
           .json()["rows"];
-  ASSERT_GT(without.size(), 40u);
+  // The set comes at frame 10 or later (when the first frames reach the store): rows before it
+  // and a second of rows after it.
+  const auto after = std::count_if(without.begin(), without.end(),
+                                   [&](const json& row) { return row[0] > t_set + 1e-9; });
+  ASSERT_GE(after, 5) << "t_set = " << t_set << ", " << without.size() << " rows";
+  ASSERT_GE(without.size() - after, 10u) << "t_set = " << t_set;
   bool differs = false;
   for (std::size_t k = 0; k < without.size() && k < with.size(); ++k) {
     const double t = with[k][0];

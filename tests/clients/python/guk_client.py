@@ -220,6 +220,7 @@ class WebSocket:
         self.sock = socket.create_connection((host, port), timeout=timeout)
         self.buffer = b""
         self.closed = False
+        self.close_sent = False
         try:
             self._handshake(host, port, target)
         except BaseException:
@@ -311,8 +312,8 @@ class WebSocket:
             payload = self._read(n)
             if mask:
                 payload = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
-            if frame_opcode == 0x8:  # close: answer it, then report the end
-                if not self.closed:
+            if frame_opcode == 0x8:  # close: answer it (unless we began), then report the end
+                if not self.closed and not self.close_sent:
                     try:
                         self._send_frame(0x8, payload[:2])
                     except OSError:
@@ -340,11 +341,18 @@ class WebSocket:
         opcode, payload = message
         return json.loads(payload) if opcode == 0x1 else payload
 
-    def close(self):
+    def close(self, wait=5.0):
+        """The closing handshake (RFC 6455 §7): a close frame, then what the server still sends
+        until its close frame, at most `wait` seconds. Closing the socket with frames unread would
+        reset the connection, and the server could then lose a command sent just before."""
         if not self.closed:
             try:
                 self._send_frame(0x8, struct.pack("!H", 1000))
-            except OSError:
+                self.close_sent = True
+                self.sock.settimeout(wait)
+                while self.receive_raw() is not None:
+                    pass
+            except (OSError, EOFError):
                 pass
             self.closed = True
         self.sock.close()
