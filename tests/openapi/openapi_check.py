@@ -68,7 +68,9 @@ def main():
     failures = []
     with tempfile.TemporaryDirectory() as folder:
         os.makedirs(os.path.join(folder, "web"))
-        proc, base = start_server(guk, folder, "--web", os.path.join(folder, "web"))
+        # Three events per run: the live run's third command is refused (409 too_many_events).
+        proc, base = start_server(guk, folder, "--web", os.path.join(folder, "web"),
+                                  "--max-events-per-run", "3")
         try:
             client = Client(base)
             status, _, text = client.call("GET", "/api/openapi.json")
@@ -133,6 +135,9 @@ def main():
                 ("get", "/api/runs/{id}/stream", f"/api/runs/{live}/stream", None),
                 ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "speed", "value": 2}),
                 ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "fly"}),
+                ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "step"}),
+                ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "pause"}),
+                ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "resume"}),
                 ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "stop"}),
                 ("post", "/api/runs/{id}/control", f"/api/runs/{batch}/control", {"cmd": "pause"}),
                 ("get", "/api/sweeps", "/api/sweeps", None),
