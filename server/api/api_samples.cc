@@ -97,12 +97,8 @@ ApiResponse GetSamples(const Call& call) {
   auto run = id ? store.GetRun(*id) : std::nullopt;
   if (!run) return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
 
-  const auto format_it = call.target.query.find("format");
-  const std::string format = format_it == call.target.query.end() ? "json" : format_it->second;
-  if (format != "json" && format != "csv") {
-    return Error(400, "invalid_parameter", "format must be json or csv, got '" + format + "'",
-                 "?format");
-  }
+  const auto format = QueryFormat(call.target);
+  if (auto* error = std::get_if<ApiResponse>(&format)) return std::move(*error);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   auto from = QueryNumber(call.target, "from", -kInf);
   if (auto* error = std::get_if<ApiResponse>(&from)) return std::move(*error);
@@ -117,7 +113,7 @@ ApiResponse GetSamples(const Call& call) {
   auto stream = std::make_shared<SamplesStream>();
   stream->context = &call.context;
   stream->cursor = store.OpenFrames(*id, std::get<double>(from), std::get<double>(to), s);
-  stream->csv = format == "csv";
+  stream->csv = std::get<TableFormat>(format) == TableFormat::kCsv;
   const std::int64_t robots = std::max<std::int64_t>(run->robots, 1);
   stream->frames_per_piece =
       static_cast<std::size_t>(std::max<std::int64_t>(1, kRowsPerPiece / robots));

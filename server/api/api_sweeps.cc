@@ -274,16 +274,12 @@ ApiResponse GetSweepSummary(const Call& call) {
   storage::Store& store = Reader(call.context);
   auto sweep = id ? store.GetSweep(*id) : std::nullopt;
   if (!sweep) return Error(404, "not_found", "no sweep " + Quote(call.captures[0]), "");
-  const auto format = call.target.query.find("format");
-  const std::string f = format == call.target.query.end() ? "json" : format->second;
-  if (f != "json" && f != "csv") {
-    return Error(400, "invalid_parameter", "format must be json or csv, got " + Quote(f),
-                 "?format");
-  }
+  const auto format = QueryFormat(call.target);
+  if (auto* error = std::get_if<ApiResponse>(&format)) return std::move(*error);
   const auto slurm = SlurmStatus(call, *id);
   const std::vector<SweepSummaryRow> rows =
       SummaryRows(call, *id, ParseStored(sweep->points), slurm);
-  if (f == "csv") {
+  if (std::get<TableFormat>(format) == TableFormat::kCsv) {
     ApiResponse response;
     response.content_type = "text/csv; charset=utf-8";
     response.body = SweepSummaryCsv(rows);

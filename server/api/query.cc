@@ -44,6 +44,13 @@ std::variant<std::int64_t, ApiResponse> QueryInteger(const Target& target, const
   return value;
 }
 
+std::variant<TableFormat, ApiResponse> QueryFormat(const Target& target) {
+  const auto it = target.query.find("format");
+  if (it == target.query.end() || it->second == "json") return TableFormat::kJson;
+  if (it->second == "csv") return TableFormat::kCsv;
+  return Bad("format", "json or csv", it->second);
+}
+
 std::variant<Paging, ApiResponse> ReadPaging(const Target& target) {
   Paging out;
   auto limit = QueryInteger(target, "limit", out.limit, 1, kMaxPageLimit);

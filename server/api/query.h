@@ -1,6 +1,7 @@
 #pragma once
 
-// Query parameters read with errors that name them: ?limit&offset, and numbers for samples.
+// Query parameters read with errors that name them: ?limit&offset, ?format, and numbers for
+// samples.
 
 #include <cstdint>
 #include <optional>
@@ -18,6 +19,11 @@ struct Paging {
 inline constexpr std::int64_t kMaxPageLimit = 1000;
 
 std::variant<Paging, ApiResponse> ReadPaging(const Target& target);
+
+// ?format=json (the default) or csv, for the tables a script downloads (samples, a sweep's
+// summary).
+enum class TableFormat { kJson, kCsv };
+std::variant<TableFormat, ApiResponse> QueryFormat(const Target& target);
 
 // The parameter as a finite double / an integer in [lo, hi]; absent: fallback. Errors are 400
 // invalid_parameter with path "?NAME".

@@ -2,6 +2,8 @@
 
 #include "server/api/api_types.h"
 
+#include "server/api/query.h"
+
 #include <gtest/gtest.h>
 
 namespace guk::api {
@@ -39,6 +41,23 @@ TEST(ApiTypes, ErrorObject) {
   EXPECT_EQ(body["error"]["message"], "bad");
   EXPECT_EQ(body["error"]["path"], "/gains/alpha");
   EXPECT_EQ(body["error"]["errors"], 1);
+}
+
+TEST(ApiTypes, QueryFormatIsJsonByDefaultOrCsvAndNamesItsParameterOtherwise) {
+  const auto format = [](const std::string& target) { return QueryFormat(ParseTarget(target)); };
+  EXPECT_EQ(std::get<TableFormat>(format("/s")), TableFormat::kJson);
+  EXPECT_EQ(std::get<TableFormat>(format("/s?format=json")), TableFormat::kJson);
+  EXPECT_EQ(std::get<TableFormat>(format("/s?format=csv")), TableFormat::kCsv);
+  for (const std::string bad : {"/s?format=xml", "/s?format=", "/s?format=CSV"}) {
+    const auto answer = format(bad);
+    ASSERT_TRUE(std::holds_alternative<ApiResponse>(answer)) << bad;
+    const auto error = nlohmann::json::parse(std::get<ApiResponse>(answer).body)["error"];
+    EXPECT_EQ(std::get<ApiResponse>(answer).status, 400);
+    EXPECT_EQ(error["code"], "invalid_parameter");
+    EXPECT_EQ(error["path"], "?format");
+    EXPECT_EQ(error["message"],
+              "format must be json or csv, got '" + ParseTarget(bad).query.at("format") + "'");
+  }
 }
 
 }  // namespace
