@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/api/api_client.h"
+#include "tests/support/small_scenario.h"
 
 namespace guk::apitest {
 
@@ -26,15 +27,7 @@ using namespace std::chrono_literals;
 
 // Two robots, the leader on a reference path; t_end and dt_out as given.
 inline std::string SmallScenario(double t_end = 2, const std::string& name = "small") {
-  nlohmann::json doc = nlohmann::json::parse(R"json({
-    "version": 1, "name": "small",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 2, "dt_out": 0.1}
-  })json");
+  nlohmann::json doc = test_support::SmallScenarioDocument();
   doc["sim"]["t_end"] = t_end;
   doc["name"] = name;
   return doc.dump();

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/cli/cli_fixture.h"
+#include "tests/support/small_scenario.h"
 
 namespace {
 
@@ -24,20 +25,16 @@ class CliTest : public guk::testing::CliFixture {
   CliTest() : CliFixture("guk_cli_") {}
 };
 
-// A two-robot scenario small enough to run in milliseconds; extra adds top-level keys.
-std::string SmallScenario(const std::string& h0 = "2*cos(t)", const std::string& extra = "",
-                          const std::string& t_end = "2") {
-  return R"json({
-  "version": 1, "name": "small",
-  "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-  "topology": {"leader": [{"to": 1, "weight": 1}]},
-  "leader": {"q": ["0.2*t", "0", "0"]},
-  "formation": {"h": [[")json" +
-         h0 + R"json(", "2*sin(t)", "t"]]},
-  "gains": {"alpha": 2, "beta": 1},
-  "sim": {"t_end": )json" +
-         t_end + R"json(, "dt_out": 0.1})json" + extra + R"json(
-})json";
+// The shared two-robot scenario with the first follower's x offset h0, top-level keys of
+// extra added and t_end as given.
+std::string SmallScenario(const std::string& h0 = "2*cos(t)",
+                          const nlohmann::json& extra = nlohmann::json::object(),
+                          double t_end = 2) {
+  nlohmann::json doc = guk::test_support::SmallScenarioDocument();
+  doc["formation"]["h"][0][0] = h0;
+  doc["sim"]["t_end"] = t_end;
+  doc.update(extra);
+  return doc.dump(2);
 }
 
 TEST_F(CliTest, ValidatePrintsDiagnosticsOfAPreset) {
@@ -171,9 +168,9 @@ TEST_F(CliTest, RunWritesSamplesAndSummaryToOutByDefault) {
 TEST_F(CliTest, ABreachedRunExitsOne) {
   // The formation asks for 30 m between two robots in a 20 m wide enforced box: the region
   // only moves the formation as a whole, so it cannot keep both inside.
-  Write("breach.json", SmallScenario("30", R"(,
-  "region": {"enforce": true, "outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}})",
-                                     "20"));
+  Write("breach.json", SmallScenario("30", nlohmann::json::parse(R"({"region": {"enforce": true,
+    "outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}}})"),
+                                     20));
   const Result r = Guk("run breach.json --out o");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "o/summary.json"));

@@ -14,23 +14,16 @@
 #include "engine/scenario/scenario_json.h"
 #include "server/request_log.h"
 #include "tests/server/temp_db.h"
+#include "tests/support/small_scenario.h"
 
 namespace guk::runs {
 namespace {
 
 using namespace std::chrono_literals;
 
-// Two robots, 2 s at dt_out 0.1: 21 frames, computed well within one 20 ms slice, so the run's
-// only snapshot before its end is the one of frame 0.
-constexpr const char* kScenario = R"json({
-  "version": 1, "name": "small",
-  "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-  "topology": {"leader": [{"to": 1, "weight": 1}]},
-  "leader": {"q": ["0.2*t", "0", "0"]},
-  "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]},
-  "gains": {"alpha": 2, "beta": 1},
-  "sim": {"t_end": 2, "dt_out": 0.1}
-})json";
+// The shared two robots, 2 s at dt_out 0.1: 21 frames, computed well within one 20 ms slice,
+// so the run's only snapshot before its end is the one of frame 0.
+const std::string kScenario = test_support::SmallScenarioDocument().dump();
 
 // std::cerr into a string while it lives (the server log writes there).
 class CaptureStderr {
