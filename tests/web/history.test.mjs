@@ -45,6 +45,12 @@ test('stored runs replay, are compared and download as CSV', async (t) => {
     assert.match(row, /completed/);
     await page.click(`tr[data-run-id="${second.id}"] .open-run`);
     await until(() => page.evaluate((id) => window.guk.state.run?.id === id && window.guk.state.mode === 'replay', second.id), 'the reopened run');
+    // The sidebar tells the reopened run's diagnostics (α = 2, β = 4: α²/β = 1), not the editor's.
+    await page.click('.tab[data-tab=scenario]');
+    assert.equal(await page.textContent('#diagnostics h3'), `Diagnostics of run #${second.id}`);
+    assert.match(await page.textContent('#diagnostics'), /α²\/β = 1 /);
+    await screenshot(page, 'history-run-diagnostics');
+    await page.click('.tab[data-tab=history]');
   });
 
   await t.test('two runs are overlaid in the comparison plot', async () => {

@@ -25,10 +25,12 @@ function yesNo(ok, yes = 'yes', no = 'no') {
   return el('span', ok ? 'yes' : 'no', ok ? yes : no);
 }
 
-export function renderDiagnostics(container, diag) {
+// `of` names what they belong to when it is not the editor's scenario ("run #12").
+export function renderDiagnostics(container, diag, of = null) {
   container.replaceChildren();
   if (!diag) return;
-  container.append(el('h3', null, 'Diagnostics'));
+  container.append(el('h3', null, of ? `Diagnostics of ${of}` : 'Diagnostics'));
+  if (of) container.append(el('p', 'hint', 'The run on screen; editing the scenario shows the editor\'s again.'));
   // An invalid scenario may come with graph facts that were never computed (no eigenvalues):
   // showing them as "no spanning tree" or "violated" would be wrong, so say what is missing.
   const computed = Array.isArray(diag.eigenvalues) && diag.eigenvalues.length > 0;

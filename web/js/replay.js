@@ -56,6 +56,7 @@ export async function openRun(id) {
   const early = run.status !== 'completed' && Number.isFinite(reached) && reached < tEnd;
   state.run = { id, scenario: run.scenario, status: run.status, summary: run.summary, tEnd: early ? reached : tEnd };
   attachData(run.scenario, data);
+  if (run.summary?.diagnostics) ui.panel.showRunDiagnostics(run.summary.diagnostics, `run #${id}`);
   ui.history.setCurrent(id);
   const events = await reported(`Events of run #${id}`, () => api.events(id));
   state.run.eventsText = describeEvents(events);

@@ -221,6 +221,12 @@ export class ScenarioPanel {
     return diag;
   }
 
+  // A stored run's diagnostics while it is on screen, named as such (the editor may hold
+  // another scenario); the editor's next validation shows its own again.
+  showRunDiagnostics(diag, label) {
+    renderDiagnostics(this.diagnosticsView, diag, label);
+  }
+
   revealFirstError() {
     const first = [...this.editor.badLines].sort((a, b) => a - b)[0];
     if (first) this.editor.revealLine(first);
