@@ -19,10 +19,12 @@ endif()
 # Our code only: third-party headers come in as SYSTEM so -Werror judges us alone.
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 
-# libFuzzer targets (tests/fuzz): a clang build in which every library is instrumented.
+# libFuzzer targets (tests/fuzz): a clang build in which every library is instrumented, at -O1
+# with no debug info whatever the build type (these options come after the build type's flags,
+# so they win): a cold build is then cheap enough for CI, and ASan still names every function.
 option(GUK_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 if(GUK_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
+  add_compile_options(-O1 -g0 -fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
                       -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()

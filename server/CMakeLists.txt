@@ -4,12 +4,24 @@ add_library(storage STATIC ${storage_sources})
 target_include_directories(storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(storage PUBLIC SQLite::SQLite3 Threads::Threads)
 
+# What a request reaches once its bytes are read (server_api): the REST API, runs, sweeps, the
+# request checks, routing and the web root. The fuzz target of HTTP requests (tests/fuzz) links
+# this alone, without the CLI or the socket sessions.
+file(GLOB server_api_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/runs/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/metrics.cc ${CMAKE_CURRENT_SOURCE_DIR}/request_log.cc)
+list(APPEND server_api_sources
+     ${CMAKE_CURRENT_SOURCE_DIR}/http/access.cc ${CMAKE_CURRENT_SOURCE_DIR}/http/request_checks.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/http/request_reading.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/http/request_route.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/http/static_files.cc)
+
 # The `guk` executable: CLI entry (run, validate, serve) with the engine linked in; the server
 # is Boost.Beast over Asio (header-only in Boost 1.74).
 file(GLOB server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/runs/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc)
 list(FILTER server_sources EXCLUDE REGEX ".*/main\\.cc$")
+list(REMOVE_ITEM server_sources ${server_api_sources})
 
 # The OpenAPI document of GET /api/openapi.json, embedded from server/api/openapi/ (one source).
 file(GLOB openapi_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi/*)
@@ -22,9 +34,12 @@ add_custom_command(
   DEPENDS ${openapi_files}
   COMMENT "Embedding the OpenAPI document")
 
-add_library(server STATIC ${server_sources} ${openapi_source})
-target_include_directories(server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(server PUBLIC engine storage Boost::headers Threads::Threads)
+add_library(server_api STATIC ${server_api_sources} ${openapi_source})
+target_include_directories(server_api PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_api PUBLIC engine storage Boost::headers Threads::Threads)
+
+add_library(server STATIC ${server_sources})
+target_link_libraries(server PUBLIC server_api)
 
 add_executable(guk main.cc)
 target_link_libraries(guk PRIVATE server)

@@ -12,13 +12,6 @@ namespace guk::http {
 
 namespace {
 
-// Room for a whole header plus one chunk header or trailer line of a sensible size.
-std::size_t BufferLimit(const ServeOptions& options) { return options.max_header + (16 << 10); }
-
-bool IsApiTarget(std::string_view target) {
-  return target == "/api" || target.starts_with("/api/") || target.starts_with("/api?");
-}
-
 // GET or HEAD /api/health: answered on the I/O thread, so that a busy pool never delays it.
 bool IsHealth(std::string_view target) {
   return target == "/api/health" || target.starts_with("/api/health?");
@@ -26,33 +19,12 @@ bool IsHealth(std::string_view target) {
 
 }  // namespace
 
-Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head) {
-  Response res{static_cast<bhttp::status>(answer.status), version};
-  res.set(bhttp::field::server, "guk/" GUK_VERSION);
-  res.set(bhttp::field::content_type, answer.content_type);
-  res.set(bhttp::field::cache_control, "no-store");
-  for (const auto& [name, value] : answer.headers) res.set(name, value);
-  res.keep_alive(keep_alive);
-  if (head) {
-    res.content_length(answer.body.size());
-  } else {
-    res.body() = std::move(answer.body);
-    res.prepare_payload();
-  }
-  return res;
-}
-
 HttpSession::HttpSession(tcp::socket&& socket, std::shared_ptr<const SharedState> state)
     : stream_(std::move(socket)),
       buffer_(BufferLimit(state->options)),
       state_(std::move(state)),
-      poll_timer_(stream_.get_executor()) {
-  count_chunk_extensions_ = [this](std::uint64_t, beast::string_view extensions,
-                                   beast::error_code& ec) {
-    chunk_extension_bytes_ += extensions.size();
-    if (chunk_extension_bytes_ > kMaxChunkExtensionBytes) ec = bhttp::error::bad_chunk_extension;
-  };
-}
+      limits_(state_->options),
+      poll_timer_(stream_.get_executor()) {}
 
 void HttpSession::Run() {
   // On the session's strand from the start.
@@ -62,11 +34,7 @@ void HttpSession::Run() {
 
 void HttpSession::DoRead() {
   // A fresh parser per request, with the limits of DESIGN §4.
-  parser_.emplace();
-  parser_->header_limit(static_cast<std::uint32_t>(state_->options.max_header));
-  parser_->body_limit(state_->options.max_body);
-  chunk_extension_bytes_ = 0;
-  parser_->on_chunk_header(count_chunk_extensions_);
+  limits_.Start(parser_);
   // A keep-alive connection may idle between requests for the idle timeout (what --help
   // says); a request that has begun must arrive whole within the request timeout.
   if (first_request_ || buffer_.size() > 0) return DoReadHeader();
@@ -129,29 +97,8 @@ void HttpSession::DoReadBody() {
 void HttpSession::OnRead(beast::error_code ec, std::size_t) {
   if (ec == bhttp::error::end_of_stream) return DoClose();
   if (ec == beast::error::timeout) return;  // the stream closed the socket
-  if (ec == bhttp::error::body_limit) {
-    return Refuse(
-        bhttp::status::payload_too_large, "payload_too_large",
-        "the request body is larger than " + std::to_string(state_->options.max_body) + " bytes");
-  }
-  if (ec == bhttp::error::header_limit) {
-    return Refuse(bhttp::status::request_header_fields_too_large, "header_too_large",
-                  "the request header is larger than " +
-                      std::to_string(state_->options.max_header) + " bytes");
-  }
-  if (ec == bhttp::error::buffer_overflow) {
-    return Refuse(bhttp::status::bad_request, "bad_request",
-                  "a chunk header or the trailer of the request is larger than " +
-                      std::to_string(buffer_.max_size()) + " bytes");
-  }
-  if (ec == bhttp::error::bad_chunk_extension) {
-    return Refuse(bhttp::status::bad_request, "bad_request",
-                  "malformed chunk extension, or more than " +
-                      std::to_string(kMaxChunkExtensionBytes) + " bytes of them in one request");
-  }
-  if (ec.category() == bhttp::make_error_code(bhttp::error::bad_target).category()) {
-    return Refuse(bhttp::status::bad_request, "bad_request",
-                  "malformed HTTP request: " + ec.message());
+  if (auto refusal = ReadRefusal(ec, state_->options, buffer_.max_size())) {
+    return Refuse(static_cast<bhttp::status>(refusal->status), refusal->code, refusal->message);
   }
   if (ec) return DoClose();
   Request request = parser_->release();
@@ -175,15 +122,8 @@ void HttpSession::Dispatch(Request request) {
   // Files and other API answers are made on the blocking pool, never on an I/O thread.
   net::post(state_->pool, [self = shared_from_this(), request = std::move(request), target,
                            method]() mutable {
-    api::ApiResponse answer;
-    if (IsApiTarget(target)) {
-      answer = self->state_->api.Handle({method, target, std::move(request.body())});
-    } else if (method == "GET") {
-      answer = self->state_->files.Get(target);
-    } else {
-      answer = api::Error(405, "method_not_allowed", "files are read with GET or HEAD", "");
-      answer.headers.emplace_back("Allow", "GET, HEAD");
-    }
+    api::ApiResponse answer =
+        Route(self->state_->api, self->state_->files, method, target, std::move(request.body()));
     if (answer.deferred) {
       // Answered later by whoever has the answer (a run's strand): nothing waits for it.
       const auto later = std::move(answer.deferred);

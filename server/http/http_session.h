@@ -15,12 +15,11 @@
 #include <string_view>
 
 #include "server/http/beast.h"
+#include "server/http/request_reading.h"
+#include "server/http/request_route.h"
 #include "server/http/shared_state.h"
 
 namespace guk::http {
-
-using Request = bhttp::request<bhttp::string_body>;
-using Response = bhttp::response<bhttp::string_body>;
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
@@ -62,11 +61,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   // a connection's memory without end (issue 8 item 4).
   beast::flat_buffer buffer_;
   std::shared_ptr<const SharedState> state_;
-  std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
-  std::size_t chunk_extension_bytes_ = 0;  // of the request being read
-  // The parser keeps a reference to its chunk callback: it lives here, as long as the session.
-  std::function<void(std::uint64_t, beast::string_view, beast::error_code&)>
-      count_chunk_extensions_;
+  std::optional<RequestParser> parser_;
+  RequestLimits limits_;  // the parser's chunk callback: it lives as long as the session
   bool first_request_ = true;
   std::shared_ptr<Response> response_;  // alive until its write completes
 
@@ -99,10 +95,4 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 inline constexpr std::chrono::seconds kWriteTimeout{30};
 // How often a polled answer (a worker's verdict, a write of the writer) is checked.
 inline constexpr std::chrono::milliseconds kPollInterval{5};
-// Chunk extensions are not used by any client of ours; a few are tolerated, a flood is not.
-inline constexpr std::size_t kMaxChunkExtensionBytes = 1024;
-
-// The Beast response for an API or file answer.
-Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head);
-
 }  // namespace guk::http

@@ -1,9 +1,17 @@
-// libFuzzer: an HTTP request, raw bytes, through what the server does with it: Beast's parser
-// with the server's limits (header 8 KiB, body 16 MiB, chunk extensions counted), the header
-// checks of request_checks.h, then the router and its handlers against a real database. The
-// run queue has no places, so no input starts a simulation (scenario parsing, validation,
-// storage reads and writes all run). A streamed answer is read to its end; an answer that waits
-// is polled. No input may crash, hang, leak or hit undefined behaviour.
+// libFuzzer: raw bytes as one connection of the server receives them, read and answered by the
+// server's own code: the requests are read from the bytes with Beast's read_header/read, the
+// parser limits and bounded buffer of request_reading.h (header 8 KiB, body 16 MiB, chunk
+// extensions counted) and the default ServeOptions; a failed read gets ReadRefusal's answer;
+// the header checks of request_checks.h and access.h; then Route (request_route.h): the API
+// handlers against a real SQLite database in a temporary folder, or the web root; ToResponse
+// makes the Beast response and it is serialised. Keep-alive requests that follow in the bytes
+// are read and answered in turn, as a pipelining client's would be.
+//
+// The database holds one finished run (id 1, paper-fig3, 11 frames) for the run routes to read.
+// No input starts a simulation: the queue has no places and no live run is allowed (scenario
+// parsing, validation, storage reads and writes all run). A streamed answer is read to its end;
+// an answer that waits is polled. No input may crash, hang, leak or hit undefined behaviour,
+// and no answer may hold the bytes of a file outside the web root.
 
 #include <unistd.h>
 
@@ -11,34 +19,133 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <memory>
+#include <fstream>
+#include <future>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
 #include <thread>
 
+#include "engine/scenario/presets.h"
 #include "server/api/api.h"
+#include "server/http/access.h"
 #include "server/http/beast.h"
 #include "server/http/request_checks.h"
+#include "server/http/request_reading.h"
+#include "server/http/request_route.h"
+#include "server/http/static_files.h"
 #include "server/runs/run_manager.h"
+#include "server/serve_options.h"
 #include "server/storage/writer.h"
 
 namespace {
 
+namespace beast = guk::http::beast;
 namespace bhttp = guk::http::bhttp;
+namespace net = guk::http::net;
+
+// In a file next to the web root: no answer may contain it (path traversal).
+constexpr std::string_view kSecret = "guk-fuzz-secret-4f1c9a";
+
+// The fuzz input as a socket that has received it: read_some hands out what is left, then eof.
+class BytesStream {
+ public:
+  explicit BytesStream(std::string_view bytes) : rest_(bytes) {}
+
+  template <class MutableBuffers>
+  std::size_t read_some(const MutableBuffers& buffers, beast::error_code& ec) {
+    if (rest_.empty()) {
+      ec = net::error::eof;
+      return 0;
+    }
+    ec = {};
+    const std::size_t n = net::buffer_copy(buffers, net::buffer(rest_.data(), rest_.size()));
+    rest_.remove_prefix(n);
+    return n;
+  }
+  template <class MutableBuffers>
+  std::size_t read_some(const MutableBuffers& buffers) {
+    beast::error_code ec;
+    const std::size_t n = read_some(buffers, ec);
+    if (ec) throw beast::system_error(ec);
+    return n;
+  }
+
+ private:
+  std::string_view rest_;
+};
+
+guk::ServeOptions FuzzOptions(const std::filesystem::path& dir) {
+  guk::ServeOptions options;  // every limit at its default
+  options.db = (dir / "guk.db").string();
+  options.web = (dir / "web").string();
+  options.workers = 1;
+  options.max_queued = 0;
+  options.max_live_runs = 0;
+  return options;
+}
+
+guk::runs::ManagerOptions ManagerOptionsOf(const guk::ServeOptions& options) {
+  guk::runs::ManagerOptions out;
+  out.workers = options.workers;
+  out.max_queued = options.max_queued;
+  out.max_live_runs = options.max_live_runs;
+  out.run.max_events = options.max_events_per_run;
+  return out;
+}
+
+std::filesystem::path MakeFolder() {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("guk_fuzz_http_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir / "web" / "sub");
+  std::ofstream(dir / "web" / "index.html") << "<!doctype html><title>guk</title>";
+  std::ofstream(dir / "web" / "sub" / "app.js") << "export {};";
+  std::ofstream(dir / "secret.txt") << kSecret;
+  return dir;
+}
+
+void AddFinishedRun(guk::storage::StoreWriter& writer) {
+  guk::storage::NewRun run;
+  run.name = "fuzz";
+  run.scenario = guk::FindPreset("paper-fig3")->dump();
+  run.engine_version = GUK_VERSION;
+  run.robots = 5;
+  const std::int64_t id =
+      writer.Submit([&](guk::storage::Store& s) { return s.CreateRun(run); }).get();
+  for (long k = 0; k <= 10; ++k) {
+    guk::storage::FrameRow frame;
+    frame.index = k;
+    frame.t = 0.1 * static_cast<double>(k);
+    frame.values.assign(5 * 14, 0.01 * static_cast<double>(k));
+    writer.AppendFrame(id, std::move(frame));
+  }
+  writer.FinishRun(id, guk::storage::RunStatus::kCompleted, std::nullopt, std::nullopt);
+  writer.Flush();
+}
 
 struct Server {
   Server()
-      : dir(std::filesystem::temp_directory_path() / ("guk_fuzz_http_" + std::to_string(getpid()))),
-        writer((std::filesystem::create_directories(dir), (dir / "guk.db").string())),
-        manager({1, 0, 256}, writer),
-        api({(dir / "guk.db").string(), &writer, &manager, {}, 64, 100000}) {}
+      : dir(MakeFolder()),
+        options(FuzzOptions(dir)),
+        writer(options.db),
+        manager(ManagerOptionsOf(options), writer),
+        api({options.db, &writer, &manager, options.limits, options.max_json_depth,
+             options.max_sample_rows, nullptr, options.max_run_bytes, options.max_db_bytes}),
+        files(options.web) {
+    AddFinishedRun(writer);
+  }
   ~Server() {
     manager.Shutdown();
     std::error_code ignored;
     std::filesystem::remove_all(dir, ignored);
   }
   std::filesystem::path dir;
+  guk::ServeOptions options;
   guk::storage::StoreWriter writer;
   guk::runs::RunManager manager;
   guk::api::Api api;
+  guk::http::StaticFiles files;
 };
 
 Server& TheServer() {
@@ -46,52 +153,83 @@ Server& TheServer() {
   return *server;
 }
 
-void Drain(guk::api::ApiResponse& answer) {
+// The whole answer, as the session would send it: a polled answer polled to its verdict, a
+// deferred one waited for, a streamed one read piece by piece to its end.
+guk::api::ApiResponse Settle(guk::api::ApiResponse answer) {
   if (answer.poll) {
     guk::api::ApiResponse out;
     const auto deadline = std::chrono::steady_clock::now() + answer.poll_deadline;
     while (!answer.poll(std::chrono::steady_clock::now() >= deadline, out)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    return Drain(out);
+    return Settle(std::move(out));
+  }
+  if (answer.deferred) {
+    std::promise<guk::api::ApiResponse> later;
+    auto result = later.get_future();
+    answer.deferred([&later](guk::api::ApiResponse late) { later.set_value(std::move(late)); });
+    return Settle(result.get());
   }
   if (answer.pieces) {
-    for (int k = 0; k < 64 && answer.pieces(); ++k) {
-    }
+    while (auto piece = answer.pieces()) answer.body += *piece;
+    answer.pieces = nullptr;
   }
+  return answer;
+}
+
+// Serialises the response as the session writes it; traps on what must never be sent.
+void Send(guk::api::ApiResponse answer, unsigned version, bool keep_alive, bool head) {
+  if (answer.body.find(kSecret) != std::string::npos) __builtin_trap();
+  std::ostringstream wire;
+  wire << guk::http::ToResponse(std::move(answer), version, keep_alive, head);
+}
+
+void Refuse(const guk::http::HeaderRefusal& refusal) {
+  Send(guk::api::Error(refusal.status, refusal.code, refusal.message, ""), 11, false, false);
 }
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Server& server = TheServer();
-  bhttp::request_parser<bhttp::string_body> parser;
-  parser.header_limit(8 << 10);
-  parser.body_limit(16 << 20);
-  parser.eager(true);
-  std::size_t extension_bytes = 0;
-  auto count = [&](std::uint64_t, guk::http::beast::string_view ext,
-                   guk::http::beast::error_code& ec) {
-    extension_bytes += ext.size();
-    if (extension_bytes > 1024) ec = bhttp::error::bad_chunk_extension;
-  };
-  parser.on_chunk_header(count);
-  guk::http::beast::error_code ec;
-  std::size_t offset = 0;
-  while (offset < size && !parser.is_done()) {
-    const std::size_t used = parser.put(boost::asio::buffer(data + offset, size - offset), ec);
-    if (ec || used == 0) break;
-    offset += used;
-    if (!ec && parser.is_header_done() && !parser.is_done() && offset == size) break;
+  BytesStream stream({reinterpret_cast<const char*>(data), size});
+  beast::flat_buffer buffer(guk::http::BufferLimit(server.options));
+  guk::http::RequestLimits limits(server.options);
+  std::optional<guk::http::RequestParser> parser;
+  // A pipelining client's requests, each answered before the next is read (at most 8).
+  for (int k = 0; k < 8; ++k) {
+    limits.Start(parser);
+    beast::error_code ec;
+    bhttp::read_header(stream, buffer, *parser, ec);
+    if (!ec) {
+      if (auto refusal = guk::http::CheckRequestHeader(parser->get())) {
+        Refuse(*refusal);
+        return 0;
+      }
+      const auto& header = parser->get();
+      if (auto refusal =
+              guk::http::CheckAccess(server.options, guk::http::ReadAccess(parser->get()))) {
+        Send(std::move(*refusal), header.version(), false, false);
+        return 0;
+      }
+      if (!parser->is_done()) bhttp::read(stream, buffer, *parser, ec);
+    }
+    if (ec) {
+      if (auto refusal = guk::http::ReadRefusal(ec, server.options, buffer.max_size())) {
+        Refuse(*refusal);
+      }
+      return 0;
+    }
+    guk::http::Request request = parser->release();
+    if (guk::http::websocket::is_upgrade(request)) return 0;  // a WebSocket: not fuzzed here
+    const bool head = request.method() == bhttp::verb::head;
+    const bool keep_alive = request.keep_alive();
+    const std::string method = head ? "GET" : std::string(request.method_string());
+    guk::api::ApiResponse answer =
+        Settle(guk::http::Route(server.api, server.files, method, std::string(request.target()),
+                                std::move(request.body())));
+    Send(std::move(answer), request.version(), keep_alive, head);
+    if (!keep_alive) return 0;
   }
-  if (!parser.is_header_done()) return 0;
-  if (guk::http::CheckRequestHeader(parser.get())) return 0;
-  if (!parser.is_done()) return 0;
-  const auto& request = parser.get();
-  const std::string method =
-      request.method() == bhttp::verb::head ? "GET" : std::string(request.method_string());
-  guk::api::ApiResponse answer =
-      server.api.Handle({method, std::string(request.target()), request.body()});
-  Drain(answer);
   return 0;
 }

@@ -1,0 +1,32 @@
+#pragma once
+
+// What a whole request is answered with, apart from the connection that read it (so that the fuzz
+// target, tests/fuzz/fuzz_http.cc, reaches the same handlers): the API under /api, the web root's
+// files with GET elsewhere, 405 for any other method on a file; and the Beast response of an
+// answer.
+
+#include <string>
+#include <string_view>
+
+#include "server/api/api.h"
+#include "server/api/api_types.h"
+#include "server/http/beast.h"
+#include "server/http/static_files.h"
+
+namespace guk::http {
+
+using Request = bhttp::request<bhttp::string_body>;
+using Response = bhttp::response<bhttp::string_body>;
+
+// "/api", "/api/…" and "/api?…".
+bool IsApiTarget(std::string_view target);
+
+// The answer to `method` (HEAD already made GET) on `target`. Runs API handlers: call it on the
+// blocking pool, never on an I/O thread.
+api::ApiResponse Route(const api::Api& api, const StaticFiles& files, const std::string& method,
+                       const std::string& target, std::string body);
+
+// The Beast response for an API or file answer.
+Response ToResponse(api::ApiResponse&& answer, unsigned version, bool keep_alive, bool head);
+
+}  // namespace guk::http
