@@ -488,7 +488,9 @@ void StoreWriter::RetryUnstoredEnds(bool force) {
   last_end_retry_ = now;
   space_freed_ = false;
   for (auto it = unstored_ends_.begin(); it != unstored_ends_.end();) {
-    const auto& [run_id, end] = *it;
+    // Named, not a structured binding: clang 14 cannot capture a binding in the lambda.
+    const std::int64_t run_id = it->first;
+    const auto& end = it->second;
     // The smallest write that ends the run: no summary (it may be what did not fit).
     const auto store_end = [&] {
       Transaction transaction(store_->db());

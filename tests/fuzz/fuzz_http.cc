@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -135,11 +136,6 @@ struct Server {
         files(options.web) {
     AddFinishedRun(writer);
   }
-  ~Server() {
-    manager.Shutdown();
-    std::error_code ignored;
-    std::filesystem::remove_all(dir, ignored);
-  }
   std::filesystem::path dir;
   guk::ServeOptions options;
   guk::storage::StoreWriter writer;
@@ -149,7 +145,15 @@ struct Server {
 };
 
 Server& TheServer() {
-  static auto* server = new Server();  // lives as long as the process: libFuzzer exits
+  // Lives as long as the process (libFuzzer exits from anywhere); its folder goes at exit.
+  static auto* server = [] {
+    auto* made = new Server();
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove_all(TheServer().dir, ignored);
+    });
+    return made;
+  }();
   return *server;
 }
 
