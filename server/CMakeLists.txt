@@ -33,6 +33,9 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/api/openapi/embed_openapi.cmake
   DEPENDS ${openapi_files}
   COMMENT "Embedding the OpenAPI document")
+# One raw string of ~80 KB: clang's -Wpedantic warns past the 65 536 characters the standard
+# asks compilers to support (GCC and clang both take it).
+set_source_files_properties(${openapi_source} PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 
 add_library(server_api STATIC ${server_api_sources} ${openapi_source})
 target_include_directories(server_api PUBLIC ${PROJECT_SOURCE_DIR})

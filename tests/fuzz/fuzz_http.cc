@@ -7,7 +7,7 @@
 // makes the Beast response and it is serialised. Keep-alive requests that follow in the bytes
 // are read and answered in turn, as a pipelining client's would be.
 //
-// The database holds one finished run (id 1, paper-fig3, 11 frames) for the run routes to read.
+// The database holds one finished run (id 1, two robots, 11 frames) for the run routes to read.
 // No input starts a simulation: the queue has no places and no live run is allowed (scenario
 // parsing, validation, storage reads and writes all run). A streamed answer is read to its end;
 // an answer that waits is polled. No input may crash, hang, leak or hit undefined behaviour,
@@ -18,17 +18,18 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <future>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <thread>
 
-#include "engine/scenario/presets.h"
 #include "server/api/api.h"
 #include "server/http/access.h"
 #include "server/http/beast.h"
@@ -46,8 +47,16 @@ namespace beast = guk::http::beast;
 namespace bhttp = guk::http::bhttp;
 namespace net = guk::http::net;
 
-// In a file next to the web root: no answer may contain it (path traversal).
-constexpr std::string_view kSecret = "guk-fuzz-secret-4f1c9a";
+// In a file next to the web root: no answer may contain it (path traversal) unless the input
+// did (a header is echoed in an error). Made at start, so the fuzzer cannot read it off the
+// binary's comparisons.
+const std::string& Secret() {
+  static const std::string secret = [] {
+    std::random_device random;
+    return "guk-secret-" + std::to_string(random()) + "-" + std::to_string(random());
+  }();
+  return secret;
+}
 
 // The fuzz input as a socket that has received it: read_some hands out what is left, then eof.
 class BytesStream {
@@ -97,28 +106,38 @@ guk::runs::ManagerOptions ManagerOptionsOf(const guk::ServeOptions& options) {
 }
 
 std::filesystem::path MakeFolder() {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("guk_fuzz_http_" + std::to_string(getpid()));
+  // In memory where the machine has it: the database's writes then cost no disk.
+  const std::filesystem::path base = std::filesystem::is_directory("/dev/shm")
+                                         ? "/dev/shm"
+                                         : std::filesystem::temp_directory_path();
+  const auto dir = base / ("guk_fuzz_http_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir / "web" / "sub");
   std::ofstream(dir / "web" / "index.html") << "<!doctype html><title>guk</title>";
   std::ofstream(dir / "web" / "sub" / "app.js") << "export {};";
-  std::ofstream(dir / "secret.txt") << kSecret;
+  std::ofstream(dir / "secret.txt") << Secret();
   return dir;
 }
+
+// A leader and one follower for 1 s: small, so that each request that reads the run is cheap.
+constexpr const char* kStoredScenario = R"json({"version": 1,
+  "robots": {"initial": [{"x": 0}, {"x": 1, "m": 2}]},
+  "topology": {"leader": [{"to": 1, "weight": 1}]}, "leader": {"q": ["0.1*t", "0", "0"]},
+  "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]}, "gains": {"alpha": 2, "beta": 1},
+  "sim": {"t_end": 1, "dt_out": 0.1}})json";
 
 void AddFinishedRun(guk::storage::StoreWriter& writer) {
   guk::storage::NewRun run;
   run.name = "fuzz";
-  run.scenario = guk::FindPreset("paper-fig3")->dump();
+  run.scenario = kStoredScenario;
   run.engine_version = GUK_VERSION;
-  run.robots = 5;
+  run.robots = 2;
   const std::int64_t id =
       writer.Submit([&](guk::storage::Store& s) { return s.CreateRun(run); }).get();
   for (long k = 0; k <= 10; ++k) {
     guk::storage::FrameRow frame;
     frame.index = k;
     frame.t = 0.1 * static_cast<double>(k);
-    frame.values.assign(5 * 14, 0.01 * static_cast<double>(k));
+    frame.values.assign(2 * 14, 0.01 * static_cast<double>(k));
     writer.AppendFrame(id, std::move(frame));
   }
   writer.FinishRun(id, guk::storage::RunStatus::kCompleted, std::nullopt, std::nullopt);
@@ -181,22 +200,35 @@ guk::api::ApiResponse Settle(guk::api::ApiResponse answer) {
   return answer;
 }
 
+// GUK_FUZZ_HTTP_VERBOSE=1: each answer's status and the start of its body on stderr (to see
+// what a corpus reaches; libFuzzer's -runs=0 over it).
+bool Verbose() {
+  static const bool verbose = std::getenv("GUK_FUZZ_HTTP_VERBOSE") != nullptr;
+  return verbose;
+}
+
 // Serialises the response as the session writes it; traps on what must never be sent.
-void Send(guk::api::ApiResponse answer, unsigned version, bool keep_alive, bool head) {
-  if (answer.body.find(kSecret) != std::string::npos) __builtin_trap();
+void Send(std::string_view input, guk::api::ApiResponse answer, unsigned version, bool keep_alive,
+          bool head) {
+  if (answer.body.find(Secret()) != std::string::npos &&
+      input.find(Secret()) == std::string_view::npos) {
+    __builtin_trap();
+  }
+  if (Verbose()) std::fprintf(stderr, "%d %.100s\n", answer.status, answer.body.c_str());
   std::ostringstream wire;
   wire << guk::http::ToResponse(std::move(answer), version, keep_alive, head);
 }
 
-void Refuse(const guk::http::HeaderRefusal& refusal) {
-  Send(guk::api::Error(refusal.status, refusal.code, refusal.message, ""), 11, false, false);
+void Refuse(std::string_view input, const guk::http::HeaderRefusal& refusal) {
+  Send(input, guk::api::Error(refusal.status, refusal.code, refusal.message, ""), 11, false, false);
 }
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Server& server = TheServer();
-  BytesStream stream({reinterpret_cast<const char*>(data), size});
+  const std::string_view input(reinterpret_cast<const char*>(data), size);
+  BytesStream stream(input);
   beast::flat_buffer buffer(guk::http::BufferLimit(server.options));
   guk::http::RequestLimits limits(server.options);
   std::optional<guk::http::RequestParser> parser;
@@ -207,20 +239,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bhttp::read_header(stream, buffer, *parser, ec);
     if (!ec) {
       if (auto refusal = guk::http::CheckRequestHeader(parser->get())) {
-        Refuse(*refusal);
+        Refuse(input, *refusal);
         return 0;
       }
       const auto& header = parser->get();
       if (auto refusal =
               guk::http::CheckAccess(server.options, guk::http::ReadAccess(parser->get()))) {
-        Send(std::move(*refusal), header.version(), false, false);
+        Send(input, std::move(*refusal), header.version(), false, false);
         return 0;
       }
       if (!parser->is_done()) bhttp::read(stream, buffer, *parser, ec);
     }
     if (ec) {
       if (auto refusal = guk::http::ReadRefusal(ec, server.options, buffer.max_size())) {
-        Refuse(*refusal);
+        Refuse(input, *refusal);
       }
       return 0;
     }
@@ -232,7 +264,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     guk::api::ApiResponse answer =
         Settle(guk::http::Route(server.api, server.files, method, std::string(request.target()),
                                 std::move(request.body())));
-    Send(std::move(answer), request.version(), keep_alive, head);
+    Send(input, std::move(answer), request.version(), keep_alive, head);
     if (!keep_alive) return 0;
   }
   return 0;
