@@ -9,7 +9,7 @@
 
 namespace guk::expr {
 
-inline Jet ApplyUnary(OpCode op, const Jet& u) {
+[[gnu::always_inline]] inline Jet ApplyUnary(OpCode op, const Jet& u) {
   switch (op) {
     case OpCode::kNegate:
       return -u;
@@ -46,7 +46,7 @@ inline Jet ApplyUnary(OpCode op, const Jet& u) {
   }
 }
 
-inline Jet ApplyBinary(OpCode op, const Jet& a, const Jet& b) {
+[[gnu::always_inline]] inline Jet ApplyBinary(OpCode op, const Jet& a, const Jet& b) {
   switch (op) {
     case OpCode::kAdd:
       return a + b;

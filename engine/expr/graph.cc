@@ -47,12 +47,21 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
     if (IsConstantJet(folded)) return Constant(folded.v);
   }
   // A constant condition: the branch it picks, as running the program would.
-  if (kind == Kind::kSelect && a < 0) return IsTrue(constants_[-a - 1]) ? b : c;
+  if (kind == Kind::kSelect && a < 0) {
+    const Operand picked = IsTrue(constants_[-a - 1]) ? b : c;
+    MarkShared(picked);
+    return picked;
+  }
   const Key key{static_cast<std::uint8_t>(kind), static_cast<std::uint8_t>(op), a, b, c};
   const auto [it, added] = node_index_.try_emplace(key, static_cast<Operand>(nodes_.size()));
-  if (!added) return it->second;
+  if (!added) {
+    MarkShared(it->second);
+    return it->second;
+  }
   const auto index = static_cast<Operand>(nodes_.size());
   nodes_.push_back(Node{kind, op, a, b, c});
+  node_branch_.push_back(open_branches_.empty() ? -1 : open_branches_.back());
+  computed_by_.push_back(index);
   // sin(u) and cos(u) of one u: the earlier node computes both (one sin/cos pair of u.v) and
   // the later one is never run. Whatever uses either comes after both.
   if (kind == Kind::kUnary && (op == OpCode::kSin || op == OpCode::kCos)) {
@@ -60,11 +69,25 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
     const auto pair = node_index_.find(Key{key.kind, static_cast<std::uint8_t>(other), a, 0, 0});
     if (pair != node_index_.end()) {
       nodes_[pair->second] = Node{Kind::kSinCos, other, a, index, 0};
+      computed_by_[index] = pair->second;
+      MarkShared(pair->second);
       return index;  // not in order_
     }
   }
   order_.push_back(index);
   return index;
+}
+
+void ExpressionGraph::MarkShared(Operand k) {
+  if (k < 0) return;
+  for (const Operand node : {k, computed_by_[k]}) {
+    for (std::int32_t branch = node_branch_[node]; branch >= 0;
+         branch = branches_[branch / 2].parent) {
+      Branches& ternary = branches_[branch / 2];
+      if (!ternary.closed[branch % 2]) break;  // the user is inside it too, and so are its parents
+      ternary.skippable[branch % 2] = false;
+    }
+  }
 }
 
 void ExpressionGraph::AddRange(const std::vector<Instruction>& code, std::size_t begin,
@@ -88,10 +111,23 @@ void ExpressionGraph::AddRange(const std::vector<Instruction>& code, std::size_t
         stack.pop_back();
         const auto else_begin = static_cast<std::size_t>(instruction.argument);
         const auto branch_end = static_cast<std::size_t>(code[else_begin - 1].argument);
+        const auto b = static_cast<std::int32_t>(branches_.size());
+        branches_.push_back(Branches{condition});
+        branches_[b].parent = open_branches_.empty() ? -1 : open_branches_.back();
+        order_.push_back(-(2 * b + 1));
+        open_branches_.push_back(2 * b);
         AddRange(code, pc + 1, else_begin - 1, let_operands, stack);
+        open_branches_.pop_back();
+        branches_[b].closed[0] = true;
+        branches_[b].else_marker = static_cast<std::int32_t>(order_.size());
+        order_.push_back(-(2 * b + 2));
         const Operand then_operand = stack.back();
         stack.pop_back();
+        open_branches_.push_back(2 * b + 1);
         AddRange(code, else_begin, branch_end, let_operands, stack);
+        open_branches_.pop_back();
+        branches_[b].closed[1] = true;
+        branches_[b].end = static_cast<std::int32_t>(order_.size());
         const Operand else_operand = stack.back();
         stack.back() =
             Intern(Kind::kSelect, OpCode::kConstant, condition, then_operand, else_operand);
@@ -122,7 +158,22 @@ ExpressionGraph::Operand ExpressionGraph::Add(const Program& program,
 }
 
 void ExpressionGraph::Evaluate(double t, Jet* values) const {
-  for (const std::int32_t k : order_) {
+  const std::size_t steps = order_.size();
+  for (std::size_t place = 0; place < steps; ++place) {
+    const std::int32_t k = order_[place];
+    if (k < 0) {
+      // A branch begins: skip it when the condition picks the other one and nothing else
+      // needs its nodes (the then branch ends at the else branch's marker).
+      const std::int32_t branch = -k - 1;
+      const Branches& ternary = branches_[branch / 2];
+      const bool then_picked = IsTrue(Value(ternary.condition, values));
+      if (branch % 2 == 0) {
+        if (!then_picked && ternary.skippable[0]) place = ternary.else_marker;
+      } else if (then_picked && ternary.skippable[1]) {
+        place = ternary.end - 1;
+      }
+      continue;
+    }
     const Node& node = nodes_[k];
     switch (node.kind) {
       case Kind::kTime:

@@ -7,9 +7,11 @@
 // the very same doubles the postfix interpreter computes: the same jet functions run on the
 // same operands, only fewer times. Internal to the expr module.
 //
-// A ternary c ? a : b is a select node over the nodes of c, a and b. Both branches are computed
-// and the condition picks one: the value is the chosen branch's jet, bit for bit what running
-// only that branch gives (jets are pure functions of their operands), without an interpreter.
+// A ternary c ? a : b is a select node over the nodes of c, a and b: the value is the chosen
+// branch's jet, bit for bit what running only that branch gives (jets are pure functions of
+// their operands), without an interpreter. The nodes a branch made that nothing outside it
+// uses are skipped when the condition picks the other one (`R` of Fig. 3 computes one sin, not
+// two); a node that something else came to share is computed whatever the condition says.
 // A constant condition picks its branch when the graph is built.
 
 #include <cstdint>
@@ -59,19 +61,38 @@ class ExpressionGraph {
   struct KeyHash {
     std::size_t operator()(const Key& k) const;
   };
+  // The two branches of one ternary: where their markers are in order_, and whether each may
+  // be skipped (only the select uses its nodes). A branch is closed once its nodes are made.
+  struct Branches {
+    Operand condition;
+    std::int32_t else_marker = -1;  // place in order_ of the else branch's marker
+    std::int32_t end = -1;          // place in order_ just past the else branch
+    bool skippable[2] = {true, true};
+    bool closed[2] = {false, false};
+    std::int32_t parent = -1;  // the branch (2·index + side) it was made inside, −1: none
+  };
 
   Operand Constant(double value);
   Operand Intern(Kind kind, OpCode op, Operand a, Operand b, Operand c = 0);
   // Adds code[begin, end) onto the operand stack (a ternary's branches recursively).
   void AddRange(const std::vector<Instruction>& code, std::size_t begin, std::size_t end,
                 const std::vector<Operand>& let_operands, std::vector<Operand>& stack);
+  // Node k is used outside the branches it was made in: they are computed whatever their
+  // conditions say (every closed branch around it; an open one contains the user too).
+  void MarkShared(Operand k);
 
   std::vector<Node> nodes_;
   std::vector<Jet> constants_;
   std::unordered_map<std::uint64_t, Operand> constant_index_;  // by the bits of the value
   std::unordered_map<Key, Operand, KeyHash> node_index_;
-  std::vector<std::int32_t> order_;  // the nodes to compute, in order (the later of a sin/cos
-                                     // pair is left out: the earlier computes both)
+  // The nodes to compute, in order (the later of a sin/cos pair is left out: the earlier
+  // computes both); an entry −(2b + side + 1) is the marker where branch `side` of ternary b
+  // begins.
+  std::vector<std::int32_t> order_;
+  std::vector<Branches> branches_;
+  std::vector<std::int32_t> node_branch_;    // per node: the branch (2b + side) made in, or −1
+  std::vector<Operand> computed_by_;         // per node: the node whose step computes it
+  std::vector<std::int32_t> open_branches_;  // while adding: the branches being made, inner last
 };
 
 }  // namespace guk::expr
