@@ -1,6 +1,8 @@
 #include "engine/scenario/samples_csv.h"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 
 #include "engine/frame_fields.h"
 
@@ -30,28 +32,48 @@ static_assert(HeaderMatchesFieldTable(), "kSamplesCsvHeader and kFrameFields dis
 
 }  // namespace
 
+namespace {
+
+// std::to_chars's shortest form into [first, last): a zero is "0" or "-0" without the search
+// for the shortest digits (a quarter of Fig. 3's fields are zeros: the leader's heading, the
+// region torques that are off).
+[[gnu::always_inline]] inline char* WriteNumber(char* first, char* last, double value) {
+  if (value == 0.0) {
+    if (std::signbit(value)) *first++ = '-';
+    *first++ = '0';
+    return first;
+  }
+  return std::to_chars(first, last, value).ptr;
+}
+
+}  // namespace
+
 void AppendNumber(std::string& out, double value) {
   char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, result.ptr);
+  out.append(buffer, WriteNumber(buffer, buffer + sizeof buffer, value));
 }
 
 void AppendFrameRows(const Frame& frame, std::string& out) {
   // t is the same on every row of the frame: formatted once (to_chars is most of this loop).
-  char t_text[32];
+  // Each row is written into one buffer and appended whole.
+  constexpr std::size_t kNumberSize = 32;  // ≥ the longest shortest form of a double (24)
+  char row[(kFrameFieldCount + 3) * kNumberSize];
+  char* const row_end = row + sizeof row;
+  char t_text[kNumberSize];
   const std::size_t t_size =
-      static_cast<std::size_t>(std::to_chars(t_text, t_text + sizeof t_text, frame.t).ptr - t_text);
+      static_cast<std::size_t>(WriteNumber(t_text, t_text + sizeof t_text, frame.t) - t_text);
+  const char* const region_flag = frame.region_active ? ",1\n" : ",0\n";
   for (std::size_t i = 0; i < frame.robots.size(); ++i) {
     const RobotSample& r = frame.robots[i];
-    out.append(t_text, t_size);
-    char id[24];
-    id[0] = ',';
-    out.append(id, std::to_chars(id + 1, id + sizeof id, i).ptr);
+    char* p = std::copy_n(t_text, t_size, row);
+    *p++ = ',';
+    p = std::to_chars(p, row_end, i).ptr;
     for (const FrameField& field : kFrameFields) {
-      out += ',';
-      AppendNumber(out, r.*field.member);
+      *p++ = ',';
+      p = WriteNumber(p, row_end, r.*field.member);
     }
-    out += frame.region_active ? ",1\n" : ",0\n";
+    p = std::copy_n(region_flag, 3, p);
+    out.append(row, p);
   }
 }
 

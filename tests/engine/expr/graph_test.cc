@@ -57,6 +57,9 @@ void ExpectSameAsInterpreter(const Case& c) {
   std::vector<Jet> values(static_cast<std::size_t>(graph.node_count()));
   std::vector<Jet> let_values(c.lets.size()), run_stack(static_cast<std::size_t>(max_stack));
   for (double t : {0.0, 0.37, 1.0, 2.5, 299.9, 300.0, 310.0, -4.0}) {
+    // A skipped branch leaves its nodes as they were: NaN here, so that reading one shows.
+    const double nan = std::nan("");
+    values.assign(values.size(), Jet{nan, nan, nan});
     graph.Evaluate(t, values.data());
     for (std::size_t i = 0; i < lets.size(); ++i) {
       let_values[i] = Run(lets[i], t, let_values.data(), run_stack.data());
@@ -100,6 +103,18 @@ TEST(ExpressionGraphTest, TernariesAsSelectNodesAreTheInterpretersBitForBit) {
        {"1 + (t < 1 ? sqrt(-1) : t)", "t > 2 ? (t > 300 ? t^2 : -t) : (t > 0.5 ? 1/t : 1/0)",
         "2*cos(t) + L0", "(t < 1 ? t : 2*t) * (t < 2 ? 3 : 4*t)", "1 > 0 ? t : log(-1)",
         "0 ? t : 5", "L1 + (L0 > 0 ? L0 : -L0)", "t == 300 ? 1 : 0", "w > 0.5 ? w*t : t"}});
+}
+
+TEST(ExpressionGraphTest, ABranchIsSkippedOnlyWhereNothingElseUsesItsNodes) {
+  // Branch nodes shared afterwards (by a later expression, the other branch, an enclosing
+  // ternary's other branch, or as the partner of a sin/cos pair) must be computed whichever
+  // branch is picked; a branch used by its select alone may be skipped.
+  ExpectSameAsInterpreter(
+      {{"t < 1 ? sin(3*t) : cos(5*t)", "t < 2 ? (t < 0.5 ? exp(t) : sqrt(t)) : log(t + 1)"},
+       {"sin(3*t) + L0", "cos(5*t) * 2", "sqrt(t) + L1", "t > 1 ? cos(7*t) : sin(7*t)",
+        "t > 1 ? 1 : 2*t", "2*t", "t > 0.3 ? (t > 2 ? t^2 : t^3) : t^3 + 1",
+        "t < 300 ? 0 : exp(t/100)", "cos(w*t) + (t < 1 ? sin(w*t) : 0)",
+        "t > 0 ? (t > 1 ? tan(t/9) : atan(t)) : (t < -1 ? tan(t/9) : 1)"}});
 }
 
 TEST(ExpressionGraphTest, SharedSubexpressionsAreOneNode) {
