@@ -110,8 +110,6 @@ References::References(const Scenario& scenario)
 
 void References::PrepareScratch(Scratch& scratch) const {
   expressions_.PrepareScratch(scratch.expr);
-  const auto size = static_cast<std::size_t>(expressions_.size());
-  if (scratch.jets.size() < size) scratch.jets.resize(size);
 }
 
 namespace {
@@ -161,11 +159,11 @@ void Store(const Jet& jet, int idx, double* h, double* h_dot, double* h_ddot) {
 
 }  // namespace
 
-void References::EvaluateGenerated(double t, const Jet* jets, double* h, double* h_dot,
-                                   double* h_ddot) const {
+void References::EvaluateGenerated(double t, const ExpressionSet::Scratch& values, double* h,
+                                   double* h_dot, double* h_ddot) const {
   const int n = followers_;
   const auto term = [&](int expression) {
-    return Term{jets[expression], expressions_.IsConstant(expression)};
+    return Term{expressions_.Output(expression, values), expressions_.IsConstant(expression)};
   };
   if (*shape_ == FormationShape::kCircle) {
     // φ_i = ((ω t) + phase) + offset_i, left to right as the text "w*t + phase + 2*pi/3".
@@ -195,7 +193,7 @@ void References::EvaluateGenerated(double t, const Jet* jets, double* h, double*
     return;
   }
   const Term spacing = spacing_ >= 0 ? term(spacing_) : Constant(0.0);
-  const Jet& theta = jets[theta_];
+  const Jet& theta = expressions_.Output(theta_, values);
   for (int i = 1; i <= n; ++i) {
     const int idx = 3 * (i - 1);
     const auto& c = coefficients_[i - 1];
@@ -207,16 +205,16 @@ void References::EvaluateGenerated(double t, const Jet* jets, double* h, double*
 
 void References::Evaluate(double t, Scratch& scratch, double* h, double* h_dot, double* h_ddot,
                           Jet* leader) const {
-  PrepareScratch(scratch);  // allocates on first use only
-  Jet* const jets = scratch.jets.data();
-  expressions_.Evaluate(t, jets, scratch.expr);
+  expressions_.Compute(t, scratch.expr);  // sizes the scratch on first use only
   if (shape_) {
-    EvaluateGenerated(t, jets, h, h_dot, h_ddot);
+    EvaluateGenerated(t, scratch.expr, h, h_dot, h_ddot);
   } else {
-    for (int k = 0; k < 3 * followers_; ++k) Store(jets[k], k, h, h_dot, h_ddot);
+    for (int k = 0; k < 3 * followers_; ++k) {
+      Store(expressions_.Output(k, scratch.expr), k, h, h_dot, h_ddot);
+    }
   }
   if (leader_at_ >= 0 && leader != nullptr) {
-    for (int k = 0; k < 3; ++k) leader[k] = jets[leader_at_ + k];
+    for (int k = 0; k < 3; ++k) leader[k] = expressions_.Output(leader_at_ + k, scratch.expr);
   }
 }
 

@@ -48,8 +48,7 @@ class References {
   bool has_leader_path() const { return leader_at_ >= 0; }
 
   struct Scratch {
-    ExpressionSet::Scratch expr;
-    std::vector<Jet> jets;  // one per compiled expression
+    ExpressionSet::Scratch expr;  // the values of the compiled expressions' graph
   };
   // Sizes a scratch; after this, Evaluate does not allocate.
   void PrepareScratch(Scratch& scratch) const;
@@ -60,7 +59,8 @@ class References {
                 Jet* leader) const;
 
  private:
-  void EvaluateGenerated(double t, const Jet* jets, double* h, double* h_dot, double* h_ddot) const;
+  void EvaluateGenerated(double t, const ExpressionSet::Scratch& values, double* h, double* h_dot,
+                         double* h_ddot) const;
 
   ExpressionSet expressions_;  // explicit: the 3n h entries; generated: the generator's; then q₀ʳ
   int followers_ = 0;

@@ -160,7 +160,11 @@ ExpressionSet& ExpressionSet::operator=(ExpressionSet&&) noexcept = default;
 int ExpressionSet::Add(std::string_view source, const std::string& path) {
   expr::CompiledExpression compiled = expr::Compile(source, path, impl_->scope, impl_->limits);
   impl_->max_stack = std::max(impl_->max_stack, compiled.program.max_stack);
-  impl_->expression_operands.push_back(impl_->graph.Add(compiled.program, impl_->let_operands));
+  const expr::ExpressionGraph::Operand operand =
+      impl_->graph.Add(compiled.program, impl_->let_operands);
+  impl_->expression_operands.push_back(operand);
+  outputs_.push_back(operand >= 0 ? OutputSlot{operand, Jet{}}
+                                  : OutputSlot{-1, impl_->graph.Value(operand, nullptr)});
   impl_->expressions.push_back(std::move(compiled.program));
   return static_cast<int>(impl_->expressions.size()) - 1;
 }
@@ -179,14 +183,15 @@ void ExpressionSet::PrepareScratch(Scratch& scratch) const {
   if (scratch.lets.size() < nodes) scratch.lets.resize(nodes);
 }
 
-void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {
+void ExpressionSet::Compute(double t, Scratch& scratch) const {
   PrepareScratch(scratch);  // allocates on first use only
-  Jet* const values = scratch.lets.data();
-  impl_->graph.Evaluate(t, values);
-  const std::size_t count = impl_->expression_operands.size();
-  for (std::size_t i = 0; i < count; ++i) {
-    out[i] = impl_->graph.Value(impl_->expression_operands[i], values);
-  }
+  impl_->graph.Evaluate(t, scratch.lets.data());
+}
+
+void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {
+  Compute(t, scratch);
+  const int count = size();
+  for (int i = 0; i < count; ++i) out[i] = Output(i, scratch);
 }
 
 Jet EvaluateExpression(std::string_view source, double t) {

@@ -97,6 +97,13 @@ class ExpressionSet {
     std::vector<Jet> lets;
   };
   void Evaluate(double t, Jet* out, Scratch& scratch) const;
+  // Evaluate without the copy: computes every expression at t into the scratch, after which
+  // Output(i, scratch) is expression i's jet, what Evaluate writes to out[i].
+  void Compute(double t, Scratch& scratch) const;
+  const Jet& Output(int i, const Scratch& scratch) const {
+    const OutputSlot& slot = outputs_[static_cast<std::size_t>(i)];
+    return slot.node >= 0 ? scratch.lets[static_cast<std::size_t>(slot.node)] : slot.constant;
+  }
 
   // Sizes a scratch for every expression added so far (Evaluate does it on first use); after
   // this, Evaluate does not allocate until another Add.
@@ -105,6 +112,12 @@ class ExpressionSet {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  // Per expression: its node in the scratch's values, or (node −1) the constant it folded to.
+  struct OutputSlot {
+    int node = -1;
+    Jet constant;
+  };
+  std::vector<OutputSlot> outputs_;
 };
 
 // Evaluates one standalone expression of t (no params, no lets); for tests and tools.
