@@ -10,8 +10,9 @@
 // A ternary c ? a : b is a select node over the nodes of c, a and b: the value is the chosen
 // branch's jet, bit for bit what running only that branch gives (jets are pure functions of
 // their operands), without an interpreter. The nodes a branch made that nothing outside it
-// uses are skipped when the condition picks the other one (`R` of Fig. 3 computes one sin, not
-// two); a node that something else came to share is computed whatever the condition says.
+// uses are skipped when the condition picks the other one (`R` of Fig. 3 computes its cos or
+// its sin, not both); a node that something else came to share is computed whatever the
+// condition says.
 // A constant condition picks its branch when the graph is built.
 
 #include <cstdint>
