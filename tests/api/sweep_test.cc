@@ -81,7 +81,8 @@ TEST_F(ApiTest, AGridSweepHasASummaryTable) {
   ASSERT_EQ(created.status, 201) << created.body;
   EXPECT_EQ(created.json()["executor"], "local");
   const std::int64_t id = created.json()["id"];
-  for (const json& run : created.json()["runs"]) WaitFinished(run.get<std::int64_t>());
+  const json runs = created.json()["runs"];  // a named copy: the temporary dies before the loop
+  for (const json& run : runs) WaitFinished(run.get<std::int64_t>());
   // The table reads the stored rows, which can trail the run's own end by a writer batch.
   json s;
   for (int k = 0; k < 500; ++k) {
@@ -157,7 +158,8 @@ TEST_F(ApiTest, AMonteCarloSweepRunsItsDrawsAndCancels) {
   const HttpResult cancel = Post(port(), "/api/sweeps/" + std::to_string(id) + "/cancel", "{}");
   EXPECT_EQ(cancel.status, 202);
   EXPECT_EQ(cancel.json()["cancelled"], 3);
-  for (const json& run : created.json()["runs"]) {
+  const json runs = created.json()["runs"];  // a named copy: the temporary dies before the loop
+  for (const json& run : runs) {
     EXPECT_EQ(WaitFinished(run.get<std::int64_t>())["status"], "cancelled");
   }
   // The summary reads the stored rows: wait for the last end to be written.

@@ -83,7 +83,8 @@ TEST_F(SlurmTest, ASlurmSweepEqualsTheLocalOnePointForPoint) {
   EXPECT_EQ(slurm.json()["points"], 20);
   EXPECT_FALSE(slurm.json()["job_id"].get<std::string>().empty());
   const std::int64_t local_id = local.json()["id"], slurm_id = slurm.json()["id"];
-  for (const json& run : local.json()["runs"]) WaitFinished(run.get<std::int64_t>());
+  const json local_runs = local.json()["runs"];  // a named copy: the temporary dies before the loop
+  for (const json& run : local_runs) WaitFinished(run.get<std::int64_t>());
   const json done = WaitSlurm(slurm_id, "finished");
   ASSERT_EQ(Count(done, "done"), 20u) << done.dump();
 
