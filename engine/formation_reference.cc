@@ -72,8 +72,22 @@ References::References(const Scenario& scenario)
       if (g.angular_velocity != "0")
         angular_velocity_ = add(g.angular_velocity, "angular_velocity");
       if (g.phase != "0") phase_ = add(g.phase, "phase");
-      for (int i = 2; i <= followers_; ++i)
-        coefficients_[i - 1][0] = CircleOffsetValue(i, followers_);
+      if (angular_velocity_ >= 0 || phase_ >= 0) {
+        // sin and cos of the base angle ω t + phase, as the expanded text has them (follower
+        // 1's angle); every other angle is the base plus a constant, so its sin and cos come
+        // by angle addition from these, as the graph computes the text's.
+        std::string base;
+        if (angular_velocity_ >= 0) base = "(" + g.angular_velocity + ")*t";
+        if (phase_ >= 0) base += (base.empty() ? "(" : " + (") + g.phase + ")";
+        const char* key = angular_velocity_ >= 0 ? "angular_velocity" : "phase";
+        sin_base_ = add("sin(" + base + ")", key);
+        cos_base_ = add("cos(" + base + ")", key);
+      }
+      offsets_.resize(static_cast<std::size_t>(followers_));
+      for (int i = 2; i <= followers_; ++i) {
+        offsets_[i - 1] = CircleOffsetValue(i, followers_);
+        coefficients_[i - 1] = {std::cos(offsets_[i - 1]), std::sin(offsets_[i - 1])};
+      }
     } else {
       spacing_number_ = PlainNumber(g.spacing);
       if (!spacing_number_) spacing_ = add(g.spacing, "spacing");
@@ -172,19 +186,31 @@ void References::EvaluateGenerated(double t, const ExpressionSet::Scratch& value
     const bool has_base = angular_velocity_ >= 0 || phase_ >= 0;
     if (angular_velocity_ >= 0) base = term(angular_velocity_) * Term{Jet::Time(t), false};
     if (phase_ >= 0) base = angular_velocity_ >= 0 ? base + term(phase_) : term(phase_);
+    const double sin_base = has_base ? expressions_.Output(sin_base_, values).v : 0.0;
+    const double cos_base = has_base ? expressions_.Output(cos_base_, values).v : 0.0;
     for (int i = 1; i <= n; ++i) {
-      Term angle;
+      Term angle, sin_angle, cos_angle;
       if (i == 1) {
         angle = has_base ? base : Constant(0.0);
       } else {
-        const Term offset = Constant(coefficients_[i - 1][0]);
+        const Term offset = Constant(offsets_[i - 1]);
         angle = has_base ? base + offset : offset;
       }
-      // One sin/cos pair for both, as the graph computes sin(φ) and cos(φ) of one φ.
-      const double s = std::sin(angle.jet.v);
-      const double c = std::cos(angle.jet.v);
-      const Term sin_angle = Fold(ChainRule(angle.jet, s, c, -s), angle.constant);
-      const Term cos_angle = Fold(ChainRule(angle.jet, c, -s, -c), angle.constant);
+      if (has_base && i == 1) {
+        sin_angle = term(sin_base_);
+        cos_angle = term(cos_base_);
+      } else if (!angle.constant) {
+        // φ_i = base + offset_i: angle addition on the base's pair (ShiftedSin), no sin or cos.
+        const auto& [cos_offset, sin_offset] = coefficients_[i - 1];
+        sin_angle = {ShiftedSin(angle.jet, sin_base, cos_base, cos_offset, sin_offset), false};
+        cos_angle = {ShiftedCos(angle.jet, sin_base, cos_base, cos_offset, sin_offset), false};
+      } else {
+        // A constant angle folds, as the graph folds sin and cos of a constant.
+        const double s = std::sin(angle.jet.v);
+        const double c = std::cos(angle.jet.v);
+        sin_angle = Fold(ChainRule(angle.jet, s, c, -s), true);
+        cos_angle = Fold(ChainRule(angle.jet, c, -s, -c), true);
+      }
       const int idx = 3 * (i - 1);
       Store((radius * sin_angle).jet, idx, h, h_dot, h_ddot);      // R sin φ_i
       Store((radius * cos_angle).jet, idx + 1, h, h_dot, h_ddot);  // R cos φ_i

@@ -7,7 +7,8 @@
 // generated one (circle, line, grid: FormationGenerator) compiles only the generator's few
 // expressions, evaluates them once per call, and computes each robot's h_i in closed form: the
 // same jet operations on the same doubles as the expanded text FormationGeneratorText would
-// run, so both give the same bits, in O(n) with no parsing of 3n strings.
+// run, so both give the same bits, in O(n) with no parsing of 3n strings. A circle takes one sin
+// and cos per call (of ω t + phase), not one per robot: the graph's angle addition.
 
 #include <array>
 #include <optional>
@@ -69,10 +70,12 @@ class References {
   // A generated formation: which expression is which (−1: not used by the shape).
   std::optional<FormationShape> shape_;
   int radius_ = -1, angular_velocity_ = -1, phase_ = -1, spacing_ = -1, theta_ = -1;
+  int sin_base_ = -1, cos_base_ = -1;     // circle: sin and cos of ω t + phase
   std::optional<double> spacing_number_;  // spacing as a plain number, multiplied out
-  // Per follower: circle, the angle offset (p·π)/q (unused for follower 1); line and grid, the
-  // coefficients of the spacing along x and y.
+  // Per follower: circle, cos and sin of the angle offset (unused for follower 1); line and
+  // grid, the coefficients of the spacing along x and y.
   std::vector<std::array<double, 2>> coefficients_;
+  std::vector<double> offsets_;  // circle: the angle offset (p·π)/q of each follower
 };
 
 }  // namespace guk

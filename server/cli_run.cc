@@ -8,11 +8,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 
 #include "engine/diagnostics.h"
 #include "engine/scenario/diagnostics_json.h"
-#include "engine/scenario/samples_csv.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/scenario/summary.h"
 #include "engine/scenario/sweep.h"
@@ -20,6 +20,7 @@
 #include "engine/simulation.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
+#include "server/samples_csv_writer.h"
 
 namespace guk::cli {
 
@@ -95,26 +96,19 @@ class Progress {
 // Runs one scenario into dir; returns the summary.
 nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   fs::create_directories(dir);
-  std::ofstream csv(dir / "samples.csv", std::ios::binary);
-  std::string buffer;
-  buffer.reserve(1 << 20);
-  buffer.append(kSamplesCsvHeader);
-  buffer += '\n';
-
+  // The diagnostics depend on the scenario alone: computed beside the run, not after it.
+  std::future<Diagnostics> diagnostics =
+      std::async(std::launch::async, [&scenario] { return Diagnose(scenario); });
+  SamplesCsvWriter csv(dir / "samples.csv");
   Simulation simulation(scenario);
   Progress progress(scenario.sim.t_end);
-  AppendFrameRows(simulation.frame(), buffer);
+  csv.Add(simulation.frame());
   while (!simulation.done()) {
-    if (simulation.Advance()) AppendFrameRows(simulation.frame(), buffer);
-    if (buffer.size() > (1u << 20)) {
-      csv << buffer;
-      buffer.clear();
-    }
+    if (simulation.Advance()) csv.Add(simulation.frame());
     progress.Update(simulation.frame().t);
   }
-  csv << buffer;
-  const nlohmann::json summary = SummaryJson(simulation, Diagnose(scenario));
-  csv.close();
+  csv.Finish();
+  const nlohmann::json summary = SummaryJson(simulation, diagnostics.get());
   // Written aside and renamed: a summary.json that exists is whole, and samples.csv beside it
   // is complete (the Slurm spool watcher imports a point when its summary.json appears).
   const fs::path partial = dir / "summary.json.partial";

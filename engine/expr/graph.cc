@@ -52,6 +52,9 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
     MarkShared(picked);
     return picked;
   }
+  if (kind == Kind::kUnary && (op == OpCode::kSin || op == OpCode::kCos)) {
+    if (const Operand shifted = InternShifted(op, a); shifted >= 0) return shifted;
+  }
   const Key key{static_cast<std::uint8_t>(kind), static_cast<std::uint8_t>(op), a, b, c};
   const auto [it, added] = node_index_.try_emplace(key, static_cast<Operand>(nodes_.size()));
   if (!added) {
@@ -74,6 +77,41 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
       return index;  // not in order_
     }
   }
+  order_.push_back(index);
+  return index;
+}
+
+ExpressionGraph::Operand ExpressionGraph::InternShifted(OpCode op, Operand sum) {
+  if (sum < 0 || nodes_[sum].kind != Kind::kBinary) return -1;
+  const Node& node = nodes_[sum];
+  Operand u = -1;
+  double c = 0;
+  if (node.op == OpCode::kAdd && node.a >= 0 && node.b < 0) {
+    u = node.a;
+    c = constants_[-node.b - 1].v;
+  } else if (node.op == OpCode::kAdd && node.a < 0 && node.b >= 0) {
+    u = node.b;
+    c = constants_[-node.a - 1].v;
+  } else if (node.op == OpCode::kSubtract && node.a >= 0 && node.b < 0) {
+    u = node.a;
+    c = -constants_[-node.b - 1].v;
+  }
+  if (u < 0) return -1;
+  const Operand sin_u = Intern(Kind::kUnary, OpCode::kSin, u, 0);
+  const Operand cos_u = Intern(Kind::kUnary, OpCode::kCos, u, 0);
+  const Key key{static_cast<std::uint8_t>(Kind::kShifted), static_cast<std::uint8_t>(op), sum,
+                sin_u, cos_u};
+  const auto [it, added] = node_index_.try_emplace(key, static_cast<Operand>(nodes_.size()));
+  if (!added) {
+    MarkShared(it->second);
+    return it->second;
+  }
+  const auto index = static_cast<Operand>(nodes_.size());
+  const auto rotation = static_cast<Operand>(rotations_.size());
+  rotations_.push_back(Rotation{cos_u, std::cos(c), std::sin(c)});
+  nodes_.push_back(Node{Kind::kShifted, op, sum, sin_u, rotation});
+  node_branch_.push_back(open_branches_.empty() ? -1 : open_branches_.back());
+  computed_by_.push_back(index);
   order_.push_back(index);
   return index;
 }
@@ -198,6 +236,15 @@ void ExpressionGraph::Evaluate(double t, Jet* values) const {
       case Kind::kSelect:
         values[k] = IsTrue(Value(node.a, values)) ? Value(node.b, values) : Value(node.c, values);
         break;
+      case Kind::kShifted: {
+        const Rotation& r = rotations_[static_cast<std::size_t>(node.c)];
+        const double sin_u = Value(node.b, values).v;
+        const double cos_u = Value(r.cos_u, values).v;
+        values[k] = node.op == OpCode::kSin
+                        ? ShiftedSin(Value(node.a, values), sin_u, cos_u, r.cos_c, r.sin_c)
+                        : ShiftedCos(Value(node.a, values), sin_u, cos_u, r.cos_c, r.sin_c);
+        break;
+      }
     }
   }
 }

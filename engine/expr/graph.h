@@ -14,6 +14,12 @@
 // its sin, not both); a node that something else came to share is computed whatever the
 // condition says.
 // A constant condition picks its branch when the graph is built.
+//
+// sin(u + c) and cos(u + c) with c a constant (u − c too) are computed from the sin/cos pair of
+// u by angle addition (ShiftedSin): the four phases of Fig. 3's `w*t + pi/2`, … and a circle's n
+// robots share one pair. This is the one place where the graph does not compute the
+// interpreter's bits: its value is sin of the exact sum, the interpreter's sin of the rounded one
+// (they differ by up to half an ulp of u).
 
 #include <cstdint>
 #include <unordered_map>
@@ -45,13 +51,18 @@ class ExpressionGraph {
   }
 
  private:
-  enum class Kind : std::uint8_t { kTime, kUnary, kBinary, kSinCos, kSelect };
+  enum class Kind : std::uint8_t { kTime, kUnary, kBinary, kSinCos, kSelect, kShifted };
   struct Node {
     Kind kind;
     OpCode op = OpCode::kConstant;
     // Arguments. kSinCos: a = u, op = which of sin/cos this node is, b = the other's node.
-    // kSelect: a ? b : c.
+    // kSelect: a ? b : c. kShifted: op = sin or cos of a = u + c, b = sin u, c = its rotation.
     Operand a = 0, b = 0, c = 0;
+  };
+  // What a kShifted node needs besides sin u: cos u and the constants cos c, sin c.
+  struct Rotation {
+    Operand cos_u;
+    double cos_c, sin_c;
   };
   struct Key {
     std::uint8_t kind;
@@ -75,6 +86,9 @@ class ExpressionGraph {
 
   Operand Constant(double value);
   Operand Intern(Kind kind, OpCode op, Operand a, Operand b, Operand c = 0);
+  // sin or cos of node `sum` when it is u + c or u − c with c a constant: a kShifted node on the
+  // pair of u. −1 (no node) when it is not such a sum.
+  Operand InternShifted(OpCode op, Operand sum);
   // Adds code[begin, end) onto the operand stack (a ternary's branches recursively).
   void AddRange(const std::vector<Instruction>& code, std::size_t begin, std::size_t end,
                 const std::vector<Operand>& let_operands, std::vector<Operand>& stack);
@@ -84,6 +98,7 @@ class ExpressionGraph {
 
   std::vector<Node> nodes_;
   std::vector<Jet> constants_;
+  std::vector<Rotation> rotations_;
   std::unordered_map<std::uint64_t, Operand> constant_index_;  // by the bits of the value
   std::unordered_map<Key, Operand, KeyHash> node_index_;
   // The nodes to compute, in order (the later of a sin/cos pair is left out: the earlier

@@ -54,6 +54,22 @@ inline Jet Cos(const Jet& u) {
   return ChainRule(u, c, -s, -c);
 }
 
+// sin(u + c) and cos(u + c) for a constant c from sin u and cos u, by angle addition:
+// sin(u + c) = sin u cos c + cos u sin c, cos(u + c) = cos u cos c − sin u sin c, with the
+// chain rule on the jet `sum` of u + c. No sin or cos is evaluated, and the rounding of u + c
+// (up to half an ulp of u, 3e-14 at u = 300) does not reach the value.
+inline Jet ShiftedSin(const Jet& sum, double sin_u, double cos_u, double cos_c, double sin_c) {
+  const double s = sin_u * cos_c + cos_u * sin_c;
+  const double c = cos_u * cos_c - sin_u * sin_c;
+  return ChainRule(sum, s, c, -s);
+}
+
+inline Jet ShiftedCos(const Jet& sum, double sin_u, double cos_u, double cos_c, double sin_c) {
+  const double s = sin_u * cos_c + cos_u * sin_c;
+  const double c = cos_u * cos_c - sin_u * sin_c;
+  return ChainRule(sum, c, -s, -c);
+}
+
 // tan' = sec² = 1 + tan², tan'' = 2 tan sec².
 inline Jet Tan(const Jet& u) {
   const double tangent = std::tan(u.v);

@@ -1,6 +1,8 @@
 // The merged graph of a set's expressions computes, bit for bit, what running each postfix
 // program alone computes (the interpreter, the independent route), while evaluating shared
-// subexpressions once and folding constants.
+// subexpressions once and folding constants. The one exception is sin and cos of u + c, which
+// the graph takes by angle addition: within a stated tolerance of the interpreter, and closer
+// than it to the sine of the exact sum (checked in long double).
 
 #include "engine/expr/graph.h"
 
@@ -33,7 +35,14 @@ struct Case {
   std::vector<std::string> expressions;
 };
 
-void ExpectSameAsInterpreter(const Case& c) {
+// tolerance 0: the same bits; else |graph − interpreter| ≤ tolerance·(1 + |interpreter|) for the
+// value and both derivatives (a NaN fails either way).
+bool Agree(double got, double want, double tolerance) {
+  if (tolerance == 0) return SameBits(got, want);
+  return std::abs(got - want) <= tolerance * (1 + std::abs(want));
+}
+
+void ExpectSameAsInterpreter(const Case& c, double tolerance = 0) {
   Scope scope{{"w", Binding{Binding::Kind::kParam, 0.6, 0}}};
   for (std::size_t i = 0; i < c.lets.size(); ++i) {
     scope.emplace(Join({"L", std::to_string(i)}),
@@ -67,21 +76,74 @@ void ExpectSameAsInterpreter(const Case& c) {
     for (std::size_t i = 0; i < expressions.size(); ++i) {
       const Jet want = Run(expressions[i], t, let_values.data(), run_stack.data());
       const Jet got = graph.Value(operands[i], values.data());
-      EXPECT_TRUE(SameBits(got.v, want.v) && SameBits(got.d, want.d) && SameBits(got.dd, want.dd))
+      EXPECT_TRUE(Agree(got.v, want.v, tolerance) && Agree(got.d, want.d, tolerance) &&
+                  Agree(got.dd, want.dd, tolerance))
           << c.expressions[i] << " at t = " << t << ": got (" << got.v << ", " << got.d << ", "
           << got.dd << "), want (" << want.v << ", " << want.d << ", " << want.dd << ")";
     }
   }
 }
 
-TEST(ExpressionGraphTest, TheFig3FormationIsTheInterpretersBitForBit) {
+TEST(ExpressionGraphTest, TheFig3FormationIsTheInterpreters) {
+  // The phases are angle additions on the pair of w*t: they differ from the interpreter's sin
+  // of the rounded sum by the rounding of w*t + pi/2 (half an ulp of 186 is 1.4e-14, times R
+  // and w in the derivatives); the rest, R and the angles, bit for bit.
   Case fig3{{"t <= 300 ? 4 + 2*cos(2*pi*t/500) : 4 + 2*cos(6*pi/5) + 2*sin(pi*(t-300)/300)"}, {}};
+  Case angles = fig3;
   for (const std::string phase : {"", " + pi/2", " + pi", " + 3*pi/2"}) {
     fig3.expressions.push_back(Join({"L0*sin(w*t", phase, ")"}));
     fig3.expressions.push_back(Join({"L0*cos(w*t", phase, ")"}));
-    fig3.expressions.push_back(Join({"w*t", phase}));
+    angles.expressions.push_back(Join({"w*t", phase}));
   }
-  ExpectSameAsInterpreter(fig3);
+  angles.expressions.push_back("L0");
+  ExpectSameAsInterpreter(fig3, 1e-13);
+  ExpectSameAsInterpreter(angles);
+}
+
+TEST(ExpressionGraphTest, AShiftedSineIsTheSineOfTheExactSum) {
+  // sin(u + c) by angle addition against sinl of the exact sum of the doubles u and c: within
+  // a few ulps of 1, where the interpreter's sin(fl(u + c)) is off by up to half an ulp of u.
+  // Sums written c + u and u − c are shifts too; the derivatives follow the chain rule.
+  Scope scope{{"w", Binding{Binding::Kind::kParam, 0.6, 0}}};
+  struct Shift {
+    std::string source;
+    bool cosine;
+    double c;  // the constant added to u = w*t
+  };
+  const double pi = 3.141592653589793;
+  const std::vector<Shift> shifts = {{"sin(w*t + pi/2)", false, pi / 2},
+                                     {"cos(w*t + 3*pi/2)", true, 3 * pi / 2},
+                                     {"sin(2.5 + w*t)", false, 2.5},
+                                     {"cos(w*t - 1)", true, -1.0}};
+  ExpressionGraph graph;
+  std::vector<ExpressionGraph::Operand> operands;
+  for (const Shift& shift : shifts) {
+    operands.push_back(graph.Add(Compile(shift.source, "/h", scope, {}).program, {}));
+  }
+  std::vector<Jet> values(static_cast<std::size_t>(graph.node_count()));
+  for (double t : {0.0, 1.0, 123.4, 310.0, 4700.0}) {
+    graph.Evaluate(t, values.data());
+    const long double u = static_cast<long double>(0.6 * t);
+    for (std::size_t i = 0; i < shifts.size(); ++i) {
+      const long double sum = u + static_cast<long double>(shifts[i].c);
+      const long double f = shifts[i].cosine ? std::cos(sum) : std::sin(sum);
+      const long double f1 = shifts[i].cosine ? -std::sin(sum) : std::cos(sum);
+      const Jet got = graph.Value(operands[i], values.data());
+      EXPECT_NEAR(got.v, static_cast<double>(f), 1e-15) << shifts[i].source << " at t = " << t;
+      EXPECT_NEAR(got.d, static_cast<double>(0.6L * f1), 1e-15) << shifts[i].source;
+      EXPECT_NEAR(got.dd, static_cast<double>(-0.36L * f), 1e-15) << shifts[i].source;
+    }
+  }
+}
+
+TEST(ExpressionGraphTest, ShiftedSinesInsideBranchesReadOnlyComputedNodes) {
+  // A shift made in a branch uses the pair of u, which may be made there too or shared with
+  // the rest of the graph; a skipped branch's nodes are NaN, so reading one shows.
+  ExpectSameAsInterpreter(
+      {{"t < 1 ? sin(t + 1) : cos(t - 2)"},
+       {"L0", "sin(t)", "t > 2 ? cos(t + 0.5) : 0", "t > 0.2 ? sin(w*t + pi) : sin(w*t)",
+        "t > 0 ? (t > 1 ? sin(3*t + 1) : 1) : cos(3*t + 1)"}},
+      1e-13);
 }
 
 TEST(ExpressionGraphTest, SharingFoldingPairsAndTernariesAgreeWithTheInterpreter) {
@@ -126,9 +188,9 @@ TEST(ExpressionGraphTest, SharedSubexpressionsAreOneNode) {
       graph.Add(Compile(Join({f, phase, ")"}), "/h", scope, {}).program, {});
     }
   }
-  // t, w*t once; per robot one sum, its sin and cos (one computed pair) and two products;
-  // the phases are folded constants, not nodes.
-  EXPECT_EQ(graph.node_count(), 2 + 100 * 5);
+  // t, w*t and its sin/cos pair once; per robot one sum, its sin and cos (angle additions on
+  // that pair) and two products; the phases are folded constants, not nodes.
+  EXPECT_EQ(graph.node_count(), 4 + 100 * 5);
 }
 
 }  // namespace

@@ -1,0 +1,55 @@
+#pragma once
+
+// samples.csv of `guk run`, formatted and written on a thread of its own: the simulation hands
+// over whole frames in batches and goes on integrating while the batch before is turned into
+// rows. The file holds the very bytes AppendFrameRows writes (the server's download is the same
+// function), only the order of work in time differs.
+
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/frame.h"
+
+namespace guk::cli {
+
+class SamplesCsvWriter {
+ public:
+  // Creates the file and writes the header.
+  explicit SamplesCsvWriter(const std::filesystem::path& path);
+  // Joins the thread; what was added and not Finish()ed is still written.
+  ~SamplesCsvWriter();
+  SamplesCsvWriter(const SamplesCsvWriter&) = delete;
+  SamplesCsvWriter& operator=(const SamplesCsvWriter&) = delete;
+
+  // Copies the frame into the batch being filled; a full batch goes to the writer (waiting
+  // while it still writes the one before).
+  void Add(const Frame& frame);
+  // Writes what is left and closes the file. Throws std::runtime_error when a write failed.
+  void Finish();
+
+ private:
+  struct Batch {
+    std::vector<Frame> frames;  // reused: a copy into a slot keeps its robots' storage
+    std::size_t count = 0;
+    std::size_t rows = 0;
+  };
+  void HandOver();  // caller's thread: the filled batch to the writer
+  void Write();     // the writer thread's loop
+
+  std::ofstream out_;
+  Batch filling_;  // the caller's
+  Batch handed_;   // the writer's while pending_
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  bool pending_ = false;   // handed_ holds frames not yet written
+  bool finished_ = false;  // no more batches come
+  bool failed_ = false;    // a write failed
+  std::thread thread_;
+};
+
+}  // namespace guk::cli
