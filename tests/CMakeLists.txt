@@ -27,6 +27,7 @@ file(GLOB serve_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serve
      ${CMAKE_CURRENT_SOURCE_DIR}/server/sweeps/*_test.cc)
 add_executable(serve_tests ${serve_test_sources})
 target_link_libraries(serve_tests PRIVATE server GTest::gtest_main)
+target_compile_definitions(serve_tests PRIVATE GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(serve_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI as a user meets it: the real `guk` binary run as a subprocess.

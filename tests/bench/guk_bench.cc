@@ -124,12 +124,10 @@ void BM_TreeCircleRhs(benchmark::State& state) {
 BENCHMARK(BM_TreeCircleRhs)->Arg(999)->Arg(9999)->Arg(99999)->Unit(benchmark::kMicrosecond);
 
 // A whole run of a ring (issue 11 item 11: cost growth from 10³ to 10⁴ robots ≤ 12×): n robots
-// start on a circle of 1 m spacing, off their rotating circle formation by a common offset, and
-// run 2 s of simulated time with frames every 0.1 s (closest pair, metrics and all), as
-// `guk run` would (without the CSV). Counters: steps, and CPU ns per robot per step.
-void BM_RingRun(benchmark::State& state) {
-  const int followers = static_cast<int>(state.range(0));
-  const double radius = (followers + 1) / (2 * 3.141592653589793);
+// start on a circle, off their rotating circle formation by a common offset, and run 2 s of
+// simulated time with frames every 0.1 s (closest pair, metrics and all), as `guk run` would
+// (without the CSV). Counters: steps, and CPU ns per robot per step.
+void RingRun(benchmark::State& state, int followers, double radius) {
   nlohmann::json doc = {
       {"version", 1},
       {"robots",
@@ -161,7 +159,20 @@ void BM_RingRun(benchmark::State& state) {
       static_cast<double>(state.iterations()) * (followers + 1) * static_cast<double>(steps) * 1e-9,
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+// 1 m spacing: the circle grows with n (159 m at 10³, 1 592 m at 10⁴), and with it the speed
+// w·R of the reference and the steps the error control takes.
+void BM_RingRun(benchmark::State& state) {
+  const int followers = static_cast<int>(state.range(0));
+  RingRun(state, followers, (followers + 1) / (2 * 3.141592653589793));
+}
 BENCHMARK(BM_RingRun)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
+
+// The same formation, 10× more robots: the 10³ ring's circle (159 m) at every n, so that the
+// growth is the engine's, not that of the motion it is asked to follow.
+void BM_RingRunSameCircle(benchmark::State& state) {
+  RingRun(state, static_cast<int>(state.range(0)), 1000 / (2 * 3.141592653589793));
+}
+BENCHMARK(BM_RingRunSameCircle)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace guk

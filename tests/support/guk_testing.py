@@ -3,20 +3,15 @@
 The tests put this folder on sys.path: sys.path.insert(0, <tests>/support).
 """
 
+import json
 import os
 import re
 import subprocess
 
-# Two robots (the leader and one follower) for two seconds: small enough for every test to run it.
-SMALL = {
-    "version": 1, "name": "small",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 2, "dt_out": 0.1},
-}
+# The two-robot scenario the tests share (tests/support/small_scenario.json, which the C++ tests
+# read too).
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "small_scenario.json")) as f:
+    SMALL = json.load(f)
 
 
 def start_server(binary, folder, *args):

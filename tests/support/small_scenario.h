@@ -1,23 +1,22 @@
 #pragma once
 
-// The two-robot scenario the C++ tests share (tests/support/guk_testing.py holds the same for
-// the Python tests): the leader on a line, one follower circling it at radius 2, 2 s at
-// dt_out 0.1 (21 frames), small enough to run in milliseconds.
+// The two-robot scenario the tests share, tests/support/small_scenario.json (the Python tests
+// read the same file through tests/support/guk_testing.py): the leader on a line, one follower
+// circling it at radius 2, 2 s at dt_out 0.1 (21 frames), small enough to run in milliseconds.
+
+#include <fstream>
+#include <stdexcept>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
 namespace guk::test_support {
 
 inline nlohmann::json SmallScenarioDocument() {
-  return nlohmann::json::parse(R"json({
-    "version": 1, "name": "small",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 2, "dt_out": 0.1}
-  })json");
+  const std::string path = GUK_SOURCE_DIR "/tests/support/small_scenario.json";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return nlohmann::json::parse(in);
 }
 
 }  // namespace guk::test_support
