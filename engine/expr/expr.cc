@@ -176,11 +176,19 @@ bool ExpressionSet::IsConstant(int i) const {
 }
 
 void ExpressionSet::PrepareScratch(Scratch& scratch) const {
-  // `lets` holds the value of every node of the graph (the lets among them).
+  // `lets` holds the graph's values: its constants, then every node (the lets among them).
   const auto stack_size = static_cast<std::size_t>(impl_->max_stack);
-  const auto nodes = static_cast<std::size_t>(impl_->graph.node_count());
+  const auto values = static_cast<std::size_t>(impl_->graph.value_count());
+  const auto constants = static_cast<std::size_t>(impl_->graph.constant_count());
   if (scratch.stack.size() < stack_size) scratch.stack.resize(stack_size);
-  if (scratch.lets.size() < nodes) scratch.lets.resize(nodes);
+  const void* graph = &impl_->graph;
+  if (scratch.graph == graph && scratch.constants == constants && scratch.lets.size() >= values) {
+    return;
+  }
+  if (scratch.lets.size() < values) scratch.lets.resize(values);
+  impl_->graph.PrepareValues(scratch.lets.data());
+  scratch.constants = constants;
+  scratch.graph = graph;
 }
 
 void ExpressionSet::Compute(double t, Scratch& scratch) const {

@@ -94,7 +94,9 @@ class ExpressionSet {
   // evaluated from several threads with separate scratches.
   struct Scratch {
     std::vector<Jet> stack;
-    std::vector<Jet> lets;
+    std::vector<Jet> lets;        // the graph's values: its constants, then its nodes
+    std::size_t constants = 0;    // how many constants lets begins with
+    const void* graph = nullptr;  // whose constants they are
   };
   void Evaluate(double t, Jet* out, Scratch& scratch) const;
   // Evaluate without the copy: computes every expression at t into the scratch, after which
@@ -102,7 +104,8 @@ class ExpressionSet {
   void Compute(double t, Scratch& scratch) const;
   const Jet& Output(int i, const Scratch& scratch) const {
     const OutputSlot& slot = outputs_[static_cast<std::size_t>(i)];
-    return slot.node >= 0 ? scratch.lets[static_cast<std::size_t>(slot.node)] : slot.constant;
+    return slot.node >= 0 ? scratch.lets[scratch.constants + static_cast<std::size_t>(slot.node)]
+                          : slot.constant;
   }
 
   // Sizes a scratch for every expression added so far (Evaluate does it on first use); after

@@ -65,6 +65,7 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
   nodes_.push_back(Node{kind, op, a, b, c});
   node_branch_.push_back(open_branches_.empty() ? -1 : open_branches_.back());
   computed_by_.push_back(index);
+  place_of_.push_back(-1);
   // sin(u) and cos(u) of one u: the earlier node computes both (one sin/cos pair of u.v) and
   // the later one is never run. Whatever uses either comes after both.
   if (kind == Kind::kUnary && (op == OpCode::kSin || op == OpCode::kCos)) {
@@ -72,12 +73,13 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
     const auto pair = node_index_.find(Key{key.kind, static_cast<std::uint8_t>(other), a, 0, 0});
     if (pair != node_index_.end()) {
       nodes_[pair->second] = Node{Kind::kSinCos, other, a, index, 0};
+      steps_[static_cast<std::size_t>(place_of_[pair->second])] = StepOf(pair->second);
       computed_by_[index] = pair->second;
       MarkShared(pair->second);
-      return index;  // not in order_
+      return index;  // not a step of its own
     }
   }
-  order_.push_back(index);
+  PushStep(StepOf(index));
   return index;
 }
 
@@ -112,7 +114,8 @@ ExpressionGraph::Operand ExpressionGraph::InternShifted(OpCode op, Operand sum) 
   nodes_.push_back(Node{Kind::kShifted, op, sum, sin_u, rotation});
   node_branch_.push_back(open_branches_.empty() ? -1 : open_branches_.back());
   computed_by_.push_back(index);
-  order_.push_back(index);
+  place_of_.push_back(-1);
+  PushStep(StepOf(index));
   return index;
 }
 
@@ -152,20 +155,20 @@ void ExpressionGraph::AddRange(const std::vector<Instruction>& code, std::size_t
         const auto b = static_cast<std::int32_t>(branches_.size());
         branches_.push_back(Branches{condition});
         branches_[b].parent = open_branches_.empty() ? -1 : open_branches_.back();
-        order_.push_back(-(2 * b + 1));
+        PushStep(Step{Code::kBranch, OpCode::kConstant, 0, 2 * b, 0, 0});
         open_branches_.push_back(2 * b);
         AddRange(code, pc + 1, else_begin - 1, let_operands, stack);
         open_branches_.pop_back();
         branches_[b].closed[0] = true;
-        branches_[b].else_marker = static_cast<std::int32_t>(order_.size());
-        order_.push_back(-(2 * b + 2));
+        branches_[b].else_marker = static_cast<std::int32_t>(steps_.size());
+        PushStep(Step{Code::kBranch, OpCode::kConstant, 0, 2 * b + 1, 0, 0});
         const Operand then_operand = stack.back();
         stack.pop_back();
         open_branches_.push_back(2 * b + 1);
         AddRange(code, else_begin, branch_end, let_operands, stack);
         open_branches_.pop_back();
         branches_[b].closed[1] = true;
-        branches_[b].end = static_cast<std::int32_t>(order_.size());
+        branches_[b].end = static_cast<std::int32_t>(steps_.size());
         const Operand else_operand = stack.back();
         stack.back() =
             Intern(Kind::kSelect, OpCode::kConstant, condition, then_operand, else_operand);
@@ -195,54 +198,102 @@ ExpressionGraph::Operand ExpressionGraph::Add(const Program& program,
   return stack.back();
 }
 
-void ExpressionGraph::Evaluate(double t, Jet* values) const {
-  const std::size_t steps = order_.size();
-  for (std::size_t place = 0; place < steps; ++place) {
-    const std::int32_t k = order_[place];
-    if (k < 0) {
-      // A branch begins: skip it when the condition picks the other one and nothing else
-      // needs its nodes (the then branch ends at the else branch's marker).
-      const std::int32_t branch = -k - 1;
-      const Branches& ternary = branches_[branch / 2];
-      const bool then_picked = IsTrue(Value(ternary.condition, values));
-      if (branch % 2 == 0) {
-        if (!then_picked && ternary.skippable[0]) place = ternary.else_marker;
-      } else if (then_picked && ternary.skippable[1]) {
-        place = ternary.end - 1;
-      }
-      continue;
+ExpressionGraph::Step ExpressionGraph::StepOf(Operand k) const {
+  const Node& node = nodes_[static_cast<std::size_t>(k)];
+  switch (node.kind) {
+    case Kind::kTime:
+      return {Code::kTime, node.op, k, 0, 0, 0};
+    case Kind::kUnary:
+      return {Code::kUnary, node.op, k, node.a, 0, 0};
+    case Kind::kBinary: {
+      Code code = Code::kBinary;
+      if (node.op == OpCode::kAdd) code = Code::kAdd;
+      if (node.op == OpCode::kSubtract) code = Code::kSubtract;
+      if (node.op == OpCode::kMultiply) code = Code::kMultiply;
+      if (node.op == OpCode::kDivide) code = Code::kDivide;
+      return {code, node.op, k, node.a, node.b, 0};
     }
-    const Node& node = nodes_[k];
-    switch (node.kind) {
-      case Kind::kTime:
-        values[k] = Jet::Time(t);
+    case Kind::kSinCos:
+      return {Code::kSinCos, node.op, k, node.a, node.b, 0};
+    case Kind::kSelect:
+      return {Code::kSelect, node.op, k, node.a, node.b, node.c};
+    case Kind::kShifted:
+      return {Code::kShifted, node.op, k, node.a, node.b, node.c};
+  }
+  return {Code::kTime, node.op, k, 0, 0, 0};  // unreachable: every kind is above
+}
+
+void ExpressionGraph::PushStep(const Step& step) {
+  if (step.code != Code::kBranch) {
+    place_of_[static_cast<std::size_t>(step.out)] = static_cast<std::int32_t>(steps_.size());
+  }
+  steps_.push_back(step);
+}
+
+void ExpressionGraph::PrepareValues(Jet* values) const {
+  const std::size_t count = constants_.size();
+  for (std::size_t j = 0; j < count; ++j) values[count - j - 1] = constants_[j];
+}
+
+void ExpressionGraph::Evaluate(double t, Jet* values) const {
+  Jet* const v = values + constants_.size();  // node k at v[k], constant j at v[−j − 1]
+  const std::size_t count = steps_.size();
+  for (std::size_t place = 0; place < count; ++place) {
+    const Step& step = steps_[place];
+    switch (step.code) {
+      case Code::kBranch: {
+        // A branch begins: skip it when the condition picks the other one and nothing else
+        // needs its nodes (the then branch ends at the else branch's marker).
+        const Branches& ternary = branches_[static_cast<std::size_t>(step.a / 2)];
+        const bool then_picked = IsTrue(v[ternary.condition]);
+        if (step.a % 2 == 0) {
+          if (!then_picked && ternary.skippable[0]) place = ternary.else_marker;
+        } else if (then_picked && ternary.skippable[1]) {
+          place = ternary.end - 1;
+        }
         break;
-      case Kind::kUnary:
-        values[k] = ApplyUnary(node.op, Value(node.a, values));
+      }
+      case Code::kTime:
+        v[step.out] = Jet::Time(t);
         break;
-      case Kind::kBinary:
-        values[k] = ApplyBinary(node.op, Value(node.a, values), Value(node.b, values));
+      case Code::kAdd:
+        v[step.out] = v[step.a] + v[step.b];
         break;
-      case Kind::kSinCos: {
-        const Jet& u = Value(node.a, values);
+      case Code::kSubtract:
+        v[step.out] = v[step.a] - v[step.b];
+        break;
+      case Code::kMultiply:
+        v[step.out] = v[step.a] * v[step.b];
+        break;
+      case Code::kDivide:
+        v[step.out] = v[step.a] / v[step.b];
+        break;
+      case Code::kUnary:
+        v[step.out] = ApplyUnary(step.op, v[step.a]);
+        break;
+      case Code::kBinary:
+        v[step.out] = ApplyBinary(step.op, v[step.a], v[step.b]);
+        break;
+      case Code::kSinCos: {
+        const Jet u = v[step.a];
         const double s = std::sin(u.v);
         const double c = std::cos(u.v);
-        const Operand sin_k = node.op == OpCode::kSin ? k : node.b;
-        const Operand cos_k = node.op == OpCode::kSin ? node.b : k;
-        values[sin_k] = ChainRule(u, s, c, -s);   // exactly Sin(u)
-        values[cos_k] = ChainRule(u, c, -s, -c);  // exactly Cos(u)
+        const Operand sin_k = step.op == OpCode::kSin ? step.out : step.b;
+        const Operand cos_k = step.op == OpCode::kSin ? step.b : step.out;
+        v[sin_k] = ChainRule(u, s, c, -s);   // exactly Sin(u)
+        v[cos_k] = ChainRule(u, c, -s, -c);  // exactly Cos(u)
         break;
       }
-      case Kind::kSelect:
-        values[k] = IsTrue(Value(node.a, values)) ? Value(node.b, values) : Value(node.c, values);
+      case Code::kSelect:
+        v[step.out] = IsTrue(v[step.a]) ? v[step.b] : v[step.c];
         break;
-      case Kind::kShifted: {
-        const Rotation& r = rotations_[static_cast<std::size_t>(node.c)];
-        const double sin_u = Value(node.b, values).v;
-        const double cos_u = Value(r.cos_u, values).v;
-        values[k] = node.op == OpCode::kSin
-                        ? ShiftedSin(Value(node.a, values), sin_u, cos_u, r.cos_c, r.sin_c)
-                        : ShiftedCos(Value(node.a, values), sin_u, cos_u, r.cos_c, r.sin_c);
+      case Code::kShifted: {
+        const Rotation& r = rotations_[static_cast<std::size_t>(step.c)];
+        const double sin_u = v[step.b].v;
+        const double cos_u = v[r.cos_u].v;
+        v[step.out] = step.op == OpCode::kSin
+                          ? ShiftedSin(v[step.a], sin_u, cos_u, r.cos_c, r.sin_c)
+                          : ShiftedCos(v[step.a], sin_u, cos_u, r.cos_c, r.sin_c);
         break;
       }
     }

@@ -40,14 +40,22 @@ class ExpressionGraph {
   // let i (added before). Returns the program's operand.
   Operand Add(const Program& program, const std::vector<Operand>& let_operands);
 
-  // Nodes the values array must hold.
   int node_count() const { return static_cast<int>(nodes_.size()); }
+  int constant_count() const { return static_cast<int>(constants_.size()); }
 
-  // Computes every node at time t into values[0 .. node_count()). Never allocates.
+  // The values array holds the constants, then the nodes: value_count() jets, node k at
+  // values[constant_count() + k]. So every operand is one index from the nodes' start, the
+  // constants' (negative) ones included, and the evaluator never asks which kind it reads.
+  int value_count() const { return constant_count() + node_count(); }
+  // Writes the constants into values[0 .. constant_count()); again after anything is added.
+  void PrepareValues(Jet* values) const;
+
+  // Computes every node at time t into a prepared values array. Never allocates.
   void Evaluate(double t, Jet* values) const;
 
+  // An operand's jet; values may be nullptr for a constant.
   const Jet& Value(Operand operand, const Jet* values) const {
-    return operand >= 0 ? values[operand] : constants_[-operand - 1];
+    return operand >= 0 ? values[constant_count() + operand] : constants_[-operand - 1];
   }
 
  private:
@@ -64,6 +72,29 @@ class ExpressionGraph {
     Operand cos_u;
     double cos_c, sin_c;
   };
+  // One step of the evaluator: a node as the loop runs it, with the opcodes it runs most
+  // written out (one switch, not one on the kind and another on the operation), or a branch
+  // marker (kBranch, a = 2b + side: where branch `side` of ternary b begins).
+  enum class Code : std::uint8_t {
+    kBranch,
+    kTime,
+    kAdd,
+    kSubtract,
+    kMultiply,
+    kDivide,
+    kUnary,
+    kBinary,
+    kSinCos,
+    kSelect,
+    kShifted,
+  };
+  struct Step {
+    Code code;
+    OpCode op;
+    Operand out, a, b, c;
+  };
+  Step StepOf(Operand k) const;
+  void PushStep(const Step& step);
   struct Key {
     std::uint8_t kind;
     std::uint8_t op;
@@ -73,12 +104,12 @@ class ExpressionGraph {
   struct KeyHash {
     std::size_t operator()(const Key& k) const;
   };
-  // The two branches of one ternary: where their markers are in order_, and whether each may
+  // The two branches of one ternary: where their markers are in steps_, and whether each may
   // be skipped (only the select uses its nodes). A branch is closed once its nodes are made.
   struct Branches {
     Operand condition;
-    std::int32_t else_marker = -1;  // place in order_ of the else branch's marker
-    std::int32_t end = -1;          // place in order_ just past the else branch
+    std::int32_t else_marker = -1;  // place in steps_ of the else branch's marker
+    std::int32_t end = -1;          // place in steps_ just past the else branch
     bool skippable[2] = {true, true};
     bool closed[2] = {false, false};
     std::int32_t parent = -1;  // the branch (2·index + side) it was made inside, −1: none
@@ -102,9 +133,9 @@ class ExpressionGraph {
   std::unordered_map<std::uint64_t, Operand> constant_index_;  // by the bits of the value
   std::unordered_map<Key, Operand, KeyHash> node_index_;
   // The nodes to compute, in order (the later of a sin/cos pair is left out: the earlier
-  // computes both); an entry −(2b + side + 1) is the marker where branch `side` of ternary b
-  // begins.
-  std::vector<std::int32_t> order_;
+  // computes both), with the markers where branches begin.
+  std::vector<Step> steps_;
+  std::vector<std::int32_t> place_of_;  // per node: its place in steps_, −1 when it has none
   std::vector<Branches> branches_;
   std::vector<std::int32_t> node_branch_;    // per node: the branch (2b + side) made in, or −1
   std::vector<Operand> computed_by_;         // per node: the node whose step computes it

@@ -63,12 +63,13 @@ void ExpectSameAsInterpreter(const Case& c, double tolerance = 0) {
     operands.push_back(graph.Add(expressions.back(), let_operands));
     max_stack = std::max(max_stack, expressions.back().max_stack);
   }
-  std::vector<Jet> values(static_cast<std::size_t>(graph.node_count()));
+  std::vector<Jet> values(static_cast<std::size_t>(graph.value_count()));
   std::vector<Jet> let_values(c.lets.size()), run_stack(static_cast<std::size_t>(max_stack));
   for (double t : {0.0, 0.37, 1.0, 2.5, 299.9, 300.0, 310.0, -4.0}) {
     // A skipped branch leaves its nodes as they were: NaN here, so that reading one shows.
     const double nan = std::nan("");
     values.assign(values.size(), Jet{nan, nan, nan});
+    graph.PrepareValues(values.data());
     graph.Evaluate(t, values.data());
     for (std::size_t i = 0; i < lets.size(); ++i) {
       let_values[i] = Run(lets[i], t, let_values.data(), run_stack.data());
@@ -120,7 +121,8 @@ TEST(ExpressionGraphTest, AShiftedSineIsTheSineOfTheExactSum) {
   for (const Shift& shift : shifts) {
     operands.push_back(graph.Add(Compile(shift.source, "/h", scope, {}).program, {}));
   }
-  std::vector<Jet> values(static_cast<std::size_t>(graph.node_count()));
+  std::vector<Jet> values(static_cast<std::size_t>(graph.value_count()));
+  graph.PrepareValues(values.data());
   for (double t : {0.0, 1.0, 123.4, 310.0, 4700.0}) {
     graph.Evaluate(t, values.data());
     const long double u = static_cast<long double>(0.6 * t);
