@@ -1,5 +1,7 @@
 #include "server/samples_csv_writer.h"
 
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 #include "engine/scenario/samples_csv.h"
@@ -17,7 +19,8 @@ constexpr std::size_t kMaxFrames = 512;
 }  // namespace
 
 SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path)
-    : out_(path, std::ios::binary) {
+    : path_(path), out_(path, std::ios::binary) {
+  if (!out_) failure_ = std::strerror(errno);
   out_ << kSamplesCsvHeader << '\n';
   thread_ = std::thread([this] { Write(); });
 }
@@ -57,8 +60,12 @@ void SamplesCsvWriter::Finish() {
     changed_.notify_all();
   }
   thread_.join();
+  errno = 0;
   out_.close();
-  if (failed_ || !out_) throw std::runtime_error("cannot write samples.csv");
+  if (failure_.empty() && !out_) failure_ = errno != 0 ? std::strerror(errno) : "write failed";
+  if (!failure_.empty()) {
+    throw std::runtime_error("cannot write " + path_.string() + ": " + failure_);
+  }
 }
 
 void SamplesCsvWriter::Write() {
@@ -72,9 +79,13 @@ void SamplesCsvWriter::Write() {
     // handed_ is the writer's until pending_ is cleared below.
     rows.clear();
     for (std::size_t k = 0; k < handed_.count; ++k) AppendFrameRows(handed_.frames[k], rows);
-    out_ << rows;
+    errno = 0;
+    if (failure_.empty()) {
+      out_ << rows;
+      out_.flush();  // so that a full disk is seen here, with its errno
+      if (!out_) failure_ = errno != 0 ? std::strerror(errno) : "write failed";
+    }
     std::lock_guard lock(mutex_);
-    if (!out_) failed_ = true;
     pending_ = false;
     changed_.notify_all();
   }

@@ -29,7 +29,8 @@ class SamplesCsvWriter {
   // Copies the frame into the batch being filled; a full batch goes to the writer (waiting
   // while it still writes the one before).
   void Add(const Frame& frame);
-  // Writes what is left and closes the file. Throws std::runtime_error when a write failed.
+  // Writes what is left and closes the file. Throws std::runtime_error naming the file and
+  // the system's reason ("No space left on device") when a write failed.
   void Finish();
 
  private:
@@ -41,6 +42,7 @@ class SamplesCsvWriter {
   void HandOver();  // caller's thread: the filled batch to the writer
   void Write();     // the writer thread's loop
 
+  std::filesystem::path path_;
   std::ofstream out_;
   Batch filling_;  // the caller's
   Batch handed_;   // the writer's while pending_
@@ -48,7 +50,7 @@ class SamplesCsvWriter {
   std::condition_variable changed_;
   bool pending_ = false;   // handed_ holds frames not yet written
   bool finished_ = false;  // no more batches come
-  bool failed_ = false;    // a write failed
+  std::string failure_;    // why the first write that failed did (empty: none failed)
   std::thread thread_;
 };
 

@@ -165,6 +165,21 @@ TEST_F(CliTest, RunWritesSamplesAndSummaryToOutByDefault) {
   }
 }
 
+TEST_F(CliTest, ASamplesFileThatCannotBeWrittenFailsTheRunAndNamesIt) {
+  // samples.csv is /dev/full here: every write fails with ENOSPC, as on a full disk. The run
+  // must not say "completed" over a cut-off file, and writes no summary.json (which would
+  // mark the folder whole for the Slurm spool watcher).
+  Write("small.json", SmallScenario());
+  fs::create_directories(dir_ / "full");
+  fs::create_symlink("/dev/full", dir_ / "full" / "samples.csv");
+  const Result r = Guk("run small.json --out full");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("cannot write full/samples.csv: No space left on device"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out.find("completed"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "summary.json"));
+}
+
 TEST_F(CliTest, ABreachedRunExitsOne) {
   // The formation asks for 30 m between two robots in a 20 m wide enforced box: the region
   // only moves the formation as a whole, so it cannot keep both inside.
