@@ -3,13 +3,16 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <future>
 #include <iostream>
+#include <stdexcept>
 
 #include "engine/diagnostics.h"
 #include "engine/scenario/diagnostics_json.h"
@@ -112,7 +115,13 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   // Written aside and renamed: a summary.json that exists is whole, and samples.csv beside it
   // is complete (the Slurm spool watcher imports a point when its summary.json appears).
   const fs::path partial = dir / "summary.json.partial";
-  std::ofstream(partial) << summary.dump(2) << '\n';
+  std::ofstream out(partial);
+  out << summary.dump(2) << '\n';
+  out.close();
+  if (!out) {
+    fs::remove(partial);
+    throw std::runtime_error("cannot write " + partial.string() + ": " + std::strerror(errno));
+  }
   fs::rename(partial, dir / "summary.json");
   return summary;
 }

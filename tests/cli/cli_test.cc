@@ -180,6 +180,20 @@ TEST_F(CliTest, ASamplesFileThatCannotBeWrittenFailsTheRunAndNamesIt) {
   EXPECT_FALSE(fs::exists(dir_ / "full" / "summary.json"));
 }
 
+TEST_F(CliTest, ASummaryThatCannotBeWrittenIsNotLeftHalfWritten) {
+  // summary.json is written aside and renamed; here the aside file is /dev/full.
+  Write("small.json", SmallScenario());
+  fs::create_directories(dir_ / "full");
+  fs::create_symlink("/dev/full", dir_ / "full" / "summary.json.partial");
+  const Result r = Guk("run small.json --out full");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.err.find("cannot write full/summary.json.partial: No space left on device"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "summary.json"));
+  EXPECT_FALSE(fs::is_symlink(dir_ / "full" / "summary.json.partial"));
+}
+
 TEST_F(CliTest, ABreachedRunExitsOne) {
   // The formation asks for 30 m between two robots in a 20 m wide enforced box: the region
   // only moves the formation as a whole, so it cannot keep both inside.
