@@ -82,7 +82,7 @@ test('a server restart: unreachable, then the run is shown as the server left it
   // SIGINT ends a live run as interrupted: it no longer goes on, so it is replayed from storage.
   await until(() => page.evaluate(() => window.guk.state.run?.status === 'interrupted' && window.guk.state.mode === 'replay'), 'the interrupted run', 20_000);
   assert.equal(await page.evaluate(() => window.guk.state.run.id), id);
-  assert.match(await page.textContent('#run-status'), /interrupted/);
+  await until(async () => /interrupted/.test(await page.textContent('#run-status')), 'the status line says interrupted', 5_000);
   await screenshot(page, 'bug4-server-restarted');
   assert.deepEqual(consoleErrors.filter((e) => !/Failed to load resource|ERR_|net::|WebSocket/.test(e)), []);
   await context.close();

@@ -58,6 +58,10 @@ export async function openRun(id) {
   attachData(run.scenario, data);
   if (run.summary?.diagnostics) ui.panel.showRunDiagnostics(run.summary.diagnostics, `run #${id}`);
   ui.history.setCurrent(id);
+  // The status line says at once which run this is and how it ended; the events come after.
+  const endedAt = early ? ` · ended at t = ${+reached.toFixed(1)} s of t_end = ${tEnd} s` : '';
+  state.run.note = endedAt + summaryText(run);
+  ui.controls.status(statusText(state.run));
   const events = await reported(`Events of run #${id}`, () => api.events(id));
   state.run.eventsText = describeEvents(events);
   ui.plots.setEvents(Array.isArray(events) ? events : events?.events);
@@ -67,7 +71,6 @@ export async function openRun(id) {
   state.paused = false;
   state.replay = { playing: count > 1, t: data.frames[0]?.t || 0, last: performance.now() };
   refreshControls();
-  const endedAt = early ? ` · ended at t = ${+reached.toFixed(1)} s of t_end = ${tEnd} s` : '';
   state.run.note = endedAt + summaryText(run) + state.run.eventsText;
   ui.controls.status(statusText(state.run));
   requestAnimationFrame(replayTick);
