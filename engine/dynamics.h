@@ -25,6 +25,9 @@ struct Dynamics {
   SimWarnings* warnings = nullptr;
 
   void operator()(const State& x, State& dxdt, double t) const;
+  // A step of size dt from t is about to be tried: its stage times are announced to the
+  // references, which then compute them in one pass (References::Expect).
+  void ExpectStep(double t, double dt) const;
 };
 
 }  // namespace guk

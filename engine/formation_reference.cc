@@ -1,9 +1,11 @@
 #include "engine/formation_reference.h"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
@@ -124,6 +126,13 @@ References::References(const Scenario& scenario)
 
 void References::PrepareScratch(Scratch& scratch) const {
   expressions_.PrepareScratch(scratch.expr);
+  expressions_.PrepareScratch(scratch.lanes);
+}
+
+void References::Expect(const double* t, int count, Scratch& scratch) const {
+  scratch.expected_count = std::clamp(count, 0, JetLanes::kCount);
+  std::copy(t, t + scratch.expected_count, scratch.expected);
+  scratch.lanes_computed = false;
 }
 
 namespace {
@@ -173,11 +182,12 @@ void Store(const Jet& jet, int idx, double* h, double* h_dot, double* h_ddot) {
 
 }  // namespace
 
-void References::EvaluateGenerated(double t, const ExpressionSet::Scratch& values, double* h,
-                                   double* h_dot, double* h_ddot) const {
+template <class Output>
+void References::WriteGenerated(double t, const Output& output, double* h, double* h_dot,
+                                double* h_ddot) const {
   const int n = followers_;
   const auto term = [&](int expression) {
-    return Term{expressions_.Output(expression, values), expressions_.IsConstant(expression)};
+    return Term{output(expression), expressions_.IsConstant(expression)};
   };
   if (*shape_ == FormationShape::kCircle) {
     // φ_i = ((ω t) + phase) + offset_i, left to right as the text "w*t + phase + 2*pi/3".
@@ -186,8 +196,8 @@ void References::EvaluateGenerated(double t, const ExpressionSet::Scratch& value
     const bool has_base = angular_velocity_ >= 0 || phase_ >= 0;
     if (angular_velocity_ >= 0) base = term(angular_velocity_) * Term{Jet::Time(t), false};
     if (phase_ >= 0) base = angular_velocity_ >= 0 ? base + term(phase_) : term(phase_);
-    const double sin_base = has_base ? expressions_.Output(sin_base_, values).v : 0.0;
-    const double cos_base = has_base ? expressions_.Output(cos_base_, values).v : 0.0;
+    const double sin_base = has_base ? output(sin_base_).v : 0.0;
+    const double cos_base = has_base ? output(cos_base_).v : 0.0;
     for (int i = 1; i <= n; ++i) {
       Term angle, sin_angle, cos_angle;
       if (i == 1) {
@@ -206,8 +216,8 @@ void References::EvaluateGenerated(double t, const ExpressionSet::Scratch& value
         cos_angle = {ShiftedCos(angle.jet, sin_base, cos_base, cos_offset, sin_offset), false};
       } else {
         // A constant angle folds, as the graph folds sin and cos of a constant.
-        const double s = std::sin(angle.jet.v);
-        const double c = std::cos(angle.jet.v);
+        double s, c;
+        SinCos(angle.jet.v, s, c);
         sin_angle = Fold(ChainRule(angle.jet, s, c, -s), true);
         cos_angle = Fold(ChainRule(angle.jet, c, -s, -c), true);
       }
@@ -219,7 +229,7 @@ void References::EvaluateGenerated(double t, const ExpressionSet::Scratch& value
     return;
   }
   const Term spacing = spacing_ >= 0 ? term(spacing_) : Constant(0.0);
-  const Jet& theta = expressions_.Output(theta_, values);
+  const Jet theta = output(theta_);
   for (int i = 1; i <= n; ++i) {
     const int idx = 3 * (i - 1);
     const auto& c = coefficients_[i - 1];
@@ -229,19 +239,39 @@ void References::EvaluateGenerated(double t, const ExpressionSet::Scratch& value
   }
 }
 
-void References::Evaluate(double t, Scratch& scratch, double* h, double* h_dot, double* h_ddot,
-                          Jet* leader) const {
-  expressions_.Compute(t, scratch.expr);  // sizes the scratch on first use only
+template <class Output>
+void References::Write(double t, const Output& output, double* h, double* h_dot, double* h_ddot,
+                       Jet* leader) const {
   if (shape_) {
-    EvaluateGenerated(t, scratch.expr, h, h_dot, h_ddot);
+    WriteGenerated(t, output, h, h_dot, h_ddot);
   } else {
-    for (int k = 0; k < 3 * followers_; ++k) {
-      Store(expressions_.Output(k, scratch.expr), k, h, h_dot, h_ddot);
-    }
+    for (int k = 0; k < 3 * followers_; ++k) Store(output(k), k, h, h_dot, h_ddot);
   }
   if (leader_at_ >= 0 && leader != nullptr) {
-    for (int k = 0; k < 3; ++k) leader[k] = expressions_.Output(leader_at_ + k, scratch.expr);
+    for (int k = 0; k < 3; ++k) leader[k] = output(leader_at_ + k);
   }
+}
+
+void References::Evaluate(double t, Scratch& scratch, double* h, double* h_dot, double* h_ddot,
+                          Jet* leader) const {
+  // An announced time (bit for bit: 0 and −0 differ in sin) reads its lane.
+  for (int lane = 0; lane < scratch.expected_count; ++lane) {
+    if (std::bit_cast<std::uint64_t>(scratch.expected[lane]) != std::bit_cast<std::uint64_t>(t)) {
+      continue;
+    }
+    if (!scratch.lanes_computed) {
+      expressions_.ComputeLanes(scratch.expected, scratch.expected_count, scratch.lanes);
+      scratch.lanes_computed = true;
+    }
+    ++scratch.read_from_lanes;
+    const auto output = [&](int i) { return expressions_.Output(i, scratch.lanes, lane); };
+    Write(t, output, h, h_dot, h_ddot, leader);
+    return;
+  }
+  ++scratch.computed_alone;
+  expressions_.Compute(t, scratch.expr);  // sizes the scratch on first use only
+  const auto output = [&](int i) { return expressions_.Output(i, scratch.expr); };
+  Write(t, output, h, h_dot, h_ddot, leader);
 }
 
 }  // namespace guk

@@ -49,10 +49,24 @@ class References {
   bool has_leader_path() const { return leader_at_ >= 0; }
 
   struct Scratch {
-    ExpressionSet::Scratch expr;  // the values of the compiled expressions' graph
+    ExpressionSet::Scratch expr;  // the values of the compiled expressions' graph at one t
+    // The times Expect announced, and their values once the first of them was asked for.
+    ExpressionSet::LaneScratch lanes;
+    double expected[JetLanes::kCount] = {};
+    int expected_count = 0;
+    bool lanes_computed = false;
+    // How the evaluations were served: a time alone, or a lane of an announced one.
+    long computed_alone = 0;
+    long read_from_lanes = 0;
   };
   // Sizes a scratch; after this, Evaluate does not allocate.
   void PrepareScratch(Scratch& scratch) const;
+
+  // The next evaluations will be at t[0 .. count), count ≤ JetLanes::kCount (an integrator's
+  // stage times): the first of them computes the graph at all of them in one pass, and each
+  // then reads its lane. Evaluate gives the bits it gives without this; a time not announced
+  // is computed alone.
+  void Expect(const double* t, int count, Scratch& scratch) const;
 
   // h, ḣ, ḧ of followers 1..n into h[0 .. 3n) (robot-major (x, y, θ)) and the same for the
   // rates; q₀ʳ into leader[0..3) when has_leader_path() (leader may be nullptr otherwise).
@@ -60,8 +74,13 @@ class References {
                 Jet* leader) const;
 
  private:
-  void EvaluateGenerated(double t, const ExpressionSet::Scratch& values, double* h, double* h_dot,
-                         double* h_ddot) const;
+  // h, ḣ, ḧ (and q₀ʳ) at t from the expressions' values there: output(i) is expression i's jet.
+  template <class Output>
+  void Write(double t, const Output& output, double* h, double* h_dot, double* h_ddot,
+             Jet* leader) const;
+  template <class Output>
+  void WriteGenerated(double t, const Output& output, double* h, double* h_dot,
+                      double* h_ddot) const;
 
   ExpressionSet expressions_;  // explicit: the 3n h entries; generated: the generator's; then q₀ʳ
   int followers_ = 0;

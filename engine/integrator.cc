@@ -23,6 +23,14 @@ void Dynamics::operator()(const State& x, State& dxdt, double t) const {
   std::copy(x.begin() + dof, x.end(), dxdt.begin());  // d/dt q = q̇
 }
 
+void Dynamics::ExpectStep(double t, double dt) const {
+  // runge_kutta_dopri5::do_step_impl's stage times, formed as it forms them (t + dt·a_i with
+  // a_i = 1/5, 3/10, 4/5, 8/9, then t + dt for the last stage and the next step's first).
+  const double times[] = {t + dt * (1.0 / 5.0), t + dt * (3.0 / 10.0), t + dt * (4.0 / 5.0),
+                          t + dt * (8.0 / 9.0), t + dt};
+  model->references.Expect(times, 5, ws->reference_scratch);
+}
+
 struct Integrator::Stepper {
   using ErrorStepper = odeint::runge_kutta_dopri5<State>;
   // Error scale atol + rtol·|x| (a_dxdt = 0), the usual rtol/atol meaning.
@@ -62,6 +70,7 @@ StepOutcome Integrator::Step(Dynamics& dynamics) {
   for (;;) {
     const long wraps = dynamics.warnings ? dynamics.warnings->count(WarningKind::kTanWrap) : 0;
     double t = t_new_;
+    dynamics.ExpectStep(t, dt_);
     const odeint::controlled_step_result result =
         stepper_->controlled.try_step(dynamics, x_new_, dxdt_new_, t, x_try_, dxdt_try_, dt_);
     if (dynamics.warnings && dynamics.warnings->count(WarningKind::kTanWrap) > wraps) {

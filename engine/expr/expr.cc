@@ -196,6 +196,24 @@ void ExpressionSet::Compute(double t, Scratch& scratch) const {
   impl_->graph.Evaluate(t, scratch.lets.data());
 }
 
+void ExpressionSet::PrepareScratch(LaneScratch& scratch) const {
+  const auto values = static_cast<std::size_t>(impl_->graph.value_count());
+  const auto constants = static_cast<std::size_t>(impl_->graph.constant_count());
+  const void* graph = &impl_->graph;
+  if (scratch.graph == graph && scratch.constants == constants && scratch.values.size() >= values) {
+    return;
+  }
+  if (scratch.values.size() < values) scratch.values.resize(values);
+  impl_->graph.PrepareValues(scratch.values.data());
+  scratch.constants = constants;
+  scratch.graph = graph;
+}
+
+void ExpressionSet::ComputeLanes(const double* t, int lanes, LaneScratch& scratch) const {
+  PrepareScratch(scratch);  // allocates on first use only
+  impl_->graph.Evaluate(t, lanes, scratch.values.data());
+}
+
 void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {
   Compute(t, scratch);
   const int count = size();

@@ -112,6 +112,23 @@ class ExpressionSet {
   // this, Evaluate does not allocate until another Add.
   void PrepareScratch(Scratch& scratch) const;
 
+  // Several times at once, t[0 .. lanes) with lanes ≤ JetLanes::kCount (an integrator's stage
+  // times): after ComputeLanes, Output(i, scratch, l) is the jet Compute(t[l]) gives expression
+  // i, bit for bit, for a fraction of the cost of `lanes` calls.
+  struct LaneScratch {
+    std::vector<JetLanes> values;  // the graph's values: its constants, then its nodes
+    std::size_t constants = 0;
+    const void* graph = nullptr;
+  };
+  void PrepareScratch(LaneScratch& scratch) const;
+  void ComputeLanes(const double* t, int lanes, LaneScratch& scratch) const;
+  Jet Output(int i, const LaneScratch& scratch, int lane) const {
+    const OutputSlot& slot = outputs_[static_cast<std::size_t>(i)];
+    return slot.node >= 0
+               ? scratch.values[scratch.constants + static_cast<std::size_t>(slot.node)].Lane(lane)
+               : slot.constant;
+  }
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <type_traits>
 
 #include "engine/expr/apply.h"
 #include "engine/expr/jet_math.h"
@@ -235,69 +236,122 @@ void ExpressionGraph::PrepareValues(Jet* values) const {
   for (std::size_t j = 0; j < count; ++j) values[count - j - 1] = constants_[j];
 }
 
-void ExpressionGraph::Evaluate(double t, Jet* values) const {
-  Jet* const v = values + constants_.size();  // node k at v[k], constant j at v[−j − 1]
+void ExpressionGraph::PrepareValues(JetLanes* values) const {
+  const std::size_t count = constants_.size();
+  for (std::size_t j = 0; j < count; ++j) {
+    for (int l = 0; l < JetLanes::kCount; ++l) values[count - j - 1].Set(l, constants_[j]);
+  }
+}
+
+namespace {
+
+// Lane l of a value: a Jet is one lane, a JetLanes has several.
+inline Jet LaneOf(const Jet& value, int) { return value; }
+inline void SetLane(Jet& value, int, const Jet& jet) { value = jet; }
+inline Jet LaneOf(const JetLanes& value, int l) { return value.Lane(l); }
+inline void SetLane(JetLanes& value, int l, const Jet& jet) { value.Set(l, jet); }
+
+}  // namespace
+
+template <class Values>
+void ExpressionGraph::Run(const double* t, int lanes, Values* values) const {
+  // One time: every lane loop below is a single pass, folded away.
+  constexpr bool kOneTime = std::is_same_v<Values, Jet>;
+  const int n = kOneTime ? 1 : lanes;
+  Values* const v = values + constants_.size();  // node k at v[k], constant j at v[−j − 1]
+  // out = f(a, b) in every lane, the unused ones too (their values mean nothing): a loop of
+  // fixed length over distinct nodes, which runs as vector instructions.
+  const auto lanewise = [](Values& __restrict out, const Values& a, const Values& b, auto f) {
+    for (int l = 0; l < (kOneTime ? 1 : JetLanes::kCount); ++l) {
+      SetLane(out, l, f(LaneOf(a, l), LaneOf(b, l)));
+    }
+  };
   const std::size_t count = steps_.size();
   for (std::size_t place = 0; place < count; ++place) {
     const Step& step = steps_[place];
     switch (step.code) {
       case Code::kBranch: {
-        // A branch begins: skip it when the condition picks the other one and nothing else
-        // needs its nodes (the then branch ends at the else branch's marker).
+        // A branch begins: skip it when no lane's condition picks it and nothing else needs
+        // its nodes (the then branch ends at the else branch's marker).
         const Branches& ternary = branches_[static_cast<std::size_t>(step.a / 2)];
-        const bool then_picked = IsTrue(v[ternary.condition]);
+        bool then_picked = false;
+        bool else_picked = false;
+        for (int l = 0; l < n; ++l) {
+          (IsTrue(LaneOf(v[ternary.condition], l)) ? then_picked : else_picked) = true;
+        }
         if (step.a % 2 == 0) {
           if (!then_picked && ternary.skippable[0]) place = ternary.else_marker;
-        } else if (then_picked && ternary.skippable[1]) {
+        } else if (!else_picked && ternary.skippable[1]) {
           place = ternary.end - 1;
         }
         break;
       }
       case Code::kTime:
-        v[step.out] = Jet::Time(t);
+        for (int l = 0; l < n; ++l) SetLane(v[step.out], l, Jet::Time(t[l]));
         break;
       case Code::kAdd:
-        v[step.out] = v[step.a] + v[step.b];
+        lanewise(v[step.out], v[step.a], v[step.b],
+                 [](const Jet& a, const Jet& b) { return a + b; });
         break;
       case Code::kSubtract:
-        v[step.out] = v[step.a] - v[step.b];
+        lanewise(v[step.out], v[step.a], v[step.b],
+                 [](const Jet& a, const Jet& b) { return a - b; });
         break;
       case Code::kMultiply:
-        v[step.out] = v[step.a] * v[step.b];
+        lanewise(v[step.out], v[step.a], v[step.b],
+                 [](const Jet& a, const Jet& b) { return a * b; });
         break;
       case Code::kDivide:
-        v[step.out] = v[step.a] / v[step.b];
+        lanewise(v[step.out], v[step.a], v[step.b],
+                 [](const Jet& a, const Jet& b) { return a / b; });
         break;
       case Code::kUnary:
-        v[step.out] = ApplyUnary(step.op, v[step.a]);
+        for (int l = 0; l < n; ++l)
+          SetLane(v[step.out], l, ApplyUnary(step.op, LaneOf(v[step.a], l)));
         break;
       case Code::kBinary:
-        v[step.out] = ApplyBinary(step.op, v[step.a], v[step.b]);
+        for (int l = 0; l < n; ++l) {
+          SetLane(v[step.out], l, ApplyBinary(step.op, LaneOf(v[step.a], l), LaneOf(v[step.b], l)));
+        }
         break;
       case Code::kSinCos: {
-        const Jet u = v[step.a];
-        const double s = std::sin(u.v);
-        const double c = std::cos(u.v);
         const Operand sin_k = step.op == OpCode::kSin ? step.out : step.b;
         const Operand cos_k = step.op == OpCode::kSin ? step.b : step.out;
-        v[sin_k] = ChainRule(u, s, c, -s);   // exactly Sin(u)
-        v[cos_k] = ChainRule(u, c, -s, -c);  // exactly Cos(u)
+        for (int l = 0; l < n; ++l) {
+          const Jet u = LaneOf(v[step.a], l);
+          double s, c;
+          SinCos(u.v, s, c);
+          SetLane(v[sin_k], l, ChainRule(u, s, c, -s));   // exactly Sin(u)
+          SetLane(v[cos_k], l, ChainRule(u, c, -s, -c));  // exactly Cos(u)
+        }
         break;
       }
       case Code::kSelect:
-        v[step.out] = IsTrue(v[step.a]) ? v[step.b] : v[step.c];
+        for (int l = 0; l < (kOneTime ? 1 : JetLanes::kCount); ++l) {
+          SetLane(v[step.out], l,
+                  IsTrue(LaneOf(v[step.a], l)) ? LaneOf(v[step.b], l) : LaneOf(v[step.c], l));
+        }
         break;
       case Code::kShifted: {
         const Rotation& r = rotations_[static_cast<std::size_t>(step.c)];
-        const double sin_u = v[step.b].v;
-        const double cos_u = v[r.cos_u].v;
-        v[step.out] = step.op == OpCode::kSin
-                          ? ShiftedSin(v[step.a], sin_u, cos_u, r.cos_c, r.sin_c)
-                          : ShiftedCos(v[step.a], sin_u, cos_u, r.cos_c, r.sin_c);
+        for (int l = 0; l < n; ++l) {
+          const Jet sum = LaneOf(v[step.a], l);
+          const double sin_u = LaneOf(v[step.b], l).v;
+          const double cos_u = LaneOf(v[r.cos_u], l).v;
+          SetLane(v[step.out], l,
+                  step.op == OpCode::kSin ? ShiftedSin(sum, sin_u, cos_u, r.cos_c, r.sin_c)
+                                          : ShiftedCos(sum, sin_u, cos_u, r.cos_c, r.sin_c));
+        }
         break;
       }
     }
   }
+}
+
+void ExpressionGraph::Evaluate(double t, Jet* values) const { Run(&t, 1, values); }
+
+void ExpressionGraph::Evaluate(const double* t, int lanes, JetLanes* values) const {
+  Run(t, std::clamp(lanes, 0, JetLanes::kCount), values);
 }
 
 }  // namespace guk::expr

@@ -53,9 +53,18 @@ class ExpressionGraph {
   // Computes every node at time t into a prepared values array. Never allocates.
   void Evaluate(double t, Jet* values) const;
 
+  // The same at several times t[0 .. lanes), lanes ≤ JetLanes::kCount, in one pass: lane l of
+  // every node gets the bits Evaluate(t[l]) gives it (the same jet functions on the same
+  // operands). A branch is skipped when no lane picks it and nothing else needs its nodes.
+  void PrepareValues(JetLanes* values) const;
+  void Evaluate(const double* t, int lanes, JetLanes* values) const;
+
   // An operand's jet; values may be nullptr for a constant.
   const Jet& Value(Operand operand, const Jet* values) const {
     return operand >= 0 ? values[constant_count() + operand] : constants_[-operand - 1];
+  }
+  Jet Value(Operand operand, const JetLanes* values, int lane) const {
+    return operand >= 0 ? values[constant_count() + operand].Lane(lane) : constants_[-operand - 1];
   }
 
  private:
@@ -94,6 +103,9 @@ class ExpressionGraph {
     Operand out, a, b, c;
   };
   Step StepOf(Operand k) const;
+  // The evaluator, for one time (Values = Jet) or several (JetLanes).
+  template <class Values>
+  void Run(const double* t, int lanes, Values* values) const;
   void PushStep(const Step& step);
   struct Key {
     std::uint8_t kind;

@@ -14,4 +14,22 @@ struct Jet {
   static constexpr Jet Time(double t) { return {t, 1.0, 0.0}; }
 };
 
+// The jets of one quantity at up to kCount times, a structure of arrays: arithmetic on all
+// lanes at once compiles to vector instructions, and each lane gets the very bits a Jet would.
+// Six lanes hold one integrator step's stage times (dopri5 has five distinct ones) in three
+// SSE2 vectors.
+struct JetLanes {
+  static constexpr int kCount = 6;
+  double v[kCount] = {};
+  double d[kCount] = {};
+  double dd[kCount] = {};
+
+  Jet Lane(int l) const { return {v[l], d[l], dd[l]}; }
+  void Set(int l, const Jet& jet) {
+    v[l] = jet.v;
+    d[l] = jet.d;
+    dd[l] = jet.dd;
+  }
+};
+
 }  // namespace guk

@@ -5,6 +5,8 @@
 // ÿ = f''(u) u̇² + f'(u) ü. The names are capitalised so that they never hide std::sin and
 // friends from unqualified calls on doubles inside namespace guk.
 
+#include <math.h>  // sincos (a GNU extension)
+
 #include <cmath>
 
 #include "engine/expr/jet.h"
@@ -42,15 +44,20 @@ inline Jet operator/(const Jet& a, const Jet& b) {
 
 // Trigonometric functions.
 
+// sin x and cos x from one call of glibc's sincos, which gives the bits of std::sin and
+// std::cos. Written out because the compiler, seeing cos needed only when u̇ ≠ 0 in the
+// chain rule, would otherwise call sin and cos apart, each as dear as the pair.
+inline void SinCos(double x, double& s, double& c) { ::sincos(x, &s, &c); }
+
 inline Jet Sin(const Jet& u) {
-  const double s = std::sin(u.v);
-  const double c = std::cos(u.v);
+  double s, c;
+  SinCos(u.v, s, c);
   return ChainRule(u, s, c, -s);
 }
 
 inline Jet Cos(const Jet& u) {
-  const double s = std::sin(u.v);
-  const double c = std::cos(u.v);
+  double s, c;
+  SinCos(u.v, s, c);
   return ChainRule(u, c, -s, -c);
 }
 

@@ -86,6 +86,41 @@ TEST(References, GeneratedCircleHasTheBitsOfItsText) {
   ExpectSameBitsAsText({{"kind", "circle"}, {"radius", "R"}, {"angular_velocity", "w"}}, 64);
 }
 
+TEST(References, AnnouncedTimesHaveTheBitsOfEachTimeAlone) {
+  // Expect's lanes against a fresh scratch per time, for a closed form and for the text: the
+  // times straddle R's t <= 2, are asked for out of order, and one not announced comes between.
+  const Scenario generated = ParseValid(Generated(
+      5, {{"kind", "circle"}, {"radius", "R"}, {"angular_velocity", "w"}, {"phase", "0.1*t"}}));
+  Scenario text = generated;
+  text.formation.h = detail::FormationGeneratorText(*generated.formation.generator);
+  text.formation.generator.reset();
+  const double announced[] = {1.9, 1.95, 2.0, 2.05, 2.5};
+  for (const Scenario* scenario : {&generated, static_cast<const Scenario*>(&text)}) {
+    const References references(*scenario);
+    References::Scratch scratch;
+    references.PrepareScratch(scratch);
+    references.Expect(announced, 5, scratch);
+    for (const double t : {2.05, 1.9, 0.5, 2.5, 2.0, 1.95}) {
+      Evaluated got = EvaluateAt(references, 0.0);  // sized; overwritten below
+      references.Evaluate(t, scratch, got.h.data(), got.h_dot.data(), got.h_ddot.data(),
+                          got.leader);
+      const Evaluated want = EvaluateAt(references, t);
+      for (std::size_t k = 0; k < got.h.size(); ++k) {
+        EXPECT_EQ(Bits(got.h[k]), Bits(want.h[k])) << "t = " << t << ", entry " << k;
+        EXPECT_EQ(Bits(got.h_dot[k]), Bits(want.h_dot[k])) << "t = " << t << ", entry " << k;
+        EXPECT_EQ(Bits(got.h_ddot[k]), Bits(want.h_ddot[k])) << "t = " << t << ", entry " << k;
+      }
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(Bits(got.leader[k].v), Bits(want.leader[k].v)) << "t = " << t;
+        EXPECT_EQ(Bits(got.leader[k].d), Bits(want.leader[k].d)) << "t = " << t;
+        EXPECT_EQ(Bits(got.leader[k].dd), Bits(want.leader[k].dd)) << "t = " << t;
+      }
+    }
+    EXPECT_EQ(scratch.read_from_lanes, 5);
+    EXPECT_EQ(scratch.computed_alone, 1);  // t = 0.5
+  }
+}
+
 TEST(References, GeneratedLineAndGridHaveTheBitsOfTheirText) {
   ExpectSameBitsAsText({{"kind", "line"}, {"spacing", "w"}, {"theta", "0.5"}}, 4);
   ExpectSameBitsAsText({{"kind", "line"}, {"direction", {0, 1}}, {"spacing", 2}}, 4);

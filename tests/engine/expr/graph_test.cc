@@ -10,6 +10,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -65,7 +66,8 @@ void ExpectSameAsInterpreter(const Case& c, double tolerance = 0) {
   }
   std::vector<Jet> values(static_cast<std::size_t>(graph.value_count()));
   std::vector<Jet> let_values(c.lets.size()), run_stack(static_cast<std::size_t>(max_stack));
-  for (double t : {0.0, 0.37, 1.0, 2.5, 299.9, 300.0, 310.0, -4.0}) {
+  const std::vector<double> times = {0.0, 0.37, 1.0, 2.5, 299.9, 300.0, 310.0, -4.0};
+  for (double t : times) {
     // A skipped branch leaves its nodes as they were: NaN here, so that reading one shows.
     const double nan = std::nan("");
     values.assign(values.size(), Jet{nan, nan, nan});
@@ -81,6 +83,32 @@ void ExpectSameAsInterpreter(const Case& c, double tolerance = 0) {
                   Agree(got.dd, want.dd, tolerance))
           << c.expressions[i] << " at t = " << t << ": got (" << got.v << ", " << got.d << ", "
           << got.dd << "), want (" << want.v << ", " << want.d << ", " << want.dd << ")";
+    }
+  }
+
+  // Several times in one pass: each lane has the bits of the graph at its time alone, for all
+  // six lanes and for three, with lanes on both sides of t <= 300 (both branches run) and all
+  // on one side (the other is skipped).
+  std::vector<JetLanes> lanes(static_cast<std::size_t>(graph.value_count()));
+  for (const auto& [first, count] : {std::pair{0, 6}, std::pair{5, 3}, std::pair{0, 4}}) {
+    const double nan = std::nan("");
+    for (JetLanes& lane_values : lanes) {
+      for (int l = 0; l < JetLanes::kCount; ++l) lane_values.Set(l, Jet{nan, nan, nan});
+    }
+    graph.PrepareValues(lanes.data());
+    graph.Evaluate(&times[first], count, lanes.data());
+    for (int l = 0; l < count; ++l) {
+      const double t = times[first + l];
+      graph.PrepareValues(values.data());
+      graph.Evaluate(t, values.data());
+      for (std::size_t i = 0; i < operands.size(); ++i) {
+        const Jet want = graph.Value(operands[i], values.data());
+        const Jet got = graph.Value(operands[i], lanes.data(), l);
+        EXPECT_TRUE(SameBits(got.v, want.v) && SameBits(got.d, want.d) && SameBits(got.dd, want.dd))
+            << c.expressions[i] << " at t = " << t << " in lane " << l << " of " << count
+            << ": got (" << got.v << ", " << got.d << ", " << got.dd << "), want (" << want.v
+            << ", " << want.d << ", " << want.dd << ")";
+      }
     }
   }
 }

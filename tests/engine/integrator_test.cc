@@ -1,0 +1,41 @@
+// The integrator announces each step's stage times before it tries the step
+// (Dynamics::ExpectStep), so that the references compute them in one pass of the expression
+// graph. An announced time that odeint does not ask for costs a lane; a time it asks for that
+// was not announced is computed alone. Here every stage time of Fig. 3 is an announced one.
+
+#include "engine/integrator.h"
+
+#include <gtest/gtest.h>
+
+#include "engine/scenario/presets.h"
+#include "engine/scenario/scenario_json.h"
+
+namespace guk {
+namespace {
+
+TEST(Integrator, EveryStageTimeIsOneItAnnounced) {
+  ParseResult parsed = ParseScenario(*FindPreset("paper-fig3"));
+  ASSERT_TRUE(parsed.scenario);
+  const Model model = BuildModel(*parsed.scenario);
+  const Controls controls = InitialControls(*parsed.scenario);
+  Workspace ws(model);
+  SimWarnings warnings;
+  Dynamics dynamics{&model, &controls, &ws, false, &warnings};
+  Integrator integrator(parsed.scenario->sim.rtol, parsed.scenario->sim.atol);
+  State x(2 * model.dof, 0.0);
+  for (int k = 0; k < model.dof; ++k) x[k] = 0.1 * k;
+  integrator.Restart(dynamics, 0.0, x);
+  const References::Scratch& scratch = ws.reference_scratch;
+  EXPECT_EQ(scratch.computed_alone, 1);  // the restart's t = 0
+  while (integrator.t_new() < 320) {     // across R's switch at t = 300
+    ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
+  }
+  // Five distinct times per try (the last stage's t + dt is also the next step's first, which
+  // the workspace keeps): rejected tries read lanes too, so at least five per accepted step.
+  EXPECT_EQ(scratch.computed_alone, 1);
+  EXPECT_GE(scratch.read_from_lanes, 5 * integrator.steps());
+  EXPECT_GT(integrator.steps(), 1000);
+}
+
+}  // namespace
+}  // namespace guk
