@@ -46,3 +46,10 @@ target_link_libraries(server PUBLIC server_api)
 
 add_executable(guk main.cc)
 target_link_libraries(guk PRIVATE server)
+# A `guk run` is a whole process (issue 11): a quarter of its start was the kernel mapping and
+# relocating libstdc++ and libgcc, so guk carries them itself (`guk --version` 5.4 -> 4.1 ms).
+# Sanitizer and fuzz builds keep the shared runtime that their interceptors expect.
+option(GUK_STATIC_CXX_RUNTIME "Link libstdc++ and libgcc into guk" ON)
+if(GUK_STATIC_CXX_RUNTIME AND NOT GUK_FUZZ AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  target_link_options(guk PRIVATE -static-libstdc++ -static-libgcc)
+endif()

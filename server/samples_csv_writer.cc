@@ -11,17 +11,17 @@ namespace guk::cli {
 namespace {
 
 // A batch is handed over at this many rows (frames × robots), or at kMaxFrames frames: large
-// enough that handing over costs nothing, small enough that two batches of a 10⁵-robot run
-// stay a few frames.
-constexpr std::size_t kBatchRows = 8192;
+// enough that handing over costs little (a dozen times for Fig. 3), small enough that the last
+// batch, which the run waits for, is formatted in well under a millisecond, and that two
+// batches of a 10⁵-robot run stay a frame or two.
+constexpr std::size_t kBatchRows = 2048;
 constexpr std::size_t kMaxFrames = 512;
+// A row's bytes, generously (Fig. 3's are 250 at most: 14 numbers of up to 17 digits).
+constexpr std::size_t kRowBytes = 320;
 
 }  // namespace
 
-SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path)
-    : path_(path), out_(path, std::ios::binary) {
-  if (!out_) failure_ = std::strerror(errno);
-  out_ << kSamplesCsvHeader << '\n';
+SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path) : path_(path) {
   thread_ = std::thread([this] { Write(); });
 }
 
@@ -69,7 +69,23 @@ void SamplesCsvWriter::Finish() {
 }
 
 void SamplesCsvWriter::Write() {
+  // The samples of an earlier run into the same folder are removed, here and not by the
+  // caller: freeing Fig. 3's 5.5 MB takes milliseconds that the simulation need not wait for,
+  // and a file written anew is closed at once, where ext4 flushes one that was truncated and
+  // rewritten (auto_da_alloc) before close returns. A symlink is the user's and is kept.
+  std::error_code ignored;
+  if (std::filesystem::symlink_status(path_, ignored).type() ==
+      std::filesystem::file_type::regular) {
+    std::filesystem::remove(path_, ignored);
+  }
+  out_.open(path_, std::ios::binary);
+  if (!out_) failure_ = std::strerror(errno);
+  out_ << kSamplesCsvHeader << '\n';
+  // Room for a whole batch at once: grown by doubling instead, each step would map fresh pages
+  // and unmap the old ones, and every unmapping interrupts the simulation's core as well (the
+  // TLB shootdown of a process's threads), 10 % of Fig. 3's run time.
   std::string rows;
+  rows.reserve(kBatchRows * kRowBytes);
   for (;;) {
     {
       std::unique_lock lock(mutex_);

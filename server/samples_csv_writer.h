@@ -19,7 +19,7 @@ namespace guk::cli {
 
 class SamplesCsvWriter {
  public:
-  // Creates the file and writes the header.
+  // Starts the writer, which creates the file and writes the header (a failure is Finish()'s).
   explicit SamplesCsvWriter(const std::filesystem::path& path);
   // Joins the thread; what was added and not Finish()ed is still written.
   ~SamplesCsvWriter();

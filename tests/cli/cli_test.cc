@@ -23,6 +23,10 @@ using guk::testing::ReadFile;
 class CliTest : public guk::testing::CliFixture {
  protected:
   CliTest() : CliFixture("guk_cli_") {}
+
+  // Runs small.json into full/, where `name` is a symlink to /dev/full: every write to it fails
+  // with ENOSPC, as on a full disk. With `after_a_good_run`, a run that succeeds comes first.
+  Result RunWithDevFullAt(const std::string& name, bool after_a_good_run = false);
 };
 
 // The shared two-robot scenario with the first follower's x offset h0, top-level keys of
@@ -35,6 +39,18 @@ std::string SmallScenario(const std::string& h0 = "2*cos(t)",
   doc["sim"]["t_end"] = t_end;
   doc.update(extra);
   return doc.dump(2);
+}
+
+Result CliTest::RunWithDevFullAt(const std::string& name, bool after_a_good_run) {
+  Write("small.json", SmallScenario());
+  fs::create_directories(dir_ / "full");
+  if (after_a_good_run) {
+    EXPECT_EQ(Guk("run small.json --out full").exit_code, 0);
+    EXPECT_TRUE(fs::exists(dir_ / "full" / "summary.json"));
+    fs::remove(dir_ / "full" / name);
+  }
+  fs::create_symlink("/dev/full", dir_ / "full" / name);
+  return Guk("run small.json --out full");
 }
 
 TEST_F(CliTest, ValidatePrintsDiagnosticsOfAPreset) {
@@ -166,13 +182,9 @@ TEST_F(CliTest, RunWritesSamplesAndSummaryToOutByDefault) {
 }
 
 TEST_F(CliTest, ASamplesFileThatCannotBeWrittenFailsTheRunAndNamesIt) {
-  // samples.csv is /dev/full here: every write fails with ENOSPC, as on a full disk. The run
-  // must not say "completed" over a cut-off file, and writes no summary.json (which would
-  // mark the folder whole for the Slurm spool watcher).
-  Write("small.json", SmallScenario());
-  fs::create_directories(dir_ / "full");
-  fs::create_symlink("/dev/full", dir_ / "full" / "samples.csv");
-  const Result r = Guk("run small.json --out full");
+  // The run must not say "completed" over a cut-off file, and writes no summary.json (which
+  // would mark the folder whole for the Slurm spool watcher).
+  const Result r = RunWithDevFullAt("samples.csv");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.err.find("cannot write full/samples.csv: No space left on device"), std::string::npos)
       << r.err;
@@ -180,18 +192,41 @@ TEST_F(CliTest, ASamplesFileThatCannotBeWrittenFailsTheRunAndNamesIt) {
   EXPECT_FALSE(fs::exists(dir_ / "full" / "summary.json"));
 }
 
+TEST_F(CliTest, ARerunThatFailsLeavesNoSummaryOfTheRunBefore) {
+  // The first run's summary.json is removed as the second begins: it would vouch for samples
+  // that are no longer there.
+  const Result r = RunWithDevFullAt("samples.csv", true);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "summary.json"));
+}
+
 TEST_F(CliTest, ASummaryThatCannotBeWrittenIsNotLeftHalfWritten) {
   // summary.json is written aside and renamed; here the aside file is /dev/full.
-  Write("small.json", SmallScenario());
-  fs::create_directories(dir_ / "full");
-  fs::create_symlink("/dev/full", dir_ / "full" / "summary.json.partial");
-  const Result r = Guk("run small.json --out full");
+  const Result r = RunWithDevFullAt("summary.json.partial");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.err.find("cannot write full/summary.json.partial: No space left on device"),
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "full" / "summary.json"));
   EXPECT_FALSE(fs::is_symlink(dir_ / "full" / "summary.json.partial"));
+}
+
+TEST_F(CliTest, ARerunReplacesTheFilesOfTheRunBefore) {
+  // A shorter run into the same folder: its own rows and summary, nothing of the longer one,
+  // and a hard link to the old samples still holds them (the file is replaced, not rewritten).
+  Write("long.json", SmallScenario("2*cos(t)", nlohmann::json::object(), 2));
+  Write("short.json", SmallScenario("2*cos(t)", nlohmann::json::object(), 1));
+  ASSERT_EQ(Guk("run long.json --out again").exit_code, 0);
+  const std::string long_samples = ReadFile(dir_ / "again" / "samples.csv");
+  fs::create_hard_link(dir_ / "again" / "samples.csv", dir_ / "long_samples.csv");
+  ASSERT_EQ(Guk("run short.json --out again").exit_code, 0);
+  std::istringstream lines(ReadFile(dir_ / "again" / "samples.csv"));
+  int rows = 0;
+  for (std::string line; std::getline(lines, line);) ++rows;
+  EXPECT_EQ(rows, 1 + 11 * 2);  // the header, frames 0, 0.1, …, 1 for two robots
+  const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "again" / "summary.json"));
+  EXPECT_EQ(s["frames"], 11);
+  EXPECT_EQ(ReadFile(dir_ / "long_samples.csv"), long_samples);
 }
 
 TEST_F(CliTest, ABreachedRunExitsOne) {
