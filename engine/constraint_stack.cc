@@ -54,36 +54,47 @@ void CalcFormationCorrection(const Model& model, const Controls& controls, const
   const double alpha = controls.gains.alpha;
   const double beta = controls.gains.beta;
   const double inv_nodes = 1.0 / model.nodes;
+  const double* h = ws.h.data();
+  const double* h_dot = ws.h_dot.data();
+  const double* h_ddot = ws.h_ddot.data();
+  const double* free_accel = ws.free_accel.data();
+  const double* eta = model.graph.eta.data();
+  double* zeta = ws.zeta.data();
+  double* scratch = ws.scratch.data();
 
-  // ζ (26), ḧ + ζ − a, and the sums that the rank-one terms need.
-  double mean[3] = {0, 0, 0};      // (1/(n+1)) Σᵢ (ḧ + ζ − a)ᵢ: the Q part of (I − Q)
-  double eta_zeta[3] = {0, 0, 0};  // (1/(n+1)) Σⱼ ηⱼ ζⱼ
+  // ζ (26), ḧ + ζ − a, and the sums that the rank-one terms need: each of x, y, θ in a sum of
+  // its own, added in robot order (held in registers, not in an array the loop indexes).
+  Vec3 mean = {0, 0, 0};      // Σᵢ (ḧ + ζ − a)ᵢ; over n + 1, the Q part of (I − Q)
+  Vec3 eta_zeta = {0, 0, 0};  // Σⱼ ηⱼ ζⱼ
+  // The sums read the values just computed, not the arrays they were stored to (a vector load
+  // of two fresh scalar stores stalls the core until both have landed).
   for (int j = 0; j < model.nodes; ++j) {
     for (int k = 0; k < 3; ++k) {
       const int idx = 3 * j + k;
-      const double zeta = -alpha * (q_dot[idx] - ws.h_dot[idx]) - beta * (q[idx] - ws.h[idx]);
-      ws.zeta[idx] = zeta;
-      ws.scratch[idx] = ws.h_ddot[idx] + zeta - ws.free_accel[idx];
-      mean[k] += ws.scratch[idx];
-      eta_zeta[k] += model.graph.eta[j] * zeta;
+      const double zeta_k = -alpha * (q_dot[idx] - h_dot[idx]) - beta * (q[idx] - h[idx]);
+      const double scratch_k = h_ddot[idx] + zeta_k - free_accel[idx];
+      zeta[idx] = zeta_k;
+      scratch[idx] = scratch_k;
+      mean[k] += scratch_k;
+      eta_zeta[k] += eta[j] * zeta_k;
     }
-  }
-  for (int k = 0; k < 3; ++k) {
-    mean[k] *= inv_nodes;
-    eta_zeta[k] *= inv_nodes;
   }
 
-  // aᶜᵉ = (ḧ + ζ − a) − mean + (L̄ζ) − (1/(n+1)) Σⱼ ηⱼ ζⱼ  (30).
+  // aᶜᵉ = (ḧ + ζ − a) − mean + (L̄ζ) − (1/(n+1)) Σⱼ ηⱼ ζⱼ  (30), the sums scaled where they
+  // are used.
+  double* accel_formation = ws.accel_formation.data();
   for (int i = 0; i < model.nodes; ++i) {
-    double laplacian_zeta[3] = {0, 0, 0};
+    const int at = 3 * i;
+    Vec3 laplacian_zeta = {0, 0, 0};
     for (const GraphEntry& entry : model.graph.in_edges[i]) {
-      for (int k = 0; k < 3; ++k) {
-        laplacian_zeta[k] += entry.weight * (ws.zeta[3 * i + k] - ws.zeta[3 * entry.node + k]);
-      }
+      const int from = 3 * entry.node;
+      laplacian_zeta = {laplacian_zeta[0] + entry.weight * (zeta[at] - zeta[from]),
+                        laplacian_zeta[1] + entry.weight * (zeta[at + 1] - zeta[from + 1]),
+                        laplacian_zeta[2] + entry.weight * (zeta[at + 2] - zeta[from + 2])};
     }
     for (int k = 0; k < 3; ++k) {
-      const int idx = 3 * i + k;
-      ws.accel_formation[idx] = ws.scratch[idx] - mean[k] + laplacian_zeta[k] - eta_zeta[k];
+      accel_formation[at + k] = scratch[at + k] - mean[k] * inv_nodes + laplacian_zeta[k] -
+                                eta_zeta[k] * inv_nodes;
     }
   }
 }
