@@ -191,16 +191,27 @@ void CalcAcceleration(const Model& model, const Controls& controls, bool region_
   CalcFormationCorrection(model, controls, q, q_dot, ws);
   CalcRegionCorrection(model, controls, region_active, q, q_dot, ws);
   CalcLeaderCorrection(model, controls, region_active, q, q_dot, ws);
+  // q̈ = a + aᶜ, aᶜ = aᶜᵉ + aᶜⁱ + aᴸ. The ideal loop keeps aᶜ in registers; the wheels' one
+  // passes it through RealizableCorrection.
+  const Vec3 region = ws.accel_region;
+  const Vec3 leader = ws.accel_leader;
+  const double* accel_formation = ws.accel_formation.data();
+  const double* free_accel = ws.free_accel.data();
+  if (model.actuation == Actuation::kWheels) {
+    for (int i = 0; i < model.nodes; ++i) {
+      const int at = 3 * i;
+      Vec3 correction;
+      for (int k = 0; k < 3; ++k) correction[k] = accel_formation[at + k] + region[k] + leader[k];
+      correction = RealizableCorrection(q[at + 2], correction);
+      for (int k = 0; k < 3; ++k) qddot[at + k] = free_accel[at + k] + correction[k];
+    }
+    return;
+  }
   for (int i = 0; i < model.nodes; ++i) {
-    Vec3 correction;
+    const int at = 3 * i;
     for (int k = 0; k < 3; ++k) {
-      const int idx = 3 * i + k;
-      correction[k] = ws.accel_formation[idx] + ws.accel_region[k] + ws.accel_leader[k];
+      qddot[at + k] = free_accel[at + k] + (accel_formation[at + k] + region[k] + leader[k]);
     }
-    if (model.actuation == Actuation::kWheels) {
-      correction = RealizableCorrection(q[3 * i + 2], correction);
-    }
-    for (int k = 0; k < 3; ++k) qddot[3 * i + k] = ws.free_accel[3 * i + k] + correction[k];
   }
 }
 
