@@ -93,8 +93,8 @@ void CalcFormationCorrection(const Model& model, const Controls& controls, const
                         laplacian_zeta[2] + entry.weight * (zeta[at + 2] - zeta[from + 2])};
     }
     for (int k = 0; k < 3; ++k) {
-      accel_formation[at + k] = scratch[at + k] - mean[k] * inv_nodes + laplacian_zeta[k] -
-                                eta_zeta[k] * inv_nodes;
+      accel_formation[at + k] =
+          scratch[at + k] - mean[k] * inv_nodes + laplacian_zeta[k] - eta_zeta[k] * inv_nodes;
     }
   }
 }

@@ -3,6 +3,7 @@
 // The right-hand side d/dt (q, q̇) = (q̇, q̈) that the integrator sees, with the region flag held
 // over the current control interval.
 
+#include <optional>
 #include <vector>
 
 #include "engine/model.h"
@@ -25,9 +26,10 @@ struct Dynamics {
   SimWarnings* warnings = nullptr;
 
   void operator()(const State& x, State& dxdt, double t) const;
-  // A step of size dt from t is about to be tried: its stage times are announced to the
-  // references, which then compute them in one pass (References::Expect).
-  void ExpectStep(double t, double dt) const;
+  // A step of size dt from t is about to be tried: its stage times, and `then_at` when the
+  // step reaches it, are announced to the references, which then compute them in one pass
+  // (References::Expect).
+  void ExpectStep(double t, double dt, std::optional<double> then_at) const;
 };
 
 }  // namespace guk

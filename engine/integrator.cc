@@ -23,12 +23,19 @@ void Dynamics::operator()(const State& x, State& dxdt, double t) const {
   std::copy(x.begin() + dof, x.end(), dxdt.begin());  // d/dt q = q̇
 }
 
-void Dynamics::ExpectStep(double t, double dt) const {
+void Dynamics::ExpectStep(double t, double dt, std::optional<double> then_at) const {
   // runge_kutta_dopri5::do_step_impl's stage times, formed as it forms them (t + dt·a_i with
   // a_i = 1/5, 3/10, 4/5, 8/9, then t + dt for the last stage and the next step's first).
-  const double times[] = {t + dt * (1.0 / 5.0), t + dt * (3.0 / 10.0), t + dt * (4.0 / 5.0),
-                          t + dt * (8.0 / 9.0), t + dt};
-  model->references.Expect(times, 5, ws->reference_scratch);
+  const double end = t + dt;
+  double times[] = {t + dt * (1.0 / 5.0),
+                    t + dt * (3.0 / 10.0),
+                    t + dt * (4.0 / 5.0),
+                    t + dt * (8.0 / 9.0),
+                    end,
+                    0.0};
+  const bool reached = then_at && *then_at > t && *then_at < end;
+  if (reached) times[5] = *then_at;
+  model->references.Expect(times, reached ? 6 : 5, ws->reference_scratch);
 }
 
 struct Integrator::Stepper {
@@ -66,11 +73,11 @@ bool AllFinite(const State& x) {
 
 }  // namespace
 
-StepOutcome Integrator::Step(Dynamics& dynamics) {
+StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) {
   for (;;) {
     const long wraps = dynamics.warnings ? dynamics.warnings->count(WarningKind::kTanWrap) : 0;
     double t = t_new_;
-    dynamics.ExpectStep(t, dt_);
+    dynamics.ExpectStep(t, dt_, then_at);
     const odeint::controlled_step_result result =
         stepper_->controlled.try_step(dynamics, x_new_, dxdt_new_, t, x_try_, dxdt_try_, dt_);
     if (dynamics.warnings && dynamics.warnings->count(WarningKind::kTanWrap) > wraps) {
@@ -101,10 +108,11 @@ StepOutcome Integrator::Step(Dynamics& dynamics) {
   }
 }
 
-StepOutcome Integrator::AdvanceTo(Dynamics& dynamics, double t, long step_limit) {
+StepOutcome Integrator::AdvanceTo(Dynamics& dynamics, double t, long step_limit,
+                                  bool evaluated_at_t) {
   while (t_new_ < t) {
     if (steps_ >= step_limit) return StepOutcome::kStalled;
-    const StepOutcome outcome = Step(dynamics);
+    const StepOutcome outcome = Step(dynamics, evaluated_at_t ? std::optional(t) : std::nullopt);
     if (outcome != StepOutcome::kAccepted) return outcome;
   }
   return StepOutcome::kAccepted;

@@ -7,6 +7,7 @@
 // count rose is refused whatever its error estimate said.
 
 #include <memory>
+#include <optional>
 
 #include "engine/dynamics.h"
 
@@ -30,11 +31,14 @@ class Integrator {
   void Restart(Dynamics& dynamics, double t, const State& x);
 
   // Takes one accepted step from t_new(); the dense output then covers [t_old(), t_new()].
-  StepOutcome Step(Dynamics& dynamics);
+  // `then_at`: a time the caller evaluates the dynamics at after the step (a frame's), announced
+  // with the stage times when the step reaches it (Dynamics::ExpectStep).
+  StepOutcome Step(Dynamics& dynamics, std::optional<double> then_at = std::nullopt);
 
   // Integrates until t_new() ≥ t (no-op when already there).
-  // Stops with kStalled once steps() reaches step_limit.
-  StepOutcome AdvanceTo(Dynamics& dynamics, double t, long step_limit);
+  // Stops with kStalled once steps() reaches step_limit. `evaluated_at_t`: the caller evaluates
+  // the dynamics at t afterwards (a frame), so the step that reaches t announces it.
+  StepOutcome AdvanceTo(Dynamics& dynamics, double t, long step_limit, bool evaluated_at_t = false);
 
   // The state at t ∈ [t_old(), t_new()] from the dense output.
   void StateAt(double t, State& out) const;

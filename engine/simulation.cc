@@ -145,10 +145,11 @@ void Simulation::BeginFrame() {
   within_frame_ = true;
 }
 
-std::optional<AdvanceResult> Simulation::IntegrateTo(double t, const AdvanceLimits& limits) {
+std::optional<AdvanceResult> Simulation::IntegrateTo(double t, const AdvanceLimits& limits,
+                                                     bool frame) {
   for (;;) {
     const long chunk_limit = std::min(frame_step_limit_, integrator_.steps() + kCheckEverySteps);
-    const StepOutcome outcome = integrator_.AdvanceTo(dynamics_, t, chunk_limit);
+    const StepOutcome outcome = integrator_.AdvanceTo(dynamics_, t, chunk_limit, frame);
     if (outcome == StepOutcome::kAccepted) return std::nullopt;
     if (outcome != StepOutcome::kStalled || integrator_.steps() >= frame_step_limit_) {
       HandleOutcome(outcome);
@@ -191,7 +192,7 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
   }
   if (done()) return account(AdvanceResult::kNoFrame);
   const double t_next = clock_.FrameTime(k + 1);
-  if (auto cut = IntegrateTo(t_next, limits)) return account(*cut);
+  if (auto cut = IntegrateTo(t_next, limits, true)) return account(*cut);
   integrator_.StateAt(t_next, x);
   if (SampleRegionFlag(x)) integrator_.Restart(dynamics_, t_next, x);
   ComputeFrame(k + 1, t_next);

@@ -97,7 +97,9 @@ class Simulation {
   void BeginFrame();
   // Integrates to t in chunks of steps, checking the limits between chunks; the chunks do not
   // change the steps taken. nullopt when t was reached, else why not (kNoFrame: failed).
-  std::optional<AdvanceResult> IntegrateTo(double t, const AdvanceLimits& limits);
+  // `frame`: t is the next frame's instant, where ComputeFrame evaluates the dynamics.
+  std::optional<AdvanceResult> IntegrateTo(double t, const AdvanceLimits& limits,
+                                           bool frame = false);
 
   Scenario scenario_;
   Model model_;

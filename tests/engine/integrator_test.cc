@@ -1,11 +1,16 @@
 // The integrator announces each step's stage times before it tries the step
 // (Dynamics::ExpectStep), so that the references compute them in one pass of the expression
 // graph. An announced time that odeint does not ask for costs a lane; a time it asks for that
-// was not announced is computed alone. Here every stage time of Fig. 3 is an announced one.
+// was not announced is computed alone. Here every stage time of Fig. 3 is an announced one, and
+// so is every frame's instant.
 
 #include "engine/integrator.h"
 
+#include <vector>
+
 #include <gtest/gtest.h>
+
+#include "engine/constraint_stack.h"
 
 #include "engine/scenario/presets.h"
 #include "engine/scenario/scenario_json.h"
@@ -35,6 +40,18 @@ TEST(Integrator, EveryStageTimeIsOneItAnnounced) {
   EXPECT_EQ(scratch.computed_alone, 1);
   EXPECT_GE(scratch.read_from_lanes, 5 * integrator.steps());
   EXPECT_GT(integrator.steps(), 1000);
+
+  // Frames: the step that reaches a frame's instant announces it too, so the frame's
+  // evaluation there (ComputeFrame's CalcAcceleration) reads a lane as well.
+  const long before = scratch.read_from_lanes;
+  for (int k = 3201; k <= 3300; ++k) {
+    const double t_frame = k / 10.0;
+    ASSERT_EQ(integrator.AdvanceTo(dynamics, t_frame, 1L << 40, true), StepOutcome::kAccepted);
+    std::vector<double> q(model.dof, 0.0), q_dot(model.dof, 0.0);
+    CalcAcceleration(model, controls, false, t_frame, q.data(), q_dot.data(), ws);
+  }
+  EXPECT_EQ(scratch.computed_alone, 1);
+  EXPECT_GE(scratch.read_from_lanes - before, 100);
 }
 
 }  // namespace
