@@ -32,7 +32,7 @@ void CalcFormationError(const Model& model, const double* q, const Workspace& ws
 void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame& frame) {
   double unrealizable_sq = 0.0;
   for (int i = 0; i < model.nodes; ++i) {
-    const double theta = q[3 * i + 2];
+    const Heading heading = Heading::Of(q[3 * i + 2]);
     const RobotParams& params = model.robot_params[i];
     Vec3 equality, inequality, total;
     for (int k = 0; k < 3; ++k) {
@@ -41,14 +41,14 @@ void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame
       inequality[k] = ws.accel_region[k];
       total[k] = equality[k] + inequality[k];
     }
-    const WheelTorques uce = TorquesFromForce(ControlForce(params, theta, equality));
-    const WheelTorques uci = TorquesFromForce(ControlForce(params, theta, inequality));
+    const WheelTorques uce = TorquesFromForce(ControlForce(params, heading, equality));
+    const WheelTorques uci = TorquesFromForce(ControlForce(params, heading, inequality));
     RobotSample& sample = frame.robots[i];
     sample.uce_r = uce.right;
     sample.uce_l = uce.left;
     sample.uci_r = uci.right;
     sample.uci_l = uci.left;
-    const double lateral = UnrealizableForce(theta, total);
+    const double lateral = UnrealizableForce(heading, total);
     unrealizable_sq += lateral * lateral;
   }
   frame.unrealizable_force = std::sqrt(unrealizable_sq);

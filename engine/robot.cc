@@ -1,5 +1,7 @@
 #include "engine/robot.h"
 
+#include <math.h>  // sincos (a GNU extension)
+
 #include <cmath>
 
 namespace guk {
@@ -27,10 +29,20 @@ Vec3 NaturalForce(const RobotParams& p, double theta, const Vec3& v) {
   return {p.m * p.d * omega * (s * v[0] - c * v[1]), 0.0, -omega * (c * v[0] + s * v[1])};
 }
 
-Vec3 ControlForce(const RobotParams& p, double theta, const Vec3& a) {
-  const double c = std::cos(theta);
-  const double s = std::sin(theta);
+Heading Heading::Of(double theta) {
+  Heading heading;
+  ::sincos(theta, &heading.sin, &heading.cos);
+  return heading;
+}
+
+Vec3 ControlForce(const RobotParams& p, const Heading& heading, const Vec3& a) {
+  const double c = heading.cos;
+  const double s = heading.sin;
   return {p.m * p.d * (c * a[0] + s * a[1]), p.inertia * p.d / p.l * a[2], s * a[0] - c * a[1]};
+}
+
+Vec3 ControlForce(const RobotParams& p, double theta, const Vec3& a) {
+  return ControlForce(p, Heading::Of(theta), a);
 }
 
 WheelTorques TorquesFromForce(const Vec3& force) {
@@ -45,8 +57,12 @@ Vec3 RealizableCorrection(double theta, const Vec3& a) {
   return {c * along, s * along, a[2]};
 }
 
+double UnrealizableForce(const Heading& heading, const Vec3& a) {
+  return heading.sin * a[0] - heading.cos * a[1];
+}
+
 double UnrealizableForce(double theta, const Vec3& a) {
-  return std::sin(theta) * a[0] - std::cos(theta) * a[1];
+  return UnrealizableForce(Heading::Of(theta), a);
 }
 
 }  // namespace guk

@@ -37,7 +37,16 @@ inline Vec3 FreeAcceleration(double /*theta*/, const Vec3& v) {
   return {-v[2] * v[1], v[2] * v[0], 0.0};
 }
 
+// cos θ and sin θ, taken once for a robot's several uses (one sincos call: the bits of
+// std::cos and std::sin).
+struct Heading {
+  double cos = 1;
+  double sin = 0;
+  static Heading Of(double theta);
+};
+
 // Fᶜ = M aᶜ.
+Vec3 ControlForce(const RobotParams& params, const Heading& heading, const Vec3& correction);
 Vec3 ControlForce(const RobotParams& params, double theta, const Vec3& correction);
 
 // U = P⁺ Fᶜ: u_r = (F₁ + F₂)/2, u_l = (F₁ − F₂)/2.
@@ -48,6 +57,7 @@ WheelTorques TorquesFromForce(const Vec3& force);
 Vec3 RealizableCorrection(double theta, const Vec3& correction);
 
 // (I − P P⁺) Fᶜ has one non-zero entry, the lateral force sinθ aᶜx − cosθ aᶜy.
+double UnrealizableForce(const Heading& heading, const Vec3& correction);
 double UnrealizableForce(double theta, const Vec3& correction);
 
 }  // namespace guk
