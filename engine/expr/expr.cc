@@ -175,20 +175,29 @@ bool ExpressionSet::IsConstant(int i) const {
   return impl_->expression_operands[static_cast<std::size_t>(i)] < 0;
 }
 
+namespace {
+
+// Sizes a scratch's values for the graph and writes its constants into them, unless they already
+// hold this graph's (one time: Jet; several: JetLanes).
+template <class Value>
+void PrepareGraphValues(const expr::ExpressionGraph& graph, std::vector<Value>& values,
+                        std::size_t& constants, const void*& owner) {
+  const auto count = static_cast<std::size_t>(graph.value_count());
+  const auto constant_count = static_cast<std::size_t>(graph.constant_count());
+  if (owner == &graph && constants == constant_count && values.size() >= count) return;
+  if (values.size() < count) values.resize(count);
+  graph.PrepareValues(values.data());
+  constants = constant_count;
+  owner = &graph;
+}
+
+}  // namespace
+
 void ExpressionSet::PrepareScratch(Scratch& scratch) const {
   // `lets` holds the graph's values: its constants, then every node (the lets among them).
   const auto stack_size = static_cast<std::size_t>(impl_->max_stack);
-  const auto values = static_cast<std::size_t>(impl_->graph.value_count());
-  const auto constants = static_cast<std::size_t>(impl_->graph.constant_count());
   if (scratch.stack.size() < stack_size) scratch.stack.resize(stack_size);
-  const void* graph = &impl_->graph;
-  if (scratch.graph == graph && scratch.constants == constants && scratch.lets.size() >= values) {
-    return;
-  }
-  if (scratch.lets.size() < values) scratch.lets.resize(values);
-  impl_->graph.PrepareValues(scratch.lets.data());
-  scratch.constants = constants;
-  scratch.graph = graph;
+  PrepareGraphValues(impl_->graph, scratch.lets, scratch.constants, scratch.graph);
 }
 
 void ExpressionSet::Compute(double t, Scratch& scratch) const {
@@ -197,16 +206,7 @@ void ExpressionSet::Compute(double t, Scratch& scratch) const {
 }
 
 void ExpressionSet::PrepareScratch(LaneScratch& scratch) const {
-  const auto values = static_cast<std::size_t>(impl_->graph.value_count());
-  const auto constants = static_cast<std::size_t>(impl_->graph.constant_count());
-  const void* graph = &impl_->graph;
-  if (scratch.graph == graph && scratch.constants == constants && scratch.values.size() >= values) {
-    return;
-  }
-  if (scratch.values.size() < values) scratch.values.resize(values);
-  impl_->graph.PrepareValues(scratch.values.data());
-  scratch.constants = constants;
-  scratch.graph = graph;
+  PrepareGraphValues(impl_->graph, scratch.values, scratch.constants, scratch.graph);
 }
 
 void ExpressionSet::ComputeLanes(const double* t, int lanes, LaneScratch& scratch) const {

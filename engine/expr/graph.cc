@@ -62,11 +62,7 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
     MarkShared(it->second);
     return it->second;
   }
-  const auto index = static_cast<Operand>(nodes_.size());
-  nodes_.push_back(Node{kind, op, a, b, c});
-  node_branch_.push_back(open_branches_.empty() ? -1 : open_branches_.back());
-  computed_by_.push_back(index);
-  place_of_.push_back(-1);
+  const Operand index = NewNode(Node{kind, op, a, b, c});
   // sin(u) and cos(u) of one u: the earlier node computes both (one sin/cos pair of u.v) and
   // the later one is never run. Whatever uses either comes after both.
   if (kind == Kind::kUnary && (op == OpCode::kSin || op == OpCode::kCos)) {
@@ -109,14 +105,19 @@ ExpressionGraph::Operand ExpressionGraph::InternShifted(OpCode op, Operand sum) 
     MarkShared(it->second);
     return it->second;
   }
-  const auto index = static_cast<Operand>(nodes_.size());
   const auto rotation = static_cast<Operand>(rotations_.size());
   rotations_.push_back(Rotation{cos_u, std::cos(c), std::sin(c)});
-  nodes_.push_back(Node{Kind::kShifted, op, sum, sin_u, rotation});
+  const Operand index = NewNode(Node{Kind::kShifted, op, sum, sin_u, rotation});
+  PushStep(StepOf(index));
+  return index;
+}
+
+ExpressionGraph::Operand ExpressionGraph::NewNode(const Node& node) {
+  const auto index = static_cast<Operand>(nodes_.size());
+  nodes_.push_back(node);
   node_branch_.push_back(open_branches_.empty() ? -1 : open_branches_.back());
   computed_by_.push_back(index);
   place_of_.push_back(-1);
-  PushStep(StepOf(index));
   return index;
 }
 

@@ -128,6 +128,8 @@ class ExpressionGraph {
   };
 
   Operand Constant(double value);
+  // Appends a node made inside the branches open now, computed by its own step (not yet placed).
+  Operand NewNode(const Node& node);
   Operand Intern(Kind kind, OpCode op, Operand a, Operand b, Operand c = 0);
   // sin or cos of node `sum` when it is u + c or u − c with c a constant: a kShifted node on the
   // pair of u. −1 (no node) when it is not such a sum.

@@ -65,15 +65,20 @@ inline Jet Cos(const Jet& u) {
 // sin(u + c) = sin u cos c + cos u sin c, cos(u + c) = cos u cos c − sin u sin c, with the
 // chain rule on the jet `sum` of u + c. No sin or cos is evaluated, and the rounding of u + c
 // (up to half an ulp of u, 3e-14 at u = 300) does not reach the value.
+struct SinCosPair {
+  double sin, cos;
+};
+inline SinCosPair AngleSum(double sin_u, double cos_u, double cos_c, double sin_c) {
+  return {sin_u * cos_c + cos_u * sin_c, cos_u * cos_c - sin_u * sin_c};
+}
+
 inline Jet ShiftedSin(const Jet& sum, double sin_u, double cos_u, double cos_c, double sin_c) {
-  const double s = sin_u * cos_c + cos_u * sin_c;
-  const double c = cos_u * cos_c - sin_u * sin_c;
+  const auto [s, c] = AngleSum(sin_u, cos_u, cos_c, sin_c);
   return ChainRule(sum, s, c, -s);
 }
 
 inline Jet ShiftedCos(const Jet& sum, double sin_u, double cos_u, double cos_c, double sin_c) {
-  const double s = sin_u * cos_c + cos_u * sin_c;
-  const double c = cos_u * cos_c - sin_u * sin_c;
+  const auto [s, c] = AngleSum(sin_u, cos_u, cos_c, sin_c);
   return ChainRule(sum, c, -s, -c);
 }
 
