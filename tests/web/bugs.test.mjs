@@ -61,6 +61,31 @@ test('bug 1: log ticks below 1e-3 read as their value, not 0 (error plot and Com
   await context.close();
 });
 
+test('a run opened by its link stays on screen when the default preset validates after it', async () => {
+  // The page validates its default preset as it opens; when that answer came after the run of
+  // #run=ID was on screen, it was taken for the user picking a preset and cleared the replay
+  // (seen under load, where the order of the two is a race). Here the answer is held back
+  // until the replay is shown.
+  const id = await storedFig6();
+  let held = false;
+  const { page, context, consoleErrors } = await openPage(env.browser, `${env.server.url}#run=${id}`, undefined, async (p) => {
+    await p.route('**/api/scenarios/validate', async (route) => {
+      if (!held) {
+        held = true;
+        await until(() => p.evaluate(() => window.guk?.state.mode === 'replay'), 'the replay before the preset is validated', 60_000);
+      }
+      await route.continue();
+    });
+  });
+  assert.ok(held, 'the default preset was validated');
+  await page.waitForTimeout(300); // the validation's answer is handled
+  const shown = await page.evaluate(() => ({ mode: window.guk.state.mode, run: window.guk.state.run?.id, frames: window.guk.state.data?.frames.length }));
+  assert.deepEqual({ mode: shown.mode, run: shown.run }, { mode: 'replay', run: id });
+  assert.ok(shown.frames > 4000, `frames ${shown.frames}`);
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
+
 test('bug 2: ticking log before a run, then Run live, throws nothing', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await waitValid(page);

@@ -67,9 +67,11 @@ export async function launchBrowser() {
 }
 
 // A page that records every console error and uncaught exception.
-export async function openPage(browser, url, viewport = { width: 1440, height: 900 }) {
+// `prepare(page)` runs before the page is loaded (to route its requests, say).
+export async function openPage(browser, url, viewport = { width: 1440, height: 900 }, prepare = async () => {}) {
   const context = await browser.newContext({ viewport, acceptDownloads: true });
   const page = await context.newPage();
+  await prepare(page);
   const consoleErrors = [];
   // Everything the page loads must come from guk serve: no CDN, works offline.
   const external = [];

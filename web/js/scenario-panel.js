@@ -54,11 +54,13 @@ export class ScenarioPanel {
     const initial = this.presets.find((p) => p.name === 'paper-fig6') || this.presets[0];
     if (initial) {
       this.select.value = initial.name;
-      await this.loadPreset(initial.name);
+      // Not the user's pick: a run opened meanwhile (a #run=ID link) stays on screen.
+      await this.loadPreset(initial.name, false);
     }
   }
 
-  async loadPreset(name) {
+  // picked: the user chose it (a run on screen then makes way for the new set-up).
+  async loadPreset(name, picked = true) {
     if (!name) return;
     try {
       const preset = await api.preset(name);
@@ -68,7 +70,7 @@ export class ScenarioPanel {
       this.editor.text = formatJson(body);
       this.loadedText = this.editor.text;
       this.editedMark.hidden = true;
-      await this.validate(true);
+      await this.validate(picked);
     } catch (error) {
       showError(error, `Loading preset ${name}`);
     }
