@@ -11,10 +11,11 @@ namespace guk::cli {
 namespace {
 
 // A batch is handed over at this many rows (frames × robots), or at kMaxFrames frames: large
-// enough that handing over costs little (a dozen times for Fig. 3), small enough that the last
-// batch, which the run waits for, is formatted in well under a millisecond, and that two
-// batches of a 10⁵-robot run stay a frame or two.
-constexpr std::size_t kBatchRows = 2048;
+// enough that handing over costs little (two dozen times for Fig. 3), small enough that the last
+// batch, which the run waits for, is formatted in a fraction of a millisecond (Fig. 3's process:
+// 34.6 ms at 2048 rows, 34.0 at 1024, 34.8 at 512), and that two batches of a 10⁵-robot run
+// stay a frame or two.
+constexpr std::size_t kBatchRows = 1024;
 constexpr std::size_t kMaxFrames = 512;
 // A row's bytes, generously (Fig. 3's are 250 at most: 14 numbers of up to 17 digits).
 constexpr std::size_t kRowBytes = 320;
