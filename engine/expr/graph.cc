@@ -80,27 +80,64 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
   return index;
 }
 
-ExpressionGraph::Operand ExpressionGraph::InternShifted(OpCode op, Operand sum) {
-  if (sum < 0 || nodes_[sum].kind != Kind::kBinary) return -1;
+std::optional<ExpressionGraph::Shift> ExpressionGraph::ShiftOf(Operand sum) const {
+  if (sum < 0 || nodes_[sum].kind != Kind::kBinary) return std::nullopt;
   const Node& node = nodes_[sum];
-  Operand u = -1;
-  double c = 0;
   if (node.op == OpCode::kAdd && node.a >= 0 && node.b < 0) {
-    u = node.a;
-    c = constants_[-node.b - 1].v;
-  } else if (node.op == OpCode::kAdd && node.a < 0 && node.b >= 0) {
-    u = node.b;
-    c = constants_[-node.a - 1].v;
-  } else if (node.op == OpCode::kSubtract && node.a >= 0 && node.b < 0) {
-    u = node.a;
-    c = -constants_[-node.b - 1].v;
+    return Shift{node.a, constants_[-node.b - 1].v};
   }
-  if (u < 0) return -1;
-  const Operand sin_u = Intern(Kind::kUnary, OpCode::kSin, u, 0);
-  const Operand cos_u = Intern(Kind::kUnary, OpCode::kCos, u, 0);
-  const Key key{static_cast<std::uint8_t>(Kind::kShifted), static_cast<std::uint8_t>(op), sum,
-                sin_u, cos_u};
-  const auto [it, added] = node_index_.try_emplace(key, static_cast<Operand>(nodes_.size()));
+  if (node.op == OpCode::kAdd && node.a < 0 && node.b >= 0) {
+    return Shift{node.b, constants_[-node.a - 1].v};
+  }
+  if (node.op == OpCode::kSubtract && node.a >= 0 && node.b < 0) {
+    return Shift{node.a, -constants_[-node.b - 1].v};
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+std::uint64_t ShiftedKey(OpCode op, ExpressionGraph::Operand sum) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(sum)) << 8) |
+         static_cast<std::uint8_t>(op);
+}
+
+}  // namespace
+
+ExpressionGraph::Operand ExpressionGraph::InternShifted(OpCode op, Operand sum) {
+  const std::optional<Shift> top = ShiftOf(sum);
+  if (!top) return -1;
+  if (const auto made = shifted_index_.find(ShiftedKey(op, sum)); made != shifted_index_.end()) {
+    MarkShared(made->second);
+    return made->second;
+  }
+  // Down the chain to a u whose sin and cos are there or plain (not a shift): interning the
+  // pair of each level first, as a recursion would, took two calls per level, 2ⁿ for a chain
+  // of n (a fuzzed `pi*(t-300)+---2--2-4…` hung the parser).
+  std::vector<std::pair<Operand, double>> levels;  // (sum, c) below the top, the top's u first
+  Operand u = top->u;
+  for (std::optional<Shift> shift = ShiftOf(u);
+       shift && !(shifted_index_.contains(ShiftedKey(OpCode::kSin, u)) &&
+                  shifted_index_.contains(ShiftedKey(OpCode::kCos, u)));
+       shift = ShiftOf(u)) {
+    levels.emplace_back(u, shift->c);
+    u = shift->u;
+  }
+  Operand sin_u = Intern(Kind::kUnary, OpCode::kSin, u, 0);  // a plain pair, or made already
+  Operand cos_u = Intern(Kind::kUnary, OpCode::kCos, u, 0);
+  for (auto level = levels.rbegin(); level != levels.rend(); ++level) {
+    const auto [level_sum, c] = *level;
+    const Operand sin_sum = MakeShifted(OpCode::kSin, level_sum, c, sin_u, cos_u);
+    cos_u = MakeShifted(OpCode::kCos, level_sum, c, sin_u, cos_u);
+    sin_u = sin_sum;
+  }
+  return MakeShifted(op, sum, top->c, sin_u, cos_u);
+}
+
+ExpressionGraph::Operand ExpressionGraph::MakeShifted(OpCode op, Operand sum, double c,
+                                                      Operand sin_u, Operand cos_u) {
+  const auto [it, added] =
+      shifted_index_.try_emplace(ShiftedKey(op, sum), static_cast<Operand>(nodes_.size()));
   if (!added) {
     MarkShared(it->second);
     return it->second;

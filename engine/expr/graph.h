@@ -22,6 +22,7 @@
 // (they differ by up to half an ulp of u).
 
 #include <cstdint>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -132,8 +133,17 @@ class ExpressionGraph {
   Operand NewNode(const Node& node);
   Operand Intern(Kind kind, OpCode op, Operand a, Operand b, Operand c = 0);
   // sin or cos of node `sum` when it is u + c or u − c with c a constant: a kShifted node on the
-  // pair of u. −1 (no node) when it is not such a sum.
+  // pair of u. −1 (no node) when it is not such a sum. A chain of such sums (u + 1 − 2 + 3 …)
+  // is built from its bottom up, each level's pair once: linear in its length, no recursion.
   Operand InternShifted(OpCode op, Operand sum);
+  struct Shift {
+    Operand u;
+    double c;
+  };
+  // sum as u + c (u − c is u + (−c)), or nothing.
+  std::optional<Shift> ShiftOf(Operand sum) const;
+  // The kShifted node of sin or cos of `sum` from the pair (sin_u, cos_u) of its u.
+  Operand MakeShifted(OpCode op, Operand sum, double c, Operand sin_u, Operand cos_u);
   // Adds code[begin, end) onto the operand stack (a ternary's branches recursively).
   void AddRange(const std::vector<Instruction>& code, std::size_t begin, std::size_t end,
                 const std::vector<Operand>& let_operands, std::vector<Operand>& stack);
@@ -144,6 +154,7 @@ class ExpressionGraph {
   std::vector<Node> nodes_;
   std::vector<Jet> constants_;
   std::vector<Rotation> rotations_;
+  std::unordered_map<std::uint64_t, Operand> shifted_index_;   // by (op, sum): its kShifted node
   std::unordered_map<std::uint64_t, Operand> constant_index_;  // by the bits of the value
   std::unordered_map<Key, Operand, KeyHash> node_index_;
   // The nodes to compute, in order (the later of a sin/cos pair is left out: the earlier

@@ -129,6 +129,23 @@ TEST(ExpressionGraphTest, TheFig3FormationIsTheInterpreters) {
   ExpectSameAsInterpreter(angles);
 }
 
+TEST(ExpressionGraphTest, AChainOfShiftsIsBuiltInLinearTime) {
+  // sin(w*t + 1 - 2 + 3 - …) and its cos over 300 constants: every level is a shift of the one
+  // below, so the graph makes each level's sin/cos pair once, 2 nodes a level. Interning the
+  // pair below first, per level and per function, made 2³⁰⁰ calls (a fuzzed input hung). The
+  // values are 300 angle additions deep: within 1e-12 of the interpreter's sin of the sum.
+  std::string sum = "w*t";
+  for (int k = 1; k <= 300; ++k) sum += (k % 2 ? " + " : " - ") + std::to_string(k);
+  const Case chain{{}, {Join({"sin(", sum, ")"}), Join({"cos(", sum, ")"})}};
+  ExpectSameAsInterpreter(chain, 1e-12);
+  Scope scope{{"w", Binding{Binding::Kind::kParam, 0.6, 0}}};
+  ExpressionGraph graph;
+  for (const std::string& source : chain.expressions) {
+    graph.Add(Compile(source, "/h", scope, {}).program, {});
+  }
+  EXPECT_LE(graph.node_count(), 3 * 300 + 8);
+}
+
 TEST(ExpressionGraphTest, AShiftedSineIsTheSineOfTheExactSum) {
   // sin(u + c) by angle addition against sinl of the exact sum of the doubles u and c: within
   // a few ulps of 1, where the interpreter's sin(fl(u + c)) is off by up to half an ulp of u.
