@@ -16,8 +16,8 @@ struct Jet {
 
 // The jets of one quantity at up to kCount times, a structure of arrays: arithmetic on all
 // lanes at once compiles to vector instructions, and each lane gets the very bits a Jet would.
-// Six lanes hold one integrator step's stage times (dopri5 has five distinct ones) in three
-// SSE2 vectors.
+// Six lanes hold one integrator step's times (dopri5's five distinct stage times and a frame's
+// instant when the step reaches it) in three SSE2 vectors.
 struct JetLanes {
   static constexpr int kCount = 6;
   double v[kCount] = {};
