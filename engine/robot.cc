@@ -1,8 +1,8 @@
 #include "engine/robot.h"
 
-#include <math.h>  // sincos (a GNU extension)
-
 #include <cmath>
+
+#include "engine/expr/jet_math.h"  // SinCos
 
 namespace guk {
 
@@ -31,7 +31,7 @@ Vec3 NaturalForce(const RobotParams& p, double theta, const Vec3& v) {
 
 Heading Heading::Of(double theta) {
   Heading heading;
-  ::sincos(theta, &heading.sin, &heading.cos);
+  SinCos(theta, heading.sin, heading.cos);
   return heading;
 }
 
@@ -39,10 +39,6 @@ Vec3 ControlForce(const RobotParams& p, const Heading& heading, const Vec3& a) {
   const double c = heading.cos;
   const double s = heading.sin;
   return {p.m * p.d * (c * a[0] + s * a[1]), p.inertia * p.d / p.l * a[2], s * a[0] - c * a[1]};
-}
-
-Vec3 ControlForce(const RobotParams& p, double theta, const Vec3& a) {
-  return ControlForce(p, Heading::Of(theta), a);
 }
 
 WheelTorques TorquesFromForce(const Vec3& force) {
@@ -59,10 +55,6 @@ Vec3 RealizableCorrection(double theta, const Vec3& a) {
 
 double UnrealizableForce(const Heading& heading, const Vec3& a) {
   return heading.sin * a[0] - heading.cos * a[1];
-}
-
-double UnrealizableForce(double theta, const Vec3& a) {
-  return UnrealizableForce(Heading::Of(theta), a);
 }
 
 }  // namespace guk

@@ -47,7 +47,6 @@ struct Heading {
 
 // Fᶜ = M aᶜ.
 Vec3 ControlForce(const RobotParams& params, const Heading& heading, const Vec3& correction);
-Vec3 ControlForce(const RobotParams& params, double theta, const Vec3& correction);
 
 // U = P⁺ Fᶜ: u_r = (F₁ + F₂)/2, u_l = (F₁ − F₂)/2.
 WheelTorques TorquesFromForce(const Vec3& force);
@@ -58,6 +57,5 @@ Vec3 RealizableCorrection(double theta, const Vec3& correction);
 
 // (I − P P⁺) Fᶜ has one non-zero entry, the lateral force sinθ aᶜx − cosθ aᶜy.
 double UnrealizableForce(const Heading& heading, const Vec3& correction);
-double UnrealizableForce(double theta, const Vec3& correction);
 
 }  // namespace guk

@@ -54,7 +54,7 @@ TEST(RobotTest, TorquesArePseudoInverseOfInputMatrix) {
   const Eigen::MatrixXd p_pinv = PseudoInverse(InputMatrix(), 1e-12);
   for (int trial = 0; trial < 100; ++trial) {
     const RandomRobot r = Draw(rng);
-    const Vec3 force = ControlForce(r.params, r.theta, r.correction);
+    const Vec3 force = ControlForce(r.params, Heading::Of(r.theta), r.correction);
     EXPECT_LT((AsEigen(force) - MassMatrix(r.params, r.theta) * AsEigen(r.correction)).norm(),
               kTol);
     const WheelTorques u = TorquesFromForce(force);
@@ -74,7 +74,7 @@ TEST(RobotTest, WheelsRealizeOnlyPPPlusOfTheForce) {
     const Eigen::Vector3d force = mass * AsEigen(r.correction);
     const Eigen::Vector3d dense = mass.lu().solve(projector * force);
     EXPECT_LT((AsEigen(RealizableCorrection(r.theta, r.correction)) - dense).norm(), 1e-10);
-    EXPECT_NEAR(std::abs(UnrealizableForce(r.theta, r.correction)),
+    EXPECT_NEAR(std::abs(UnrealizableForce(Heading::Of(r.theta), r.correction)),
                 ((Eigen::Matrix3d::Identity() - projector) * force).norm(), 1e-12);
   }
 }
