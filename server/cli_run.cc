@@ -102,10 +102,7 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   // A summary.json of an earlier run is gone before samples.csv is rewritten, so that one that
   // exists always belongs to the samples beside it, and the rename below replaces nothing
   // (ext4 flushes a file renamed over another before rename returns).
-  if (std::error_code ignored;
-      fs::symlink_status(dir / "summary.json", ignored).type() == fs::file_type::regular) {
-    fs::remove(dir / "summary.json", ignored);
-  }
+  RemoveEarlierRunsFile(dir / "summary.json");
   // The diagnostics depend on the scenario alone: computed beside the run, not after it.
   std::future<Diagnostics> diagnostics =
       std::async(std::launch::async, [&scenario] { return Diagnose(scenario); });

@@ -22,6 +22,14 @@ constexpr std::size_t kRowBytes = 320;
 
 }  // namespace
 
+void RemoveEarlierRunsFile(const std::filesystem::path& path) {
+  std::error_code ignored;
+  if (std::filesystem::symlink_status(path, ignored).type() ==
+      std::filesystem::file_type::regular) {
+    std::filesystem::remove(path, ignored);
+  }
+}
+
 SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path) : path_(path) {
   thread_ = std::thread([this] { Write(); });
 }
@@ -73,12 +81,8 @@ void SamplesCsvWriter::Write() {
   // The samples of an earlier run into the same folder are removed, here and not by the
   // caller: freeing Fig. 3's 5.5 MB takes milliseconds that the simulation need not wait for,
   // and a file written anew is closed at once, where ext4 flushes one that was truncated and
-  // rewritten (auto_da_alloc) before close returns. A symlink is the user's and is kept.
-  std::error_code ignored;
-  if (std::filesystem::symlink_status(path_, ignored).type() ==
-      std::filesystem::file_type::regular) {
-    std::filesystem::remove(path_, ignored);
-  }
+  // rewritten (auto_da_alloc) before close returns.
+  RemoveEarlierRunsFile(path_);
   out_.open(path_, std::ios::binary);
   if (!out_) failure_ = std::strerror(errno);
   out_ << kSamplesCsvHeader << '\n';

@@ -17,6 +17,10 @@
 
 namespace guk::cli {
 
+// Removes the file an earlier run left at path, when it is a regular file: this run writes its
+// own anew (a hard link elsewhere keeps the old one). A symlink is the user's and is kept.
+void RemoveEarlierRunsFile(const std::filesystem::path& path);
+
 class SamplesCsvWriter {
  public:
   // Starts the writer, which creates the file and writes the header (a failure is Finish()'s).
