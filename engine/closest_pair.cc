@@ -1,20 +1,35 @@
 #include "engine/closest_pair.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace guk {
 
 namespace {
 
-// At most about this many cells per robot, whatever the cell size asked for.
-constexpr double kMaxCellsPerRobot = 4.0;
+// A pair closer than a cell lies in the same or adjacent cells; the margin covers the rounding
+// of the cell index, which stays below it while the box is at most 2²⁰ cells wide.
+constexpr double kMargin = 1e-9;
+// The smallest cell, as a fraction of the box's larger side.
+constexpr int kMinCellExponent = -20;
+// A cell's key is row · 2²¹ + column (both below 2²⁰ + 2), sorted by digits of 11 bits.
+constexpr int kColumnBits = 21;
+constexpr int kDigitBits = 11;
+constexpr std::uint64_t kDigitMask = (std::uint64_t{1} << kDigitBits) - 1;
+// How many times the grid is rebuilt with smaller cells when robots sharing a cell are close.
+constexpr int kMaxRefinements = 4;
+
+double DistanceSquared(const double* q, int i, int j) {
+  const double dx = q[3 * j] - q[3 * i], dy = q[3 * j + 1] - q[3 * i + 1];
+  return dx * dx + dy * dy;
+}
 
 }  // namespace
 
 ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
-  ClosestPair best;
-  if (nodes < 2) return best;
+  pairs_compared_ = 0;
+  if (nodes < 2) return {};
   double x_lo = q[0], x_hi = q[0], y_lo = q[1], y_hi = q[1];
   for (int i = 1; i < nodes; ++i) {
     x_lo = std::min(x_lo, q[3 * i]);
@@ -23,84 +38,141 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
     y_hi = std::max(y_hi, q[3 * i + 1]);
   }
   const double w = x_hi - x_lo, h = y_hi - y_lo;
-  if (!std::isfinite(w) || !std::isfinite(h)) return best;  // a NaN state: the run fails anyway
-  if (w == 0 && h == 0) return {0.0, 0, 1};                 // all at one point
+  if (!std::isfinite(w) || !std::isfinite(h)) return {};  // a NaN state: the run fails anyway
+  if (w == 0 && h == 0) return {0.0, 0, 1};               // all at one point
 
-  // Cells of size c with (w/c + 1)(h/c + 1) ≈ n: about one robot per cell for spread robots,
-  // and a line of robots (h = 0) gets n cells along it. u = 1/c solves
-  // w h u² + (w + h) u + 1 − n = 0.
+  // The box's share per robot: cells of size c with (w/c + 1)(h/c + 1) ≈ n, about one robot
+  // per cell for robots spread over the box (a line of robots, h = 0, gets n cells along it).
+  // u = 1/c solves w h u² + (w + h) u + 1 − n = 0.
   const double n = nodes;
   const double u =
       w * h > 0 ? (-(w + h) + std::sqrt((w + h) * (w + h) + 4 * w * h * (n - 1))) / (2 * w * h)
                 : (n - 1) / (w + h);
-  double used = 0;  // the cell size of the last grid
-  auto grid = [&](double cell) {
-    // Capped so that a tiny cell (a near-duplicate pair far from the rest) cannot blow up the
-    // cell count: with fewer, larger cells the sweep stays exact, only slower.
-    double columns = std::floor(w / cell) + 1, rows = std::floor(h / cell) + 1;
-    while (columns * rows > kMaxCellsPerRobot * n + 16) {
-      cell *= 1.5;
-      columns = std::floor(w / cell) + 1;
-      rows = std::floor(h / cell) + 1;
-    }
-    used = cell;
-    return Sweep(q, nodes, x_lo, y_lo, cell, static_cast<long>(columns), static_cast<long>(rows));
-  };
-  best = grid(1.0 / u);
-  // A pair closer than a cell lies in the same or adjacent cells, so it was seen (the margin
-  // covers the rounding of the cell index). Otherwise every pair is about a cell apart or more,
-  // and on cells of the nearest distance seen (or of the whole box when none was seen) the
-  // true pair lies in adjacent cells.
-  constexpr double kMargin = 1e-9;
-  if (!(best.distance < used * (1 - kMargin))) {
-    best = grid((std::isfinite(best.distance) ? best.distance : std::max(w, h)) * (1 + kMargin));
+  const double min_cell = std::ldexp(std::max(w, h), kMinCellExponent);
+
+  // The distance of any pair bounds the closest one from above; a formation's robots are
+  // usually numbered along it, so neighbours by id give a bound near the truth.
+  double bound_sq = DistanceSquared(q, 0, 1);
+  for (int i = 1; i + 1 < nodes; ++i) bound_sq = std::min(bound_sq, DistanceSquared(q, i, i + 1));
+  pairs_compared_ += nodes - 1;
+  // Slightly above the bound, so that a closest pair at exactly the bound passes the check below.
+  auto above = [&](double distance) { return std::max(min_cell, distance * (1 + 3 * kMargin)); };
+  double cell = std::min(1.0 / u, above(std::sqrt(bound_sq)));
+
+  // Robots that share a cell and are close call for smaller cells (robots numbered out of order
+  // along a curve).
+  Build(q, nodes, x_lo, y_lo, cell);
+  for (int round = 0; round < kMaxRefinements; ++round) {
+    const double within = NearestWithinCells();
+    bound_sq = std::min(bound_sq, within * within);
+    const double smaller = above(within);
+    if (!(smaller < 0.5 * cell)) break;
+    cell = smaller;
+    Build(q, nodes, x_lo, y_lo, cell);
+  }
+
+  ClosestPair best = Sweep();
+  // No pair closer than the cell was missed. Otherwise every pair is about a cell apart or
+  // more, and on cells of the nearest distance known the true pair lies in adjacent cells.
+  if (!(best.distance < cell * (1 - kMargin))) {
+    const double known = std::min(best.distance, std::sqrt(bound_sq));
+    Build(q, nodes, x_lo, y_lo, std::max(min_cell, known * (1 + kMargin)));
+    best = Sweep();
   }
   return best;
 }
 
-ClosestPair ClosestPairFinder::Sweep(const double* q, int nodes, double x0, double y0, double cell,
-                                     long columns, long rows) {
-  // Counting sort of the robots by cell.
-  const long cells = columns * rows;
-  cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
-  cell_of_.resize(nodes);
+void ClosestPairFinder::Build(const double* q, int nodes, double x0, double y0, double cell) {
+  key_.resize(nodes);
   order_.resize(nodes);
+  spare_key_.resize(nodes);
+  spare_order_.resize(nodes);
+  std::uint64_t varies = 0;  // the key bits that differ between robots
   for (int i = 0; i < nodes; ++i) {
-    const long cx = std::min(columns - 1, static_cast<long>((q[3 * i] - x0) / cell));
-    const long cy = std::min(rows - 1, static_cast<long>((q[3 * i + 1] - y0) / cell));
-    cell_of_[i] = cy * columns + cx;
-    ++cell_start_[cell_of_[i] + 1];
+    const auto column = static_cast<std::uint64_t>((q[3 * i] - x0) / cell);
+    const auto row = static_cast<std::uint64_t>((q[3 * i + 1] - y0) / cell);
+    key_[i] = row << kColumnBits | column;
+    order_[i] = i;
+    varies |= key_[i] ^ key_[0];
   }
-  for (long c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  {
-    // Fill from each cell's start; cell_start_ is restored by shifting back afterwards.
-    for (int i = 0; i < nodes; ++i) order_[cell_start_[cell_of_[i]]++] = i;
-    for (long c = cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
-    cell_start_[0] = 0;
+  // Least significant digit first radix sort: stable, so each cell keeps its robots in id
+  // order. A digit all robots share is skipped (the high rows and columns of a small grid).
+  for (int shift = 0; shift < 2 * kColumnBits; shift += kDigitBits) {
+    if (((varies >> shift) & kDigitMask) == 0) continue;
+    std::array<int, (1 << kDigitBits) + 1> start = {};
+    for (int k = 0; k < nodes; ++k) ++start[((key_[k] >> shift) & kDigitMask) + 1];
+    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (int k = 0; k < nodes; ++k) {
+      const int to = start[(key_[k] >> shift) & kDigitMask]++;
+      spare_key_[to] = key_[k];
+      spare_order_[to] = order_[k];
+    }
+    key_.swap(spare_key_);
+    order_.swap(spare_order_);
   }
+  x_.resize(nodes);
+  y_.resize(nodes);
+  cell_start_.clear();
+  for (int k = 0; k < nodes; ++k) {
+    x_[k] = q[3 * order_[k]];
+    y_[k] = q[3 * order_[k] + 1];
+    if (k == 0 || key_[k] != key_[k - 1]) cell_start_.push_back(k);
+  }
+  cell_start_.push_back(nodes);
+}
 
+double ClosestPairFinder::NearestWithinCells() {
+  double nearest_sq = INFINITY;
+  for (std::size_t k = 0; k + 1 < key_.size(); ++k) {
+    if (key_[k] != key_[k + 1]) continue;
+    const double dx = x_[k + 1] - x_[k], dy = y_[k + 1] - y_[k];
+    nearest_sq = std::min(nearest_sq, dx * dx + dy * dy);
+    ++pairs_compared_;
+  }
+  return std::sqrt(nearest_sq);
+}
+
+ClosestPair ClosestPairFinder::Sweep() {
   ClosestPair best;
   double best_sq = best.distance;
-  for (int i = 0; i < nodes; ++i) {
-    const long cx = cell_of_[i] % columns, cy = cell_of_[i] / columns;
-    const double xi = q[3 * i], yi = q[3 * i + 1];
-    for (long ny = std::max(0L, cy - 1); ny <= std::min(rows - 1, cy + 1); ++ny) {
-      for (long nx = std::max(0L, cx - 1); nx <= std::min(columns - 1, cx + 1); ++nx) {
-        const long c = ny * columns + nx;
-        for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-          const int j = order_[k];
-          if (j <= i) continue;  // each pair once
-          const double dx = q[3 * j] - xi, dy = q[3 * j + 1] - yi;
-          const double d_sq = dx * dx + dy * dy;
-          if (d_sq < best_sq ||
-              (d_sq == best_sq && (i < best.first || (i == best.first && j < best.second)))) {
-            best_sq = d_sq;
-            best.first = i;
-            best.second = j;
-          }
-        }
-      }
+  // Robots k and l in cell order.
+  auto consider = [&](int k, int l) {
+    const double dx = x_[l] - x_[k], dy = y_[l] - y_[k];
+    const double d_sq = dx * dx + dy * dy;  // as comparing all pairs computes it, to the bit
+    if (d_sq > best_sq) return;
+    const int i = std::min(order_[k], order_[l]), j = std::max(order_[k], order_[l]);
+    if (d_sq < best_sq || i < best.first || (i == best.first && j < best.second)) {
+      best_sq = d_sq;
+      best.first = i;
+      best.second = j;
     }
+  };
+  auto pair_cells = [&](int c, int d) {
+    for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+      for (int l = cell_start_[d]; l < cell_start_[d + 1]; ++l) consider(k, l);
+    }
+    pairs_compared_ += static_cast<long>(cell_start_[c + 1] - cell_start_[c]) *
+                       (cell_start_[d + 1] - cell_start_[d]);
+  };
+  // Each pair of cells once: a cell with itself, the next one in its row and the three above
+  // it. Those three start at the first cell at or after (row + 1, column − 1), which only moves
+  // forward as the cells do.
+  const int cells = static_cast<int>(cell_start_.size()) - 1;
+  auto key_of = [&](int c) { return key_[cell_start_[c]]; };
+  constexpr std::uint64_t kRow = std::uint64_t{1} << kColumnBits;
+  int above = 0;
+  for (int c = 0; c < cells; ++c) {
+    const std::uint64_t key = key_of(c);
+    for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+      for (int l = k + 1; l < cell_start_[c + 1]; ++l) consider(k, l);
+    }
+    const long size = cell_start_[c + 1] - cell_start_[c];
+    pairs_compared_ += size * (size - 1) / 2;
+    if (c + 1 < cells && key_of(c + 1) == key + 1) pair_cells(c, c + 1);
+    const bool first_column = (key & (kRow - 1)) == 0;
+    const std::uint64_t lowest = key + kRow - (first_column ? 0 : 1), highest = key + kRow + 1;
+    while (above < cells && key_of(above) < lowest) ++above;
+    for (int d = above; d < cells && key_of(d) <= highest; ++d) pair_cells(c, d);
   }
   if (best.first >= 0) best.distance = std::sqrt(best_sq);
   return best;

@@ -4,6 +4,7 @@
 // for first after the formation error ("how close do they come?"). Frames only, never the
 // right-hand side.
 
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -11,27 +12,45 @@ namespace guk {
 
 struct ClosestPair {
   double distance = std::numeric_limits<double>::infinity();  // ∞ with fewer than two robots
-  int first = -1, second = -1;                                // robot ids, first < second
+  int first = -1, second = -1;  // robot ids, first < second; the smallest such pair on a tie
 };
 
 // Keeps its grid between calls, so that finding the pair of every frame does not allocate once
 // the buffers have grown to the robot count.
 class ClosestPairFinder {
  public:
-  // q is stacked (x, y, θ) per robot, nodes robots. Exact (the same distance as comparing all
-  // pairs). Cells are sized for about one robot each, so each robot is compared with the
-  // robots of its own and the 8 neighbouring cells; when the nearest pair found that way is
-  // farther apart than a cell, a second grid with cells of that distance settles it.
+  // q is stacked (x, y, θ) per robot, nodes robots. Exact (the same distance and pair as
+  // comparing all pairs). Each robot is compared with the robots of its own and the
+  // neighbouring cells of a grid that keeps only its occupied cells, so the cells can be as
+  // small as the robots are close: robots on a curve (a ring, a line) fill few cells of their
+  // bounding box, and cells sized for the box would each hold many of them (√n/3 on a ring).
+  // The cell is the smaller of the box's share per robot and the nearest distance between
+  // robots that are neighbours by id or share a cell; when the pair found is farther apart than
+  // a cell, a grid with cells of that distance settles it.
   ClosestPair Find(const double* q, int nodes);
 
- private:
-  // The nearest pair among robots in the same or adjacent cells of size `cell`.
-  ClosestPair Sweep(const double* q, int nodes, double x0, double y0, double cell, long columns,
-                    long rows);
+  // How many pair distances the last Find computed: the work the grid saved (all pairs would
+  // be n(n − 1)/2), for the tests and benchmarks.
+  long pairs_compared() const { return pairs_compared_; }
 
-  std::vector<int> cell_start_;  // robots of cell c: order_[cell_start_[c] .. cell_start_[c+1])
+ private:
+  // Sorts the robots by their cell of size `cell` (origin x0, y0): row by row, then by column,
+  // each cell's robots in id order.
+  void Build(const double* q, int nodes, double x0, double y0, double cell);
+  // The nearest distance between robots that follow each other in a cell.
+  double NearestWithinCells();
+  // The nearest pair among robots in the same or adjacent cells.
+  ClosestPair Sweep();
+
+  // Robot k in cell order: its id, cell key (row · 2²¹ + column), x and y.
   std::vector<int> order_;
-  std::vector<long> cell_of_;
+  std::vector<std::uint64_t> key_;
+  std::vector<double> x_, y_;
+  std::vector<int> spare_order_;  // the radix sort's other buffers
+  std::vector<std::uint64_t> spare_key_;
+  // The occupied cells in key order: cell c holds robots cell_start_[c] .. cell_start_[c+1).
+  std::vector<int> cell_start_;
+  long pairs_compared_ = 0;
 };
 
 }  // namespace guk

@@ -3,12 +3,15 @@
 // (guk_dense.h, O(dof³)), and a whole Fig. 3 run. Run: build/tests/guk_bench
 // (add --benchmark_repetitions=5 --benchmark_report_aggregates_only=true for medians).
 
+#include <numbers>
 #include <random>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/closest_pair.h"
 #include "engine/constraint_stack.h"
 #include "engine/constraint_stack_dense.h"
 #include "engine/dynamics.h"
@@ -173,6 +176,25 @@ void BM_RingRunSameCircle(benchmark::State& state) {
   RingRun(state, static_cast<int>(state.range(0)), 1000 / (2 * 3.141592653589793));
 }
 BENCHMARK(BM_RingRunSameCircle)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
+
+// A frame's closest pair (min_robot_distance) on the ring of BM_RingRunSameCircle: robots on a
+// curve, which fill few cells of their bounding box.
+void BM_ClosestPairRing(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::vector<double> q(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const double phi = 2 * std::numbers::pi * i / n;
+    q[3 * i] = 159 * std::cos(phi);
+    q[3 * i + 1] = 159 * std::sin(phi);
+  }
+  ClosestPairFinder finder;
+  for (auto _ : state) benchmark::DoNotOptimize(finder.Find(q.data(), n));
+  state.counters["pairs_per_robot"] = static_cast<double>(finder.pairs_compared()) / n;
+  state.counters["ns_per_robot"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * n * 1e-9,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ClosestPairRing)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace guk

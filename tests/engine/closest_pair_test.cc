@@ -1,11 +1,15 @@
 // The grid's closest pair against comparing every pair (the independent route), on spread,
-// clustered, collinear and coincident robots, and at 10⁵ robots against the known spacing.
+// clustered, collinear, coincident and tied robots, and at 10⁵ robots against the known spacing;
+// the work it does against the n(n − 1)/2 of all pairs, on layouts that fill their box and on
+// curves that do not.
 
 #include "engine/closest_pair.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -55,9 +59,28 @@ TEST(ClosestPairTest, AgreesWithAllPairsOnRandomLayouts) {
     const ClosestPair got = finder.Find(q.data(), n);
     const ClosestPair want = BruteForce(q);
     ASSERT_EQ(got.distance, want.distance) << "trial " << trial;
-    EXPECT_EQ(Distance(q, got.first, got.second), want.distance)
-        << "trial " << trial;  // the pair named is that close
-    EXPECT_LT(got.first, got.second);
+    EXPECT_EQ(got.first, want.first) << "trial " << trial;
+    EXPECT_EQ(got.second, want.second) << "trial " << trial;
+  }
+}
+
+// Robots on whole-number points, numbered at random: many pairs at the closest distance, and the
+// smallest (first, second) of them is named, as comparing all pairs in order names it.
+TEST(ClosestPairTest, NamesTheSmallestOfTiedPairs) {
+  std::mt19937 rng(11);
+  ClosestPairFinder finder;
+  for (int trial = 0; trial < 100; ++trial) {
+    const int side = 2 + trial % 9;
+    std::vector<std::pair<double, double>> points;
+    for (int i = 0; i < side * side; ++i) points.push_back({i % side * 2.0, i / side * 3.0});
+    std::shuffle(points.begin(), points.end(), rng);
+    points.resize(points.size() - trial % 3);
+    const std::vector<double> q = Stack(points);
+    const ClosestPair got = finder.Find(q.data(), static_cast<int>(points.size()));
+    const ClosestPair want = BruteForce(q);
+    ASSERT_EQ(got.distance, want.distance) << "trial " << trial;
+    EXPECT_EQ(got.first, want.first) << "trial " << trial;
+    EXPECT_EQ(got.second, want.second) << "trial " << trial;
   }
 }
 
@@ -110,6 +133,53 @@ TEST(ClosestPairTest, AHundredThousandRobotsOnACircleAndAGrid) {
   EXPECT_NEAR(grid.distance, 0.4, 1e-12);
   EXPECT_EQ(grid.first, 5000);
   EXPECT_EQ(grid.second, 5001);
+}
+
+// n robots evenly on a circle of radius r, robot i at angle 2π·slot(i)/n.
+std::vector<double> Ring(int n, double radius, const std::vector<int>& slot) {
+  std::vector<double> q(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const double phi = 2 * std::numbers::pi * slot[i] / n;
+    q[3 * i] = radius * std::cos(phi);
+    q[3 * i + 1] = radius * std::sin(phi);
+  }
+  return q;
+}
+
+// The work is O(n) whatever the layout: a few pair distances per robot, on a ring (where cells
+// sized for the box hold about √n/3 robots each: 17 pairs a robot at n = 10³, 53 at 10⁴), numbered
+// along it or at random, a line, a grid and a uniform cloud. Each layout is checked against all
+// pairs.
+TEST(ClosestPairTest, ComparesAFewPairsPerRobotOnCurvesAndInClouds) {
+  constexpr int kRobots = 10000;
+  constexpr long kPairsPerRobot = 12;
+  std::mt19937 rng(3);
+  std::vector<int> along(kRobots);
+  for (int i = 0; i < kRobots; ++i) along[i] = i;
+  std::vector<int> shuffled = along;
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  std::vector<std::pair<std::string, std::vector<double>>> layouts;
+  layouts.push_back({"ring", Ring(kRobots, 159.0, along)});
+  layouts.push_back({"ring numbered at random", Ring(kRobots, 159.0, shuffled)});
+  std::vector<std::pair<double, double>> line, grid, cloud;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int i = 0; i < kRobots; ++i) {
+    line.push_back({0.5 * shuffled[i], 2.0 + 1e-3 * unit(rng)});
+    grid.push_back({i % 100 + 0.01 * unit(rng), i / 100 + 0.01 * unit(rng)});
+    cloud.push_back({300 * unit(rng), 40 * unit(rng)});
+  }
+  layouts.push_back({"line", Stack(line)});
+  layouts.push_back({"grid", Stack(grid)});
+  layouts.push_back({"cloud", Stack(cloud)});
+  ClosestPairFinder finder;
+  for (const auto& [name, q] : layouts) {
+    const ClosestPair got = finder.Find(q.data(), kRobots);
+    EXPECT_LE(finder.pairs_compared(), kPairsPerRobot * kRobots) << name;
+    const ClosestPair want = BruteForce(q);
+    EXPECT_EQ(got.distance, want.distance) << name;
+    EXPECT_EQ(got.first, want.first) << name;
+    EXPECT_EQ(got.second, want.second) << name;
+  }
 }
 
 }  // namespace
