@@ -51,7 +51,7 @@ Graph BuildGraph(int nodes, const std::vector<Edge>& edges,
   }
   Graph graph;
   graph.nodes = nodes;
-  graph.in_edges.assign(nodes, {});
+  std::vector<std::vector<GraphEntry>> in_edges(nodes);
   for (std::size_t k = 0; k < edges.size(); ++k) {
     const Edge& edge = edges[k];
     const std::string what = "BuildGraph: edge " + std::to_string(k);
@@ -61,20 +61,26 @@ Graph BuildGraph(int nodes, const std::vector<Edge>& edges,
       throw std::invalid_argument(what + ": from and to are both " + std::to_string(edge.to));
     }
     CheckWeight(edge.weight, what);
-    graph.in_edges[edge.to].push_back({edge.from, edge.weight});
+    in_edges[edge.to].push_back({edge.from, edge.weight});
   }
   for (std::size_t k = 0; k < leader_links.size(); ++k) {
     const LeaderLink& link = leader_links[k];
     const std::string what = "BuildGraph: leader link " + std::to_string(k);
     CheckNode(link.to, 1, nodes, what + " to");
     CheckWeight(link.weight, what);
-    graph.in_edges[link.to].push_back({0, link.weight});
+    in_edges[link.to].push_back({0, link.weight});
+  }
+
+  graph.in_edges.start.assign(1, 0);
+  for (std::vector<GraphEntry>& row : in_edges) {
+    MergeRow(row);
+    graph.in_edges.entries.insert(graph.in_edges.entries.end(), row.begin(), row.end());
+    graph.in_edges.start.push_back(static_cast<int>(graph.in_edges.entries.size()));
   }
 
   graph.degree.assign(nodes, 0.0);
   graph.eta.assign(nodes, 0.0);
   for (int i = 1; i < nodes; ++i) {
-    MergeRow(graph.in_edges[i]);
     for (const GraphEntry& entry : graph.in_edges[i]) {
       graph.degree[i] += entry.weight;  // l̄_ii = Σ_j a_ij + b_i0
       graph.eta[entry.node] -= entry.weight;

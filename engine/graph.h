@@ -6,6 +6,7 @@
 
 #include <array>
 #include <complex>
+#include <span>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -20,11 +21,22 @@ struct GraphEntry {
   double weight;
 };
 
+// The rows of a sparse matrix one after another (compressed rows), so that a pass over all of
+// them reads one array: row i is entries[start[i] .. start[i + 1]).
+struct CompressedRows {
+  std::vector<int> start;  // rows + 1
+  std::vector<GraphEntry> entries;
+
+  std::span<const GraphEntry> operator[](int i) const {
+    return {entries.data() + start[i], entries.data() + start[i + 1]};
+  }
+};
+
 struct Graph {
-  int nodes = 0;                                  // n + 1
-  std::vector<std::vector<GraphEntry>> in_edges;  // in_edges[i]: (j, a_ij), leader as j = 0
-  std::vector<double> degree;                     // l̄_ii = Σ_j a_ij + b_i0 (0 for the leader)
-  std::vector<double> eta;                        // η_j = Σ_i l̄_ij, column sums of L̄ (29)
+  int nodes = 0;               // n + 1
+  CompressedRows in_edges;     // in_edges[i]: (j, a_ij) by j, leader as j = 0
+  std::vector<double> degree;  // l̄_ii = Σ_j a_ij + b_i0 (0 for the leader)
+  std::vector<double> eta;     // η_j = Σ_i l̄_ij, column sums of L̄ (29)
 };
 
 // Checks its input (throws std::invalid_argument naming the offending entry): nodes >= 1,
