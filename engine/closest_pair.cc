@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 
 namespace guk {
@@ -13,10 +14,13 @@ namespace {
 constexpr double kMargin = 1e-9;
 // The smallest cell, as a fraction of the box's larger side.
 constexpr int kMinCellExponent = -20;
-// A cell's key is row · 2²¹ + column (both below 2²⁰ + 2), sorted by digits of 11 bits.
+// A cell's key is row · 2²¹ + column (both below 2²⁰ + 2), sorted by digits of about log₂ n
+// bits (4 to 11), so that a pass costs O(n) at any n.
 constexpr int kColumnBits = 21;
-constexpr int kDigitBits = 11;
-constexpr std::uint64_t kDigitMask = (std::uint64_t{1} << kDigitBits) - 1;
+constexpr int kMinDigitBits = 4;
+constexpr int kMaxDigitBits = 11;
+// Below this many robots all pairs are compared: fewer operations than building a grid.
+constexpr int kAllPairsBelow = 24;
 // How many times the grid is rebuilt with smaller cells when robots sharing a cell are close.
 constexpr int kMaxRefinements = 4;
 
@@ -40,6 +44,23 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
   const double w = x_hi - x_lo, h = y_hi - y_lo;
   if (!std::isfinite(w) || !std::isfinite(h)) return {};  // a NaN state: the run fails anyway
   if (w == 0 && h == 0) return {0.0, 0, 1};               // all at one point
+  if (nodes < kAllPairsBelow) {
+    ClosestPair best;
+    double best_sq = best.distance;
+    for (int i = 0; i < nodes; ++i) {
+      for (int j = i + 1; j < nodes; ++j) {
+        const double d_sq = DistanceSquared(q, i, j);
+        if (d_sq < best_sq) {
+          best_sq = d_sq;
+          best.first = i;
+          best.second = j;
+        }
+      }
+    }
+    pairs_compared_ = static_cast<long>(nodes) * (nodes - 1) / 2;
+    if (best.first >= 0) best.distance = std::sqrt(best_sq);
+    return best;
+  }
 
   // The box's share per robot: cells of size c with (w/c + 1)(h/c + 1) ≈ n, about one robot
   // per cell for robots spread over the box (a line of robots, h = 0, gets n cells along it).
@@ -97,13 +118,18 @@ void ClosestPairFinder::Build(const double* q, int nodes, double x0, double y0, 
   }
   // Least significant digit first radix sort: stable, so each cell keeps its robots in id
   // order. A digit all robots share is skipped (the high rows and columns of a small grid).
-  for (int shift = 0; shift < 2 * kColumnBits; shift += kDigitBits) {
-    if (((varies >> shift) & kDigitMask) == 0) continue;
-    std::array<int, (1 << kDigitBits) + 1> start = {};
-    for (int k = 0; k < nodes; ++k) ++start[((key_[k] >> shift) & kDigitMask) + 1];
-    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+  const int digit_bits = std::clamp(static_cast<int>(std::bit_width(static_cast<unsigned>(nodes))),
+                                    kMinDigitBits, kMaxDigitBits);
+  const std::uint64_t digit_mask = (std::uint64_t{1} << digit_bits) - 1;
+  for (int shift = 0; shift < 2 * kColumnBits; shift += digit_bits) {
+    if (((varies >> shift) & digit_mask) == 0) continue;
+    std::array<int, (1 << kMaxDigitBits) + 1> start;
+    const auto digits = static_cast<std::size_t>(digit_mask) + 1;
+    std::fill_n(start.begin(), digits + 1, 0);
+    for (int k = 0; k < nodes; ++k) ++start[((key_[k] >> shift) & digit_mask) + 1];
+    for (std::size_t d = 1; d <= digits; ++d) start[d] += start[d - 1];
     for (int k = 0; k < nodes; ++k) {
-      const int to = start[(key_[k] >> shift) & kDigitMask]++;
+      const int to = start[(key_[k] >> shift) & digit_mask]++;
       spare_key_[to] = key_[k];
       spare_order_[to] = order_[k];
     }
