@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <numeric>
 
 namespace guk {
 
@@ -21,6 +22,10 @@ constexpr int kMinDigitBits = 4;
 constexpr int kMaxDigitBits = 11;
 // Below this many robots all pairs are compared: fewer operations than building a grid.
 constexpr int kAllPairsBelow = 24;
+// A grid whose cells hold more robots than this many pairs a robot (Σ m² over cells of m robots)
+// is left for divide and conquer: many robots at one point, or a tight cluster far from the
+// rest, which no cell size separates.
+constexpr long kCrowdedPairsPerRobot = 32;
 // How many times the grid is rebuilt with smaller cells when robots sharing a cell are close.
 constexpr int kMaxRefinements = 4;
 
@@ -92,12 +97,14 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
     Build(q, nodes, x_lo, y_lo, cell);
   }
 
+  if (Crowded()) return DivideAndConquer(q, nodes);
   ClosestPair best = Sweep();
   // No pair closer than the cell was missed. Otherwise every pair is about a cell apart or
   // more, and on cells of the nearest distance known the true pair lies in adjacent cells.
   if (!(best.distance < cell * (1 - kMargin))) {
     const double known = std::min(best.distance, std::sqrt(bound_sq));
     Build(q, nodes, x_lo, y_lo, std::max(min_cell, known * (1 + kMargin)));
+    if (Crowded()) return DivideAndConquer(q, nodes);
     best = Sweep();
   }
   return best;
@@ -202,6 +209,98 @@ ClosestPair ClosestPairFinder::Sweep() {
   }
   if (best.first >= 0) best.distance = std::sqrt(best_sq);
   return best;
+}
+
+bool ClosestPairFinder::Crowded() const {
+  const long limit = kCrowdedPairsPerRobot * static_cast<long>(key_.size());
+  long pairs = 0;
+  for (std::size_t c = 0; c + 1 < cell_start_.size(); ++c) {
+    const long size = cell_start_[c + 1] - cell_start_[c];
+    pairs += size * size;
+    if (pairs > limit) return true;
+  }
+  return false;
+}
+
+void ClosestPairFinder::Consider(int a, int b) {
+  const int i = std::min(a, b), j = std::max(a, b);
+  const double d_sq = DistanceSquared(q_, i, j);
+  ++pairs_compared_;
+  if (d_sq < best_sq_ ||
+      (d_sq == best_sq_ && (i < best_.first || (i == best_.first && j < best_.second)))) {
+    best_sq_ = d_sq;
+    best_.first = i;
+    best_.second = j;
+  }
+}
+
+ClosestPair ClosestPairFinder::DivideAndConquer(const double* q, int nodes) {
+  q_ = q;
+  auto x = [q](int i) { return q[3 * i]; };
+  auto y = [q](int i) { return q[3 * i + 1]; };
+  by_x_.resize(nodes);
+  std::iota(by_x_.begin(), by_x_.end(), 0);
+  std::sort(by_x_.begin(), by_x_.end(), [&](int a, int b) {
+    if (x(a) != x(b)) return x(a) < x(b);
+    if (y(a) != y(b)) return y(a) < y(b);
+    return a < b;
+  });
+  // Robots at one point: the distance is 0, and the smallest pair is the two smallest ids at
+  // some point (they follow each other in this order).
+  best_ = {};
+  for (int k = 0; k + 1 < nodes; ++k) {
+    const int i = by_x_[k], j = by_x_[k + 1];
+    const bool first_two = x(i) == x(j) && y(i) == y(j) &&
+                           (k == 0 || x(by_x_[k - 1]) != x(i) || y(by_x_[k - 1]) != y(i));
+    if (first_two &&
+        (best_.first < 0 || i < best_.first || (i == best_.first && j < best_.second))) {
+      best_ = {0.0, i, j};
+    }
+  }
+  pairs_compared_ += nodes - 1;
+  if (best_.first >= 0) return best_;
+  // All robots apart, so a strip holds a few robots per robot whatever the ties (a packing
+  // bound): Shamos' divide and conquer, O(n log n).
+  best_sq_ = INFINITY;
+  merged_.resize(nodes);
+  strip_.resize(nodes);
+  Solve(0, nodes);
+  best_.distance = std::sqrt(best_sq_);
+  return best_;
+}
+
+void ClosestPairFinder::Solve(int lo, int hi) {
+  const double* q = q_;
+  auto by_y = [q](int a, int b) { return q[3 * a + 1] < q[3 * b + 1]; };
+  if (hi - lo <= 3) {
+    for (int a = lo; a < hi; ++a) {
+      for (int b = a + 1; b < hi; ++b) Consider(by_x_[a], by_x_[b]);
+    }
+    std::sort(by_x_.begin() + lo, by_x_.begin() + hi, by_y);
+    return;
+  }
+  // Split at the middle robot by x; each half comes back sorted by y.
+  const int mid = lo + (hi - lo) / 2;
+  const double x_mid = q[3 * by_x_[mid]];
+  Solve(lo, mid);
+  Solve(mid, hi);
+  std::merge(by_x_.begin() + lo, by_x_.begin() + mid, by_x_.begin() + mid, by_x_.begin() + hi,
+             merged_.begin() + lo, by_y);
+  std::copy(merged_.begin() + lo, merged_.begin() + hi, by_x_.begin() + lo);
+  // A pair across the split at most the best distance apart (ties included) lies in the strip
+  // of that half-width around it, and within it at most that far apart in y.
+  int count = 0;
+  for (int k = lo; k < hi; ++k) {
+    const double dx = q[3 * by_x_[k]] - x_mid;
+    if (dx * dx <= best_sq_) strip_[count++] = by_x_[k];
+  }
+  for (int a = 0; a < count; ++a) {
+    for (int b = a + 1; b < count; ++b) {
+      const double dy = q[3 * strip_[b] + 1] - q[3 * strip_[a] + 1];
+      if (dy * dy > best_sq_) break;
+      Consider(strip_[a], strip_[b]);
+    }
+  }
 }
 
 }  // namespace guk

@@ -41,6 +41,14 @@ class ClosestPairFinder {
   double NearestWithinCells();
   // The nearest pair among robots in the same or adjacent cells.
   ClosestPair Sweep();
+  // Whether the cells hold so many robots that Sweep would compare many pairs a robot.
+  bool Crowded() const;
+  // Exact in O(n log n) whatever the layout: robots at one point first, then Shamos' divide
+  // and conquer (Solve: the robots by_x_[lo .. hi), left sorted by y).
+  ClosestPair DivideAndConquer(const double* q, int nodes);
+  void Solve(int lo, int hi);
+  // Compares robots a and b (ids) against best_.
+  void Consider(int a, int b);
 
   // Robot k in cell order: its id, cell key (row · 2²¹ + column), x and y.
   std::vector<int> order_;
@@ -50,6 +58,11 @@ class ClosestPairFinder {
   std::vector<std::uint64_t> spare_key_;
   // The occupied cells in key order: cell c holds robots cell_start_[c] .. cell_start_[c+1).
   std::vector<int> cell_start_;
+  // Divide and conquer: the robots by x, then by y within each half; merge and strip buffers.
+  const double* q_ = nullptr;
+  std::vector<int> by_x_, merged_, strip_;
+  ClosestPair best_;
+  double best_sq_ = 0;
   long pairs_compared_ = 0;
 };
 

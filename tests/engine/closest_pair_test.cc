@@ -182,5 +182,41 @@ TEST(ClosestPairTest, ComparesAFewPairsPerRobotOnCurvesAndInClouds) {
   }
 }
 
+// Layouts no cell size separates go to divide and conquer, which is exact and O(n log n): many
+// robots at a few points (the smallest pair at distance 0 named), and a tight cluster far from
+// the rest, with and without ties. Comparing all pairs would be n/2 a robot; the grid did n/3.
+TEST(ClosestPairTest, CrowdsAtOnePointAndClustersFarFromTheRestStayFast) {
+  constexpr int kRobots = 3000;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>> layouts(3);
+  layouts[0].first = "robots at three points";
+  layouts[1].first = "a cluster of 1e-6 and one robot far away";
+  layouts[2].first = "a tied grid of 1e-9 and one robot far away";
+  std::vector<int> slot(kRobots - 1);
+  for (int i = 0; i < kRobots - 1; ++i) slot[i] = i;
+  std::shuffle(slot.begin(), slot.end(), rng);
+  for (int i = 0; i < kRobots; ++i) {
+    // Robot 1 alone at (9, 9): the first pair at one point is (0, 3), not (1, …).
+    layouts[0].second.push_back(i == 1 ? std::pair{9.0, 9.0} : std::pair{i % 3 * 1.0, 0.5});
+  }
+  for (int i = 0; i < kRobots - 1; ++i) {
+    layouts[1].second.push_back({1e-6 * unit(rng), 1e-6 * unit(rng)});
+    layouts[2].second.push_back({1e-9 * (slot[i] % 50), 1e-9 * (slot[i] / 50)});
+  }
+  layouts[1].second.push_back({1e6, 1e6});
+  layouts[2].second.push_back({-1e6, 3e5});
+  ClosestPairFinder finder;
+  for (const auto& [name, points] : layouts) {
+    const std::vector<double> q = Stack(points);
+    const ClosestPair got = finder.Find(q.data(), kRobots);
+    EXPECT_LE(finder.pairs_compared(), 100L * kRobots) << name;
+    const ClosestPair want = BruteForce(q);
+    EXPECT_EQ(got.distance, want.distance) << name;
+    EXPECT_EQ(got.first, want.first) << name;
+    EXPECT_EQ(got.second, want.second) << name;
+  }
+}
+
 }  // namespace
 }  // namespace guk
