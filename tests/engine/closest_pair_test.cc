@@ -41,6 +41,20 @@ std::vector<double> Stack(const std::vector<std::pair<double, double>>& points) 
   return q;
 }
 
+// The finder names the distance and the pair that comparing all pairs in order names; returns
+// how many pairs it compared.
+long ExpectAllPairsAnswer(ClosestPairFinder& finder, const std::vector<double>& q,
+                          const std::string& where) {
+  SCOPED_TRACE(where);
+  const ClosestPair got = finder.Find(q.data(), static_cast<int>(q.size() / 3));
+  const long compared = finder.pairs_compared();
+  const ClosestPair want = BruteForce(q);
+  EXPECT_EQ(got.distance, want.distance);
+  EXPECT_EQ(got.first, want.first);
+  EXPECT_EQ(got.second, want.second);
+  return compared;
+}
+
 TEST(ClosestPairTest, AgreesWithAllPairsOnRandomLayouts) {
   std::mt19937 rng(5);
   ClosestPairFinder finder;
@@ -55,12 +69,7 @@ TEST(ClosestPairTest, AgreesWithAllPairsOnRandomLayouts) {
       const double y = trial % 5 == 0 ? 0.0 : spread(rng) * (trial % 3 == 0 ? 1e-6 : 1.0);
       points.push_back({x, y});
     }
-    const std::vector<double> q = Stack(points);
-    const ClosestPair got = finder.Find(q.data(), n);
-    const ClosestPair want = BruteForce(q);
-    ASSERT_EQ(got.distance, want.distance) << "trial " << trial;
-    EXPECT_EQ(got.first, want.first) << "trial " << trial;
-    EXPECT_EQ(got.second, want.second) << "trial " << trial;
+    ExpectAllPairsAnswer(finder, Stack(points), "trial " + std::to_string(trial));
   }
 }
 
@@ -75,12 +84,7 @@ TEST(ClosestPairTest, NamesTheSmallestOfTiedPairs) {
     for (int i = 0; i < side * side; ++i) points.push_back({i % side * 2.0, i / side * 3.0});
     std::shuffle(points.begin(), points.end(), rng);
     points.resize(points.size() - trial % 3);
-    const std::vector<double> q = Stack(points);
-    const ClosestPair got = finder.Find(q.data(), static_cast<int>(points.size()));
-    const ClosestPair want = BruteForce(q);
-    ASSERT_EQ(got.distance, want.distance) << "trial " << trial;
-    EXPECT_EQ(got.first, want.first) << "trial " << trial;
-    EXPECT_EQ(got.second, want.second) << "trial " << trial;
+    ExpectAllPairsAnswer(finder, Stack(points), "trial " + std::to_string(trial));
   }
 }
 
@@ -173,12 +177,7 @@ TEST(ClosestPairTest, ComparesAFewPairsPerRobotOnCurvesAndInClouds) {
   layouts.push_back({"cloud", Stack(cloud)});
   ClosestPairFinder finder;
   for (const auto& [name, q] : layouts) {
-    const ClosestPair got = finder.Find(q.data(), kRobots);
-    EXPECT_LE(finder.pairs_compared(), kPairsPerRobot * kRobots) << name;
-    const ClosestPair want = BruteForce(q);
-    EXPECT_EQ(got.distance, want.distance) << name;
-    EXPECT_EQ(got.first, want.first) << name;
-    EXPECT_EQ(got.second, want.second) << name;
+    EXPECT_LE(ExpectAllPairsAnswer(finder, q, name), kPairsPerRobot * kRobots) << name;
   }
 }
 
@@ -208,13 +207,7 @@ TEST(ClosestPairTest, CrowdsAtOnePointAndClustersFarFromTheRestStayFast) {
   layouts[2].second.push_back({-1e6, 3e5});
   ClosestPairFinder finder;
   for (const auto& [name, points] : layouts) {
-    const std::vector<double> q = Stack(points);
-    const ClosestPair got = finder.Find(q.data(), kRobots);
-    EXPECT_LE(finder.pairs_compared(), 100L * kRobots) << name;
-    const ClosestPair want = BruteForce(q);
-    EXPECT_EQ(got.distance, want.distance) << name;
-    EXPECT_EQ(got.first, want.first) << name;
-    EXPECT_EQ(got.second, want.second) << name;
+    EXPECT_LE(ExpectAllPairsAnswer(finder, Stack(points), name), 100L * kRobots) << name;
   }
 }
 
