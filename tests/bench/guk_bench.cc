@@ -190,9 +190,9 @@ void BM_ClosestPairRing(benchmark::State& state) {
   ClosestPairFinder finder;
   for (auto _ : state) benchmark::DoNotOptimize(finder.Find(q.data(), n));
   state.counters["pairs_per_robot"] = static_cast<double>(finder.pairs_compared()) / n;
-  state.counters["ns_per_robot"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * n * 1e-9,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_robot"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n * 1e-9,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ClosestPairRing)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 
