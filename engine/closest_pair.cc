@@ -40,15 +40,18 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
   pairs_compared_ = 0;
   if (nodes < 2) return {};
   double x_lo = q[0], x_hi = q[0], y_lo = q[1], y_hi = q[1];
-  for (int i = 1; i < nodes; ++i) {
+  bool finite = true;  // std::min and std::max pass over a NaN, so each is checked
+  for (int i = 0; i < nodes; ++i) {
+    finite = finite && std::isfinite(q[3 * i]) && std::isfinite(q[3 * i + 1]);
     x_lo = std::min(x_lo, q[3 * i]);
     x_hi = std::max(x_hi, q[3 * i]);
     y_lo = std::min(y_lo, q[3 * i + 1]);
     y_hi = std::max(y_hi, q[3 * i + 1]);
   }
   const double w = x_hi - x_lo, h = y_hi - y_lo;
-  if (!std::isfinite(w) || !std::isfinite(h)) return {};  // a NaN state: the run fails anyway
-  if (w == 0 && h == 0) return {0.0, 0, 1};               // all at one point
+  // A NaN or infinite state (the run fails anyway) has no cell and no order to sort by.
+  if (!finite || !std::isfinite(w) || !std::isfinite(h)) return {};
+  if (w == 0 && h == 0) return {0.0, 0, 1};  // all at one point
   if (nodes < kAllPairsBelow) {
     ClosestPair best;
     double best_sq = best.distance;

@@ -100,6 +100,17 @@ TEST(ClosestPairTest, EdgeCases) {
   EXPECT_EQ(d.distance, 0.0);
   EXPECT_EQ(d.first, 1);
   EXPECT_EQ(d.second, 3);
+  // A state turned NaN or infinite after robot 0 (the run fails at this frame): no pair, and
+  // no grid cell or sort order computed from it, at the sizes of every branch.
+  for (const int n : {5, 100, 5000}) {
+    for (const double bad : {NAN, INFINITY}) {
+      std::vector<double> q(3 * n, bad);
+      q[0] = q[1] = 1.0;
+      const ClosestPair none = finder.Find(q.data(), n);
+      EXPECT_EQ(none.first, -1) << n << " " << bad;
+      EXPECT_TRUE(std::isinf(none.distance)) << n << " " << bad;
+    }
+  }
   // One near-duplicate pair far from a spread crowd: a tiny true distance, a large box.
   std::vector<std::pair<double, double>> points;
   for (int i = 0; i < 200; ++i) points.push_back({i % 20 * 1.0, i / 20 * 1.0});
