@@ -72,12 +72,17 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
 
   // The box's share per robot: cells of size c with (w/c + 1)(h/c + 1) ≈ n, about one robot
   // per cell for robots spread over the box (a line of robots, h = 0, gets n cells along it).
-  // u = 1/c solves w h u² + (w + h) u + 1 − n = 0.
+  // u = s/c solves w' h' u² + (w' + h') u + 1 − n = 0 for the sides w' = w/s, h' = h/s ≤ 1 (so
+  // that w h cannot overflow).
   const double n = nodes;
+  const double side = std::max(w, h), w1 = w / side, h1 = h / side;
   const double u =
-      w * h > 0 ? (-(w + h) + std::sqrt((w + h) * (w + h) + 4 * w * h * (n - 1))) / (2 * w * h)
-                : (n - 1) / (w + h);
-  const double min_cell = std::ldexp(std::max(w, h), kMinCellExponent);
+      w1 * h1 > 0
+          ? (-(w1 + h1) + std::sqrt((w1 + h1) * (w1 + h1) + 4 * w1 * h1 * (n - 1))) / (2 * w1 * h1)
+          : (n - 1) / (w1 + h1);
+  const double min_cell = std::ldexp(side, kMinCellExponent);
+  // A box so small that its cells would underflow (sides of a few subnormals) has no grid.
+  if (!(min_cell > 0)) return DivideAndConquer(q, nodes);
 
   // The distance of any pair bounds the closest one from above; a formation's robots are
   // usually numbered along it, so neighbours by id give a bound near the truth.
@@ -86,7 +91,7 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
   pairs_compared_ += nodes - 1;
   // Slightly above the bound, so that a closest pair at exactly the bound passes the check below.
   auto above = [&](double distance) { return std::max(min_cell, distance * (1 + 3 * kMargin)); };
-  double cell = std::min(1.0 / u, above(std::sqrt(bound_sq)));
+  double cell = std::min(side / u, above(std::sqrt(bound_sq)));
 
   // Robots that share a cell and are close call for smaller cells (robots numbered out of order
   // along a curve).

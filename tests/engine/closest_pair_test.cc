@@ -111,6 +111,18 @@ TEST(ClosestPairTest, EdgeCases) {
       EXPECT_TRUE(std::isinf(none.distance)) << n << " " << bad;
     }
   }
+  // Boxes at the ends of the doubles: sides of 10¹⁶⁰ (their product overflows) with one pair 1
+  // apart, and robots a subnormal apart (the cells would underflow; every square is 0).
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> huge(0.0, 1e160);
+  std::vector<std::pair<double, double>> far, tiny;
+  for (int i = 0; i < 2000; ++i) {
+    far.push_back({huge(rng), huge(rng)});
+    tiny.push_back({i * 5e-324, (i % 7) * 5e-324});
+  }
+  far.push_back({far[700].first + 1.0, far[700].second});
+  ExpectAllPairsAnswer(finder, Stack(far), "a box of 1e160");
+  ExpectAllPairsAnswer(finder, Stack(tiny), "a box of subnormals");
   // One near-duplicate pair far from a spread crowd: a tiny true distance, a large box.
   std::vector<std::pair<double, double>> points;
   for (int i = 0; i < 200; ++i) points.push_back({i % 20 * 1.0, i / 20 * 1.0});
