@@ -15,6 +15,9 @@ namespace {
 constexpr double kMargin = 1e-9;
 // The smallest cell, as a fraction of the box's larger side.
 constexpr int kMinCellExponent = -20;
+// The smallest box side with a grid, 2⁻⁵⁰⁰: its smallest cell, 2⁻⁵²⁰, is wider than any two
+// robots whose squared distance underflows to 0 (closer than 2⁻⁵³⁷).
+const double kMinGridSide = std::ldexp(1.0, -500);
 // A cell's key is row · 2²¹ + column (both below 2²⁰ + 2), sorted by digits of about log₂ n
 // bits (4 to 11), so that a pass costs O(n) at any n.
 constexpr int kColumnBits = 21;
@@ -80,9 +83,10 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
       w1 * h1 > 0
           ? (-(w1 + h1) + std::sqrt((w1 + h1) * (w1 + h1) + 4 * w1 * h1 * (n - 1))) / (2 * w1 * h1)
           : (n - 1) / (w1 + h1);
+  // A box so small that the squares of its distances underflow (below about 1e-162) has no
+  // grid: a distance computed as 0 there can be many of its smallest cells wide.
+  if (!(side >= kMinGridSide)) return DivideAndConquer(q, nodes);
   const double min_cell = std::ldexp(side, kMinCellExponent);
-  // A box so small that its cells would underflow (sides of a few subnormals) has no grid.
-  if (!(min_cell > 0)) return DivideAndConquer(q, nodes);
 
   // The distance of any pair bounds the closest one from above; a formation's robots are
   // usually numbered along it, so neighbours by id give a bound near the truth.
@@ -253,8 +257,8 @@ ClosestPair ClosestPairFinder::DivideAndConquer(const double* q, int nodes) {
     if (y(a) != y(b)) return y(a) < y(b);
     return a < b;
   });
-  // Robots at one point: the distance is 0, and the smallest pair is the two smallest ids at
-  // some point (they follow each other in this order).
+  // Robots at one point: the distance is 0, and the pair named is the smallest of the two
+  // smallest ids at each point (they follow each other in this order).
   best_ = {};
   for (int k = 0; k + 1 < nodes; ++k) {
     const int i = by_x_[k], j = by_x_[k + 1];
@@ -278,6 +282,9 @@ ClosestPair ClosestPairFinder::DivideAndConquer(const double* q, int nodes) {
 }
 
 void ClosestPairFinder::Solve(int lo, int hi) {
+  // At distance 0 nothing is closer, and robots all within a square that underflows (closer than
+  // about 1e-162) would be so many ties: the search stops at the first.
+  if (best_sq_ == 0) return;
   const double* q = q_;
   auto by_y = [q](int a, int b) { return q[3 * a + 1] < q[3 * b + 1]; };
   if (hi - lo <= 3) {
@@ -292,6 +299,7 @@ void ClosestPairFinder::Solve(int lo, int hi) {
   const double x_mid = q[3 * by_x_[mid]];
   Solve(lo, mid);
   Solve(mid, hi);
+  if (best_sq_ == 0) return;
   std::merge(by_x_.begin() + lo, by_x_.begin() + mid, by_x_.begin() + mid, by_x_.begin() + hi,
              merged_.begin() + lo, by_y);
   std::copy(merged_.begin() + lo, merged_.begin() + hi, by_x_.begin() + lo);
@@ -302,7 +310,7 @@ void ClosestPairFinder::Solve(int lo, int hi) {
     const double dx = q[3 * by_x_[k]] - x_mid;
     if (dx * dx <= best_sq_) strip_[count++] = by_x_[k];
   }
-  for (int a = 0; a < count; ++a) {
+  for (int a = 0; a < count && best_sq_ > 0; ++a) {
     for (int b = a + 1; b < count; ++b) {
       const double dy = q[3 * strip_[b] + 1] - q[3 * strip_[a] + 1];
       if (dy * dy > best_sq_) break;

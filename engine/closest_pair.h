@@ -12,7 +12,9 @@ namespace guk {
 
 struct ClosestPair {
   double distance = std::numeric_limits<double>::infinity();  // ∞ with fewer than two robots
-  int first = -1, second = -1;  // robot ids, first < second; the smallest such pair on a tie
+  // Robot ids, first < second. On a tie at a distance above 0, the smallest such pair; at 0 (robots
+  // at one point, or so close that the square of their distance underflows), a pair at 0.
+  int first = -1, second = -1;
 };
 
 // Keeps its grid between calls, so that finding the pair of every frame does not allocate once
@@ -26,7 +28,9 @@ class ClosestPairFinder {
   // bounding box, and cells sized for the box would each hold many of them (√n/3 on a ring).
   // The cell is the smaller of the box's share per robot and the nearest distance between
   // robots that are neighbours by id or share a cell; when the pair found is farther apart than
-  // a cell, a grid with cells of that distance settles it.
+  // a cell, a grid with cells of that distance settles it. Cells that stay crowded (robots at
+  // one point, a tight cluster far from the rest) are left to divide and conquer, O(n log n).
+  // No pair (distance ∞, ids −1) when a coordinate or a side of the bounding box is not finite.
   ClosestPair Find(const double* q, int nodes);
 
   // How many pair distances the last Find computed: the work the grid saved (all pairs would

@@ -41,8 +41,8 @@ std::vector<double> Stack(const std::vector<std::pair<double, double>>& points) 
   return q;
 }
 
-// The finder names the distance and the pair that comparing all pairs in order names; returns
-// how many pairs it compared.
+// The finder names the distance and the pair that comparing all pairs in order names (at
+// distance 0, a pair at 0); returns how many pairs it compared.
 long ExpectAllPairsAnswer(ClosestPairFinder& finder, const std::vector<double>& q,
                           const std::string& where) {
   SCOPED_TRACE(where);
@@ -50,8 +50,14 @@ long ExpectAllPairsAnswer(ClosestPairFinder& finder, const std::vector<double>& 
   const long compared = finder.pairs_compared();
   const ClosestPair want = BruteForce(q);
   EXPECT_EQ(got.distance, want.distance);
-  EXPECT_EQ(got.first, want.first);
-  EXPECT_EQ(got.second, want.second);
+  if (want.distance > 0) {
+    EXPECT_EQ(got.first, want.first);
+    EXPECT_EQ(got.second, want.second);
+  } else if (want.distance == 0) {
+    // At 0 the pair named is one at 0 (closest_pair.h).
+    EXPECT_LT(got.first, got.second);
+    EXPECT_EQ(Distance(q, got.first, got.second), 0.0);
+  }
   return compared;
 }
 
@@ -123,6 +129,10 @@ TEST(ClosestPairTest, EdgeCases) {
   far.push_back({far[700].first + 1.0, far[700].second});
   ExpectAllPairsAnswer(finder, Stack(far), "a box of 1e160");
   ExpectAllPairsAnswer(finder, Stack(tiny), "a box of subnormals");
+  // Robots 2e-318 apart, each alone in a cell of a few subnormals, their squared distances 0.
+  std::vector<std::pair<double, double>> sparse_subnormals;
+  for (int i = 0; i < 70; ++i) sparse_subnormals.push_back({(i % 9) * 2e-318, (i / 9) * 2e-318});
+  ExpectAllPairsAnswer(finder, Stack(sparse_subnormals), "subnormals a thousand cells apart");
   // One near-duplicate pair far from a spread crowd: a tiny true distance, a large box.
   std::vector<std::pair<double, double>> points;
   for (int i = 0; i < 200; ++i) points.push_back({i % 20 * 1.0, i / 20 * 1.0});
