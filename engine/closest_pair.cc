@@ -56,36 +56,27 @@ ClosestPair ClosestPairFinder::Find(const double* q, int nodes) {
   if (!finite || !std::isfinite(w) || !std::isfinite(h)) return {};
   if (w == 0 && h == 0) return {0.0, 0, 1};  // all at one point
   if (nodes < kAllPairsBelow) {
-    ClosestPair best;
-    double best_sq = best.distance;
+    Nearest nearest;
     for (int i = 0; i < nodes; ++i) {
-      for (int j = i + 1; j < nodes; ++j) {
-        const double d_sq = DistanceSquared(q, i, j);
-        if (d_sq < best_sq) {
-          best_sq = d_sq;
-          best.first = i;
-          best.second = j;
-        }
-      }
+      for (int j = i + 1; j < nodes; ++j) nearest.Offer(DistanceSquared(q, i, j), i, j);
     }
     pairs_compared_ = static_cast<long>(nodes) * (nodes - 1) / 2;
-    if (best.first >= 0) best.distance = std::sqrt(best_sq);
-    return best;
+    return nearest.Result();
   }
 
   // The box's share per robot: cells of size c with (w/c + 1)(h/c + 1) ≈ n, about one robot
   // per cell for robots spread over the box (a line of robots, h = 0, gets n cells along it).
   // u = s/c solves w' h' u² + (w' + h') u + 1 − n = 0 for the sides w' = w/s, h' = h/s ≤ 1 (so
   // that w h cannot overflow).
-  const double n = nodes;
-  const double side = std::max(w, h), w1 = w / side, h1 = h / side;
+  const double side = std::max(w, h);
+  // A box so small that the squares of its distances underflow (below about 1e-162) has no
+  // grid: a distance computed as 0 there can be many of its smallest cells wide.
+  if (!(side >= kMinGridSide)) return DivideAndConquer(q, nodes);
+  const double n = nodes, w1 = w / side, h1 = h / side;
   const double u =
       w1 * h1 > 0
           ? (-(w1 + h1) + std::sqrt((w1 + h1) * (w1 + h1) + 4 * w1 * h1 * (n - 1))) / (2 * w1 * h1)
           : (n - 1) / (w1 + h1);
-  // A box so small that the squares of its distances underflow (below about 1e-162) has no
-  // grid: a distance computed as 0 there can be many of its smallest cells wide.
-  if (!(side >= kMinGridSide)) return DivideAndConquer(q, nodes);
   const double min_cell = std::ldexp(side, kMinCellExponent);
 
   // The distance of any pair bounds the closest one from above; a formation's robots are
@@ -178,19 +169,12 @@ double ClosestPairFinder::NearestWithinCells() {
 }
 
 ClosestPair ClosestPairFinder::Sweep() {
-  ClosestPair best;
-  double best_sq = best.distance;
+  Nearest nearest;
   // Robots k and l in cell order.
   auto consider = [&](int k, int l) {
     const double dx = x_[l] - x_[k], dy = y_[l] - y_[k];
-    const double d_sq = dx * dx + dy * dy;  // as comparing all pairs computes it, to the bit
-    if (d_sq > best_sq) return;
-    const int i = std::min(order_[k], order_[l]), j = std::max(order_[k], order_[l]);
-    if (d_sq < best_sq || i < best.first || (i == best.first && j < best.second)) {
-      best_sq = d_sq;
-      best.first = i;
-      best.second = j;
-    }
+    // As comparing all pairs computes it, to the bit.
+    nearest.Offer(dx * dx + dy * dy, order_[k], order_[l]);
   };
   auto pair_cells = [&](int c, int d) {
     for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
@@ -219,8 +203,7 @@ ClosestPair ClosestPairFinder::Sweep() {
     while (above < cells && key_of(above) < lowest) ++above;
     for (int d = above; d < cells && key_of(d) <= highest; ++d) pair_cells(c, d);
   }
-  if (best.first >= 0) best.distance = std::sqrt(best_sq);
-  return best;
+  return nearest.Result();
 }
 
 bool ClosestPairFinder::Crowded() const {
@@ -234,16 +217,25 @@ bool ClosestPairFinder::Crowded() const {
   return false;
 }
 
-void ClosestPairFinder::Consider(int a, int b) {
+void ClosestPairFinder::Nearest::Offer(double d_sq, int a, int b) {
+  if (d_sq > distance_sq) return;
   const int i = std::min(a, b), j = std::max(a, b);
-  const double d_sq = DistanceSquared(q_, i, j);
-  ++pairs_compared_;
-  if (d_sq < best_sq_ ||
-      (d_sq == best_sq_ && (i < best_.first || (i == best_.first && j < best_.second)))) {
-    best_sq_ = d_sq;
-    best_.first = i;
-    best_.second = j;
+  if (d_sq < distance_sq || i < pair.first || (i == pair.first && j < pair.second)) {
+    distance_sq = d_sq;
+    pair.first = i;
+    pair.second = j;
   }
+}
+
+ClosestPair ClosestPairFinder::Nearest::Result() const {
+  ClosestPair result = pair;
+  if (result.first >= 0) result.distance = std::sqrt(distance_sq);
+  return result;
+}
+
+void ClosestPairFinder::Consider(int a, int b) {
+  ++pairs_compared_;
+  nearest_.Offer(DistanceSquared(q_, std::min(a, b), std::max(a, b)), a, b);
 }
 
 ClosestPair ClosestPairFinder::DivideAndConquer(const double* q, int nodes) {
@@ -259,32 +251,27 @@ ClosestPair ClosestPairFinder::DivideAndConquer(const double* q, int nodes) {
   });
   // Robots at one point: the distance is 0, and the pair named is the smallest of the two
   // smallest ids at each point (they follow each other in this order).
-  best_ = {};
+  nearest_ = {};
   for (int k = 0; k + 1 < nodes; ++k) {
     const int i = by_x_[k], j = by_x_[k + 1];
     const bool first_two = x(i) == x(j) && y(i) == y(j) &&
                            (k == 0 || x(by_x_[k - 1]) != x(i) || y(by_x_[k - 1]) != y(i));
-    if (first_two &&
-        (best_.first < 0 || i < best_.first || (i == best_.first && j < best_.second))) {
-      best_ = {0.0, i, j};
-    }
+    if (first_two) nearest_.Offer(0.0, i, j);
   }
   pairs_compared_ += nodes - 1;
-  if (best_.first >= 0) return best_;
+  if (nearest_.pair.first >= 0) return nearest_.Result();
   // All robots apart, so a strip holds a few robots per robot whatever the ties (a packing
   // bound): Shamos' divide and conquer, O(n log n).
-  best_sq_ = INFINITY;
   merged_.resize(nodes);
   strip_.resize(nodes);
   Solve(0, nodes);
-  best_.distance = std::sqrt(best_sq_);
-  return best_;
+  return nearest_.Result();
 }
 
 void ClosestPairFinder::Solve(int lo, int hi) {
   // At distance 0 nothing is closer, and robots all within a square that underflows (closer than
   // about 1e-162) would be so many ties: the search stops at the first.
-  if (best_sq_ == 0) return;
+  if (nearest_.distance_sq == 0) return;
   const double* q = q_;
   auto by_y = [q](int a, int b) { return q[3 * a + 1] < q[3 * b + 1]; };
   if (hi - lo <= 3) {
@@ -299,7 +286,7 @@ void ClosestPairFinder::Solve(int lo, int hi) {
   const double x_mid = q[3 * by_x_[mid]];
   Solve(lo, mid);
   Solve(mid, hi);
-  if (best_sq_ == 0) return;
+  if (nearest_.distance_sq == 0) return;
   std::merge(by_x_.begin() + lo, by_x_.begin() + mid, by_x_.begin() + mid, by_x_.begin() + hi,
              merged_.begin() + lo, by_y);
   std::copy(merged_.begin() + lo, merged_.begin() + hi, by_x_.begin() + lo);
@@ -308,12 +295,12 @@ void ClosestPairFinder::Solve(int lo, int hi) {
   int count = 0;
   for (int k = lo; k < hi; ++k) {
     const double dx = q[3 * by_x_[k]] - x_mid;
-    if (dx * dx <= best_sq_) strip_[count++] = by_x_[k];
+    if (dx * dx <= nearest_.distance_sq) strip_[count++] = by_x_[k];
   }
-  for (int a = 0; a < count && best_sq_ > 0; ++a) {
+  for (int a = 0; a < count && nearest_.distance_sq > 0; ++a) {
     for (int b = a + 1; b < count; ++b) {
       const double dy = q[3 * strip_[b] + 1] - q[3 * strip_[a] + 1];
-      if (dy * dy > best_sq_) break;
+      if (dy * dy > nearest_.distance_sq) break;
       Consider(strip_[a], strip_[b]);
     }
   }

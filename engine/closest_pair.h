@@ -1,8 +1,8 @@
 #pragma once
 
-// The closest pair of robots in the plane (x, y), O(n) on a uniform grid: the figure users ask
-// for first after the formation error ("how close do they come?"). Frames only, never the
-// right-hand side.
+// The closest pair of robots in the plane (x, y), O(n) on a grid of the occupied cells (O(n log n)
+// where no cell size separates the robots): the figure users ask for first after the formation
+// error ("how close do they come?"). Frames only, never the right-hand side.
 
 #include <cstdint>
 #include <limits>
@@ -21,12 +21,12 @@ struct ClosestPair {
 // the buffers have grown to the robot count.
 class ClosestPairFinder {
  public:
-  // q is stacked (x, y, θ) per robot, nodes robots. Exact (the same distance and pair as
-  // comparing all pairs). Each robot is compared with the robots of its own and the
-  // neighbouring cells of a grid that keeps only its occupied cells, so the cells can be as
-  // small as the robots are close: robots on a curve (a ring, a line) fill few cells of their
-  // bounding box, and cells sized for the box would each hold many of them (√n/3 on a ring).
-  // The cell is the smaller of the box's share per robot and the nearest distance between
+  // q is stacked (x, y, θ) per robot, nodes robots. Exact: the distance comparing all pairs
+  // gives, and its pair (ClosestPair says which on a tie). Each robot is compared with the robots
+  // of its own and the neighbouring cells of a grid that keeps only its occupied cells, so the
+  // cells can be as small as the robots are close: robots on a curve (a ring, a line) fill few
+  // cells of their bounding box, and cells sized for the box would each hold many of them (√n/3 on
+  // a ring). The cell is the smaller of the box's share per robot and the nearest distance between
   // robots that are neighbours by id or share a cell; when the pair found is farther apart than
   // a cell, a grid with cells of that distance settles it. Cells that stay crowded (robots at
   // one point, a tight cluster far from the rest) are left to divide and conquer, O(n log n).
@@ -51,8 +51,16 @@ class ClosestPairFinder {
   // and conquer (Solve: the robots by_x_[lo .. hi), left sorted by y).
   ClosestPair DivideAndConquer(const double* q, int nodes);
   void Solve(int lo, int hi);
-  // Compares robots a and b (ids) against best_.
+  // Compares robots a and b (ids) against nearest_.
   void Consider(int a, int b);
+
+  // The nearest pair offered so far, a tie going to the smaller (first, second).
+  struct Nearest {
+    double distance_sq = std::numeric_limits<double>::infinity();
+    ClosestPair pair;
+    void Offer(double d_sq, int a, int b);
+    ClosestPair Result() const;  // with the distance, √distance_sq
+  };
 
   // Robot k in cell order: its id, cell key (row · 2²¹ + column), x and y.
   std::vector<int> order_;
@@ -65,8 +73,7 @@ class ClosestPairFinder {
   // Divide and conquer: the robots by x, then by y within each half; merge and strip buffers.
   const double* q_ = nullptr;
   std::vector<int> by_x_, merged_, strip_;
-  ClosestPair best_;
-  double best_sq_ = 0;
+  Nearest nearest_;
   long pairs_compared_ = 0;
 };
 
