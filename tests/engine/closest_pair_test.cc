@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/engine/closest_pair_all_pairs.h"
+
 namespace guk {
 namespace {
 
@@ -21,18 +23,6 @@ namespace {
 double Distance(const std::vector<double>& q, int i, int j) {
   const double dx = q[3 * j] - q[3 * i], dy = q[3 * j + 1] - q[3 * i + 1];
   return std::sqrt(dx * dx + dy * dy);
-}
-
-ClosestPair BruteForce(const std::vector<double>& q) {
-  ClosestPair best;
-  const int n = static_cast<int>(q.size() / 3);
-  for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) {
-      const double d = Distance(q, i, j);
-      if (d < best.distance) best = {d, i, j};
-    }
-  }
-  return best;
 }
 
 std::vector<double> Stack(const std::vector<std::pair<double, double>>& points) {
@@ -48,7 +38,7 @@ long ExpectAllPairsAnswer(ClosestPairFinder& finder, const std::vector<double>& 
   SCOPED_TRACE(where);
   const ClosestPair got = finder.Find(q.data(), static_cast<int>(q.size() / 3));
   const long compared = finder.pairs_compared();
-  const ClosestPair want = BruteForce(q);
+  const ClosestPair want = testing::AllPairsClosest(q);
   EXPECT_EQ(got.distance, want.distance);
   if (want.distance > 0) {
     EXPECT_EQ(got.first, want.first);
@@ -140,7 +130,7 @@ TEST(ClosestPairTest, EdgeCases) {
   points.push_back({1e6, 1e6 + 1e-9});
   const std::vector<double> q = Stack(points);
   EXPECT_EQ(finder.Find(q.data(), static_cast<int>(points.size())).distance,
-            BruteForce(q).distance);
+            testing::AllPairsClosest(q).distance);
 }
 
 TEST(ClosestPairTest, AHundredThousandRobotsOnACircleAndAGrid) {

@@ -12,28 +12,11 @@
 #include <vector>
 
 #include "engine/closest_pair.h"
+#include "tests/engine/closest_pair_all_pairs.h"
 
 namespace {
 
 constexpr std::size_t kMaxRobots = 512;
-
-guk::ClosestPair AllPairs(const std::vector<double>& q) {
-  guk::ClosestPair best;
-  double best_sq = best.distance;
-  const int n = static_cast<int>(q.size() / 3);
-  for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) {
-      const double dx = q[3 * j] - q[3 * i], dy = q[3 * j + 1] - q[3 * i + 1];
-      const double d_sq = dx * dx + dy * dy;
-      if (d_sq < best_sq) {
-        best_sq = d_sq;
-        best = {0, i, j};
-      }
-    }
-  }
-  if (best.first >= 0) best.distance = std::sqrt(best_sq);
-  return best;
-}
 
 }  // namespace
 
@@ -55,7 +38,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The contract of closest_pair.h: no pair when a coordinate or a side of the box is not
   // finite (the run fails at such a state), else the pair all pairs name.
   const bool answerable = finite && std::isfinite(hi[0] - lo[0]) && std::isfinite(hi[1] - lo[1]);
-  const guk::ClosestPair want = answerable ? AllPairs(q) : guk::ClosestPair{};
+  const guk::ClosestPair want = answerable ? guk::testing::AllPairsClosest(q) : guk::ClosestPair{};
   if (got.distance != want.distance) __builtin_trap();
   if (want.distance > 0 && (got.first != want.first || got.second != want.second)) {
     __builtin_trap();
