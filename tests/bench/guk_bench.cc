@@ -1,9 +1,12 @@
 // What one evaluation of the constraint stack costs: the structured closed forms that run
-// (guk.h, O(n + edges)) against the dense pseudo-inverse route they are tested against
-// (guk_dense.h, O(dof³)), and a whole Fig. 3 run. Run: build/tests/guk_bench
-// (add --benchmark_repetitions=5 --benchmark_report_aggregates_only=true for medians).
+// (constraint_stack.h, O(n + edges)) against the dense pseudo-inverse route they are tested
+// against (constraint_stack_dense.h, O(dof³)), and whole runs (Fig. 3, rings). Run:
+// build/tests/guk_bench (add --benchmark_repetitions=5 --benchmark_report_aggregates_only=true for
+// medians).
 
+#include <algorithm>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -86,8 +89,7 @@ BENCHMARK(BM_Fig3Run)->Unit(benchmark::kMillisecond);
 // One right-hand side evaluation (references, the stack, q̈) as the integrator calls it, for the
 // shape a new user builds first: a `tree` topology and a rotating `circle` formation from the
 // generators. The counter ns_per_robot is the issue-11 target (≤ 60 ns at n = 10⁵).
-void BM_TreeCircleRhs(benchmark::State& state) {
-  const int followers = static_cast<int>(state.range(0));
+std::optional<Scenario> TreeCircleScenario(benchmark::State& state) {
   nlohmann::json doc = nlohmann::json::parse(R"({
     "version": 1,
     "robots": {"initial": {"generator": {"kind": "circle", "followers": 2, "radius": 50}}},
@@ -95,24 +97,20 @@ void BM_TreeCircleRhs(benchmark::State& state) {
     "formation": {"params": {"w": 0.05},
                   "h": {"generator": {"kind": "circle", "radius": 50, "angular_velocity": "w"}}},
     "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 1, "dt_out": 1, "control_dt": 1}
+    "sim": {"t_end": 0.2, "dt_out": 0.2, "control_dt": 0.2}
   })");
-  doc["robots"]["initial"]["generator"]["followers"] = followers;
-  const ParseResult parsed = ParseScenario(doc);
-  if (!parsed.scenario) {
-    state.SkipWithError(parsed.errors.front().message.c_str());
-    return;
-  }
-  const Model model = BuildModel(*parsed.scenario);
-  const Controls controls = InitialControls(*parsed.scenario);
+  doc["robots"]["initial"]["generator"]["followers"] = state.range(0);
+  ParseResult parsed = ParseScenario(doc);
+  if (!parsed.scenario) state.SkipWithError(parsed.errors.front().message.c_str());
+  return std::move(parsed.scenario);
+}
+
+// Times the right-hand side at the state x (q, then q̇) from the time t on.
+void TimeRhs(benchmark::State& state, const Model& model, const Controls& controls, const State& x,
+             double t) {
   Workspace ws(model);
   Dynamics dynamics{&model, &controls, &ws, false, nullptr};
-  State x(2 * model.dof, 0.0), dxdt(2 * model.dof, 0.0);
-  for (int i = 0; i < model.nodes; ++i) {
-    x[3 * i] = parsed.scenario->robots[i].x;
-    x[3 * i + 1] = parsed.scenario->robots[i].y;
-  }
-  double t = 0.0;
+  State dxdt(x.size(), 0.0);
   for (auto _ : state) {
     dynamics(x, dxdt, t);
     t += 1e-3;
@@ -123,8 +121,41 @@ void BM_TreeCircleRhs(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * model.nodes * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+
+// At the robots' initial positions, headings and velocities zero.
+void BM_TreeCircleRhs(benchmark::State& state) {
+  const std::optional<Scenario> scenario = TreeCircleScenario(state);
+  if (!scenario) return;
+  const Model model = BuildModel(*scenario);
+  State x(2 * model.dof, 0.0);
+  for (int i = 0; i < model.nodes; ++i) {
+    x[3 * i] = scenario->robots[i].x;
+    x[3 * i + 1] = scenario->robots[i].y;
+  }
+  TimeRhs(state, model, InitialControls(*scenario), x, 0.0);
+}
 // Followers: 10³, 10⁴ and 10⁵ robots with the leader (10⁵ is the scenario limit).
 BENCHMARK(BM_TreeCircleRhs)->Arg(999)->Arg(9999)->Arg(99999)->Unit(benchmark::kMicrosecond);
+
+// The same at the state a run reaches at t = 0.2 s, robots turning and moving at their own
+// speeds, as the integrator meets it (not set up: the run takes about 1 s at 10⁵).
+void BM_TreeCircleRhsInMotion(benchmark::State& state) {
+  const std::optional<Scenario> scenario = TreeCircleScenario(state);
+  if (!scenario) return;
+  Simulation simulation(*scenario);
+  while (!simulation.done()) simulation.Advance();
+  const Model& model = simulation.model();
+  State x(2 * model.dof);
+  for (int i = 0; i < model.nodes; ++i) {
+    const RobotSample& robot = simulation.frame().robots[i];
+    const double q[] = {robot.x, robot.y, robot.theta};
+    const double q_dot[] = {robot.vx, robot.vy, robot.omega};
+    std::copy(q, q + 3, x.begin() + 3 * i);
+    std::copy(q_dot, q_dot + 3, x.begin() + model.dof + 3 * i);
+  }
+  TimeRhs(state, model, simulation.controls(), x, simulation.frame().t);
+}
+BENCHMARK(BM_TreeCircleRhsInMotion)->Arg(999)->Arg(99999)->Unit(benchmark::kMicrosecond);
 
 // A whole run of a ring (issue 11 item 11: cost growth from 10³ to 10⁴ robots ≤ 12×): n robots
 // start on a circle, off their rotating circle formation by a common offset, and run 2 s of
