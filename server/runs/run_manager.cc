@@ -109,7 +109,10 @@ CancelOutcome RunManager::Cancel(std::int64_t id) {
   }
   RunCommand stop;
   stop.kind = CommandKind::kStop;
-  run->Submit(stop);  // refused only when it has finished meanwhile
+  // Refused only when the run has finished meanwhile, or has a stop on its way already. One
+  // whose end is stored is a finished run, though not yet forgotten: a client that saw it
+  // finished and deletes it must not be told it is being cancelled.
+  if (run->Submit(stop) && run->end_stored()) return CancelOutcome::kNotActive;
   return CancelOutcome::kStopping;
 }
 

@@ -64,6 +64,8 @@ class Reservation {
   bool live_;
 };
 
+// kNotActive: finished (its end stored) or unknown; kStopping: asked to stop, or ending on its
+// own meanwhile.
 enum class CancelOutcome { kNotActive, kCancelled, kStopping };
 enum class ReserveRefusal { kQueueFull, kTooManyLiveRuns };
 

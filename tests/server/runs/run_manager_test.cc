@@ -1,10 +1,14 @@
 // The run manager with a real writer on a temporary database: the log line of a finished run
-// tells its final frame count and t, the ones stored, not those of an earlier snapshot.
+// tells its final frame count and t, the ones stored, not those of an earlier snapshot; a run
+// seen finished is deleted, not cancelled, even before the manager has forgotten it.
 
 #include "server/runs/run_manager.h"
 
 #include <chrono>
+#include <condition_variable>
 #include <iostream>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -37,6 +41,65 @@ class CaptureStderr {
   std::streambuf* previous_;
 };
 
+// std::cerr into a buffer that holds the thread writing a line with `hold_at` until released:
+// the finishing run's thread, paused in the manager's log line of its end, which comes after
+// the end is stored and before the manager forgets the run.
+class HoldAtLine : public std::streambuf {
+ public:
+  explicit HoldAtLine(std::string hold_at)
+      : hold_at_(std::move(hold_at)), previous_(std::cerr.rdbuf(this)) {}
+  // Destroyed once nothing writes to std::cerr any more (the manager's pool joined).
+  ~HoldAtLine() override { std::cerr.rdbuf(previous_); }
+  bool WaitHeld(std::chrono::seconds timeout) {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, timeout, [this] { return held_; });
+  }
+  void Release() {
+    std::lock_guard lock(mutex_);
+    released_ = true;
+    changed_.notify_all();
+  }
+
+ protected:
+  int overflow(int c) override {
+    if (c != traits_type::eof()) Add(std::string(1, static_cast<char>(c)));
+    return traits_type::not_eof(c);
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    Add(std::string(s, static_cast<std::size_t>(n)));
+    return n;
+  }
+
+ private:
+  void Add(const std::string& piece) {
+    std::unique_lock lock(mutex_);
+    text_ += piece;
+    if (held_ || text_.find(hold_at_) == std::string::npos) return;
+    held_ = true;
+    changed_.notify_all();
+    changed_.wait(lock, [this] { return released_; });
+  }
+
+  std::string hold_at_;
+  std::streambuf* previous_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::string text_;
+  bool held_ = false;
+  bool released_ = false;
+};
+
+RunSpec SmallRun() {
+  ParseResult parsed = ParseScenario(nlohmann::json::parse(kScenario));
+  RunSpec spec;
+  spec.row.name = "small";
+  spec.row.scenario = kScenario;
+  spec.row.robots = 2;
+  spec.scenario = std::move(*parsed.scenario);
+  spec.document = nlohmann::json::parse(kScenario);
+  return spec;
+}
+
 TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
   storage::TempDb db;
   storage::StoreWriter writer(db.path());
@@ -45,17 +108,9 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
   std::int64_t id = 0;
   {  // the manager's pool is joined at the end of this block: nothing writes to the log after
     RunManager manager(ManagerOptions{}, writer);
-    ParseResult parsed = ParseScenario(nlohmann::json::parse(kScenario));
-    ASSERT_TRUE(parsed.scenario);
-    RunSpec spec;
-    spec.row.name = "small";
-    spec.row.scenario = kScenario;
-    spec.row.robots = 2;
-    spec.scenario = std::move(*parsed.scenario);
-    spec.document = nlohmann::json::parse(kScenario);
     auto reservation = manager.Reserve(1);
     ASSERT_TRUE(reservation);
-    id = manager.Submit(*reservation, std::move(spec))->id();
+    id = manager.Submit(*reservation, SmallRun())->id();
     // The line is written before the manager forgets the run.
     for (int k = 0; k < 3000 && manager.Find(id); ++k) std::this_thread::sleep_for(10ms);
     ASSERT_FALSE(manager.Find(id)) << "the run did not finish within 30 s";
@@ -64,6 +119,71 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
   const std::string expected =
       "run " + std::to_string(id) + " (batch) completed: 21 frames to t = 2";
   EXPECT_NE(captured.text().find(expected), std::string::npos) << captured.text();
+}
+
+// DELETE of a run a client has seen completed: its end is stored before the manager forgets
+// it, and in between Cancel once answered "stopping" (a 202 that deleted nothing; seen under
+// load in ApiTest.WithATokenEveryChangeNeedsIt).
+TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
+  storage::TempDb db;
+  storage::StoreWriter writer(db.path());
+  log::Enable(true);
+  HoldAtLine hold(") completed:");
+  {
+    RunManager manager(ManagerOptions{}, writer);
+    // Released before the manager joins its pool, whatever fails below.
+    const std::shared_ptr<void> release(nullptr, [&hold](void*) { hold.Release(); });
+    auto reservation = manager.Reserve(1);
+    ASSERT_TRUE(reservation);
+    const std::int64_t id = manager.Submit(*reservation, SmallRun())->id();
+    ASSERT_TRUE(hold.WaitHeld(30s)) << "the run did not finish within 30 s";
+    ASSERT_TRUE(manager.Find(id)) << "the manager forgot the run before its end was logged";
+    const auto stored = writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
+    ASSERT_TRUE(stored);
+    EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
+    EXPECT_EQ(manager.Cancel(id), CancelOutcome::kNotActive);
+    EXPECT_TRUE(writer.DeleteRun(id).get());
+    hold.Release();
+    for (int k = 0; k < 3000 && manager.Find(id); ++k) std::this_thread::sleep_for(10ms);
+    EXPECT_FALSE(manager.Find(id));
+    EXPECT_FALSE(writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get());
+  }
+  log::Enable(false);
+}
+
+// A run with as many commands waiting as it holds (64) still takes the DELETE's stop: held at
+// its start, the run gets 64 speed commands and refuses the 65th, and then ends cancelled, not
+// completed (the stop used to be refused like the 65th, and the run ran to its end).
+TEST(RunManager, ARunFloodedWithCommandsCanStillBeCancelled) {
+  storage::TempDb db;
+  storage::StoreWriter writer(db.path());
+  log::Enable(true);
+  HoldAtLine hold(" running t=0");
+  {
+    RunManager manager(ManagerOptions{}, writer);
+    const std::shared_ptr<void> release(nullptr, [&hold](void*) { hold.Release(); });
+    auto reservation = manager.Reserve(1);
+    ASSERT_TRUE(reservation);
+    const std::shared_ptr<ActiveRun> run = manager.Submit(*reservation, SmallRun());
+    ASSERT_TRUE(hold.WaitHeld(30s)) << "the run did not start within 30 s";
+    RunCommand speed;
+    speed.kind = CommandKind::kSpeed;
+    speed.speed = 2;
+    const std::size_t held = ManagerOptions{}.run.max_pending_commands;
+    for (std::size_t k = 0; k < held; ++k) ASSERT_FALSE(run->Submit(speed)) << k;
+    const std::optional<Refusal> refused = run->Submit(speed);
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->http_status, 429);
+    EXPECT_EQ(manager.Cancel(run->id()), CancelOutcome::kStopping);
+    hold.Release();
+    for (int k = 0; k < 3000 && manager.Find(run->id()); ++k) std::this_thread::sleep_for(10ms);
+    ASSERT_FALSE(manager.Find(run->id())) << "the run did not end within 30 s";
+    const std::int64_t id = run->id();
+    const auto stored = writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
+    ASSERT_TRUE(stored);
+    EXPECT_EQ(stored->status, storage::RunStatus::kCancelled);
+  }
+  log::Enable(false);
 }
 
 }  // namespace
