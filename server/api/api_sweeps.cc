@@ -305,7 +305,10 @@ ApiResponse CancelSweep(const Call& call) {
   }
   std::size_t cancelled = 0;
   for (const storage::RunRow& row : store.ListSweepRuns(*id)) {
-    if (call.context.manager->Cancel(row.id) != runs::CancelOutcome::kNotActive) ++cancelled;
+    const runs::CancelOutcome outcome = call.context.manager->Cancel(row.id);
+    if (outcome == runs::CancelOutcome::kCancelled || outcome == runs::CancelOutcome::kStopping) {
+      ++cancelled;
+    }
   }
   return Json(202, {{"id", *id}, {"executor", "local"}, {"cancelled", cancelled}});
 }

@@ -136,11 +136,8 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   // The run manager's.
   void Start();
   bool started() const { return started_.load(); }  // Start() was called
-  // Its end is stored, so a reader may have seen it finished, and nothing more will be written
-  // for it; the manager forgets it a moment later.
-  bool end_stored() const { return end_stored_.load(); }
-  void CancelQueued();  // never started: stored as cancelled
-  void Interrupt();     // the server stops: ends `interrupted` within a slice
+  void CancelQueued();                              // never started: stored as cancelled
+  void Interrupt();  // the server stops: ends `interrupted` within a slice
 
  private:
   // On the strand (run_worker.cc).
@@ -186,7 +183,6 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   std::atomic<bool> stop_{false};  // the engine looks at it inside a frame
   std::atomic<bool> finished_{false};
   std::atomic<bool> started_{false};
-  std::atomic<bool> end_stored_{false};
   std::atomic<std::size_t> pending_commands_{0};
   std::mutex diagnostics_mutex_;
   std::shared_ptr<const guk::Diagnostics> diagnostics_;

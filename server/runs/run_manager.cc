@@ -109,10 +109,9 @@ CancelOutcome RunManager::Cancel(std::int64_t id) {
   }
   RunCommand stop;
   stop.kind = CommandKind::kStop;
-  // Refused only when the run has finished meanwhile, or has a stop on its way already. One
-  // whose end is stored is a finished run, though not yet forgotten: a client that saw it
-  // finished and deletes it must not be told it is being cancelled.
-  if (run->Submit(stop) && run->end_stored()) return CancelOutcome::kNotActive;
+  // Refused only when the run has ended meanwhile (409), or has a stop on its way already.
+  const std::optional<Refusal> refusal = run->Submit(stop);
+  if (refusal && refusal->http_status == 409) return CancelOutcome::kEnded;
   return CancelOutcome::kStopping;
 }
 

@@ -64,9 +64,10 @@ class Reservation {
   bool live_;
 };
 
-// kNotActive: finished (its end stored) or unknown; kStopping: asked to stop, or ending on its
-// own meanwhile.
-enum class CancelOutcome { kNotActive, kCancelled, kStopping };
+// kNotActive: finished and forgotten, or unknown; kStopping: asked to stop; kEnded: it ended on
+// its own before the stop, and the manager has not forgotten it yet (its end may or may not be
+// stored: the store tells).
+enum class CancelOutcome { kNotActive, kCancelled, kStopping, kEnded };
 enum class ReserveRefusal { kQueueFull, kTooManyLiveRuns };
 
 class RunManager {

@@ -424,7 +424,6 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
   }
   writer_.FinishRun(id_, status, summary.dump(), error);
   writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
-  end_stored_ = true;
   // An end that found no room is stored as failed once it fits: the viewers hear that now.
   if (auto fault = writer_.RunFault(id_); fault && status != RunStatus::kFailed) {
     status = RunStatus::kFailed;
@@ -465,7 +464,6 @@ void ActiveRun::FinishUnstarted(RunStatus status, const std::string& error) {
   if (finished_.exchange(true)) return;
   writer_.FinishRun(id_, status, std::nullopt, error);
   writer_.Flush();
-  end_stored_ = true;
   on_finished_(*this, RunEnd{status, state_.frames, state_.t});
   state_.status = status;
   state_.finished = true;

@@ -123,7 +123,8 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
 
 // DELETE of a run a client has seen completed: its end is stored before the manager forgets
 // it, and in between Cancel once answered "stopping" (a 202 that deleted nothing; seen under
-// load in ApiTest.WithATokenEveryChangeNeedsIt).
+// load in ApiTest.WithATokenEveryChangeNeedsIt). Now it says the run ended on its own, and
+// DELETE, finding the end stored, deletes it.
 TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
   storage::TempDb db;
   storage::StoreWriter writer(db.path());
@@ -141,7 +142,7 @@ TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
     const auto stored = writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
     ASSERT_TRUE(stored);
     EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
-    EXPECT_EQ(manager.Cancel(id), CancelOutcome::kNotActive);
+    EXPECT_EQ(manager.Cancel(id), CancelOutcome::kEnded);
     EXPECT_TRUE(writer.DeleteRun(id).get());
     hold.Release();
     for (int k = 0; k < 3000 && manager.Find(id); ++k) std::this_thread::sleep_for(10ms);
