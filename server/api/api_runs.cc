@@ -178,17 +178,15 @@ ApiResponse DeleteRun(const Call& call) {
   switch (call.context.manager->Cancel(*id)) {
     case runs::CancelOutcome::kCancelled:
       return Json(200, {{"id", *id}, {"status", "cancelled"}});
-    case runs::CancelOutcome::kStopping:
-      return Json(202, {{"id", *id}, {"status", "cancelling"}});
     case runs::CancelOutcome::kEnded: {
       // A client that saw it finished deletes it, though the manager forgets it only a moment
       // after its end is stored; before that, it is still ending.
       const auto row = Reader(call.context).GetRun(*id);
-      if (!row || !storage::IsFinished(row->status)) {
-        return Json(202, {{"id", *id}, {"status", "cancelling"}});
-      }
-      break;
+      if (row && storage::IsFinished(row->status)) break;
+      [[fallthrough]];
     }
+    case runs::CancelOutcome::kStopping:
+      return Json(202, {{"id", *id}, {"status", "cancelling"}});
     case runs::CancelOutcome::kNotActive:
       break;
   }

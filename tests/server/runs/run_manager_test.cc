@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -100,6 +101,17 @@ RunSpec SmallRun() {
   return spec;
 }
 
+// Waits up to 30 s for the manager to forget the run; true when it has.
+bool Forgotten(const RunManager& manager, std::int64_t id) {
+  for (int k = 0; k < 3000 && manager.Find(id); ++k) std::this_thread::sleep_for(10ms);
+  return !manager.Find(id);
+}
+
+// The run's row as stored now (nullopt once deleted).
+std::optional<storage::RunRow> Stored(storage::StoreWriter& writer, std::int64_t id) {
+  return writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
+}
+
 TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
   storage::TempDb db;
   storage::StoreWriter writer(db.path());
@@ -112,8 +124,7 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
     ASSERT_TRUE(reservation);
     id = manager.Submit(*reservation, SmallRun())->id();
     // The line is written before the manager forgets the run.
-    for (int k = 0; k < 3000 && manager.Find(id); ++k) std::this_thread::sleep_for(10ms);
-    ASSERT_FALSE(manager.Find(id)) << "the run did not finish within 30 s";
+    ASSERT_TRUE(Forgotten(manager, id)) << "the run did not finish within 30 s";
   }
   log::Enable(false);
   const std::string expected =
@@ -139,15 +150,14 @@ TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
     const std::int64_t id = manager.Submit(*reservation, SmallRun())->id();
     ASSERT_TRUE(hold.WaitHeld(30s)) << "the run did not finish within 30 s";
     ASSERT_TRUE(manager.Find(id)) << "the manager forgot the run before its end was logged";
-    const auto stored = writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
+    const auto stored = Stored(writer, id);
     ASSERT_TRUE(stored);
     EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
     EXPECT_EQ(manager.Cancel(id), CancelOutcome::kEnded);
     EXPECT_TRUE(writer.DeleteRun(id).get());
     hold.Release();
-    for (int k = 0; k < 3000 && manager.Find(id); ++k) std::this_thread::sleep_for(10ms);
-    EXPECT_FALSE(manager.Find(id));
-    EXPECT_FALSE(writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get());
+    EXPECT_TRUE(Forgotten(manager, id));
+    EXPECT_FALSE(Stored(writer, id));
   }
   log::Enable(false);
 }
@@ -166,6 +176,7 @@ TEST(RunManager, ARunFloodedWithCommandsCanStillBeCancelled) {
     auto reservation = manager.Reserve(1);
     ASSERT_TRUE(reservation);
     const std::shared_ptr<ActiveRun> run = manager.Submit(*reservation, SmallRun());
+    const std::int64_t id = run->id();
     ASSERT_TRUE(hold.WaitHeld(30s)) << "the run did not start within 30 s";
     RunCommand speed;
     speed.kind = CommandKind::kSpeed;
@@ -175,12 +186,10 @@ TEST(RunManager, ARunFloodedWithCommandsCanStillBeCancelled) {
     const std::optional<Refusal> refused = run->Submit(speed);
     ASSERT_TRUE(refused);
     EXPECT_EQ(refused->http_status, 429);
-    EXPECT_EQ(manager.Cancel(run->id()), CancelOutcome::kStopping);
+    EXPECT_EQ(manager.Cancel(id), CancelOutcome::kStopping);
     hold.Release();
-    for (int k = 0; k < 3000 && manager.Find(run->id()); ++k) std::this_thread::sleep_for(10ms);
-    ASSERT_FALSE(manager.Find(run->id())) << "the run did not end within 30 s";
-    const std::int64_t id = run->id();
-    const auto stored = writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
+    ASSERT_TRUE(Forgotten(manager, id)) << "the run did not end within 30 s";
+    const auto stored = Stored(writer, id);
     ASSERT_TRUE(stored);
     EXPECT_EQ(stored->status, storage::RunStatus::kCancelled);
   }
