@@ -79,6 +79,7 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
     final_e_norm[i - 1] = frame.robots[i].e_norm;
     max_e_norm[i - 1] = std::max(max_e_norm[i - 1], frame.robots[i].e_norm);
   }
+  final_e_norm_total = frame.e_norm_total;
   max_e_norm_total = std::max(max_e_norm_total, frame.e_norm_total);
   if (max_unrealizable_force) {
     max_unrealizable_force = std::max(*max_unrealizable_force, frame.unrealizable_force);
@@ -93,8 +94,7 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
     max_abs_uce = std::max({max_abs_uce, std::abs(r.uce_r), std::abs(r.uce_l)});
     max_abs_uci = std::max({max_abs_uci, std::abs(r.uci_r), std::abs(r.uci_l)});
   }
-  times.push_back(frame.t);
-  e_norm_totals.push_back(frame.e_norm_total);
+  settling.Add(frame.t, frame.e_norm_total);
 
   if (!controls.region) return;
   const Box& outer = controls.region->outer;
@@ -105,19 +105,6 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
       min_boundary_distance = distance;
     }
   }
-}
-
-std::optional<double> SummaryAccumulator::SettlingTime() const {
-  if (times.empty()) return std::nullopt;
-  const double threshold = 1e-3 * max_e_norm_total;
-  // The frame after the last one at or above the threshold.
-  for (std::size_t k = times.size(); k-- > 0;) {
-    if (e_norm_totals[k] >= threshold && max_e_norm_total > 0) {
-      if (k + 1 == times.size()) return std::nullopt;
-      return times[k + 1];
-    }
-  }
-  return times.front();
 }
 
 }  // namespace guk

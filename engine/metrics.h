@@ -8,6 +8,7 @@
 
 #include "engine/frame.h"
 #include "engine/model.h"
+#include "engine/settling_time.h"
 #include "engine/workspace.h"
 
 namespace guk {
@@ -37,6 +38,7 @@ class SummaryAccumulator {
 
   std::vector<double> final_e_norm;  // per follower, at the last frame
   std::vector<double> max_e_norm;    // per follower, over all frames
+  double final_e_norm_total = 0;     // at the last frame
   double max_e_norm_total = 0;
   std::optional<double> min_boundary_distance;  // outer box, positive inside
   // The closest two robots came over all frames: the first frame of the smallest distance.
@@ -50,10 +52,8 @@ class SummaryAccumulator {
   long region_active_frames = 0;
   double max_abs_uce = 0;  // peak |Uᶜᵉ| over robots, wheels and frames (sweep summaries)
   double max_abs_uci = 0;  // peak |Uᶜⁱ|
-  std::vector<double> times, e_norm_totals;  // for the settling time
-
   // First t after which ‖e‖ stays below 1e-3 of its peak; nullopt if it never does.
-  std::optional<double> SettlingTime() const;
+  SettlingTime settling;
 };
 
 }  // namespace guk

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -160,21 +161,26 @@ TEST(SimulationTest, TheClosestPairOfEveryFrameAndOfTheRun) {
 
 TEST(SimulationTest, SettlingTimeIsWhereTheErrorStaysBelowAThousandthOfItsPeak) {
   Simulation sim(Line("1", "", "40"));
+  std::vector<double> times{sim.frame().t}, e_norm_totals{sim.frame().e_norm_total};
   while (sim.Advance()) {
+    times.push_back(sim.frame().t);
+    e_norm_totals.push_back(sim.frame().e_norm_total);
   }
   const SummaryAccumulator& m = sim.metrics();
-  const auto settling = m.SettlingTime();
+  EXPECT_EQ(m.final_e_norm_total, e_norm_totals.back());
+  const auto settling = m.settling.Value();
   ASSERT_TRUE(settling);
   const double threshold = 1e-3 * m.max_e_norm_total;
   // Every frame from the settling time on is below the threshold; the frame before is not.
-  for (std::size_t k = 0; k < m.times.size(); ++k) {
-    if (m.times[k] >= *settling) {
-      ASSERT_LT(m.e_norm_totals[k], threshold) << m.times[k];
-    } else if (m.times[k + 1] == *settling) {
-      EXPECT_GE(m.e_norm_totals[k], threshold);
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (times[k] >= *settling) {
+      ASSERT_LT(e_norm_totals[k], threshold) << times[k];
+    } else if (times[k + 1] == *settling) {
+      EXPECT_GE(e_norm_totals[k], threshold);
     }
   }
   EXPECT_GT(*settling, 0.0);
+  EXPECT_LT(m.settling.kept(), times.size() / 2);  // the decay's frames, not the run's
 }
 
 }  // namespace
