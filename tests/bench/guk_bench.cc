@@ -161,7 +161,7 @@ BENCHMARK(BM_TreeCircleRhsInMotion)->Arg(999)->Arg(99999)->Unit(benchmark::kMicr
 // start on a circle, off their rotating circle formation by a common offset, and run 2 s of
 // simulated time with frames every 0.1 s (closest pair, metrics and all), as `guk run` would
 // (without the CSV). Counters: steps, and CPU ns per robot per step.
-void RingRun(benchmark::State& state, int followers, double radius) {
+void RingRun(benchmark::State& state, int followers, double radius, double atol = 1e-10) {
   nlohmann::json doc = {
       {"version", 1},
       {"robots",
@@ -174,7 +174,7 @@ void RingRun(benchmark::State& state, int followers, double radius) {
          {{"generator",
            {{"kind", "circle"}, {"radius", radius + 0.5}, {"angular_velocity", "w"}}}}}}},
       {"gains", {{"alpha", 2}, {"beta", 1}}},
-      {"sim", {{"t_end", 2}, {"dt_out", 0.1}}}};
+      {"sim", {{"t_end", 2}, {"dt_out", 0.1}, {"atol", atol}}}};
   const ParseResult parsed = ParseScenario(doc);
   if (!parsed.scenario) {
     state.SkipWithError(parsed.errors.front().message.c_str());
@@ -207,6 +207,17 @@ void BM_RingRunSameCircle(benchmark::State& state) {
   RingRun(state, static_cast<int>(state.range(0)), 1000 / (2 * 3.141592653589793));
 }
 BENCHMARK(BM_RingRunSameCircle)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
+
+// The 1 m ring asked for the same relative accuracy at every n: atol, in m and m/s, grows with
+// the circle (1e-10 at 159 m). The steps BM_RingRun adds at 10⁴ are the velocity components
+// near their zero crossings: the error control holds them to atol + rtol·|vᵢ| ≈ atol, and their
+// local error grows with the centripetal acceleration w²R, tenfold with the circle.
+void BM_RingRunScaledAtol(benchmark::State& state) {
+  const int followers = static_cast<int>(state.range(0));
+  RingRun(state, followers, (followers + 1) / (2 * 3.141592653589793),
+          1e-10 * (followers + 1) / 1000);
+}
+BENCHMARK(BM_RingRunScaledAtol)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
 // A frame's closest pair (min_robot_distance) on the ring of BM_RingRunSameCircle: robots on a
 // curve, which fill few cells of their bounding box.
