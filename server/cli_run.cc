@@ -106,7 +106,7 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   // The diagnostics depend on the scenario alone: computed beside the run, not after it.
   std::future<Diagnostics> diagnostics =
       std::async(std::launch::async, [&scenario] { return Diagnose(scenario); });
-  SamplesCsvWriter csv(dir / "samples.csv");
+  SamplesCsvWriter csv(dir / "samples.csv", scenario.robots.size());
   Simulation simulation(scenario);
   Progress progress(scenario.sim.t_end);
   csv.Add(simulation.frame());

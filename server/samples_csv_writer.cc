@@ -1,5 +1,6 @@
 #include "server/samples_csv_writer.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -10,7 +11,7 @@ namespace guk::cli {
 
 namespace {
 
-// A batch is handed over at this many rows (frames × robots), or at kMaxFrames frames: large
+// A batch holds this many rows (frames × robots), at most kMaxFrames frames and at least one: large
 // enough that handing over costs little (two dozen times for Fig. 3), small enough that the last
 // batch, which the run waits for, is formatted in a fraction of a millisecond (Fig. 3's process:
 // 34.6 ms at 2048 rows, 34.0 at 1024, 34.8 at 512), and that two batches of a 10⁵-robot run
@@ -30,7 +31,11 @@ void RemoveEarlierRunsFile(const std::filesystem::path& path) {
   }
 }
 
-SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path) : path_(path) {
+SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots)
+    : path_(path),
+      robots_(robots),
+      batch_frames_(
+          std::clamp<std::size_t>(kBatchRows / std::max<std::size_t>(robots, 1), 1, kMaxFrames)) {
   thread_ = std::thread([this] { Write(); });
 }
 
@@ -44,10 +49,9 @@ SamplesCsvWriter::~SamplesCsvWriter() {
 }
 
 void SamplesCsvWriter::Add(const Frame& frame) {
-  if (filling_.count == filling_.frames.size()) filling_.frames.emplace_back();
-  filling_.frames[filling_.count++] = frame;
-  filling_.rows += frame.robots.size();
-  if (filling_.rows >= kBatchRows || filling_.count >= kMaxFrames) HandOver();
+  if (filling_.frames.empty()) filling_.frames.emplace_back();  // the first frame's batch
+  filling_.frames[filling_.count++] = frame;  // a copy into a sized slot: no allocation
+  if (filling_.count == filling_.frames.size()) HandOver();
 }
 
 void SamplesCsvWriter::HandOver() {
@@ -55,7 +59,6 @@ void SamplesCsvWriter::HandOver() {
   changed_.wait(lock, [this] { return !pending_; });
   std::swap(filling_, handed_);
   filling_.count = 0;
-  filling_.rows = 0;
   pending_ = true;
   changed_.notify_all();
 }
@@ -77,7 +80,18 @@ void SamplesCsvWriter::Finish() {
   }
 }
 
+void SamplesCsvWriter::Size(Batch& batch) const {
+  batch.frames.resize(batch_frames_);
+  for (Frame& frame : batch.frames) frame.robots.resize(robots_);
+}
+
 void SamplesCsvWriter::Write() {
+  Size(handed_);  // pending_ until then: the first hand-over waits for it
+  {
+    std::lock_guard lock(mutex_);
+    pending_ = false;
+    changed_.notify_all();
+  }
   // The samples of an earlier run into the same folder are removed, here and not by the
   // caller: freeing Fig. 3's 5.5 MB takes milliseconds that the simulation need not wait for,
   // and a file written anew is closed at once, where ext4 flushes one that was truncated and
@@ -106,6 +120,7 @@ void SamplesCsvWriter::Write() {
       out_.flush();  // so that a full disk is seen here, with its errno
       if (!out_) failure_ = errno != 0 ? std::strerror(errno) : "write failed";
     }
+    if (handed_.frames.size() < batch_frames_) Size(handed_);  // the first frame's batch
     std::lock_guard lock(mutex_);
     pending_ = false;
     changed_.notify_all();

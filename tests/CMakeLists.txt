@@ -16,9 +16,16 @@ add_test(NAME engine_layout COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/engine/check_
 
 # Unit tests of the server's parts; storage needs only SQLite, not the engine.
 file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+set(samples_csv_writer_test ${CMAKE_CURRENT_SOURCE_DIR}/server/samples_csv_writer_test.cc)
+list(REMOVE_ITEM server_test_sources ${samples_csv_writer_test})
 add_executable(server_tests ${server_test_sources})
 target_link_libraries(server_tests PRIVATE storage GTest::gtest_main)
 gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60)
+# The CLI's samples.csv writer: a binary of its own, as it replaces the global operator new to
+# count the allocations of the thread that adds frames.
+add_executable(samples_csv_writer_tests ${samples_csv_writer_test})
+target_link_libraries(samples_csv_writer_tests PRIVATE server GTest::gtest_main)
+gtest_discover_tests(samples_csv_writer_tests DISCOVERY_TIMEOUT 60)
 
 # Unit tests of the serve parts (tests/server/{api,http,runs} mirror server/{api,http,runs}).
 file(GLOB serve_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/api/*_test.cc
