@@ -2,9 +2,6 @@
 // the step"): every call of the right-hand side, and every accepted integration step once the
 // stepper's buffers exist, is counted through a replaced global operator new.
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -12,41 +9,7 @@
 #include "engine/constraint_stack.h"
 #include "engine/integrator.h"
 #include "tests/engine/test_scenarios.h"
-
-namespace {
-
-std::atomic<long> allocations{0};
-
-}  // namespace
-
-// GCC (12, with ASan's instrumentation) inlines these into gtest's `new TestClass` and then
-// takes malloc in the replaced new and free in the replaced delete for a mismatch: they are a
-// pair by construction, so that warning is silenced here alone.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-
-void* operator new(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return ::operator new(size); }
-// The nothrow forms too: left to the runtime they allocate with its own new (ASan's, say) while
-// the replaced delete below frees with std::free, an alloc-dealloc mismatch.
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return ::operator new(size, tag);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+#include "tests/support/counting_operator_new.h"
 
 namespace guk {
 namespace {
@@ -60,11 +23,11 @@ TEST(Allocation, TheStructuredStackAllocatesNothing) {
     const Controls controls = InitialControls(scenario);
     Workspace ws(model);
     std::vector<double> q(model.dof, 1.0), q_dot(model.dof, 0.5);
-    const long before = allocations.load();
+    const long before = testing::allocations.load();
     for (int k = 0; k < 100; ++k) {
       CalcAcceleration(model, controls, region, 0.01 * k, q.data(), q_dot.data(), ws);
     }
-    EXPECT_EQ(allocations.load() - before, 0) << (region ? "region active" : "region off");
+    EXPECT_EQ(testing::allocations.load() - before, 0) << (region ? "region active" : "region off");
   }
 }
 
@@ -89,11 +52,11 @@ TEST(Allocation, AGeneratedFormationAllocatesNothing) {
     const Controls controls = InitialControls(scenario);
     Workspace ws(model);
     std::vector<double> q(model.dof, 1.0), q_dot(model.dof, 0.5);
-    const long before = allocations.load();
+    const long before = testing::allocations.load();
     for (int k = 0; k < 100; ++k) {
       CalcAcceleration(model, controls, false, 0.01 * k, q.data(), q_dot.data(), ws);
     }
-    EXPECT_EQ(allocations.load() - before, 0) << static_cast<int>(shape);
+    EXPECT_EQ(testing::allocations.load() - before, 0) << static_cast<int>(shape);
   }
 }
 
@@ -112,10 +75,10 @@ TEST(Allocation, IntegrationStepsAllocateNothingAfterTheFirst) {
   ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
   State out;
   out.reserve(x.size());
-  const long before = allocations.load();
+  const long before = testing::allocations.load();
   for (int k = 0; k < 50; ++k) ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
   integrator.StateAt(0.5 * (integrator.t_old() + integrator.t_new()), out);
-  EXPECT_EQ(allocations.load() - before, 0);
+  EXPECT_EQ(testing::allocations.load() - before, 0);
 }
 
 }  // namespace

@@ -7,49 +7,16 @@
 
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <new>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "engine/scenario/samples_csv.h"
-
-namespace {
-
-thread_local long allocations_here = 0;  // by the thread that counts
-
-}  // namespace
-
-// As in tests/engine/allocation_test.cc: malloc and free are a pair by construction.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-
-void* operator new(std::size_t size) {
-  ++allocations_here;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return ::operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  ++allocations_here;
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return ::operator new(size, tag);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+#include "tests/support/counting_operator_new.h"
 
 namespace guk::cli {
 namespace {
@@ -110,9 +77,9 @@ TEST(SamplesCsvWriterTest, TheAddingThreadAllocatesNothingAfterTheFirstFrame) {
     for (long k = 0; k < 3000; ++k) frames.push_back(MakeFrame(k, robots));
     SamplesCsvWriter csv(path, robots);
     csv.Add(frames[0]);
-    const long before = allocations_here;
+    const long before = testing::allocations_here;
     for (std::size_t k = 1; k < frames.size(); ++k) csv.Add(frames[k]);
-    EXPECT_EQ(allocations_here - before, 0) << robots << " robots";
+    EXPECT_EQ(testing::allocations_here - before, 0) << robots << " robots";
     csv.Finish();
   }
   std::filesystem::remove(path);
