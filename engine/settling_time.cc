@@ -6,13 +6,12 @@ namespace guk {
 
 void SettlingTime::Add(double t, double e_norm_total) {
   if (!first_t_) first_t_ = t;
-  if (last_kept_) kept_.back().t_after = t;
+  if (!kept_.empty() && !kept_.back().t_after) kept_.back().t_after = t;  // the newest frame
   peak_ = std::max(peak_, e_norm_total);
   // A frame below 1e-3 of the peak so far is not kept; a new peak drops every frame before it,
   // so what is kept stays at or above the threshold as the peak grows.
   while (!kept_.empty() && kept_.back().e_norm_total <= e_norm_total) kept_.pop_back();
-  last_kept_ = e_norm_total >= kFraction * peak_ && peak_ > 0;
-  if (last_kept_) kept_.push_back({e_norm_total, std::nullopt});
+  if (e_norm_total >= kFraction * peak_ && peak_ > 0) kept_.push_back({e_norm_total, std::nullopt});
 }
 
 std::optional<double> SettlingTime::Value() const {

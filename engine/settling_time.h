@@ -26,10 +26,9 @@ class SettlingTime {
  private:
   struct Kept {
     double e_norm_total;
-    std::optional<double> t_after;  // the next frame's t, once it came
+    std::optional<double> t_after;  // the next frame's t, once it came (none: the newest frame)
   };
   std::vector<Kept> kept_;  // ‖e‖ strictly decreasing, oldest first; all ≥ kFraction·peak_
-  bool last_kept_ = false;  // kept_.back() is the newest frame
   std::optional<double> first_t_;
   double peak_ = 0;
 };
