@@ -193,18 +193,21 @@ void RingRun(benchmark::State& state, int followers, double radius, double atol 
       static_cast<double>(state.iterations()) * (followers + 1) * static_cast<double>(steps) * 1e-9,
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+// The radius of a circle of this many robots 1 m apart.
+double OneMetreSpacing(int robots) { return robots / (2 * std::numbers::pi); }
+
 // 1 m spacing: the circle grows with n (159 m at 10³, 1 592 m at 10⁴), and with it the speed
 // w·R of the reference and the steps the error control takes.
 void BM_RingRun(benchmark::State& state) {
   const int followers = static_cast<int>(state.range(0));
-  RingRun(state, followers, (followers + 1) / (2 * 3.141592653589793));
+  RingRun(state, followers, OneMetreSpacing(followers + 1));
 }
 BENCHMARK(BM_RingRun)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
 // The same formation, 10× more robots: the 10³ ring's circle (159 m) at every n, so that the
 // growth is the engine's, not that of the motion it is asked to follow.
 void BM_RingRunSameCircle(benchmark::State& state) {
-  RingRun(state, static_cast<int>(state.range(0)), 1000 / (2 * 3.141592653589793));
+  RingRun(state, static_cast<int>(state.range(0)), OneMetreSpacing(1000));
 }
 BENCHMARK(BM_RingRunSameCircle)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
@@ -214,8 +217,7 @@ BENCHMARK(BM_RingRunSameCircle)->Arg(999)->Arg(9999)->Unit(benchmark::kMilliseco
 // local error grows with the centripetal acceleration w²R, tenfold with the circle.
 void BM_RingRunScaledAtol(benchmark::State& state) {
   const int followers = static_cast<int>(state.range(0));
-  RingRun(state, followers, (followers + 1) / (2 * 3.141592653589793),
-          1e-10 * (followers + 1) / 1000);
+  RingRun(state, followers, OneMetreSpacing(followers + 1), 1e-10 * (followers + 1) / 1000);
 }
 BENCHMARK(BM_RingRunScaledAtol)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
