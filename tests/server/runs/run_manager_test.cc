@@ -112,6 +112,30 @@ std::optional<storage::RunRow> Stored(storage::StoreWriter& writer, std::int64_t
   return writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
 }
 
+// A run of SmallRun() on a fresh database, its thread held at the first log line with
+// `hold_at`. Members go in reverse order: the destructor releases the thread (whatever failed),
+// then the manager joins its pool, and only then are std::cerr and the log restored.
+struct HeldRun {
+  explicit HeldRun(std::string hold_at) : hold(std::move(hold_at)) {}
+  ~HeldRun() { hold.Release(); }
+  void Start() {
+    auto reservation = manager.Reserve(1);
+    ASSERT_TRUE(reservation);
+    run = manager.Submit(*reservation, SmallRun());
+  }
+
+  struct LogOn {
+    LogOn() { log::Enable(true); }
+    ~LogOn() { log::Enable(false); }
+  };
+  storage::TempDb db;
+  storage::StoreWriter writer{db.path()};
+  LogOn log_on;
+  HoldAtLine hold;
+  RunManager manager{ManagerOptions{}, writer};
+  std::shared_ptr<ActiveRun> run;
+};
+
 TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
   storage::TempDb db;
   storage::StoreWriter writer(db.path());
@@ -137,63 +161,43 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
 // load in ApiTest.WithATokenEveryChangeNeedsIt). Now it says the run ended on its own, and
 // DELETE, finding the end stored, deletes it.
 TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
-  storage::TempDb db;
-  storage::StoreWriter writer(db.path());
-  log::Enable(true);
-  HoldAtLine hold(") completed:");
-  {
-    RunManager manager(ManagerOptions{}, writer);
-    // Released before the manager joins its pool, whatever fails below.
-    const std::shared_ptr<void> release(nullptr, [&hold](void*) { hold.Release(); });
-    auto reservation = manager.Reserve(1);
-    ASSERT_TRUE(reservation);
-    const std::int64_t id = manager.Submit(*reservation, SmallRun())->id();
-    ASSERT_TRUE(hold.WaitHeld(30s)) << "the run did not finish within 30 s";
-    ASSERT_TRUE(manager.Find(id)) << "the manager forgot the run before its end was logged";
-    const auto stored = Stored(writer, id);
-    ASSERT_TRUE(stored);
-    EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
-    EXPECT_EQ(manager.Cancel(id), CancelOutcome::kEnded);
-    EXPECT_TRUE(writer.DeleteRun(id).get());
-    hold.Release();
-    EXPECT_TRUE(Forgotten(manager, id));
-    EXPECT_FALSE(Stored(writer, id));
-  }
-  log::Enable(false);
+  HeldRun held(") completed:");
+  ASSERT_NO_FATAL_FAILURE(held.Start());
+  const std::int64_t id = held.run->id();
+  ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the run did not finish within 30 s";
+  ASSERT_TRUE(held.manager.Find(id)) << "the manager forgot the run before its end was logged";
+  const auto stored = Stored(held.writer, id);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
+  EXPECT_EQ(held.manager.Cancel(id), CancelOutcome::kEnded);
+  EXPECT_TRUE(held.writer.DeleteRun(id).get());
+  held.hold.Release();
+  EXPECT_TRUE(Forgotten(held.manager, id));
+  EXPECT_FALSE(Stored(held.writer, id));
 }
 
 // A run with as many commands waiting as it holds (64) still takes the DELETE's stop: held at
 // its start, the run gets 64 speed commands and refuses the 65th, and then ends cancelled, not
 // completed (the stop used to be refused like the 65th, and the run ran to its end).
 TEST(RunManager, ARunFloodedWithCommandsCanStillBeCancelled) {
-  storage::TempDb db;
-  storage::StoreWriter writer(db.path());
-  log::Enable(true);
-  HoldAtLine hold(" running t=0");
-  {
-    RunManager manager(ManagerOptions{}, writer);
-    const std::shared_ptr<void> release(nullptr, [&hold](void*) { hold.Release(); });
-    auto reservation = manager.Reserve(1);
-    ASSERT_TRUE(reservation);
-    const std::shared_ptr<ActiveRun> run = manager.Submit(*reservation, SmallRun());
-    const std::int64_t id = run->id();
-    ASSERT_TRUE(hold.WaitHeld(30s)) << "the run did not start within 30 s";
-    RunCommand speed;
-    speed.kind = CommandKind::kSpeed;
-    speed.speed = 2;
-    const std::size_t held = ManagerOptions{}.run.max_pending_commands;
-    for (std::size_t k = 0; k < held; ++k) ASSERT_FALSE(run->Submit(speed)) << k;
-    const std::optional<Refusal> refused = run->Submit(speed);
-    ASSERT_TRUE(refused);
-    EXPECT_EQ(refused->http_status, 429);
-    EXPECT_EQ(manager.Cancel(id), CancelOutcome::kStopping);
-    hold.Release();
-    ASSERT_TRUE(Forgotten(manager, id)) << "the run did not end within 30 s";
-    const auto stored = Stored(writer, id);
-    ASSERT_TRUE(stored);
-    EXPECT_EQ(stored->status, storage::RunStatus::kCancelled);
-  }
-  log::Enable(false);
+  HeldRun held(" running t=0");
+  ASSERT_NO_FATAL_FAILURE(held.Start());
+  const std::int64_t id = held.run->id();
+  ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the run did not start within 30 s";
+  RunCommand speed;
+  speed.kind = CommandKind::kSpeed;
+  speed.speed = 2;
+  const std::size_t waiting = ManagerOptions{}.run.max_pending_commands;
+  for (std::size_t k = 0; k < waiting; ++k) ASSERT_FALSE(held.run->Submit(speed)) << k;
+  const std::optional<Refusal> refused = held.run->Submit(speed);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->http_status, 429);
+  EXPECT_EQ(held.manager.Cancel(id), CancelOutcome::kStopping);
+  held.hold.Release();
+  ASSERT_TRUE(Forgotten(held.manager, id)) << "the run did not end within 30 s";
+  const auto stored = Stored(held.writer, id);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->status, storage::RunStatus::kCancelled);
 }
 
 }  // namespace
