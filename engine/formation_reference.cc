@@ -274,4 +274,9 @@ void References::Evaluate(double t, Scratch& scratch, double* h, double* h_dot, 
   Write(t, output, h, h_dot, h_ddot, leader);
 }
 
+void References::PiecesAt(double t, Scratch& scratch, std::uint64_t* words) const {
+  expressions_.Compute(t, scratch.expr);
+  expressions_.Pieces(scratch.expr, words);
+}
+
 }  // namespace guk

@@ -73,6 +73,18 @@ class References {
   void Evaluate(double t, Scratch& scratch, double* h, double* h_dot, double* h_ddot,
                 Jet* leader) const;
 
+  // Which pieces of their piecewise functions (ternaries, comparisons, abs, min, max, atan2's
+  // cut: ExpressionSet::Pieces) the references are on, in piece_words() words (0: h and q₀ʳ
+  // are smooth at every t). Where the pieces change, h, ḣ or ḧ may jump: Fig. 3's R(t) has a
+  // kink at t = 300 s.
+  int piece_words() const { return expressions_.piece_words(); }
+  // At t, computed alone (the scratch's single-time values; what Evaluate wrote is untouched).
+  void PiecesAt(double t, Scratch& scratch, std::uint64_t* words) const;
+  // At announced time `lane`, once the lanes are computed (scratch.lanes_computed).
+  void LanePieces(const Scratch& scratch, int lane, std::uint64_t* words) const {
+    expressions_.Pieces(scratch.lanes, lane, words);
+  }
+
  private:
   // h, ḣ, ḧ (and q₀ʳ) at t from the expressions' values there: output(i) is expression i's jet.
   template <class Output>

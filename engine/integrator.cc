@@ -60,6 +60,17 @@ void Integrator::Restart(Dynamics& dynamics, double t, const State& x) {
   x_old_ = x_new_;
   dxdt_old_ = dxdt_new_;
   t_old_ = t_new_ = t;
+  switching_.Reset(dynamics, t);
+  at_switching_time_ = false;
+}
+
+void Integrator::LeaveSwitchingTime(Dynamics& dynamics) {
+  // q̇ is continuous there; q̈ is taken on the new pieces, at the next double (whose distance
+  // from the switching time is far below any step).
+  const double after = std::nextafter(t_new_, INFINITY);
+  dynamics(x_new_, dxdt_new_, after);
+  switching_.Reset(dynamics, after);
+  at_switching_time_ = false;
 }
 
 namespace {
@@ -74,9 +85,13 @@ bool AllFinite(const State& x) {
 }  // namespace
 
 StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) {
+  if (at_switching_time_) LeaveSwitchingTime(dynamics);
+  std::optional<double> switching_time;  // the end this step was shortened to
+  double resume_dt = 0.0;                // the step size proposed before it was
   for (;;) {
     const long wraps = dynamics.warnings ? dynamics.warnings->count(WarningKind::kTanWrap) : 0;
     double t = t_new_;
+    const double tried_end = t_new_ + dt_;  // the last stage's time, as the stepper forms it
     dynamics.ExpectStep(t, dt_, then_at);
     const odeint::controlled_step_result result =
         stepper_->controlled.try_step(dynamics, x_new_, dxdt_new_, t, x_try_, dxdt_try_, dt_);
@@ -85,6 +100,21 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
       const double tried = result == odeint::success ? t - t_new_ : 2.0 * dt_;
       dt_ = 0.25 * tried;
       if (dt_ < kMinStep) return StepOutcome::kLeftRegion;
+      continue;
+    }
+    if (const std::optional<double> found = switching_.Find(dynamics, tried_end)) {
+      // A stage reached other pieces of the references: end the step where they change,
+      // whatever the error estimate said (it cannot see the jump).
+      if (*found == t_new_) {
+        // The step begins on a switching time (a restart there). Leaving it moves the finder's
+        // time past t_new_, so that this happens once.
+        LeaveSwitchingTime(dynamics);
+        continue;
+      }
+      if (!switching_time) resume_dt = dt_;
+      switching_time = found;
+      dt_ = *found - t_new_;
+      while (t_new_ + dt_ > *found) dt_ = std::nextafter(dt_, 0.0);  // never past it
       continue;
     }
     if (result != odeint::success) {
@@ -104,6 +134,14 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
     t_old_ = t_new_;
     t_new_ = t;
     ++steps_;
+    if (switching_.piecewise()) {
+      at_switching_time_ = switching_time && t == *switching_time;
+      if (at_switching_time_) {
+        dt_ = std::max(dt_, resume_dt);  // the shortened step says nothing of the next one
+      } else {
+        switching_.Reset(dynamics, t);
+      }
+    }
     return StepOutcome::kAccepted;
   }
 }

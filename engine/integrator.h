@@ -4,12 +4,15 @@
 // step can be refused after the fact: while the region acts, a step one of whose stages lands
 // outside the outer box is retried smaller (tan(·) would have wrapped, DESIGN §2 "Numerics").
 // The right-hand side records such a stage as a kTanWrap warning; a step during which the
-// count rose is refused whatever its error estimate said.
+// count rose is refused whatever its error estimate said. A step whose stages reach other
+// pieces of the references (engine/switching_time.h) is retried to end at the switching time,
+// and the next one starts from the derivative on the new pieces.
 
 #include <memory>
 #include <optional>
 
 #include "engine/dynamics.h"
+#include "engine/switching_time.h"
 
 namespace guk {
 
@@ -50,8 +53,14 @@ class Integrator {
   static constexpr double kMinStep = 1e-12;
 
  private:
+  // The step just accepted ended at a switching time of the references: the next one starts
+  // from the derivative on the new pieces.
+  void LeaveSwitchingTime(Dynamics& dynamics);
+
   struct Stepper;
   std::unique_ptr<Stepper> stepper_;
+  SwitchingTimeFinder switching_;  // the references' pieces at t_new_ (after a switch: just after)
+  bool at_switching_time_ = false;
   State x_old_, x_new_, dxdt_old_, dxdt_new_, x_try_, dxdt_try_;
   double t_old_ = 0, t_new_ = 0;
   double dt_ = 1e-3;

@@ -214,6 +214,16 @@ void ExpressionSet::ComputeLanes(const double* t, int lanes, LaneScratch& scratc
   impl_->graph.Evaluate(t, lanes, scratch.values.data());
 }
 
+int ExpressionSet::piece_words() const { return impl_->graph.piece_words(); }
+
+void ExpressionSet::Pieces(const Scratch& scratch, std::uint64_t* words) const {
+  impl_->graph.Pieces(scratch.lets.data(), words);
+}
+
+void ExpressionSet::Pieces(const LaneScratch& scratch, int lane, std::uint64_t* words) const {
+  impl_->graph.Pieces(scratch.values.data(), lane, words);
+}
+
 void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {
   Compute(t, scratch);
   const int count = size();

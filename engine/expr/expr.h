@@ -19,6 +19,7 @@
 // c ? a : b runs only the chosen branch, so the result is that branch's jet.
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -108,6 +109,12 @@ class ExpressionSet {
                           : slot.constant;
   }
 
+  // Which pieces of the piecewise functions (ternaries, comparisons and logic, abs, min, max,
+  // atan2's branch cut) the last Compute picked, piece_words() words (0: none is piecewise):
+  // every expression is smooth in t between two times whose pieces are equal.
+  int piece_words() const;
+  void Pieces(const Scratch& scratch, std::uint64_t* words) const;
+
   // Sizes a scratch for every expression added so far (Evaluate does it on first use); after
   // this, Evaluate does not allocate until another Add.
   void PrepareScratch(Scratch& scratch) const;
@@ -122,6 +129,8 @@ class ExpressionSet {
   };
   void PrepareScratch(LaneScratch& scratch) const;
   void ComputeLanes(const double* t, int lanes, LaneScratch& scratch) const;
+  // The pieces of lane l after ComputeLanes, as Pieces gives them after Compute(t[l]).
+  void Pieces(const LaneScratch& scratch, int lane, std::uint64_t* words) const;
   Jet Output(int i, const LaneScratch& scratch, int lane) const {
     const OutputSlot& slot = outputs_[static_cast<std::size_t>(i)];
     return slot.node >= 0

@@ -77,7 +77,18 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
     }
   }
   PushStep(StepOf(index));
+  AddProbe(index);
   return index;
+}
+
+void ExpressionGraph::AddProbe(Operand k) {
+  const Node& node = nodes_[static_cast<std::size_t>(k)];
+  bool piecewise = node.kind == Kind::kSelect;
+  if (node.kind == Kind::kUnary) piecewise = node.op == OpCode::kAbs || node.op == OpCode::kNot;
+  if (node.kind == Kind::kBinary) {
+    piecewise = node.op == OpCode::kAtan2 || (node.op >= OpCode::kMin && node.op <= OpCode::kOr);
+  }
+  if (piecewise) probes_.push_back(Probe{node.kind, node.op, k, node.a, node.b, node_branch_[k]});
 }
 
 std::optional<ExpressionGraph::Shift> ExpressionGraph::ShiftOf(Operand sum) const {
@@ -384,6 +395,45 @@ void ExpressionGraph::Run(const double* t, int lanes, Values* values) const {
       }
     }
   }
+}
+
+template <class Values>
+void ExpressionGraph::PiecesOf(const Values* values, int lane, std::uint64_t* words) const {
+  const Values* const v = values + constants_.size();
+  const auto value = [&](Operand k) { return LaneOf(v[k], lane).v; };
+  std::fill(words, words + piece_words(), 0);
+  for (std::size_t k = 0; k < probes_.size(); ++k) {
+    const Probe& probe = probes_[k];
+    // Inside a branch not taken here, the probe's operands were not computed for this time.
+    bool taken = true;
+    for (std::int32_t branch = probe.branch; branch >= 0 && taken;
+         branch = branches_[static_cast<std::size_t>(branch / 2)].parent) {
+      const bool then_side = value(branches_[static_cast<std::size_t>(branch / 2)].condition) != 0;
+      taken = then_side == (branch % 2 == 0);
+    }
+    if (!taken) continue;
+    // The piece each jet function picks (engine/expr/jet_math.h), read from its operands.
+    bool side = false;
+    if (probe.kind == Kind::kSelect || probe.op == OpCode::kAbs) {
+      side = probe.kind == Kind::kSelect ? value(probe.a) != 0 : value(probe.a) < 0;
+    } else if (probe.op == OpCode::kMin || probe.op == OpCode::kMax) {
+      side = probe.op == OpCode::kMin ? value(probe.b) < value(probe.a)
+                                      : value(probe.b) > value(probe.a);
+    } else if (probe.op == OpCode::kAtan2) {
+      side = value(probe.b) < 0 && std::signbit(value(probe.a));  // atan2(y, x): −π or π
+    } else {
+      side = value(probe.node) != 0;  // a comparison or logic operator: its 1 or 0
+    }
+    if (side) words[k / 64] |= std::uint64_t{1} << (k % 64);
+  }
+}
+
+void ExpressionGraph::Pieces(const Jet* values, std::uint64_t* words) const {
+  PiecesOf(values, 0, words);
+}
+
+void ExpressionGraph::Pieces(const JetLanes* values, int lane, std::uint64_t* words) const {
+  PiecesOf(values, lane, words);
 }
 
 void ExpressionGraph::Evaluate(double t, Jet* values) const { Run(&t, 1, values); }

@@ -60,6 +60,17 @@ class ExpressionGraph {
   void PrepareValues(JetLanes* values) const;
   void Evaluate(const double* t, int lanes, JetLanes* values) const;
 
+  // The pieces a computed values array is on. A piecewise function (a ternary's condition, a
+  // comparison or logic operator, abs, min, max, atan2's branch cut at y = 0, x < 0) is a probe,
+  // and bit k of the pieces says which piece probe k picked, as the jet function itself chose
+  // it. A probe inside a branch that was not taken in that lane reads 0: its nodes hold nothing
+  // of this time. Between two times on the same pieces every function of the graph is smooth;
+  // where the pieces change, the value or a derivative may jump. piece_words() words of 64 bits
+  // (0: nothing piecewise).
+  int piece_words() const { return static_cast<int>((probes_.size() + 63) / 64); }
+  void Pieces(const Jet* values, std::uint64_t* words) const;
+  void Pieces(const JetLanes* values, int lane, std::uint64_t* words) const;
+
   // An operand's jet; values may be nullptr for a constant.
   const Jet& Value(Operand operand, const Jet* values) const {
     return operand >= 0 ? values[constant_count() + operand] : constants_[-operand - 1];
@@ -104,6 +115,17 @@ class ExpressionGraph {
     Operand out, a, b, c;
   };
   Step StepOf(Operand k) const;
+  // A piecewise node: which piece it picks is what Side reads (its kind and operation say how).
+  struct Probe {
+    Kind kind;
+    OpCode op;
+    Operand node, a, b;
+    std::int32_t branch;  // the branch (2b + side) the node was made in, or −1
+  };
+  template <class Values>
+  void PiecesOf(const Values* values, int lane, std::uint64_t* words) const;
+  // Records node k as a probe when it is piecewise.
+  void AddProbe(Operand k);
   // The evaluator, for one time (Values = Jet) or several (JetLanes).
   template <class Values>
   void Run(const double* t, int lanes, Values* values) const;
@@ -160,6 +182,7 @@ class ExpressionGraph {
   // The nodes to compute, in order (the later of a sin/cos pair is left out: the earlier
   // computes both), with the markers where branches begin.
   std::vector<Step> steps_;
+  std::vector<Probe> probes_;           // the piecewise nodes, in the order they were made
   std::vector<std::int32_t> place_of_;  // per node: its place in steps_, −1 when it has none
   std::vector<Branches> branches_;
   std::vector<std::int32_t> node_branch_;    // per node: the branch (2b + side) made in, or −1

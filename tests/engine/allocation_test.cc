@@ -8,6 +8,8 @@
 
 #include "engine/constraint_stack.h"
 #include "engine/integrator.h"
+#include "engine/scenario/presets.h"
+#include "engine/scenario/scenario_json.h"
 #include "tests/engine/test_scenarios.h"
 #include "tests/support/counting_operator_new.h"
 
@@ -79,6 +81,31 @@ TEST(Allocation, IntegrationStepsAllocateNothingAfterTheFirst) {
   for (int k = 0; k < 50; ++k) ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
   integrator.StateAt(0.5 * (integrator.t_old() + integrator.t_new()), out);
   EXPECT_EQ(testing::allocations.load() - before, 0);
+}
+
+// Fig. 3's R switches at t = 300: the steps that find the switching time, end on it and leave
+// it compare the references' pieces in buffers sized at the restart.
+TEST(Allocation, StepsAcrossASwitchingTimeAllocateNothing) {
+  const ParseResult parsed = ParseScenario(*FindPreset("paper-fig3"));
+  ASSERT_TRUE(parsed.scenario);
+  const Model model = BuildModel(*parsed.scenario);
+  const Controls controls = InitialControls(*parsed.scenario);
+  Workspace ws(model);
+  SimWarnings warnings;
+  Dynamics dynamics{&model, &controls, &ws, false, &warnings};
+  Integrator integrator(1e-8, 1e-10);
+  State x(2 * model.dof, 0.0);
+  integrator.Restart(dynamics, 299.0, x);
+  ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
+  const long before = testing::allocations.load();
+  bool crossed = false;
+  while (integrator.t_new() < 301) {
+    ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
+    crossed = crossed || integrator.t_new() == 300.0;
+  }
+  const long allocated = testing::allocations.load() - before;  // before gtest's messages
+  EXPECT_TRUE(crossed);
+  EXPECT_EQ(allocated, 0);
 }
 
 }  // namespace

@@ -37,7 +37,9 @@ TEST(Integrator, EveryStageTimeIsOneItAnnounced) {
   }
   // Five distinct times per try (the last stage's t + dt is also the next step's first, which
   // the workspace keeps): rejected tries read lanes too, so at least five per accepted step.
-  EXPECT_EQ(scratch.computed_alone, 1);
+  // One more time is computed alone: just after R's switch at t = 300, where the step after it
+  // takes its first derivative on the new piece (engine/switching_time.h).
+  EXPECT_EQ(scratch.computed_alone, 2);
   EXPECT_GE(scratch.read_from_lanes, 5 * integrator.steps());
   EXPECT_GT(integrator.steps(), 1000);
 
@@ -50,7 +52,7 @@ TEST(Integrator, EveryStageTimeIsOneItAnnounced) {
     std::vector<double> q(model.dof, 0.0), q_dot(model.dof, 0.0);
     CalcAcceleration(model, controls, false, t_frame, q.data(), q_dot.data(), ws);
   }
-  EXPECT_EQ(scratch.computed_alone, 1);
+  EXPECT_EQ(scratch.computed_alone, 2);
   EXPECT_GE(scratch.read_from_lanes - before, 100);
 }
 
