@@ -1,8 +1,8 @@
 """`guk run` against the independent dense reference (guk_reference.py), column by column.
 
 For every case under cases/: run the real `guk` binary, compute the same frames with the
-reference, and compare each column of samples.csv to TOLERANCE of that column's scale
-(its largest magnitude over the run, at least 1). region_active must match exactly.
+reference, and compare each column of samples.csv to TOLERANCE (CASE_TOLERANCE for a case
+held closer) of that column's scale (its largest magnitude over the run, at least 1). region_active must match exactly.
 Prints the worst relative difference per column and exits 1 when any exceeds the tolerance.
 
     python3 tests/reference/compare.py build/server/guk [case.json ...]
@@ -20,6 +20,10 @@ import numpy as np
 from guk_reference import Reference
 
 TOLERANCE = 1e-5
+# Cases held closer. switching-time: Fig. 3's set-up with R's kink moved to t = 3 s. Its vy was
+# 1.7e-8 of its scale off before steps ended at the switching times of h (engine/switching_time.h),
+# 2.1e-9 since; the other cases' worst column is 2.8e-9.
+CASE_TOLERANCE = {"switching-time.json": 1e-8}
 COLUMNS = ["t", "robot", "x", "y", "theta", "vx", "vy", "omega", "ex", "ey", "etheta", "e_norm",
            "uce_r", "uce_l", "uci_r", "uci_l", "region_active"]
 
@@ -44,6 +48,7 @@ def compare(guk, case):
     reference = np.array(Reference(scenario).samples())
     if engine.shape != reference.shape:
         return [f"{case.name}: {engine.shape[0]} rows from guk, {reference.shape[0]} expected"]
+    tolerance = CASE_TOLERANCE.get(case.name, TOLERANCE)
     failures = []
     worst = []
     for c, name in enumerate(COLUMNS):
@@ -59,7 +64,7 @@ def compare(guk, case):
         scale = max(1.0, float(np.max(np.abs(reference[:, c]))))
         relative = float(np.max(diff)) / scale
         worst.append(f"{name} {relative:.1e}")
-        if relative > TOLERANCE:
+        if relative > tolerance:
             row = int(np.argmax(diff))
             failures.append(f"{case.name}: {name} differs by {relative:.2e} of its scale {scale:.3g} "
                             f"at t = {reference[row, 0]}, robot {int(reference[row, 1])} "

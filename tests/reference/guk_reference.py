@@ -7,7 +7,8 @@ integration is scipy's DOP853 at tight tolerances restarted at every control ins
 
 samples(scenario) returns the rows of `guk run`'s samples.csv as floats, in the same order.
 Only the scenario features the reference cases use are read: explicit robots, edges, leader
-links and h, formation params and lets (no ternaries), both leader modes, both actuations,
+links and h, formation params and lets (a ternary whose condition is one comparison becomes
+a sympy Piecewise), both leader modes, both actuations,
 the region on or off.
 """
 
@@ -27,6 +28,36 @@ FUNCTIONS = {
 }
 
 
+def split_ternary(text):
+    """'c ? a : b' at the top level (a may hold ternaries of its own) -> (c, a, b), else None."""
+    depth, question, inner = 0, None, 0
+    for i, ch in enumerate(text):
+        if ch == "(":
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+        elif depth == 0 and ch == "?":
+            if question is None:
+                question = i
+            else:
+                inner += 1
+        elif depth == 0 and ch == ":" and question is not None:
+            if inner == 0:
+                return text[:question], text[question + 1:i], text[i + 1:]
+            inner -= 1
+    return None
+
+
+def parse(source, names):
+    """The expression language in sympy: a ternary is a Piecewise (its condition one comparison)."""
+    text = str(source).replace("^", "**")
+    parts = split_ternary(text)
+    if parts is None:
+        return sympy.sympify(text, locals=names)
+    condition, then, otherwise = (parse(part, names) for part in parts)
+    return sympy.Piecewise((then, condition), (otherwise, True))
+
+
 def compile_expressions(sources, params, lets):
     """Each source → a function t ↦ (value, d/dt, d²/dt²), derived symbolically."""
     names = dict(FUNCTIONS)
@@ -36,7 +67,7 @@ def compile_expressions(sources, params, lets):
         progress = False
         for name, source in list(pending.items()):
             try:
-                names[name] = sympy.sympify(str(source).replace("^", "**"), locals=names)
+                names[name] = parse(source, names)
             except (sympy.SympifyError, TypeError, NameError):
                 continue
             if not (names[name].free_symbols - {T}):
@@ -48,7 +79,7 @@ def compile_expressions(sources, params, lets):
             raise ValueError(f"cannot resolve lets {sorted(pending)}")
     out = []
     for source in sources:
-        expr = sympy.sympify(str(source).replace("^", "**"), locals=names)
+        expr = parse(source, names)
         d1 = sympy.diff(expr, T)
         d2 = sympy.diff(d1, T)
         out.append(sympy.lambdify(T, [expr, d1, d2], "math"))
