@@ -80,9 +80,10 @@ class References {
   int piece_words() const { return expressions_.piece_words(); }
   // At t, computed alone (the scratch's single-time values; what Evaluate wrote is untouched).
   void PiecesAt(double t, Scratch& scratch, std::uint64_t* words) const;
-  // At announced time `lane`, once the lanes are computed (scratch.lanes_computed).
-  void LanePieces(const Scratch& scratch, int lane, std::uint64_t* words) const {
-    expressions_.Pieces(scratch.lanes, lane, words);
+  // Once the announced times are computed (scratch.lanes_computed): bit l set when announced
+  // time l is not on these pieces.
+  unsigned AnnouncedOffPieces(const Scratch& scratch, const std::uint64_t* words) const {
+    return expressions_.LanesOffPieces(scratch.lanes, scratch.expected_count, words);
   }
 
  private:

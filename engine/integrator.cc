@@ -139,7 +139,7 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
       if (at_switching_time_) {
         dt_ = std::max(dt_, resume_dt);  // the shortened step says nothing of the next one
       } else {
-        switching_.Reset(dynamics, t);
+        switching_.Advance(t);
       }
     }
     return StepOutcome::kAccepted;

@@ -23,11 +23,12 @@ std::optional<double> SwitchingTimeFinder::Find(const Dynamics& dynamics, double
   // The earliest stage off the pieces: the stages were computed in one pass, so reading their
   // pieces costs no evaluation.
   std::optional<double> off;
-  for (int lane = 0; scratch.lanes_computed && lane < scratch.expected_count; ++lane) {
-    const double t = scratch.expected[lane];
-    if (!(t > t0_ && t <= t1) || (off && t >= *off)) continue;
-    references.LanePieces(scratch, lane, work_.data());
-    if (work_ != pieces_) off = t;
+  if (scratch.lanes_computed) {
+    const unsigned lanes_off = references.AnnouncedOffPieces(scratch, pieces_.data());
+    for (int lane = 0; lane < scratch.expected_count; ++lane) {
+      const double t = scratch.expected[lane];
+      if ((lanes_off >> lane & 1) && t > t0_ && t <= t1 && !(off && t >= *off)) off = t;
+    }
   }
   if (!scratch.lanes_computed && !OnPieces(dynamics, t1)) off = t1;
   if (!off) return std::nullopt;

@@ -19,9 +19,12 @@ namespace guk {
 
 class SwitchingTimeFinder {
  public:
-  // The pieces at t are the current ones: a run's start or restart, a step accepted at t, or
-  // the instant just after a switching time.
+  // The pieces at t are the current ones: a run's start or restart, or the instant just after
+  // a switching time.
   void Reset(const Dynamics& dynamics, double t);
+  // A step accepted at t stayed on the pieces (Find found no stage off them, t's included):
+  // t is the new start, at no evaluation.
+  void Advance(double t) { t0_ = t; }
   // Whether the references have piecewise functions at all; without, Find never finds one.
   bool piecewise() const { return !pieces_.empty(); }
 

@@ -220,8 +220,9 @@ void ExpressionSet::Pieces(const Scratch& scratch, std::uint64_t* words) const {
   impl_->graph.Pieces(scratch.lets.data(), words);
 }
 
-void ExpressionSet::Pieces(const LaneScratch& scratch, int lane, std::uint64_t* words) const {
-  impl_->graph.Pieces(scratch.values.data(), lane, words);
+unsigned ExpressionSet::LanesOffPieces(const LaneScratch& scratch, int lanes,
+                                       const std::uint64_t* words) const {
+  return impl_->graph.LanesOffPieces(scratch.values.data(), lanes, words);
 }
 
 void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {

@@ -129,8 +129,9 @@ class ExpressionSet {
   };
   void PrepareScratch(LaneScratch& scratch) const;
   void ComputeLanes(const double* t, int lanes, LaneScratch& scratch) const;
-  // The pieces of lane l after ComputeLanes, as Pieces gives them after Compute(t[l]).
-  void Pieces(const LaneScratch& scratch, int lane, std::uint64_t* words) const;
+  // After ComputeLanes: bit l (l < lanes) set when lane l is not on these pieces, i.e. when
+  // Pieces after Compute(t[l]) would give other words.
+  unsigned LanesOffPieces(const LaneScratch& scratch, int lanes, const std::uint64_t* words) const;
   Jet Output(int i, const LaneScratch& scratch, int lane) const {
     const OutputSlot& slot = outputs_[static_cast<std::size_t>(i)];
     return slot.node >= 0

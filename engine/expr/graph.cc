@@ -83,7 +83,12 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
 
 void ExpressionGraph::AddProbe(Operand k) {
   const Node& node = nodes_[static_cast<std::size_t>(k)];
-  bool piecewise = node.kind == Kind::kSelect;
+  // A select on a comparison or logic node: that node's own probe says the same.
+  const bool condition_probed =
+      node.a >= 0 && ((nodes_[node.a].kind == Kind::kUnary && nodes_[node.a].op == OpCode::kNot) ||
+                      (nodes_[node.a].kind == Kind::kBinary && nodes_[node.a].op >= OpCode::kLess &&
+                       nodes_[node.a].op <= OpCode::kOr));
+  bool piecewise = node.kind == Kind::kSelect && !condition_probed;
   if (node.kind == Kind::kUnary) piecewise = node.op == OpCode::kAbs || node.op == OpCode::kNot;
   if (node.kind == Kind::kBinary) {
     piecewise = node.op == OpCode::kAtan2 || (node.op >= OpCode::kMin && node.op <= OpCode::kOr);
@@ -397,43 +402,59 @@ void ExpressionGraph::Run(const double* t, int lanes, Values* values) const {
   }
 }
 
+namespace {
+
+// The value (not the derivatives) of lane l.
+inline double ValueOf(const Jet& value, int) { return value.v; }
+inline double ValueOf(const JetLanes& value, int l) { return value.v[l]; }
+
+}  // namespace
+
 template <class Values>
-void ExpressionGraph::PiecesOf(const Values* values, int lane, std::uint64_t* words) const {
+bool ExpressionGraph::Side(const Probe& probe, const Values* values, int lane) const {
   const Values* const v = values + constants_.size();
-  const auto value = [&](Operand k) { return LaneOf(v[k], lane).v; };
-  std::fill(words, words + piece_words(), 0);
-  for (std::size_t k = 0; k < probes_.size(); ++k) {
-    const Probe& probe = probes_[k];
-    // Inside a branch not taken here, the probe's operands were not computed for this time.
-    bool taken = true;
-    for (std::int32_t branch = probe.branch; branch >= 0 && taken;
-         branch = branches_[static_cast<std::size_t>(branch / 2)].parent) {
-      const bool then_side = value(branches_[static_cast<std::size_t>(branch / 2)].condition) != 0;
-      taken = then_side == (branch % 2 == 0);
-    }
-    if (!taken) continue;
-    // The piece each jet function picks (engine/expr/jet_math.h), read from its operands.
-    bool side = false;
-    if (probe.kind == Kind::kSelect || probe.op == OpCode::kAbs) {
-      side = probe.kind == Kind::kSelect ? value(probe.a) != 0 : value(probe.a) < 0;
-    } else if (probe.op == OpCode::kMin || probe.op == OpCode::kMax) {
-      side = probe.op == OpCode::kMin ? value(probe.b) < value(probe.a)
-                                      : value(probe.b) > value(probe.a);
-    } else if (probe.op == OpCode::kAtan2) {
-      side = value(probe.b) < 0 && std::signbit(value(probe.a));  // atan2(y, x): −π or π
-    } else {
-      side = value(probe.node) != 0;  // a comparison or logic operator: its 1 or 0
-    }
-    if (side) words[k / 64] |= std::uint64_t{1} << (k % 64);
+  const auto value = [&](Operand k) { return ValueOf(v[k], lane); };
+  // A node made in a branch that may be skipped holds nothing of this time unless its branch
+  // (and each around it) was taken; it then reads 0. One that is shared is always computed.
+  for (std::int32_t branch = probe.branch; branch >= 0;
+       branch = branches_[static_cast<std::size_t>(branch / 2)].parent) {
+    const Branches& ternary = branches_[static_cast<std::size_t>(branch / 2)];
+    const bool taken = (value(ternary.condition) != 0) == (branch % 2 == 0);
+    if (!taken && ternary.skippable[branch % 2]) return false;
+  }
+  // The piece each jet function picks (engine/expr/jet_math.h), read from its operands.
+  switch (probe.op) {
+    case OpCode::kAbs:
+      return value(probe.a) < 0;
+    case OpCode::kMin:
+      return value(probe.b) < value(probe.a);
+    case OpCode::kMax:
+      return value(probe.b) > value(probe.a);
+    case OpCode::kAtan2:
+      return value(probe.b) < 0 && std::signbit(value(probe.a));  // atan2(y, x): −π or π
+    default:
+      // A select: its condition's truth; a comparison or logic operator: its 1 or 0.
+      return value(probe.kind == Kind::kSelect ? probe.a : probe.node) != 0;
   }
 }
 
 void ExpressionGraph::Pieces(const Jet* values, std::uint64_t* words) const {
-  PiecesOf(values, 0, words);
+  std::fill(words, words + piece_words(), 0);
+  for (std::size_t k = 0; k < probes_.size(); ++k) {
+    if (Side(probes_[k], values, 0)) words[k / 64] |= std::uint64_t{1} << (k % 64);
+  }
 }
 
-void ExpressionGraph::Pieces(const JetLanes* values, int lane, std::uint64_t* words) const {
-  PiecesOf(values, lane, words);
+unsigned ExpressionGraph::LanesOffPieces(const JetLanes* values, int lanes,
+                                         const std::uint64_t* words) const {
+  unsigned off = 0;
+  for (std::size_t k = 0; k < probes_.size(); ++k) {
+    const bool side = (words[k / 64] >> (k % 64)) & 1;
+    for (int l = 0; l < lanes; ++l) {
+      if (Side(probes_[k], values, l) != side) off |= 1u << l;
+    }
+  }
+  return off;
 }
 
 void ExpressionGraph::Evaluate(double t, Jet* values) const { Run(&t, 1, values); }

@@ -63,13 +63,15 @@ class ExpressionGraph {
   // The pieces a computed values array is on. A piecewise function (a ternary's condition, a
   // comparison or logic operator, abs, min, max, atan2's branch cut at y = 0, x < 0) is a probe,
   // and bit k of the pieces says which piece probe k picked, as the jet function itself chose
-  // it. A probe inside a branch that was not taken in that lane reads 0: its nodes hold nothing
-  // of this time. Between two times on the same pieces every function of the graph is smooth;
-  // where the pieces change, the value or a derivative may jump. piece_words() words of 64 bits
-  // (0: nothing piecewise).
+  // it. A probe inside a branch that was not taken in that lane, and that nothing outside the
+  // branch shares, reads 0: its nodes hold nothing of this time. Between two times on the same
+  // pieces every function of the graph is smooth; where the pieces change, the value or a
+  // derivative may jump. piece_words() words of 64 bits (0: nothing piecewise).
   int piece_words() const { return static_cast<int>((probes_.size() + 63) / 64); }
   void Pieces(const Jet* values, std::uint64_t* words) const;
-  void Pieces(const JetLanes* values, int lane, std::uint64_t* words) const;
+  // Bit l (l < lanes) set: lane l is not on these pieces. The integrator's check of a step's
+  // stages, in one pass.
+  unsigned LanesOffPieces(const JetLanes* values, int lanes, const std::uint64_t* words) const;
 
   // An operand's jet; values may be nullptr for a constant.
   const Jet& Value(Operand operand, const Jet* values) const {
@@ -123,7 +125,7 @@ class ExpressionGraph {
     std::int32_t branch;  // the branch (2b + side) the node was made in, or −1
   };
   template <class Values>
-  void PiecesOf(const Values* values, int lane, std::uint64_t* words) const;
+  bool Side(const Probe& probe, const Values* values, int lane) const;
   // Records node k as a probe when it is piecewise.
   void AddProbe(Operand k);
   // The evaluator, for one time (Values = Jet) or several (JetLanes).

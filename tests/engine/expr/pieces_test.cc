@@ -104,12 +104,11 @@ TEST(Pieces, LanesGiveWhatOneTimeGives) {
   set.ComputeLanes(times, 6, lanes);
   ExpressionSet::Scratch one;
   for (int l = 0; l < 6; ++l) {
-    std::vector<std::uint64_t> from_lane(static_cast<std::size_t>(set.piece_words()));
-    std::vector<std::uint64_t> alone(from_lane.size());
-    set.Pieces(lanes, l, from_lane.data());
+    // Lane l is on the pieces one time gives at t[l], and every other lane is off them.
+    std::vector<std::uint64_t> alone(static_cast<std::size_t>(set.piece_words()));
     set.Compute(times[l], one);
     set.Pieces(one, alone.data());
-    EXPECT_EQ(from_lane, alone) << "t = " << times[l];
+    EXPECT_EQ(set.LanesOffPieces(lanes, 6, alone.data()), 0x3fu & ~(1u << l)) << "t = " << times[l];
   }
 }
 
