@@ -95,6 +95,21 @@ TEST(Pieces, ABranchNotTakenSaysNothing) {
   EXPECT_NE(pieces.At(3), pieces.At(10));  // where it is taken, abs's piece shows
 }
 
+TEST(Pieces, ANodeABranchSharesWithTheRestCountsWhereverItIsUsed) {
+  // abs(t - 5) is made in the first expression's then branch and used by the second one as
+  // well: it is computed at every t, and its kink at 5 shows where the branch is not taken.
+  ExpressionSet set({}, {});
+  set.Add("t < 1 ? abs(t - 5) : 0", "/h/0");
+  set.Add("abs(t - 5)", "/h/1");
+  ExpressionSet::Scratch scratch;
+  std::vector<std::uint64_t> at_3(static_cast<std::size_t>(set.piece_words())), at_7(at_3);
+  set.Compute(3, scratch);
+  set.Pieces(scratch, at_3.data());
+  set.Compute(7, scratch);
+  set.Pieces(scratch, at_7.data());
+  EXPECT_NE(at_3, at_7);
+}
+
 TEST(Pieces, LanesGiveWhatOneTimeGives) {
   ExpressionSet set({}, {});
   set.Add("t <= 1 ? abs(t - 0.5) : min(t, 3) + (t > 5)", "/h/0");
