@@ -6,8 +6,8 @@
 // Ṙ jumps at t = 300 s, and with it ḣ and ζ of (26)). A Dormand–Prince step across such a time
 // integrates a jump its error estimate does not measure: Fig. 3's frames after t = 300 s were
 // 5.5e-7 off in velocity. So the integrator ends the step at the last time on the old pieces,
-// found here to the double, and starts the next one from the derivative on the new pieces
-// (DESIGN §2 "Numerics", as the region flag's instants restart it).
+// found here to the double, and starts the next one from the derivative on the new pieces, as
+// integration restarts where the region flag changes (DESIGN §2 "Switching").
 
 #include <cstdint>
 #include <optional>
@@ -28,7 +28,7 @@ class SwitchingTimeFinder {
   // Whether the references have piecewise functions at all; without, Find never finds one.
   bool piecewise() const { return !pieces_.empty(); }
 
-  // After a trial step to t1 from the time of the last Reset, t0, whose stage times
+  // After a trial step to t1 from t0, the time of the last Reset or Advance, whose stage times
   // Dynamics::ExpectStep announced: when a stage in (t0, t1] is on other pieces, the last time
   // in [t0, t1) still on t0's (its successor double is not), by bisection; else nothing.
   std::optional<double> Find(const Dynamics& dynamics, double t1);
@@ -37,8 +37,8 @@ class SwitchingTimeFinder {
   // Whether t is on the current pieces, evaluated alone.
   bool OnPieces(const Dynamics& dynamics, double t);
 
-  double t0_ = 0.0;                    // the last Reset's time
-  std::vector<std::uint64_t> pieces_;  // its pieces
+  double t0_ = 0.0;                    // the last Reset's or Advance's time
+  std::vector<std::uint64_t> pieces_;  // the pieces there
   std::vector<std::uint64_t> work_;    // the pieces being compared
 };
 
