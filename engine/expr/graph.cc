@@ -82,17 +82,19 @@ ExpressionGraph::Operand ExpressionGraph::Intern(Kind kind, OpCode op, Operand a
 }
 
 void ExpressionGraph::AddProbe(Operand k) {
+  // A comparison or logic node: its value, 1 or 0, is a piece of its own.
+  const auto is_logic = [this](Operand a) {
+    if (a < 0) return false;
+    const Node& node = nodes_[static_cast<std::size_t>(a)];
+    return (node.kind == Kind::kUnary && node.op == OpCode::kNot) ||
+           (node.kind == Kind::kBinary && node.op >= OpCode::kLess && node.op <= OpCode::kOr);
+  };
   const Node& node = nodes_[static_cast<std::size_t>(k)];
-  // A select on a comparison or logic node: that node's own probe says the same.
-  const bool condition_probed =
-      node.a >= 0 && ((nodes_[node.a].kind == Kind::kUnary && nodes_[node.a].op == OpCode::kNot) ||
-                      (nodes_[node.a].kind == Kind::kBinary && nodes_[node.a].op >= OpCode::kLess &&
-                       nodes_[node.a].op <= OpCode::kOr));
-  bool piecewise = node.kind == Kind::kSelect && !condition_probed;
-  if (node.kind == Kind::kUnary) piecewise = node.op == OpCode::kAbs || node.op == OpCode::kNot;
-  if (node.kind == Kind::kBinary) {
-    piecewise = node.op == OpCode::kAtan2 || (node.op >= OpCode::kMin && node.op <= OpCode::kOr);
-  }
+  const bool piecewise =
+      is_logic(k) || (node.kind == Kind::kUnary && node.op == OpCode::kAbs) ||
+      (node.kind == Kind::kBinary &&
+       (node.op == OpCode::kMin || node.op == OpCode::kMax || node.op == OpCode::kAtan2)) ||
+      (node.kind == Kind::kSelect && !is_logic(node.a));  // else the condition's probe says it
   if (piecewise) probes_.push_back(Probe{node.kind, node.op, k, node.a, node.b, node_branch_[k]});
 }
 
