@@ -12,6 +12,7 @@
 #include "engine/scenario/scenario_json.h"
 #include "tests/engine/test_scenarios.h"
 #include "tests/support/counting_operator_new.h"
+#include "tests/support/driven_dynamics.h"
 
 namespace guk {
 namespace {
@@ -64,15 +65,12 @@ TEST(Allocation, AGeneratedFormationAllocatesNothing) {
 
 TEST(Allocation, IntegrationStepsAllocateNothingAfterTheFirst) {
   std::mt19937_64 rng(11);
-  const Scenario scenario = testing::RandomScenario(40, rng, true);
-  const Model model = BuildModel(scenario);
-  const Controls controls = InitialControls(scenario);
-  Workspace ws(model);
-  SimWarnings warnings;  // the guard's list is written in place, never grown
-  Dynamics dynamics{&model, &controls, &ws, false, &warnings};
+  // The guard's warning list is written in place, never grown.
+  test_support::DrivenDynamics driven(testing::RandomScenario(40, rng, true));
+  Dynamics& dynamics = driven.dynamics;
   Integrator integrator(1e-8, 1e-10);
-  State x(2 * model.dof, 0.0);
-  for (int k = 0; k < model.dof; ++k) x[k] = 0.1 * k;
+  State x(2 * driven.model.dof, 0.0);
+  for (int k = 0; k < driven.model.dof; ++k) x[k] = 0.1 * k;
   integrator.Restart(dynamics, 0.0, x);
   ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
   State out;
@@ -88,13 +86,10 @@ TEST(Allocation, IntegrationStepsAllocateNothingAfterTheFirst) {
 TEST(Allocation, StepsAcrossASwitchingTimeAllocateNothing) {
   const ParseResult parsed = ParseScenario(*FindPreset("paper-fig3"));
   ASSERT_TRUE(parsed.scenario);
-  const Model model = BuildModel(*parsed.scenario);
-  const Controls controls = InitialControls(*parsed.scenario);
-  Workspace ws(model);
-  SimWarnings warnings;
-  Dynamics dynamics{&model, &controls, &ws, false, &warnings};
+  test_support::DrivenDynamics fig3(*parsed.scenario);
+  Dynamics& dynamics = fig3.dynamics;
   Integrator integrator(1e-8, 1e-10);
-  State x(2 * model.dof, 0.0);
+  State x(2 * fig3.model.dof, 0.0);
   integrator.Restart(dynamics, 299.0, x);
   ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
   const long before = testing::allocations.load();

@@ -14,6 +14,7 @@
 
 #include "engine/scenario/presets.h"
 #include "engine/scenario/scenario_json.h"
+#include "tests/support/driven_dynamics.h"
 
 namespace guk {
 namespace {
@@ -21,16 +22,14 @@ namespace {
 TEST(Integrator, EveryStageTimeIsOneItAnnounced) {
   ParseResult parsed = ParseScenario(*FindPreset("paper-fig3"));
   ASSERT_TRUE(parsed.scenario);
-  const Model model = BuildModel(*parsed.scenario);
-  const Controls controls = InitialControls(*parsed.scenario);
-  Workspace ws(model);
-  SimWarnings warnings;
-  Dynamics dynamics{&model, &controls, &ws, false, &warnings};
+  test_support::DrivenDynamics fig3(*parsed.scenario);
+  const Model& model = fig3.model;
+  Dynamics& dynamics = fig3.dynamics;
   Integrator integrator(parsed.scenario->sim.rtol, parsed.scenario->sim.atol);
   State x(2 * model.dof, 0.0);
   for (int k = 0; k < model.dof; ++k) x[k] = 0.1 * k;
   integrator.Restart(dynamics, 0.0, x);
-  const References::Scratch& scratch = ws.reference_scratch;
+  const References::Scratch& scratch = fig3.ws.reference_scratch;
   EXPECT_EQ(scratch.computed_alone, 1);  // the restart's t = 0
   while (integrator.t_new() < 320) {     // across R's switch at t = 300
     ASSERT_EQ(integrator.Step(dynamics), StepOutcome::kAccepted);
@@ -50,7 +49,7 @@ TEST(Integrator, EveryStageTimeIsOneItAnnounced) {
     const double t_frame = k / 10.0;
     ASSERT_EQ(integrator.AdvanceTo(dynamics, t_frame, 1L << 40, true), StepOutcome::kAccepted);
     std::vector<double> q(model.dof, 0.0), q_dot(model.dof, 0.0);
-    CalcAcceleration(model, controls, false, t_frame, q.data(), q_dot.data(), ws);
+    CalcAcceleration(model, fig3.controls, false, t_frame, q.data(), q_dot.data(), fig3.ws);
   }
   EXPECT_EQ(scratch.computed_alone, 2);
   EXPECT_GE(scratch.read_from_lanes - before, 100);

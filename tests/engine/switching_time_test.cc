@@ -14,11 +14,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "engine/constraint_stack.h"
 #include "engine/integrator.h"
 #include "engine/scenario/presets.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
+#include "tests/support/driven_dynamics.h"
 
 namespace guk {
 namespace {
@@ -33,19 +33,10 @@ Scenario Fig3(double t_end, double rtol = 1e-8, double atol = 1e-10) {
   return *parsed.scenario;
 }
 
-// A model, its workspace and dynamics for driving the integrator or the finder by hand.
-struct Driven {
-  explicit Driven(const Scenario& scenario)
-      : model(BuildModel(scenario)), controls(InitialControls(scenario)), ws(model) {}
-  Model model;
-  Controls controls;
-  Workspace ws;
-  SimWarnings warnings;
-  Dynamics dynamics{&model, &controls, &ws, false, &warnings};
-};
+using test_support::DrivenDynamics;
 
 TEST(SwitchingTime, TheFinderNamesTheLastDoubleOnTheOldPiece) {
-  Driven fig3(Fig3(470));
+  DrivenDynamics fig3(Fig3(470));
   SwitchingTimeFinder finder;
   finder.Reset(fig3.dynamics, 299.99);
   ASSERT_TRUE(finder.piecewise());  // R's ternary
@@ -66,7 +57,7 @@ TEST(SwitchingTime, AScenarioWithoutPiecesHasNoFinderWork) {
   nlohmann::json doc = *FindPreset("paper-fig3");
   doc["formation"].erase("let");
   for (auto& h : doc["formation"]["h"]) h = {"4*sin(w*t)", "4*cos(w*t)", "w*t"};
-  Driven smooth(*ParseScenario(doc).scenario);
+  DrivenDynamics smooth(*ParseScenario(doc).scenario);
   SwitchingTimeFinder finder;
   finder.Reset(smooth.dynamics, 0.0);
   EXPECT_FALSE(finder.piecewise());
@@ -74,7 +65,7 @@ TEST(SwitchingTime, AScenarioWithoutPiecesHasNoFinderWork) {
 }
 
 TEST(SwitchingTime, AStepOfFig3EndsOnRsSwitchAndTheNextStartsThere) {
-  Driven fig3(Fig3(470));
+  DrivenDynamics fig3(Fig3(470));
   Integrator integrator(1e-8, 1e-10);
   State x(2 * fig3.model.dof, 0.0);
   for (int k = 0; k < fig3.model.dof; ++k) x[k] = 0.1 * k;
