@@ -111,7 +111,7 @@ class ExpressionSet {
 
   // Which pieces of the piecewise functions (ternaries, comparisons and logic, abs, min, max,
   // atan2's branch cut) the last Compute picked, piece_words() words (0: none is piecewise):
-  // every expression is smooth in t between two times whose pieces are equal.
+  // the jumps and kinks these functions make lie where the pieces change.
   int piece_words() const;
   void Pieces(const Scratch& scratch, std::uint64_t* words) const;
 

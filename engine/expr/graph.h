@@ -64,9 +64,9 @@ class ExpressionGraph {
   // comparison or logic operator, abs, min, max, atan2's branch cut at y = 0, x < 0) is a probe,
   // and bit k of the pieces says which piece probe k picked, as the jet function itself chose
   // it. A probe inside a branch that was not taken in that lane, and that nothing outside the
-  // branch shares, reads 0: its nodes hold nothing of this time. Between two times on the same
-  // pieces every function of the graph is smooth; where the pieces change, the value or a
-  // derivative may jump. piece_words() words of 64 bits (0: nothing piecewise).
+  // branch shares, reads 0: its nodes hold nothing of this time. The jumps and kinks of these
+  // functions lie where the pieces change (over an interval on one set of pieces, none).
+  // piece_words() words of 64 bits (0: nothing piecewise).
   int piece_words() const { return static_cast<int>((probes_.size() + 63) / 64); }
   void Pieces(const Jet* values, std::uint64_t* words) const;
   // Bit l (l < lanes) set: lane l is not on these pieces. The integrator's check of a step's
