@@ -134,13 +134,11 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
     t_old_ = t_new_;
     t_new_ = t;
     ++steps_;
-    if (switching_.piecewise()) {
-      at_switching_time_ = switching_time && t == *switching_time;
-      if (at_switching_time_) {
-        dt_ = std::max(dt_, resume_dt);  // the shortened step says nothing of the next one
-      } else {
-        switching_.Advance(t);
-      }
+    at_switching_time_ = switching_time && t == *switching_time;
+    if (at_switching_time_) {
+      dt_ = std::max(dt_, resume_dt);  // the shortened step says nothing of the next one
+    } else {
+      switching_.Advance(t);
     }
     return StepOutcome::kAccepted;
   }

@@ -29,8 +29,9 @@ std::optional<double> SwitchingTimeFinder::Find(const Dynamics& dynamics, double
       const double t = scratch.expected[lane];
       if ((lanes_off >> lane & 1) && t > t0_ && t <= t1 && !(off && t >= *off)) off = t;
     }
+  } else if (!OnPieces(dynamics, t1)) {
+    off = t1;
   }
-  if (!scratch.lanes_computed && !OnPieces(dynamics, t1)) off = t1;
   if (!off) return std::nullopt;
   // Bisection between a time on the pieces and one off them, down to two neighbouring doubles.
   double on = t0_;
