@@ -1,11 +1,14 @@
 #include "engine/integrator.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include <boost/numeric/odeint.hpp>
 
 #include "engine/constraint_stack.h"
+#include "engine/planar_error_checker.h"
 #include "engine/region_geometry.h"
 
 namespace guk {
@@ -40,14 +43,15 @@ void Dynamics::ExpectStep(double t, double dt, std::optional<double> then_at) co
 
 struct Integrator::Stepper {
   using ErrorStepper = odeint::runge_kutta_dopri5<State>;
-  // Error scale atol + rtol·|x| (a_dxdt = 0), the usual rtol/atol meaning.
-  using Controlled = odeint::controlled_runge_kutta<ErrorStepper>;
+  using Controlled = odeint::controlled_runge_kutta<ErrorStepper, PlanarErrorChecker,
+                                                    odeint::default_step_adjuster<double, double>>;
   Controlled controlled;
 };
 
 Integrator::Integrator(double rtol, double atol)
-    : stepper_(std::make_unique<Stepper>(Stepper{
-          Stepper::Controlled(Stepper::Controlled::error_checker_type(atol, rtol, 1.0, 0.0))})) {}
+    : stepper_(
+          std::make_unique<Stepper>(Stepper{Stepper::Controlled(PlanarErrorChecker(atol, rtol))})) {
+}
 
 Integrator::~Integrator() = default;
 
@@ -76,10 +80,12 @@ void Integrator::LeaveSwitchingTime(Dynamics& dynamics) {
 namespace {
 
 bool AllFinite(const State& x) {
-  for (double v : x) {
-    if (!std::isfinite(v)) return false;
-  }
-  return true;
+  // An exponent of all ones is Inf or NaN; or-ing the test over the vector, with no branch,
+  // lets the compiler vectorize it.
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000;
+  std::uint64_t any = 0;
+  for (double v : x) any |= (std::bit_cast<std::uint64_t>(v) & kExponent) == kExponent;
+  return any == 0;
 }
 
 }  // namespace
@@ -122,6 +128,13 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
       // ahead: shrinking the step only walks up to where they do.
       const bool finite_trial = AllFinite(x_try_) && AllFinite(dxdt_try_);
       if (!(dt_ >= kMinStep * 1e-3)) {
+        // A stage ahead of t_new_ left the outer box, and the steps short of it shrink below
+        // any step (the region force diverges at the wall): no step of at least kMinStep
+        // stays inside, as when the wrap guard itself shrinks the step that far.
+        if (dynamics.warnings && dynamics.warnings->count(WarningKind::kTanWrap) > 0 &&
+            (*dynamics.warnings)[WarningKind::kTanWrap].last_t >= t_new_) {
+          return StepOutcome::kLeftRegion;
+        }
         return finite_trial ? StepOutcome::kStepUnderflow : StepOutcome::kNonFinite;
       }
       continue;

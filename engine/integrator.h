@@ -1,10 +1,11 @@
 #pragma once
 
-// Adaptive Dormand–Prince 5(4) (Boost.Odeint) with dense output, driven step by step so that a
-// step can be refused after the fact: while the region acts, a step one of whose stages lands
-// outside the outer box is retried smaller (tan(·) would have wrapped, DESIGN §2 "Numerics").
-// The right-hand side records such a stage as a kTanWrap warning; a step during which the
-// count rose is refused whatever its error estimate said. A step whose stages reach other
+// Adaptive Dormand–Prince 5(4) (Boost.Odeint) with dense output and a per-robot planar error
+// measure (engine/planar_error_checker.h), driven step by step so that a step can be refused
+// after the fact: while the region acts, a step one of whose stages lands outside the outer box
+// is retried smaller (tan(·) would have wrapped, DESIGN §2 "Numerics"). The right-hand side
+// records such a stage as a kTanWrap warning; a step during which the count rose is refused
+// whatever its error estimate said. A step whose stages reach other
 // pieces of the references (engine/switching_time.h) is retried to end at the switching time,
 // and the next one starts from the derivative on the new pieces.
 
@@ -18,8 +19,9 @@ namespace guk {
 
 enum class StepOutcome {
   kAccepted,
-  kLeftRegion,  // no step of at least kMinStep stays inside the outer box (the last kTanWrap
-                // warning names the robot)
+  kLeftRegion,  // no step of at least kMinStep stays inside the outer box: longer ones left it
+                // and shorter ones shrink below the smallest step (the last kTanWrap warning
+                // names the robot)
   kNonFinite,   // NaN or Inf in the state
   kStepUnderflow,
   kStalled,  // the step budget ran out before t was reached

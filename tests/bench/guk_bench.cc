@@ -22,6 +22,7 @@
 #include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
 #include "tests/engine/test_scenarios.h"
+#include "tests/support/ring_scenario.h"
 
 namespace guk {
 namespace {
@@ -161,21 +162,8 @@ BENCHMARK(BM_TreeCircleRhsInMotion)->Arg(999)->Arg(99999)->Unit(benchmark::kMicr
 // start on a circle, off their rotating circle formation by a common offset, and run 2 s of
 // simulated time with frames every 0.1 s (closest pair, metrics and all), as `guk run` would
 // (without the CSV). Counters: steps, and CPU ns per robot per step.
-void RingRun(benchmark::State& state, int followers, double radius, double atol = 1e-10) {
-  nlohmann::json doc = {
-      {"version", 1},
-      {"robots",
-       {{"initial",
-         {{"generator", {{"kind", "circle"}, {"followers", followers}, {"radius", radius}}}}}}},
-      {"topology", {{"generator", {{"kind", "ring"}}}}},
-      {"formation",
-       {{"params", {{"w", 0.05}}},
-        {"h",
-         {{"generator",
-           {{"kind", "circle"}, {"radius", radius + 0.5}, {"angular_velocity", "w"}}}}}}},
-      {"gains", {{"alpha", 2}, {"beta", 1}}},
-      {"sim", {{"t_end", 2}, {"dt_out", 0.1}, {"atol", atol}}}};
-  const ParseResult parsed = ParseScenario(doc);
+void RingRun(benchmark::State& state, int followers, double radius) {
+  const ParseResult parsed = ParseScenario(test_support::RingScenario(followers, radius));
   if (!parsed.scenario) {
     state.SkipWithError(parsed.errors.front().message.c_str());
     return;
@@ -193,33 +181,21 @@ void RingRun(benchmark::State& state, int followers, double radius, double atol 
       static_cast<double>(state.iterations()) * (followers + 1) * static_cast<double>(steps) * 1e-9,
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-// The radius of a circle of this many robots 1 m apart.
-double OneMetreSpacing(int robots) { return robots / (2 * std::numbers::pi); }
-
 // 1 m spacing: the circle grows with n (159 m at 10³, 1 592 m at 10⁴), and with it the speed
-// w·R of the reference and the steps the error control takes.
+// w·R of the reference; the error measure (engine/planar_error_checker.h) asks the same relative
+// accuracy of it, so the steps stay the same.
 void BM_RingRun(benchmark::State& state) {
   const int followers = static_cast<int>(state.range(0));
-  RingRun(state, followers, OneMetreSpacing(followers + 1));
+  RingRun(state, followers, test_support::OneMetreSpacing(followers + 1));
 }
 BENCHMARK(BM_RingRun)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
 // The same formation, 10× more robots: the 10³ ring's circle (159 m) at every n, so that the
 // growth is the engine's, not that of the motion it is asked to follow.
 void BM_RingRunSameCircle(benchmark::State& state) {
-  RingRun(state, static_cast<int>(state.range(0)), OneMetreSpacing(1000));
+  RingRun(state, static_cast<int>(state.range(0)), test_support::OneMetreSpacing(1000));
 }
 BENCHMARK(BM_RingRunSameCircle)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
-
-// The 1 m ring asked for the same relative accuracy at every n: atol, in m and m/s, grows with
-// the circle (1e-10 at 159 m). The steps BM_RingRun adds at 10⁴ are the velocity components
-// near their zero crossings: the error control holds them to atol + rtol·|vᵢ| ≈ atol, and their
-// local error grows with the centripetal acceleration w²R, tenfold with the circle.
-void BM_RingRunScaledAtol(benchmark::State& state) {
-  const int followers = static_cast<int>(state.range(0));
-  RingRun(state, followers, OneMetreSpacing(followers + 1), 1e-10 * (followers + 1) / 1000);
-}
-BENCHMARK(BM_RingRunScaledAtol)->Arg(999)->Arg(9999)->Unit(benchmark::kMillisecond);
 
 // A frame's closest pair (min_robot_distance) on the ring of BM_RingRunSameCircle: robots on a
 // curve, which fill few cells of their bounding box.

@@ -107,6 +107,31 @@ TEST(SimulationTest, AnEnforcedRegionRefusesStepsNearTheBoundaryAndRecordsTheGua
   EXPECT_EQ(summary["warnings"][0]["count"], wraps.count);
 }
 
+TEST(SimulationTest, StepsThatStallShortOfWhereAStageLeftTheBoxAreABreach) {
+  // A follower asked to be 30 m from its leader in a 20 m box: the leader is pressed into the
+  // wall. Stages that reach past it are refused, and the steps short of it shrink below any
+  // step as the region force diverges there (the error test, not the guard, refuses the last
+  // ones): no step of at least 1e-12 s stays inside, so the run is breached, not failed.
+  Simulation sim(Parse(R"json({"version": 1, "name": "pressed",
+    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
+    "topology": {"leader": [{"to": 1, "weight": 1}]},
+    "leader": {"q": ["0.2*t", "0", "0"]},
+    "formation": {"h": [["30", "2*sin(t)", "t"]]},
+    "gains": {"alpha": 2, "beta": 1},
+    "region": {"outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}},
+    "sim": {"t_end": 20, "dt_out": 0.1}})json"));
+  while (sim.Advance()) {
+  }
+  EXPECT_EQ(sim.status(), RunStatus::kBreached) << sim.failure();
+  ASSERT_TRUE(sim.breach());
+  const WarningRecord& wraps = sim.warnings()[WarningKind::kTanWrap];
+  ASSERT_GT(wraps.count, 0);
+  EXPECT_EQ(sim.breach()->robot, wraps.last_robot);
+  EXPECT_EQ(sim.breach()->robot, 0);
+  EXPECT_LE(sim.breach()->t, wraps.last_t);  // it stalled short of the stage that left
+  EXPECT_NE(sim.failure().find("no step of at least 1e-12 s stays inside"), std::string::npos);
+}
+
 TEST(SimulationTest, SetControlsRefusesARegionThatCannotHoldTheRobotsAndAppliesOneThatCan) {
   Simulation sim(Line("1", "", "10"));
   for (int k = 0; k < 20; ++k) ASSERT_TRUE(sim.Advance());
