@@ -80,8 +80,8 @@ void Integrator::LeaveSwitchingTime(Dynamics& dynamics) {
 namespace {
 
 bool AllFinite(const State& x) {
-  // An exponent of all ones is Inf or NaN; or-ing the test over the vector, with no branch,
-  // lets the compiler vectorize it.
+  // An exponent of all ones is Inf or NaN: the test or-ed over the vector, with no branch per
+  // element.
   constexpr std::uint64_t kExponent = 0x7ff0000000000000;
   std::uint64_t any = 0;
   for (double v : x) any |= (std::bit_cast<std::uint64_t>(v) & kExponent) == kExponent;

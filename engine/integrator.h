@@ -5,9 +5,9 @@
 // after the fact: while the region acts, a step one of whose stages lands outside the outer box
 // is retried smaller (tan(·) would have wrapped, DESIGN §2 "Numerics"). The right-hand side
 // records such a stage as a kTanWrap warning; a step during which the count rose is refused
-// whatever its error estimate said. A step whose stages reach other
-// pieces of the references (engine/switching_time.h) is retried to end at the switching time,
-// and the next one starts from the derivative on the new pieces.
+// whatever its error estimate said. A step whose stages reach other pieces of the references
+// (engine/switching_time.h) is retried to end at the switching time, and the next one starts
+// from the derivative on the new pieces.
 
 #include <memory>
 #include <optional>
