@@ -124,9 +124,6 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
       continue;
     }
     if (result != odeint::success) {
-      // A rejected trial that is not finite means the dynamics themselves turn NaN or Inf
-      // ahead: shrinking the step only walks up to where they do.
-      const bool finite_trial = AllFinite(x_try_) && AllFinite(dxdt_try_);
       if (!(dt_ >= kMinStep * 1e-3)) {
         // A stage ahead of t_new_ left the outer box, and the steps short of it shrink below
         // any step (the region force diverges at the wall): no step of at least kMinStep
@@ -135,6 +132,9 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
             (*dynamics.warnings)[WarningKind::kTanWrap].last_t >= t_new_) {
           return StepOutcome::kLeftRegion;
         }
+        // A last trial that is not finite means the dynamics themselves turn NaN or Inf
+        // ahead: shrinking the step only walked up to where they do.
+        const bool finite_trial = AllFinite(x_try_) && AllFinite(dxdt_try_);
         return finite_trial ? StepOutcome::kStepUnderflow : StepOutcome::kNonFinite;
       }
       continue;

@@ -5,6 +5,7 @@
 
 #include "engine/planar_error_checker.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>

@@ -18,6 +18,7 @@
 #include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/scenario/summary.h"
+#include "tests/support/small_scenario.h"
 
 namespace guk {
 namespace {
@@ -112,14 +113,12 @@ TEST(SimulationTest, StepsThatStallShortOfWhereAStageLeftTheBoxAreABreach) {
   // wall. Stages that reach past it are refused, and the steps short of it shrink below any
   // step as the region force diverges there (the error test, not the guard, refuses the last
   // ones): no step of at least 1e-12 s stays inside, so the run is breached, not failed.
-  Simulation sim(Parse(R"json({"version": 1, "name": "pressed",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["30", "2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "region": {"outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}},
-    "sim": {"t_end": 20, "dt_out": 0.1}})json"));
+  nlohmann::json doc = test_support::SmallScenarioDocument();
+  doc["formation"]["h"][0][0] = "30";
+  doc["sim"]["t_end"] = 20;
+  doc["region"] = nlohmann::json::parse(R"({"outer": {"x": [-10, 10], "y": [-10, 10]},
+    "inner": {"x": [-9, 9], "y": [-9, 9]}})");
+  Simulation sim(Parse(doc.dump()));
   while (sim.Advance()) {
   }
   EXPECT_EQ(sim.status(), RunStatus::kBreached) << sim.failure();
