@@ -99,6 +99,11 @@ int ServeCommand(const std::vector<std::string>& args) {
     std::cout << DescribeServeOptions(options);
     return kExitOk;
   }
+  // A reader of stdout or stderr that goes away (a closed pipe, `guk serve | head`) must not
+  // kill the server with SIGPIPE on its next line: it would skip the shutdown below, which
+  // ends the runs and flushes the database. The write fails instead (sockets already send
+  // with MSG_NOSIGNAL).
+  std::signal(SIGPIPE, SIG_IGN);
 
   // The database file and its folder on first start.
   std::error_code fs_error;

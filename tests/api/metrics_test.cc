@@ -2,6 +2,7 @@
 // Prometheus text format; the log has one line per request and per run state change.
 
 #include <signal.h>
+#include <sys/wait.h>
 
 #include <regex>
 
@@ -115,7 +116,10 @@ TEST_F(ApiTest, TheLogHasALinePerRequestAndPerRunStateAsJson) {
   }
   Get(server_port, "/api/nope");
   ::kill(static_cast<pid_t>(std::stol(ReadFile(pid_file))), SIGTERM);  // the shell became guk
-  pclose(out);
+  // pclose stops reading stdout before guk prints that it stops: a server killed by SIGPIPE
+  // there skipped its shutdown, and with it the log line of a run ending at that moment.
+  const int exit_status = pclose(out);
+  EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0) << exit_status;
 
   bool post_line = false, missing_line = false, running = false, completed = false;
   std::istringstream lines(ReadFile(log));
