@@ -136,8 +136,11 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   // The run manager's.
   void Start();
   bool started() const { return started_.load(); }  // Start() was called
-  void CancelQueued();                              // never started: stored as cancelled
-  void Interrupt();  // the server stops: ends `interrupted` within a slice
+  // Its end is decided: from here on it is being stored and told, and no longer counts as
+  // running or as holding a live place.
+  bool ending() const { return finished_.load(); }
+  void CancelQueued();  // never started: stored as cancelled
+  void Interrupt();     // the server stops: ends `interrupted` within a slice
 
  private:
   // On the strand (run_worker.cc).

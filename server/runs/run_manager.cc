@@ -38,7 +38,8 @@ std::variant<Reservation, ReserveRefusal> RunManager::ReserveFor(storage::RunMod
   }
   std::lock_guard lock(mutex_);
   if (stopping_) return ReserveRefusal::kQueueFull;
-  if (live_ + reserved_live_ + 1 > options_.max_live_runs) return ReserveRefusal::kTooManyLiveRuns;
+  if (CountRunning(true) + reserved_live_ + 1 > options_.max_live_runs)
+    return ReserveRefusal::kTooManyLiveRuns;
   reserved_live_ += 1;
   return Reservation(this, 1, true);
 }
@@ -63,7 +64,6 @@ std::shared_ptr<ActiveRun> RunManager::Submit(Reservation& reservation, RunSpec 
   active_[id] = run;
   if (reservation.live_) {
     reserved_live_ -= 1;
-    ++live_;
     run->Start();
   } else {
     reserved_ -= 1;
@@ -127,9 +127,7 @@ void RunManager::OnFinished(ActiveRun& run, const RunEnd& end) {
   const bool queued = std::find(queue_.begin(), queue_.end(), it->second) != queue_.end();
   if (queued) {
     std::erase(queue_, it->second);
-  } else if (run.live()) {
-    --live_;
-  } else if (run.started()) {
+  } else if (!run.live() && run.started()) {
     --batch_running_;
   }
   active_.erase(it);
@@ -144,12 +142,20 @@ std::size_t RunManager::queued() const {
 
 std::size_t RunManager::running() const {
   std::lock_guard lock(mutex_);
-  return active_.size() - queue_.size();
+  return CountRunning(false);
 }
 
 std::size_t RunManager::live_runs() const {
   std::lock_guard lock(mutex_);
-  return live_;
+  return CountRunning(true);
+}
+
+std::size_t RunManager::CountRunning(bool live_only) const {
+  return static_cast<std::size_t>(
+      std::count_if(active_.begin(), active_.end(), [&](const auto& entry) {
+        const ActiveRun& run = *entry.second;
+        return run.started() && !run.ending() && (!live_only || run.live());
+      }));
 }
 
 void RunManager::Shutdown(std::chrono::milliseconds wait) {

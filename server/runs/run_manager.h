@@ -104,6 +104,10 @@ class RunManager {
   void Release(std::size_t places, bool live);
   void OnFinished(ActiveRun& run, const RunEnd& end);
   void StartQueued();  // with mutex_ held
+  // Started runs whose end is not decided yet (with mutex_ held); `live` alone, if asked. A run
+  // being finished stays in active_ until its end is stored, but a client that has seen that
+  // end must not count it.
+  std::size_t CountRunning(bool live_only) const;
 
   ManagerOptions options_;
   storage::StoreWriter& writer_;
@@ -115,8 +119,7 @@ class RunManager {
   std::map<std::int64_t, std::shared_ptr<ActiveRun>> active_;
   std::size_t reserved_ = 0;       // queue places held by reservations
   std::size_t reserved_live_ = 0;  // live places held by reservations
-  std::size_t batch_running_ = 0;
-  std::size_t live_ = 0;
+  std::size_t batch_running_ = 0;  // pool places taken, until a run is forgotten
   bool stopping_ = false;
   bool joined_ = false;
 };

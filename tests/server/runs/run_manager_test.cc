@@ -12,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <variant>
 
 #include <gtest/gtest.h>
 
@@ -116,12 +117,16 @@ std::optional<storage::RunRow> Stored(storage::StoreWriter& writer, std::int64_t
 // `hold_at`. Members go in reverse order: the destructor releases the thread (whatever failed),
 // then the manager joins its pool, and only then are std::cerr and the log restored.
 struct HeldRun {
-  explicit HeldRun(std::string hold_at) : hold(std::move(hold_at)) {}
+  explicit HeldRun(std::string hold_at, ManagerOptions options = {})
+      : hold(std::move(hold_at)), manager(options, writer) {}
   ~HeldRun() { hold.Release(); }
-  void Start() {
-    auto reservation = manager.Reserve(1);
-    ASSERT_TRUE(reservation);
-    run = manager.Submit(*reservation, SmallRun());
+  void Start(storage::RunMode mode = storage::RunMode::kBatch) {
+    auto reservation = manager.ReserveFor(mode);
+    ASSERT_TRUE(std::holds_alternative<Reservation>(reservation));
+    RunSpec spec = SmallRun();
+    spec.row.mode = mode;
+    spec.speed = 100;  // a live run's 2 s in 20 ms
+    run = manager.Submit(std::get<Reservation>(reservation), std::move(spec));
   }
 
   struct LogOn {
@@ -132,7 +137,7 @@ struct HeldRun {
   storage::StoreWriter writer{db.path()};
   LogOn log_on;
   HoldAtLine hold;
-  RunManager manager{ManagerOptions{}, writer};
+  RunManager manager;
   std::shared_ptr<ActiveRun> run;
 };
 
@@ -174,6 +179,32 @@ TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
   held.hold.Release();
   EXPECT_TRUE(Forgotten(held.manager, id));
   EXPECT_FALSE(Stored(held.writer, id));
+}
+
+// A client that has seen a run's end stored (GET /api/runs/ID) no longer counts it: health's
+// `running` is 0 and the live place is free, while the manager still holds the run (once seen
+// under load in ApiTest.AnyRunEndsSoonAfterDeleteEvenInsideAFrameThatTakesMinutes).
+TEST(RunManager, ARunWhoseEndIsStoredNoLongerCountsAsRunning) {
+  for (const storage::RunMode mode : {storage::RunMode::kBatch, storage::RunMode::kLive}) {
+    SCOPED_TRACE(storage::RunModeName(mode));
+    ManagerOptions one_live;
+    one_live.max_live_runs = 1;
+    HeldRun held(") completed:", one_live);
+    ASSERT_NO_FATAL_FAILURE(held.Start(mode));
+    const std::int64_t id = held.run->id();
+    ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the run did not finish within 30 s";
+    ASSERT_TRUE(held.manager.Find(id)) << "the manager forgot the run before its end was logged";
+    const auto stored = Stored(held.writer, id);
+    ASSERT_TRUE(stored);
+    EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
+    EXPECT_EQ(held.manager.running(), 0u);
+    EXPECT_EQ(held.manager.live_runs(), 0u);
+    EXPECT_TRUE(
+        std::holds_alternative<Reservation>(held.manager.ReserveFor(storage::RunMode::kLive)))
+        << "the one live place is still taken";
+    held.hold.Release();
+    EXPECT_TRUE(Forgotten(held.manager, id));
+  }
 }
 
 // A run with as many commands waiting as it holds (64) still takes the DELETE's stop: held at
