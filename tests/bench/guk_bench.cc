@@ -5,9 +5,11 @@
 // medians).
 
 #include <algorithm>
+#include <cstdio>
 #include <numbers>
 #include <optional>
 #include <random>
+#include <string_view>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -18,6 +20,7 @@
 #include "engine/constraint_stack.h"
 #include "engine/constraint_stack_dense.h"
 #include "engine/dynamics.h"
+#include "engine/heap_policy.h"
 #include "engine/scenario/presets.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
@@ -219,4 +222,20 @@ BENCHMARK(BM_ClosestPairRing)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmar
 }  // namespace
 }  // namespace guk
 
-BENCHMARK_MAIN();
+// As `guk` does, the process keeps the pages a run frees for the next (engine/heap_policy.h);
+// `--default_heap` leaves glibc's thresholds as they are, to compare.
+int main(int argc, char** argv) {
+  const auto end = std::remove(argv + 1, argv + argc, std::string_view("--default_heap"));
+  const bool default_heap = end != argv + argc;
+  argc = static_cast<int>(end - argv);
+  argv[argc] = nullptr;
+  if (!default_heap && !guk::KeepFreedHeap()) {
+    std::fprintf(stderr, "the allocator did not take the heap policy\n");
+    return 1;
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
