@@ -128,6 +128,16 @@ struct HeldRun {
     spec.speed = 100;  // a live run's 2 s in 20 ms
     run = manager.Submit(std::get<Reservation>(reservation), std::move(spec));
   }
+  // Start(mode), held at the manager's log line of its end (hold_at ") completed:"): the end
+  // is stored, and the manager has not forgotten the run yet.
+  void StartAndHoldAtTheStoredEnd(storage::RunMode mode = storage::RunMode::kBatch) {
+    ASSERT_NO_FATAL_FAILURE(Start(mode));
+    ASSERT_TRUE(hold.WaitHeld(30s)) << "the run did not finish within 30 s";
+    ASSERT_TRUE(manager.Find(run->id())) << "the manager forgot the run before its end was logged";
+    const auto stored = Stored(writer, run->id());
+    ASSERT_TRUE(stored);
+    ASSERT_EQ(stored->status, storage::RunStatus::kCompleted);
+  }
 
   struct LogOn {
     LogOn() { log::Enable(true); }
@@ -167,13 +177,8 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
 // DELETE, finding the end stored, deletes it.
 TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
   HeldRun held(") completed:");
-  ASSERT_NO_FATAL_FAILURE(held.Start());
+  ASSERT_NO_FATAL_FAILURE(held.StartAndHoldAtTheStoredEnd());
   const std::int64_t id = held.run->id();
-  ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the run did not finish within 30 s";
-  ASSERT_TRUE(held.manager.Find(id)) << "the manager forgot the run before its end was logged";
-  const auto stored = Stored(held.writer, id);
-  ASSERT_TRUE(stored);
-  EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
   EXPECT_EQ(held.manager.Cancel(id), CancelOutcome::kEnded);
   EXPECT_TRUE(held.writer.DeleteRun(id).get());
   held.hold.Release();
@@ -190,20 +195,14 @@ TEST(RunManager, ARunWhoseEndIsStoredNoLongerCountsAsRunning) {
     ManagerOptions one_live;
     one_live.max_live_runs = 1;
     HeldRun held(") completed:", one_live);
-    ASSERT_NO_FATAL_FAILURE(held.Start(mode));
-    const std::int64_t id = held.run->id();
-    ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the run did not finish within 30 s";
-    ASSERT_TRUE(held.manager.Find(id)) << "the manager forgot the run before its end was logged";
-    const auto stored = Stored(held.writer, id);
-    ASSERT_TRUE(stored);
-    EXPECT_EQ(stored->status, storage::RunStatus::kCompleted);
+    ASSERT_NO_FATAL_FAILURE(held.StartAndHoldAtTheStoredEnd(mode));
     EXPECT_EQ(held.manager.running(), 0u);
     EXPECT_EQ(held.manager.live_runs(), 0u);
     EXPECT_TRUE(
         std::holds_alternative<Reservation>(held.manager.ReserveFor(storage::RunMode::kLive)))
         << "the one live place is still taken";
     held.hold.Release();
-    EXPECT_TRUE(Forgotten(held.manager, id));
+    EXPECT_TRUE(Forgotten(held.manager, held.run->id()));
   }
 }
 
