@@ -13,6 +13,16 @@
 #include "engine/simulation.h"
 #include "tests/support/ring_scenario.h"
 
+// ASan (gcc says so with __SANITIZE_ADDRESS__, clang through __has_feature) brings its own
+// allocator, which does not take glibc's thresholds.
+#if defined(__SANITIZE_ADDRESS__)
+#define GUK_OWN_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GUK_OWN_ALLOCATOR 1
+#endif
+#endif
+
 namespace guk {
 namespace {
 
@@ -33,7 +43,7 @@ long FaultsOfARun(const Scenario& scenario) {
 }
 
 TEST(HeapPolicy, ASecondRunOfTheSameSizeReusesThePagesTheFirstFreed) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(GUK_OWN_ALLOCATOR)
   GTEST_SKIP() << "the sanitizer's allocator does not take glibc's thresholds";
 #endif
   ASSERT_TRUE(KeepFreedHeap());
