@@ -5,6 +5,7 @@
 
 #include "engine/heap_policy.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <gtest/gtest.h>
@@ -50,6 +51,9 @@ TEST(HeapPolicy, ASecondRunOfTheSameSizeReusesThePagesTheFirstFreed) {
   const ParseResult parsed =
       ParseScenario(test_support::RingScenario(9999, test_support::OneMetreSpacing(10000)));
   ASSERT_TRUE(parsed.scenario);
+  // What earlier tests in this process freed goes back to the kernel, so the first run has to
+  // fault its pages in whatever ran before it.
+  malloc_trim(0);
   const long first = FaultsOfARun(*parsed.scenario);
   const long second = FaultsOfARun(*parsed.scenario);
   // About 3 500 pages of 4 KB the first time; with glibc's defaults the second run took as
