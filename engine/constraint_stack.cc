@@ -14,7 +14,6 @@ Workspace::Workspace(const Model& model)
     : h(model.dof, 0.0),
       h_dot(model.dof, 0.0),
       h_ddot(model.dof, 0.0),
-      free_accel(model.dof, 0.0),
       zeta(model.dof, 0.0),
       scratch(model.dof, 0.0),
       accel_formation(model.dof, 0.0),
@@ -41,11 +40,10 @@ void EvalReferences(const Model& model, double t, Workspace& ws) {
   }
 }
 
-void CalcFreeAcceleration(const Model& model, const double* q_dot, Workspace& ws) {
+void CalcFreeAcceleration(const Model& model, const double* q_dot, double* free_accel) {
   for (int i = 0; i < model.nodes; ++i) {
-    const double* v = q_dot + 3 * i;
-    const Vec3 a = FreeAcceleration(0.0, {v[0], v[1], v[2]});
-    for (int k = 0; k < 3; ++k) ws.free_accel[3 * i + k] = a[k];
+    const Vec3 a = FreeAccelerationOf(q_dot + 3 * i);
+    for (int k = 0; k < 3; ++k) free_accel[3 * i + k] = a[k];
   }
 }
 
@@ -57,7 +55,6 @@ void CalcFormationCorrection(const Model& model, const Controls& controls, const
   const double* h = ws.h.data();
   const double* h_dot = ws.h_dot.data();
   const double* h_ddot = ws.h_ddot.data();
-  const double* free_accel = ws.free_accel.data();
   const double* eta = model.graph.eta.data();
   double* zeta = ws.zeta.data();
   double* scratch = ws.scratch.data();
@@ -69,10 +66,11 @@ void CalcFormationCorrection(const Model& model, const Controls& controls, const
   // The sums read the values just computed, not the arrays they were stored to (a vector load
   // of two fresh scalar stores stalls the core until both have landed).
   for (int j = 0; j < model.nodes; ++j) {
+    const Vec3 free_accel = FreeAccelerationOf(q_dot + 3 * j);
     for (int k = 0; k < 3; ++k) {
       const int idx = 3 * j + k;
       const double zeta_k = -alpha * (q_dot[idx] - h_dot[idx]) - beta * (q[idx] - h[idx]);
-      const double scratch_k = h_ddot[idx] + zeta_k - free_accel[idx];
+      const double scratch_k = h_ddot[idx] + zeta_k - free_accel[k];
       zeta[idx] = zeta_k;
       scratch[idx] = scratch_k;
       mean[k] += scratch_k;
@@ -127,7 +125,7 @@ double CommonRegionCorrection(const Model& model, const Controls& controls, cons
     const double xi_dot = slope * velocity;
     // p₁ = J̇q̇ + J(a + aᶜᵉ), with d/dt(k sec²u) = 2k² sec²u tan u ẋ.
     const double p1 = 2.0 * axis.scale * axis.scale * sec2 * xi * velocity * velocity +
-                      slope * (ws.free_accel[idx] + ws.accel_formation[idx]);
+                      slope * (FreeAccelerationOf(q_dot + 3 * i)[offset] + ws.accel_formation[idx]);
     const double w = p1 + gamma1 * xi_dot + gamma2 * xi;
     numerator += slope * w;
     denominator += slope * slope;
@@ -160,12 +158,13 @@ void CalcLeaderCorrection(const Model& model, const Controls& controls, bool reg
   }
   const double alpha = controls.AlphaLeader();
   const double beta = controls.BetaLeader();
+  const Vec3 free_accel = FreeAccelerationOf(q_dot);  // the leader's
   double residual[3];
   for (int k = 0; k < 3; ++k) {
     // b₃ = q̈₀ʳ − α_L(q̇₀ − q̇₀ʳ) − β_L(q₀ − q₀ʳ); the residual is b₃ − E₀q̈₁₂.
     const double b3 = ws.leader_ref_ddot[k] - alpha * (q_dot[k] - ws.leader_ref_dot[k]) -
                       beta * (q[k] - ws.leader_ref[k]);
-    residual[k] = b3 - (ws.free_accel[k] + ws.accel_formation[k] + ws.accel_region[k]);
+    residual[k] = b3 - (free_accel[k] + ws.accel_formation[k] + ws.accel_region[k]);
   }
   if (region_active) {
     residual[0] = 0.0;  // the region owns the common x and y motions
@@ -187,7 +186,6 @@ void CalcAcceleration(const Model& model, const Controls& controls, bool region_
                       const double* q, const double* q_dot, Workspace& ws, double* qddot) {
   if (qddot == nullptr) qddot = ws.qddot.data();
   EvalReferences(model, t, ws);
-  CalcFreeAcceleration(model, q_dot, ws);
   CalcFormationCorrection(model, controls, q, q_dot, ws);
   CalcRegionCorrection(model, controls, region_active, q, q_dot, ws);
   CalcLeaderCorrection(model, controls, region_active, q, q_dot, ws);
@@ -196,21 +194,22 @@ void CalcAcceleration(const Model& model, const Controls& controls, bool region_
   const Vec3 region = ws.accel_region;
   const Vec3 leader = ws.accel_leader;
   const double* accel_formation = ws.accel_formation.data();
-  const double* free_accel = ws.free_accel.data();
   if (model.actuation == Actuation::kWheels) {
     for (int i = 0; i < model.nodes; ++i) {
       const int at = 3 * i;
+      const Vec3 free_accel = FreeAccelerationOf(q_dot + at);
       Vec3 correction;
       for (int k = 0; k < 3; ++k) correction[k] = accel_formation[at + k] + region[k] + leader[k];
       correction = RealizableCorrection(q[at + 2], correction);
-      for (int k = 0; k < 3; ++k) qddot[at + k] = free_accel[at + k] + correction[k];
+      for (int k = 0; k < 3; ++k) qddot[at + k] = free_accel[k] + correction[k];
     }
     return;
   }
   for (int i = 0; i < model.nodes; ++i) {
     const int at = 3 * i;
+    const Vec3 free_accel = FreeAccelerationOf(q_dot + at);
     for (int k = 0; k < 3; ++k) {
-      qddot[at + k] = free_accel[at + k] + (accel_formation[at + k] + region[k] + leader[k]);
+      qddot[at + k] = free_accel[k] + (accel_formation[at + k] + region[k] + leader[k]);
     }
   }
 }

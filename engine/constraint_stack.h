@@ -15,8 +15,9 @@ namespace guk {
 // h, ḣ, ḧ and q₀ʳ, q̇₀ʳ, q̈₀ʳ at t, exact from the jets of the compiled expressions.
 void EvalReferences(const Model& model, double t, Workspace& ws);
 
-// a = M⁻¹F for every robot.
-void CalcFreeAcceleration(const Model& model, const double* q_dot, Workspace& ws);
+// a = M⁻¹F for every robot, into dof doubles (the dense reference's; the levels below take each
+// robot's a from q̇ where they use it, FreeAccelerationOf).
+void CalcFreeAcceleration(const Model& model, const double* q_dot, double* free_accel);
 
 // Level 1, (30): aᶜᵉ = [(I−Q)⊗I₃](ḧ + ζ − a) + (L̄⊗I₃)ζ − (1/(n+1))[(𝟙ηᵀ)⊗I₃]ζ,
 // the exact A⁺(b − A a) for A = L̄⊗I₃ when Ḡ has a spanning tree. Needs references and a.

@@ -44,14 +44,14 @@ DenseStack CalcDenseStack(const Model& model, const Controls& controls, bool reg
   const int dof = model.dof;
   const int nodes = model.nodes;
   EvalReferences(model, t, ws);
-  CalcFreeAcceleration(model, q_dot_ptr, ws);
+  Eigen::VectorXd a(dof);
+  CalcFreeAcceleration(model, q_dot_ptr, a.data());
 
   const Eigen::Map<const Eigen::VectorXd> q(q_ptr, dof);
   const Eigen::Map<const Eigen::VectorXd> q_dot(q_dot_ptr, dof);
   const Eigen::Map<const Eigen::VectorXd> h(ws.h.data(), dof);
   const Eigen::Map<const Eigen::VectorXd> h_dot(ws.h_dot.data(), dof);
   const Eigen::Map<const Eigen::VectorXd> h_ddot(ws.h_ddot.data(), dof);
-  const Eigen::Map<const Eigen::VectorXd> a(ws.free_accel.data(), dof);
   const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(dof, dof);
 
   DenseStack out;

@@ -36,6 +36,11 @@ Vec3 NaturalForce(const RobotParams& params, double theta, const Vec3& velocity)
 inline Vec3 FreeAcceleration(double /*theta*/, const Vec3& v) {
   return {-v[2] * v[1], v[2] * v[0], 0.0};
 }
+// The same of the robot whose (ẋ, ẏ, θ̇) starts at v: the constraint stack takes it where it
+// needs it instead of storing it (a few products against a dof-long array written and read).
+inline Vec3 FreeAccelerationOf(const double* v) {
+  return FreeAcceleration(0.0, {v[0], v[1], v[2]});
+}
 
 // cos θ and sin θ, taken once for a robot's several uses (one sincos call: the bits of
 // std::cos and std::sin).

@@ -20,9 +20,8 @@ struct Workspace {
   double leader_ref[3] = {}, leader_ref_dot[3] = {}, leader_ref_ddot[3] = {};  // q₀ʳ and rates
 
   // The constraint stack of DESIGN §2.
-  std::vector<double> free_accel;  // a = M⁻¹F (dof)
-  std::vector<double> zeta;        // Baumgarte vector ζ = −α(q̇ − ḣ) − β(q − h) (dof)
-  std::vector<double> scratch;     // ḧ + ζ − a, then L̄ζ (dof)
+  std::vector<double> zeta;     // Baumgarte vector ζ = −α(q̇ − ḣ) − β(q − h) (dof)
+  std::vector<double> scratch;  // ḧ + ζ − a, then L̄ζ (dof)
   std::vector<double> accel_formation;  // aᶜᵉ, level 1 (dof)
   // Levels 2 and 3 are common motions, the same 3-vector for every robot (aᶜⁱ = N₁ r* with
   // N₁ = Q⊗I₃, aᴸ along N₁₂): kept once, not n + 1 times, so the step does not fill 2·dof.

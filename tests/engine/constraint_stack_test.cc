@@ -82,7 +82,9 @@ TEST_P(GukTest, LevelOneSatisfiesTheFormationConstraint) {
     CalcAcceleration(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
     const DenseStack dense =
         CalcDenseStack(c.model, c.controls, false, c.t, c.q.data(), c.q_dot.data(), ws);
-    const VectorXd accel = AsVector(ws.free_accel) + AsVector(ws.accel_formation);
+    VectorXd free_accel(c.model.dof);
+    CalcFreeAcceleration(c.model, c.q_dot.data(), free_accel.data());
+    const VectorXd accel = free_accel + AsVector(ws.accel_formation);
     EXPECT_LT((dense.jacobian * accel - dense.b).norm() / std::max(1.0, dense.b.norm()), 1e-10);
   }
 }
