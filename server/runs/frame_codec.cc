@@ -57,6 +57,19 @@ std::string FrameMessage(const Frame& frame) {
   out += frame.region_active ? R"(,"region_active":true)" : R"(,"region_active":false)";
   out += R"(,"e_norm_total":)";
   AppendJsonNumber(out, frame.e_norm_total);
+  // The closest pair of this frame (null and null with a single robot).
+  out += R"(,"min_robot_distance":)";
+  AppendJsonNumber(out, frame.min_robot_distance);
+  out += R"(,"closest_robots":)";
+  if (frame.closest_first < 0) {
+    out += "null";
+  } else {
+    out += '[';
+    out += std::to_string(frame.closest_first);
+    out += ',';
+    out += std::to_string(frame.closest_second);
+    out += ']';
+  }
   out += R"(,"robots":[)";
   for (std::size_t i = 0; i < frame.robots.size(); ++i) {
     const RobotSample& r = frame.robots[i];
@@ -162,7 +175,8 @@ std::string BinaryFrameMessage(const Frame& frame, std::int64_t run_id,
   const std::size_t robots = frame.robots.size();
   std::string out;
   out.reserve(kBinaryFrameHeader +
-              static_cast<std::size_t>(std::popcount(format.fields)) * robots * (f32 ? 4 : 8));
+              static_cast<std::size_t>(std::popcount(format.fields)) * robots * (f32 ? 4 : 8) +
+              kBinaryFrameTrailer);
   AppendLittleEndian(out, std::uint8_t{1});
   AppendLittleEndian(out, static_cast<std::uint8_t>(f32 ? 4 : 8));
   AppendLittleEndian(out, static_cast<std::uint8_t>(frame.region_active ? 1 : 0));
@@ -182,6 +196,9 @@ std::string BinaryFrameMessage(const Frame& frame, std::int64_t run_id,
       for (const RobotSample& r : frame.robots) AppendLittleEndian(out, r.*member);
     }
   }
+  AppendLittleEndian(out, frame.min_robot_distance);
+  AppendLittleEndian(out, static_cast<std::int32_t>(frame.closest_first));
+  AppendLittleEndian(out, static_cast<std::int32_t>(frame.closest_second));
   return out;
 }
 

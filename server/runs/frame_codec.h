@@ -40,8 +40,11 @@ std::variant<StreamFormat, StreamFormatError> ParseStreamFormat(
 // The binary frame message (README "Binary frame stream"), all little-endian: a 40-byte
 // header {u8 type = 1, u8 bytes per value (4 | 8), u8 region_active, u8 0, u32 robots,
 // i64 run id, i64 frame index, f64 t, u32 field mask, u32 0}, then per set bit of the mask,
-// from the lowest, one column of `robots` values (f32 or f64) of that field.
+// from the lowest, one column of `robots` values (f32 or f64) of that field, then a 16-byte
+// trailer {f64 min_robot_distance, i32 first, i32 second}: the frame's closest pair (∞ and −1
+// with a single robot), after the columns so that the header's offsets stay as they were.
 inline constexpr std::size_t kBinaryFrameHeader = 40;
+inline constexpr std::size_t kBinaryFrameTrailer = 16;
 std::string BinaryFrameMessage(const Frame& frame, std::int64_t run_id, const StreamFormat& format);
 
 // The frame in the viewer's format: FrameMessage or BinaryFrameMessage.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -31,6 +32,8 @@ struct Decoded {
   std::int64_t run = 0, index = 0;
   double t = 0;
   std::map<std::string, std::vector<double>> columns;
+  double min_robot_distance = 0;  // the trailer: the frame's closest pair
+  std::int32_t closest_first = 0, closest_second = 0;
 };
 
 Decoded Decode(const std::string& bytes) {
@@ -53,7 +56,10 @@ Decoded Decode(const std::string& bytes) {
       offset += d.width;
     }
   }
-  EXPECT_EQ(offset, bytes.size()) << "no bytes after the last column";
+  d.min_robot_distance = At<double>(bytes, offset);
+  d.closest_first = At<std::int32_t>(bytes, offset + 8);
+  d.closest_second = At<std::int32_t>(bytes, offset + 12);
+  EXPECT_EQ(offset + 16, bytes.size()) << "the 16-byte trailer, and nothing after it";
   return d;
 }
 
@@ -106,6 +112,18 @@ TEST_F(ApiTest, BinaryFramesMatchTheJsonFrameAndTheStoredCsvBitForBit) {
   EXPECT_EQ(f64.mask, (1u << 14) - 1);
   EXPECT_EQ(f32.mask, (1u << 0) | (1u << 1) | (1u << 2) | (1u << 9)) << "x, y, theta, e_norm";
   EXPECT_EQ(f32.columns.size(), 4u);
+  // The closest pair, the same in every encoding; of two robots, the distance between them.
+  const json& robots = (*frame)["robots"];
+  const double apart = std::hypot(robots[1]["x"].get<double>() - robots[0]["x"].get<double>(),
+                                  robots[1]["y"].get<double>() - robots[0]["y"].get<double>());
+  EXPECT_NEAR((*frame)["min_robot_distance"].get<double>(), apart, 1e-12 * apart);
+  EXPECT_EQ((*frame)["closest_robots"], json({0, 1}));
+  for (const Decoded* binary : {&f64, &f32}) {
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(binary->min_robot_distance),
+              std::bit_cast<std::uint64_t>((*frame)["min_robot_distance"].get<double>()));
+    EXPECT_EQ(binary->closest_first, 0);
+    EXPECT_EQ(binary->closest_second, 1);
+  }
   for (std::size_t i = 0; i < 2; ++i) {
     const json& r = (*frame)["robots"][i];
     for (const char* key : {"x", "y", "theta", "vx", "vy", "omega", "e_norm"}) {

@@ -1,6 +1,7 @@
 // The binary frame of /api/runs/ID/stream?encoding=f32|f64&fields=… (README "Binary frame
 // stream"), decoded into the shape of a JSON `frame` message, so the page draws either alike.
-// Little-endian; a 40-byte header, then one column of n values per field in the mask.
+// Little-endian; a 40-byte header, one column of n values per field in the mask, then a 16-byte
+// trailer with the frame's closest pair (f64 distance, i32 and i32 robots; ∞ and −1 for none).
 
 // The server's frame field table (engine/frame_fields.h), in its order: bit k of the mask.
 export const FRAME_FIELDS = ['x', 'y', 'theta', 'vx', 'vy', 'omega', 'ex', 'ey', 'etheta',
@@ -15,6 +16,7 @@ export function streamQuery(fields = PAGE_FIELDS, encoding = 'f32') {
 }
 
 const HEADER = 40;
+const TRAILER = 16;
 
 export function decodeFrame(buffer) {
   const view = new DataView(buffer);
@@ -47,6 +49,12 @@ export function decodeFrame(buffer) {
       if (pair) frame.robots[i][pair][slot] = column[i];
       else frame.robots[i][name] = column[i];
     }
+  }
+  if (offset + TRAILER <= buffer.byteLength) {
+    const distance = view.getFloat64(offset, true);
+    const first = view.getInt32(offset + 8, true);
+    frame.min_robot_distance = Number.isFinite(distance) ? distance : null;
+    frame.closest_robots = first >= 0 ? [first, view.getInt32(offset + 12, true)] : null;
   }
   return frame;
 }

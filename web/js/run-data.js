@@ -103,7 +103,8 @@ export class RunData {
     this.total.push(total);
     this.maxE.push(largest);
     this.regionActive.push(entry.region_active);
-    // The engine's value when the stream carries it (engineer D's frame field), else from poses.
+    // The engine's closest pair, which every streamed frame carries; else (rows of the samples
+    // endpoint) from the poses.
     this.minDistance.push(Number.isFinite(frame.min_robot_distance) ? frame.min_robot_distance : minDistance(pose, this.robotCount));
     for (let i = 0; i < this.errorRobots; i++) this.eNorm[i].push(robots[i + 1] ? robots[i + 1].e_norm : null);
     for (const [id, s] of this.torques) {

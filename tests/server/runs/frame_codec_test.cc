@@ -32,6 +32,9 @@ Frame SomeFrame() {
   frame.robots[2].uci_l = -0.0;
   frame.robots[2].ey = 5e-324;  // subnormal
   for (const RobotSample& r : frame.robots) frame.e_norm_total += r.e_norm;
+  frame.min_robot_distance = 0.30000000000000004;
+  frame.closest_first = 0;
+  frame.closest_second = 2;
   return frame;
 }
 
@@ -62,6 +65,8 @@ TEST(FrameCodec, TheFrameMessageHasTheDesignShape) {
   EXPECT_EQ(r0["uce"], nlohmann::json({frame.robots[0].uce_r, frame.robots[0].uce_l}));
   EXPECT_EQ(r0["uci"], nlohmann::json({frame.robots[0].uci_r, frame.robots[0].uci_l}));
   EXPECT_TRUE(message["robots"][1]["x"].is_null()) << "NaN is written as null";
+  EXPECT_EQ(message["min_robot_distance"].get<double>(), frame.min_robot_distance);
+  EXPECT_EQ(message["closest_robots"], nlohmann::json({0, 2}));
   for (const char* key : {"x", "y", "theta", "vx", "vy", "omega", "e_norm", "uce", "uci"}) {
     EXPECT_TRUE(r0.contains(key)) << key;
   }
@@ -76,9 +81,11 @@ TEST(FrameCodec, TheJsonFrameIsTheDesignShapeByteForByte) {
   r.x = 1, r.y = 2, r.theta = 3, r.vx = 4, r.vy = 5, r.omega = 6, r.ex = 7, r.ey = 8;
   r.etheta = 9, r.e_norm = 10, r.uce_r = 11, r.uce_l = 12, r.uci_r = 13, r.uci_l = 14;
   frame.e_norm_total = 10;
+  // A single robot: no closest pair.
   EXPECT_EQ(FrameMessage(frame),
             R"({"type":"frame","index":3,"t":0.30000000000000004,"region_active":false,)"
-            R"("e_norm_total":10,"robots":[{"x":1,"y":2,"theta":3,"vx":4,"vy":5,"omega":6,)"
+            R"("e_norm_total":10,"min_robot_distance":null,"closest_robots":null,)"
+            R"("robots":[{"x":1,"y":2,"theta":3,"vx":4,"vy":5,"omega":6,)"
             R"("e_norm":10,"uce":[11,12],"uci":[13,14]}]})");
 }
 
@@ -89,7 +96,7 @@ TEST(FrameCodec, TheBinaryFrameHasTheDocumentedLayout) {
   format.encoding = StreamEncoding::kF32;
   format.fields = (1u << 1) | (1u << 13);  // y, uci_l
   const std::string bytes = BinaryFrameMessage(frame, 42, format);
-  ASSERT_EQ(bytes.size(), kBinaryFrameHeader + 2 * 3 * 4);
+  ASSERT_EQ(bytes.size(), kBinaryFrameHeader + 2 * 3 * 4 + kBinaryFrameTrailer);
   const auto at = [&bytes](std::size_t offset, auto value) {
     std::memcpy(&value, bytes.data() + offset, sizeof value);
     return value;
@@ -105,9 +112,13 @@ TEST(FrameCodec, TheBinaryFrameHasTheDocumentedLayout) {
   EXPECT_EQ(at(40, float{}), static_cast<float>(frame.robots[0].y));
   EXPECT_EQ(at(44, float{}), std::numeric_limits<float>::infinity());
   EXPECT_EQ(at(52, float{}), static_cast<float>(frame.robots[0].uci_l));
+  // The trailer: the closest pair, its distance a double in either encoding.
+  EXPECT_EQ(at(64, double{}), frame.min_robot_distance);
+  EXPECT_EQ(at(72, std::int32_t{}), 0);
+  EXPECT_EQ(at(76, std::int32_t{}), 2);
   format.encoding = StreamEncoding::kF64;
   const std::string wide = BinaryFrameMessage(frame, 42, format);
-  EXPECT_EQ(wide.size(), kBinaryFrameHeader + 2 * 3 * 8);
+  EXPECT_EQ(wide.size(), kBinaryFrameHeader + 2 * 3 * 8 + kBinaryFrameTrailer);
   double ey = 0;
   std::memcpy(&ey, wide.data() + 40 + 8, 8);
   EXPECT_EQ(ey, 1e300);
