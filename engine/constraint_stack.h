@@ -2,8 +2,8 @@
 
 // The structured GUK constraint stack of DESIGN §2, O(n + edges) per evaluation, no
 // allocation. Each level is a free function that reads the state and the levels above it
-// from the workspace and writes its own correction; constraint_stack_dense.h is the
-// generic reference.
+// from the workspace and writes its own correction; a = M⁻¹F each takes from q̇ where it needs
+// it (FreeAccelerationOf). constraint_stack_dense.h is the generic reference.
 //
 // q and q_dot point at dof doubles each (robot-major (x, y, θ)).
 
@@ -20,14 +20,14 @@ void EvalReferences(const Model& model, double t, Workspace& ws);
 void CalcFreeAcceleration(const Model& model, const double* q_dot, double* free_accel);
 
 // Level 1, (30): aᶜᵉ = [(I−Q)⊗I₃](ḧ + ζ − a) + (L̄⊗I₃)ζ − (1/(n+1))[(𝟙ηᵀ)⊗I₃]ζ,
-// the exact A⁺(b − A a) for A = L̄⊗I₃ when Ḡ has a spanning tree. Needs references and a.
+// the exact A⁺(b − A a) for A = L̄⊗I₃ when Ḡ has a spanning tree. Needs the references.
 void CalcFormationCorrection(const Model& model, const Controls& controls, const double* q,
                              const double* q_dot, Workspace& ws);
 
 // Level 2, Theorem 2: aᶜⁱ = N₁ r* with N₁ = Q⊗I₃ and r* = −p₂⁺(p₁ + γ₁ξ̇ + γ₂ξ), zero when
 // not active. p₂ = J N₁ has rank 2 (the common x and y motions), so p₂⁺ is closed form:
 // r* is the same for every robot, r*_x = −Σᵢ gᵢ wᵢ / Σᵢ gᵢ² with gᵢ = ∂ξᵢₓ/∂xᵢ and wᵢ the
-// x entry of p₁ + γ₁ξ̇ + γ₂ξ (likewise y), r*_θ = 0. Needs a and aᶜᵉ.
+// x entry of p₁ + γ₁ξ̇ + γ₂ξ (likewise y), r*_θ = 0. Needs aᶜᵉ.
 void CalcRegionCorrection(const Model& model, const Controls& controls, bool region_active,
                           const double* q, const double* q_dot, Workspace& ws);
 
