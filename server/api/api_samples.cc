@@ -4,6 +4,7 @@
 
 #include <limits>
 
+#include "engine/frame_fields.h"
 #include "engine/scenario/error_format.h"
 #include "engine/scenario/samples_csv.h"
 #include "server/api/handlers.h"
@@ -40,15 +41,14 @@ std::string AnswerHead(bool csv) {
     out += '\n';
     return out;
   }
-  out = R"({"columns":[)";
-  std::string_view header = kSamplesCsvHeader;
-  for (bool first = true; !header.empty(); first = false) {
-    const std::size_t comma = header.find(',');
-    out += first ? "\"" : ",\"";
-    out.append(header.substr(0, comma));
+  // The CSV's columns: t, robot, the frame field table's, region_active.
+  out = R"({"columns":["t","robot")";
+  for (const FrameField& field : kFrameFields) {
+    out += ",\"";
+    out.append(field.name);
     out += '"';
-    header = comma == std::string_view::npos ? std::string_view() : header.substr(comma + 1);
   }
+  out += R"(,"region_active")";
   out += R"(],"rows":[)";
   return out;
 }

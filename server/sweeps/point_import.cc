@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "engine/frame_fields.h"
 #include "engine/scenario/samples_csv.h"
 #include "server/sweeps/slurm_tables.h"
 
@@ -15,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kValuesPerRobot = 14;  // x … uci_l, the CSV columns between robot and flag
+// The frame field table's columns (x … uci_l), between robot and region_active in the CSV.
+constexpr std::size_t kValuesPerRobot = kFrameFieldCount;
 
 std::string ReadAll(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

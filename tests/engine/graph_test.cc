@@ -184,7 +184,7 @@ TEST(GraphTest, MultiplyLaplacianBarWithTheLeaderAlone) {
 
 // (29), which makes the closed form (30) exact: with a spanning tree,
 // L̄⁺L̄ = I − Q and L̄⁺L̄² = L̄ − (1/(n+1)) 1 ηᵀ.
-TEST(GraphTest, PseudoInverseIdentitiesOfEquation40) {
+TEST(GraphTest, PseudoInverseIdentitiesOfEquation29) {
   std::mt19937 rng(14);
   for (int trial = 0; trial < 60; ++trial) {
     const Graph graph = RandomGraph(rng, UniformInt(rng, 1, 20), UniformInt(rng, 0, 30)).Build();
