@@ -1,8 +1,11 @@
-// The integrator announces each step's stage times before it tries the step
-// (Dynamics::ExpectStep), so that the references compute them in one pass of the expression
-// graph. An announced time that odeint does not ask for costs a lane; a time it asks for that
-// was not announced is computed alone. Here every stage time of Fig. 3 is an announced one, and
-// so is every frame's instant.
+// The integrator driven by hand, without a Simulation around it:
+// - it announces each step's stage times before it tries the step (Dynamics::ExpectStep), so
+//   that the references compute them in one pass of the expression graph. An announced time
+//   that odeint does not ask for costs a lane; a time it asks for that was not announced is
+//   computed alone. Every stage time of Fig. 3 is an announced one, and so is every frame's;
+// - a stage outside the outer box is recorded by the guard, and the step retried shorter, so
+//   the accepted states stay inside;
+// - AdvanceTo stops with kStalled at its step budget, where it stands.
 
 #include "engine/integrator.h"
 
@@ -53,6 +56,62 @@ TEST(Integrator, EveryStageTimeIsOneItAnnounced) {
   }
   EXPECT_EQ(scratch.computed_alone, 2);
   EXPECT_GE(scratch.read_from_lanes - before, 100);
+}
+
+// Fig. 6's region acting, robot 1 a millimetre inside the outer box's right wall (x = 50) and
+// running at it at 10 m/s: the first step tried (1 ms) would put a stage past the wall. The guard
+// records each such stage (the robot and its t), the steps are retried shorter, and no accepted
+// state has a robot outside the box. (Here the error estimate would refuse those steps too;
+// SimulationTest.AnEnforcedRegionRefusesStepsNearTheBoundaryAndRecordsTheGuard runs into the
+// wall until no step is left.)
+TEST(Integrator, StagesOutsideTheOuterBoxAreRecordedAndNoAcceptedStateLeavesIt) {
+  ParseResult parsed = ParseScenario(*FindPreset("paper-fig6"));
+  ASSERT_TRUE(parsed.scenario);
+  test_support::DrivenDynamics fig6(*parsed.scenario);
+  fig6.dynamics.region_active = true;
+  const Model& model = fig6.model;
+  const Box& outer = fig6.controls.region->outer;
+  ASSERT_EQ(outer.x_hi, 50);
+  State x(2 * model.dof, 0.0);
+  for (int i = 0; i < model.nodes; ++i) {
+    x[3 * i] = 10.0 + 2.0 * i;  // well inside, apart
+    x[3 * i + 1] = 0.0;
+  }
+  x[3 * 1] = outer.x_hi - 0.001;
+  x[model.dof + 3 * 1] = 10.0;  // ẋ₁ towards the wall
+  Integrator integrator(parsed.scenario->sim.rtol, parsed.scenario->sim.atol);
+  integrator.Restart(fig6.dynamics, 0.0, x);
+  State accepted;
+  for (int step = 0; step < 50; ++step) {
+    ASSERT_EQ(integrator.Step(fig6.dynamics), StepOutcome::kAccepted) << step;
+    integrator.StateAt(integrator.t_new(), accepted);
+    for (int i = 0; i < model.nodes; ++i) {
+      ASSERT_TRUE(outer.Contains(accepted[3 * i], accepted[3 * i + 1]))
+          << "robot " << i << " at t = " << integrator.t_new();
+    }
+  }
+  EXPECT_GT(fig6.warnings.count(WarningKind::kTanWrap), 0) << "no stage was refused";
+  EXPECT_EQ(fig6.warnings[WarningKind::kTanWrap].first_robot, 1);
+  EXPECT_LT(accepted[model.dof + 3], 10.0) << "the barrier slows robot 1 down";
+}
+
+// A step budget that runs out: kStalled where it stands, short of t; a larger budget goes on
+// from there to t.
+TEST(Integrator, AdvanceToStallsAtItsStepBudgetShortOfT) {
+  ParseResult parsed = ParseScenario(*FindPreset("paper-fig3"));
+  ASSERT_TRUE(parsed.scenario);
+  test_support::DrivenDynamics fig3(*parsed.scenario);
+  Integrator integrator(parsed.scenario->sim.rtol, parsed.scenario->sim.atol);
+  State x(2 * fig3.model.dof, 0.0);
+  for (int k = 0; k < fig3.model.dof; ++k) x[k] = 0.1 * k;
+  integrator.Restart(fig3.dynamics, 0.0, x);
+  EXPECT_EQ(integrator.AdvanceTo(fig3.dynamics, 100.0, 20), StepOutcome::kStalled);
+  EXPECT_EQ(integrator.steps(), 20);
+  EXPECT_LT(integrator.t_new(), 100.0);
+  EXPECT_GT(integrator.t_new(), 0.0);
+  EXPECT_EQ(integrator.AdvanceTo(fig3.dynamics, 100.0, 1L << 40), StepOutcome::kAccepted);
+  EXPECT_GE(integrator.t_new(), 100.0);
+  EXPECT_GT(integrator.steps(), 20);
 }
 
 }  // namespace
