@@ -155,17 +155,6 @@ nlohmann::json ControlsJson(const Controls& controls) {
           {"region", std::move(region)}};
 }
 
-std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame& frame) {
-  // The engine owns the check (Simulation::SetControls makes it too); this adapts a frame.
-  std::vector<double> q(3 * frame.robots.size());
-  for (std::size_t i = 0; i < frame.robots.size(); ++i) {
-    q[3 * i] = frame.robots[i].x;
-    q[3 * i + 1] = frame.robots[i].y;
-    q[3 * i + 2] = frame.robots[i].theta;
-  }
-  return guk::RegionMisfit(region, q.data(), static_cast<int>(frame.robots.size()));
-}
-
 std::string SpeedRange() {
   return "must be a number in [" + FormatNumber(kMinSpeed) + ", " + FormatNumber(kMaxSpeed) +
          "] (× real time)";

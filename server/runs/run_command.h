@@ -53,8 +53,4 @@ Controls ApplySet(Controls controls, const RunCommand& set);
 // "region": null | {"enforce", "outer": {"x": [lo, hi], "y": […]}, "inner": {…}}}.
 nlohmann::json ControlsJson(const Controls& controls);
 
-// Why a `set` region cannot act on the robots where they are now (an enforced outer box must
-// hold every robot strictly inside, as at the start of a run); nullopt when it can.
-std::optional<std::string> RegionMisfit(const RegionConfig& region, const Frame& frame);
-
 }  // namespace guk::runs

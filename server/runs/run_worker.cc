@@ -283,19 +283,17 @@ CommandVerdict ActiveRun::Apply(RunCommand& command, bool scheduled) {
 // region cannot hold the robots where they are.
 bool ActiveRun::TrySet(const RunCommand& command, CommandVerdict& verdict) {
   const Controls next = guk::runs::ApplySet(simulation_->controls(), command);
-  if (next.region) {
-    if (auto misfit = RegionMisfit(*next.region, simulation_->frame())) {
-      const std::string message = "set not applied at t = " + Describe(verdict.t) + ": " + *misfit;
-      verdict.refusal = Refusal{409, "invalid_command", message, "/region/outer"};
-      Broadcast(std::make_shared<const std::string>(nlohmann::json{
-          {"type", "error"},
-          {"code", "invalid_command"},
-          {"path", "/region/outer"},
-          {"message", message}}.dump()));
-      return false;
-    }
+  // The engine decides: a region that cannot hold the robots where they are is refused.
+  const ControlsVerdict set = simulation_->SetControls(next);
+  if (!set.applied) {
+    const std::string message =
+        "set not applied at t = " + Describe(verdict.t) + ": " + set.message;
+    verdict.refusal = Refusal{409, "invalid_command", message, set.path};
+    Broadcast(std::make_shared<const std::string>(nlohmann::json{
+        {"type", "error"}, {"code", "invalid_command"}, {"path", set.path}, {"message", message}}
+                                                      .dump()));
+    return false;
   }
-  simulation_->SetControls(next);
   state_.controls = std::make_shared<const nlohmann::json>(ControlsJson(next));
   return true;
 }

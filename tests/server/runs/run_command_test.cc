@@ -84,21 +84,5 @@ TEST(RunCommand, SetTakesGainsAndARegion) {
   EXPECT_EQ(ErrorOf({{"cmd", "set"}, {"region", bad_region}}).path, "/region/outer");
 }
 
-TEST(RunCommand, ARegionMustHoldTheRobotsWhereTheyAre) {
-  RegionConfig region;
-  region.outer = {-1, 1, -1, 1};
-  region.inner = {-0.5, 0.5, -0.5, 0.5};
-  Frame frame;
-  frame.robots.resize(2);
-  frame.robots[1].x = 0.9;
-  EXPECT_FALSE(RegionMisfit(region, frame));
-  frame.robots[1].x = 1.0;  // on the boundary: outside
-  const auto misfit = RegionMisfit(region, frame);
-  ASSERT_TRUE(misfit);
-  EXPECT_NE(misfit->find("robot 1"), std::string::npos);
-  region.enforce = false;
-  EXPECT_FALSE(RegionMisfit(region, frame));
-}
-
 }  // namespace
 }  // namespace guk::runs
