@@ -83,12 +83,11 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
     case StepOutcome::kAccepted:
       return true;
     case StepOutcome::kLeftRegion: {
-      const int robot = warnings_[WarningKind::kTanWrap].last_robot;
-      status_ = RunStatus::kBreached;
-      breach_ = Breach{integrator_.t_new(), robot};
-      failure_ = "robot " + std::to_string(robot) +
-                 " leaves the outer box at t = " + Describe(integrator_.t_new()) +
-                 ": no step of at least 1e-12 s stays inside";
+      const double t = integrator_.t_new();
+      RecordBreach(t, warnings_[WarningKind::kTanWrap].last_robot,
+                   "leaves the outer box at t = " + Describe(t) +
+                       ": no step of at least 1e-12 s stays inside",
+                   true);
       return false;
     }
     case StepOutcome::kNonFinite:
@@ -232,19 +231,22 @@ void Simulation::ComputeFrame(long index, double t) {
       return;
     }
   }
-  // The one breach detector of a frame: the first frame with a robot not inside the outer box.
-  // (The tan-wrap guard refuses steps between frames; HandleOutcome reports when none is left.)
+  // A frame's breach: the first frame with a robot not inside the outer box. (The tan-wrap guard
+  // refuses steps between frames; HandleOutcome reports when none is left.)
   const int outside = controls_.region && !breach_
                           ? FirstRobotOutsideOuterBox(controls_.region->outer, q, model_.nodes)
                           : -1;
   if (outside >= 0) {
-    breach_ = Breach{t, outside};
-    if (controls_.region_enforced()) {
-      status_ = RunStatus::kBreached;
-      failure_ = "robot " + std::to_string(breach_->robot) +
-                 " is outside the outer box at t = " + Describe(breach_->t);
-    }
+    RecordBreach(t, outside, "is outside the outer box at t = " + Describe(t),
+                 controls_.region_enforced());
   }
+}
+
+void Simulation::RecordBreach(double t, int robot, const std::string& how, bool ends_run) {
+  if (!breach_) breach_ = Breach{t, robot};
+  if (!ends_run) return;
+  status_ = RunStatus::kBreached;
+  failure_ = "robot " + std::to_string(robot) + " " + how;
 }
 
 }  // namespace guk

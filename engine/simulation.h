@@ -91,6 +91,10 @@ class Simulation {
  private:
   void ComputeFrame(long index, double t);
   bool HandleOutcome(StepOutcome outcome);
+  // The one place a breach is recorded, from either way of finding one: a frame with a robot
+  // not inside the outer box (ComputeFrame), or no step between frames that stays inside
+  // (kLeftRegion). The first is kept; `ends_run` makes the run breached, "robot R " + `how`.
+  void RecordBreach(double t, int robot, const std::string& how, bool ends_run);
   // The periodic event at a control instant: samples the region's on/off from the state there
   // and holds it until the next instant. True when it changed (integration restarts there).
   bool SampleRegionFlag(const State& x);
