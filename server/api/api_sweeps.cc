@@ -93,6 +93,7 @@ ApiResponse CreateLocalSweep(const Call& call, const SweepPlan& plan, const std:
     runs::RunSpec spec;
     spec.row.scenario_id = scenario_id;
     spec.row.sweep_id = sweep_id;
+    spec.row.sweep_point = static_cast<std::int64_t>(point.index);
     spec.row.name = name + " " + point.label;
     spec.row.mode = storage::RunMode::kBatch;
     spec.row.scenario = point.document.dump();
@@ -109,25 +110,33 @@ ApiResponse CreateLocalSweep(const Call& call, const SweepPlan& plan, const std:
                     {"runs", std::move(run_ids)}});
 }
 
-// The rows of the summary table: a local sweep's runs in creation (= point) order; a Slurm
-// sweep's points from the executor (or, without one, from its tables), with their runs.
+// The rows of the summary table, joined on the point each run stores: a local sweep's runs
+// are all made when it is created, so a point without one had its run deleted; a Slurm sweep's
+// points come from the executor (or, without one, from its tables), with the runs imported.
 std::vector<SweepSummaryRow> SummaryRows(const Call& call, std::int64_t id, const json& points,
                                          const std::optional<sweeps::SlurmSweepStatus>& slurm) {
   storage::Store& store = Reader(call.context);
-  std::map<std::int64_t, storage::RunRow> runs;
-  std::vector<storage::RunRow> ordered = store.ListSweepRuns(id);
-  for (const storage::RunRow& row : ordered) runs[row.id] = row;
+  std::map<std::int64_t, storage::RunRow> runs;       // by run id
+  std::map<std::int64_t, const storage::RunRow*> at;  // by point
+  for (storage::RunRow& row : store.ListSweepRuns(id)) {
+    const std::int64_t run_id = row.id;
+    const storage::RunRow& stored = runs[run_id] = std::move(row);
+    if (stored.sweep_point) at[*stored.sweep_point] = &stored;
+  }
   std::vector<SweepSummaryRow> rows;
   const std::size_t n = points.is_array() ? points.size() : 0;
   for (std::size_t k = 0; k < n; ++k) {
-    SweepSummaryRow row{k, points[k], std::nullopt, "pending", nullptr};
+    SweepSummaryRow row{k, points[k], std::nullopt, "deleted", nullptr};
     const storage::RunRow* run = nullptr;
     if (slurm) {
       const sweeps::PointState& p = slurm->points.at(k);
-      row.status = p.state;
-      if (p.run_id && runs.contains(*p.run_id)) run = &runs[*p.run_id];
-    } else if (k < ordered.size()) {
-      run = &ordered[k];
+      if (!p.run_id) {
+        row.status = p.state;
+      } else if (const auto it = runs.find(*p.run_id); it != runs.end()) {
+        run = &it->second;
+      }
+    } else if (const auto it = at.find(static_cast<std::int64_t>(k)); it != at.end()) {
+      run = it->second;
     }
     if (run) {
       row.run = run->id;
@@ -234,16 +243,15 @@ ApiResponse GetSweep(const Call& call) {
       if (slurm->points[k].run_id) point_of[*slurm->points[k].run_id] = k;
     }
   }
-  std::size_t k = 0;
   for (const storage::RunRow& row : store.ListSweepRuns(*id)) {
     // A Slurm point's run is listed once its import has ended: before, it holds only the
     // batches written so far (point_import.h) and belongs to no point yet.
     if (slurm && !point_of.contains(row.id)) continue;
+    if (!slurm && !row.sweep_point) continue;
     json run = RunJson(row, false, call.context);
-    const std::size_t point = slurm ? point_of[row.id] : k;
+    const std::size_t point = slurm ? point_of[row.id] : static_cast<std::size_t>(*row.sweep_point);
     run["point"] = point;
     run["gains"] = points.is_array() && point < points.size() ? points[point] : json(nullptr);
-    ++k;
     runs.push_back(std::move(run));
   }
   json out = {{"id", sweep->id},

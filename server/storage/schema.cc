@@ -12,7 +12,7 @@ namespace {
 // Migration k (1-based) takes user_version from k - 1 to k. Append new ones; never edit one
 // that has shipped. Timestamps are ISO-8601 UTC text ("2024-05-01T12:00:00.000Z"); JSON columns
 // are checked with json_valid so a half-written document cannot get in.
-constexpr std::array<const char*, 2> kMigrations = {
+constexpr std::array<const char*, 3> kMigrations = {
     // 1: scenarios, sweeps, runs, samples, events.
     R"sql(
 CREATE TABLE scenarios (
@@ -135,6 +135,15 @@ CREATE INDEX runs_by_status ON runs(status);
 CREATE INDEX runs_by_sweep ON runs(sweep_id);
 CREATE INDEX runs_by_scenario ON runs(scenario_id);
 CREATE INDEX runs_deleted ON runs(deleted) WHERE deleted = 1;
+)sql",
+    // 3: a sweep's run knows its point, so that the summary joins on it and a deleted run
+    // leaves the other points where they are. The runs stored before it are given the points
+    // in creation order, as they were made.
+    R"sql(
+ALTER TABLE runs ADD COLUMN sweep_point INTEGER CHECK (sweep_point IS NULL OR sweep_point >= 0);
+UPDATE runs SET sweep_point = (SELECT COUNT(*) FROM runs AS earlier
+                               WHERE earlier.sweep_id = runs.sweep_id AND earlier.id < runs.id)
+  WHERE sweep_id IS NOT NULL;
 )sql",
 };
 

@@ -28,8 +28,8 @@ constexpr std::array<std::string_view, 2> kModeNames = {"batch", "live"};
 // SELECT of the columns ReadRun() expects, in its order; `scenario` is the column or ''.
 std::string SelectRuns(std::string_view scenario, std::string_view rest) {
   return "SELECT id, scenario_id, sweep_id, name, mode, status, " + std::string(scenario) +
-         ", engine_version, created_at, started_at, finished_at, summary, error, frames, robots "
-         "FROM runs " +
+         ", engine_version, created_at, started_at, finished_at, summary, error, frames, robots, "
+         "sweep_point FROM runs " +
          std::string(rest);
 }
 
@@ -86,6 +86,7 @@ RunRow ReadRun(const Statement& s) {
   row.error = OptionalText(s, 12);
   row.frames = s.ColumnInt64(13);
   row.robots = s.ColumnInt64(14);
+  row.sweep_point = OptionalInt64(s, 15);
   return row;
 }
 
@@ -159,8 +160,8 @@ struct Store::Statements {
         count_scenarios(db, "SELECT COUNT(*) FROM scenarios"),
         insert_run(db,
                    "INSERT INTO runs (scenario_id, sweep_id, name, mode, status, scenario, "
-                   "engine_version, created_at, robots) "
-                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"),
+                   "engine_version, created_at, robots, sweep_point) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"),
         get_run(db, SelectRuns("scenario", "WHERE id = ?1 AND deleted = 0")),
         list_runs(db,
                   SelectRuns("scenario", "WHERE deleted = 0 ORDER BY id DESC LIMIT ?1 OFFSET ?2")),
@@ -290,8 +291,9 @@ std::int64_t Store::CreateRun(const NewRun& run) {
       .BindText(6, run.scenario)
       .BindText(7, run.engine_version)
       .BindText(8, UtcTimestamp())
-      .BindInt64(9, run.robots)
-      .Run();
+      .BindInt64(9, run.robots);
+  BindOptional(s, 10, run.sweep_point);
+  s.Run();
   return db_.LastInsertRowid();
 }
 

@@ -75,6 +75,7 @@ struct ScenarioRow {
 struct NewRun {
   std::optional<std::int64_t> scenario_id;  // the saved scenario it came from, if any
   std::optional<std::int64_t> sweep_id;     // the sweep it belongs to, if any
+  std::optional<std::int64_t> sweep_point;  // its point in that sweep (0-based)
   std::string name;
   RunMode mode = RunMode::kBatch;
   RunStatus status = RunStatus::kQueued;
@@ -87,6 +88,7 @@ struct RunRow {
   std::int64_t id = 0;
   std::optional<std::int64_t> scenario_id;
   std::optional<std::int64_t> sweep_id;
+  std::optional<std::int64_t> sweep_point;
   std::string name;
   RunMode mode = RunMode::kBatch;
   RunStatus status = RunStatus::kQueued;

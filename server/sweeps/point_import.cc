@@ -112,6 +112,7 @@ std::int64_t BeginPointImport(storage::Store& store, std::int64_t sweep_id, cons
   storage::Transaction transaction(store.db());
   storage::NewRun row;
   row.sweep_id = sweep_id;
+  row.sweep_point = static_cast<std::int64_t>(point.index);
   row.name = run_name;
   row.mode = storage::RunMode::kBatch;
   row.status = storage::RunStatus::kRunning;

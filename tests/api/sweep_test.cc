@@ -172,5 +172,61 @@ TEST_F(ApiTest, AMonteCarloSweepRunsItsDrawsAndCancels) {
   EXPECT_EQ(s["counts"]["cancelled"], 3) << s.dump();
 }
 
+// The summary joins each point with the run that stores it: deleting the run of point 2 of a
+// 6-point Monte Carlo study leaves every other point with its own run, draws and figures.
+TEST_F(ApiTest, ADeletedRunLeavesItsSweepsOtherPointsInPlace) {
+  Start();
+  const json body = {
+      {"scenario", json::parse(SmallScenario(1))},
+      {"random", {{"count", 6}, {"seed", 11}, {"initial.position", {{"uniform", {-1, 1}}}}}}};
+  const HttpResult created = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::int64_t id = created.json()["id"];
+  const json runs = created.json()["runs"];
+  ASSERT_EQ(runs.size(), 6u);
+  for (const json& run : runs) WaitFinished(run.get<std::int64_t>());
+  const std::string summary_url = "/api/sweeps/" + std::to_string(id) + "/summary";
+  json before;
+  for (int k = 0; k < 500; ++k) {
+    before = Get(port(), summary_url).json();
+    if (before.value("finished", 0) == 6) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(before["finished"], 6) << before.dump();
+
+  const HttpResult deleted = Http(port(), "DELETE", "/api/runs/" + runs[2].dump());
+  ASSERT_LT(deleted.status, 300) << deleted.body;
+  ASSERT_EQ(Get(port(), "/api/runs/" + runs[2].dump()).status, 404);
+
+  const json after = Get(port(), summary_url).json();
+  ASSERT_EQ(after["rows"].size(), 6u) << after.dump();
+  for (std::size_t k = 0; k < 6; ++k) {
+    const json& row = after["rows"][k];
+    EXPECT_EQ(row["point"], k);
+    EXPECT_EQ(row["params"], before["rows"][k]["params"]) << "point " << k << "'s draws";
+    if (k == 2) {
+      EXPECT_EQ(row["status"], "deleted");
+      EXPECT_TRUE(row["run"].is_null()) << row.dump();
+      EXPECT_TRUE(row["final_e_norm_total"].is_null()) << row.dump();
+      EXPECT_TRUE(row["steps"].is_null()) << row.dump();
+      continue;
+    }
+    EXPECT_EQ(row, before["rows"][k]) << "point " << k << " moved";
+    const json run = Get(port(), "/api/runs/" + row["run"].dump()).json();
+    EXPECT_EQ(run["summary"]["final_e_norm_total"], row["final_e_norm_total"]);
+  }
+  EXPECT_EQ(after["finished"], 5);
+  EXPECT_EQ(after["counts"], json({{"completed", 5}, {"deleted", 1}}));
+
+  // The sweep's own listing names each remaining run with its point and its draws.
+  const json sweep = Get(port(), "/api/sweeps/" + std::to_string(id)).json();
+  ASSERT_EQ(sweep["runs"].size(), 5u) << sweep.dump();
+  for (const json& run : sweep["runs"]) {
+    const std::size_t point = run["point"];
+    EXPECT_EQ(run["id"], runs[point]);
+    EXPECT_EQ(run["gains"], before["rows"][point]["params"]);
+  }
+}
+
 }  // namespace
 }  // namespace guk::apitest

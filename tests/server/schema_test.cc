@@ -27,8 +27,8 @@ TEST(Schema, TheMigrationsCreateEveryTableAndSetUserVersion) {
   Db db(temp.path());
   EXPECT_EQ(SchemaVersion(db), 0);
   Migrate(db);
-  EXPECT_EQ(LatestSchemaVersion(), 2);
-  EXPECT_EQ(SchemaVersion(db), 2);
+  EXPECT_EQ(LatestSchemaVersion(), 3);
+  EXPECT_EQ(SchemaVersion(db), 3);
   // sqlite_sequence holds the AUTOINCREMENT counters of migration 2.
   const std::set<std::string> expected = {"scenarios", "sweeps",          "runs",
                                           "samples",   "sqlite_sequence", "events"};
@@ -79,7 +79,8 @@ TEST(Schema, NewerFileIsRefusedWithAClearMessage) {
     Store store(temp.path());
     FAIL() << "opened a file from the future";
   } catch (const DbError& e) {
-    EXPECT_NE(std::string(e.what()).find("has schema version 99, newer than this build's 2"),
+    EXPECT_NE(std::string(e.what()).find("has schema version 99, newer than this build's " +
+                                         std::to_string(LatestSchemaVersion())),
               std::string::npos)
         << e.what();
   }

@@ -81,6 +81,11 @@ CREATE TABLE events (id INTEGER PRIMARY KEY,
 INSERT INTO scenarios VALUES (3, 'saved', '{}', '2024-01-01T00:00:00.000Z');
 INSERT INTO runs VALUES (7, 3, NULL, 'old', 'batch', 'completed', '{}', '0.1.0',
   '2024-01-01T00:00:00.000Z', NULL, NULL, '{"status": "completed"}', NULL, 1, 1);
+INSERT INTO sweeps VALUES (2, 'w', '{}', '[{}, {}]', '2024-01-01T00:00:00.000Z');
+INSERT INTO runs VALUES (8, NULL, 2, 'w 0', 'batch', 'completed', '{}', '0.1.0',
+  '2024-01-01T00:00:00.000Z', NULL, NULL, NULL, NULL, 0, 1);
+INSERT INTO runs VALUES (9, NULL, 2, 'w 1', 'batch', 'completed', '{}', '0.1.0',
+  '2024-01-01T00:00:00.000Z', NULL, NULL, NULL, NULL, 0, 1);
 INSERT INTO samples VALUES (7, 0, 0, 0, zeroblob(112));
 INSERT INTO events VALUES (1, 7, 0, 'pause', '{}', '2024-01-01T00:00:00.000Z');
 PRAGMA user_version = 1;
@@ -96,7 +101,11 @@ PRAGMA user_version = 1;
   EXPECT_EQ(run->scenario_id, 3);
   EXPECT_EQ(store.ReadFrames(7).size(), 1u) << "the migration must not cascade-delete samples";
   EXPECT_EQ(store.ListEvents(7).size(), 1u);
-  EXPECT_GT(store.CreateRun(TestRun()), 7);
+  EXPECT_FALSE(run->sweep_point) << "a run of no sweep has no point";
+  // The runs of a sweep stored before the point was kept get their points in creation order.
+  EXPECT_EQ(store.GetRun(8)->sweep_point, 0);
+  EXPECT_EQ(store.GetRun(9)->sweep_point, 1);
+  EXPECT_GT(store.CreateRun(TestRun()), 9);
 }
 
 TEST(StorePieces, PiecesTogetherAreTheFramesOfTheRange) {
