@@ -54,11 +54,14 @@ std::shared_ptr<const RunSnapshot> ActiveRun::Snapshot() const {
 
 std::optional<Refusal> ActiveRun::Submit(RunCommand command, VerdictHandler on_verdict) {
   if (finished_.load()) {
+    // Its end is decided but may not be published yet: the snapshot's status is then the one
+    // before the end, which the run no longer has.
+    const auto snapshot = Snapshot();
+    const std::string state = snapshot->finished
+                                  ? "is " + std::string(storage::RunStatusName(snapshot->status))
+                                  : "is ending";
     return Refusal{409, "run_finished",
-                   "run " + std::to_string(id_) + " is " +
-                       std::string(storage::RunStatusName(Snapshot()->status)) +
-                       "; it takes no more commands",
-                   ""};
+                   "run " + std::to_string(id_) + " " + state + "; it takes no more commands", ""};
   }
   // A client flooding commands faster than the run applies them is refused, not queued:
   // each waiting command holds memory until the strand gets to it (issue 8 item 4). The first
@@ -77,7 +80,20 @@ std::optional<Refusal> ActiveRun::Submit(RunCommand command, VerdictHandler on_v
   net::post(strand_, [self = shared_from_this(), command = std::move(command),
                       on_verdict = std::move(on_verdict)]() mutable {
     self->pending_commands_.fetch_sub(1);
-    self->OnCommand(std::move(command), on_verdict);
+    // The sender hears of its command however the strand's work on it ends.
+    auto answered = std::make_shared<bool>(false);
+    const VerdictHandler answer = [answered, on_verdict](const CommandVerdict& verdict) {
+      *answered = true;
+      if (on_verdict) on_verdict(verdict);
+    };
+    self->Guarded([&] { self->OnCommand(std::move(command), answer); });
+    if (!*answered && self->finished_.load()) {
+      CommandVerdict verdict;
+      verdict.refusal =
+          Refusal{409, "run_finished",
+                  "run " + std::to_string(self->id_) + " ended before the command", ""};
+      answer(verdict);
+    }
   });
   return std::nullopt;
 }
@@ -85,12 +101,26 @@ std::optional<Refusal> ActiveRun::Submit(RunCommand command, VerdictHandler on_v
 void ActiveRun::Join(const std::shared_ptr<Viewer>& viewer,
                      std::function<void(ViewerJoin)> joined) {
   net::post(strand_, [self = shared_from_this(), viewer, joined = std::move(joined)] {
-    self->OnJoin(viewer, joined);
+    // The viewer starts from the end when joining ended the run.
+    bool told = false;
+    self->Guarded([&] {
+      self->OnJoin(viewer, [&](ViewerJoin join) {
+        told = true;
+        joined(std::move(join));
+      });
+    });
+    if (told) return;
+    ViewerJoin join;
+    join.finished = true;
+    join.end = self->end_;
+    join.snapshot = self->Snapshot();
+    joined(std::move(join));
   });
 }
 
 void ActiveRun::Leave(const Viewer* viewer) {
-  net::post(strand_, [self = shared_from_this(), viewer] { self->OnLeave(viewer); });
+  net::post(strand_,
+            [self = shared_from_this(), viewer] { self->Guarded([&] { self->OnLeave(viewer); }); });
 }
 
 std::shared_ptr<const guk::Diagnostics> ActiveRun::Diagnostics() {
@@ -101,12 +131,12 @@ std::shared_ptr<const guk::Diagnostics> ActiveRun::Diagnostics() {
 
 void ActiveRun::Start() {
   started_.store(true);
-  net::post(strand_, [self = shared_from_this()] { self->OnStart(); });
+  net::post(strand_, [self = shared_from_this()] { self->Guarded([&] { self->OnStart(); }); });
 }
 
 void ActiveRun::CancelQueued() {
   net::post(strand_, [self = shared_from_this()] {
-    self->FinishUnstarted(RunStatus::kCancelled, "cancelled before it started");
+    self->Finish(RunStatus::kCancelled, "cancelled before it started");
   });
 }
 
@@ -114,11 +144,9 @@ void ActiveRun::Interrupt() {
   stop_.store(true);
   net::post(strand_, [self = shared_from_this()] {
     if (self->finished_.load()) return;
-    if (!self->simulation_) {
-      return self->FinishUnstarted(RunStatus::kInterrupted,
-                                   "the server stopped before the run started");
-    }
-    self->Finish(RunStatus::kInterrupted, "the server stopped during the run");
+    self->Finish(RunStatus::kInterrupted, self->simulation_
+                                              ? "the server stopped during the run"
+                                              : "the server stopped before the run started");
   });
 }
 

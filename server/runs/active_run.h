@@ -17,6 +17,8 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include <boost/asio/steady_timer.hpp>
@@ -160,9 +162,27 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   void PublishFrame(bool force);
   void Publish();
   void Event(const RunCommand& command);
+  // The end of the run, whatever ends it (a status of the engine, a command, an interrupt, an
+  // exception): stored, then told to the manager, the viewers and the held commands. Once.
   void Finish(storage::RunStatus status, std::optional<std::string> error,
-              std::optional<std::string> reason = std::nullopt);
-  void FinishUnstarted(storage::RunStatus status, const std::string& error);
+              std::optional<std::string> reason = std::nullopt) noexcept;
+  void StoreEnd(storage::RunStatus& status, std::optional<nlohmann::json>& summary,
+                std::optional<std::string>& error) noexcept;
+  void TellEnd(storage::RunStatus status, std::optional<nlohmann::json> summary,
+               const std::optional<std::string>& error) noexcept;
+  // The one boundary of the run's life: every task on the strand runs inside it, and an
+  // exception that escapes a task ends the run `failed` with its message.
+  template <class Task>
+  void Guarded(Task&& task) noexcept {
+    try {
+      std::forward<Task>(task)();
+    } catch (const std::exception& e) {
+      Fail(e.what());
+    } catch (...) {
+      Fail("an exception that is not a std::exception");
+    }
+  }
+  void Fail(std::string_view what) noexcept;
   void OnJoin(const std::shared_ptr<Viewer>& viewer, const std::function<void(ViewerJoin)>& joined);
   void OnLeave(const Viewer* viewer);
   std::vector<std::shared_ptr<Viewer>> LiveViewers();

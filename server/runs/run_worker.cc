@@ -44,27 +44,23 @@ std::string Describe(double value) {
 
 void ActiveRun::OnStart() {
   if (finished_.load()) return;  // cancelled while it was queued
-  try {
-    simulation_ = std::make_unique<Simulation>(scenario_);
-    state_.status = RunStatus::kRunning;
-    writer_.UpdateRunStatus(id_, RunStatus::kRunning);
-    StoreFrame();
-    log::RunStatus(id_, storage::RunStatusName(RunStatus::kRunning), 0);
-    Broadcast(StatusMessage(RunStatus::kRunning, 0));
-    PublishFrame(true);
-    anchor_wall_ = Clock::now();
-    anchor_t_ = simulation_->frame().t;
-    ApplySchedule();
-    ApplyHeld();  // what was sent while it was queued, in order
-    if (!finished_.load() && simulation_->done()) {
-      return Finish(StoredStatus(simulation_->status()), std::nullopt);
-    }
-    Publish();
-    ArmIdleTimer();
-    ScheduleNext();
-  } catch (const std::exception& e) {
-    Finish(RunStatus::kFailed, std::string("the run failed: ") + e.what());
+  simulation_ = std::make_unique<Simulation>(scenario_);
+  state_.status = RunStatus::kRunning;
+  writer_.UpdateRunStatus(id_, RunStatus::kRunning);
+  StoreFrame();
+  log::RunStatus(id_, storage::RunStatusName(RunStatus::kRunning), 0);
+  Broadcast(StatusMessage(RunStatus::kRunning, 0));
+  PublishFrame(true);
+  anchor_wall_ = Clock::now();
+  anchor_t_ = simulation_->frame().t;
+  ApplySchedule();
+  ApplyHeld();  // what was sent while it was queued, in order
+  if (!finished_.load() && simulation_->done()) {
+    return Finish(StoredStatus(simulation_->status()), std::nullopt);
   }
+  Publish();
+  ArmIdleTimer();
+  ScheduleNext();
 }
 
 void ActiveRun::ScheduleNext() {
@@ -77,7 +73,7 @@ void ActiveRun::ScheduleNext() {
   const auto go = [self = shared_from_this(), generation] {
     if (generation != self->pace_generation_) return;  // cancelled by a pause or the end
     self->task_pending_ = false;
-    self->Compute();
+    self->Guarded([&] { self->Compute(); });
   };
   const bool paced = live() && !paused_ && !simulation_->within_frame();
   const double next_t = static_cast<double>(simulation_->frame().index + 1) * scenario_.sim.dt_out;
@@ -96,7 +92,7 @@ void ActiveRun::ScheduleNext() {
 
 void ActiveRun::Compute() {
   if (finished_.load() || stopping_) return;
-  try {
+  {
     const Clock::time_point slice_end = Clock::now() + options_.slice;
     for (;;) {
       const Clock::time_point start = Clock::now();
@@ -146,8 +142,6 @@ void ActiveRun::Compute() {
         return ScheduleNext();
       }
     }
-  } catch (const std::exception& e) {
-    Finish(RunStatus::kFailed, std::string("the run failed: ") + e.what());
   }
 }
 
@@ -330,7 +324,7 @@ void ActiveRun::ArmIdleTimer() {
   idle_timer_.expires_at(last_activity_ + options_.live_idle_timeout);
   idle_timer_.async_wait(
       [self = shared_from_this(), generation](const boost::system::error_code& ec) {
-        if (!ec) self->OnIdleCheck(generation);
+        if (!ec) self->Guarded([&] { self->OnIdleCheck(generation); });
       });
 }
 
@@ -399,84 +393,109 @@ void ActiveRun::Event(const RunCommand& command) {
   writer_.AddEvent(id_, simulation_->frame().t, CommandName(command.kind), command.params.dump());
 }
 
+void ActiveRun::Fail(std::string_view what) noexcept {
+  Finish(RunStatus::kFailed, "the run failed: " + std::string(what));
+}
+
 void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
-                       std::optional<std::string> reason) {
-  if (!simulation_) return FinishUnstarted(status, error.value_or("the run failed"));
+                       std::optional<std::string> reason) noexcept {
   if (finished_.exchange(true)) return;
+  if (!simulation_ && !error) error = "the run failed";
   ++pace_generation_;
   ++idle_generation_;
-  pace_timer_.cancel();
-  idle_timer_.cancel();
-  HandOver();
-  nlohmann::json summary = SummaryJson(*simulation_, *Diagnostics());
-  if (status != StoredStatus(simulation_->status())) {
-    summary["status"] = storage::RunStatusName(status);
+  boost::system::error_code ignored;
+  pace_timer_.cancel(ignored);
+  idle_timer_.cancel(ignored);
+  std::optional<nlohmann::json> summary;
+  if (simulation_) {
+    try {
+      HandOver();
+      summary = SummaryJson(*simulation_, *Diagnostics());
+      if (status != StoredStatus(simulation_->status())) {
+        (*summary)["status"] = storage::RunStatusName(status);
+      }
+      if (reason) (*summary)["reason"] = *reason;
+      if (!error && !simulation_->failure().empty()) error = simulation_->failure();
+    } catch (const std::exception& e) {
+      // The end is told all the same, as a failure that says what could not be made of it.
+      status = RunStatus::kFailed;
+      error = (error ? *error + "; " : std::string()) +
+              "the run's summary could not be made: " + e.what();
+      summary.reset();
+    }
   }
-  if (reason) summary["reason"] = *reason;
-  if (!error && !simulation_->failure().empty()) error = simulation_->failure();
-  writer_.Flush();  // a fault of the last frames is known before the end is told
-  if (auto fault = writer_.RunFault(id_); fault && status != RunStatus::kFailed) {
+  StoreEnd(status, summary, error);
+  TellEnd(status, summary, error);
+}
+
+void ActiveRun::StoreEnd(RunStatus& status, std::optional<nlohmann::json>& summary,
+                         std::optional<std::string>& error) noexcept {
+  // A fault of the run's frames (a full disk) makes the end a failure that says so.
+  const auto take_fault = [&] {
+    if (auto fault = writer_.RunFault(id_); fault && status != RunStatus::kFailed) {
+      status = RunStatus::kFailed;
+      if (summary) (*summary)["status"] = "failed";
+      error = "storage: " + *fault;
+    }
+  };
+  try {
+    writer_.Flush();  // a fault of the last frames is known before the end is told
+    take_fault();
+    writer_.FinishRun(id_, status, summary ? std::optional(summary->dump()) : std::nullopt, error);
+    writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
+    // An end that found no room is stored as failed once it fits: the viewers hear that now.
+    take_fault();
+  } catch (const std::exception& e) {
     status = RunStatus::kFailed;
-    summary["status"] = "failed";
-    error = "storage: " + *fault;
+    if (summary) (*summary)["status"] = "failed";
+    error = std::string("storage: ") + e.what();
   }
-  writer_.FinishRun(id_, status, summary.dump(), error);
-  writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
-  // An end that found no room is stored as failed once it fits: the viewers hear that now.
-  if (auto fault = writer_.RunFault(id_); fault && status != RunStatus::kFailed) {
-    status = RunStatus::kFailed;
-    summary["status"] = "failed";
-    error = "storage: " + *fault;
-  }
+}
+
+void ActiveRun::TellEnd(RunStatus status, std::optional<nlohmann::json> summary,
+                        const std::optional<std::string>& error) noexcept {
+  const double t = simulation_ ? simulation_->frame().t : 0;
   // Forgotten before anyone hears of the end: a client told `end` may start the next run at
   // once, and must find the live place free.
   on_finished_(*this, RunEnd{status, state_.frames, state_.t});
-  nlohmann::json end = {
-      {"type", "end"}, {"status", storage::RunStatusName(status)}, {"summary", std::move(summary)}};
-  if (error) end["error"] = *error;
-  PublishFrame(true);
+  try {
+    PublishFrame(true);
+  } catch (const std::exception&) {
+    // The last frame is in the store; the viewers still get the end below.
+  }
   state_.status = status;
   state_.finished = true;
+  nlohmann::json end = {{"type", "end"},
+                        {"status", storage::RunStatusName(status)},
+                        {"summary", summary ? std::move(*summary) : nlohmann::json(nullptr)}};
+  if (error) end["error"] = *error;
   end_ = std::make_shared<const std::string>(
       end.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-  log::RunStatus(id_, storage::RunStatusName(status), simulation_->frame().t);
-  const Message status_message = StatusMessage(status, simulation_->frame().t);
+  log::RunStatus(id_, storage::RunStatusName(status), t);
+  const Message status_message = StatusMessage(status, t);
+  // A viewer that cannot take a message is dropped like one that left; the others still hear.
+  const auto deliver = [](Viewer& viewer, const Message& message, bool last) noexcept {
+    try {
+      viewer.Deliver(message, last);
+    } catch (const std::exception&) {
+    }
+  };
   for (const auto& viewer : LiveViewers()) {
-    viewer->Deliver(status_message, false);
-    viewer->Deliver(end_, true);
+    deliver(*viewer, status_message, false);
+    deliver(*viewer, end_, true);
   }
   viewers_.clear();
   for (auto& [command, on_verdict] : held_) {
-    if (on_verdict) {
-      CommandVerdict verdict;
-      verdict.refusal = Refusal{409, "run_finished",
-                                "run " + std::to_string(id_) + " ended before the command", ""};
+    if (!on_verdict) continue;
+    CommandVerdict verdict;
+    verdict.refusal = Refusal{409, "run_finished",
+                              "run " + std::to_string(id_) + " ended before the command", ""};
+    try {
       on_verdict(verdict);
+    } catch (const std::exception&) {
+      // The sender is gone; the others are still told.
     }
   }
-  held_.clear();
-  Publish();
-}
-
-void ActiveRun::FinishUnstarted(RunStatus status, const std::string& error) {
-  if (finished_.exchange(true)) return;
-  writer_.FinishRun(id_, status, std::nullopt, error);
-  writer_.Flush();
-  on_finished_(*this, RunEnd{status, state_.frames, state_.t});
-  state_.status = status;
-  state_.finished = true;
-  end_ = std::make_shared<const std::string>(nlohmann::json{
-      {"type", "end"},
-      {"status", storage::RunStatusName(status)},
-      {"summary", nullptr},
-      {"error", error}}.dump());
-  log::RunStatus(id_, storage::RunStatusName(status), 0);
-  const Message status_message = StatusMessage(status, 0);
-  for (const auto& viewer : LiveViewers()) {
-    viewer->Deliver(status_message, false);
-    viewer->Deliver(end_, true);
-  }
-  viewers_.clear();
   held_.clear();
   Publish();
 }

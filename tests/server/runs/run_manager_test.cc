@@ -230,5 +230,119 @@ TEST(RunManager, ARunFloodedWithCommandsCanStillBeCancelled) {
   EXPECT_EQ(stored->status, storage::RunStatus::kCancelled);
 }
 
+// A command that arrives while the run's end is being stored is refused without naming a
+// status the run no longer has (it said "run N is running" of a run that had completed).
+TEST(RunManager, ACommandRefusedAtTheEndNamesNoStatusTheRunLeft) {
+  HeldRun held(") completed:");
+  ASSERT_NO_FATAL_FAILURE(held.StartAndHoldAtTheStoredEnd());
+  RunCommand stop;
+  stop.kind = CommandKind::kStop;
+  const std::optional<Refusal> refused = held.run->Submit(stop);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->code, "run_finished");
+  EXPECT_EQ(refused->message,
+            "run " + std::to_string(held.run->id()) + " is ending; it takes no more commands");
+  held.hold.Release();
+  for (int k = 0; k < 3000 && !held.run->Snapshot()->finished; ++k) {
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(held.run->Snapshot()->finished);
+  const std::optional<Refusal> after = held.run->Submit(stop);
+  ASSERT_TRUE(after);
+  EXPECT_EQ(after->message,
+            "run " + std::to_string(held.run->id()) + " is completed; it takes no more commands");
+}
+
+// A viewer that takes frames and the end but whose status delivery throws: the exception
+// escapes a task of the run's life (its start, which tells the viewers it runs).
+class ThrowingViewer : public Viewer {
+ public:
+  StreamFormat format() const override { return StreamFormat{}; }
+  void DeliverFrame(Message) override {}
+  void Deliver(Message message, bool last) override {
+    if (!last) throw std::runtime_error("the viewer's queue broke");
+    std::lock_guard lock(mutex);
+    end = *message;
+  }
+  std::string End() {
+    std::lock_guard lock(mutex);
+    return end;
+  }
+
+ private:
+  std::mutex mutex;
+  std::string end;
+};
+
+// Any exception in a run's life ends that run failed with its message: its worker goes to the
+// next run, its viewers hear the end and the manager forgets it. The second run is joined by
+// the throwing viewer while it waits for the one worker, and throws as it starts.
+TEST(RunManager, AnExceptionInARunsLifeEndsItFailedAndTheNextRunGoesOn) {
+  ManagerOptions one_worker;
+  one_worker.workers = 1;
+  HeldRun held(" running t=0", one_worker);
+  ASSERT_NO_FATAL_FAILURE(held.Start());
+  ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the first run did not start within 30 s";
+  auto reservation = held.manager.Reserve(2);
+  ASSERT_TRUE(reservation);
+  const std::shared_ptr<ActiveRun> throwing = held.manager.Submit(*reservation, SmallRun());
+  // Joined on the run's strand before its start, which the one worker posts after the first.
+  const auto viewer = std::make_shared<ThrowingViewer>();
+  throwing->Join(viewer, [](ViewerJoin) {});
+  const std::int64_t next = held.manager.Submit(*reservation, SmallRun())->id();
+  held.hold.Release();
+  ASSERT_TRUE(Forgotten(held.manager, throwing->id())) << "the failed run was never forgotten";
+  const auto stored = Stored(held.writer, throwing->id());
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->status, storage::RunStatus::kFailed);
+  EXPECT_EQ(stored->error, "the run failed: the viewer's queue broke");
+  const nlohmann::json end = nlohmann::json::parse(viewer->End());
+  EXPECT_EQ(end["status"], "failed");
+  EXPECT_EQ(end["error"], "the run failed: the viewer's queue broke");
+  ASSERT_TRUE(Forgotten(held.manager, next)) << "the next run did not get the worker";
+  EXPECT_EQ(Stored(held.writer, next)->status, storage::RunStatus::kCompleted);
+}
+
+// Weights whose spectrum cannot be computed (two edges of 1e308 into robot 1 of a cycle: the
+// eigenvalue iteration does not converge) reach a run past validation: the run still ends
+// failed, and its worker goes to the next run (it stayed `running` at 0 % CPU for good).
+TEST(RunManager, ARunWhoseDiagnosticsCannotBeComputedStillEnds) {
+  const nlohmann::json document = nlohmann::json::parse(R"({
+    "version": 1,
+    "robots": {"initial": [{"x": 0}, {"x": 1}, {"x": 2}, {"x": 3}]},
+    "topology": {"edges": [{"from": 2, "to": 1, "weight": 1}, {"from": 3, "to": 1, "weight": 1},
+                           {"from": 1, "to": 2, "weight": 1}, {"from": 1, "to": 3, "weight": 1}],
+                 "leader": [{"to": 2, "weight": 1}, {"to": 3, "weight": 1}]},
+    "formation": {"h": [["1", "0", "0"], ["2", "0", "0"], ["3", "0", "0"]]},
+    "gains": {"alpha": 2, "beta": 1},
+    "sim": {"t_end": 1}
+  })");
+  ParseResult parsed = ParseScenario(document);
+  ASSERT_TRUE(parsed.scenario) << parsed.errors.size();
+  RunSpec spec;
+  spec.row.name = "huge weights";
+  spec.row.scenario = document.dump();
+  spec.row.robots = 4;
+  spec.scenario = std::move(*parsed.scenario);
+  spec.scenario.edges[0].weight = 1e308;
+  spec.scenario.edges[1].weight = 1e308;
+  spec.document = document;
+  storage::TempDb db;
+  storage::StoreWriter writer(db.path());
+  ManagerOptions one_worker;
+  one_worker.workers = 1;
+  RunManager manager(one_worker, writer);
+  auto reservation = manager.Reserve(2);
+  ASSERT_TRUE(reservation);
+  const std::int64_t id = manager.Submit(*reservation, std::move(spec))->id();
+  const std::int64_t next = manager.Submit(*reservation, SmallRun())->id();
+  ASSERT_TRUE(Forgotten(manager, id)) << "the run was never forgotten";
+  const auto stored = Stored(writer, id);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->status, storage::RunStatus::kFailed);
+  ASSERT_TRUE(Forgotten(manager, next)) << "the next run did not get the worker";
+  EXPECT_EQ(Stored(writer, next)->status, storage::RunStatus::kCompleted);
+}
+
 }  // namespace
 }  // namespace guk::runs
