@@ -21,6 +21,10 @@ std::size_t EstimatedBytes(const std::vector<FrameRow>& frames) {
 constexpr std::size_t kCallBytes = 256;
 // How often a run's end that found no room is tried again while nothing else frees any.
 constexpr std::chrono::seconds kEndRetryInterval{1};
+// Room under --max-db-bytes that still takes the writes a server makes all the time (a run's
+// row, an end, a batch of frames of a few hundred robots): with at least this much left, a write
+// refused for lack of room was refused for its own size.
+constexpr std::int64_t kOrdinaryWriteBytes = std::int64_t{1} << 20;
 
 // What a user may read of a storage failure: the library's words, never the SQL.
 std::string StorageReason(const std::exception& e) {
@@ -410,6 +414,7 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
   // Publish results only now, after the commit: a reader opened after a future resolves sees
   // its write.
   std::uint64_t frames_written = 0;
+  bool wrote = false;  // some write of the batch went in
   bool new_unstored_end = false;
   bool fault = false;  // a write failed on the file itself
   std::string fault_reason;
@@ -419,12 +424,16 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
         try {
           std::rethrow_exception(group.parts[0].error);
         } catch (const std::exception& e) {
-          if (IsStorageFault(e)) {
+          // One write larger than the room the quota leaves is refused to its caller; the
+          // database still takes ordinary writes.
+          if (IsStorageFault(e) && !RoomForOrdinaryWrites()) {
             fault = true;
             fault_reason = StorageReason(e);
           }
         } catch (...) {
         }
+      } else {
+        wrote = true;
       }
       group.call->done(group.parts[0].error);
       continue;
@@ -476,8 +485,17 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
   stats_.dropped += dropped;
   if (fault) {
     health_ = Health{true, fault_reason};
-  } else if (frames_written > 0) {
-    health_ = Health{};  // frames go in again
+  } else if (wrote || frames_written > 0) {
+    health_ = Health{};  // writes go in again
+  }
+}
+
+bool StoreWriter::RoomForOrdinaryWrites() {
+  if (options_.max_db_bytes <= 0) return false;  // the disk itself is full
+  try {
+    return options_.max_db_bytes - store_->UsedBytes() >= kOrdinaryWriteBytes;
+  } catch (const std::exception&) {
+    return false;
   }
 }
 

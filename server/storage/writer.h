@@ -148,6 +148,8 @@ class StoreWriter {
   // Tries to store the ends waiting for room; unless forced, only after a deletion freed room
   // or kEndRetryInterval after the last try. Writer thread, outside a batch.
   void RetryUnstoredEnds(bool force);
+  // Whether the quota leaves room for ordinary writes after one was refused. Writer thread.
+  bool RoomForOrdinaryWrites();
 
   WriterOptions options_;
   std::unique_ptr<Store> store_;  // used by the writer thread only

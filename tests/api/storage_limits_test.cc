@@ -52,6 +52,22 @@ TEST_F(ApiTest, AFullDatabaseFailsTheRunDegradesHealthAndDeleteFreesIt) {
   EXPECT_EQ(status, "ok") << "health recovers once the deletion freed room";
 }
 
+// One scenario too large for the room the quota leaves is refused to its sender; the database
+// still takes ordinary writes, so health stays ok and the next small run is stored.
+TEST_F(ApiTest, OneRefusedLargeScenarioLeavesHealthOkWhileSmallRunsStillFit) {
+  Start({"--max-db-bytes", "4000000"});
+  json large = json::parse(SmallScenario(1));
+  large["description"] = std::string(6'000'000, 'x');
+  const HttpResult refused = Post(port(), "/api/runs", json{{"scenario", large}}.dump());
+  ASSERT_EQ(refused.status, 507) << refused.body;
+  EXPECT_EQ(refused.json()["error"]["code"], "insufficient_storage");
+  const json health = Get(port(), "/api/health").json();
+  EXPECT_EQ(health["status"], "ok") << health.dump();
+  const std::int64_t id = CreateRun(json{{"scenario", json::parse(SmallScenario(1))}}.dump());
+  EXPECT_EQ(WaitFinished(id)["status"], "completed");
+  EXPECT_EQ(Get(port(), "/api/health").json()["status"], "ok");
+}
+
 TEST_F(ApiTest, HeadOfHealthIs200WithoutABody) {
   Start();
   const HttpResult r = Http(port(), "HEAD", "/api/health");
