@@ -38,6 +38,15 @@ std::variant<double, ApiResponse> ReadTime(const json& body, const char* key, do
   return it->get<double>();
 }
 
+// 422: the expression at base + list/row/column (h's rows are h_1..h_n, one per follower) has
+// no finite value at t.
+ApiResponse NotFinite(const std::string& base, const std::string& list, std::size_t row,
+                      std::size_t column, double t) {
+  const std::string path = base + list + (list == "/formation/h" ? "/" + std::to_string(row) : "") +
+                           "/" + std::to_string(column);
+  return Error(422, "not_finite", "has no finite value at t = " + FormatNumber(t), path);
+}
+
 }  // namespace
 
 ApiResponse ScenarioTrajectory(const Call& call) {
@@ -72,6 +81,13 @@ ApiResponse ScenarioTrajectory(const Call& call) {
     }
     samples = it->get<long>();
   }
+  // The sample times are from + (to − from)·k/(samples − 1): a window that wide overflows.
+  if (!std::isfinite(to - from) || !std::isfinite((to - from) * static_cast<double>(samples - 1))) {
+    return Error(400, "invalid_request",
+                 "the window from " + FormatNumber(from) + " to " + FormatNumber(to) +
+                     " s is too wide to sample in double precision",
+                 "/from");
+  }
   bool with_formation = true;
   if (const auto it = body.find("formation"); it != body.end()) {
     if (!it->is_boolean()) {
@@ -104,6 +120,13 @@ ApiResponse ScenarioTrajectory(const Call& call) {
                          ? (samples == 1 ? from : to)
                          : from + (to - from) * static_cast<double>(k) / (samples - 1);
     model.references.Evaluate(t, scratch, h.data(), h_dot.data(), h_ddot.data(), leader_ref);
+    // JSON has no NaN or Inf: a value that is not finite is an answer about the scenario.
+    for (int c = 0; reference && c < 3; ++c) {
+      if (!std::isfinite(leader_ref[c].v)) return NotFinite(source.base, "/leader/q", 0, c, t);
+    }
+    for (std::size_t j = 0; with_formation && j < entries; ++j) {
+      if (!std::isfinite(h[j])) return NotFinite(source.base, "/formation/h", j / 3, j % 3, t);
+    }
     times.push_back(t);
     if (reference) leader.push_back({leader_ref[0].v, leader_ref[1].v, leader_ref[2].v});
     if (with_formation) {

@@ -107,5 +107,34 @@ TEST_F(ApiTest, TrajectoryRejectsBadWindowsAndScenariosAtTheirField) {
   EXPECT_EQ(Http(port(), "GET", "/api/scenarios/trajectory").status, 405);
 }
 
+// Every number of the answer is finite or the answer is an error that says where: a window
+// from -1e308 used to overflow the sample times into nulls.
+TEST_F(ApiTest, TrajectoryRefusesWhatItCannotSampleInsteadOfAnsweringNulls) {
+  Start();
+  const auto post = [&](const json& extra) {
+    json body = {{"scenario", FigureEight()}};
+    body.update(extra);
+    return Post(port(), "/api/scenarios/trajectory", body.dump());
+  };
+  const HttpResult wide = post({{"from", -1e308}});
+  EXPECT_EQ(wide.status, 400) << wide.body;
+  EXPECT_EQ(wide.json()["error"]["path"], "/from");
+  EXPECT_EQ(wide.json()["error"]["message"],
+            "the window from -1e+308 to 20000 s is too wide to sample in double precision");
+  const HttpResult far = post({{"from", -1e300}, {"to", 1e300}, {"samples", 3}});
+  ASSERT_EQ(far.status, 200) << far.body;
+  EXPECT_EQ(far.json()["t"], json::array({-1e300, 0.0, 1e300}));
+
+  json growing = FigureEight();
+  growing["formation"]["h"][1][2] = "exp(t)";
+  const HttpResult overflow =
+      Post(port(), "/api/scenarios/trajectory",
+           json{{"scenario", growing}, {"from", 0}, {"to", 1000}, {"samples", 11}}.dump());
+  EXPECT_EQ(overflow.status, 422) << overflow.body;
+  EXPECT_EQ(overflow.json()["error"]["code"], "not_finite");
+  EXPECT_EQ(overflow.json()["error"]["path"], "/scenario/formation/h/1/2");
+  EXPECT_EQ(overflow.json()["error"]["message"], "has no finite value at t = 800");
+}
+
 }  // namespace
 }  // namespace guk::apitest
