@@ -48,12 +48,23 @@ std::string Escape(std::string_view text) {
   return out;
 }
 
+// The request methods of HTTP (RFC 9110 §9 and PATCH, RFC 5789); any other name a client
+// sends is counted as "other", so that made-up methods cannot grow the series without bound.
+std::string_view MethodLabel(std::string_view method) {
+  static constexpr std::array<std::string_view, 9> kMethods = {
+      "GET", "HEAD", "POST", "PUT", "DELETE", "CONNECT", "OPTIONS", "TRACE", "PATCH"};
+  for (const std::string_view known : kMethods) {
+    if (method == known) return known;
+  }
+  return "other";
+}
+
 }  // namespace
 
 void CountRequest(std::string_view route, std::string_view method, int status, double seconds) {
   Registry& r = Get();
   std::lock_guard lock(r.mutex);
-  ++r.requests[{std::string(route), std::string(method), status}];
+  ++r.requests[{std::string(route), std::string(MethodLabel(method)), status}];
   for (std::size_t k = 0; k < kBuckets.size(); ++k) {
     if (seconds <= kBuckets[k]) {
       ++r.buckets[k];

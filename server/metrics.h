@@ -10,8 +10,10 @@
 
 namespace guk::metrics {
 
-// One answered request: its route pattern ("/api/runs/{id}", "static", "unmatched"), method,
-// status and the time it took to produce.
+// One answered request: its route pattern ("/api/runs/{id}", "static", "unmatched"), method
+// (a method HTTP does not define counts as "other"), status and the time it took to produce.
+// The routes, the methods and the statuses the server answers are each a short fixed list, so
+// the number of series is bounded whatever clients send.
 void CountRequest(std::string_view route, std::string_view method, int status, double seconds);
 
 void CountFramesSent(std::uint64_t frames);
