@@ -83,16 +83,26 @@ void SetFormat(LogFormat format) { g_format = format; }
 void Enable(bool on) { g_enabled = on; }
 
 std::string Redact(std::string_view target) {
-  std::string out(target);
-  const std::size_t question = out.find('?');
-  if (question == std::string::npos) return out;
-  for (std::size_t at = out.find("token=", question); at != std::string::npos;
-       at = out.find("token=", at + 1)) {
-    if (out[at - 1] != '?' && out[at - 1] != '&') continue;
-    const std::size_t end = std::min(out.find('&', at), out.size());
-    out.replace(at + 6, end - at - 6, "***");
+  const std::size_t question = target.find('?');
+  if (question == std::string_view::npos) return std::string(target);
+  // Each parameter's key is decoded as the access check decodes it: ?tok%65n= is the token too.
+  std::string out(target.substr(0, question));
+  std::string_view query = target.substr(question + 1);
+  char separator = '?';
+  while (true) {
+    const std::size_t amp = query.find('&');
+    const std::string_view pair = query.substr(0, amp);
+    const std::size_t eq = pair.find('=');
+    out += separator;
+    separator = '&';
+    if (eq != std::string_view::npos && api::PercentDecode(pair.substr(0, eq)) == "token") {
+      out.append(pair.substr(0, eq)).append("=***");
+    } else {
+      out.append(pair);
+    }
+    if (amp == std::string_view::npos) return out;
+    query.remove_prefix(amp + 1);
   }
-  return out;
 }
 
 api::ApiResponse ObserveRequest(std::string_view method, std::string_view target,

@@ -30,7 +30,8 @@ void RunStatus(std::int64_t run_id, std::string_view status, double t);
 // Any other server message ("listening on …") in the same format.
 void Message(std::string_view text);
 
-// The target with the value of a ?token= parameter masked, for logs.
+// The target with the value of every token parameter masked, for logs: a key that decodes to
+// `token` (token=, tok%65n=), as the access check reads it.
 std::string Redact(std::string_view target);
 
 }  // namespace guk::log

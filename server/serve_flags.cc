@@ -2,7 +2,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <optional>
 #include <sstream>
+
+#include "server/http/access.h"
 
 namespace guk::detail {
 
@@ -209,6 +212,35 @@ const std::vector<ServeFlag>& ServeFlags() {
        [](const O& o) {
          std::string out;
          for (const std::string& h : o.allowed_hosts) out += (out.empty() ? "" : ",") + h;
+         return out;
+       }},
+      {"allowed-origins", "O1,O2",
+       "origins whose pages may change and stream, besides the server's own "
+       "(https://guk.example.org)",
+       [](O& o, const std::string& text) -> std::string {
+         std::vector<std::string> origins;
+         std::size_t start = 0;
+         while (start <= text.size()) {
+           const std::size_t comma = std::min(text.find(',', start), text.size());
+           const std::string item = text.substr(start, comma - start);
+           start = comma + 1;
+           if (item.find_first_not_of(" \t") == std::string::npos) continue;
+           const std::optional<std::string> origin = http::NormalOrigin(item);
+           if (!origin || !(origin->starts_with("http://") || origin->starts_with("https://"))) {
+             return "a comma-separated list of origins scheme://host[:port], http or https and "
+                    "no path (https://guk.example.org,http://10.0.0.5:8080); '" +
+                    item + "' is not one";
+           }
+           origins.push_back(*origin);
+         }
+         o.allowed_origins = std::move(origins);
+         return "";
+       },
+       [](const O& o) {
+         std::string out;
+         for (const std::string& origin : o.allowed_origins) {
+           out += (out.empty() ? "" : ",") + origin;
+         }
          return out;
        }},
       {"log-format", "text|json", "request and run log lines on stderr",

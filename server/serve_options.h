@@ -51,6 +51,9 @@ struct ServeOptions {
   std::string token;
   bool token_reads = false;
   std::vector<std::string> allowed_hosts;  // Host names besides loopback and the server's own
+  // Origins (scheme://host[:port]) whose pages may change anything or open a stream, besides
+  // the server's own (http:// and the Host a request names).
+  std::vector<std::string> allowed_origins;
 
   LogFormat log_format = LogFormat::kText;
 

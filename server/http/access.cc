@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 
 #include <boost/asio/ip/address.hpp>
 
@@ -56,7 +57,8 @@ bool Unsafe(std::string_view method) {
 
 std::string_view PathOf(std::string_view target) { return target.substr(0, target.find('?')); }
 
-// ?token=… of a URL: a browser cannot set headers on a WebSocket or on a download link.
+// ?token=… of a URL (its key and value percent-decoded, as every query parameter is): a
+// browser cannot set headers on a WebSocket or on a download link.
 std::optional<std::string> QueryToken(std::string_view target) {
   const std::size_t question = target.find('?');
   if (question == std::string_view::npos) return std::nullopt;
@@ -67,8 +69,19 @@ std::optional<std::string> QueryToken(std::string_view target) {
   return it->second;
 }
 
+// The methods that may carry the token in the URL: a WebSocket upgrade is a GET, and so is
+// every link a browser follows. A change sends it in the Authorization header, where it stays
+// out of URLs that proxies, histories and logs keep.
+bool QueryTokenMethod(std::string_view method) { return method == "GET" || method == "HEAD"; }
+
 api::ApiResponse Refusal(int status, const std::string& code, const std::string& message) {
   return api::Error(status, code, message, "");
+}
+
+api::ApiResponse Unauthorized(const std::string& message) {
+  api::ApiResponse out = Refusal(401, "unauthorized", message);
+  out.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"guk\"");
+  return out;
 }
 
 }  // namespace
@@ -91,6 +104,69 @@ AccessRequest ReadAccess(const bhttp::request_header<>& header) {
   out.has_body =
       (!length.empty() && length != "0") || !header[bhttp::field::transfer_encoding].empty();
   return out;
+}
+
+std::optional<std::string> NormalOrigin(std::string_view origin) {
+  origin = Trim(origin);
+  const std::size_t separator = origin.find("://");
+  if (separator == std::string_view::npos || separator == 0) return std::nullopt;
+  const std::string scheme = Lower(origin.substr(0, separator));
+  const bool scheme_ok = std::isalpha(static_cast<unsigned char>(scheme.front())) != 0 &&
+                         std::all_of(scheme.begin(), scheme.end(), [](unsigned char c) {
+                           return std::isalnum(c) != 0 || c == '+' || c == '-' || c == '.';
+                         });
+  const std::string_view authority = origin.substr(separator + 3);
+  if (!scheme_ok || authority.empty() ||
+      authority.find_first_of("/?#@\\ \t") != std::string_view::npos) {
+    return std::nullopt;
+  }
+  // host, [v6 address] or either with :port
+  std::string_view host = authority;
+  std::optional<std::string_view> port;
+  if (authority.front() == '[') {
+    const std::size_t close = authority.find(']');
+    if (close == std::string_view::npos || close == 1) return std::nullopt;
+    host = authority.substr(0, close + 1);
+    const std::string_view rest = authority.substr(close + 1);
+    if (!rest.empty()) {
+      if (rest.front() != ':') return std::nullopt;
+      port = rest.substr(1);
+    }
+  } else {
+    const std::size_t colon = authority.find(':');
+    if (colon != std::string_view::npos) {
+      if (authority.find(':', colon + 1) != std::string_view::npos) return std::nullopt;
+      host = authority.substr(0, colon);
+      port = authority.substr(colon + 1);
+    }
+  }
+  if (host.empty()) return std::nullopt;
+  std::string out = scheme + "://" + Lower(host);
+  if (port) {
+    unsigned number = 0;
+    const auto [end, ec] = std::from_chars(port->data(), port->data() + port->size(), number);
+    if (port->empty() || ec != std::errc() || end != port->data() + port->size() ||
+        number > 65535) {
+      return std::nullopt;
+    }
+    const bool default_port =
+        (scheme == "http" && number == 80) || (scheme == "https" && number == 443);
+    if (!default_port) out += ":" + std::to_string(number);
+  }
+  return out;
+}
+
+bool OriginAllowed(const ServeOptions& options, std::string_view origin, std::string_view host) {
+  const std::optional<std::string> given = NormalOrigin(origin);
+  if (!given) return false;
+  // The page this server sent: the browser names it by the scheme, host and port it used,
+  // and the request that page makes names the same host and port in Host.
+  if (!Trim(host).empty() && given == NormalOrigin("http://" + std::string(Trim(host)))) {
+    return true;
+  }
+  return std::any_of(
+      options.allowed_origins.begin(), options.allowed_origins.end(),
+      [&given](const std::string& allowed) { return NormalOrigin(allowed) == given; });
 }
 
 bool SameSecret(std::string_view given, std::string_view expected) {
@@ -130,19 +206,19 @@ std::optional<api::ApiResponse> CheckAccess(const ServeOptions& options,
                        "' is not this server's name; start guk serve with --allowed-hosts " +
                        HostName(request.host) + " to accept it");
   }
-  // A browser names the page that sent a request; a change or a WebSocket from another site's
-  // page is refused (a script outside a browser sends no Origin).
-  if (request.origin && (request.upgrade || Unsafe(request.method))) {
-    const std::string_view origin = Trim(*request.origin);
-    const std::size_t scheme = origin.find("://");
-    const bool ours = scheme != std::string_view::npos &&
-                      HostAllowed(options, origin.substr(scheme + 3, origin.find('/', scheme + 3) -
-                                                                         (scheme + 3)));
-    if (!ours) {
-      return Refusal(403, "origin_not_allowed",
-                     "requests from pages of Origin '" + std::string(origin) +
-                         "' are refused; add its host to --allowed-hosts to accept them");
-    }
+  // A browser names the page that sent a request; a change or a WebSocket from a page this
+  // server did not send is refused (a script outside a browser sends no Origin).
+  if (request.origin && (request.upgrade || Unsafe(request.method)) &&
+      !OriginAllowed(options, *request.origin, request.host)) {
+    const std::string origin(Trim(*request.origin));
+    return Refusal(403, "origin_not_allowed",
+                   "requests from pages of Origin '" + origin +
+                       "' are refused: only this server's own origin (http://" +
+                       std::string(Trim(request.host)) +
+                       ") and those of --allowed-origins may change anything or open a stream" +
+                       (NormalOrigin(origin) ? "; start guk serve with --allowed-origins " +
+                                                   *NormalOrigin(origin) + " to accept it"
+                                             : std::string()));
   }
   if (!options.token.empty()) {
     const std::string_view path = PathOf(request.target);
@@ -156,15 +232,17 @@ std::optional<api::ApiResponse> CheckAccess(const ServeOptions& options,
         given = std::string(Trim(auth.substr(7)));
       } else {
         given = QueryToken(request.target);
+        if (given && !QueryTokenMethod(request.method)) {
+          return Unauthorized("?token= is taken only on a GET (a WebSocket, a download link); a " +
+                              std::string(request.method) +
+                              " sends the token as Authorization: Bearer TOKEN");
+        }
       }
       if (!given || !SameSecret(*given, options.token)) {
-        api::ApiResponse out =
-            Refusal(401, "unauthorized",
-                    std::string(given ? "the token is wrong" : "this needs the server's token") +
-                        ": send Authorization: Bearer TOKEN" +
-                        (request.upgrade ? " (or ?token=TOKEN on a WebSocket URL)" : ""));
-        out.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"guk\"");
-        return out;
+        return Unauthorized(
+            std::string(given ? "the token is wrong" : "this needs the server's token") +
+            ": send Authorization: Bearer TOKEN" +
+            (QueryTokenMethod(request.method) ? " (or ?token=TOKEN in the URL of a GET)" : ""));
       }
     }
   }

@@ -1,10 +1,12 @@
 #pragma once
 
-// Who may do what (issue 8, access control), checked on a request's header before its body is
-// read: the Host must be one of ours (DNS rebinding → 421), a browser's Origin on a change or a
-// WebSocket upgrade must be one of ours too (cross-site pages → 403), with a token every change
-// and every WebSocket needs `Authorization: Bearer TOKEN` (401), and a POST/PUT/PATCH body must
-// be `application/json` (415: an HTML form cannot send that, so no form CSRF).
+// Who may do what, checked on a request's header before its body is read: the Host must be one
+// of ours (DNS rebinding → 421); a browser's Origin on a change or a WebSocket upgrade must be
+// the server's own origin (http:// and the Host the request names) or one of --allowed-origins
+// (cross-site pages → 403); with a token every change and every WebSocket needs
+// `Authorization: Bearer TOKEN`, which a GET (a WebSocket, a download link) may give as
+// ?token=TOKEN instead (401); and a POST/PUT/PATCH body must be `application/json` (415: an HTML
+// form cannot send that, so no form CSRF).
 
 #include <optional>
 #include <string>
@@ -39,6 +41,15 @@ std::optional<api::ApiResponse> CheckAccess(const ServeOptions& options,
 // address (a rebinding attack needs a name), localhost or *.localhost, --host, the machine's own
 // name, or one of --allowed-hosts ("*" any, ".example.org" the domain and its subdomains).
 bool HostAllowed(const ServeOptions& options, std::string_view host);
+
+// An origin `scheme://host[:port]` in the form a browser sends it: scheme and host in lower
+// case, the scheme's default port (80 for http, 443 for https) left out. nullopt for anything
+// else ("null", a path, user info, an empty host or a bad port).
+std::optional<std::string> NormalOrigin(std::string_view origin);
+
+// The Origin of a request is the server's own (http:// and the request's Host) or one of
+// --allowed-origins.
+bool OriginAllowed(const ServeOptions& options, std::string_view origin, std::string_view host);
 
 // Compares a secret in time that depends only on the expected secret's length.
 bool SameSecret(std::string_view given, std::string_view expected);

@@ -1,5 +1,6 @@
 #include "server/http/request_checks.h"
 
+#include <iterator>
 #include <vector>
 
 namespace guk::http {
@@ -34,6 +35,15 @@ std::optional<HeaderRefusal> CheckRequestHeader(const bhttp::header<true, bhttp:
   }
   if (header.version() >= 11 && header.find(bhttp::field::host) == header.end()) {
     return HeaderRefusal{400, "bad_request", "an HTTP/1.1 request needs a Host header"};
+  }
+  // Two Hosts name two servers: the checks would read one and a proxy might route by the other.
+  if (const auto hosts = header.equal_range(bhttp::field::host);
+      std::distance(hosts.first, hosts.second) > 1) {
+    return HeaderRefusal{400, "bad_request",
+                         "the request has " +
+                             std::to_string(std::distance(hosts.first, hosts.second)) +
+                             " Host headers; it names one server, in one Host header (RFC 9112 "
+                             "§3.2)"};
   }
   return std::nullopt;
 }

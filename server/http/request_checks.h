@@ -1,6 +1,6 @@
 #pragma once
 
-// Checks of a request header before its body is read (issue 8 item 9): framing that the parser
+// Checks of a request header before its body is read: framing that the parser
 // would get wrong, so that a body could be read as a second request behind a proxy (request
 // smuggling), and what HTTP/1.1 requires of every request.
 
@@ -19,7 +19,8 @@ struct HeaderRefusal {
 
 // nullopt when the header may be answered. Refused: a Transfer-Encoding other than exactly
 // `chunked` (501 for a coding we do not decode, such as gzip; 400 for `chunked` twice or not
-// last), and an HTTP/1.1 request without a Host header (400, RFC 9112 §3.2).
+// last), an HTTP/1.1 request without a Host header and any request with more than one (400,
+// RFC 9112 §3.2).
 std::optional<HeaderRefusal> CheckRequestHeader(const bhttp::header<true, bhttp::fields>& header);
 
 }  // namespace guk::http

@@ -1,6 +1,7 @@
-// Access control (issue 8, item 8) against the real `guk serve`: the token on changes and, with
-// --token-reads, on reads; JSON-only bodies; the Host and Origin checks against DNS rebinding and
-// cross-site pages; the warning for a non-loopback address without a token.
+// Access control against the real `guk serve`: the token on changes and, with --token-reads, on
+// reads (in the URL only on a GET); JSON-only bodies; the Host check against DNS rebinding and
+// the Origin check against pages the server did not send; the warning for a non-loopback
+// address without a token.
 
 #include <cstdio>
 
@@ -25,6 +26,15 @@ std::string Handshake(unsigned short port, const std::string& target, const std:
          "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\n"
          "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n" +
          (origin.empty() ? "" : "Origin: " + origin + "\r\n") + "\r\n";
+}
+
+// A POST as a page of `origin` sends it to this server at 127.0.0.1:PORT.
+HttpResult PostFrom(unsigned short port, const std::string& target, const std::string& body,
+                    const std::string& origin) {
+  return Http(port, "POST", target, body,
+              {{"Content-Type", "application/json"},
+               {"Host", "127.0.0.1:" + std::to_string(port)},
+               {"Origin", origin}});
 }
 
 int StatusOf(const std::string& raw) {
@@ -145,19 +155,110 @@ TEST_F(ApiTest, AnotherSitesPageCannotOpenAStreamOrChangeAnything) {
   EXPECT_EQ(StatusOf(RawExchange(port(), Handshake(port(), stream, ""), 2s).received), 101)
       << "a script sends no Origin";
   const HttpResult post =
-      Http(port(), "POST", "/api/scenarios", SmallScenario(),
-           {{"Content-Type", "application/json"}, {"Origin", "http://evil.example"}});
+      PostFrom(port(), "/api/scenarios", SmallScenario(), "http://evil.example");
   EXPECT_EQ(post.status, 403);
-  EXPECT_EQ(Http(port(), "POST", "/api/scenarios", SmallScenario(),
-                 {{"Content-Type", "application/json"}, {"Origin", own}})
-                .status,
-            201);
+  EXPECT_EQ(PostFrom(port(), "/api/scenarios", SmallScenario(), own).status, 201);
   EXPECT_EQ(
       Post(port(), "/api/runs/" + std::to_string(created.json()["id"].get<int>()) + "/control",
            R"({"cmd": "stop"})")
               .status /
           100,
       2);
+}
+
+TEST_F(ApiTest, OnlyThePagesOfThisServersOwnOriginMayStreamOrChange) {
+  Start();
+  const HttpResult created =
+      Post(port(), "/api/runs",
+           json({{"scenario", json::parse(SmallScenario(200))}, {"mode", "live"}}).dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::string run = "/api/runs/" + std::to_string(created.json()["id"].get<int>());
+  const std::string own = "http://127.0.0.1:" + std::to_string(port());
+  // Pages on an IP address, on another loopback port, under another name for this machine or
+  // over another scheme are other sites: none of them may open the stream or stop the run.
+  for (const std::string& other :
+       {std::string("http://203.0.113.5"), std::string("http://127.0.0.1:1"),
+        "http://localhost:" + std::to_string(port()), "https://127.0.0.1:" + std::to_string(port()),
+        std::string("http://[::1]"), own + "/page", std::string("null")}) {
+    SCOPED_TRACE(other);
+    const RawResult stream = RawExchange(port(), Handshake(port(), run + "/stream", other), 5s);
+    EXPECT_EQ(StatusOf(stream.received), 403) << stream.received;
+    EXPECT_NE(stream.received.find("origin_not_allowed"), std::string::npos);
+    const HttpResult stop = PostFrom(port(), run + "/control", R"({"cmd": "stop"})", other);
+    EXPECT_EQ(stop.status, 403) << stop.body;
+  }
+  for (const char* other : {"https://8.8.8.8:8443", "http://[2001:db8::1]", "http://10.0.0.5"}) {
+    const HttpResult post = PostFrom(port(), "/api/scenarios", SmallScenario(), other);
+    EXPECT_EQ(post.status, 403) << other;
+    EXPECT_NE(post.json()["error"]["message"].get<std::string>().find(
+                  std::string("--allowed-origins ") + other),
+              std::string::npos)
+        << post.body;
+  }
+  EXPECT_EQ(Get(port(), "/api/scenarios").json()["total"], 0) << "no foreign POST stored one";
+  EXPECT_EQ(Get(port(), run).json()["status"], "running") << "no foreign page stopped the run";
+  // The page this server sent, as a browser names it (host in any case, the default port 80
+  // written out or not).
+  EXPECT_EQ(StatusOf(RawExchange(port(), Handshake(port(), run + "/stream", own), 2s).received),
+            101);
+  EXPECT_EQ(PostFrom(port(), "/api/scenarios", SmallScenario(), own).status, 201);
+  EXPECT_EQ(Http(port(), "POST", "/api/scenarios", SmallScenario(),
+                 {{"Content-Type", "application/json"},
+                  {"Host", "LocalHost"},
+                  {"Origin", "http://localhost:80"}})
+                .status,
+            201);
+  EXPECT_EQ(PostFrom(port(), run + "/control", R"({"cmd": "stop"})", own).status / 100, 2);
+  EXPECT_EQ(WaitFinished(created.json()["id"].get<std::int64_t>())["status"], "cancelled");
+}
+
+TEST_F(ApiTest, AllowedOriginsMayStreamAndChangeToo) {
+  Start({"--allowed-origins", "https://guk.lab.example, http://10.0.0.5:8080"});
+  EXPECT_EQ(PostFrom(port(), "/api/scenarios", SmallScenario(), "https://guk.lab.example").status,
+            201);
+  EXPECT_EQ(
+      PostFrom(port(), "/api/scenarios", SmallScenario(), "https://GUK.lab.example:443").status,
+      201)
+      << "the same origin written with the default port";
+  EXPECT_EQ(PostFrom(port(), "/api/scenarios", SmallScenario(), "http://10.0.0.5:8080").status,
+            201);
+  for (const char* other : {"http://guk.lab.example", "https://a.guk.lab.example",
+                            "https://guk.lab.example:8443", "http://10.0.0.5"}) {
+    EXPECT_EQ(PostFrom(port(), "/api/scenarios", SmallScenario(), other).status, 403) << other;
+  }
+  EXPECT_EQ(
+      StatusOf(
+          RawExchange(port(), Handshake(port(), "/api/runs/1/stream", "http://10.0.0.5:8080"), 2s)
+              .received),
+      404)
+      << "past the Origin check (no run 1)";
+}
+
+TEST_F(ApiTest, ATokenInTheUrlIsTakenOnlyOnAGet) {
+  Start({"--token", kToken});
+  const std::string body = json({{"scenario", json::parse(SmallScenario())}}).dump();
+  const HttpResult post = Post(port(), std::string("/api/runs?token=") + kToken, body);
+  EXPECT_EQ(post.status, 401);
+  EXPECT_EQ(post.headers.at("www-authenticate"), "Bearer realm=\"guk\"");
+  EXPECT_NE(post.json()["error"]["message"].get<std::string>().find(
+                "?token= is taken only on a GET (a WebSocket, a download link); a POST sends the "
+                "token as Authorization: Bearer TOKEN"),
+            std::string::npos)
+      << post.body;
+  EXPECT_EQ(Post(port(), std::string("/api/runs?tok%65n=") + kToken, body).status, 401)
+      << "the key decoded";
+  EXPECT_EQ(Get(port(), "/api/runs").json()["total"], 0);
+  const HttpResult created = AuthedPost(port(), "/api/runs", body, kToken);
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::int64_t id = created.json()["id"];
+  const std::string run = "/api/runs/" + std::to_string(id);
+  WaitFinished(id);
+  EXPECT_EQ(Http(port(), "DELETE", run + "?token=" + kToken).status, 401);
+  EXPECT_EQ(Get(port(), run).status, 200) << "the refused DELETE deleted nothing";
+  // A GET takes it: a download link, and a WebSocket under either spelling of the key.
+  EXPECT_EQ(Get(port(), run + "/samples?format=csv&token=" + kToken).status, 200);
+  WsClient ws(port(), run + "/stream?tok%65n=" + kToken);
+  EXPECT_EQ(ws.Read(10s).value_or(json())["type"], "hello");
 }
 
 TEST_F(ApiTest, ANonLoopbackAddressWithoutATokenIsWarnedAbout) {

@@ -4,6 +4,7 @@
 // were. A finding of the issue gets its row here, so that it stays fixed.
 
 #include <regex>
+#include <sstream>
 
 #include "tests/api/api_fixture.h"
 
@@ -160,6 +161,52 @@ std::vector<HostileCase> HostileCases() {
       {"DELETE on a file", "DELETE", "/index.html", "", 405, "method_not_allowed", "GET or HEAD"},
       {"a stream without an upgrade", "GET", "/api/runs/1/stream", "", 426, "upgrade_required",
        "WebSocket"},
+      // Pages of other origins: an IP address or another loopback port is not this server.
+      {"a POST from a page on an IP address",
+       "POST",
+       "/api/scenarios",
+       SmallScenario(),
+       403,
+       "origin_not_allowed",
+       "--allowed-origins http://203.0.113.5",
+       "-",
+       {{"Origin", "http://203.0.113.5"}}},
+      {"a POST from an https page on an IP address and port",
+       "POST",
+       "/api/scenarios",
+       SmallScenario(),
+       403,
+       "origin_not_allowed",
+       "--allowed-origins https://8.8.8.8:8443",
+       "-",
+       {{"Origin", "https://8.8.8.8:8443"}}},
+      {"a POST from a page on an IPv6 address",
+       "POST",
+       "/api/scenarios",
+       SmallScenario(),
+       403,
+       "origin_not_allowed",
+       "--allowed-origins http://[2001:db8::1]",
+       "-",
+       {{"Origin", "http://[2001:db8::1]"}}},
+      {"a DELETE from a page on another loopback port",
+       "DELETE",
+       "/api/runs/1",
+       "",
+       403,
+       "origin_not_allowed",
+       "own origin (http://127.0.0.1)",
+       "-",
+       {{"Origin", "http://127.0.0.1:1"}}},
+      {"a stop from a page on localhost",
+       "POST",
+       "/api/runs/1/control",
+       R"({"cmd": "stop"})",
+       403,
+       "origin_not_allowed",
+       "",
+       "-",
+       {{"Origin", "http://localhost"}}},
   };
 }
 
@@ -217,6 +264,18 @@ std::vector<RawCase> RawCases() {
       {"an unknown method",
        "BREW /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n\r\n",
        "HTTP/1.1 405", "allowed: GET"},
+      // Two Host headers: the checks and a proxy in front could each read another one.
+      {"two Host headers",
+       "GET /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nHost: evil.example\r\n\r\n", "HTTP/1.1 400",
+       "2 Host headers"},
+      {"two Host headers, a foreign one first",
+       "DELETE /api/runs/1 HTTP/1.1\r\nHost: evil.example\r\nHost: 127.0.0.1\r\n\r\n",
+       "HTTP/1.1 400", "2 Host headers"},
+      {"a WebSocket from a page on an IP address",
+       "GET /api/runs/1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: "
+       "Upgrade\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: "
+       "dGhlIHNhbXBsZSBub25jZQ==\r\nOrigin: http://203.0.113.5\r\n\r\n",
+       "HTTP/1.1 403", "origin_not_allowed"},
       {"a bad chunk size",
        "POST /api/runs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
        "application/json\r\nTransfer-Encoding: chunked"
@@ -286,6 +345,90 @@ TEST_F(Hostile, EveryMalformedHttpRequestIsRefusedAndNothingIsSmuggled) {
         << r.received.substr(0, 600);
     ExpectUpAndUnchanged();
   }
+}
+
+// The number of lines of the request counter, and whether any names `part`.
+struct Series {
+  int count = 0;
+  bool names = false;
+};
+Series RequestSeries(const std::string& metrics, const std::string& part) {
+  Series out;
+  std::istringstream lines(metrics);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.starts_with("guk_http_requests_total{")) continue;
+    ++out.count;
+    out.names = out.names || line.find(part) != std::string::npos;
+  }
+  return out;
+}
+
+TEST_F(Hostile, MadeUpMethodsAndRoutesAddNoMetricsSeries) {
+  Start();
+  // Requests on kept-alive connections, 100 to a connection; the last closes it.
+  int sent = 0;
+  const auto flood = [&](int requests) {
+    for (int done = 0; done < requests; done += 100) {
+      std::string bytes;
+      for (int k = 0; k < 100; ++k, ++sent) {
+        const std::string n = std::to_string(sent);
+        bytes += "MADEUP" + n + std::string(200, 'X') + " /api/made-up/" + n +
+                 " HTTP/1.1\r\nHost: 127.0.0.1\r\n" + (k == 99 ? "Connection: close\r\n" : "") +
+                 "\r\n";
+      }
+      const RawResult r = RawExchange(port(), bytes, 10s);
+      ASSERT_TRUE(r.closed);
+      ASSERT_EQ(r.received.find("HTTP/1.1 2"), std::string::npos) << r.received.substr(0, 300);
+    }
+    for (int k = 0; k < 50; ++k) Get(port(), "/api/made-up/get" + std::to_string(k));
+    for (int k = 0; k < 50; ++k) Get(port(), "/no-such-file-" + std::to_string(k) + ".html");
+  };
+  flood(500);
+  const std::string after_500 = Get(port(), "/api/metrics").body;
+  flood(1500);
+  const std::string after_2000 = Get(port(), "/api/metrics").body;
+  const Series series = RequestSeries(after_2000, "MADEUP");
+  EXPECT_FALSE(series.names) << "a made-up method is no label";
+  EXPECT_FALSE(RequestSeries(after_2000, "made-up").names) << "an unknown route is no label";
+  EXPECT_EQ(series.count, RequestSeries(after_500, "").count + 1)
+      << "1 500 more made-up requests added no series; the one new line is /api/metrics' own";
+  EXPECT_LT(after_2000.size(), 16384u);
+  double other = 0;
+  std::istringstream lines(after_2000);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.starts_with("guk_http_requests_total{route=\"unmatched\",method=\"other\"")) {
+      other += std::stod(line.substr(line.rfind(' ') + 1));
+    }
+  }
+  EXPECT_EQ(other, 2000);
+}
+
+// With a token, ?token= (under any spelling of its key) is refused on everything but a GET.
+TEST_F(Hostile, WithATokenAChangeCannotCarryItInTheUrl) {
+  constexpr const char* kToken = "hostile-token";
+  Start({"--token", kToken});
+  const HttpResult created = Http(
+      port(), "POST", "/api/runs", json{{"scenario", json::parse(SmallScenario())}}.dump(),
+      {{"Content-Type", "application/json"}, {"Authorization", std::string("Bearer ") + kToken}});
+  ASSERT_EQ(created.status, 201) << created.body;
+  WaitFinished(1);
+  const std::vector<std::pair<std::string, std::string>> changes = {
+      {"POST", std::string("/api/runs?token=") + kToken},
+      {"POST", std::string("/api/runs/1/control?tok%65n=") + kToken},
+      {"DELETE", std::string("/api/runs/1?token=") + kToken},
+      {"DELETE", std::string("/api/runs/1?%74oken=") + kToken},
+      {"PUT", std::string("/api/scenarios/1?token=") + kToken}};
+  for (const auto& [method, target] : changes) {
+    SCOPED_TRACE(method + " " + target);
+    const HttpResult r = Http(port(), method, target, method == "DELETE" ? "" : "{}",
+                              {{"Content-Type", "application/json"}});
+    EXPECT_EQ(r.status, 401) << r.body;
+    EXPECT_EQ(r.json()["error"]["code"], "unauthorized");
+    EXPECT_NE(r.json()["error"]["message"].get<std::string>().find("Authorization: Bearer TOKEN"),
+              std::string::npos);
+  }
+  EXPECT_EQ(Get(port(), "/api/runs").json()["total"], 1) << "nothing created or deleted";
+  EXPECT_EQ(Get(port(), "/api/runs/1").json()["status"], "completed");
 }
 
 TEST_F(Hostile, WebSocketGarbageAndOversizeCloseTheStreamNotTheServer) {

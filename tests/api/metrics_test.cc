@@ -115,13 +115,16 @@ TEST_F(ApiTest, TheLogHasALinePerRequestAndPerRunStateAsJson) {
     std::this_thread::sleep_for(10ms);
   }
   Get(server_port, "/api/nope");
+  // The key of a query parameter is percent-decoded before it is read: this is the token too.
+  Get(server_port, "/api/runs?limit=1&tok%65n=secret2&%74oken=secret3&tok%2=x");
   ::kill(static_cast<pid_t>(std::stol(ReadFile(pid_file))), SIGTERM);  // the shell became guk
   // pclose stops reading stdout before guk prints that it stops: a server killed by SIGPIPE
   // there skipped its shutdown, and with it the log line of a run ending at that moment.
   const int exit_status = pclose(out);
   EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0) << exit_status;
 
-  bool post_line = false, missing_line = false, running = false, completed = false;
+  bool post_line = false, missing_line = false, encoded_line = false, running = false,
+       completed = false;
   std::istringstream lines(ReadFile(log));
   for (std::string text; std::getline(lines, text);) {
     const json entry = json::parse(text, nullptr, false);
@@ -137,13 +140,18 @@ TEST_F(ApiTest, TheLogHasALinePerRequestAndPerRunStateAsJson) {
         EXPECT_GT(entry["bytes"].get<int>(), 0);
       }
       missing_line = missing_line || (entry["path"] == "/api/nope" && entry["status"] == 404);
+      encoded_line =
+          encoded_line || entry["path"] == "/api/runs?limit=1&tok%65n=***&%74oken=***&tok%2=x";
     }
     if (entry["event"] == "run" && entry["run"] == id) {
       running = running || entry["status"] == "running";
       completed = completed || entry["status"] == "completed";
     }
   }
-  EXPECT_TRUE(post_line && missing_line) << ReadFile(log);
+  EXPECT_TRUE(post_line && missing_line && encoded_line) << ReadFile(log);
+  for (const char* secret : {"hidden", "secret2", "secret3"}) {
+    EXPECT_EQ(ReadFile(log).find(secret), std::string::npos) << secret << " is in the log";
+  }
   EXPECT_TRUE(running && completed) << ReadFile(log);
 }
 

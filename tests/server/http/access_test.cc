@@ -1,9 +1,12 @@
-// The access checks of server/http/access.h on requests stated directly: which Host names are
-// ours, which requests need the token, and what each refusal says.
+// The access checks of server/http/access.h on requests stated directly: which Host names and
+// Origins are ours, which requests need the token and where it may be sent, and what each
+// refusal says.
 
 #include "server/http/access.h"
 
 #include <gtest/gtest.h>
+
+#include "server/serve_options.h"
 
 namespace guk::http {
 namespace {
@@ -106,12 +109,88 @@ TEST(AccessTest, AForeignOriginMayReadButNotChangeOrStream) {
   AccessRequest post = Request("POST", "/api/runs");
   post.origin = "http://evil.example:8080";
   EXPECT_EQ(CheckAccess(options, post)->status, 403);
-  post.origin = "http://localhost:8080";
+  post.origin = "http://127.0.0.1:8080";
   EXPECT_FALSE(CheckAccess(options, post));
   AccessRequest stream = Request("GET", "/api/runs/1/stream");
   stream.upgrade = true;
   stream.origin = "null";
   EXPECT_EQ(CheckAccess(options, stream)->status, 403);
+}
+
+TEST(AccessTest, AnOriginIsWrittenTheWayABrowserSendsIt) {
+  EXPECT_EQ(NormalOrigin("http://127.0.0.1:8080"), "http://127.0.0.1:8080");
+  EXPECT_EQ(NormalOrigin("HTTP://LocalHost:80"), "http://localhost");
+  EXPECT_EQ(NormalOrigin("https://guk.example:443"), "https://guk.example");
+  EXPECT_EQ(NormalOrigin("https://guk.example:80"), "https://guk.example:80");
+  EXPECT_EQ(NormalOrigin("http://[2001:DB8::1]:08080"), "http://[2001:db8::1]:8080");
+  for (const char* not_one :
+       {"null", "", "guk.example", "http://", "http://a/b", "http://a?x", "http://u@a",
+        "http://a:99999", "http://a:", "http://a:b", "http://::1", "http://[]", "1http://a"}) {
+    EXPECT_EQ(NormalOrigin(not_one), std::nullopt) << not_one;
+  }
+}
+
+TEST(AccessTest, AnOriginIsOursWhenItIsTheHostOverHttpOrAllowed) {
+  ServeOptions options;
+  EXPECT_TRUE(OriginAllowed(options, "http://127.0.0.1:8080", "127.0.0.1:8080"));
+  EXPECT_TRUE(OriginAllowed(options, "http://guk.lab", "GUK.lab:80"));
+  EXPECT_TRUE(OriginAllowed(options, "http://[::1]:8080", "[::1]:8080"));
+  // An address or a loopback name is not ours for that alone: the page came from elsewhere.
+  for (const char* origin : {"http://203.0.113.5", "http://127.0.0.1:8081", "http://localhost:8080",
+                             "https://127.0.0.1:8080", "http://[::1]:8080", "null"}) {
+    EXPECT_FALSE(OriginAllowed(options, origin, "127.0.0.1:8080")) << origin;
+  }
+  EXPECT_FALSE(OriginAllowed(options, "http://127.0.0.1", "")) << "no Host, no own origin";
+  options.allowed_origins = {"https://guk.lab.example"};
+  EXPECT_TRUE(OriginAllowed(options, "https://guk.lab.example:443", "127.0.0.1:8080"));
+  EXPECT_FALSE(OriginAllowed(options, "http://guk.lab.example", "127.0.0.1:8080"));
+}
+
+TEST(AccessTest, AllowedOriginsComeFromTheFlagOrTheVariable) {
+  const auto environment = [](const std::string& name) -> std::optional<std::string> {
+    if (name == "GUK_ALLOWED_ORIGINS") return "https://a.example,HTTP://B.example:80";
+    return std::nullopt;
+  };
+  const auto from_variable = ParseServeArgs({}, environment);
+  ASSERT_TRUE(from_variable);
+  EXPECT_EQ(from_variable->allowed_origins,
+            (std::vector<std::string>{"https://a.example", "http://b.example"}));
+  const auto from_flag =
+      ParseServeArgs({"--allowed-origins", "http://c.example:8080"}, environment);
+  ASSERT_TRUE(from_flag);
+  EXPECT_EQ(from_flag->allowed_origins, std::vector<std::string>{"http://c.example:8080"});
+  testing::internal::CaptureStderr();
+  const auto none = [](const std::string&) -> std::optional<std::string> { return std::nullopt; };
+  EXPECT_FALSE(
+      ParseServeArgs({"--allowed-origins", "https://a.example,https://b.example/app"}, none));
+  EXPECT_NE(testing::internal::GetCapturedStderr().find(
+                "error: --allowed-origins must be a comma-separated list of origins "
+                "scheme://host[:port], http or https and no path "
+                "(https://guk.example.org,http://10.0.0.5:8080); 'https://b.example/app' is not "
+                "one"),
+            std::string::npos);
+}
+
+TEST(AccessTest, TheTokenRidesInTheUrlOfAGetOnly) {
+  ServeOptions options;
+  options.token = "t0ken";
+  options.token_reads = true;
+  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs/1/samples?format=csv&token=t0ken")));
+  EXPECT_FALSE(CheckAccess(options, Request("HEAD", "/api/runs/1/samples?token=t0ken")));
+  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs?tok%65n=t0ken")))
+      << "a key is decoded like every query parameter";
+  for (const char* method : {"POST", "PUT", "PATCH", "DELETE"}) {
+    const auto refused = CheckAccess(options, Request(method, "/api/runs/1?token=t0ken"));
+    ASSERT_TRUE(refused) << method;
+    EXPECT_EQ(refused->status, 401);
+    EXPECT_NE(refused->body.find(std::string("a ") + method +
+                                 " sends the token as Authorization: Bearer TOKEN"),
+              std::string::npos)
+        << refused->body;
+  }
+  AccessRequest both = Request("DELETE", "/api/runs/1?token=t0ken");
+  both.authorization = "Bearer t0ken";
+  EXPECT_FALSE(CheckAccess(options, both)) << "the header decides";
 }
 
 }  // namespace
