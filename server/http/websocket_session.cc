@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "engine/scenario/json_text.h"
 #include "server/metrics.h"
 #include "server/runs/run_command.h"
 
@@ -116,11 +115,7 @@ void WebSocketSession::OnRead(beast::error_code ec, std::size_t) {
 }
 
 void WebSocketSession::HandleCommand(const std::string& text) {
-  auto parsed = ParseJsonText(text, state_->options.max_json_depth);
-  if (auto* error = std::get_if<ValidationError>(&parsed)) {
-    return SendError("invalid_json", error->message, error->path);
-  }
-  auto command = runs::ParseCommand(std::get<json>(parsed));
+  auto command = runs::ParseCommandText(text, state_->options.max_json_depth);
   if (auto* error = std::get_if<runs::CommandError>(&command)) {
     return SendError(error->code, error->message, error->path);
   }

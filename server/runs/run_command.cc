@@ -9,6 +9,7 @@
 #include "engine/region_geometry.h"
 #include "engine/scenario/controls_json.h"
 #include "engine/scenario/error_format.h"
+#include "engine/scenario/json_text.h"
 
 namespace guk::runs {
 
@@ -127,6 +128,14 @@ std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
     }
   }
   return out;
+}
+
+std::variant<RunCommand, CommandError> ParseCommandText(std::string_view text, int max_json_depth) {
+  auto parsed = ParseJsonText(text, max_json_depth);
+  if (auto* error = std::get_if<ValidationError>(&parsed)) {
+    return CommandError{"invalid_json", error->message, error->path};
+  }
+  return ParseCommand(std::get<json>(parsed));
 }
 
 Controls ApplySet(Controls controls, const RunCommand& set) {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
 
 #include <nlohmann/json.hpp>
@@ -45,6 +46,10 @@ struct CommandError {
 };
 
 std::variant<RunCommand, CommandError> ParseCommand(const nlohmann::json& command);
+
+// A command as a viewer sends it over the WebSocket, as text: JSON no deeper than
+// max_json_depth (else "invalid_json" with the line and column), then ParseCommand.
+std::variant<RunCommand, CommandError> ParseCommandText(std::string_view text, int max_json_depth);
 
 // The controls after a `set`.
 Controls ApplySet(Controls controls, const RunCommand& set);

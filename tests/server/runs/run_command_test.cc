@@ -84,5 +84,25 @@ TEST(RunCommand, SetTakesGainsAndARegion) {
   EXPECT_EQ(ErrorOf({{"cmd", "set"}, {"region", bad_region}}).path, "/region/outer");
 }
 
+TEST(RunCommand, AViewersTextIsJsonWithTheDepthLimitThenACommand) {
+  const auto taken = ParseCommandText(R"({"cmd": "speed", "value": 4})", 64);
+  ASSERT_TRUE(std::holds_alternative<RunCommand>(taken));
+  EXPECT_EQ(std::get<RunCommand>(taken).speed, 4);
+  const auto not_json = ParseCommandText("{\"cmd\": \n pause}", 64);
+  ASSERT_TRUE(std::holds_alternative<CommandError>(not_json));
+  EXPECT_EQ(std::get<CommandError>(not_json).code, "invalid_json");
+  EXPECT_NE(std::get<CommandError>(not_json).message.find("line 2, column"), std::string::npos)
+      << std::get<CommandError>(not_json).message;
+  const auto deep = ParseCommandText(std::string(5, '[') + std::string(5, ']'), 4);
+  ASSERT_TRUE(std::holds_alternative<CommandError>(deep));
+  EXPECT_EQ(std::get<CommandError>(deep).code, "invalid_json");
+  EXPECT_NE(std::get<CommandError>(deep).message.find("deeper than 4"), std::string::npos)
+      << std::get<CommandError>(deep).message;
+  const auto unknown = ParseCommandText(R"({"cmd": "warp"})", 64);
+  ASSERT_TRUE(std::holds_alternative<CommandError>(unknown));
+  EXPECT_EQ(std::get<CommandError>(unknown).code, "invalid_command");
+  EXPECT_EQ(std::get<CommandError>(unknown).path, "/cmd");
+}
+
 }  // namespace
 }  // namespace guk::runs
