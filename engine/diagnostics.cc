@@ -37,6 +37,31 @@ std::string Complex(std::complex<double> value) {
          Number(std::abs(value.imag())) + "i";
 }
 
+// Why the spectrum is not reported (graph_spectrum.h).
+std::string SpectrumWarning(const LaplacianBarSpectrum& spectrum) {
+  constexpr const char* kNotChecked = "; Theorem 1 and the slowest root are not checked";
+  if (!spectrum.precision_loss) {
+    return "spectrum not computed: a strongly connected block of " +
+           std::to_string(spectrum.largest_block) + " nodes exceeds " +
+           std::to_string(kMaxSpectrumBlock) + " (dense eigenvalues are O(s³))" + kNotChecked;
+  }
+  const SpectrumPrecisionLoss& loss = *spectrum.precision_loss;
+  const std::string block = "the strongly connected block of robots " + NodeList(loss.nodes) +
+                            " (weights heard " + Number(loss.min_weight) + " to " +
+                            Number(loss.max_weight) + ")";
+  if (!loss.converged) {
+    return "spectrum not computed: the eigenvalue iteration did not converge on " + block +
+           kNotChecked;
+  }
+  return "spectrum not resolved in double precision: on " + block +
+         " the eigen-decomposition's rounding s·ε·‖B‖_F = " + Number(loss.rounding) + " exceeds " +
+         Number(kSpectrumRelativeAccuracy) + " × |λ + 1| for its eigenvalue λ ≈ " +
+         Complex(loss.eigenvalue) +
+         ", so the eigenvalues are not reported; keep the weights of one block within fewer "
+         "orders of magnitude" +
+         kNotChecked;
+}
+
 void CheckRegion(const Scenario& scenario, Diagnostics& out) {
   if (!scenario.region) return;
   const RegionConfig& region = *scenario.region;
@@ -81,7 +106,7 @@ void FillGraphFacts(const Graph& graph, std::optional<GainsUsed> gains, Diagnost
 
   std::vector<std::complex<double>> followers;
   const LaplacianBarSpectrum spectrum = SpectrumLaplacianBar(graph);
-  const bool dense = spectrum.computed();
+  const bool dense = spectrum.resolved();
   if (dense) {
     out.eigenvalues = spectrum.eigenvalues;
     followers.assign(out.eigenvalues.begin() + 1, out.eigenvalues.end());
@@ -89,11 +114,7 @@ void FillGraphFacts(const Graph& graph, std::optional<GainsUsed> gains, Diagnost
   } else {
     out.eigenvalues.clear();
     out.theorem1.bound = kNaN;
-    out.warnings.push_back("spectrum not computed: a strongly connected block of " +
-                           std::to_string(spectrum.largest_block) + " nodes exceeds " +
-                           std::to_string(kMaxSpectrumBlock) +
-                           " (dense eigenvalues are O(s³)); Theorem 1 and the slowest root are "
-                           "not checked");
+    out.warnings.push_back(SpectrumWarning(spectrum));
   }
 
   out.slowest_root = {kNaN, kNaN};

@@ -40,8 +40,10 @@ struct Diagnostics {
 };
 
 // The spectrum is computed per strongly connected component (graph_spectrum.h); a scenario
-// with a component above kMaxSpectrumBlock nodes skips it: the eigenvalues stay empty, Theorem
-// 1's bound and the slowest root are NaN (null in JSON) and a warning names the block's size.
+// with a component above kMaxSpectrumBlock nodes skips it, and one whose spectrum is not
+// resolved in double precision (LaplacianBarSpectrum::resolved) does not report it: the
+// eigenvalues stay empty, Theorem 1's bound and the slowest root are NaN (null in JSON) and a
+// warning names the block (its size, or its robots, weights and rounding).
 // rank_A is always exact from the structure (StructuralRankLaplacianBar).
 Diagnostics Diagnose(const Scenario& scenario);
 

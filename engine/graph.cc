@@ -152,12 +152,14 @@ double Theorem1Bound(const std::vector<std::complex<double>>& follower_eigenvalu
   double bound = 0.0;
   for (const std::complex<double>& lambda : follower_eigenvalues) {
     const double p = lambda.real() + 1.0;
-    const double q2 = lambda.imag() * lambda.imag();
     // Routh–Hurwitz for s² + a s + b with a = α(p + iq), b = β(p + iq): Re a > 0 and
     // Re a (Re a Re b + Im a Im b) > (Im b)², i.e. α²β p (p² + q²) > β² q² (43).
     if (p <= 0.0) return std::numeric_limits<double>::infinity();
-    if (q2 == 0.0) continue;
-    bound = std::max(bound, q2 / (p * q2 + p * p * p));
+    if (lambda.imag() == 0.0) continue;
+    // q² / (p q² + p³) as 1 / (p (1 + (p/q)²)): neither q² nor p³ overflows for |λ| near the
+    // largest double (a term that does is one whose bound is 0 to double precision).
+    const double p_over_q = p / lambda.imag();
+    bound = std::max(bound, 1.0 / (p * (1.0 + p_over_q * p_over_q)));
   }
   return bound;
 }
@@ -166,10 +168,16 @@ std::array<std::complex<double>, 2> CharacteristicRoots(std::complex<double> lam
                                                         double beta) {
   const std::complex<double> a = alpha * (lambda + 1.0);
   const std::complex<double> b = beta * (lambda + 1.0);
-  std::complex<double> root = std::sqrt(a * a - 4.0 * b);
-  // Add roots of the same direction so that the larger-magnitude root has no cancellation.
-  if ((std::conj(a) * root).real() < 0.0) root = -root;
-  const std::complex<double> big = -0.5 * (a + root);
+  std::complex<double> big;
+  if (a == 0.0) {
+    big = -0.5 * std::sqrt(-4.0 * b);
+  } else {
+    // √(a² − 4b) = a·w with w = √(1 − 4b/a²) on the principal branch (Re w >= 0), so that a and
+    // a·w add without cancellation; 4b/a/a rather than a² keeps |a| up to the largest double
+    // from overflowing (a weight of 1e200 would square to +∞).
+    const std::complex<double> w = std::sqrt(1.0 - 4.0 * b / a / a);
+    big = -0.5 * a * (1.0 + w);
+  }
   const std::complex<double> small = big == 0.0 ? std::complex<double>(0.0) : b / big;
   if (big.real() >= small.real()) return {big, small};
   return {small, big};

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <stdexcept>
 
 #include <Eigen/Dense>
 
@@ -31,6 +30,28 @@ Eigen::MatrixXd ComponentBlock(const Graph& graph, const GraphComponents& compon
   return block;
 }
 
+// The block's nodes and the range of the weights they hear (from inside the block or not: both
+// are in its entries of L̄).
+SpectrumPrecisionLoss BlockFacts(const Graph& graph, const GraphComponents& components, int c) {
+  SpectrumPrecisionLoss facts;
+  const int* members = components.members.data() + components.start[c];
+  facts.nodes.assign(members, members + components.size(c));
+  facts.min_weight = std::numeric_limits<double>::infinity();
+  for (const int i : facts.nodes) {
+    for (const GraphEntry& entry : graph.in_edges[i]) {
+      facts.min_weight = std::min(facts.min_weight, entry.weight);
+      facts.max_weight = std::max(facts.max_weight, entry.weight);
+    }
+  }
+  return facts;
+}
+
+// ‖B‖_F without overflow: entries up to the largest double square to +∞.
+double FrobeniusNorm(const Eigen::MatrixXd& block) {
+  const double scale = block.cwiseAbs().maxCoeff();
+  return scale == 0.0 ? 0.0 : scale * (block / scale).norm();
+}
+
 }  // namespace
 
 LaplacianBarSpectrum SpectrumLaplacianBar(const Graph& graph, int max_block) {
@@ -49,15 +70,29 @@ LaplacianBarSpectrum SpectrumLaplacianBar(const Graph& graph, int max_block) {
       if (first != 0) out.eigenvalues.push_back({graph.degree[first], 0.0});  // exactly l̄_ii
       continue;
     }
-    Eigen::EigenSolver<Eigen::MatrixXd> solver(ComponentBlock(graph, components, c),
-                                               /*computeEigenvectors=*/false);
+    const Eigen::MatrixXd block = ComponentBlock(graph, components, c);
+    Eigen::EigenSolver<Eigen::MatrixXd> solver(block, /*computeEigenvectors=*/false);
     if (solver.info() != Eigen::Success) {
-      throw std::runtime_error(
-          "SpectrumLaplacianBar: the eigenvalue iteration did not converge on "
-          "a block of " +
-          std::to_string(components.size(c)) + " nodes");
+      out.precision_loss = BlockFacts(graph, components, c);
+      out.precision_loss->converged = false;
+      out.eigenvalues.clear();
+      return out;
     }
     const Eigen::VectorXcd& values = solver.eigenvalues();
+    if (!out.precision_loss) {
+      const double rounding = static_cast<double>(components.size(c)) *
+                              std::numeric_limits<double>::epsilon() * FrobeniusNorm(block);
+      const std::complex<double>* nearest =
+          std::min_element(values.data(), values.data() + values.size(),
+                           [](std::complex<double> a, std::complex<double> b) {
+                             return std::abs(a + 1.0) < std::abs(b + 1.0);
+                           });
+      if (!(rounding <= kSpectrumRelativeAccuracy * std::abs(*nearest + 1.0))) {
+        out.precision_loss = BlockFacts(graph, components, c);
+        out.precision_loss->rounding = rounding;
+        out.precision_loss->eigenvalue = *nearest;
+      }
+    }
     out.eigenvalues.insert(out.eigenvalues.end(), values.data(), values.data() + values.size());
   }
   std::sort(out.eigenvalues.begin() + 1, out.eigenvalues.end(),

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -188,6 +190,77 @@ TEST(GraphSpectrumTest, ABlockAboveTheLimitIsSkippedAndItsSizeReported) {
   EXPECT_EQ(spectrum.largest_block, kRing);
   // Without the limit the same graph is solved (one dense block of 501).
   EXPECT_EQ(EigenvaluesLaplacianBar(graph).size(), static_cast<std::size_t>(kRing + 1));
+}
+
+// Fig. 3's graph (§5) with its weights spread over 1e200 … 1e300: robots 1..4 are one strongly
+// connected block, whose eigenvalues of order 1e200 lie far below the rounding of the 1e300
+// entries.
+Graph Fig3GraphWithWeightsFrom1e200To1e300() {
+  const std::vector<Edge> edges = {{4, 1, 1e300}, {1, 2, 1e200}, {3, 2, 1e250},
+                                   {2, 3, 1e300}, {1, 4, 1e200}, {3, 4, 1e250}};
+  return BuildGraph(5, edges, {{1, 1e200}});
+}
+
+TEST(GraphSpectrumTest, WeightsHundredOrdersOfMagnitudeApartInOneBlockAreNotResolved) {
+  const LaplacianBarSpectrum spectrum =
+      SpectrumLaplacianBar(Fig3GraphWithWeightsFrom1e200To1e300());
+  ASSERT_TRUE(spectrum.precision_loss.has_value());
+  EXPECT_FALSE(spectrum.resolved());
+  const SpectrumPrecisionLoss& loss = *spectrum.precision_loss;
+  EXPECT_EQ(loss.nodes, (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_TRUE(loss.converged);
+  EXPECT_EQ(loss.min_weight, 1e200);
+  EXPECT_EQ(loss.max_weight, 1e300);
+  // s ε ‖B‖_F with ‖B‖_F >= the largest entry 1e300: far above 1e-6 |μ + 1|.
+  EXPECT_GE(loss.rounding, 4 * std::numeric_limits<double>::epsilon() * 1e300);
+  EXPECT_GT(loss.rounding, kSpectrumRelativeAccuracy * std::abs(loss.eigenvalue + 1.0));
+}
+
+TEST(GraphSpectrumTest, UniformlyLargeWeightsAreResolved) {
+  // Every weight 1e300: L̄ is 1e300 times Fig. 3's pattern, its eigenvalues too.
+  const std::vector<Edge> edges = {{4, 1, 1e300}, {1, 2, 1e300}, {3, 2, 1e300},
+                                   {2, 3, 1e300}, {1, 4, 1e300}, {3, 4, 1e300}};
+  const LaplacianBarSpectrum spectrum = SpectrumLaplacianBar(BuildGraph(5, edges, {{1, 1e300}}));
+  EXPECT_TRUE(spectrum.resolved());
+  for (const Complex& lambda : Followers(spectrum)) EXPECT_GT(lambda.real(), 1e299);
+}
+
+TEST(GraphSpectrumTest, ABlockWhoseDiagonalOverflowsIsReportedNotThrown) {
+  // Two edges of 1e308 into robot 1 make l̄_11 = +∞ (ParseScenario refuses such weights; a graph
+  // built directly can still hold them): the iteration cannot converge on ∞ and NaN.
+  const Graph graph = BuildGraph(3, {{2, 1, 1e308}, {1, 2, 1e308}, {0, 1, 1e308}}, {});
+  LaplacianBarSpectrum spectrum;
+  EXPECT_NO_THROW(spectrum = SpectrumLaplacianBar(graph));
+  ASSERT_TRUE(spectrum.precision_loss.has_value());
+  EXPECT_FALSE(spectrum.resolved());
+  EXPECT_EQ(spectrum.precision_loss->nodes, (std::vector<int>{1, 2}));
+}
+
+TEST(GraphSpectrumTest, DiagnosticsOfAnUnresolvedSpectrumGiveNoVerdict) {
+  Diagnostics diagnostics;
+  FillGraphFacts(Fig3GraphWithWeightsFrom1e200To1e300(), GainsUsed{4, 0.5}, diagnostics);
+  const nlohmann::json json = ToJson(diagnostics);
+  EXPECT_TRUE(json["eigenvalues"].empty());
+  EXPECT_TRUE(json["theorem1"]["satisfied"].is_null()) << json.dump();
+  EXPECT_TRUE(json["theorem1"]["bound"].is_null());
+  EXPECT_TRUE(json["slowest_root"].is_null());
+  EXPECT_EQ(json["theorem1"]["ratio"], 32.0);  // α²/β needs no spectrum
+  const auto warning = std::find_if(
+      diagnostics.warnings.begin(), diagnostics.warnings.end(),
+      [](const auto& w) { return w.starts_with("spectrum not resolved in double precision"); });
+  ASSERT_NE(warning, diagnostics.warnings.end()) << json["warnings"].dump();
+  EXPECT_NE(warning->find("robots 1, 2, 3, 4 (weights heard 1e+200 to 1e+300)"), std::string::npos)
+      << *warning;
+}
+
+TEST(GraphSpectrumTest, AChainOfWeight1e200HasItsSlowestRootNearMinusBetaOverAlpha) {
+  // Blocks of one node: λ = 1e200 exactly. s² + α(λ+1)s + β(λ+1) has roots ≈ −β/α and −αλ;
+  // a² = (αλ)² overflows, which must not turn the slow root into 0.
+  Diagnostics diagnostics;
+  FillGraphFacts(BuildGraph(3, {{1, 2, 1e200}}, {{1, 1e200}}), GainsUsed{4, 0.5}, diagnostics);
+  EXPECT_TRUE(diagnostics.theorem1.satisfied);
+  EXPECT_NEAR(diagnostics.slowest_root.real(), -0.125, 1e-12);
+  EXPECT_EQ(diagnostics.slowest_root.imag(), 0.0);
 }
 
 }  // namespace
