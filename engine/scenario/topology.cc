@@ -1,6 +1,9 @@
 // The `topology` section of a scenario: a_ij edges, b_i0 leader links (or a generator) and the
 // spanning-tree condition of §4.
 
+#include <cmath>
+#include <functional>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -28,15 +31,22 @@ class TopologyReader {
           errors_.push_back({r.PathOf(key), "cannot be given together with /topology/generator"});
         }
       }
-      auto lists = ExpandTopologyGenerator(*generator, r.PathOf("generator"), followers_, errors_);
+      const std::string path = r.PathOf("generator");
+      auto lists = ExpandTopologyGenerator(*generator, path, followers_, errors_);
       if (lists) {
         scenario_.edges = std::move(lists->edges);
         scenario_.leader_links = std::move(lists->leader_links);
       }
+      edge_path_ = [path](std::size_t) { return path + "/weight"; };
+      link_path_ = [path](std::size_t) { return path + "/leader_weight"; };
     } else {
       ReadEdges(r);
       ReadLeaderLinks(r);
+      // With no error, entry k of each list is the document's entry k.
+      edge_path_ = [](std::size_t k) { return Pointer("/topology/edges", k) + "/weight"; };
+      link_path_ = [](std::size_t k) { return Pointer("/topology/leader", k) + "/weight"; };
     }
+    if (errors_.size() == errors_before && followers_ >= 1) CheckWeightSums();
     if (errors_.size() == errors_before && followers_ >= 1) CheckSpanningTree();
   }
 
@@ -124,6 +134,41 @@ class TopologyReader {
     }
   }
 
+  // L̄'s diagonal l̄_ii = Σ_j a_ij + b_i0 and its column sums η_j (29), which hold what robot j is
+  // heard with, must be doubles: a sum that overflows to +∞ turns L̄, its spectrum and every
+  // product with it into ∞ and NaN. The entry at which a sum first overflows is the error.
+  void CheckWeightSums() {
+    std::vector<double> heard(followers_ + 1, 0.0), heard_from(followers_ + 1, 0.0);
+    const auto add = [&](int to, int from, double weight, const std::string& path) {
+      heard[to] += weight;
+      heard_from[from] += weight;
+      std::string what;
+      if (!std::isfinite(heard[to])) {
+        what = "the weights robot " + std::to_string(to) + " hears add up to more than " +
+               "the largest double, so l̄_ii = Σ_j a_ij + b_i0 of i = " + std::to_string(to) +
+               " overflows to +∞";
+      } else if (!std::isfinite(heard_from[from])) {
+        what = "the weights robot " + std::to_string(from) + " is heard with add up to more " +
+               "than the largest double, so η_j = Σ_i l̄_ij (29) of j = " + std::to_string(from) +
+               " overflows";
+      } else {
+        return true;
+      }
+      errors_.push_back({path, what + "; neither the spectrum of L̄ nor the dynamics can be " +
+                                   "computed (weights here must sum to at most " +
+                                   FormatNumber(kLargestDouble) + ")"});
+      return false;
+    };
+    for (std::size_t k = 0; k < scenario_.edges.size(); ++k) {
+      const Edge& edge = scenario_.edges[k];
+      if (!add(edge.to, edge.from, edge.weight, edge_path_(k))) return;
+    }
+    for (std::size_t k = 0; k < scenario_.leader_links.size(); ++k) {
+      const LeaderLink& link = scenario_.leader_links[k];
+      if (!add(link.to, 0, link.weight, link_path_(k))) return;
+    }
+  }
+
   void CheckSpanningTree() {
     const Graph graph = BuildGraph(followers_ + 1, scenario_.edges, scenario_.leader_links);
     const std::vector<int> unreachable = UnreachableFromLeader(graph);
@@ -136,9 +181,13 @@ class TopologyReader {
                                         " unreachable"});
   }
 
+  static constexpr double kLargestDouble = std::numeric_limits<double>::max();
+
   int followers_;
   Scenario& scenario_;
   Errors& errors_;
+  // The JSON pointer of the weight of entry k of scenario_.edges and scenario_.leader_links.
+  std::function<std::string(std::size_t)> edge_path_, link_path_;
 };
 
 }  // namespace

@@ -290,6 +290,38 @@ TEST(ScenarioErrors, EdgeEndpoints) {
                  {"/topology/edges/5/from", "must be an integer, got number 1.5"}}));
 }
 
+TEST(ScenarioErrors, WeightsWhoseSumOverflowsAreRefusedAtTheEntryThatOverflows) {
+  // Robot 1 hears robot 2 and the leader with 1e308 each: l̄_11 = 2e308 is not a double.
+  json doc = With(Minimal(), "/topology/edges", json::parse(R"([{"from": 1, "to": 2, "weight": 1},
+                                  {"from": 2, "to": 1, "weight": 1e308},
+                                  {"from": 0, "to": 1, "weight": 1e308}])"));
+  ErrorList errors = ErrorsOf(doc);
+  ASSERT_EQ(errors.size(), 1u) << ::testing::PrintToString(errors);
+  EXPECT_EQ(errors[0].first, "/topology/edges/2/weight");
+  EXPECT_THAT(errors[0].second,
+              HasSubstr("the weights robot 1 hears add up to more than the largest double"));
+  EXPECT_THAT(errors[0].second, HasSubstr("l̄_ii = Σ_j a_ij + b_i0 of i = 1 overflows"));
+
+  // Robot 1 heard by robots 2 and 3 with 1e308 each: its column sum η_1 overflows.
+  doc = With(Minimal(), "/robots/initial", json::parse(R"([{}, {"x": -1}, {"x": -2}, {"x": -3}])"));
+  doc["formation"]["h"].push_back({"-3", "0", "0"});
+  doc = With(doc, "/topology/edges", json::parse(R"([{"from": 1, "to": 2, "weight": 1e308},
+                                  {"from": 1, "to": 3, "weight": 1e308}])"));
+  errors = ErrorsOf(doc);
+  ASSERT_EQ(errors.size(), 1u) << ::testing::PrintToString(errors);
+  EXPECT_EQ(errors[0].first, "/topology/edges/1/weight");
+  EXPECT_THAT(errors[0].second, HasSubstr("η_j = Σ_i l̄_ij (29) of j = 1 overflows"));
+
+  // A generated topology's weights are its generator's fields: in a ring of 1e308, robot 1
+  // hears robot 2 and then the leader with 1e308 each.
+  doc = Minimal();
+  doc["topology"] = json::parse(R"({"generator": {"kind": "ring", "weight": 1e308,
+                                                   "leader_weight": 1e308}})");
+  errors = ErrorsOf(doc);
+  ASSERT_EQ(errors.size(), 1u) << ::testing::PrintToString(errors);
+  EXPECT_EQ(errors[0].first, "/topology/generator/leader_weight");
+}
+
 TEST(ScenarioErrors, EdgeWeightAndDuplicates) {
   json doc = With(Minimal(), "/topology/edges", json::parse(R"([{"from": 1, "to": 2, "weight": 1},
                                   {"from": 0, "to": 2, "weight": 1},
