@@ -110,6 +110,27 @@ std::optional<ParameterDistribution> ReadDistribution(const json& spec, const st
     errors.push_back({at + "/1", "sigma must be >= 0, got " + range[1].dump()});
     return std::nullopt;
   }
+  // Every draw must be a finite number: a + (b − a)·u needs b − a finite, and μ + σ·z, with
+  // |z| up to kMaxStandardNormalDraw, |μ| + σ·z finite.
+  constexpr double kLargest = std::numeric_limits<double>::max();
+  if (d.kind == Distribution::kUniform && !std::isfinite(d.b - d.a)) {
+    errors.push_back({at, "b - a = " + FormatNumber(d.b) + " - " + FormatNumber(d.a) +
+                              " overflows to +inf, so the draws a + (b - a)·u are not finite "
+                              "numbers; the width must be at most " +
+                              FormatNumber(kLargest)});
+    return std::nullopt;
+  }
+  if (d.kind == Distribution::kNormal &&
+      !(std::abs(d.a) + d.b * kMaxStandardNormalDraw <= kLargest)) {
+    errors.push_back(
+        {at + "/1", "sigma " + FormatNumber(d.b) + " is so large that draws mean + sigma·z " +
+                        "(|z| up to " + FormatNumber(kMaxStandardNormalDraw) +
+                        ") overflow to ±inf, which are not numbers a scenario can hold; with "
+                        "mean " +
+                        FormatNumber(d.a) + ", sigma must be at most " +
+                        FormatNumber((kLargest - std::abs(d.a)) / kMaxStandardNormalDraw)});
+    return std::nullopt;
+  }
   return d;
 }
 

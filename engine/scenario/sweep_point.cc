@@ -94,6 +94,11 @@ double NumberOr(const json& object, const char* key) {
   return it != object.end() && it->is_number() ? it->get<double>() : 0.0;
 }
 
+// A drawn value as written in a message: JSON's dump would print ±inf and NaN as null.
+std::string DrawText(const json& value) {
+  return value.is_number() ? FormatNumber(value.get<double>()) : value.dump();
+}
+
 bool Finite(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
 
 // Writes the point's values into doc; false (with errors) when a value has the wrong shape.
@@ -214,7 +219,7 @@ PointResult MakePoint(const SweepPlan& plan, std::size_t k, const json& params) 
       if (!key.empty() && params.contains(key)) {
         const std::string drew =
             plan.kind == SweepKind::kRandom
-                ? "point " + std::to_string(k) + " drew " + params[key].dump() + ": "
+                ? "point " + std::to_string(k) + " drew " + DrawText(params[key]) + ": "
                 : "";
         out.errors.push_back({Origin(plan, k, key), drew + error.message});
       } else {

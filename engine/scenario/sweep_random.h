@@ -21,6 +21,10 @@ struct ParameterDistribution {
   double b = 0;  // uniform: upper end; normal: σ
 };
 
+// The largest |z| Box–Muller gives: √(−2 ln 2⁻⁵³) = 8.5716743…, rounded up, so that a normal
+// draw lies within |μ| + σ · kMaxStandardNormalDraw.
+inline constexpr double kMaxStandardNormalDraw = 8.5717;
+
 class SweepRandom {
  public:
   explicit SweepRandom(std::uint64_t seed) : engine_(seed) {}
