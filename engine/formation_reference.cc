@@ -279,4 +279,10 @@ void References::PiecesAt(double t, Scratch& scratch, std::uint64_t* words) cons
   expressions_.Pieces(scratch.expr, words);
 }
 
+std::optional<ExpressionSet::NonFinite> References::FirstNonFiniteAt(double t,
+                                                                     Scratch& scratch) const {
+  expressions_.Compute(t, scratch.expr);
+  return expressions_.FirstNonFinite(scratch.expr);
+}
+
 }  // namespace guk

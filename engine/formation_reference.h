@@ -73,6 +73,10 @@ class References {
   void Evaluate(double t, Scratch& scratch, double* h, double* h_dot, double* h_ddot,
                 Jet* leader) const;
 
+  // The first reference expression not finite at t (ExpressionSet::FirstNonFinite), computed
+  // alone like PiecesAt; nullopt when h, ḣ, ḧ and q₀ʳ are all finite there.
+  std::optional<ExpressionSet::NonFinite> FirstNonFiniteAt(double t, Scratch& scratch) const;
+
   // Which pieces of their piecewise functions (ternaries, comparisons, abs, min, max, atan2's
   // cut: ExpressionSet::Pieces) the references are on, in piece_words() words (0: h and q₀ʳ
   // are smooth at every t). Where the pieces change, h, ḣ or ḧ may jump: Fig. 3's R(t) has a

@@ -50,6 +50,8 @@ class Integrator {
 
   double t_old() const { return t_old_; }
   double t_new() const { return t_new_; }
+  // The end of the last step tried from t_new() (its last stage's time).
+  double t_tried() const { return t_new_ + dt_; }
   long steps() const { return steps_; }
 
   static constexpr double kMinStep = 1e-12;

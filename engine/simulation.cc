@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 
 #include "engine/constraint_stack.h"
 #include "engine/region_geometry.h"
@@ -30,6 +31,24 @@ std::string Describe(double t) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.9g", t);
   return buffer;
+}
+
+// Why the state turned NaN or Inf when a reference expression is not finite at one of the times
+// (the step's start and the end it tried): ": the d/dt of /formation/let/R (used by
+// /formation/h/1/0) is inf at t = 0", or "" when every reference is finite there.
+std::string NonFiniteReference(const References& references, References::Scratch& scratch,
+                               std::initializer_list<double> times) {
+  static constexpr const char* kParts[] = {"value", "d/dt", "d²/dt²"};
+  for (const double t : times) {
+    const auto found = references.FirstNonFiniteAt(t, scratch);
+    if (!found) continue;
+    const char* value = std::isnan(found->value) ? "NaN" : found->value > 0 ? "inf" : "-inf";
+    std::string where = found->path;
+    if (!found->used_by.empty()) where += " (used by " + found->used_by + ")";
+    return std::string(": the ") + kParts[found->derivative] + " of " + where + " is " + value +
+           " at t = " + Describe(t);
+  }
+  return "";
 }
 
 }  // namespace
@@ -92,7 +111,9 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
     }
     case StepOutcome::kNonFinite:
       status_ = RunStatus::kFailed;
-      failure_ = "the state became NaN or Inf after t = " + Describe(integrator_.t_new());
+      failure_ = "the state became NaN or Inf after t = " + Describe(integrator_.t_new()) +
+                 NonFiniteReference(model_.references, ws_.reference_scratch,
+                                    {integrator_.t_new(), integrator_.t_tried()});
       return false;
     case StepOutcome::kStepUnderflow:
       status_ = RunStatus::kFailed;
@@ -227,7 +248,8 @@ void Simulation::ComputeFrame(long index, double t) {
   for (double v : state_) {
     if (!std::isfinite(v)) {
       status_ = RunStatus::kFailed;
-      failure_ = "the state became NaN or Inf at t = " + Describe(t);
+      failure_ = "the state became NaN or Inf at t = " + Describe(t) +
+                 NonFiniteReference(model_.references, ws_.reference_scratch, {t});
       return;
     }
   }

@@ -1,6 +1,7 @@
 #include "engine/expr/expr.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "engine/expr/graph.h"
 #include "engine/expr/message.h"
@@ -70,7 +71,30 @@ struct ExpressionSet::Impl {
   expr::ExpressionGraph graph;
   std::vector<expr::ExpressionGraph::Operand> let_operands;         // per let
   std::vector<expr::ExpressionGraph::Operand> expression_operands;  // per expression
+  // For FirstNonFinite: the JSON pointers, and the lets each let and expression refers to.
+  std::vector<std::string> let_paths, expression_paths;
+  std::vector<std::vector<int>> let_references, expression_references;
 };
+
+namespace {
+
+std::vector<int> LetIndices(const std::vector<expr::LetReference>& references) {
+  std::vector<int> lets;
+  for (const expr::LetReference& reference : references) lets.push_back(reference.let_index);
+  return lets;
+}
+
+// The lowest part of a jet that is not finite (0 value, 1 d/dt, 2 d²/dt²), or −1.
+int NonFinitePart(const Jet& jet) {
+  if (!std::isfinite(jet.v)) return 0;
+  if (!std::isfinite(jet.d)) return 1;
+  if (!std::isfinite(jet.dd)) return 2;
+  return -1;
+}
+
+double Part(const Jet& jet, int part) { return part == 0 ? jet.v : part == 1 ? jet.d : jet.dd; }
+
+}  // namespace
 
 namespace {
 
@@ -143,6 +167,10 @@ ExpressionSet::ExpressionSet(std::vector<NamedValue> params, std::vector<NamedSo
     compiled.push_back(expr::Compile(let.source, let.path, impl_->scope, limits));
   }
   impl_->let_order = OrderLets(lets, compiled);
+  for (int i = 0; i < static_cast<int>(lets.size()); ++i) {
+    impl_->let_paths.push_back(lets[i].path);
+    impl_->let_references.push_back(LetIndices(compiled[i].let_references));
+  }
   for (expr::CompiledExpression& let : compiled) {
     impl_->max_stack = std::max(impl_->max_stack, let.program.max_stack);
     impl_->lets.push_back(std::move(let.program));
@@ -165,6 +193,8 @@ int ExpressionSet::Add(std::string_view source, const std::string& path) {
   impl_->expression_operands.push_back(operand);
   outputs_.push_back(operand >= 0 ? OutputSlot{operand, Jet{}}
                                   : OutputSlot{-1, impl_->graph.Value(operand, nullptr)});
+  impl_->expression_paths.push_back(path);
+  impl_->expression_references.push_back(LetIndices(compiled.let_references));
   impl_->expressions.push_back(std::move(compiled.program));
   return static_cast<int>(impl_->expressions.size()) - 1;
 }
@@ -223,6 +253,38 @@ void ExpressionSet::Pieces(const Scratch& scratch, std::uint64_t* words) const {
 unsigned ExpressionSet::LanesOffPieces(const LaneScratch& scratch, int lanes,
                                        const std::uint64_t* words) const {
   return impl_->graph.LanesOffPieces(scratch.values.data(), lanes, words);
+}
+
+std::optional<ExpressionSet::NonFinite> ExpressionSet::FirstNonFinite(
+    const Scratch& scratch) const {
+  const Impl& impl = *impl_;
+  for (int i = 0; i < size(); ++i) {
+    const Jet& jet = Output(i, scratch);
+    const int part = NonFinitePart(jet);
+    if (part < 0) continue;
+    NonFinite found{impl.expression_paths[i], "", part, Part(jet, part)};
+    // The lets expression i depends on, directly or through other lets.
+    std::vector<char> used(impl.lets.size(), 0);
+    std::vector<int> pending = impl.expression_references[i];
+    while (!pending.empty()) {
+      const int let = pending.back();
+      pending.pop_back();
+      if (used[let]) continue;
+      used[let] = 1;
+      pending.insert(pending.end(), impl.let_references[let].begin(),
+                     impl.let_references[let].end());
+    }
+    for (const int let : impl.let_order) {
+      if (!used[let]) continue;
+      const Jet& value = impl.graph.Value(impl.let_operands[let], scratch.lets.data());
+      const int let_part = NonFinitePart(value);
+      if (let_part < 0) continue;
+      found = {impl.let_paths[let], impl.expression_paths[i], let_part, Part(value, let_part)};
+      break;
+    }
+    return found;
+  }
+  return std::nullopt;
 }
 
 void ExpressionSet::Evaluate(double t, Jet* out, Scratch& scratch) const {

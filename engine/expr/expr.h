@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -108,6 +109,19 @@ class ExpressionSet {
     return slot.node >= 0 ? scratch.lets[scratch.constants + static_cast<std::size_t>(slot.node)]
                           : slot.constant;
   }
+
+  // A part of a jet that is not finite after Compute: which let or expression (its JSON
+  // pointer), which part (0: the value, 1: d/dt, 2: d²/dt²) and what it is (±inf or NaN).
+  struct NonFinite {
+    std::string path;     // the let or expression where the value first is not finite
+    std::string used_by;  // the expression that uses that let ("" when path is one)
+    int derivative = 0;   // the lowest part that is not finite
+    double value = 0;
+  };
+  // After Compute: the first expression whose jet is not finite, traced back to the first let
+  // it depends on (each let after the lets it refers to) that is not finite, which is where the
+  // ∞ or NaN arises. nullopt when every expression is finite.
+  std::optional<NonFinite> FirstNonFinite(const Scratch& scratch) const;
 
   // Which pieces of the piecewise functions (ternaries, comparisons and logic, abs, min, max,
   // atan2's branch cut) the last Compute picked, piece_words() words (0: none is piecewise):

@@ -58,6 +58,41 @@ TEST(SimulationTest, FrameTimesAreTheDecimals) {
   EXPECT_EQ(sim.frame().t, 130.0);
 }
 
+// Two followers behind a leader on a line, with the formation section given.
+Scenario WithFormation(const std::string& formation) {
+  return Parse(R"json({"version": 1, "name": "formation",
+    "robots": {"initial": [{}, {"x": -1, "y": 0.5}, {"x": -2}]},
+    "topology": {"edges": [{"from": 1, "to": 2, "weight": 1}], "leader": [{"to": 1, "weight": 1}]},
+    "leader": {"q": ["0.2*t", "0", "0"]},
+    "gains": {"alpha": 2, "beta": 1}, "sim": {"t_end": 1},
+    "formation": )json" +
+               formation + "}");
+}
+
+TEST(SimulationTest, AFailureFromAReferenceNamesTheLetAndTheDerivativeThatIsNotFinite) {
+  // R = sqrt(t): its value is 0 at t = 0 but its d/dt = 1/(2√t) is +∞ there, and so are ḣ of
+  // both followers, which use R.
+  Simulation sim(WithFormation(
+      R"json({"let": {"R": "sqrt(t)"}, "h": [["-R", "0", "0"], ["0", "-2*R", "0"]]})json"));
+  while (sim.Advance()) {
+  }
+  ASSERT_EQ(sim.status(), RunStatus::kFailed);
+  EXPECT_NE(
+      sim.failure().find("the d/dt of /formation/let/R (used by /formation/h/0/0) is inf at t = 0"),
+      std::string::npos)
+      << sim.failure();
+
+  // An h entry that is not finite by itself is named with its own path: ḧ of t^1.5 is
+  // 0.75/√t, +∞ at t = 0.
+  Simulation h_entry(WithFormation(R"json({"h": [["-1", "0", "0"], ["-2", "t^1.5", "0"]]})json"));
+  while (h_entry.Advance()) {
+  }
+  ASSERT_EQ(h_entry.status(), RunStatus::kFailed);
+  EXPECT_NE(h_entry.failure().find("of /formation/h/1/1 is "), std::string::npos)
+      << h_entry.failure();
+  EXPECT_NE(h_entry.failure().find(" at t = 0"), std::string::npos) << h_entry.failure();
+}
+
 TEST(SimulationTest, ABreachBetweenFramesIsTheFirstFrameOutsideInAnUnenforcedRegion) {
   // The leader drives out of the drawn box at x = 3 (0.2 t = 3 at t = 15): not enforced, the
   // run completes, the breach is the first frame with a robot at or past the boundary.
