@@ -5,7 +5,9 @@
 #include "engine/scenario/diagnostics_json.h"
 
 #include <limits>
+#include <optional>
 
+#include "engine/graph.h"
 #include "engine/scenario/scenario_json.h"
 
 namespace guk {
@@ -17,6 +19,14 @@ Diagnostics Diagnose(const nlohmann::json& doc, const ScenarioLimits& limits) {
   Diagnostics out;
   out.valid = false;
   out.errors = std::move(parsed.errors);
+  if (parsed.graph) {
+    // The robots and the topology were read: only other sections are in error.
+    const GraphSections& graph = *parsed.graph;
+    std::optional<GainsUsed> gains;
+    if (graph.gains) gains = GainsUsed{graph.gains->alpha, graph.gains->beta};
+    FillGraphFacts(BuildGraph(graph.nodes, graph.edges, graph.leader_links), gains, out);
+    return out;
+  }
   if (!DiagnoseTopology(doc, limits, out)) {
     // Nothing about the graph is known: say so rather than report zeros.
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -13,7 +13,8 @@ namespace guk {
 // whatever graph facts could still be computed (see DiagnoseTopology).
 Diagnostics Diagnose(const nlohmann::json& doc, const ScenarioLimits& limits = {});
 
-// The graph facts of a document that did not parse: reads /robots/initial (its size only),
+// The graph facts of a document that did not parse, when its robots or topology have errors
+// (otherwise ParseResult::graph has them): reads /robots/initial (its size only),
 // /topology/edges, /topology/leader and, if they are positive numbers, /gains/alpha and
 // /gains/beta, never throwing. When every topology entry is well formed, fills spanning_tree,
 // unreachable, eigenvalues, rank_A, null_space_dim, theorem1 and slowest_root (the last two

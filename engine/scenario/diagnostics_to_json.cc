@@ -1,6 +1,7 @@
 // The graph facts of a document that did not parse (DiagnoseTopology) and the diagnostics as
 // DESIGN §5's JSON (ToJson).
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/scenario/diagnostics_json.h"
@@ -50,7 +51,8 @@ bool DiagnoseTopology(const nlohmann::json& doc, const ScenarioLimits& limits,
   std::vector<LeaderLink> links;
   const auto topology = doc.find("topology");
   if (topology != doc.end()) {
-    if (!topology->is_object()) return false;
+    // A generator's edges are ParseScenario's to expand (ParseResult::graph).
+    if (!topology->is_object() || topology->contains("generator")) return false;
     if (const auto list = topology->find("edges"); list != topology->end()) {
       if (!list->is_array()) return false;
       for (const nlohmann::json& entry : *list) {
@@ -80,7 +82,14 @@ bool DiagnoseTopology(const nlohmann::json& doc, const ScenarioLimits& limits,
     const auto beta = PositiveNumber(*it, "beta");
     if (alpha && beta) gains = GainsUsed{*alpha, *beta};
   }
-  FillGraphFacts(BuildGraph(nodes, edges, links), gains, diagnostics);
+  const Graph graph = BuildGraph(nodes, edges, links);
+  // Sums of weights that overflow (ParseScenario's error at the weight) leave L̄ not finite.
+  const auto finite = [](double value) { return std::isfinite(value); };
+  if (!std::all_of(graph.degree.begin(), graph.degree.end(), finite) ||
+      !std::all_of(graph.eta.begin(), graph.eta.end(), finite)) {
+    return false;
+  }
+  FillGraphFacts(graph, gains, diagnostics);
   return true;
 }
 

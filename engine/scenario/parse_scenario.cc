@@ -103,6 +103,19 @@ class Parser {
                      [](const ValidationError& a, const ValidationError& b) {
                        return SectionRank(a.path) < SectionRank(b.path);
                      });
+    const auto under = [&](std::string_view section) {
+      return std::any_of(errors_.begin(), errors_.end(), [&](const ValidationError& error) {
+        return error.path == section ||
+               (error.path.starts_with(section) && error.path[section.size()] == '/');
+      });
+    };
+    if (!errors_.empty() && KnowsFollowers() && !under("/topology")) {
+      GraphSections& graph = result.graph.emplace();
+      graph.nodes = scenario_.nodes();
+      graph.edges = scenario_.edges;
+      graph.leader_links = scenario_.leader_links;
+      if (!under("/gains")) graph.gains = scenario_.gains;
+    }
     result.errors = std::move(errors_);
     if (result.errors.empty()) result.scenario = std::move(scenario_);
     return result;

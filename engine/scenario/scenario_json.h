@@ -13,9 +13,21 @@
 
 namespace guk {
 
+// What the graph facts of a scenario need (engine/diagnostics.h FillGraphFacts).
+struct GraphSections {
+  int nodes = 0;  // n + 1
+  std::vector<Edge> edges;
+  std::vector<LeaderLink> leader_links;
+  std::optional<Gains> gains;  // when /gains has no error
+};
+
 struct ParseResult {
   std::optional<Scenario> scenario;     // set when errors is empty
   std::vector<ValidationError> errors;  // every rule broken, in document order
+  // With errors, set when the number of robots is known and no error lies under /topology: the
+  // graph as read (generators expanded), so that errors elsewhere (a formation's, say) leave
+  // the graph facts computable.
+  std::optional<GraphSections> graph;
 };
 
 // Parses and validates a scenario document: structure, types, ranges, graph (spanning tree

@@ -79,6 +79,72 @@ TEST_F(CliTest, ValidateNamesTheFieldAndColumnOfAnExpressionError) {
   EXPECT_FALSE(nlohmann::json::parse(r.out)["valid"]);
 }
 
+// The shared scenario with a second follower that hears robot 1 and the leader, both with
+// weight `weight`.
+std::string TwoFollowerScenario(double weight) {
+  nlohmann::json doc = nlohmann::json::parse(SmallScenario());
+  doc["robots"]["initial"].push_back({{"x", -1}, {"y", 0}});
+  doc["formation"]["h"].push_back({"-2*cos(t)", "-2*sin(t)", "t"});
+  doc["topology"]["edges"] = {{{"from", 1}, {"to", 2}, {"weight", weight}},
+                              {{"from", 0}, {"to", 2}, {"weight", weight}}};
+  return doc.dump(2);
+}
+
+TEST_F(CliTest, ValidateRefusesWeightsWhoseSumOverflowsWithTheEdgesPath) {
+  // l̄_22 = 1e308 + 1e308 is not a double: refused where it overflows, not a spectrum that
+  // cannot converge.
+  Write("overflow.json", TwoFollowerScenario(1e308));
+  Result r = Guk("validate overflow.json");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("error: /topology/edges/1/weight: the weights robot 2 hears add up to "
+                       "more than the largest double"),
+            std::string::npos)
+      << r.err;
+  const nlohmann::json d = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(d["valid"]);
+  EXPECT_EQ(d["errors"][0]["path"], "/topology/edges/1/weight");
+  // And `guk run` refuses it as bad input instead of starting a run.
+  r = Guk("run overflow.json --out o");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("/topology/edges/1/weight"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o/summary.json"));
+}
+
+TEST_F(CliTest, ValidateOfAFormationErrorStillComputesTheGraphFacts) {
+  nlohmann::json doc = nlohmann::json::parse(TwoFollowerScenario(1));
+  doc["formation"]["let"] = {{"R", "sqrt(t"}};
+  Write("let.json", doc.dump(2));
+  const Result r = Guk("validate let.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: /formation/let/R: col "), std::string::npos) << r.err;
+  const nlohmann::json d = nlohmann::json::parse(r.out);
+  ASSERT_EQ(d["errors"].size(), 1u) << d.dump(2);
+  EXPECT_TRUE(d["spanning_tree"]);
+  EXPECT_EQ(d["eigenvalues"].size(), 3u) << d.dump(2);
+  EXPECT_TRUE(d["theorem1"]["satisfied"]);
+  EXPECT_TRUE(d["slowest_root"].is_array());
+  for (const auto& warning : d["warnings"]) {
+    EXPECT_EQ(warning.get<std::string>().find("graph facts not computed"), std::string::npos)
+        << warning;
+  }
+
+  // Generated robots and topology: the graph is the parser's expansion of them.
+  doc["robots"]["initial"] = {{"generator", {{"kind", "line"}, {"followers", 3}}}};
+  doc["topology"] = {{"generator", {{"kind", "chain"}, {"weight", 0.5}, {"leader_weight", 0.5}}}};
+  doc["formation"]["h"].push_back({"-3", "0", "0"});
+  Write("generated.json", doc.dump(2));
+  const Result g = Guk("validate generated.json");
+  EXPECT_EQ(g.exit_code, 2);
+  const nlohmann::json gd = nlohmann::json::parse(g.out);
+  ASSERT_EQ(gd["errors"].size(), 1u) << gd.dump(2);
+  EXPECT_EQ(gd["errors"][0]["path"], "/formation/let/R");
+  EXPECT_TRUE(gd["spanning_tree"]) << gd.dump(2);
+  // A chain of weight 0.5 from the leader: every follower eigenvalue is exactly 0.5.
+  ASSERT_EQ(gd["eigenvalues"].size(), 4u) << gd.dump(2);
+  for (std::size_t k = 1; k < 4; ++k) EXPECT_EQ(gd["eigenvalues"][k][0], 0.5);
+  EXPECT_TRUE(gd["theorem1"]["satisfied"]);
+}
+
 TEST_F(CliTest, ValidateExpandedAddsTheExplicitForm) {
   Write("gen.json", R"({"version": 1,
     "robots": {"initial": {"generator": {"kind": "line", "followers": 3}}},
@@ -278,6 +344,10 @@ TEST_F(CliTest, ANonFiniteStateFailsTheRunWithTheTime) {
   const nlohmann::json s = nlohmann::json::parse(ReadFile(dir_ / "o/summary.json"));
   EXPECT_EQ(s["status"], "failed");
   EXPECT_NE(s["error"].get<std::string>().find("NaN or Inf"), std::string::npos);
+  // The cause is named: which expression, which part of its jet, at which t.
+  EXPECT_NE(s["error"].get<std::string>().find("the value of /formation/h/0/0 is NaN at t = "),
+            std::string::npos)
+      << s["error"];
   EXPECT_LE(s["t_end"].get<double>(), 1.0);
 }
 
