@@ -102,6 +102,7 @@ TEST_F(CliTest, ValidateRefusesWeightsWhoseSumOverflowsWithTheEdgesPath) {
       << r.err;
   const nlohmann::json d = nlohmann::json::parse(r.out);
   EXPECT_FALSE(d["valid"]);
+  ASSERT_FALSE(d["errors"].empty()) << r.out;
   EXPECT_EQ(d["errors"][0]["path"], "/topology/edges/1/weight");
   // And `guk run` refuses it as bad input instead of starting a run.
   r = Guk("run overflow.json --out o");
