@@ -159,7 +159,9 @@ int ServeCommand(const std::vector<std::string>& args) {
     std::filesystem::create_directories(options.slurm_spool, fs_error);
     sweeps::SlurmSettings settings{std::filesystem::absolute(options.slurm_spool).string(),
                                    options.slurm_max_parallel,
-                                   sweeps::SplitOptions(options.slurm_options), ""};
+                                   sweeps::SplitOptions(options.slurm_options),
+                                   "",
+                                   {options.max_body, options.max_json_depth}};
     slurm = std::make_unique<sweeps::SlurmExecutor>(std::move(settings), *writer);
     std::cout << "guk serve: Slurm sweeps spool in " << options.slurm_spool << '\n';
   }

@@ -1,11 +1,13 @@
 #include "server/sweeps/point_import.h"
 
+#include <array>
 #include <charconv>
-#include <fstream>
-#include <sstream>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string_view>
 
+#include "engine/frame_clock.h"
 #include "engine/frame_fields.h"
 #include "engine/scenario/samples_csv.h"
 #include "server/sweeps/slurm_tables.h"
@@ -16,93 +18,248 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using nlohmann::json;
+
 // The frame field table's columns (x … uci_l), between robot and region_active in the CSV.
 constexpr std::size_t kValuesPerRobot = kFrameFieldCount;
+constexpr std::size_t kColumns = 2 + kValuesPerRobot + 1;
+// A cell and the comma or newline after it: a double's shortest round-trip form is at most 24
+// characters ("-2.2250738585072014e-308"), a robot index fewer.
+constexpr std::size_t kMaxCellBytes = 25;
+constexpr std::size_t kMaxRowBytes = kColumns * kMaxCellBytes;
+constexpr std::size_t kChunkBytes = 64 * 1024;
 
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+std::runtime_error AtLine(const fs::path& file, std::size_t line, const std::string& what) {
+  return std::runtime_error(file.string() + ":" + std::to_string(line) + ": " + what);
 }
 
-double ParseDouble(std::string_view cell, const fs::path& file, std::size_t line) {
-  double value = 0;
-  const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
-  if (ec != std::errc() || end != cell.data() + cell.size()) {
-    throw std::runtime_error(file.string() + ":" + std::to_string(line) + ": '" +
-                             std::string(cell) + "' is not a number");
-  }
-  return value;
+std::runtime_error AtPointer(const fs::path& file, const std::string& pointer,
+                             const std::string& what) {
+  return std::runtime_error(file.string() + " at " + pointer + ": " + what);
 }
 
-}  // namespace
+std::string Number(double value) {
+  std::string text;
+  AppendNumber(text, value);
+  return text;
+}
 
-bool PointFinished(const fs::path& dir) { return fs::is_regular_file(dir / "summary.json"); }
+// The member of summary.json the import relies on, of the type it needs.
+const json& Member(const json& summary, const fs::path& file, const char* name,
+                   bool (json::*is_type)() const noexcept, const char* type) {
+  const auto it = summary.find(name);
+  if (it == summary.end()) throw AtPointer(file, std::string("/") + name, "missing");
+  if (!((*it).*is_type)()) {
+    throw AtPointer(file, std::string("/") + name,
+                    std::string("must be ") + type + ", got " + it->type_name());
+  }
+  return *it;
+}
 
-PointOutput LoadPointOutput(const fs::path& dir, int expected_robots) {
-  PointOutput out;
-  out.summary = nlohmann::json::parse(ReadAll(dir / "summary.json"), nullptr, false);
-  if (!out.summary.is_object() || !out.summary.contains("status")) {
-    throw std::runtime_error((dir / "summary.json").string() + ": not a summary");
-  }
-  const auto status = storage::ParseRunStatus(out.summary["status"].get<std::string>());
-  if (!status || !storage::IsFinished(*status)) {
-    throw std::runtime_error((dir / "summary.json").string() + ": status " +
-                             out.summary["status"].dump() + " is not a finished one");
-  }
-  out.status = *status;
-  out.robots = expected_robots;
+// samples.csv, line by line, as the output of one scenario (LoadPointOutput).
+class SamplesReader {
+ public:
+  SamplesReader(const fs::path& file, const Scenario& scenario,
+                std::vector<storage::FrameRow>& frames)
+      : file_(file),
+        clock_(scenario.sim),
+        max_frames_(scenario.frame_count()),
+        robots_(static_cast<std::size_t>(scenario.nodes())),
+        frames_(frames) {}
 
-  const fs::path csv_path = dir / "samples.csv";
-  const std::string csv = ReadAll(csv_path);
-  std::string_view rest(csv);
-  std::size_t line = 1;
-  const std::size_t header_end = rest.find('\n');
-  if (rest.substr(0, header_end) != kSamplesCsvHeader) {
-    throw std::runtime_error(csv_path.string() + ":1: not the samples.csv header");
-  }
-  rest.remove_prefix(header_end + 1);
-  const std::size_t columns = 2 + kValuesPerRobot + 1;
-  std::vector<std::string_view> cells(columns);
-  while (!rest.empty()) {
-    ++line;
-    const std::size_t end = rest.find('\n');
-    std::string_view row = rest.substr(0, end);
-    rest.remove_prefix(end == std::string_view::npos ? rest.size() : end + 1);
-    for (std::size_t c = 0; c < columns; ++c) {
+  void Line(std::string_view row) {
+    ++line_;
+    if (line_ == 1) {
+      if (row != kSamplesCsvHeader) throw AtLine(file_, line_, "not the samples.csv header");
+      return;
+    }
+    std::array<std::string_view, kColumns> cells;
+    for (std::size_t c = 0; c < kColumns; ++c) {
       const std::size_t comma = row.find(',');
-      if ((comma == std::string_view::npos) != (c + 1 == columns)) {
-        throw std::runtime_error(csv_path.string() + ":" + std::to_string(line) + ": expected " +
-                                 std::to_string(columns) + " columns");
+      if ((comma == std::string_view::npos) != (c + 1 == kColumns)) {
+        throw AtLine(file_, line_, "expected " + std::to_string(kColumns) + " columns");
       }
       cells[c] = row.substr(0, comma);
       row.remove_prefix(comma == std::string_view::npos ? row.size() : comma + 1);
     }
-    const double robot = ParseDouble(cells[1], csv_path, line);
+    std::size_t robot = 0;
+    const auto [end, ec] =
+        std::from_chars(cells[1].data(), cells[1].data() + cells[1].size(), robot);
+    if (ec != std::errc() || end != cells[1].data() + cells[1].size() || robot >= robots_) {
+      throw AtLine(file_, line_,
+                   "robot '" + std::string(cells[1]) + "' is not one of the scenario's " +
+                       std::to_string(robots_) + " (0 to " + std::to_string(robots_ - 1) + ")");
+    }
+    const double t = Finite(cells[0], "t");
+    const std::string_view region = cells[kColumns - 1];
+    if (region != "0" && region != "1") {
+      throw AtLine(file_, line_, "region_active '" + std::string(region) + "' is not 0 or 1");
+    }
     if (robot == 0) {  // the leader's row opens a frame
+      EndFrame();
+      const long index = static_cast<long>(frames_.size());
+      if (index >= max_frames_) {
+        throw AtLine(file_, line_,
+                     "more frames than the " + std::to_string(max_frames_) +
+                         " the scenario makes (t_end / dt_out + 1)");
+      }
+      if (t != clock_.FrameTime(index)) {
+        throw AtLine(file_, line_,
+                     "t = " + Number(t) + ", but the scenario's frame " + std::to_string(index) +
+                         " is at t = " + Number(clock_.FrameTime(index)));
+      }
       storage::FrameRow frame;
-      frame.index = static_cast<long>(out.frames.size());
-      frame.t = ParseDouble(cells[0], csv_path, line);
-      frame.region_active = cells[columns - 1] == "1";
-      frame.values.reserve(kValuesPerRobot * static_cast<std::size_t>(expected_robots));
-      out.frames.push_back(std::move(frame));
-    } else if (out.frames.empty() ||
-               robot != static_cast<double>(out.frames.back().values.size() / kValuesPerRobot)) {
-      throw std::runtime_error(csv_path.string() + ":" + std::to_string(line) +
-                               ": robots out of order");
+      frame.index = index;
+      frame.t = t;
+      frame.region_active = region == "1";
+      frame.values.reserve(kValuesPerRobot * robots_);
+      frames_.push_back(std::move(frame));
+    } else if (frames_.empty() || robot != frames_.back().values.size() / kValuesPerRobot) {
+      throw AtLine(file_, line_, "robots out of order");
+    } else if (t != frames_.back().t || (region == "1") != frames_.back().region_active) {
+      throw AtLine(file_, line_, "t or region_active differs from the leader's row of the frame");
     }
     for (std::size_t c = 2; c < 2 + kValuesPerRobot; ++c) {
-      out.frames.back().values.push_back(ParseDouble(cells[c], csv_path, line));
+      frames_.back().values.push_back(Finite(cells[c], kFrameFields[c - 2].name));
     }
   }
-  for (const storage::FrameRow& frame : out.frames) {
-    if (frame.values.size() != kValuesPerRobot * static_cast<std::size_t>(expected_robots)) {
-      throw std::runtime_error(csv_path.string() + ": frame " + std::to_string(frame.index) +
-                               " has " + std::to_string(frame.values.size() / kValuesPerRobot) +
-                               " robots, the scenario " + std::to_string(expected_robots));
+
+  void End() {
+    if (line_ == 0) throw AtLine(file_, 1, "empty, not even the samples.csv header");
+    EndFrame();
+    if (frames_.empty()) throw AtLine(file_, line_, "no frame");
+  }
+
+  std::size_t line() const { return line_; }
+
+ private:
+  double Finite(std::string_view cell, std::string_view column) const {
+    double value = 0;
+    const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
+    if (ec != std::errc() || end != cell.data() + cell.size()) {
+      throw AtLine(file_, line_,
+                   std::string(column) + " '" + std::string(cell) + "' is not a number");
     }
+    if (!std::isfinite(value)) {
+      throw AtLine(file_, line_,
+                   std::string(column) + " '" + std::string(cell) + "' is not a finite number");
+    }
+    return value;
+  }
+
+  // The frame being read has every robot of the scenario.
+  void EndFrame() const {
+    if (frames_.empty()) return;
+    const std::size_t n = frames_.back().values.size() / kValuesPerRobot;
+    if (n != robots_) {
+      throw AtLine(file_, line_,
+                   "frame " + std::to_string(frames_.back().index) + " has " + std::to_string(n) +
+                       " robots, the scenario " + std::to_string(robots_));
+    }
+  }
+
+  const fs::path& file_;
+  FrameClock clock_;
+  long max_frames_;
+  std::size_t robots_;
+  std::vector<storage::FrameRow>& frames_;
+  std::size_t line_ = 0;
+};
+
+}  // namespace
+
+bool PointFinished(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(fs::symlink_status(dir, ec))) return false;
+  const fs::file_status summary = fs::symlink_status(dir / "summary.json", ec);
+  return fs::exists(summary) && !fs::is_symlink(summary);
+}
+
+std::uint64_t MaxSamplesCsvBytes(const Scenario& scenario) {
+  const double bytes = static_cast<double>(kSamplesCsvHeader.size() + 1) +
+                       static_cast<double>(scenario.frame_count()) *
+                           static_cast<double>(scenario.nodes()) * kMaxRowBytes;
+  return bytes >= 1.8e19 ? std::numeric_limits<std::uint64_t>::max()
+                         : static_cast<std::uint64_t>(bytes);
+}
+
+PointOutput LoadPointOutput(const fs::path& dir, const Scenario& scenario,
+                            const SpoolJsonLimits& limits) {
+  PointOutput out;
+  out.robots = scenario.nodes();
+  const fs::path summary_path = dir / "summary.json";
+  out.summary = ReadSpoolJson(summary_path, limits);
+  if (!out.summary.is_object()) {
+    throw std::runtime_error(summary_path.string() + ": not a summary (a JSON object), got " +
+                             std::string(out.summary.type_name()));
+  }
+  const json& status_name =
+      Member(out.summary, summary_path, "status", &json::is_string, "a string");
+  const auto status = storage::ParseRunStatus(status_name.get<std::string>());
+  if (!status || !storage::IsFinished(*status)) {
+    throw AtPointer(summary_path, "/status", status_name.dump() + " is not a finished status");
+  }
+  out.status = *status;
+  const json& frames =
+      Member(out.summary, summary_path, "frames", &json::is_number_integer, "an integer");
+  const json& t_end = Member(out.summary, summary_path, "t_end", &json::is_number, "a number");
+  if (const auto it = out.summary.find("error");
+      it != out.summary.end() && !it->is_null() && !it->is_string()) {
+    throw AtPointer(summary_path, "/error",
+                    std::string("must be a string or null, got ") + it->type_name());
+  }
+  if (const auto it = out.summary.find("engine_version");
+      it != out.summary.end() && !it->is_string()) {
+    throw AtPointer(summary_path, "/engine_version",
+                    std::string("must be a string, got ") + it->type_name());
+  }
+
+  const fs::path csv_path = dir / "samples.csv";
+  SpoolFile csv(csv_path);
+  const std::uint64_t max_bytes = MaxSamplesCsvBytes(scenario);
+  const auto too_large = [&] {
+    return std::runtime_error(csv_path.string() + ": more than the " + std::to_string(max_bytes) +
+                              " bytes that the scenario's " +
+                              std::to_string(scenario.frame_count()) + " frames of " +
+                              std::to_string(scenario.nodes()) + " robots can take");
+  };
+  if (csv.size() > max_bytes) throw too_large();
+  SamplesReader reader(csv_path, scenario, out.frames);
+  std::string pending;
+  std::vector<char> chunk(kChunkBytes);
+  std::uint64_t read = 0;
+  for (std::size_t n; (n = csv.Read(chunk.data(), chunk.size())) > 0;) {
+    read += n;
+    if (read > max_bytes) throw too_large();
+    pending.append(chunk.data(), n);
+    std::size_t start = 0;
+    for (std::size_t end; (end = pending.find('\n', start)) != std::string::npos; start = end + 1) {
+      reader.Line(std::string_view(pending).substr(start, end - start));
+    }
+    pending.erase(0, start);
+    if (pending.size() > kMaxRowBytes + kSamplesCsvHeader.size()) {
+      throw AtLine(csv_path, reader.line() + 1, "a line longer than a samples.csv row can be");
+    }
+  }
+  if (!pending.empty()) {
+    throw AtLine(csv_path, reader.line() + 1, "the last line does not end in a newline");
+  }
+  reader.End();
+
+  const auto count = static_cast<long>(out.frames.size());
+  if (out.status == storage::RunStatus::kCompleted && count != scenario.frame_count()) {
+    throw std::runtime_error(csv_path.string() + ": " + std::to_string(count) +
+                             " frames of a completed run, the scenario makes " +
+                             std::to_string(scenario.frame_count()));
+  }
+  if (frames.get<std::int64_t>() != count) {
+    throw AtPointer(summary_path, "/frames",
+                    frames.dump() + ", but samples.csv holds " + std::to_string(count));
+  }
+  if (t_end.get<double>() != out.frames.back().t) {
+    throw AtPointer(summary_path, "/t_end",
+                    t_end.dump() + ", but the last frame of samples.csv is at t = " +
+                        Number(out.frames.back().t));
   }
   return out;
 }
@@ -149,13 +306,25 @@ std::int64_t StorePoint(storage::Store& store, std::int64_t sweep_id, const Swee
                         const std::string& run_name, const PointOutput& output,
                         const ImportProgress& progress) {
   const std::int64_t run_id = BeginPointImport(store, sweep_id, point, run_name, output);
-  const std::span frames(output.frames);
-  for (std::size_t k = 0; k < frames.size(); k += kImportBatchFrames) {
-    const std::size_t n = std::min(kImportBatchFrames, frames.size() - k);
-    store.AppendFrames(run_id, frames.subspan(k, n));  // a transaction of its own
-    if (progress) progress(k + n);
+  try {
+    const std::span frames(output.frames);
+    for (std::size_t k = 0; k < frames.size(); k += kImportBatchFrames) {
+      const std::size_t n = std::min(kImportBatchFrames, frames.size() - k);
+      store.AppendFrames(run_id, frames.subspan(k, n));  // a transaction of its own
+      if (progress) progress(k + n);
+    }
+    FinishPointImport(store, sweep_id, point, run_id, output);
+  } catch (...) {
+    // As ImportPoint: no half-imported run is left behind.
+    try {
+      storage::Transaction transaction(store.db());
+      store.DeleteRun(run_id);
+      DeleteSlurmImport(store.db(), sweep_id, static_cast<std::int64_t>(point.index));
+      transaction.Commit();
+    } catch (...) {
+    }
+    throw;
   }
-  FinishPointImport(store, sweep_id, point, run_id, output);
   return run_id;
 }
 

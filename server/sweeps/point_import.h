@@ -18,6 +18,7 @@
 #include "engine/scenario/sweep.h"
 #include "server/storage/store.h"
 #include "server/storage/writer.h"
+#include "server/sweeps/slurm_spool.h"
 
 namespace guk::sweeps {
 
@@ -28,11 +29,25 @@ struct PointOutput {
   storage::RunStatus status = storage::RunStatus::kCompleted;
 };
 
-// True once DIR/summary.json is there (it is renamed into place after samples.csv is closed).
+// True once DIR/summary.json is there (it is renamed into place after samples.csv is closed):
+// anything at that name but a symlink (a file, a FIFO) counts, and is then read as
+// LoadPointOutput reads it. DIR itself must be a folder, not a symlink to one.
 bool PointFinished(const std::filesystem::path& dir);
 
-// Reads DIR; throws std::runtime_error naming the file, line and field of anything malformed.
-PointOutput LoadPointOutput(const std::filesystem::path& dir, int expected_robots);
+// Reads DIR (spool files through SpoolFile, slurm_spool.h) as the output of `scenario`, the
+// point's scenario as the sweep's sweep.json gives it. summary.json is read with a request
+// body's limits (json); samples.csv is read a chunk at a time and refused past the bytes the
+// scenario's frames can take. What is read must be this scenario's: the samples.csv header,
+// the scenario's robots in order in every frame, frame k at the scenario's t_k (so t rises), no
+// more frames than the scenario makes and all of them when the run completed, every value
+// finite; a finished status, and the frames and t_end of summary.json those of samples.csv.
+// Throws std::runtime_error naming the file, the line or JSON pointer, and what is wrong.
+PointOutput LoadPointOutput(const std::filesystem::path& dir, const Scenario& scenario,
+                            const SpoolJsonLimits& json = {});
+
+// The most bytes samples.csv can hold for the scenario: its header and frame_count() frames of
+// nodes() rows, each number in its longest shortest round-trip form.
+std::uint64_t MaxSamplesCsvBytes(const Scenario& scenario);
 
 // Frames per transaction of an import: the StoreWriter's batch (WriterOptions::max_batch_frames
 // by default), so that a large point holds the single writer no longer than a batch of a

@@ -1,8 +1,6 @@
 #include "server/sweeps/slurm_executor.h"
 
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "server/sweeps/point_import.h"
 #include "server/sweeps/slurm_tables.h"
@@ -13,15 +11,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::optional<SweepPlan> LoadPlan(const fs::path& spool) {
-  std::ifstream in(spool / "sweep.json", std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  const nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, false);
-  if (doc.is_discarded()) return std::nullopt;
-  SweepPlan plan = PlanSweep(doc, [](const std::string&) { return std::nullopt; });
-  if (!plan.errors.empty()) return std::nullopt;
-  return plan;
+std::optional<SweepPlan> LoadPlan(const fs::path& spool, const SpoolJsonLimits& limits,
+                                  std::string& error) {
+  try {
+    const nlohmann::json doc =
+        ReadSpoolJson(spool / "sweep.json", {kMaxSweepJsonBytes, limits.max_depth});
+    SweepPlan plan = PlanSweep(doc, [](const std::string&) { return std::nullopt; });
+    if (!plan.errors.empty()) {
+      error = (spool / "sweep.json").string() + plan.errors.front().path + ": " +
+              plan.errors.front().message;
+      return std::nullopt;
+    }
+    return plan;
+  } catch (const std::exception& e) {
+    error = e.what();
+    return std::nullopt;
+  }
 }
 
 bool Resolved(const PointState& p) {
@@ -62,7 +67,14 @@ SlurmExecutor::SlurmExecutor(SlurmSettings settings, storage::StoreWriter& write
         watched->status.points[static_cast<std::size_t>(p.point)] = {p.state, p.run_id, p.error};
       }
     }
-    if (row.state == "running") watched->plan = LoadPlan(row.spool);
+    if (row.state == "running") {
+      std::string error;
+      watched->plan = LoadPlan(row.spool, settings_.json, error);
+      if (!watched->plan) {
+        std::cerr << "guk serve: sweep " << row.sweep_id
+                  << ": its points cannot be imported: " << error << '\n';
+      }
+    }
     sweeps_[row.sweep_id] = std::move(watched);
   }
   thread_ = std::thread([this] { Loop(); });
@@ -79,11 +91,15 @@ SlurmExecutor::~SlurmExecutor() {
 
 std::string SlurmExecutor::Submit(std::int64_t sweep_id, const nlohmann::json& expanded_sweep,
                                   std::size_t points) {
-  const fs::path dir = fs::path(settings_.spool) / std::to_string(sweep_id);
+  // A folder of this sweep's own: SPOOL/ID, or SPOOL/ID-TOKEN when SPOOL/ID is taken (by a
+  // sweep of another database on the same spool, say), so no earlier output is taken for it.
+  const fs::path dir = CreateSpoolFolder(settings_.spool, std::to_string(sweep_id));
   WriteSpool(dir, expanded_sweep, settings_.guk_binary);
   auto watched = std::make_shared<Watched>();
-  watched->plan = LoadPlan(dir);
-  if (!watched->plan) throw std::runtime_error("the spool's sweep.json does not read back");
+  std::string error;
+  watched->plan = LoadPlan(dir, settings_.json, error);
+  if (!watched->plan)
+    throw std::runtime_error("the spool's sweep.json does not read back: " + error);
   const std::string job_id =
       SubmitArray(dir, points, settings_, "guk-sweep-" + std::to_string(sweep_id));
   watched->status = {sweep_id, job_id, dir.string(), "running", std::vector<PointState>(points)};
@@ -177,7 +193,7 @@ void SlurmExecutor::PollSweep(std::int64_t sweep_id) {
       try {
         PointResult point = MakePoint(*w->plan, k, PointParameters(*w->plan, k));
         if (!point.point) throw std::runtime_error(point.errors.front().message);
-        const PointOutput output = LoadPointOutput(dir, point.point->scenario.nodes());
+        const PointOutput output = LoadPointOutput(dir, point.point->scenario, settings_.json);
         const std::string name = w->plan->name + " " + point.point->label;
         const SweepPoint& p = *point.point;
         const ImportedPoint imported = ImportPoint(writer_, sweep_id, p, name, output);
