@@ -1,9 +1,15 @@
 // Sweeps on a real one-node Slurm cluster (tests/slurm/cluster.sh runs this binary inside one,
 // with SLURM_CONF set): the slurm executor against the local one point for point, cancelling,
-// a server restart while the array runs, a breaching point, and `guk sweep submit` + `guk import`.
+// a server restart while the array runs, a breaching point, `guk sweep submit` + `guk import`,
+// a spool an earlier database used, and hostile files in a point's folder.
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <cstdlib>
+#include <functional>
 
 #include "tests/api/api_fixture.h"
 
@@ -57,6 +63,21 @@ class SlurmTest : public ApiTest {
 
   std::string Csv(std::int64_t run) {
     return Get(port(), "/api/runs/" + std::to_string(run) + "/samples?format=csv").body;
+  }
+
+  // `guk run SWEEP --point K --out OUT`, as a task of the array runs it.
+  void RunPoint(const fs::path& sweep, std::size_t k, const fs::path& out) {
+    const std::string command = "'" GUK_BINARY "' run '" + sweep.string() + "' --point " +
+                                std::to_string(k) + " --out '" + out.string() + "' >/dev/null 2>&1";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  }
+
+  // A sweep document at α 20, 30, 40 of the small scenario, its points written out.
+  static json GainsSweep(double t_end) {
+    return {{"kind", "sweep"},
+            {"name", "gains"},
+            {"scenario", json::parse(SmallScenario(t_end))},
+            {"points", {{{"alpha", 20}}, {{"alpha", 30}}, {{"alpha", 40}}}}};
   }
 };
 
@@ -251,6 +272,153 @@ TEST_F(SlurmTest, SweepSubmitThenImportWithoutAServer) {
               ReadFile(dir_ / ("p" + std::to_string(k)) / "samples.csv"))
         << "point " << k;
   }
+}
+
+TEST_F(SlurmTest, ANewSweepNeverTakesTheOutputAnEarlierSweepLeftInTheSpool) {
+  // SPOOL/1 as a sweep of an earlier database left it: t_end 47 at the same gains (471 frames a
+  // point), every point finished. SPOOL/2 is a symlink to a folder elsewhere.
+  const json earlier = GainsSweep(47);
+  fs::create_directories(spool() / "1" / "points");
+  std::ofstream(spool() / "1" / "sweep.json") << earlier.dump() << '\n';
+  for (std::size_t k = 0; k < 3; ++k) {
+    RunPoint(spool() / "1" / "sweep.json", k, spool() / "1" / "points" / std::to_string(k));
+  }
+  fs::create_directories(dir_ / "elsewhere");
+  fs::create_symlink(dir_ / "elsewhere", spool() / "2");
+
+  StartWithSlurm();  // a fresh database: its first sweep is sweep 1
+  json body = GainsSweep(5);
+  body.erase("kind");
+  body.erase("name");
+  body["executor"] = "slurm";
+  const HttpResult created = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(created.status, 201) << created.body;
+  ASSERT_EQ(created.json()["id"], 1);
+  const std::string folder = created.json()["spool"];
+  EXPECT_TRUE(folder.starts_with((spool() / "1-").string())) << folder;
+  const HttpResult second = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(second.status, 201) << second.body;
+  ASSERT_EQ(second.json()["id"], 2);
+  EXPECT_TRUE(second.json()["spool"].get<std::string>().starts_with((spool() / "2-").string()))
+      << second.body;
+
+  for (std::int64_t id : {1, 2}) {
+    const json end = WaitSlurm(id, "finished");
+    ASSERT_EQ(Count(end, "done"), 3u) << end.dump();
+    const json summary = Get(port(), "/api/sweeps/" + std::to_string(id) + "/summary").json();
+    ASSERT_EQ(summary["rows"].size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const json run = Get(port(), "/api/runs/" + summary["rows"][k]["run"].dump()).json();
+      EXPECT_EQ(run["summary"]["t_end"], 5.0) << "point " << k;
+      EXPECT_EQ(run["summary"]["frames"], 51) << "point " << k;
+      EXPECT_EQ(run["scenario"]["gains"]["alpha"], 20 + 10 * static_cast<int>(k));
+      const std::string csv = Csv(summary["rows"][k]["run"]);
+      EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 51 * 2) << "point " << k;
+    }
+  }
+  // What was there is as it was, and nothing went through the symlink.
+  EXPECT_EQ(ReadFile(spool() / "1" / "sweep.json"), earlier.dump() + "\n");
+  EXPECT_TRUE(fs::is_empty(dir_ / "elsewhere"));
+}
+
+TEST_F(SlurmTest, HostileFilesInAPointFailItAndBlockNoOtherSweep) {
+  // Every array is submitted held (sbatch --hold): sweep A's tasks never run, so its points/
+  // holds only what this test puts there; sweep B is released and runs.
+  StartWithSlurm({"--slurm-options", "--hold"});
+  json body = {{"scenario", json::parse(SmallScenario(5))},
+               {"grid", {{"alpha", {1, 2, 3, 4, 5, 6, 7}}}},
+               {"executor", "slurm"}};
+  const HttpResult a = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(a.status, 201) << a.body;
+  body["grid"]["alpha"] = {1, 2};
+  const HttpResult b = Post(port(), "/api/sweeps", body.dump());
+  ASSERT_EQ(b.status, 201) << b.body;
+  const std::int64_t a_id = a.json()["id"], b_id = b.json()["id"];
+  const fs::path a_spool = a.json()["spool"].get<std::string>();
+
+  // Each point's own output, made beside the spool as its task would have made it.
+  for (std::size_t k = 0; k < 7; ++k) {
+    RunPoint(a_spool / "sweep.json", k, dir_ / "made" / std::to_string(k));
+  }
+  std::ofstream(dir_ / "earlier.json") << GainsSweep(47).dump();
+  RunPoint(dir_ / "earlier.json", 0, dir_ / "made" / "earlier");
+  const auto point = [&](int k) { return a_spool / "points" / std::to_string(k); };
+  const auto made = [&](const std::string& k, const char* name) {
+    return ReadFile(dir_ / "made" / k / name);
+  };
+  // samples.csv first, then summary.json renamed into place: the watcher sees whole points.
+  const auto plant = [&](int k, const std::function<void(const fs::path&)>& samples,
+                         const std::string& summary) {
+    fs::create_directories(point(k));
+    samples(point(k) / "samples.csv");
+    std::ofstream(point(k) / "summary.json.partial") << summary;
+    fs::rename(point(k) / "summary.json.partial", point(k) / "summary.json");
+  };
+  const auto copy = [&](const std::string& from) {
+    return [&, from](const fs::path& to) { std::ofstream(to) << made(from, "samples.csv"); };
+  };
+  plant(
+      0, [](const fs::path& to) { ASSERT_EQ(::mkfifo(to.c_str(), 0600), 0); },
+      made("0", "summary.json"));
+  plant(1, copy("1"), std::string(100000, '['));
+  std::string deep = made("2", "summary.json");
+  deep.insert(deep.find('{') + 1,
+              "\"deep\": " + std::string(10000, '[') + std::string(10000, ']') + ", ");
+  plant(2, copy("2"), deep);
+  plant(
+      3, [](const fs::path& to) { fs::create_symlink("/dev/zero", to); },
+      made("3", "summary.json"));
+  plant(4, copy("earlier"), made("earlier", "summary.json"));
+  std::string nan = made("5", "samples.csv");
+  const std::size_t row = nan.find('\n', nan.find('\n') + 1) + 1;  // line 3: frame 0, robot 1
+  const std::size_t x = nan.find(',', nan.find(',', row) + 1) + 1;
+  nan.replace(x, nan.find(',', x) - x, "nan");
+  plant(
+      5, [&](const fs::path& to) { std::ofstream(to) << nan; }, made("5", "summary.json"));
+  plant(6, copy("6"), made("6", "summary.json"));
+
+  const std::string release = "scontrol release " + b.json()["job_id"].get<std::string>();
+  ASSERT_EQ(std::system(release.c_str()), 0);
+  const json b_end = WaitSlurm(b_id, "finished", 180s);
+  EXPECT_EQ(Count(b_end, "done"), 2u) << "another sweep's points are imported";
+  const json a_end = WaitSlurm(a_id, "finished", 60s);
+  // A FIFO a process holds open for reading takes a non-blocking writer; none may.
+  const int fifo = ::open((point(0) / "samples.csv").c_str(), O_WRONLY | O_NONBLOCK);
+  EXPECT_LT(fifo, 0) << "the watcher is blocked reading the FIFO";
+  if (fifo >= 0) ::close(fifo);
+  ASSERT_EQ(a_end["slurm"]["points"].size(), 7u) << a_end.dump();
+  const auto error = [&](int k) {
+    const json& p = a_end["slurm"]["points"][k];
+    EXPECT_EQ(p["state"], k == 6 ? "done" : "failed") << "point " << k;
+    return p["error"].is_string() ? p["error"].get<std::string>() : std::string();
+  };
+  EXPECT_NE(error(0).find("points/0/samples.csv: is not a regular file"), std::string::npos)
+      << error(0);
+  EXPECT_NE(error(1).find("points/1/summary.json: JSON nesting deeper than 64 levels"),
+            std::string::npos)
+      << error(1);
+  EXPECT_NE(error(2).find("points/2/summary.json: JSON nesting deeper than 64 levels"),
+            std::string::npos)
+      << error(2);
+  EXPECT_NE(error(3).find("points/3/samples.csv: is a symlink"), std::string::npos) << error(3);
+  EXPECT_NE(error(4).find("bytes that the scenario's 51 frames of 2 robots can take"),
+            std::string::npos)
+      << error(4);
+  EXPECT_NE(error(5).find("points/5/samples.csv:3: x 'nan' is not a finite number"),
+            std::string::npos)
+      << error(5);
+  EXPECT_EQ(error(6), "");
+  const json summary = Get(port(), "/api/sweeps/" + std::to_string(a_id) + "/summary").json();
+  EXPECT_EQ(summary["finished"], 1) << summary.dump();
+
+  const std::string cancel = "scancel " + a.json()["job_id"].get<std::string>();
+  EXPECT_EQ(std::system(cancel.c_str()), 0);
+  EXPECT_EQ(server_->Stop(SIGTERM), 0) << "SIGTERM stops the server";
+  // A restart finds the points as they ended, and nothing left to import.
+  StartWithSlurm();
+  const json again = Get(port(), "/api/sweeps/" + std::to_string(a_id)).json();
+  EXPECT_EQ(Count(again, "failed"), 6u) << again.dump();
+  EXPECT_EQ(Count(again, "done"), 1u) << again.dump();
 }
 
 }  // namespace
