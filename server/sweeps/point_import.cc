@@ -10,6 +10,7 @@
 #include "engine/frame_clock.h"
 #include "engine/frame_fields.h"
 #include "engine/scenario/samples_csv.h"
+#include "engine/simulation.h"
 #include "server/sweeps/slurm_tables.h"
 
 namespace guk::sweeps {
@@ -245,6 +246,25 @@ PointOutput LoadPointOutput(const fs::path& dir, const Scenario& scenario,
     throw AtLine(csv_path, reader.line() + 1, "the last line does not end in a newline");
   }
   reader.End();
+
+  // Frame 0 is the scenario's initial state and what the control law makes of it at t = 0: a
+  // point run with other gains, initial conditions or formation starts otherwise.
+  const Frame initial = Simulation(scenario).frame();
+  const storage::FrameRow& first = out.frames.front();
+  for (std::size_t i = 0; i < initial.robots.size(); ++i) {
+    for (std::size_t f = 0; f < kValuesPerRobot; ++f) {
+      const double expected = initial.robots[i].*kFrameFields[f].member;
+      const double value = first.values[i * kValuesPerRobot + f];
+      if (value != expected) {
+        throw AtLine(csv_path, 2 + i,
+                     std::string(kFrameFields[f].name) + " = " + Number(value) +
+                         " at t = 0, but the point's scenario starts at " + Number(expected));
+      }
+    }
+  }
+  if (first.region_active != initial.region_active) {
+    throw AtLine(csv_path, 2, "region_active at t = 0 is not the point's scenario's");
+  }
 
   const auto count = static_cast<long>(out.frames.size());
   if (out.status == storage::RunStatus::kCompleted && count != scenario.frame_count()) {

@@ -38,9 +38,11 @@ bool PointFinished(const std::filesystem::path& dir);
 // point's scenario as the sweep's sweep.json gives it. summary.json is read with a request
 // body's limits (json); samples.csv is read a chunk at a time and refused past the bytes the
 // scenario's frames can take. What is read must be this scenario's: the samples.csv header,
-// the scenario's robots in order in every frame, frame k at the scenario's t_k (so t rises), no
-// more frames than the scenario makes and all of them when the run completed, every value
-// finite; a finished status, and the frames and t_end of summary.json those of samples.csv.
+// the scenario's robots in order in every frame, frame k at the scenario's t_k (so t rises),
+// frame 0 the scenario's first frame (Simulation(scenario).frame(), value for value: other gains
+// or initial conditions start otherwise), no more frames than the scenario makes and all of
+// them when the run completed, every value finite; a finished status, and the frames and t_end
+// of summary.json those of samples.csv.
 // Throws std::runtime_error naming the file, the line or JSON pointer, and what is wrong.
 PointOutput LoadPointOutput(const std::filesystem::path& dir, const Scenario& scenario,
                             const SpoolJsonLimits& json = {});

@@ -132,17 +132,21 @@ TEST_F(ImportCliTest, AGridSweepIsStoredWithTheParametersOfEveryPoint) {
 }
 
 TEST_F(ImportCliTest, AnotherScenariosOutputFailsItsPointAndTheImportGoesOn) {
-  // Point 0 holds what an earlier sweep's point 0 left (t_end 5.5: 56 frames); the sweep's
-  // scenario ends at t = 5 (51 frames, lines 2 to 154).
-  Spool(dir_ / "earlier", GainsSweep(5.5), {0});
-  Spool(spool(), GainsSweep(5), {1, 2});
-  fs::create_directories(point(0));
-  for (const char* name : {"samples.csv", "summary.json"}) {
-    fs::copy_file(dir_ / "earlier" / "points" / "0" / name, point(0) / name);
+  // Point 0 holds what an earlier sweep's point 0 left (α 20 as here, but t_end 5.5: 56 frames);
+  // the sweep's scenario ends at t = 5 (51 frames, lines 2 to 154). Point 1 (α 30) holds the
+  // output of α 20 at t_end 5: as many frames at the same instants, from other gains.
+  Spool(dir_ / "longer", GainsSweep(5.5), {0});
+  Spool(dir_ / "other-gains", GainsSweep(5), {0});
+  Spool(spool(), GainsSweep(5), {2});
+  for (const auto& [from, k] : {std::pair{"longer", 0}, std::pair{"other-gains", 1}}) {
+    fs::create_directories(point(k));
+    for (const char* name : {"samples.csv", "summary.json"}) {
+      fs::copy_file(dir_ / from / "points" / "0" / name, point(k) / name);
+    }
   }
   const Result r = Import();
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.out.find("imported 2 point(s), 0 already there, 0 not finished, 1 failed"),
+  EXPECT_NE(r.out.find("imported 1 point(s), 0 already there, 0 not finished, 2 failed"),
             std::string::npos)
       << r.out;
   EXPECT_NE(r.err.find("point 0 failed: "), std::string::npos) << r.err;
@@ -150,9 +154,11 @@ TEST_F(ImportCliTest, AnotherScenariosOutputFailsItsPointAndTheImportGoesOn) {
       PointError(0).find("points/0/samples.csv:155: more frames than the 51 the scenario makes"),
       std::string::npos)
       << PointError(0);
-  EXPECT_EQ(RunStatuses(), "completed|2\n");
+  EXPECT_NE(PointError(1).find("at t = 0, but the point's scenario starts at"), std::string::npos)
+      << PointError(1);
+  EXPECT_EQ(RunStatuses(), "completed|1\n");
   EXPECT_EQ(Sql("SELECT frames, json_extract(scenario, '$.gains.alpha') FROM runs ORDER BY id"),
-            "51|30\n51|40\n");
+            "51|40\n");
 }
 
 TEST_F(ImportCliTest, SamplesThatAreNotTheScenariosFramesFailTheirPoint) {
