@@ -5,12 +5,14 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 #include <variant>
+#include <vector>
 
 #include "engine/scenario/json_text.h"
 #include "server/sweeps/process.h"

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <span>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -138,12 +139,9 @@ TEST(PointImportTest, AnImportCutShortIsDroppedAndTheNextImportIsWhole) {
     Store store(db.path());
     EnsureSlurmTables(store.db());
     sweep_id = MakeSweep(store);
-    // A `guk import` that stops after its first batch (as if killed there).
-    EXPECT_THROW(StorePoint(store, sweep_id, point, "imports alpha=3", output,
-                            [](std::size_t stored) {
-                              if (stored == kImportBatchFrames) throw std::runtime_error("killed");
-                            }),
-                 std::runtime_error);
+    // What a `guk import` killed after its first batch leaves: the run begun, one batch stored.
+    const std::int64_t begun = BeginPointImport(store, sweep_id, point, "imports alpha=3", output);
+    store.AppendFrames(begun, std::span(output.frames).first(kImportBatchFrames));
     const auto left = ListSlurmImports(store.db());
     ASSERT_EQ(left.size(), 1u);
     partial = left[0].run_id;
@@ -167,6 +165,21 @@ TEST(PointImportTest, AnImportCutShortIsDroppedAndTheNextImportIsWhole) {
     Store store(db.path());
     EXPECT_EQ(DropUnfinishedImports(store), 0u);
   }
+}
+
+TEST(PointImportTest, AnImportThatFailsLeavesNoRunBehind) {
+  storage::TempDb db;
+  Store store(db.path());
+  EnsureSlurmTables(store.db());
+  const std::int64_t sweep_id = MakeSweep(store);
+  // A batch that cannot be stored (a full disk, say) after the first one.
+  EXPECT_THROW(StorePoint(store, sweep_id, OnePoint(), "imports alpha=3", Output(),
+                          [](std::size_t stored) {
+                            if (stored == kImportBatchFrames) throw std::runtime_error("disk full");
+                          }),
+               std::runtime_error);
+  EXPECT_EQ(store.CountRuns(), 0);
+  EXPECT_TRUE(ListSlurmImports(store.db()).empty());
 }
 
 TEST(PointImportTest, GukImportStoresABatchPerTransaction) {
