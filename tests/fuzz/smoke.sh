@@ -10,5 +10,5 @@ build_dir=${GUK_FUZZ_BUILD_DIR:-build-fuzz}
 cmake -S . -B "$build_dir" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang -DGUK_FUZZ=ON \
   -DGUK_BUILD_TESTS=OFF
 cmake --build "$build_dir" -j"$(nproc)" --target fuzz_expr fuzz_scenario fuzz_sweep fuzz_http \
-  fuzz_closest_pair fuzz_ws_command
+  fuzz_closest_pair fuzz_ws_command fuzz_spool
 ctest --test-dir "$build_dir" -L fuzz --output-on-failure --no-tests=error -j"$(nproc)"
