@@ -45,6 +45,9 @@ struct ApiResponse {
   // When set, the body is these pieces, sent chunked instead of `body`: a large answer is never
   // held whole in memory.
   BodyPieces pieces;
+  // When set, the body is this file, sent by the connection straight from disk (a web root
+  // file, server/http/static_files.h): a file is never held in memory.
+  std::string file;
   // When set, the answer is not known yet: see AnswerPoll. Nothing waits on a thread for it.
   AnswerPoll poll;
   std::chrono::milliseconds poll_deadline{2000};

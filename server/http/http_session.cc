@@ -145,7 +145,32 @@ void HttpSession::Answer(api::ApiResponse answer) {
   }
   answer = log::ObserveRequest(log_method_, log_target_, std::move(answer), started_);
   if (answer.pieces) return StartPieces(std::move(answer));
+  if (!answer.file.empty()) return SendFile(std::move(answer));
   DoWrite(ToResponse(std::move(answer), version_, keep_alive_, head_));
+}
+
+// A web root file, read from disk as the socket takes it (Beast's file_body): a client that
+// does not read costs an open file and the socket's buffer, never the file's size in memory.
+void HttpSession::SendFile(api::ApiResponse answer) {
+  bhttp::file_body::value_type file;
+  beast::error_code ec;
+  file.open(answer.file.c_str(), beast::file_mode::scan, ec);
+  if (ec) {
+    return DoWrite(ToResponse(api::Error(404, "not_found", "the file is gone", ""), version_,
+                              keep_alive_, head_));
+  }
+  Response header = ToResponse(std::move(answer), version_, keep_alive_, /*head=*/true);
+  header.content_length(file.size());
+  if (head_) return DoWrite(std::move(header));
+  auto response = std::make_shared<bhttp::response<bhttp::file_body>>(std::move(header.base()),
+                                                                      std::move(file));
+  const bool close = response->need_eof();
+  stream_.expires_after(kWriteTimeout);
+  bhttp::async_write(
+      stream_, *response,
+      [self = shared_from_this(), response, close](beast::error_code ec, std::size_t bytes) {
+        self->OnWrite(close, ec, bytes);
+      });
 }
 
 void HttpSession::DoPoll() {

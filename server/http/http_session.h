@@ -43,6 +43,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void Answer(api::ApiResponse answer);
   void DoPoll();
   void DoWrite(Response response);
+  void SendFile(api::ApiResponse answer);
   void OnWrite(bool close, beast::error_code ec, std::size_t bytes);
 
   // A streamed body: the header, then each piece as a chunk, then the last chunk.

@@ -1,7 +1,7 @@
 #include "server/http/static_files.h"
 
-#include <fstream>
-#include <sstream>
+#include <algorithm>
+#include <array>
 
 namespace guk::http {
 
@@ -44,6 +44,36 @@ bool Within(const fs::path& path, const fs::path& root) {
   return r == root.end();
 }
 
+// The files of web/node_modules that the page loads (web/index.html: uPlot's style sheet and
+// the import map's modules; web/js/plots.js and sweep-view.js: uPlot), relative to the root.
+// Nothing else under node_modules is served.
+constexpr std::array<std::string_view, 18> kServedModules = {
+    "node_modules/uplot/dist/uPlot.min.css",
+    "node_modules/uplot/dist/uPlot.esm.js",
+    "node_modules/@codemirror/state/dist/index.js",
+    "node_modules/@codemirror/view/dist/index.js",
+    "node_modules/@codemirror/language/dist/index.js",
+    "node_modules/@codemirror/commands/dist/index.js",
+    "node_modules/@codemirror/lang-json/dist/index.js",
+    "node_modules/@codemirror/lint/dist/index.js",
+    "node_modules/@codemirror/autocomplete/dist/index.js",
+    "node_modules/@codemirror/streamparser/dist/index.js",
+    "node_modules/@lezer/common/dist/index.js",
+    "node_modules/@lezer/highlight/dist/index.js",
+    "node_modules/@lezer/lr/dist/index.js",
+    "node_modules/@lezer/json/dist/index.js",
+    "node_modules/@marijn/find-cluster-break/src/index.js",
+    "node_modules/style-mod/src/style-mod.js",
+    "node_modules/w3c-keyname/index.js",
+    "node_modules/crelt/index.js",
+};
+
+// A file the root may serve: any outside node_modules, and the page's modules inside it.
+bool Served(const fs::path& relative) {
+  if (relative.empty() || *relative.begin() != "node_modules") return true;
+  return std::ranges::find(kServedModules, relative.generic_string()) != kServedModules.end();
+}
+
 }  // namespace
 
 api::ApiResponse StaticFiles::Get(const std::string& target) const {
@@ -75,16 +105,17 @@ api::ApiResponse StaticFiles::Get(const std::string& target) const {
   if (!Within(file, root_)) {
     return api::Error(403, "forbidden", "the path leads out of the web root", "");
   }
+  if (!Served(file.lexically_relative(root_))) {
+    return api::Error(404, "not_found",
+                      "no file " + path + " (of node_modules, only the modules the page loads)",
+                      "");
+  }
   if (fs::file_size(file, ec) > kMaxFileBytes) {
     return api::Error(403, "forbidden", "the file is too large to serve", "");
   }
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream body;
-  body << in.rdbuf();
-  if (!in) return api::Error(403, "forbidden", "cannot read " + path, "");
   api::ApiResponse out;
   out.content_type = std::string(MimeType(file.string()));
-  out.body = std::move(body).str();
+  out.file = file.string();
   return out;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 
 // The web root served on `/` (DESIGN §4): only files under the root, after decoding the URL;
-// `..` segments, NUL, backslashes and symlinks that lead out of the root are refused.
+// `..` segments, NUL, backslashes and symlinks that lead out of the root are refused. Of
+// node_modules, only the files the page loads are served (404 for the rest).
 
 #include <filesystem>
 #include <string>
@@ -22,7 +23,8 @@ class StaticFiles {
   bool available() const { return !root_.empty(); }
   const std::filesystem::path& root() const { return root_; }
 
-  // The file for a GET target ("/" and folders give their index.html); errors as JSON.
+  // The file for a GET target ("/" and folders give their index.html) as an answer whose
+  // `file` names it (the connection streams it from disk); errors as JSON.
   api::ApiResponse Get(const std::string& target) const;
 
   static constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{256} << 20;

@@ -177,7 +177,7 @@ Server& TheServer() {
 }
 
 // The whole answer, as the session would send it: a polled answer polled to its verdict, a
-// deferred one waited for, a streamed one read piece by piece to its end.
+// deferred one waited for, a streamed one read piece by piece to its end, a file read whole.
 guk::api::ApiResponse Settle(guk::api::ApiResponse answer) {
   if (answer.poll) {
     guk::api::ApiResponse out;
@@ -196,6 +196,13 @@ guk::api::ApiResponse Settle(guk::api::ApiResponse answer) {
   if (answer.pieces) {
     while (auto piece = answer.pieces()) answer.body += *piece;
     answer.pieces = nullptr;
+  }
+  if (!answer.file.empty()) {  // a web root file, which the session streams from disk
+    std::ifstream in(answer.file, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    answer.body = std::move(text).str();
+    answer.file.clear();
   }
   return answer;
 }

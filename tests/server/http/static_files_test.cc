@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -24,6 +25,14 @@ TEST(StaticFiles, MimeTypes) {
   EXPECT_EQ(MimeType("i.png"), "image/png");
   EXPECT_EQ(MimeType("blob"), "application/octet-stream");
   EXPECT_EQ(MimeType("dir.d/blob"), "application/octet-stream");
+}
+
+// The text of the file an answer names (the connection streams it from disk).
+std::string Served(const api::ApiResponse& answer) {
+  std::ifstream in(answer.file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 class StaticFilesTest : public ::testing::Test {
@@ -47,14 +56,15 @@ class StaticFilesTest : public ::testing::Test {
 TEST_F(StaticFilesTest, ServesFilesAndIndexes) {
   const StaticFiles files(dir_ / "web");
   ASSERT_TRUE(files.available());
-  EXPECT_EQ(files.Get("/").body, "root");
-  EXPECT_EQ(files.Get("/sub").body, "sub");
-  EXPECT_EQ(files.Get("/sub/?x=1").body, "sub");
-  EXPECT_EQ(files.Get("/a%20b.txt").body, "spaced");
-  EXPECT_EQ(files.Get("/in").body, "sub") << "a link that stays inside is fine";
+  EXPECT_EQ(Served(files.Get("/")), "root");
+  EXPECT_EQ(Served(files.Get("/sub")), "sub");
+  EXPECT_EQ(Served(files.Get("/sub/?x=1")), "sub");
+  EXPECT_EQ(Served(files.Get("/a%20b.txt")), "spaced");
+  EXPECT_EQ(Served(files.Get("/in")), "sub") << "a link that stays inside is fine";
   EXPECT_EQ(files.Get("/nope").status, 404);
   EXPECT_FALSE(StaticFiles(dir_ / "missing").available());
   EXPECT_EQ(StaticFiles(dir_ / "missing").Get("/").status, 404);
+  EXPECT_EQ(files.Get("/nope").file, "") << "an error names no file";
 }
 
 TEST_F(StaticFilesTest, RefusesEveryWayOut) {
