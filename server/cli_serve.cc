@@ -56,9 +56,11 @@ void ScheduleRetention(net::steady_timer& timer, net::thread_pool& pool,
     net::post(pool, [&writer, &options] {
       const storage::RetentionPolicy policy{options.retain_runs, options.retain_days};
       try {
-        const std::int64_t deleted =
-            writer.Submit([policy](storage::Store& s) { return DeleteExpiredRuns(s, policy); })
-                .get();
+        const std::int64_t deleted = writer
+                                         .Submit([policy, &writer](storage::Store& s) {
+                                           return DeleteExpiredRuns(s, policy, "now", &writer);
+                                         })
+                                         .get();
         if (deleted == 0) return;
         const std::int64_t freed = storage::ReclaimSpace(options.db);
         log::Message("retention: deleted " + std::to_string(deleted) + " finished run(s), " +

@@ -57,6 +57,7 @@ std::string AnswerHead(bool csv) {
 // time).
 struct SamplesStream {
   const ApiContext* context;
+  std::shared_ptr<const void> hold;  // the run's samples stay until the answer is sent
   storage::FrameCursor cursor;
   bool csv = false;
   std::size_t frames_per_piece = 1;
@@ -93,8 +94,12 @@ constexpr std::int64_t kRowsPerPiece = 8192;
 
 ApiResponse GetSamples(const Call& call) {
   const auto id = ParseId(call.captures.at(0));
+  // Held before the run is looked up: a deletion that the lookup does not see yet waits for
+  // the answer to be sent.
+  std::shared_ptr<const void> hold;
+  if (id && call.context.writer) hold = call.context.writer->HoldSamples(*id);
   storage::Store& store = Reader(call.context);
-  auto run = id ? store.GetRun(*id) : std::nullopt;
+  auto run = id && (hold || !call.context.writer) ? store.GetRun(*id) : std::nullopt;
   if (!run) return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
 
   const auto format = QueryFormat(call.target);
@@ -112,6 +117,7 @@ ApiResponse GetSamples(const Call& call) {
   const long s = static_cast<long>(std::get<std::int64_t>(stride));
   auto stream = std::make_shared<SamplesStream>();
   stream->context = &call.context;
+  stream->hold = std::move(hold);
   stream->cursor = store.OpenFrames(*id, std::get<double>(from), std::get<double>(to), s);
   stream->csv = std::get<TableFormat>(format) == TableFormat::kCsv;
   const std::int64_t robots = std::max<std::int64_t>(run->robots, 1);

@@ -24,8 +24,8 @@ std::int64_t Pragma(Db& db, const char* sql) {
 
 }  // namespace
 
-std::int64_t DeleteExpiredRuns(Store& store, const RetentionPolicy& policy,
-                               const std::string& now) {
+std::int64_t DeleteExpiredRuns(Store& store, const RetentionPolicy& policy, const std::string& now,
+                               StoreWriter* writer) {
   if (!policy.active()) return 0;
   Db& db = store.db();
   std::vector<std::int64_t> doomed;
@@ -43,7 +43,9 @@ std::int64_t DeleteExpiredRuns(Store& store, const RetentionPolicy& policy,
     for (const std::int64_t id : Ids(old)) doomed.push_back(id);
   }
   std::int64_t deleted = 0;
-  for (const std::int64_t id : doomed) deleted += store.DeleteRun(id) ? 1 : 0;
+  for (const std::int64_t id : doomed) {
+    deleted += (writer ? writer->DeleteUnlessHeld(store, id) : store.DeleteRun(id)) ? 1 : 0;
+  }
   return deleted;
 }
 

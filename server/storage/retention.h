@@ -9,6 +9,7 @@
 #include <string>
 
 #include "server/storage/store.h"
+#include "server/storage/writer.h"
 
 namespace guk::storage {
 
@@ -20,9 +21,10 @@ struct RetentionPolicy {
 
 // Deletes what the policy no longer keeps; returns how many runs. A job for the writer thread
 // (StoreWriter::Submit). `now` is an SQLite time value ('now', or a UTC timestamp such as
-// "2026-12-16T08:00:00.000Z").
+// "2026-12-16T08:00:00.000Z"). With the writer whose job it is, a run that a reader is
+// downloading is hidden now and deleted once the reader is done (StoreWriter::HoldSamples).
 std::int64_t DeleteExpiredRuns(Store& store, const RetentionPolicy& policy,
-                               const std::string& now = "now");
+                               const std::string& now = "now", StoreWriter* writer = nullptr);
 
 // On a connection of its own, outside the writer's batch transactions (VACUUM and a checkpoint
 // cannot run inside one): gives free pages back (converting the database to auto_vacuum =

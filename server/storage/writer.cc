@@ -152,13 +152,66 @@ std::future<bool> StoreWriter::DeleteRun(std::int64_t run_id) {
   };
   call.done = [this, run_id, promise, found](std::exception_ptr error) {
     if (error) return promise->set_exception(error);
-    // Committed: the run is hidden; its samples go step by step from here.
-    if (*found) QueueDeleteStep(run_id, FramesPerDeleteStep(**found));
+    // Committed: the run is hidden; its samples go step by step from here, or once the last
+    // reader that holds them has let go.
+    if (*found) {
+      const std::int64_t frames_per_step = FramesPerDeleteStep(**found);
+      if (!DeferWhileHeld(run_id, frames_per_step)) QueueDeleteStep(run_id, frames_per_step);
+    }
     promise->set_value(found->has_value());
   };
   auto future = promise->get_future();
   EnqueueCall(std::move(call), /*urgent=*/true);
   return future;
+}
+
+std::shared_ptr<const void> StoreWriter::HoldSamples(std::int64_t run_id) {
+  {
+    std::lock_guard lock(mutex_);
+    if (deleting_.contains(run_id)) return nullptr;
+    ++sample_holds_[run_id];
+  }
+  // Only the deleter matters: it ends the hold.
+  return std::shared_ptr<const void>(
+      this, [run_id](StoreWriter* writer) { writer->ReleaseSamples(run_id); });
+}
+
+void StoreWriter::ReleaseSamples(std::int64_t run_id) {
+  std::int64_t frames_per_step = 0;
+  {
+    std::lock_guard lock(mutex_);
+    const auto hold = sample_holds_.find(run_id);
+    if (hold == sample_holds_.end() || --hold->second > 0) return;
+    sample_holds_.erase(hold);
+    const auto deletion = held_deletions_.find(run_id);
+    if (deletion == held_deletions_.end()) return;
+    frames_per_step = deletion->second;
+    held_deletions_.erase(deletion);
+  }
+  QueueDeleteStep(run_id, frames_per_step);
+}
+
+bool StoreWriter::DeferWhileHeld(std::int64_t run_id, std::int64_t frames_per_step) {
+  std::lock_guard lock(mutex_);
+  if (!sample_holds_.contains(run_id)) return false;
+  held_deletions_[run_id] = frames_per_step;
+  return true;
+}
+
+bool StoreWriter::DeleteUnlessHeld(Store& store, std::int64_t run_id) {
+  const std::optional<std::int64_t> robots = store.RunRobots(run_id);
+  if (!robots) return false;
+  {
+    // Decided under the lock that HoldSamples takes: a reader holds the samples now (and the
+    // deletion waits for it) or holds none before this batch has committed.
+    std::lock_guard lock(mutex_);
+    if (sample_holds_.contains(run_id)) {
+      held_deletions_[run_id] = FramesPerDeleteStep(*robots);
+      return store.MarkRunDeleted(run_id);
+    }
+    deleting_.insert(run_id);
+  }
+  return store.DeleteRun(run_id);
 }
 
 void StoreWriter::QueueDeleteStep(std::int64_t run_id, std::int64_t frames_per_step) {
@@ -304,6 +357,7 @@ void StoreWriter::Loop() {
     lock.lock();
 
     written_seq_ = last;
+    deleting_.clear();  // committed (or failed): a run it deleted is gone for every reader
     done_cv_.notify_all();
   }
 }

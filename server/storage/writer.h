@@ -71,6 +71,19 @@ class StoreWriter {
   // A server stopped half-way finishes the deletion when it starts again.
   std::future<bool> DeleteRun(std::int64_t run_id);
 
+  // A reader's hold on a run's samples (a samples answer being sent piece by piece): while one
+  // is held, a deletion of the run (DeleteRun, DeleteUnlessHeld) hides the run at once but
+  // deletes its samples only after the last hold has ended, so the answer is sent whole. The
+  // hold ends when the returned object is destroyed, which must happen before the writer is.
+  // nullptr when a write being committed deletes the run (the reader answers as if it were
+  // gone, which it is a moment later).
+  std::shared_ptr<const void> HoldSamples(std::int64_t run_id);
+  // For a job on the writer thread (Submit): deletes the run within the job, as
+  // Store::DeleteRun does, unless a reader holds its samples; then it is hidden within the job
+  // and its samples go step by step once the last hold has ended. False when there is no such
+  // run.
+  bool DeleteUnlessHeld(Store& store, std::int64_t run_id);
+
   // What went wrong with storing a run's frames (issue 8 item 5): once one write of a run's
   // frames has failed, its later frames are not written (the stored ones stay a prefix of the
   // run), its FinishRun is stored as `failed` with this reason, and the run should stop.
@@ -141,6 +154,10 @@ class StoreWriter {
   void QueueDeleteStep(std::int64_t run_id, std::int64_t frames_per_step);
   void Fault(std::int64_t run_id, const std::string& reason);
   std::int64_t FramesPerDeleteStep(std::int64_t robots) const;
+  // Whether the run's samples are held; if so, their deletion is queued when the last hold
+  // ends, in steps of frames_per_step.
+  bool DeferWhileHeld(std::int64_t run_id, std::int64_t frames_per_step);
+  void ReleaseSamples(std::int64_t run_id);
   bool BatchReady() const;  // with mutex_ held
   void Loop();
   void WriteBatch(std::vector<Job>& batch);
@@ -167,8 +184,11 @@ class StoreWriter {
   Stats stats_;
   std::map<std::int64_t, std::string> run_faults_;
   Health health_;
-  std::set<std::int64_t> event_capped_;  // writer thread only
-  std::size_t unstored_count_ = 0;       // unstored_ends_.size(), for other threads
+  std::set<std::int64_t> event_capped_;                  // writer thread only
+  std::map<std::int64_t, int> sample_holds_;             // run → holds (HoldSamples)
+  std::map<std::int64_t, std::int64_t> held_deletions_;  // run → frames per step, once unheld
+  std::set<std::int64_t> deleting_;  // runs the batch being written deletes: no new hold
+  std::size_t unstored_count_ = 0;   // unstored_ends_.size(), for other threads
   // Writer thread only:
   std::map<std::int64_t, UnstoredEnd> unstored_ends_;
   std::chrono::steady_clock::time_point last_end_retry_{};

@@ -1,6 +1,11 @@
 // Retention through the real server: with --retain-runs the server deletes, when it starts, the
 // finished runs beyond the newest N (that active runs are never deleted:
-// tests/server/retention_test.cc).
+// tests/server/retention_test.cc). A run deleted while its CSV is being downloaded is deleted
+// only once the download has ended: the answer is whole.
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "tests/api/api_fixture.h"
 
@@ -8,6 +13,72 @@ namespace guk::apitest {
 namespace {
 
 using nlohmann::json;
+
+// A download over a plain socket with a small receive buffer, read only when told to: the
+// server stops sending once the socket buffers are full.
+class Download {
+ public:
+  Download(unsigned short port, const std::string& target) {
+    fd_ = socket(AF_INET, SOCK_STREAM, 0);
+    const int small = 4096;
+    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(port);
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+    const std::string request =
+        "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+    if (connected_) connected_ = send(fd_, request.data(), request.size(), MSG_NOSIGNAL) > 0;
+  }
+  ~Download() {
+    if (fd_ >= 0) close(fd_);
+  }
+  Download(const Download&) = delete;
+  Download& operator=(const Download&) = delete;
+  bool connected() const { return connected_; }
+  // Reads until `bytes` have come in all (or the server closed).
+  void ReadAtLeast(std::size_t bytes) {
+    char buffer[4096];
+    while (received_.size() < bytes) {
+      const ssize_t n = recv(fd_, buffer, sizeof buffer, 0);
+      if (n <= 0) return;
+      received_.append(buffer, static_cast<std::size_t>(n));
+    }
+  }
+  void ReadToEnd() { ReadAtLeast(std::string::npos); }
+  const std::string& received() const { return received_; }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+  std::string received_;
+};
+
+// The body of a chunked answer, and whether its last chunk came.
+struct Chunked {
+  std::string body;
+  bool last_chunk = false;
+};
+Chunked Dechunk(const std::string& answer) {
+  Chunked out;
+  std::size_t at = answer.find("\r\n\r\n");
+  if (at == std::string::npos) return out;
+  at += 4;
+  for (;;) {
+    const std::size_t line_end = answer.find("\r\n", at);
+    if (line_end == std::string::npos) return out;
+    const std::size_t size = std::stoul(answer.substr(at, line_end - at), nullptr, 16);
+    at = line_end + 2;
+    if (size == 0) {
+      out.last_chunk = answer.compare(at, 2, "\r\n") == 0;
+      return out;
+    }
+    if (answer.size() < at + size + 2) return out;
+    out.body.append(answer, at, size);
+    at += size + 2;
+  }
+}
 
 TEST_F(ApiTest, RetainRunsDeletesAllButTheNewestFinishedRunAtStart) {
   Start();
@@ -30,6 +101,38 @@ TEST_F(ApiTest, RetainRunsDeletesAllButTheNewestFinishedRunAtStart) {
   EXPECT_EQ(Get(port(), "/api/runs/" + std::to_string(ids[0])).status, 404);
   EXPECT_EQ(Get(port(), "/api/runs/" + std::to_string(ids.back()) + "/samples?format=csv").status,
             200);
+}
+
+TEST_F(ApiTest, ARunDeletedDuringItsCsvDownloadIsDeletedOnlyAfterTheDownloadIsWhole) {
+  Start();
+  // 100 robots × 601 frames: about 19 MB of CSV, sent in pieces of 81 frames, while the
+  // stored samples (6.7 MB) go in one deletion step.
+  const std::int64_t id =
+      CreateRun(json({{"scenario", json::parse(ChainScenario(99, 60))}}).dump());
+  const json run = WaitFinished(id);
+  ASSERT_EQ(run["status"], "completed") << run.dump();
+  const std::int64_t frames = run["frames"];
+  ASSERT_EQ(frames, 601);
+
+  Download download(port(), "/api/runs/" + std::to_string(id) + "/samples?format=csv");
+  ASSERT_TRUE(download.connected());
+  download.ReadAtLeast(64 << 10);
+  ASSERT_TRUE(download.received().starts_with("HTTP/1.1 200 OK\r\n")) << download.received();
+  // The download is stalled a few MB in; the run is deleted meanwhile. A write queued after
+  // the deletion (a new scenario) is stored only after the deletion's first step.
+  const HttpResult deleted = Http(port(), "DELETE", "/api/runs/" + std::to_string(id));
+  ASSERT_EQ(deleted.status, 200) << deleted.body;
+  EXPECT_EQ(Get(port(), "/api/runs/" + std::to_string(id)).status, 404) << "hidden at once";
+  ASSERT_EQ(Post(port(), "/api/scenarios", SmallScenario()).status, 201);
+
+  download.ReadToEnd();
+  const Chunked csv = Dechunk(download.received());
+  EXPECT_TRUE(csv.last_chunk) << "the body ends with its last chunk";
+  ASSERT_FALSE(csv.body.empty());
+  EXPECT_EQ(csv.body.back(), '\n') << "every row is whole";
+  const auto lines = std::count(csv.body.begin(), csv.body.end(), '\n');
+  EXPECT_EQ(lines, 1 + frames * 100) << "the header and a row per robot and frame";
+  EXPECT_EQ(Get(port(), "/api/runs/" + std::to_string(id) + "/samples?format=csv").status, 404);
 }
 
 }  // namespace

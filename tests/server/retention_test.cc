@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "server/storage/sqlite.h"
+#include "server/storage/writer.h"
 #include "tests/server/temp_db.h"
 
 namespace guk::storage {
@@ -100,6 +101,48 @@ TEST(RetentionTest, TheSpaceOfDeletedRunsGoesBackToTheFileSystem) {
   EXPECT_GT(ReclaimSpace(temp.path()), 100) << "incremental vacuum gave pages back";
   // One large run of three is left: the file is about a third of what it was.
   EXPECT_LT(std::filesystem::file_size(temp.path()), after_first + (grown - after_first) / 2);
+}
+
+// Retention through the server's writer: a run whose samples a download holds is hidden at
+// once, its samples stay until the hold ends, and then they go.
+TEST(RetentionTest, ARunBeingDownloadedLosesItsSamplesOnlyOnceTheDownloadEnds) {
+  TempDb temp;
+  std::int64_t downloaded = 0;
+  std::int64_t unread = 0;
+  {
+    Store store(temp.path());
+    const std::string at = "2026-12-01T00:00:00.000Z";
+    downloaded = AddRun(store, RunStatus::kCompleted, at, 300);
+    unread = AddRun(store, RunStatus::kCompleted, at, 300);
+    AddRun(store, RunStatus::kCompleted, at, 1);
+  }
+  StoreWriter writer(temp.path());
+  StoreOptions read_only;
+  read_only.read_only = true;
+  Store reader(temp.path(), read_only);
+  std::shared_ptr<const void> hold = writer.HoldSamples(downloaded);
+  ASSERT_TRUE(hold);
+  FrameCursor cursor = reader.OpenFrames(downloaded, -1e300, 1e300, 1);
+  EXPECT_EQ(reader.ReadPiece(cursor, 100).size(), 100u);
+
+  const std::int64_t deleted =
+      writer.Submit([&writer](Store& s) {
+              return DeleteExpiredRuns(s, {1, 0}, "now", &writer);
+            })
+          .get();
+  EXPECT_EQ(deleted, 2);
+  EXPECT_FALSE(reader.RunExists(downloaded)) << "hidden from every read at once";
+  EXPECT_FALSE(reader.RunExists(unread));
+  EXPECT_TRUE(reader.ReadFrames(unread).empty()) << "deleted at once, samples and all";
+  EXPECT_EQ(reader.ReadPiece(cursor, 1000).size(), 200u) << "the download gets every frame";
+  EXPECT_TRUE(cursor.done());
+  EXPECT_EQ(reader.DeletedRuns().size(), 1u) << "the held run waits, hidden";
+
+  hold.reset();  // the download has ended
+  // Each step of the deletion queues the next before it counts as written.
+  for (int step = 0; step < 10 && !reader.DeletedRuns().empty(); ++step) writer.Flush();
+  EXPECT_TRUE(reader.ReadFrames(downloaded).empty());
+  EXPECT_TRUE(reader.DeletedRuns().empty()) << "its row is gone too";
 }
 
 }  // namespace
