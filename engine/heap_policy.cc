@@ -1,5 +1,7 @@
 #include "engine/heap_policy.h"
 
+#include <atomic>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -16,5 +18,25 @@ bool KeepFreedHeap() {
   return false;
 #endif
 }
+
+void ReturnFreedHeap() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+namespace {
+
+std::atomic<std::size_t> heap_users{0};
+
+}  // namespace
+
+HeapInUse::HeapInUse() { heap_users.fetch_add(1); }
+
+HeapInUse::~HeapInUse() {
+  if (heap_users.fetch_sub(1) == 1) ReturnFreedHeap();
+}
+
+std::size_t HeapInUse::held() { return heap_users.load(); }
 
 }  // namespace guk

@@ -12,6 +12,13 @@
 // kHeapBlockLimit come from the heap, and up to kKeptHeap of freed heap stays with the
 // process. The programs call it first thing (`guk`, the benchmarks); the engine never calls it
 // itself.
+//
+// kKeptHeap is a bound per arena, and glibc gives each thread that allocates an arena of its
+// own (up to 8 per core): a server whose workers, pool and I/O threads ran large runs could
+// keep gigabytes that no run uses (three 10⁵-robot runs left 3.2 GB resident). A HeapInUse is
+// held by each run in progress (`guk serve`'s runs); when the last one ends, all the freed heap
+// goes back to the kernel (malloc_trim), so an idle process keeps none, while a run that starts
+// before the last has ended still finds its pages.
 
 #include <cstddef>
 
@@ -22,5 +29,20 @@ inline constexpr std::size_t kKeptHeap = std::size_t{256} << 20;
 
 // True when the allocator took the policy (glibc); false elsewhere, where it does nothing.
 bool KeepFreedHeap();
+
+// Gives every freed page of every arena back to the kernel (glibc; nothing elsewhere).
+void ReturnFreedHeap();
+
+// Held while a run may use the heap; the last one to end calls ReturnFreedHeap().
+class HeapInUse {
+ public:
+  HeapInUse();
+  ~HeapInUse();
+  HeapInUse(const HeapInUse&) = delete;
+  HeapInUse& operator=(const HeapInUse&) = delete;
+
+  // How many are held now.
+  static std::size_t held();
+};
 
 }  // namespace guk

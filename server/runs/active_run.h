@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/diagnostics.h"
+#include "engine/heap_policy.h"
 #include "engine/scenario.h"
 #include "engine/simulation.h"
 #include "server/runs/run_command.h"
@@ -168,6 +169,8 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   std::vector<std::shared_ptr<Viewer>> LiveViewers();
   void Broadcast(const Message& message);
 
+  // First, so that it ends after everything else the run holds (engine/heap_policy.h).
+  const HeapInUse heap_in_use_;
   const std::int64_t id_;
   const storage::RunMode mode_;
   const Scenario scenario_;

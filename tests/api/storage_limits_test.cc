@@ -1,11 +1,13 @@
-// Storage quotas and faults through the server (issue 8 items 5 and 7), and the HTTP edge cases
-// of item 9 that are not refusals: HEAD, keep-alive idling as --help says.
+// Storage quotas and faults through the server (issue 8 items 5 and 7), the HTTP edge cases
+// of item 9 that are not refusals: HEAD, keep-alive idling as --help says; and the memory that
+// large runs leave behind once they are over.
 
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include "tests/api/api_fixture.h"
+#include "tests/support/ring_scenario.h"
 
 namespace guk::apitest {
 namespace {
@@ -162,6 +164,38 @@ TEST_F(ApiTest, AKeepAliveConnectionMayIdlePastTheRequestTimeout) {
   std::this_thread::sleep_for(2s);
   EXPECT_NE(Exchange(fd, request).find("200 OK"), std::string::npos) << "closed while idle";
   close(fd);
+}
+
+TEST_F(ApiTest, LargeRunsFinishedAndDeletedLeaveTheIdleServerTheirMemory) {
+  Start();
+  // Three 5·10⁴-robot rings (21 frames of 2 s): about 330 MB resident while two run; with the
+  // freed heap kept per arena, 325 MB stayed after they were over, 73 MB without.
+  const json scenario = {
+      {"scenario", test_support::RingScenario(49999, test_support::OneMetreSpacing(50000))}};
+  std::vector<std::int64_t> ids;
+  for (int k = 0; k < 3; ++k) ids.push_back(CreateRun(scenario.dump()));
+  // The list, not each run's row (which holds its whole scenario), until none is active.
+  for (int k = 0; k < 1200; ++k) {
+    const json runs = Get(port(), "/api/runs").json();
+    if (std::ranges::all_of(runs["runs"],
+                            [](const json& run) { return IsFinished(run.value("status", "")); })) {
+      break;
+    }
+    std::this_thread::sleep_for(100ms);
+  }
+  for (const std::int64_t id : ids) {
+    const HttpResult deleted = Http(port(), "DELETE", "/api/runs/" + std::to_string(id));
+    EXPECT_EQ(deleted.status, 200) << deleted.body;
+  }
+  // The memory goes back once the last run has let go of it, a moment after its end is
+  // stored: looked at until it has, or for 20 s.
+  constexpr long kBoundKiB = 160 * 1024;
+  long resident = server_->ResidentKiB();
+  for (int k = 0; k < 200 && resident >= kBoundKiB; ++k) {
+    std::this_thread::sleep_for(100ms);
+    resident = server_->ResidentKiB();
+  }
+  EXPECT_LT(resident, kBoundKiB) << "KiB resident with no run left";
 }
 
 }  // namespace
