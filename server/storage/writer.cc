@@ -201,17 +201,19 @@ bool StoreWriter::DeferWhileHeld(std::int64_t run_id, std::int64_t frames_per_st
 bool StoreWriter::DeleteUnlessHeld(Store& store, std::int64_t run_id) {
   const std::optional<std::int64_t> robots = store.RunRobots(run_id);
   if (!robots) return false;
+  bool held = false;
   {
     // Decided under the lock that HoldSamples takes: a reader holds the samples now (and the
     // deletion waits for it) or holds none before this batch has committed.
     std::lock_guard lock(mutex_);
-    if (sample_holds_.contains(run_id)) {
+    held = sample_holds_.contains(run_id);
+    if (held) {
       held_deletions_[run_id] = FramesPerDeleteStep(*robots);
-      return store.MarkRunDeleted(run_id);
+    } else {
+      deleting_.insert(run_id);
     }
-    deleting_.insert(run_id);
   }
-  return store.DeleteRun(run_id);
+  return held ? store.MarkRunDeleted(run_id) : store.DeleteRun(run_id);
 }
 
 void StoreWriter::QueueDeleteStep(std::int64_t run_id, std::int64_t frames_per_step) {
