@@ -16,9 +16,11 @@
 // kKeptHeap is a bound per arena, and glibc gives each thread that allocates an arena of its
 // own (up to 8 per core): a server whose workers, pool and I/O threads ran large runs could
 // keep gigabytes that no run uses (three 10⁵-robot runs left 3.2 GB resident). A HeapInUse is
-// held by each run in progress (`guk serve`'s runs); when the last one ends, all the freed heap
-// goes back to the kernel (malloc_trim), so an idle process keeps none, while a run that starts
-// before the last has ended still finds its pages.
+// held by each run in progress (`guk serve`'s runs); when the last one ends, the freed heap
+// goes back to the kernel (malloc_trim), while a run that starts before the last has ended
+// still finds its pages. malloc_trim gives back the free pages inside every arena and the main
+// arena's top; the free top of a thread's arena (at most 64 MB, glibc's heap size) stays: on
+// this machine 104 MB of anonymous memory after three 10⁵-robot runs, 552 MB without the trim.
 
 #include <cstddef>
 
@@ -30,7 +32,7 @@ inline constexpr std::size_t kKeptHeap = std::size_t{256} << 20;
 // True when the allocator took the policy (glibc); false elsewhere, where it does nothing.
 bool KeepFreedHeap();
 
-// Gives every freed page of every arena back to the kernel (glibc; nothing elsewhere).
+// Gives the freed heap back to the kernel as far as glibc can (nothing elsewhere).
 void ReturnFreedHeap();
 
 // Held while a run may use the heap; the last one to end calls ReturnFreedHeap().
