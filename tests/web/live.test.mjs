@@ -150,3 +150,62 @@ test('a live run that ends keeps every stored frame for scrubbing', async () => 
   assert.deepEqual(await page.$$eval('.error-banner', (b) => b.map((x) => x.textContent)), [], 'no error banner');
   await context.close();
 });
+
+test('a refused set leaves the sliders at the gains the run holds and no mark; an applied set is marked at its event\'s t', async (t) => {
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
+  await page.selectOption('#preset-select', 'paper-fig6');
+  await until(async () => JSON.parse(await editorText(page)).name === 'paper-fig6', 'the preset in the editor');
+  const scenario = JSON.parse(await editorText(page));
+  scenario.sim.t_end = 6000; // 60 s of wall time at 100×: still live when the marks are read
+  await setEditorText(page, JSON.stringify(scenario, null, 1));
+  await page.click('#validate-button');
+  await until(async () => !(await page.isDisabled('#run-live')), 'the run button');
+  // At 100× the server is many frames ahead of the newest one the page has drawn.
+  await page.selectOption('#speed', '100');
+  await page.click('#run-live');
+  const runId = await until(() => page.evaluate(() => window.guk.state.run?.id), 'a run id');
+  await until(() => page.evaluate(() => window.guk.framesReceived > 10), 'frames', 20_000);
+  const marks = () => page.evaluate(() => window.guk.plots.error.events);
+  const setAlpha = (value) => page.$eval('#gain-alpha', (input, v) => {
+    input.value = v;
+    input.dispatchEvent(new Event('input'));
+    input.dispatchEvent(new Event('change'));
+  }, value);
+
+  await t.test('α = 0 is refused: the slider goes back to the α the run holds, no mark is drawn', async () => {
+    await setAlpha('0');
+    await page.waitForSelector('.error-banner', { timeout: 10_000 });
+    assert.match(await page.textContent('.error-banner'), /must be > 0/);
+    await until(async () => (await page.inputValue('#gain-alpha')) === '4', 'the slider back at α = 4', 10_000);
+    assert.equal(await page.textContent('#gains .gain:first-child .val'), '4');
+    const run = await api(env.server.url, 'GET', `/api/runs/${runId}`);
+    assert.equal(run.live.controls.alpha, 4, 'the run holds α = 4');
+    const sets = (await api(env.server.url, 'GET', `/api/runs/${runId}/events`)).filter((e) => e.cmd === 'set');
+    assert.deepEqual(sets, [], 'no set was stored');
+    assert.deepEqual(await marks(), [], 'no mark on the plots');
+    await screenshot(page, 'live-set-refused');
+    await page.click('.error-banner .close');
+  });
+
+  await t.test('an applied set is marked at the t its stored event has', async () => {
+    await setAlpha('7.5');
+    await until(async () => (await marks()).length === 1, 'the mark of the set');
+    // The answer may come before the writer has stored the event.
+    const events = await until(async () => {
+      const sets = (await api(env.server.url, 'GET', `/api/runs/${runId}/events`)).filter((e) => e.cmd === 'set');
+      return sets.length ? sets : null;
+    }, 'the stored set');
+    assert.equal(events.length, 1);
+    assert.deepEqual(events[0].params, { alpha: 7.5 });
+    assert.deepEqual(await marks(), [{ t: events[0].t, label: 'α=7.5' }]);
+    assert.equal(await page.evaluate(() => window.guk.state.mode), 'live', 'marked while the run goes on');
+    assert.equal(await page.inputValue('#gain-alpha'), '7.5');
+  });
+
+  await page.click('#stop');
+  await until(async () => (await api(env.server.url, 'GET', `/api/runs/${runId}`)).status === 'cancelled', 'the run to stop', 20_000);
+  // The browser notes the refused POST itself; nothing else may be an error.
+  assert.deepEqual(consoleErrors.filter((e) => !/status of 400/.test(e)), []);
+  assert.deepEqual(await page.$$eval('.error-banner', (b) => b.map((x) => x.textContent)), [], 'no other banner');
+  await context.close();
+});

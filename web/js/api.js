@@ -122,7 +122,16 @@ export const api = {
     request('GET', `/api/runs/${id}/samples${query({ format: 'json', from, to, stride })}`),
   csvUrl: (id) => withToken(`/api/runs/${id}/samples?format=csv`),
   samplesUrl: (id) => `/api/runs/${id}/samples?format=json`,
-  events: (id) => request('GET', `/api/runs/${id}/events`),
+  // {columns, rows} from a samples URL as given (samplesUrl, a stream hello's history.samples_url).
+  samplesAt: (url) => request('GET', url),
+  // A run's stored events, [{t, cmd, params}] in order (DESIGN §5); callers get that list only.
+  events: async (id) => {
+    const url = `/api/runs/${id}/events`;
+    const answer = await request('GET', url);
+    if (!Array.isArray(answer)) throw new ApiError(200, 'bad_response', `GET ${url}: expected a list of events, got ${typeof answer}`);
+    return answer;
+  },
+  // The run's verdict on a command: a set answers {applied, t} (200) or is refused (an ApiError).
   control: (id, command) => request('POST', `/api/runs/${id}/control`, command),
   createSweep: (scenario, points) => request('POST', '/api/sweeps', { scenario, points }),
   sweep: (id) => request('GET', `/api/sweeps/${id}`),

@@ -11,7 +11,7 @@ import { ScenarioPanel } from './scenario-panel.js';
 import { Controls } from './controls.js';
 import { History, isActive } from './history.js';
 import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep, renderLegend } from './view.js';
-import { watchLive, send, markSet } from './live.js';
+import { watchLive, send, setControls } from './live.js';
 import { openRun, scrubTo, toggleReplay, stepReplay } from './replay.js';
 import { initRegionControl } from './region-control.js';
 import { Trajectory } from './trajectory.js';
@@ -69,12 +69,8 @@ const controls = new Controls({
   onStep: step,
   onSpeed: (speed) => { if (state.mode === 'live') send({ cmd: 'speed', value: speed }); },
   onSet: (params) => {
-    if (state.mode === 'live') {
-      send({ cmd: 'set', ...params });
-      markSet({ cmd: 'set', ...params });
-    } else {
-      panel.setGains(params);
-    }
+    if (state.mode === 'live') setControls(params);
+    else panel.setGains(params);
   },
   onStop: stop,
   onScrub: (index) => scrubTo(index),

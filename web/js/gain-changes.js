@@ -5,15 +5,13 @@
 export const GAIN_KEYS = ['alpha', 'beta', 'gamma1', 'gamma2'];
 export const GAIN_NAMES = { alpha: 'α', beta: 'β', gamma1: 'γ₁', gamma2: 'γ₂' };
 
-const eventList = (events) => (Array.isArray(events) ? events : events?.events || []);
-
 // gains: the scenario's {alpha, beta, gamma1?, gamma2?}; events: [{t, cmd, params}].
 // Returns {gains (at the end), changes: [{t, key, from, to}], regionChanges: [t]}.
 export function gainsAtEnd(gains, events) {
   const now = { gamma1: 1, gamma2: 1, ...(gains || {}) };
   const changes = [];
   const regionChanges = [];
-  for (const e of eventList(events)) {
+  for (const e of events || []) {
     if (e.cmd !== 'set' || !e.params) continue;
     for (const key of GAIN_KEYS) {
       if (!(key in e.params) || e.params[key] === now[key]) continue;

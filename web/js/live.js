@@ -1,7 +1,7 @@
 // A live run on screen: the stream's hello (with the history of a viewer joining late), frames,
 // status and end, and the commands sent back (over the stream, or REST when it is gone).
 
-import { api, withToken } from './api.js';
+import { api } from './api.js';
 import { showError, reported } from './errors.js';
 import { RunStream } from './stream.js';
 import { streamQuery } from './frame-decoder.js';
@@ -81,13 +81,10 @@ export function watchLive(id, scenario) {
 // The sliders of a run joined late show the gains its `set` events left in force.
 async function showCurrentGains(id, scenario) {
   const events = await reported(`Events of run #${id}`, () => api.events(id));
-  const list = Array.isArray(events) ? events : events?.events || [];
-  const gains = { ...(scenario?.gains || {}) };
-  for (const e of list) if (e.cmd === 'set' && e.params) for (const k of ['alpha', 'beta', 'gamma1', 'gamma2']) if (k in e.params) gains[k] = e.params[k];
-  if (state.run?.id !== id) return;
-  ui.controls.showGains(gains);
-  state.liveEvents = list;
-  ui.plots.setEvents(list);
+  if (!events || state.run?.id !== id) return;
+  ui.controls.showGains(gainsAtEnd(scenario?.gains, events).gains);
+  state.liveEvents = events;
+  ui.plots.setEvents(events);
 }
 
 // Frames that stream in while the history loads wait in state.pendingFrames and follow it. A
@@ -98,9 +95,7 @@ async function loadHistory(id, url) {
   const current = () => seq === historySeq && state.run?.id === id;
   state.pendingFrames = [];
   try {
-    const response = await fetch(withToken(url));  // --token-reads: a plain fetch carries no token
-    const body = await response.json();
-    if (!response.ok) throw Object.assign(new Error(body?.error?.message || response.statusText), { name: 'ApiError', status: response.status, code: body?.error?.code || 'http_error', path: body?.error?.path || null });
+    const body = await api.samplesAt(url);
     if (!current()) return;
     const data = RunData.fromSamples(body, state.data.robotCount);
     const lastT = data.latest ? data.latest.t : -Infinity;
@@ -181,7 +176,7 @@ function finishLive() {
   ui.history.refresh();
   reported(`Events of run #${state.run.id}`, () => api.events(state.run.id)).then((events) => {
     if (!events || state.run !== run) return;
-    state.liveEvents = Array.isArray(events) ? events : events.events;
+    state.liveEvents = events;
     ui.plots.setEvents(state.liveEvents);
     // The gains it ended with and when they changed, as History and Compare label it.
     const changes = describeChanges(gainsAtEnd(run.scenario?.gains, state.liveEvents));
@@ -200,12 +195,44 @@ function finishLive() {
   }
 }
 
-// A `set` sent live is marked at the newest frame's time at once; the stored events (with the
-// control instant the engine applied it at) replace the marks when the run ends.
-export function markSet(command) {
-  const { cmd, ...params } = command;
-  state.liveEvents = [...(state.liveEvents || []), { t: state.data?.latest?.t ?? 0, cmd, params }];
-  ui.plots.setEvents(state.liveEvents);
+// A live `set` goes by POST …/control, whose answer is the run's verdict (the stream answers an
+// applied set with nothing): applied, with the t of the control instant it took effect at, where
+// its mark is drawn as its stored event has it; or refused, and the sliders show again the gains
+// the run holds. Resolves to the verdict ({applied, t}; {accepted} when a queued run holds it
+// until it starts), or null when it was refused or the run on screen is another by then.
+export async function setControls(params) {
+  const run = state.run;
+  if (!run) return null;
+  const command = { cmd: 'set', ...params };
+  let verdict;
+  try {
+    verdict = await api.control(run.id, command);
+  } catch (error) {
+    if (state.run !== run) return null;
+    // A set the engine refused (409) reaches every viewer as the stream's `error`, this one too.
+    if (!(error.status === 409 && error.code === 'invalid_command' && state.stream)) showError(error, `Run #${run.id}: set`);
+    await showHeldGains(run);
+    return null;
+  }
+  if (state.run !== run) return null;
+  if (verdict?.applied) {
+    state.liveEvents = [...(state.liveEvents || []), { t: verdict.t, cmd: 'set', params }];
+    ui.plots.setEvents(state.liveEvents);
+  }
+  return verdict;
+}
+
+// The gains the run holds: its published controls while it goes on, else those its scenario
+// and stored events leave.
+async function showHeldGains(run) {
+  const stored = await reported(`Run #${run.id}`, () => api.run(run.id));
+  if (state.run !== run || !stored) return;
+  if (stored.live?.controls) {
+    ui.controls.showGains(stored.live.controls);
+    return;
+  }
+  const events = await reported(`Events of run #${run.id}`, () => api.events(run.id));
+  if (state.run === run && events) ui.controls.showGains(gainsAtEnd(stored.scenario?.gains, events).gains);
 }
 
 export function send(command) {

@@ -1,12 +1,10 @@
 // Moving the region of a live run: the outer box and a margin (inner = outer shrunk by it, as the
 // paper's 0.5 m) sent as `set {region}`. The server refuses a region that cannot hold the robots
-// (an `error` message, shown as a banner); the scene takes the new box once the stored events
-// show it was applied.
+// (shown as a banner); the scene takes the new box once the run's answer says it was applied.
 
-import { api } from './api.js';
 import { showError } from './errors.js';
 import { state, ui } from './view.js';
-import { send, markSet } from './live.js';
+import { setControls } from './live.js';
 
 const field = (id) => document.getElementById(id);
 
@@ -45,28 +43,11 @@ async function apply() {
     outer: { x: [x0, x1], y: [y0, y1] },
     inner: { x: [x0 + margin, x1 - margin], y: [y0 + margin, y1 - margin] },
   };
-  const id = state.run.id;
-  send({ cmd: 'set', region });
-  // The event appears once the engine applied it at its next control instant.
-  for (let attempt = 0; attempt < 20; attempt++) {
-    await new Promise((resolve) => setTimeout(resolve, 200));
-    if (state.run?.id !== id) return;
-    let events;
-    try {
-      events = await api.events(id);
-    } catch (error) {
-      showError(error, `Events of run #${id}`);
-      return;
-    }
-    const list = Array.isArray(events) ? events : events.events || [];
-    const applied = list.some((e) => e.cmd === 'set' && e.params?.region && JSON.stringify(e.params.region.outer) === JSON.stringify(region.outer));
-    if (applied) {
-      state.run.scenario = { ...state.run.scenario, region };
-      ui.scene.region = region;
-      ui.scene.requestDraw();
-      markSet({ cmd: 'set', region });
-      field('region-control').open = false;
-      return;
-    }
-  }
+  const run = state.run;
+  const verdict = await setControls({ region });
+  if (!verdict?.applied || state.run !== run) return;
+  run.scenario = { ...run.scenario, region };
+  ui.scene.region = region;
+  ui.scene.requestDraw();
+  field('region-control').open = false;
 }

@@ -64,7 +64,7 @@ export async function openRun(id) {
   ui.controls.status(statusText(state.run));
   const events = await reported(`Events of run #${id}`, () => api.events(id));
   state.run.eventsText = describeEvents(events);
-  ui.plots.setEvents(Array.isArray(events) ? events : events?.events);
+  ui.plots.setEvents(events || []);
   const count = data.frames.length;
   ui.controls.setScrubber({ count, index: 0, enabled: count > 0 });
   scrubTo(0);
@@ -85,8 +85,8 @@ function summaryText(run) {
 }
 
 function describeEvents(events) {
-  const list = Array.isArray(events) ? events : events?.events;
-  if (!list || !list.length) return '';
+  const list = events || [];
+  if (!list.length) return '';
   const sets = list.filter((e) => e.cmd === 'set').map((e) => {
     const p = e.params || {};
     const parts = Object.entries(p).filter(([k]) => k !== 'region').map(([k, v]) => `${gainName(k)}=${v}`);
