@@ -24,11 +24,12 @@ export const binary = path.resolve(repo, process.env.GUK_BINARY || 'build/server
 // Starts `guk serve --port 0` and resolves with {url, stop} once it has printed where it listens.
 // With {port, dir} it starts on that port with that folder's database (a restart: stop it with
 // {keep: true} first); {child} is the process, for signals (SIGSTOP: a server that hangs).
-export async function startServer({ port = 0, dir: given = null } = {}) {
+// env: more of its environment (GUK_TOKEN, say).
+export async function startServer({ port = 0, dir: given = null, env = {} } = {}) {
   if (!fs.existsSync(binary)) throw new Error(`no guk binary at ${binary} (set GUK_BINARY)`);
   const dir = given || fs.mkdtempSync(path.join(os.tmpdir(), 'guk-web-test-'));
   const child = spawn(binary, ['serve', '--host', '127.0.0.1', '--port', String(port), '--db', path.join(dir, 'guk.db'), '--web', path.join(repo, 'web')],
-    { stdio: ['ignore', 'pipe', 'pipe'] });
+    { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, ...env } });
   let output = '';
   const url = await new Promise((resolve, reject) => {
     const timer = setTimeout(() => reject(new Error(`guk serve printed no URL within 20 s:\n${output}`)), 20_000);
@@ -95,10 +96,11 @@ export async function screenshot(page, name) {
   return file;
 }
 
-export async function api(url, method, route, body) {
-  const response = await fetch(new URL(route, url), {
-    method, headers: body ? { 'Content-Type': 'application/json' } : {}, body: body ? JSON.stringify(body) : undefined,
-  });
+// token: sent as `Authorization: Bearer …` (a server started with GUK_TOKEN).
+export async function api(url, method, route, body, { token = null } = {}) {
+  const headers = body ? { 'Content-Type': 'application/json' } : {};
+  if (token) headers.Authorization = `Bearer ${token}`;
+  const response = await fetch(new URL(route, url), { method, headers, body: body ? JSON.stringify(body) : undefined });
   const text = await response.text();
   let data = text;
   try { data = JSON.parse(text); } catch { /* CSV or empty */ }

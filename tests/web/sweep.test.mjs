@@ -3,11 +3,12 @@
 // opens a run on click, the fraction inside the region is shown, and ‖e‖(t) of ticked points
 // is compared at full size. The heat map starts on the settling time (a figure that varies over
 // gains), results built from an editor text that has changed since say so, and a refused study
-// says why where its status is.
+// says why where its status is. A server with a token takes a study from the view (every request
+// goes through api.js).
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { withServerAndBrowser, openPage, screenshot, until, setEditorText } from './harness.mjs';
+import { withServerAndBrowser, startServer, openPage, screenshot, until, setEditorText, api } from './harness.mjs';
 
 const env = withServerAndBrowser();
 
@@ -46,7 +47,7 @@ test('a sweep study from the editor: progress, table, heat map, compare, open a 
     const legend = await page.textContent('#sv-legend');
     assert.match(legend, /settling_time/);
     // Every cell has a settling time, and they span more than a factor of 2 over the gains.
-    const settling = await page.evaluate(() => window.gukSweepView.summary.rows.map((r) => r.settling_time));
+    const settling = await page.evaluate(() => window.guk.sweepView.summary.rows.map((r) => r.settling_time));
     assert.ok(settling.every((v) => typeof v === 'number'), `settled everywhere: ${settling}`);
     assert.ok(Math.max(...settling) > 2 * Math.min(...settling), `varies over the gains: ${settling}`);
     await screenshot(page, 'sweep-grid-settling');
@@ -120,4 +121,35 @@ test('a refused study says why in the view, with its path once', async () => {
   assert.equal(await page.$eval('#sv-status', (e) => e.classList.contains('sv-error')), true);
   // The only console error is the browser's note of the refused POST.
   assert.deepEqual(consoleErrors.filter((e) => !/status of 400/.test(e)), []);
+});
+
+const sweepId = async (page) => Number(/sweep #(\d+)/.exec(await page.textContent('#sv-status'))[1]);
+
+test('with a token, a study is started from the sweep view and its runs appear', async () => {
+  const token = 'sweep-view-token-7f3a';
+  const server = await startServer({ env: { GUK_TOKEN: token, GUK_TOKEN_READS: 'true' } });
+  try {
+    const requests = [];
+    const { page, context, consoleErrors } = await openPage(env.browser, server.url, undefined, async (p) => {
+      p.on('dialog', (dialog) => dialog.accept(token)); // the page asks for the token once
+      p.on('request', (r) => { if (new URL(r.url()).pathname.startsWith('/api/sweeps')) requests.push(r); });
+    });
+    await setEditorText(page, JSON.stringify({ ...SMALL, sim: { t_end: 5, dt_out: 0.1 } }, null, 1));
+    await page.click('#sweep-open');
+    await page.click('#sv-run');
+    await until(async () => /9 of 9 finished/.test(await page.textContent('#sv-status')), 'the grid to finish', 60_000);
+    const id = await sweepId(page);
+    const sweep = await api(server.url, 'GET', `/api/sweeps/${id}`, undefined, { token });
+    const runs = sweep.runs.map((r) => r.id).sort((a, b) => a - b);
+    assert.equal(runs.length, 9);
+    const listed = await page.$$eval('#sv-table tbody tr', (rows) => rows.map((r) => Number(r.children[4].textContent)));
+    assert.deepEqual(listed.sort((a, b) => a - b), runs, 'the table lists the study\'s runs');
+    assert.ok(requests.length >= 2, 'the study was posted and its summary read');
+    for (const r of requests) assert.equal(r.headers().authorization, `Bearer ${token}`, `${r.method()} ${r.url()} carries the token`);
+    assert.deepEqual(consoleErrors.filter((e) => !/status of 401/.test(e)), []);
+    assert.deepEqual(await page.$$eval('.error-banner', (b) => b.map((x) => x.textContent)), [], 'no error banner');
+    await context.close();
+  } finally {
+    await server.stop();
+  }
 });

@@ -92,6 +92,7 @@ function query(params) {
 
 export const api = {
   health: () => request('GET', '/api/health'),
+  openapi: () => request('GET', '/api/openapi.json'),
   presets: () => request('GET', '/api/presets'),
   preset: (name) => request('GET', `/api/presets/${encodeURIComponent(name)}`),
 
@@ -133,6 +134,8 @@ export const api = {
   },
   // The run's verdict on a command: a set answers {applied, t} (200) or is refused (an ApiError).
   control: (id, command) => request('POST', `/api/runs/${id}/control`, command),
-  createSweep: (scenario, points) => request('POST', '/api/sweeps', { scenario, points }),
+  // definition: {points: […]}, {grid: {…}} or {random: {count, seed, …}}; more: executor, name.
+  createSweep: (scenario, definition, more = {}) => request('POST', '/api/sweeps', { scenario, ...definition, ...more }),
   sweep: (id) => request('GET', `/api/sweeps/${id}`),
+  sweepSummary: (id) => request('GET', `/api/sweeps/${id}/summary${query({ format: 'json' })}`),
 };

@@ -21,6 +21,7 @@ import { QuickForm } from './quick-form.js';
 import { initInspector } from './inspector.js';
 import { sceneSvg, scenePng, SceneRecorder, download } from './scene-export.js';
 import { initSidebarResize, initPlotsResize } from './sidebar-resize.js';
+import { SweepView } from './sweep-view.js';
 
 const POLL_MS = 300;
 
@@ -101,7 +102,7 @@ async function startRun(mode) {
 async function runSweep(scenario, points) {
   let sweep;
   try {
-    sweep = await api.createSweep(scenario, points);
+    sweep = await api.createSweep(scenario, { points });
   } catch (error) {
     showError(error, 'Starting the sweep');
     return;
@@ -265,8 +266,11 @@ document.addEventListener('keydown', (e) => {
 });
 window.addEventListener('unhandledrejection', (event) => showError(event.reason, 'Unexpected'));
 
+const sweepView = new SweepView(document.querySelector('.workspace'), { editorText: () => panel.editor.text, openRun });
+document.getElementById('sweep-open').addEventListener('click', () => sweepView.open());
+
 // For the browser tests and for poking around in the console.
-window.guk = { state, connection, scene, trajectory, plots, recorder, history, panel, openRun, get framesReceived() { return state.framesReceived; } };
+window.guk = { state, connection, scene, trajectory, plots, recorder, history, panel, sweepView, openRun, get framesReceived() { return state.framesReceived; } };
 
 initRegionControl();
 new QuickForm(panel);

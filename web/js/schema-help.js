@@ -1,23 +1,20 @@
-// Completion and hover help in the scenario editor from the scenario's JSON Schema, read from
-// one URL (SCHEMA_URL) the first time help is asked for: the server's OpenAPI document holding
-// the scenario schema, or the schema itself. Where the cursor is comes from CodeMirror's JSON
+// Completion and hover help in the scenario editor from the scenario's JSON Schema, read the
+// first time help is asked for from the server's OpenAPI document (api.openapi) holding the
+// scenario schema, or the schema itself. Where the cursor is comes from CodeMirror's JSON
 // syntax tree: the chain of property names and array indices from the root, which is walked
 // through the schema ($ref, allOf/anyOf/oneOf, items, additionalProperties).
 
 import { syntaxTree } from '@codemirror/language';
 import { hoverTooltip } from '@codemirror/view';
-import { withToken } from './api.js';
-
-export const SCHEMA_URL = '/api/openapi.json';
+import { api } from './api.js';
 
 let loading = null;
 
 // {root, schema}: the document the refs point into and the scenario schema in it; null if
 // there is none (yet): help then offers nothing, editing works as before.
 export function loadSchema() {
-  loading ??= fetch(withToken(SCHEMA_URL))
-    .then((r) => (r.ok ? r.json() : null))
-    .then((doc) => (doc ? { root: doc, schema: scenarioSchemaIn(doc) } : null))
+  loading ??= api.openapi()
+    .then((doc) => (doc && typeof doc === 'object' ? { root: doc, schema: scenarioSchemaIn(doc) } : null))
     .then((found) => (found?.schema ? found : null))
     .catch(() => null);
   return loading;

@@ -2,8 +2,9 @@
 // editor, watch its progress, sort its summary table, see a heat map of any figure over a 2-D
 // grid (with a colour legend) or the fraction of a Monte Carlo study that stayed inside the
 // region, open a point's run with a click, and compare the ‖e‖(t) of chosen points at full size.
-// It talks to POST /api/sweeps and GET /api/sweeps/ID/summary only; the page hooks it with one
-// button (#sweep-open) and opens runs through window.guk.openRun.
+// Every request goes through api.js (POST /api/sweeps, GET /api/sweeps/ID/summary, the samples
+// of the runs compared), so a server's token covers it too. app.js makes it with what it needs:
+// the editor's text and a way to open a run.
 
 import uPlot from '/node_modules/uplot/dist/uPlot.esm.js';
 import { api } from './api.js';
@@ -88,8 +89,11 @@ function select(options, value) {
   return s;
 }
 
-class SweepView {
-  constructor(workspace) {
+export class SweepView {
+  // editorText(): the scenario editor's text now; openRun(id): shows run id on the page.
+  constructor(workspace, { editorText, openRun }) {
+    this.editorText = editorText;
+    this.openPageRun = openRun;
     document.head.append(el('style', { textContent: STYLE }));
     this.root = el('section', { id: 'sweep-view', className: 'sweep-view', hidden: true });
     workspace.append(this.root);
@@ -134,15 +138,15 @@ class SweepView {
     const compare = el('button', { id: 'sv-compare', textContent: 'Compare ‖e‖(t) of ticked' });
     compare.addEventListener('click', () => this.compare().catch((e) => showError(e, 'Comparing runs')));
     this.comparePlot = el('div', { className: 'sv-compare', id: 'sv-compare-plot' });
+    this.results = el('div', { className: 'sv-results' },
+      el('div', { className: 'sv-table-wrap' }, this.table), el('div', {}, this.heatBox));
     this.root.append(
       el('div', { className: 'sv-row' }, el('strong', { textContent: 'Sweep study' }), 'kind ', this.kind,
         this.randomBox, 'executor ', this.executor, 'name ', this.name, run, close),
       this.rows, el('div', { className: 'sv-row' }, more),
       el('div', { className: 'sv-row' }, this.progress, this.status, this.inside),
       el('div', { className: 'sv-row' }, this.stale),
-      el('div', { className: 'sv-results' },
-        el('div', { className: 'sv-table-wrap' }, this.table),
-        el('div', {}, this.heatBox)),
+      this.results,
       el('div', { className: 'sv-row' }, compare),
       this.comparePlot);
     this.resetRows();
@@ -180,11 +184,6 @@ class SweepView {
     this.rows.append(row);
   }
 
-  // The editor's text as the page holds it now (CodeMirror keeps it off the DOM's value).
-  editorText() {
-    return window.guk?.panel?.editor?.text ?? '';
-  }
-
   // The editor's scenario (a sweep in the editor lends its base scenario).
   async baseScenario(text) {
     let doc;
@@ -201,29 +200,21 @@ class SweepView {
   async start() {
     // Read once: the study, and what staleness is judged against, are this text.
     const text = this.editorText();
-    const body = { scenario: await this.baseScenario(text), executor: this.executor.value, name: this.name.value || 'study' };
+    const scenario = await this.baseScenario(text);
     const params = Object.fromEntries([...this.rows.querySelectorAll('.sv-param')].map((r) => r.read()));
-    if (this.kind.value === 'random') {
-      body.random = { count: Number(this.count.value), seed: Number(this.seed.value), ...params };
-    } else {
-      body.grid = params;
-    }
-    const created = await fetch('/api/sweeps', {
-      method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body),
-    }).then(async (r) => ({ ok: r.ok, data: await r.json() }));
-    if (!created.ok) {
-      const e = created.data.error || {};
-      const message = e.message || 'the sweep was refused';
-      // The server's message may already start with the path it names.
-      throw new Error(e.path && !message.startsWith(e.path) ? `${e.path}: ${message}` : message);
-    }
-    this.show(created.data.id, text);
+    const definition = this.kind.value === 'random'
+      ? { random: { count: Number(this.count.value), seed: Number(this.seed.value), ...params } }
+      : { grid: params };
+    const created = await api.createSweep(scenario, definition, { executor: this.executor.value, name: this.name.value || 'study' });
+    this.show(created.id, text);
   }
 
   // A study the server refused: said where the study's status is, so the results of an earlier
   // study below are not taken for this one's.
   refused(error) {
-    this.status.textContent = `not started: ${error.message}`;
+    // The server's message may already start with the path it names.
+    const message = error.path && !error.message.startsWith(error.path) ? `${error.path}: ${error.message}` : error.message;
+    this.status.textContent = `not started: ${message}`;
     this.status.classList.add('sv-error');
     this.inside.textContent = '';
     this.checkStale();
@@ -263,8 +254,7 @@ class SweepView {
     clearTimeout(this.timer);
     const poll = async () => {
       try {
-        const summary = await fetch(`/api/sweeps/${id}/summary?format=json`).then((r) => r.json());
-        if (summary.error) throw new Error(summary.error.message);
+        const summary = await api.sweepSummary(id);
         if (this.id !== id) return; // a newer study is shown
         this.summary = summary;
         this.render();
@@ -390,7 +380,7 @@ class SweepView {
   openRun(run) {
     if (!run) return;
     this.close();
-    window.guk?.openRun(run);
+    this.openPageRun(run);
   }
 
   // ‖e‖(t) = Σ‖eᵢ‖ of the ticked points, at full size in the view.
@@ -414,10 +404,3 @@ class SweepView {
   }
 }
 
-const workspace = document.querySelector('.workspace');
-const opener = document.getElementById('sweep-open');
-if (workspace && opener) {
-  const view = new SweepView(workspace);
-  opener.addEventListener('click', () => view.open());
-  window.gukSweepView = view;
-}
