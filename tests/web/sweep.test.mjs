@@ -4,11 +4,12 @@
 // is compared at full size. The heat map starts on the settling time (a figure that varies over
 // gains), results built from an editor text that has changed since say so, and a refused study
 // says why where its status is. A server with a token takes a study from the view (every request
-// goes through api.js).
+// goes through api.js), and a Monte Carlo study shows each point's draws in its table and in the
+// legends that compare its runs.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { withServerAndBrowser, startServer, openPage, screenshot, until, setEditorText, api } from './harness.mjs';
+import { withServerAndBrowser, startServer, openPage, screenshot, until, setEditorText, loadPreset, api } from './harness.mjs';
 
 const env = withServerAndBrowser();
 
@@ -123,7 +124,13 @@ test('a refused study says why in the view, with its path once', async () => {
   assert.deepEqual(consoleErrors.filter((e) => !/status of 400/.test(e)), []);
 });
 
+// paper-fig6 (4 followers) cut short: a Monte Carlo study of its initial positions.
+const FIG6_SHORT = { ...loadPreset('paper-fig6'), sim: { ...loadPreset('paper-fig6').sim, t_end: 20 } };
 const sweepId = async (page) => Number(/sweep #(\d+)/.exec(await page.textContent('#sv-status'))[1]);
+// Every number in a text ("(0.123, -0.457) (0.91, 0.2)" → [0.123, -0.457, 0.91, 0.2]).
+const numbers = (text) => (text.match(/-?\d+(?:\.\d+)?(?:e[+-]?\d+)?/g) || []).map(Number);
+// A point's draws as the table shows them: 3 significant digits.
+const shown = (draws) => draws.flat().map((v) => Number(v.toPrecision(3)));
 
 test('with a token, a study is started from the sweep view and its runs appear', async () => {
   const token = 'sweep-view-token-7f3a';
@@ -152,4 +159,85 @@ test('with a token, a study is started from the sweep view and its runs appear',
   } finally {
     await server.stop();
   }
+});
+
+test('a Monte Carlo study shows each point\'s draws in its table and labels each compared run with its own', async (t) => {
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
+  await setEditorText(page, JSON.stringify(FIG6_SHORT, null, 1));
+  await page.click('#sweep-open');
+  await page.selectOption('#sv-kind', 'random');
+  await page.fill('#sv-count', '4');
+  await page.click('#sv-run');
+  await until(async () => /4 of 4 finished/.test(await page.textContent('#sv-status')), 'the study to finish', 60_000);
+  const summary = await api(env.server.url, 'GET', `/api/sweeps/${await sweepId(page)}/summary?format=json`);
+  assert.deepEqual(summary.parameters, ['initial.position']);
+  const draws = new Map(summary.rows.map((r) => [r.run, r.params['initial.position']]));
+  for (const d of draws.values()) assert.equal(d.length, 4, 'one [dx, dy] per follower');
+
+  await t.test('the table shows every follower\'s drawn displacement of each point', async () => {
+    const cells = await page.$$eval('#sv-table tbody tr', (rows) => rows.map((r) => ({
+      run: Number(r.children[3].textContent), text: r.children[2].textContent, title: r.children[2].title })));
+    assert.equal(cells.length, 4);
+    for (const cell of cells) {
+      assert.deepEqual(numbers(cell.text), shown(draws.get(cell.run)), `run #${cell.run}: ${cell.text}`);
+      assert.deepEqual(numbers(cell.title), draws.get(cell.run).flat(), `run #${cell.run}'s title: every digit`);
+    }
+    await page.setViewportSize({ width: 1280, height: 720 });
+    await screenshot(page, 'sweep-monte-carlo-1280');
+    await page.setViewportSize({ width: 1920, height: 1080 });
+    await screenshot(page, 'sweep-monte-carlo-1920');
+    await page.setViewportSize({ width: 1440, height: 900 });
+  });
+
+  await t.test('the view\'s comparison labels each run with its own draws', async () => {
+    await page.click('#sv-table tbody tr:nth-child(1) input');
+    await page.click('#sv-table tbody tr:nth-child(2) input');
+    await page.click('#sv-compare');
+    await until(() => page.$('#sv-compare-plot .uplot'), 'the comparison plot');
+    const labels = await page.$$eval('#sv-compare-plot .u-legend .u-series th', (th) => th.slice(1).map((x) => x.textContent));
+    assert.equal(labels.length, 2);
+    for (const label of labels) {
+      const run = Number(/#(\d+)/.exec(label)[1]);
+      assert.deepEqual(numbers(label.slice(label.indexOf('Δp'))), shown(draws.get(run)), `the label of run #${run}: ${label}`);
+    }
+    await screenshot(page, 'sweep-monte-carlo-compare');
+  });
+
+  await t.test('the comparison in History labels each run with its own draws', async () => {
+    await page.click('#sv-close');
+    await page.click('.tab[data-tab=history]');
+    const runs = [...draws.keys()];
+    for (const run of runs.slice(0, 2)) {
+      await page.waitForSelector(`tr[data-run-id="${run}"]`);
+      await page.check(`tr[data-run-id="${run}"] input[type=checkbox]`);
+    }
+    await page.click('#history-compare');
+    await until(async () => (await page.$$('#compare-plot .u-legend .u-series')).length === 2, 'the history comparison');
+    const labels = await page.$$eval('#compare-plot .u-legend .u-series th', (th) => th.map((x) => x.textContent));
+    for (const run of runs.slice(0, 2)) {
+      const label = labels.find((l) => l.startsWith(`#${run} `));
+      assert.ok(label, `run #${run} in ${labels}`);
+      assert.match(label, /α=4 β=0\.5/);
+      assert.deepEqual(numbers(label.slice(label.indexOf('Δp'))), shown(draws.get(run)), `the label of run #${run}: ${label}`);
+    }
+    await screenshot(page, 'history-compare-monte-carlo');
+  });
+
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
+
+test('a Monte Carlo sweep document in the editor runs as a Monte Carlo study', async () => {
+  const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
+  const doc = { kind: 'sweep', name: 'mc-editor', scenario: FIG6_SHORT, random: { count: 3, seed: 5, 'initial.theta': { normal: [0, 0.1] } } };
+  await setEditorText(page, JSON.stringify(doc, null, 1));
+  await until(async () => (await page.textContent('#run-batch')) === 'Run sweep' && !(await page.isDisabled('#run-batch')), 'the sweep button');
+  await page.click('#run-batch');
+  await until(async () => (await page.$$('#compare-plot .u-legend .u-series')).length === 3, 'the comparison of its 3 runs', 60_000);
+  const labels = await page.$$eval('#compare-plot .u-legend .u-series th', (th) => th.map((x) => x.textContent));
+  assert.equal(labels.length, 3);
+  assert.ok(labels.every((l) => /Δθ( -?\d[\d.e-]*){4}$/.test(l)), `each with its 4 drawn θ: ${labels}`);
+  assert.equal(new Set(labels.map((l) => l.slice(l.indexOf('Δθ')))).size, 3, 'three different draws');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
 });

@@ -86,7 +86,7 @@ async function startRun(mode) {
     showError(error, 'Reading the scenario');
     return;
   }
-  if (state.editorValue?.kind === 'sweep') return runSweep(scenario, state.editorValue.points || []);
+  if (state.editorValue?.kind === 'sweep') return runSweep(scenario, state.editorValue);
   let created;
   try {
     created = await api.createRun(scenario, mode);
@@ -99,10 +99,12 @@ async function startRun(mode) {
   else followBatch(created.id, scenario);
 }
 
-async function runSweep(scenario, points) {
+// A sweep document in the editor: its points, grid or Monte Carlo draws over its base scenario.
+async function runSweep(scenario, doc) {
+  const definition = Object.fromEntries(['points', 'grid', 'random'].filter((k) => k in doc).map((k) => [k, doc[k]]));
   let sweep;
   try {
-    sweep = await api.createSweep(scenario, { points });
+    sweep = await api.createSweep(scenario, definition, doc.name ? { name: doc.name } : {});
   } catch (error) {
     showError(error, 'Starting the sweep');
     return;
@@ -124,7 +126,7 @@ async function runSweep(scenario, points) {
     ids = sweepRunIds(answer).length ? sweepRunIds(answer) : ids;
     const runs = answer.runs || [];
     const done = runs.filter((r) => !isActive(r.status)).length;
-    controls.status(`sweep <b>#${sweepId}</b> · ${done} of ${runs.length || points.length} runs done`);
+    controls.status(`sweep <b>#${sweepId}</b> · ${done} of ${runs.length || sweep.points} runs done`);
     if (runs.length && done === runs.length) break;
     await sleep(POLL_MS);
   }

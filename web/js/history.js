@@ -6,6 +6,7 @@ import { api } from './api.js';
 import { showError } from './errors.js';
 import { TimePlot } from './plots.js';
 import { gainsAtEnd, describeChanges, gainsLabel, GAIN_NAMES } from './gain-changes.js';
+import { pointLabel } from './point-label.js';
 
 const COMPARE_COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2'];
 const COMPARE_POINTS = 2500; // frames per run fetched for the overlay at most
@@ -233,6 +234,7 @@ export class History {
       }
     }
     if (!curves.length) return;
+    const points = await sweepPoints(curves.map((c) => c.run.sweep_id).filter((id) => id !== null && id !== undefined));
     const times = [...new Set(curves.flatMap((c) => c.points.map((p) => p[0])))].sort((a, b) => a - b);
     const index = new Map(times.map((t, k) => [t, k]));
     const columns = curves.map((c) => {
@@ -242,7 +244,9 @@ export class History {
     });
     const series = curves.map((c, k) => {
       const g = runGainsAtEnd(c.run);
-      const label = `#${c.run.id}${g ? ` ${gainsLabel(g)}` : ''}`;
+      // A sweep's point adds what else it was run with (a Monte Carlo draw, γ₁, …).
+      const other = Object.fromEntries(Object.entries(points.get(c.run.id) || {}).filter(([k]) => k !== 'alpha' && k !== 'beta'));
+      const label = [`#${c.run.id}`, g ? gainsLabel(g) : '', pointLabel(other)].filter(Boolean).join(' ');
       // Runs sampled on different grids leave gaps in each other's columns: draw across them.
       return { label, stroke: COMPARE_COLORS[k % COMPARE_COLORS.length], width: 1.6, spanGaps: true };
     });
@@ -266,6 +270,20 @@ export class History {
       if (end > times[0]) this.comparePlot.zoomX(times[0], end);
     }
   }
+}
+
+// The parameters of the points of the given sweeps, by run id (GET /api/sweeps/ID lists each
+// run with its point's values as `gains`).
+async function sweepPoints(sweepIds) {
+  const points = new Map();
+  for (const id of new Set(sweepIds)) {
+    try {
+      for (const run of (await api.sweep(id)).runs || []) points.set(run.id, run.gains);
+    } catch (error) {
+      showError(error, `Sweep #${id}`);
+    }
+  }
+  return points;
 }
 
 // [[t, Σ‖eᵢ‖]] from a samples answer {columns, rows}.

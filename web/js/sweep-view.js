@@ -9,6 +9,7 @@
 import uPlot from '/node_modules/uplot/dist/uPlot.esm.js';
 import { api } from './api.js';
 import { showError } from './errors.js';
+import { formatValue, pointLabel } from './point-label.js';
 
 const PARAMETERS = ['alpha', 'beta', 'gamma1', 'gamma2', 'initial.position', 'initial.theta', 'initial.speed'];
 const FIGURES = ['final_e_norm_total', 'max_e_norm_total', 'settling_time', 'min_boundary_distance',
@@ -30,6 +31,7 @@ const STYLE = `
 .sweep-view input[type=text] { width: 11em; }
 .sweep-view input[type=number] { width: 6em; }
 .sweep-view .sv-results { display: grid; grid-template-columns: minmax(0, 3fr) minmax(430px, 2fr); gap: 12px; min-height: 0; }
+.sweep-view .sv-results.sv-table-only { grid-template-columns: minmax(0, 1fr); }
 .sweep-view .sv-table-wrap { overflow: auto; max-height: 46vh; border: 1px solid #ccc; }
 .sweep-view table { border-collapse: collapse; width: 100%; }
 .sweep-view th, .sweep-view td { padding: 2px 6px; border-bottom: 1px solid #eee; text-align: right; white-space: nowrap; }
@@ -78,9 +80,11 @@ function el(tag, props = {}, ...children) {
 function fmt(v) {
   if (v === null || v === undefined) return '';
   if (typeof v === 'number') return Number.isInteger(v) ? String(v) : String(Number(v.toPrecision(5)));
-  if (Array.isArray(v)) return `[${v.length}]`;
   return String(v);
 }
+
+// A point's drawn value in its cell: 3 digits, the first 4 followers; the title has them all.
+const CELL = { digits: 3, followers: 4 };
 
 function select(options, value) {
   const s = el('select');
@@ -311,7 +315,10 @@ export class SweepView {
       });
       tr.append(el('td', {}, tick));
       for (const c of columns.slice(1)) {
-        const td = el('td', { textContent: fmt(value(row, c)) });
+        const parameter = s.parameters.includes(c);
+        const v = value(row, c);
+        const td = el('td', { textContent: Array.isArray(v) ? formatValue(v, CELL) : fmt(v) });
+        if (parameter && Array.isArray(v)) td.title = `${c}: ${formatValue(v)}`;
         if (c === 'status' && row.status === 'breached') td.className = 'sv-breached';
         tr.append(td);
       }
@@ -326,6 +333,8 @@ export class SweepView {
     const s = this.summary;
     const numeric = s?.parameters.filter((p) => s.rows.every((r) => typeof r.params[p] === 'number')) ?? [];
     this.heatBox.hidden = !s || numeric.length !== 2 || s.parameters.length !== 2;
+    // Without a heat map the table has the width (a Monte Carlo study's draws are wide).
+    this.results.classList.toggle('sv-table-only', this.heatBox.hidden);
     if (this.heatBox.hidden) return;
     const [px, py] = numeric;
     const xs = [...new Set(s.rows.map((r) => r.params[px]))].sort((a, b) => a - b);
@@ -396,7 +405,10 @@ export class SweepView {
     }));
     const times = [...curves[0].keys()];
     const data = [times, ...curves.map((c) => times.map((t) => c.get(t) ?? null))];
-    const series = [{}, ...ids.map((id, k) => ({ label: `run #${id}`, stroke: colour(ids.length > 1 ? k / (ids.length - 1) : 0.2), width: 1.5 }))];
+    // Each run by its own point's values: a Monte Carlo study's points share their gains.
+    const point = new Map((this.summary?.rows || []).map((r) => [r.run, r.params]));
+    const label = (id) => `#${id}${point.has(id) ? ` ${pointLabel(point.get(id))}` : ''}`;
+    const series = [{}, ...ids.map((id, k) => ({ label: label(id), stroke: colour(ids.length > 1 ? k / (ids.length - 1) : 0.2), width: 1.5 }))];
     this.comparePlot.replaceChildren();
     const width = Math.max(this.comparePlot.clientWidth, 400);
     this.plot = new uPlot({ width, height: 300, series, scales: { x: { time: false } },
