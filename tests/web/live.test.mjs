@@ -126,7 +126,8 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     await screenshot(page, 'live-stopped');
   });
 
-  assert.deepEqual(consoleErrors, []);
+  // The browser notes the refused region's POST …/control (409) itself; nothing else may be an error.
+  assert.deepEqual(consoleErrors.filter((e) => !/status of 409/.test(e)), []);
   assert.deepEqual(await page.$$eval('.error-banner', (b) => b.map((x) => x.textContent)), [], 'no error banner');
   await context.close();
 });
