@@ -1,5 +1,6 @@
 // A live run on screen: the stream's hello (with the history of a viewer joining late), frames,
-// status and end, and the commands sent back (over the stream, or REST when it is gone).
+// status and end, and the commands sent back (over the stream, or REST when it is gone; a set
+// always by REST, whose answer is the run's verdict on it).
 
 import { api } from './api.js';
 import { showError, reported } from './errors.js';
