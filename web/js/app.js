@@ -11,7 +11,7 @@ import { ScenarioPanel } from './scenario-panel.js';
 import { Controls } from './controls.js';
 import { History, isActive } from './history.js';
 import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep, renderLegend } from './view.js';
-import { watchLive, send, markSet } from './live.js';
+import { watchLive, send, setControls } from './live.js';
 import { openRun, scrubTo, toggleReplay, stepReplay } from './replay.js';
 import { initRegionControl } from './region-control.js';
 import { Trajectory } from './trajectory.js';
@@ -21,6 +21,7 @@ import { QuickForm } from './quick-form.js';
 import { initInspector } from './inspector.js';
 import { sceneSvg, scenePng, SceneRecorder, download } from './scene-export.js';
 import { initSidebarResize, initPlotsResize } from './sidebar-resize.js';
+import { SweepView } from './sweep-view.js';
 
 const POLL_MS = 300;
 
@@ -69,12 +70,8 @@ const controls = new Controls({
   onStep: step,
   onSpeed: (speed) => { if (state.mode === 'live') send({ cmd: 'speed', value: speed }); },
   onSet: (params) => {
-    if (state.mode === 'live') {
-      send({ cmd: 'set', ...params });
-      markSet({ cmd: 'set', ...params });
-    } else {
-      panel.setGains(params);
-    }
+    if (state.mode === 'live') setControls(params);
+    else panel.setGains(params);
   },
   onStop: stop,
   onScrub: (index) => scrubTo(index),
@@ -89,7 +86,7 @@ async function startRun(mode) {
     showError(error, 'Reading the scenario');
     return;
   }
-  if (state.editorValue?.kind === 'sweep') return runSweep(scenario, state.editorValue.points || []);
+  if (state.editorValue?.kind === 'sweep') return runSweep(scenario, state.editorValue);
   let created;
   try {
     created = await api.createRun(scenario, mode);
@@ -102,10 +99,12 @@ async function startRun(mode) {
   else followBatch(created.id, scenario);
 }
 
-async function runSweep(scenario, points) {
+// A sweep document in the editor: its points, grid or Monte Carlo draws over its base scenario.
+async function runSweep(scenario, doc) {
+  const definition = Object.fromEntries(['points', 'grid', 'random'].filter((k) => k in doc).map((k) => [k, doc[k]]));
   let sweep;
   try {
-    sweep = await api.createSweep(scenario, points);
+    sweep = await api.createSweep(scenario, definition, doc.name ? { name: doc.name } : {});
   } catch (error) {
     showError(error, 'Starting the sweep');
     return;
@@ -127,7 +126,7 @@ async function runSweep(scenario, points) {
     ids = sweepRunIds(answer).length ? sweepRunIds(answer) : ids;
     const runs = answer.runs || [];
     const done = runs.filter((r) => !isActive(r.status)).length;
-    controls.status(`sweep <b>#${sweepId}</b> · ${done} of ${runs.length || points.length} runs done`);
+    controls.status(`sweep <b>#${sweepId}</b> · ${done} of ${runs.length || sweep.points} runs done`);
     if (runs.length && done === runs.length) break;
     await sleep(POLL_MS);
   }
@@ -269,8 +268,11 @@ document.addEventListener('keydown', (e) => {
 });
 window.addEventListener('unhandledrejection', (event) => showError(event.reason, 'Unexpected'));
 
+const sweepView = new SweepView(document.querySelector('.workspace'), { editorText: () => panel.editor.text, openRun });
+document.getElementById('sweep-open').addEventListener('click', () => sweepView.open());
+
 // For the browser tests and for poking around in the console.
-window.guk = { state, connection, scene, trajectory, plots, recorder, history, panel, openRun, get framesReceived() { return state.framesReceived; } };
+window.guk = { state, connection, scene, trajectory, plots, recorder, history, panel, sweepView, openRun, get framesReceived() { return state.framesReceived; } };
 
 initRegionControl();
 new QuickForm(panel);
