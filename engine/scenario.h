@@ -138,7 +138,7 @@ struct ScenarioLimits {
   int max_robots = 100000;
   double max_robot_frames = 5e7;  // (n+1) × frames per run
   // t_end / control_dt: the region's on/off is decided at each, so a run of 10¹⁵ would never
-  // end (issue 8 item 2); 10⁸ is 11 days of simulated time at the default 0.01 s.
+  // end; 10⁸ is 11 days of simulated time at the default 0.01 s.
   double max_control_instants = 1e8;
 };
 

@@ -128,7 +128,7 @@ int ServeCommand(const std::vector<std::string>& args) {
   std::int64_t interrupted = 0;
   try {
     // Beyond --max-db-bytes if need be: each run's row is rewritten, a bounded write, and a
-    // run must not stay `running` when no server runs it (issue 8 item 4).
+    // run must not stay `running` when no server runs it.
     interrupted = writer
                       ->Submit([max = options.max_db_bytes](storage::Store& s) {
                         s.LimitBytes(0);

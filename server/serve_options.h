@@ -34,7 +34,7 @@ struct ServeOptions {
   ScenarioLimits limits;  // expressions (4096 characters, nesting 64), robots, robot-frames
   std::size_t max_ws_message = 64 << 10;
   std::size_t max_sample_rows = 50'000'000;
-  // Storage quotas (issue 8 item 7), in bytes; 0: none. A run whose frames could exceed either
+  // Storage quotas, in bytes; 0: none. A run whose frames could exceed either
   // is refused with 507 before it starts; the database file never grows past max_db_bytes.
   std::int64_t max_run_bytes = 0;
   std::int64_t max_db_bytes = 0;

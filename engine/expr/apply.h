@@ -2,7 +2,7 @@
 
 // One operation on jets by opcode, inline: the graph evaluator and the postfix interpreter run
 // these in their inner loops, where a call through another translation unit per node cost more
-// than the arithmetic (issue 11 item 11, the profile of `guk run paper-fig3`).
+// than the arithmetic (the profile of `guk run paper-fig3`).
 
 #include "engine/expr/jet_math.h"
 #include "engine/expr/program.h"

@@ -1,6 +1,6 @@
 #pragma once
 
-// All expressions of an ExpressionSet as one program (issue 11, item 10): the postfix programs
+// All expressions of an ExpressionSet as one program: the postfix programs
 // are merged into a DAG in which identical subexpressions are one node (hash-consing: `w*t`
 // and `R` are evaluated once per call, not once per robot), subtrees of constants are folded
 // at build time, and sin and cos of the same argument share one sin/cos pair. The values are

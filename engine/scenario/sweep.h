@@ -13,7 +13,7 @@
 //
 // A sweep is planned before it is expanded: the base scenario is parsed once with the caller's
 // limits and the number of points is known (and bounded) before any point exists, so a caller
-// can refuse a sweep before it costs memory (issue 8).
+// can refuse a sweep before it costs memory.
 
 #include <array>
 #include <cstddef>

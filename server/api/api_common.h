@@ -57,7 +57,7 @@ nlohmann::json ParseStored(const std::optional<std::string>& text);
 ApiResponse NoRun(std::int64_t id);
 
 // A database failure as a clean answer, without SQLite's SQL text: 507 insufficient_storage
-// when it is full, else 503 storage_error (issue 8 item 5).
+// when it is full, else 503 storage_error.
 ApiResponse StorageError(const storage::DbError& error);
 
 // The answer of a future (the writer's), polled on the connection's strand: `make` turns the
@@ -79,7 +79,7 @@ AnswerPoll PollFuture(std::shared_ptr<std::future<T>> future, Make make) {
 
 // 507 insufficient_storage when a run of `bytes` (an upper bound of its frames) would not fit
 // --max-run-bytes, --max-db-bytes or the free space of the database's disk; checked before the
-// run is created (issue 8 item 7). `path` is where the scenario is in the request.
+// run is created. `path` is where the scenario is in the request.
 std::optional<ApiResponse> CheckStorageRoom(const ApiContext& context, std::int64_t bytes,
                                             const std::string& path);
 

@@ -191,7 +191,7 @@ ApiResponse DeleteRun(const Call& call) {
       break;
   }
   // The writer hides the run at once and frees its samples step by step behind other writes;
-  // the answer waits for the first step without holding a thread (issue 8 items 3 and 7).
+  // the answer waits for the first step without holding a thread.
   const std::int64_t run_id = *id;
   ApiResponse answer;
   answer.poll =

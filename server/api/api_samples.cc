@@ -148,7 +148,7 @@ ApiResponse GetEvents(const Call& call) {
   if (!id || !store.RunExists(*id)) {
     return Error(404, "not_found", "no run " + Quote(call.captures[0]), "");
   }
-  // Paged (issue 8 item 7). The body stays DESIGN §5's array; the total is a header. The
+  // Paged. The body stays DESIGN §5's array; the total is a header. The
   // default page holds every event a run can keep (storage::kMaxEventsPerRun), so a client
   // that does not page still gets them all.
   auto limit =

@@ -59,7 +59,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   beast::tcp_stream stream_;
   // Bounded: a chunk header (its extensions) or the trailer must fit in it, so neither can grow
-  // a connection's memory without end (issue 8 item 4).
+  // a connection's memory without end.
   beast::flat_buffer buffer_;
   std::shared_ptr<const SharedState> state_;
   std::optional<RequestParser> parser_;

@@ -21,7 +21,7 @@ using RequestParser = bhttp::request_parser<bhttp::string_body>;
 inline constexpr std::size_t kMaxChunkExtensionBytes = 1024;
 
 // A connection's buffer: room for a whole header plus one chunk header or trailer line of a
-// sensible size, so neither can grow a connection's memory without end (issue 8 item 4).
+// sensible size, so neither can grow a connection's memory without end.
 std::size_t BufferLimit(const ServeOptions& options);
 
 // The limits every request of a connection is read with. The parser keeps a reference to its

@@ -64,7 +64,7 @@ std::optional<Refusal> ActiveRun::Submit(RunCommand command, VerdictHandler on_v
                    "run " + std::to_string(id_) + " " + state + "; it takes no more commands", ""};
   }
   // A client flooding commands faster than the run applies them is refused, not queued:
-  // each waiting command holds memory until the strand gets to it (issue 8 item 4). The first
+  // each waiting command holds memory until the strand gets to it. The first
   // stop is taken whatever waits before it, so that such a run can still be cancelled.
   const bool first_stop = command.kind == CommandKind::kStop && !stop_.load();
   if (pending_commands_.fetch_add(1) >= options_.max_pending_commands && !first_stop) {

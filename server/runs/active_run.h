@@ -1,7 +1,7 @@
 #pragma once
 
 // One run from the moment it is queued until it has finished: a state machine advanced by
-// short tasks on the worker pool (DESIGN §4, issue 7). Everything that changes the run happens
+// short tasks on the worker pool (DESIGN §4). Everything that changes the run happens
 // on its strand: computing frames (a slice of about 20 ms, then the task yields), a live run's
 // next frame (an Asio timer at its pace deadline), commands, viewers joining and leaving. A
 // paused run has no task at all. After each change the strand publishes one immutable
@@ -99,7 +99,7 @@ struct RunOptions {
   std::size_t batch_frames = 256;  // frames per hand-over to the writer
   // A live run hands its frames to the writer at least this often (and when paused, joined,
   // or finished) rather than one job per frame: 500 live runs at 10 frames/s each, one job
-  // per frame, filled the writer's queue and blocked the workers behind it (issue 7 targets).
+  // per frame, filled the writer's queue and blocked the workers behind it.
   std::chrono::milliseconds live_store_interval{1000};
   std::chrono::milliseconds slice{20};        // compute before a task yields
   double max_frame_seconds = 60;              // compute for one frame before the run fails
@@ -107,7 +107,7 @@ struct RunOptions {
                                               std::chrono::minutes(30)};
   std::size_t max_pending_commands = 64;  // sent, not yet applied (a queued run holds them)
   // Events a run stores (--max-events-per-run); past them a command is refused, the last place
-  // kept for a stop (issue 8: dropping one silently would make a replay inexact).
+  // kept for a stop (dropping one silently would make a replay inexact).
   std::int64_t max_events = storage::kMaxEventsPerRun;
 };
 

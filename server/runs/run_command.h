@@ -25,7 +25,7 @@ const char* CommandName(CommandKind kind);
 
 inline constexpr double kMaxSpeed = 1000;  // × real time
 // Below this a pace deadline is further away than the clock can count (1e-320 overflowed a
-// duration_cast, issue 8 item 6); a thousandth of real time is slow enough for anyone.
+// duration_cast); a thousandth of real time is slow enough for anyone.
 inline constexpr double kMinSpeed = 1e-3;
 // "must be a number in [0.001, 1000] (× real time)", for the error messages.
 std::string SpeedRange();

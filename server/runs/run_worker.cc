@@ -106,7 +106,7 @@ void ActiveRun::Compute() {
           if (steps_ > 0) --steps_;
           StoreFrame();
           // The database refused an earlier batch of this run (a full disk): computing on is
-          // useless, and the frames stored stay a gap-free prefix (issue 8 item 5).
+          // useless, and the frames stored stay a gap-free prefix.
           if (auto fault = writer_.RunFault(id_)) {
             return Finish(RunStatus::kFailed, "storage: " + *fault);
           }
@@ -155,7 +155,7 @@ void ActiveRun::OnCommand(RunCommand command, const VerdictHandler& on_verdict) 
                                   "; it takes no more commands",
                               ""};
   } else if (held_.size() >= options_.max_pending_commands) {
-    // A queued run holds what it is sent until it starts: a bounded list (issue 8 item 4).
+    // A queued run holds what it is sent until it starts: a bounded list.
     verdict.refusal =
         Refusal{429, "too_many_commands",
                 "run " + std::to_string(id_) + " holds " + std::to_string(held_.size()) +

@@ -77,7 +77,7 @@ CREATE TABLE events (
 );
 CREATE INDEX events_by_run ON events(run_id, t, id);
 )sql",
-    // 2: ids are never reused (issue 8 item 5: without AUTOINCREMENT a stale DELETE of run 4
+    // 2: ids are never reused (without AUTOINCREMENT a stale DELETE of run 4
     // deleted the next run given id 4), and a run being deleted is hidden at once (`deleted`)
     // while its samples go in batches that each hold the writer briefly. The tables are rebuilt
     // as SQLite's ALTER TABLE documentation describes, with foreign keys off (see Migrate).

@@ -154,7 +154,7 @@ struct StoreOptions {
   DbOptions db;
   // Refuse writes on this connection (PRAGMA query_only) after the schema is up to date.
   bool read_only = false;
-  // Events stored per run at most (issue 8 item 7: a command flood stored 162 600 in 10 s);
+  // Events stored per run at most (a command flood stored 162 600 in 10 s without one);
   // AddEvent throws EventLimitReached beyond. 0: no limit.
   std::int64_t max_events_per_run = kMaxEventsPerRun;
 };
@@ -222,7 +222,7 @@ class Store {
   std::int64_t ForEachFrame(std::int64_t run_id, double from_t, double to_t, long stride,
                             const std::function<bool(const FrameRow&)>& visit);
 
-  // A samples answer read in pieces (issue 8 items 3 and 7): the range is fixed when it opens
+  // A samples answer read in pieces: the range is fixed when it opens
   // (the first and last frame stored in [from_t, to_t], bounds as in ReadFrames), and each
   // ReadPiece is one short statement of its own, so a slow reader between two pieces holds no
   // read snapshot and the WAL can be checkpointed. Any Store on the same file may read a piece.

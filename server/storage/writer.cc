@@ -124,7 +124,7 @@ void StoreWriter::FinishRun(std::int64_t run_id, RunStatus status,
     if (!store.FinishRun(run_id, status, summary, error, at)) throw RunNotFound(run_id);
   };
   call.describe = [run_id] { return "the end of run " + std::to_string(run_id); };
-  // No room for the end: kept, and stored as failed as soon as it fits (issue 8 item 4).
+  // No room for the end: kept, and stored as failed as soon as it fits.
   call.on_fault = [this, run_id, status, at = UtcTimestamp()](const std::string& reason) {
     unstored_ends_[run_id] =
         UnstoredEnd{"storage: the end of the run (" + std::string(RunStatusName(status)) +

@@ -84,12 +84,12 @@ class StoreWriter {
   // run.
   bool DeleteUnlessHeld(Store& store, std::int64_t run_id);
 
-  // What went wrong with storing a run's frames (issue 8 item 5): once one write of a run's
+  // What went wrong with storing a run's frames: once one write of a run's
   // frames has failed, its later frames are not written (the stored ones stay a prefix of the
   // run), its FinishRun is stored as `failed` with this reason, and the run should stop.
   std::optional<std::string> RunFault(std::int64_t run_id) const;
 
-  // Runs whose end could not be stored for a storage fault (issue 8 item 4), waiting to be
+  // Runs whose end could not be stored for a storage fault, waiting to be
   // stored as `failed` with the reason: tried at once in the smallest form (no summary), then
   // after a deletion freed room, about once a second, and a last time when the writer stops.
   // What is still waiting then is `interrupted` at the next start (Store::MarkInterrupted).
