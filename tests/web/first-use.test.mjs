@@ -1,4 +1,4 @@
-// What broke for a new user (issue 12, bugs 1–9), each checked so that it fails if it comes back:
+// What a new user meets first, each checked so that it fails if it breaks:
 // log ticks, log before a run, the leader path from the server, slider edits in place, the
 // scrubber's width, a breached live run's status, labels of a steered run, a running batch run
 // opened from the History and its cancel.
@@ -38,7 +38,7 @@ function assertLogTicks({ labels, splits }, where) {
   }
 }
 
-test('bug 1: log ticks below 1e-3 read as their value, not 0 (error plot and Compare)', async () => {
+test('log ticks below 1e-3 read as their value, not 0 (error plot and Compare)', async () => {
   const id = await storedFig6();
   const { page, context, consoleErrors } = await openPage(env.browser, `${env.server.url}#run=${id}`);
   await until(() => page.evaluate(() => window.guk.state.mode === 'replay' && window.guk.state.data?.frames.length > 4000), 'the replay');
@@ -86,7 +86,7 @@ test('a run opened by its link stays on screen when the default preset validates
   await context.close();
 });
 
-test('bug 2: ticking log before a run, then Run live, throws nothing', async () => {
+test('ticking log before a run, then Run live, throws nothing', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await waitValid(page);
   await page.check('#error-log');
@@ -114,7 +114,7 @@ const EIGHT = {
   sim: { t_end: 20000, dt_out: 0.1 },
 };
 
-test('bug 3: the leader path comes from the server, exact over the window shown', async () => {
+test('the leader path comes from the server, exact over the window shown', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   const missing = await fetch(new URL('/js/leader-path.js', env.server.url));
   assert.equal(missing.status, 404, 'the page has no expression language of its own any more');
@@ -152,7 +152,7 @@ test('bug 3: the leader path comes from the server, exact over the window shown'
   await context.close();
 });
 
-test('bug 9: a gain slider edits the value in place, not the layout of the text', async () => {
+test('a gain slider edits the value in place, not the layout of the text', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await waitValid(page);
   // The user's own layout: one key per line, as JSON.stringify writes it.
@@ -184,7 +184,7 @@ test('bug 9: a gain slider edits the value in place, not the layout of the text'
   await context.close();
 });
 
-test('bug 7: the scrubber keeps its width as the time label grows', async () => {
+test('the scrubber keeps its width as the time label grows', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   const width = (label) => page.evaluate((text) => {
     document.getElementById('scrub-time').textContent = text;
@@ -203,7 +203,7 @@ test('bug 7: the scrubber keeps its width as the time label grows', async () => 
   await context.close();
 });
 
-test('bug 6: a breached live run says when, which robot and why, on one line', async () => {
+test('a breached live run says when, which robot and why, on one line', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await waitValid(page);
   // The formation asks for 30 m between two robots in a 20 m wide enforced box: the region only
@@ -247,7 +247,7 @@ test('bug 6: a breached live run says when, which robot and why, on one line', a
   await context.close();
 });
 
-test('bug 5: History and Compare label a steered run with its gains at the end and the change', async () => {
+test('History and Compare label a steered run with its gains at the end and the change', async () => {
   const { page, context, consoleErrors } = await openPage(env.browser, env.server.url);
   await waitValid(page);
   await page.selectOption('#speed', '20');
@@ -281,7 +281,7 @@ test('bug 5: History and Compare label a steered run with its gains at the end a
   await context.close();
 });
 
-test('bug 8: a running batch run opened from the History shows its scenario and progress; its cancel its time', async () => {
+test('a running batch run opened from the History shows its scenario and progress; its cancel its time', async () => {
   const long = {
     version: 1, name: 'long-batch',
     robots: { initial: [{ x: 0, y: 0 }, { x: 1, y: 1, vx: 0.5 }] },
