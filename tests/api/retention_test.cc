@@ -3,57 +3,13 @@
 // tests/server/retention_test.cc). A run deleted while its CSV is being downloaded is deleted
 // only once the download has ended: the answer is whole.
 
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include "tests/api/api_fixture.h"
+#include "tests/api/slow_client.h"
 
 namespace guk::apitest {
 namespace {
 
 using nlohmann::json;
-
-// A download over a plain socket with a small receive buffer, read only when told to: the
-// server stops sending once the socket buffers are full.
-class Download {
- public:
-  Download(unsigned short port, const std::string& target) {
-    fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    const int small = 4096;
-    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(port);
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
-    const std::string request =
-        "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-    if (connected_) connected_ = send(fd_, request.data(), request.size(), MSG_NOSIGNAL) > 0;
-  }
-  ~Download() {
-    if (fd_ >= 0) close(fd_);
-  }
-  Download(const Download&) = delete;
-  Download& operator=(const Download&) = delete;
-  bool connected() const { return connected_; }
-  // Reads until `bytes` have come in all (or the server closed).
-  void ReadAtLeast(std::size_t bytes) {
-    char buffer[4096];
-    while (received_.size() < bytes) {
-      const ssize_t n = recv(fd_, buffer, sizeof buffer, 0);
-      if (n <= 0) return;
-      received_.append(buffer, static_cast<std::size_t>(n));
-    }
-  }
-  void ReadToEnd() { ReadAtLeast(std::string::npos); }
-  const std::string& received() const { return received_; }
-
- private:
-  int fd_ = -1;
-  bool connected_ = false;
-  std::string received_;
-};
 
 // The body of a chunked answer, and whether its last chunk came.
 struct Chunked {
@@ -114,7 +70,8 @@ TEST_F(ApiTest, ARunDeletedDuringItsCsvDownloadIsDeletedOnlyAfterTheDownloadIsWh
   const std::int64_t frames = run["frames"];
   ASSERT_EQ(frames, 601);
 
-  Download download(port(), "/api/runs/" + std::to_string(id) + "/samples?format=csv");
+  SlowClient download(port(), "/api/runs/" + std::to_string(id) + "/samples?format=csv",
+                      "Connection: close\r\n");
   ASSERT_TRUE(download.connected());
   download.ReadAtLeast(64 << 10);
   ASSERT_TRUE(download.received().starts_with("HTTP/1.1 200 OK\r\n")) << download.received();

@@ -15,49 +15,13 @@
 #include <future>
 
 #include "tests/api/api_fixture.h"
+#include "tests/api/slow_client.h"
 
 namespace guk::apitest {
 namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-// A plain socket with a small receive buffer that sends one request and then reads only when
-// told to: a client on a slow link, or one that never reads.
-class SlowClient {
- public:
-  SlowClient(unsigned short port, const std::string& target) {
-    fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    const int small = 4096;
-    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(port);
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
-    const std::string request = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
-    if (connected_) connected_ = send(fd_, request.data(), request.size(), MSG_NOSIGNAL) > 0;
-  }
-  ~SlowClient() {
-    if (fd_ >= 0) close(fd_);
-  }
-  SlowClient(const SlowClient&) = delete;
-  SlowClient& operator=(const SlowClient&) = delete;
-  bool connected() const { return connected_; }
-  // Reads what has arrived, up to `most` bytes, without waiting.
-  std::size_t ReadSome(std::size_t most) {
-    std::string buffer(most, '\0');
-    const ssize_t n = recv(fd_, buffer.data(), most, MSG_DONTWAIT);
-    if (n > 0) received_ += buffer.substr(0, static_cast<std::size_t>(n));
-    return n > 0 ? static_cast<std::size_t>(n) : 0;
-  }
-  const std::string& received() const { return received_; }
-
- private:
-  int fd_ = -1;
-  bool connected_ = false;
-  std::string received_;
-};
 
 // How long one GET takes.
 Clock::duration Timed(unsigned short port, const std::string& target, int* status = nullptr) {

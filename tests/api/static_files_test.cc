@@ -2,49 +2,11 @@
 // read a large file cost the server no memory of its size, and of web/node_modules only the
 // files the page loads are served.
 
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include "tests/api/api_fixture.h"
+#include "tests/api/slow_client.h"
 
 namespace guk::apitest {
 namespace {
-
-// A plain socket with a small receive buffer that sends one GET and then reads only the
-// answer's first bytes: a client that never reads the body.
-class StalledClient {
- public:
-  StalledClient(unsigned short port, const std::string& target) {
-    fd_ = socket(AF_INET, SOCK_STREAM, 0);
-    const int small = 4096;
-    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(port);
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
-    const std::string request = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
-    if (connected_) connected_ = send(fd_, request.data(), request.size(), MSG_NOSIGNAL) > 0;
-  }
-  ~StalledClient() {
-    if (fd_ >= 0) close(fd_);
-  }
-  StalledClient(const StalledClient&) = delete;
-  StalledClient& operator=(const StalledClient&) = delete;
-  bool connected() const { return connected_; }
-  // Blocks until the answer's status line has come; returns it.
-  std::string StatusLine() {
-    std::string received;
-    char c = 0;
-    while (received.find("\r\n") == std::string::npos && recv(fd_, &c, 1, 0) == 1) received += c;
-    return received;
-  }
-
- private:
-  int fd_ = -1;
-  bool connected_ = false;
-};
 
 TEST_F(ApiTest, ClientsThatNeverReadALargeFileDoNotHoldItInServerMemory) {
   constexpr std::size_t kFileBytes = std::size_t{60} << 20;
@@ -55,9 +17,9 @@ TEST_F(ApiTest, ClientsThatNeverReadALargeFileDoNotHoldItInServerMemory) {
   }
   Start();
   const long before = server_->ResidentKiB();
-  std::vector<std::unique_ptr<StalledClient>> clients;
+  std::vector<std::unique_ptr<SlowClient>> clients;
   for (int k = 0; k < 12; ++k) {
-    clients.push_back(std::make_unique<StalledClient>(port(), "/big.bin"));
+    clients.push_back(std::make_unique<SlowClient>(port(), "/big.bin"));
     ASSERT_TRUE(clients.back()->connected());
   }
   // Each answer has begun: whatever the server holds for it, it holds now, until the write
