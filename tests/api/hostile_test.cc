@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "tests/api/api_fixture.h"
+#include "tests/support/cycle_scenario.h"
 
 namespace guk::apitest {
 namespace {
@@ -30,6 +31,12 @@ std::string Edited(const std::string& pointer, const json& value) {
   json doc = json::parse(SmallScenario());
   doc[json::json_pointer(pointer)] = value;
   return json{{"scenario", doc}}.dump();
+}
+
+// Two edges of 1e308 into robot 1 of a cycle: the weights robot 1 hears add up past the largest
+// double (the eigenvalue iteration on them did not converge and left a run `running` for good).
+std::string HugeWeights() {
+  return json{{"scenario", test_support::CycleScenarioDocument(1e308)}}.dump();
 }
 
 std::vector<HostileCase> HostileCases() {
@@ -111,6 +118,9 @@ std::vector<HostileCase> HostileCases() {
        "invalid_scenario", "must be > 0", "/scenario/robots/initial/1/m"},
       {"a negative leader weight", "POST", "/api/runs", Edited("/topology/leader/0/weight", -1),
        400, "invalid_scenario", "must be > 0", "/scenario/topology/leader/0/weight"},
+      {"two weights of 1e308 into one robot", "POST", "/api/runs", HugeWeights(), 400,
+       "invalid_scenario", "add up to more than the largest double",
+       "/scenario/topology/edges/1/weight"},
       {"a negative gain", "POST", "/api/runs", Edited("/gains/alpha", -4), 400, "invalid_scenario",
        "must be > 0", "/scenario/gains/alpha"},
       {"a zero gamma", "POST", "/api/runs", Edited("/gains/gamma2", 0), 400, "invalid_scenario",
@@ -327,6 +337,19 @@ TEST_F(Hostile, EveryHostileRequestIsAClear4xxAndTheServerStaysUp) {
     EXPECT_EQ(r.body.find("sqlite"), std::string::npos) << "no raw SQLite text";
     ExpectUpAndUnchanged();
   }
+}
+
+// Validation refuses what it cannot compute, with the path, where it answered 500 ("the
+// eigenvalue iteration did not converge").
+TEST_F(Hostile, ValidateRefusesWeightsWhoseSpectrumCannotBeComputedWithTheirPath) {
+  StartWithStoredRun();
+  const json scenario = test_support::CycleScenarioDocument(1e308);
+  const HttpResult r = Post(port(), "/api/scenarios/validate", scenario.dump());
+  ASSERT_EQ(r.status, 200) << r.body.substr(0, 400);
+  EXPECT_EQ(r.json()["valid"], false);
+  ASSERT_FALSE(r.json()["errors"].empty()) << r.body.substr(0, 400);
+  EXPECT_EQ(r.json()["errors"][0]["path"], "/topology/edges/1/weight");
+  ExpectUpAndUnchanged();
 }
 
 TEST_F(Hostile, EveryMalformedHttpRequestIsRefusedAndNothingIsSmuggled) {

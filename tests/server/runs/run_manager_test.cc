@@ -20,6 +20,7 @@
 #include "engine/scenario/scenario_json.h"
 #include "server/request_log.h"
 #include "tests/server/temp_db.h"
+#include "tests/support/cycle_scenario.h"
 #include "tests/support/small_scenario.h"
 
 namespace guk::runs {
@@ -307,16 +308,7 @@ TEST(RunManager, AnExceptionInARunsLifeEndsItFailedAndTheNextRunGoesOn) {
 // eigenvalue iteration does not converge) reach a run past validation: the run still ends
 // failed, and its worker goes to the next run (it stayed `running` at 0 % CPU for good).
 TEST(RunManager, ARunWhoseDiagnosticsCannotBeComputedStillEnds) {
-  const nlohmann::json document = nlohmann::json::parse(R"({
-    "version": 1,
-    "robots": {"initial": [{"x": 0}, {"x": 1}, {"x": 2}, {"x": 3}]},
-    "topology": {"edges": [{"from": 2, "to": 1, "weight": 1}, {"from": 3, "to": 1, "weight": 1},
-                           {"from": 1, "to": 2, "weight": 1}, {"from": 1, "to": 3, "weight": 1}],
-                 "leader": [{"to": 2, "weight": 1}, {"to": 3, "weight": 1}]},
-    "formation": {"h": [["1", "0", "0"], ["2", "0", "0"], ["3", "0", "0"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"t_end": 1}
-  })");
+  const nlohmann::json document = test_support::CycleScenarioDocument(1);
   ParseResult parsed = ParseScenario(document);
   ASSERT_TRUE(parsed.scenario) << parsed.errors.size();
   RunSpec spec;
