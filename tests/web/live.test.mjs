@@ -86,8 +86,12 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     await page.fill('#region-y0', '-12');
     await page.click('#region-apply');
     await until(() => page.evaluate(() => window.guk.scene.region?.outer.x[1] === 45), 'the new region in the scene');
-    const list = await api(env.server.url, 'GET', `/api/runs/${runId}/events`);
-    const sets = (Array.isArray(list) ? list : list.events).filter((e) => e.params?.region);
+    // The set is applied before its event is committed by the writer: wait for the event.
+    const sets = await until(async () => {
+      const list = await api(env.server.url, 'GET', `/api/runs/${runId}/events`);
+      const found = (Array.isArray(list) ? list : list.events).filter((e) => e.params?.region);
+      return found.length ? found : null;
+    }, 'the region set event');
     assert.deepEqual(sets[0].params.region.inner, { x: [-9.5, 44.5], y: [-11.5, 14.5] });
     await screenshot(page, 'live-region-moved');
   });
