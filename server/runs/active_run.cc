@@ -8,6 +8,7 @@
 #include "engine/diagnostics.h"
 #include "engine/scenario/diagnostics_json.h"
 #include "server/runs/frame_codec.h"
+#include "server/runs/run_transitions.h"
 
 namespace guk::runs {
 
@@ -53,11 +54,11 @@ std::shared_ptr<const RunSnapshot> ActiveRun::Snapshot() const {
 }
 
 std::optional<Refusal> ActiveRun::Submit(RunCommand command, VerdictHandler on_verdict) {
-  if (finished_.load()) {
+  if (ended()) {
     // Its end is decided but may not be published yet: the snapshot's status is then the one
     // before the end, which the run no longer has.
     const auto snapshot = Snapshot();
-    const std::string state = snapshot->finished
+    const std::string state = snapshot->finished()
                                   ? "is " + std::string(storage::RunStatusName(snapshot->status))
                                   : "is ending";
     return Refusal{409, "run_finished",
@@ -87,7 +88,7 @@ std::optional<Refusal> ActiveRun::Submit(RunCommand command, VerdictHandler on_v
       if (on_verdict) on_verdict(verdict);
     };
     self->Guarded([&] { self->OnCommand(std::move(command), answer); });
-    if (!*answered && self->finished_.load()) {
+    if (!*answered && self->ended()) {
       CommandVerdict verdict;
       verdict.refusal =
           Refusal{409, "run_finished",
@@ -136,17 +137,17 @@ void ActiveRun::Start() {
 
 void ActiveRun::CancelQueued() {
   net::post(strand_, [self = shared_from_this()] {
-    self->Finish(RunStatus::kCancelled, "cancelled before it started");
+    self->Transition(RunStatus::kCancelled, "cancelled before it started");
   });
 }
 
 void ActiveRun::Interrupt() {
   stop_.store(true);
   net::post(strand_, [self = shared_from_this()] {
-    if (self->finished_.load()) return;
-    self->Finish(RunStatus::kInterrupted, self->simulation_
-                                              ? "the server stopped during the run"
-                                              : "the server stopped before the run started");
+    if (self->ended()) return;
+    self->Transition(RunStatus::kInterrupted, self->simulation_
+                                                  ? "the server stopped during the run"
+                                                  : "the server stopped before the run started");
   });
 }
 

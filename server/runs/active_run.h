@@ -62,10 +62,11 @@ struct RunSnapshot {
   double speed = 1;  // live runs: × real time
   long frames = 0;   // frames computed
   int viewers = 0;
-  long stored_frames = 0;  // frames handed to the writer
-  double stored_t = 0;     // the newest of them
-  bool finished = false;
+  long stored_frames = 0;                          // frames handed to the writer
+  double stored_t = 0;                             // the newest of them
   std::shared_ptr<const nlohmann::json> controls;  // ControlsJson of the controls now
+
+  bool finished() const { return storage::IsFinished(status); }
 };
 
 // How a run ended, from its final state: told to the run manager before anyone hears of the
@@ -135,18 +136,21 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   void Join(const std::shared_ptr<Viewer>& viewer, std::function<void(ViewerJoin)> joined);
   void Leave(const Viewer* viewer);
   std::shared_ptr<const guk::Diagnostics> Diagnostics();
+  storage::RunStatus status() const { return status_.load(); }
 
   // The run manager's.
   void Start();
   bool started() const { return started_.load(); }  // Start() was called
   // Its end is decided: from here on it is being stored and told, and no longer counts as
   // running or as holding a live place.
-  bool ending() const { return finished_.load(); }
+  bool ending() const { return storage::IsFinished(status_.load()); }
   void CancelQueued();  // never started: stored as cancelled
   void Interrupt();     // the server stops: ends `interrupted` within a slice
 
  private:
   // On the strand (run_worker.cc).
+  bool paused() const { return status_.load() == storage::RunStatus::kPaused; }
+  bool ended() const { return storage::IsFinished(status_.load()); }
   void OnStart();
   void OnCommand(RunCommand command, const VerdictHandler& on_verdict);
   CommandVerdict Apply(RunCommand& command, bool scheduled = false);  // scheduled: a replay's
@@ -163,8 +167,14 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   void PublishFrame(bool force);
   void Publish();
   void Event(const RunCommand& command);
-  // The end of the run, whatever ends it (a status of the engine, a command, an interrupt, an
-  // exception): stored, then told to the manager, the viewers and the held commands. Once.
+  // The only writer of the run's status. Every change is stored, logged, published in the
+  // snapshot and broadcast to the viewers here. An end (whatever ends the run: a status of the
+  // engine, a command, an interrupt, an exception) also stores the summary and tells the
+  // manager, the viewers and the held commands, once; a transition to an end after the end is
+  // nothing. Any other step outside AllowedTransition is a programming error (std::logic_error).
+  // `error` is the run's error of an end; `reason` the summary's reason ("abandoned").
+  void Transition(storage::RunStatus to, std::optional<std::string> error = std::nullopt,
+                  std::optional<std::string> reason = std::nullopt);
   void Finish(storage::RunStatus status, std::optional<std::string> error,
               std::optional<std::string> reason = std::nullopt) noexcept;
   void StoreEnd(storage::RunStatus& status, std::optional<nlohmann::json>& summary,
@@ -207,7 +217,8 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   mutable std::mutex snapshot_mutex_;
   std::shared_ptr<const RunSnapshot> snapshot_;
   std::atomic<bool> stop_{false};  // the engine looks at it inside a frame
-  std::atomic<bool> finished_{false};
+  // Written by Transition alone (on the strand); read anywhere. The snapshot holds a copy.
+  std::atomic<storage::RunStatus> status_{storage::RunStatus::kQueued};
   std::atomic<bool> started_{false};
   std::atomic<std::size_t> pending_commands_{0};
   std::mutex diagnostics_mutex_;
@@ -221,8 +232,6 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   std::vector<storage::FrameRow> pending_;
   Clock::time_point pending_since_;  // when the oldest of pending_ was computed
   std::vector<std::weak_ptr<Viewer>> viewers_;
-  bool paused_ = false;
-  bool stopping_ = false;    // a stop or an interrupt is being applied
   long steps_ = 0;           // paused: frames still to compute for `step`
   std::int64_t events_ = 0;  // events handed to the writer
   std::size_t next_scheduled_ = 0;

@@ -15,6 +15,7 @@
 #include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"
 #include "server/runs/run_status.h"
+#include "server/runs/run_transitions.h"
 
 namespace guk::runs {
 
@@ -43,20 +44,17 @@ std::string Describe(double value) {
 }  // namespace
 
 void ActiveRun::OnStart() {
-  if (finished_.load()) return;  // cancelled while it was queued
+  if (ended()) return;  // cancelled while it was queued
   simulation_ = std::make_unique<Simulation>(scenario_);
-  state_.status = RunStatus::kRunning;
-  writer_.UpdateRunStatus(id_, RunStatus::kRunning);
   StoreFrame();
-  log::RunStatus(id_, storage::RunStatusName(RunStatus::kRunning), 0);
-  Broadcast(StatusMessage(RunStatus::kRunning, 0));
+  Transition(RunStatus::kRunning);
   PublishFrame(true);
   anchor_wall_ = Clock::now();
   anchor_t_ = simulation_->frame().t;
   ApplySchedule();
   ApplyHeld();  // what was sent while it was queued, in order
-  if (!finished_.load() && simulation_->done()) {
-    return Finish(StoredStatus(simulation_->status()), std::nullopt);
+  if (!ended() && simulation_->done()) {
+    return Transition(StoredStatus(simulation_->status()), std::nullopt);
   }
   Publish();
   ArmIdleTimer();
@@ -64,8 +62,8 @@ void ActiveRun::OnStart() {
 }
 
 void ActiveRun::ScheduleNext() {
-  if (finished_.load() || task_pending_ || !simulation_) return;
-  if (live() && paused_ && steps_ == 0 && !simulation_->within_frame()) {
+  if (ended() || task_pending_ || !simulation_) return;
+  if (live() && paused() && steps_ == 0 && !simulation_->within_frame()) {
     return HandOver();  // no task: what a paused run has computed is stored now
   }
   const std::uint64_t generation = ++pace_generation_;
@@ -75,7 +73,7 @@ void ActiveRun::ScheduleNext() {
     self->task_pending_ = false;
     self->Guarded([&] { self->Compute(); });
   };
-  const bool paced = live() && !paused_ && !simulation_->within_frame();
+  const bool paced = live() && !paused() && !simulation_->within_frame();
   const double next_t = static_cast<double>(simulation_->frame().index + 1) * scenario_.sim.dt_out;
   const Clock::time_point deadline = anchor_wall_ + Seconds((next_t - anchor_t_) / state_.speed);
   if (!paced || deadline <= Clock::now()) {
@@ -91,7 +89,7 @@ void ActiveRun::ScheduleNext() {
 }
 
 void ActiveRun::Compute() {
-  if (finished_.load() || stopping_) return;
+  if (ended()) return;
   {
     const Clock::time_point slice_end = Clock::now() + options_.slice;
     for (;;) {
@@ -108,31 +106,32 @@ void ActiveRun::Compute() {
           // The database refused an earlier batch of this run (a full disk): computing on is
           // useless, and the frames stored stay a gap-free prefix.
           if (auto fault = writer_.RunFault(id_)) {
-            return Finish(RunStatus::kFailed, "storage: " + *fault);
+            return Transition(RunStatus::kFailed, "storage: " + *fault);
           }
           PublishFrame(simulation_->done());
           ApplySchedule();
           ApplyHeld();
-          if (finished_.load()) return;
-          if (simulation_->done()) return Finish(StoredStatus(simulation_->status()), std::nullopt);
+          if (ended()) return;
+          if (simulation_->done())
+            return Transition(StoredStatus(simulation_->status()), std::nullopt);
           if (live()) {
             Publish();
             return ScheduleNext();
           }
           break;
         case AdvanceResult::kNoFrame:
-          return Finish(StoredStatus(simulation_->status()), std::nullopt);
+          return Transition(StoredStatus(simulation_->status()), std::nullopt);
         case AdvanceResult::kStopped:
           return;  // the stop (or the interrupt) posted behind this task ends the run
         case AdvanceResult::kOutOfBudget:
           if (frame_compute_s_ >= options_.max_frame_seconds) {
             const long next = simulation_->frame().index + 1;
-            return Finish(RunStatus::kFailed,
-                          "frame " + std::to_string(next) + " (t = " +
-                              Describe(static_cast<double>(next) * scenario_.sim.dt_out) +
-                              ") took more than " + Describe(options_.max_frame_seconds) +
-                              " s of compute (--max-frame-seconds); the run stops at t = " +
-                              Describe(simulation_->frame().t));
+            return Transition(RunStatus::kFailed,
+                              "frame " + std::to_string(next) + " (t = " +
+                                  Describe(static_cast<double>(next) * scenario_.sim.dt_out) +
+                                  ") took more than " + Describe(options_.max_frame_seconds) +
+                                  " s of compute (--max-frame-seconds); the run stops at t = " +
+                                  Describe(simulation_->frame().t));
           }
           break;
       }
@@ -148,7 +147,7 @@ void ActiveRun::Compute() {
 void ActiveRun::OnCommand(RunCommand command, const VerdictHandler& on_verdict) {
   last_activity_ = Clock::now();
   CommandVerdict verdict;
-  if (finished_.load()) {
+  if (ended()) {
     verdict.refusal = Refusal{409, "run_finished",
                               "run " + std::to_string(id_) + " is " +
                                   std::string(storage::RunStatusName(state_.status)) +
@@ -176,7 +175,7 @@ void ActiveRun::OnCommand(RunCommand command, const VerdictHandler& on_verdict) 
     verdict = Apply(command);
   }
   // The snapshot first: a client that reads the run after the answer sees the command's effect.
-  if (!finished_.load()) {
+  if (!ended()) {
     ArmIdleTimer();
     Publish();
     ScheduleNext();
@@ -185,7 +184,7 @@ void ActiveRun::OnCommand(RunCommand command, const VerdictHandler& on_verdict) 
 }
 
 void ActiveRun::ApplyHeld() {
-  while (!held_.empty() && !finished_.load()) {
+  while (!held_.empty() && !ended()) {
     auto [command, on_verdict] = std::move(held_.front());
     held_.pop_front();
     const CommandVerdict verdict = Apply(command);
@@ -226,29 +225,21 @@ CommandVerdict ActiveRun::Apply(RunCommand& command, bool scheduled) {
   }
   switch (command.kind) {
     case CommandKind::kPause:
-      if (paused_) return verdict;
-      paused_ = true;
+      if (paused()) return verdict;
       ++pace_generation_;  // no task while paused
       pace_timer_.cancel();
       task_pending_ = false;
-      state_.status = RunStatus::kPaused;
-      writer_.UpdateRunStatus(id_, RunStatus::kPaused);
-      log::RunStatus(id_, storage::RunStatusName(RunStatus::kPaused), t);
-      Broadcast(StatusMessage(RunStatus::kPaused, t));
+      Transition(RunStatus::kPaused);
       break;
     case CommandKind::kResume:
-      if (!paused_) return verdict;
-      paused_ = false;
+      if (!paused()) return verdict;
       steps_ = 0;
       anchor_wall_ = Clock::now();
       anchor_t_ = t;
-      state_.status = RunStatus::kRunning;
-      writer_.UpdateRunStatus(id_, RunStatus::kRunning);
-      log::RunStatus(id_, storage::RunStatusName(RunStatus::kRunning), t);
-      Broadcast(StatusMessage(RunStatus::kRunning, t));
+      Transition(RunStatus::kRunning);
       break;
     case CommandKind::kStep:
-      if (!paused_) {
+      if (!paused()) {
         verdict.refusal = Refusal{409, "not_paused",
                                   "step advances a paused run by one frame; pause it first", ""};
         return verdict;
@@ -265,7 +256,7 @@ CommandVerdict ActiveRun::Apply(RunCommand& command, bool scheduled) {
       break;
     case CommandKind::kStop:
       Event(command);
-      Finish(RunStatus::kCancelled, std::nullopt);
+      Transition(RunStatus::kCancelled, std::nullopt);
       return verdict;
   }
   Event(command);
@@ -299,7 +290,7 @@ bool ActiveRun::TrySet(const RunCommand& command, CommandVerdict& verdict) {
 // no wall time to stand still for. So the replay's events are the original's.
 void ActiveRun::ApplySchedule() {
   const double t = simulation_->frame().t;
-  while (!finished_.load() && next_scheduled_ < schedule_.size() &&
+  while (!ended() && next_scheduled_ < schedule_.size() &&
          schedule_[next_scheduled_].t <= t + 1e-9 * std::max(1.0, std::abs(t))) {
     RunCommand command = schedule_[next_scheduled_++].command;
     if (command.kind == CommandKind::kSet) {
@@ -317,7 +308,7 @@ void ActiveRun::ApplySchedule() {
 }
 
 void ActiveRun::ArmIdleTimer() {
-  if (!live() || finished_.load()) return;
+  if (!live() || ended()) return;
   const std::uint64_t generation = ++idle_generation_;
   idle_timer_.cancel();
   if (!LiveViewers().empty()) return;  // watched: not idle
@@ -329,10 +320,10 @@ void ActiveRun::ArmIdleTimer() {
 }
 
 void ActiveRun::OnIdleCheck(std::uint64_t generation) {
-  if (generation != idle_generation_ || finished_.load() || !LiveViewers().empty()) return;
+  if (generation != idle_generation_ || ended() || !LiveViewers().empty()) return;
   if (Clock::now() < last_activity_ + options_.live_idle_timeout) return ArmIdleTimer();
   const double seconds = std::chrono::duration<double>(options_.live_idle_timeout).count();
-  Finish(
+  Transition(
       RunStatus::kCancelled,
       "abandoned: no viewer and no command for " + Describe(seconds) + " s (--live-idle-timeout)",
       "abandoned");
@@ -382,6 +373,7 @@ void ActiveRun::PublishFrame(bool force) {
 }
 
 void ActiveRun::Publish() {
+  state_.status = status_.load();
   state_.viewers = static_cast<int>(LiveViewers().size());
   auto snapshot = std::make_shared<const RunSnapshot>(state_);
   std::lock_guard lock(snapshot_mutex_);
@@ -397,9 +389,30 @@ void ActiveRun::Fail(std::string_view what) noexcept {
   Finish(RunStatus::kFailed, "the run failed: " + std::string(what));
 }
 
+void ActiveRun::Transition(RunStatus to, std::optional<std::string> error,
+                           std::optional<std::string> reason) {
+  const RunStatus from = status_.load();
+  if (storage::IsFinished(from) && storage::IsFinished(to)) return;  // it has ended already
+  if (!AllowedTransition(from, to)) {
+    throw std::logic_error("run " + std::to_string(id_) + ": " +
+                           std::string(storage::RunStatusName(from)) + " -> " +
+                           std::string(storage::RunStatusName(to)) + " is not a transition");
+  }
+  if (storage::IsFinished(to)) return Finish(to, std::move(error), std::move(reason));
+  const double t = simulation_ ? simulation_->frame().t : 0;
+  status_.store(to);
+  writer_.UpdateRunStatus(id_, to);
+  log::RunStatus(id_, storage::RunStatusName(to), t);
+  Broadcast(StatusMessage(to, t));
+  Publish();
+}
+
+// The end: decided first (from here on the run counts as ending), then stored, then told.
 void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
                        std::optional<std::string> reason) noexcept {
-  if (finished_.exchange(true)) return;
+  // Only the strand writes the status, so nothing comes between the look and the store.
+  if (ended()) return;
+  status_.store(status);
   if (!simulation_ && !error) error = "the run failed";
   ++pace_generation_;
   ++idle_generation_;
@@ -463,8 +476,7 @@ void ActiveRun::TellEnd(RunStatus status, std::optional<nlohmann::json> summary,
   } catch (const std::exception&) {
     // The last frame is in the store; the viewers still get the end below.
   }
-  state_.status = status;
-  state_.finished = true;
+  status_.store(status);
   nlohmann::json end = {{"type", "end"},
                         {"status", storage::RunStatusName(status)},
                         {"summary", summary ? std::move(*summary) : nlohmann::json(nullptr)}};
@@ -503,7 +515,7 @@ void ActiveRun::TellEnd(RunStatus status, std::optional<nlohmann::json> summary,
 void ActiveRun::OnJoin(const std::shared_ptr<Viewer>& viewer,
                        const std::function<void(ViewerJoin)>& joined) {
   ViewerJoin join;
-  if (finished_.load()) {
+  if (ended()) {
     join.finished = true;
     join.end = end_;
     join.snapshot = Snapshot();
@@ -532,7 +544,7 @@ void ActiveRun::OnLeave(const Viewer* viewer) {
     const auto locked = weak.lock();
     return !locked || locked.get() == viewer;
   });
-  if (finished_.load()) return;
+  if (ended()) return;
   last_activity_ = Clock::now();
   ArmIdleTimer();
   Publish();

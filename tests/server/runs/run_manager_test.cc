@@ -244,10 +244,10 @@ TEST(RunManager, ACommandRefusedAtTheEndNamesNoStatusTheRunLeft) {
   EXPECT_EQ(refused->message,
             "run " + std::to_string(held.run->id()) + " is ending; it takes no more commands");
   held.hold.Release();
-  for (int k = 0; k < 3000 && !held.run->Snapshot()->finished; ++k) {
+  for (int k = 0; k < 3000 && !held.run->Snapshot()->finished(); ++k) {
     std::this_thread::sleep_for(10ms);
   }
-  ASSERT_TRUE(held.run->Snapshot()->finished);
+  ASSERT_TRUE(held.run->Snapshot()->finished());
   const std::optional<Refusal> after = held.run->Submit(stop);
   ASSERT_TRUE(after);
   EXPECT_EQ(after->message,
