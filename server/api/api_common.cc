@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 
+#include "engine/frame_fields.h"
 #include "engine/scenario/error_format.h"
 #include "engine/scenario/json_text.h"
 #include "engine/scenario/presets.h"
@@ -165,11 +166,11 @@ ApiResponse StorageError(const storage::DbError& error) {
 }
 
 std::int64_t EstimatedRunBytes(const Scenario& scenario) {
-  // A frame row: robots × 14 doubles of blob plus ~64 bytes of key, time, flag and index entry,
-  // in 4 KiB pages that hold whole rows: a row of 2.1 KiB takes a page of its own.
+  // A frame row: robots × kFrameFieldCount doubles of blob plus ~64 bytes of key, time, flag and
+  // index entry, in 4 KiB pages that hold whole rows: a row of 2.1 KiB takes a page of its own.
   constexpr double kPage = 4096, kUsable = 4000;
   const double frames = std::floor(scenario.sim.t_end / scenario.sim.dt_out + 1e-9) + 1;
-  const double row = static_cast<double>(scenario.nodes()) * 14 * 8 + 64;
+  const double row = static_cast<double>(scenario.nodes()) * kFrameFieldCount * 8 + 64;
   const double per_frame =
       row < kUsable ? kPage / std::floor(kUsable / row) : std::ceil(row / kUsable) * kPage;
   const double bytes = frames * per_frame;

@@ -1,8 +1,8 @@
 #pragma once
 
-// The samples.data format: a frame's doubles (robots × 14, robot-major) as consecutive
-// little-endian IEEE 754 binary64 values. Lossless: every bit pattern, -0.0, subnormals,
-// infinities and NaN come back as they went in, on any host byte order.
+// The samples.data format: a frame's doubles (robots × kValuesPerRobot, robot-major) as
+// consecutive little-endian IEEE 754 binary64 values. Lossless: every bit pattern, -0.0,
+// subnormals, infinities and NaN come back as they went in, on any host byte order.
 
 #include <cstddef>
 #include <vector>

@@ -452,7 +452,7 @@ void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) 
       throw std::invalid_argument(
           "frame " + std::to_string(frame.index) + " of run " + std::to_string(run_id) + " has " +
           std::to_string(frame.values.size()) + " values, expected " + std::to_string(robots) +
-          " robots x 14 = " + std::to_string(expected));
+          " robots x " + std::to_string(kValuesPerRobot) + " = " + std::to_string(expected));
     }
     PackFrameValues(frame.values, st_->blob);
     ResetOnExit reset(insert);

@@ -81,7 +81,8 @@ struct NewRun {
   RunStatus status = RunStatus::kQueued;
   std::string scenario;  // the exact scenario JSON the engine runs
   std::string engine_version;
-  std::int64_t robots = 0;  // n + 1, the leader included: a frame holds robots × 14 values
+  // n + 1, the leader included: a frame holds robots × kValuesPerRobot values.
+  std::int64_t robots = 0;
 };
 
 struct RunRow {
@@ -206,9 +207,9 @@ class Store {
   std::int64_t MarkInterrupted(const std::string& at = UtcTimestamp());
 
   // Samples. Appends the frames in one transaction and adds them to runs.frames. RunNotFound
-  // without the run; every frame must hold run.robots × 14 values (std::invalid_argument
-  // otherwise); an index already stored is a DbError (constraint). On any error nothing is
-  // written.
+  // without the run; every frame must hold run.robots × kValuesPerRobot values
+  // (std::invalid_argument otherwise); an index already stored is a DbError (constraint). On any
+  // error nothing is written.
   void AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames);
   // Frames with from_t <= t <= to_t (simulated seconds, inclusive, with a tolerance of 1e-9 s,
   // relative above 1 s, so from = 0.3 finds the frame stored at 3 × 0.1), ordered by index:
