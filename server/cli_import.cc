@@ -70,7 +70,6 @@ int ImportCommand(const std::vector<std::string>& args) {
   try {
     if (fs::path(db).has_parent_path()) fs::create_directories(fs::path(db).parent_path());
     storage::Store store(db);
-    sweeps::EnsureSlurmTables(store.db());
     // An earlier `guk import` stopped in the middle of a point: that point starts again.
     if (const std::size_t dropped = sweeps::DropUnfinishedImports(store); dropped > 0) {
       std::cout << dropped << " point import(s) cut short earlier: their partial runs deleted\n";

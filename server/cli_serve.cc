@@ -17,7 +17,6 @@
 #include "server/storage/retention.h"
 #include "server/storage/writer.h"
 #include "server/sweeps/slurm_executor.h"
-#include "server/sweeps/slurm_tables.h"
 
 namespace guk::cli {
 
@@ -154,8 +153,6 @@ int ServeCommand(const std::vector<std::string>& args) {
               << " run(s) left unfinished by the last server are now interrupted\n";
   }
 
-  // The Slurm executor's tables exist whether or not it runs, so reads never miss them.
-  writer->Submit([](storage::Store& s) { sweeps::EnsureSlurmTables(s.db()); }).get();
   std::unique_ptr<sweeps::SlurmExecutor> slurm;
   if (!options.slurm_spool.empty()) {
     std::filesystem::create_directories(options.slurm_spool, fs_error);

@@ -12,7 +12,7 @@ namespace {
 // Migration k (1-based) takes user_version from k - 1 to k. Append new ones; never edit one
 // that has shipped. Timestamps are ISO-8601 UTC text ("2024-05-01T12:00:00.000Z"); JSON columns
 // are checked with json_valid so a half-written document cannot get in.
-constexpr std::array<const char*, 3> kMigrations = {
+constexpr std::array<const char*, 4> kMigrations = {
     // 1: scenarios, sweeps, runs, samples, events.
     R"sql(
 CREATE TABLE scenarios (
@@ -144,6 +144,33 @@ ALTER TABLE runs ADD COLUMN sweep_point INTEGER CHECK (sweep_point IS NULL OR sw
 UPDATE runs SET sweep_point = (SELECT COUNT(*) FROM runs AS earlier
                                WHERE earlier.sweep_id = runs.sweep_id AND earlier.id < runs.id)
   WHERE sweep_id IS NOT NULL;
+)sql",
+    // 4: what the Slurm executor keeps (server/sweeps/slurm_tables.h): each Slurm sweep's job
+    // and spool folder, the end of each of its points and the imports under way. A server
+    // before this migration created these tables itself when missing, with these very columns,
+    // so a file may already hold some of them with their rows: those stay as they are.
+    R"sql(
+CREATE TABLE IF NOT EXISTS slurm_sweeps (
+  sweep_id INTEGER PRIMARY KEY,
+  job_id   TEXT NOT NULL,
+  spool    TEXT NOT NULL UNIQUE,
+  points   INTEGER NOT NULL CHECK (points >= 0),
+  state    TEXT NOT NULL CHECK (state IN ('running', 'finished', 'cancelled'))
+);
+CREATE TABLE IF NOT EXISTS slurm_points (
+  sweep_id INTEGER NOT NULL,
+  point    INTEGER NOT NULL CHECK (point >= 0),
+  run_id   INTEGER,
+  state    TEXT NOT NULL CHECK (state IN ('done', 'failed', 'cancelled')),
+  error    TEXT NOT NULL DEFAULT '',
+  PRIMARY KEY (sweep_id, point)
+);
+CREATE TABLE IF NOT EXISTS slurm_imports (
+  sweep_id INTEGER NOT NULL,
+  point    INTEGER NOT NULL CHECK (point >= 0),
+  run_id   INTEGER NOT NULL,
+  PRIMARY KEY (sweep_id, point)
+);
 )sql",
 };
 

@@ -39,7 +39,6 @@ SlurmExecutor::SlurmExecutor(SlurmSettings settings, storage::StoreWriter& write
                              std::chrono::milliseconds poll_interval)
     : settings_(std::move(settings)), writer_(writer), poll_interval_(poll_interval) {
   if (settings_.guk_binary.empty()) settings_.guk_binary = SelfExecutable();
-  writer_.Submit([](storage::Store& s) { EnsureSlurmTables(s.db()); }).get();
   // Points whose import a stop cut short: their partial runs go, and they import again.
   if (const std::size_t dropped = DropUnfinishedImports(writer_); dropped > 0) {
     std::cerr << "guk serve: " << dropped << " Slurm point import(s) cut short; importing again\n";

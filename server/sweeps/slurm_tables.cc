@@ -4,32 +4,6 @@ namespace guk::sweeps {
 
 using storage::Statement;
 
-void EnsureSlurmTables(storage::Db& db) {
-  db.Exec(R"sql(
-CREATE TABLE IF NOT EXISTS slurm_sweeps (
-  sweep_id INTEGER PRIMARY KEY,
-  job_id   TEXT NOT NULL,
-  spool    TEXT NOT NULL UNIQUE,
-  points   INTEGER NOT NULL CHECK (points >= 0),
-  state    TEXT NOT NULL CHECK (state IN ('running', 'finished', 'cancelled'))
-);
-CREATE TABLE IF NOT EXISTS slurm_points (
-  sweep_id INTEGER NOT NULL,
-  point    INTEGER NOT NULL CHECK (point >= 0),
-  run_id   INTEGER,
-  state    TEXT NOT NULL CHECK (state IN ('done', 'failed', 'cancelled')),
-  error    TEXT NOT NULL DEFAULT '',
-  PRIMARY KEY (sweep_id, point)
-);
-CREATE TABLE IF NOT EXISTS slurm_imports (
-  sweep_id INTEGER NOT NULL,
-  point    INTEGER NOT NULL CHECK (point >= 0),
-  run_id   INTEGER NOT NULL,
-  PRIMARY KEY (sweep_id, point)
-);
-)sql");
-}
-
 namespace {
 
 SlurmSweepRow ReadSweep(const Statement& s) {

@@ -2,10 +2,9 @@
 
 // What the Slurm executor keeps in SQLite: the job of each Slurm sweep (its spool folder and
 // Slurm job id) and the end of each of its points (the imported run, or why there is none).
-// Its own tables, created if missing (CREATE TABLE IF NOT EXISTS) beside the schema's
-// migrations, so this module adds to the database without touching the storage schema; they
-// refer to sweeps and runs by id without foreign keys, and a run deleted later is simply gone
-// from a point.
+// Its tables are the schema's (migration 4 in server/storage/schema.cc), so every opened
+// database has them; they refer to sweeps and runs by id without foreign keys, and a run
+// deleted later is simply gone from a point.
 
 #include <cstdint>
 #include <optional>
@@ -15,8 +14,6 @@
 #include "server/storage/sqlite.h"
 
 namespace guk::sweeps {
-
-void EnsureSlurmTables(storage::Db& db);
 
 struct SlurmSweepRow {
   std::int64_t sweep_id = 0;

@@ -78,12 +78,7 @@ void ExpectStoredExactly(Store& store, std::int64_t run_id, const PointOutput& o
 TEST(PointImportTest, AWriterImportCommitsABatchAtATimeAndOtherWritesGoBetween) {
   storage::TempDb db;
   storage::StoreWriter writer(db.path());
-  const std::int64_t sweep_id = writer
-                                    .Submit([](Store& s) {
-                                      EnsureSlurmTables(s.db());
-                                      return MakeSweep(s);
-                                    })
-                                    .get();
+  const std::int64_t sweep_id = writer.Submit([](Store& s) { return MakeSweep(s); }).get();
   const SweepPoint point = OnePoint();
   const PointOutput output = Output();
 
@@ -137,7 +132,6 @@ TEST(PointImportTest, AnImportCutShortIsDroppedAndTheNextImportIsWhole) {
   std::int64_t sweep_id = 0;
   {
     Store store(db.path());
-    EnsureSlurmTables(store.db());
     sweep_id = MakeSweep(store);
     // What a `guk import` killed after its first batch leaves: the run begun, one batch stored.
     const std::int64_t begun = BeginPointImport(store, sweep_id, point, "imports alpha=3", output);
@@ -170,7 +164,6 @@ TEST(PointImportTest, AnImportCutShortIsDroppedAndTheNextImportIsWhole) {
 TEST(PointImportTest, AnImportThatFailsLeavesNoRunBehind) {
   storage::TempDb db;
   Store store(db.path());
-  EnsureSlurmTables(store.db());
   const std::int64_t sweep_id = MakeSweep(store);
   // A batch that cannot be stored (a full disk, say) after the first one.
   EXPECT_THROW(StorePoint(store, sweep_id, OnePoint(), "imports alpha=3", Output(),
@@ -185,7 +178,6 @@ TEST(PointImportTest, AnImportThatFailsLeavesNoRunBehind) {
 TEST(PointImportTest, GukImportStoresABatchPerTransaction) {
   storage::TempDb db;
   Store store(db.path());
-  EnsureSlurmTables(store.db());
   const std::int64_t sweep_id = MakeSweep(store);
   const PointOutput output = Output();
   std::vector<std::int64_t> visible;
