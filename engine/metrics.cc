@@ -54,20 +54,6 @@ void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame
   frame.unrealizable_force = std::sqrt(unrealizable_sq);
 }
 
-const char* ToString(RunStatus status) {
-  switch (status) {
-    case RunStatus::kRunning:
-      return "running";
-    case RunStatus::kCompleted:
-      return "completed";
-    case RunStatus::kFailed:
-      return "failed";
-    case RunStatus::kBreached:
-      return "breached";
-  }
-  return "unknown";
-}
-
 SummaryAccumulator::SummaryAccumulator(const Model& model, const Controls& /*controls*/)
     : final_e_norm(model.nodes - 1, 0.0), max_e_norm(model.nodes - 1, 0.0) {
   if (model.actuation == Actuation::kWheels) max_unrealizable_force = 0.0;

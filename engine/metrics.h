@@ -22,9 +22,6 @@ void CalcFormationError(const Model& model, const double* q, const Workspace& ws
 // actuation ‖(I − PP⁺)Fᶜ‖.
 void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame& frame);
 
-enum class RunStatus { kRunning, kCompleted, kFailed, kBreached };
-const char* ToString(RunStatus status);
-
 struct Breach {
   double t = 0;
   int robot = 0;

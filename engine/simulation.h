@@ -21,6 +21,7 @@
 #include "engine/integrator.h"
 #include "engine/metrics.h"
 #include "engine/model.h"
+#include "engine/run_status.h"
 #include "engine/scenario.h"
 #include "engine/sim_warnings.h"
 #include "engine/workspace.h"

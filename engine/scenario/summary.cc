@@ -37,7 +37,7 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
                         {"last", {{"t", record.last_t}, {"robot", record.last_robot}}}});
   }
   nlohmann::json summary = {
-      {"status", ToString(simulation.status())},
+      {"status", std::string(RunStatusName(simulation.status()))},
       {"t_end", simulation.frame().t},
       {"frames", simulation.frame().index + 1},
       {"steps", simulation.steps()},

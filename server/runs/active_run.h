@@ -31,7 +31,6 @@
 #include "engine/scenario.h"
 #include "engine/simulation.h"
 #include "server/runs/run_command.h"
-#include "server/runs/run_status.h"
 #include "server/runs/viewer.h"
 #include "server/storage/store.h"
 #include "server/storage/writer.h"

@@ -14,7 +14,6 @@
 #include "server/request_log.h"
 #include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"
-#include "server/runs/run_status.h"
 
 namespace guk::runs {
 
@@ -56,7 +55,7 @@ void ActiveRun::OnStart() {
   ApplySchedule();
   ApplyHeld();  // what was sent while it was queued, in order
   if (!finished_.load() && simulation_->done()) {
-    return Finish(StoredStatus(simulation_->status()), std::nullopt);
+    return Finish(simulation_->status(), std::nullopt);
   }
   Publish();
   ArmIdleTimer();
@@ -114,14 +113,14 @@ void ActiveRun::Compute() {
           ApplySchedule();
           ApplyHeld();
           if (finished_.load()) return;
-          if (simulation_->done()) return Finish(StoredStatus(simulation_->status()), std::nullopt);
+          if (simulation_->done()) return Finish(simulation_->status(), std::nullopt);
           if (live()) {
             Publish();
             return ScheduleNext();
           }
           break;
         case AdvanceResult::kNoFrame:
-          return Finish(StoredStatus(simulation_->status()), std::nullopt);
+          return Finish(simulation_->status(), std::nullopt);
         case AdvanceResult::kStopped:
           return;  // the stop (or the interrupt) posted behind this task ends the run
         case AdvanceResult::kOutOfBudget:
@@ -411,7 +410,7 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
     try {
       HandOver();
       summary = SummaryJson(*simulation_, *Diagnostics());
-      if (status != StoredStatus(simulation_->status())) {
+      if (status != simulation_->status()) {
         (*summary)["status"] = storage::RunStatusName(status);
       }
       if (reason) (*summary)["reason"] = *reason;

@@ -21,8 +21,6 @@ std::int64_t Count(Statement& s) {
   return s.ColumnInt64(0);
 }
 
-constexpr std::array<std::string_view, 8> kStatusNames = {
-    "queued", "running", "paused", "completed", "failed", "breached", "cancelled", "interrupted"};
 constexpr std::array<std::string_view, 2> kModeNames = {"batch", "live"};
 
 // SELECT of the columns ReadRun() expects, in its order; `scenario` is the column or ''.
@@ -110,22 +108,6 @@ EventLimitReached::EventLimitReached(std::int64_t run_id, std::int64_t limit)
     : std::length_error("run " + std::to_string(run_id) + " has its " + std::to_string(limit) +
                         " events already"),
       run_id_(run_id) {}
-
-std::string_view RunStatusName(RunStatus status) {
-  return kStatusNames[static_cast<std::size_t>(status)];
-}
-
-std::optional<RunStatus> ParseRunStatus(std::string_view name) {
-  for (std::size_t k = 0; k < kStatusNames.size(); ++k) {
-    if (kStatusNames[k] == name) return static_cast<RunStatus>(k);
-  }
-  return std::nullopt;
-}
-
-bool IsFinished(RunStatus status) {
-  return status != RunStatus::kQueued && status != RunStatus::kRunning &&
-         status != RunStatus::kPaused;
-}
 
 std::string_view RunModeName(RunMode mode) { return kModeNames[static_cast<std::size_t>(mode)]; }
 

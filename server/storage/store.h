@@ -17,26 +17,17 @@
 #include <utility>
 #include <vector>
 
+#include "engine/run_status.h"
 #include "server/storage/frame_blob.h"
 #include "server/storage/sqlite.h"
 
 namespace guk::storage {
 
-// DESIGN §5's run statuses, stored as these words.
-enum class RunStatus {
-  kQueued,
-  kRunning,
-  kPaused,
-  kCompleted,
-  kFailed,
-  kBreached,
-  kCancelled,
-  kInterrupted
-};
-std::string_view RunStatusName(RunStatus status);  // "queued", ...
-std::optional<RunStatus> ParseRunStatus(std::string_view name);
-// completed, failed, breached, cancelled, interrupted: the run will not change any more.
-bool IsFinished(RunStatus status);
+// DESIGN §5's run statuses (engine/run_status.h), stored as their names.
+using ::guk::IsFinished;
+using ::guk::ParseRunStatus;
+using ::guk::RunStatus;
+using ::guk::RunStatusName;
 
 enum class RunMode { kBatch, kLive };
 std::string_view RunModeName(RunMode mode);  // "batch" or "live"
