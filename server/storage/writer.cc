@@ -369,26 +369,19 @@ void StoreWriter::Loop() {
 }
 
 void StoreWriter::WriteBatch(std::vector<Job>& batch) {
-  // Consecutive frames of one run become one AppendFrames (one check of the run, one UPDATE);
-  // each queued job stays a part of its group, so a bad one can be retried alone.
-  struct Part {
-    std::size_t begin = 0;
-    std::size_t count = 0;
-    std::exception_ptr error;
-  };
-  struct Group {
-    std::int64_t run_id = 0;
-    std::vector<FrameRow> frames;
-    Call* call = nullptr;
-    std::vector<Part> parts;
-  };
+  Grouped grouped = GroupJobs(batch);
+  const std::uint64_t transactions = WriteGroups(grouped.groups);
+  PublishResults(grouped.groups, transactions, grouped.dropped);
+}
+
+StoreWriter::Grouped StoreWriter::GroupJobs(std::vector<Job>& batch) {
   std::map<std::int64_t, std::string> faults;
   {
     std::lock_guard lock(mutex_);
     faults = run_faults_;
   }
-  std::uint64_t dropped = 0;
-  std::vector<Group> groups;
+  Grouped grouped;
+  std::vector<Group>& groups = grouped.groups;
   for (Job& job : batch) {
     if (auto* call = std::get_if<Call>(&job.work)) {
       groups.push_back(Group{0, {}, call, {Part{}}});
@@ -397,7 +390,7 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
     auto& frames = std::get<Frames>(job.work);
     // After a failed write of its frames a run stores no more: what is stored stays a prefix.
     if (faults.contains(frames.run_id)) {
-      dropped += frames.frames.size();
+      grouped.dropped += frames.frames.size();
       continue;
     }
     if (groups.empty() || groups.back().call || groups.back().run_id != frames.run_id) {
@@ -408,7 +401,10 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
     group.frames.insert(group.frames.end(), std::make_move_iterator(frames.frames.begin()),
                         std::make_move_iterator(frames.frames.end()));
   }
+  return grouped;
+}
 
+std::uint64_t StoreWriter::WriteGroups(std::vector<Group>& groups) {
   Db& db = store_->db();
   bool in_batch = false;
   // An I/O or disk-full error makes SQLite drop the whole batch transaction; then nothing more
@@ -452,23 +448,23 @@ void StoreWriter::WriteBatch(std::vector<Job>& batch) {
     for (Part& part : group.parts) append(group, part);  // one bad job spares its neighbours
   };
 
-  std::uint64_t transactions = 0;
   try {
     in_batch = true;
     Transaction transaction(db);
     for (Group& group : groups) apply(group);
     check_batch();
     transaction.Commit();
-    transactions = 1;
+    return 1;
   } catch (...) {
     // BEGIN or COMMIT failed, so nothing of the batch is in the file: one write at a time.
     in_batch = false;
     for (Group& group : groups) apply(group);
-    transactions = groups.size();
+    return groups.size();
   }
+}
 
-  // Publish results only now, after the commit: a reader opened after a future resolves sees
-  // its write.
+void StoreWriter::PublishResults(std::vector<Group>& groups, std::uint64_t transactions,
+                                 std::uint64_t dropped) {
   std::uint64_t frames_written = 0;
   bool wrote = false;  // some write of the batch went in
   bool new_unstored_end = false;

@@ -160,7 +160,35 @@ class StoreWriter {
   void ReleaseSamples(std::int64_t run_id);
   bool BatchReady() const;  // with mutex_ held
   void Loop();
+  // A batch written in three steps: its jobs grouped, the groups written in one transaction,
+  // and the results published once it has committed.
   void WriteBatch(std::vector<Job>& batch);
+  // Consecutive frames of one run become one group (one AppendFrames: one check of the run, one
+  // UPDATE); each queued job stays a part of its group, so a bad one can be retried alone. A
+  // call is a group of its own.
+  struct Part {
+    std::size_t begin = 0;  // in the group's frames
+    std::size_t count = 0;
+    std::exception_ptr error;
+  };
+  struct Group {
+    std::int64_t run_id = 0;
+    std::vector<FrameRow> frames;
+    Call* call = nullptr;  // the batch's job
+    std::vector<Part> parts;
+  };
+  struct Grouped {
+    std::vector<Group> groups;
+    std::uint64_t dropped = 0;  // frames of runs that store no more (RunFault)
+  };
+  Grouped GroupJobs(std::vector<Job>& batch);
+  // Every group in one transaction, each write in a savepoint of its own; when the batch cannot
+  // begin or commit, every write on its own. Leaves each part's error; returns the transactions.
+  std::uint64_t WriteGroups(std::vector<Group>& groups);
+  // After the commit, so that a reader opened after a future resolves sees its write: the
+  // futures, the faults and reports, the stats and the health.
+  void PublishResults(std::vector<Group>& groups, std::uint64_t transactions,
+                      std::uint64_t dropped);
   void Report(const std::string& message);
   // Tries to store the ends waiting for room; unless forced, only after a deletion freed room
   // or kEndRetryInterval after the last try. Writer thread, outside a batch.
