@@ -100,7 +100,7 @@ struct Server {
   std::shared_ptr<const http::SharedState> state;
   std::shared_ptr<http::Listener> listener;
   std::optional<net::steady_timer> retention;
-  // Installed until the end of ShutDown: a second SIGINT does not cut the shutdown short.
+  // Installed until ShutDown has flushed the writes: a second SIGINT does not cut it short.
   std::optional<net::signal_set> signals;
 };
 
