@@ -14,7 +14,6 @@
 #include "server/request_log.h"
 #include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"
-#include "server/runs/run_status.h"
 #include "server/runs/run_transitions.h"
 
 namespace guk::runs {
@@ -54,7 +53,7 @@ void ActiveRun::OnStart() {
   ApplySchedule();
   ApplyHeld();  // what was sent while it was queued, in order
   if (!ended() && simulation_->done()) {
-    return Transition(StoredStatus(simulation_->status()), std::nullopt);
+    return Transition(simulation_->status(), std::nullopt);
   }
   Publish();
   ArmIdleTimer();
@@ -113,14 +112,14 @@ void ActiveRun::Compute() {
           ApplyHeld();
           if (ended()) return;
           if (simulation_->done())
-            return Transition(StoredStatus(simulation_->status()), std::nullopt);
+            return Transition(simulation_->status(), std::nullopt);
           if (live()) {
             Publish();
             return ScheduleNext();
           }
           break;
         case AdvanceResult::kNoFrame:
-          return Transition(StoredStatus(simulation_->status()), std::nullopt);
+          return Transition(simulation_->status(), std::nullopt);
         case AdvanceResult::kStopped:
           return;  // the stop (or the interrupt) posted behind this task ends the run
         case AdvanceResult::kOutOfBudget:
@@ -424,7 +423,7 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
     try {
       HandOver();
       summary = SummaryJson(*simulation_, *Diagnostics());
-      if (status != StoredStatus(simulation_->status())) {
+      if (status != simulation_->status()) {
         (*summary)["status"] = storage::RunStatusName(status);
       }
       if (reason) (*summary)["reason"] = *reason;

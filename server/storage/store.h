@@ -17,26 +17,17 @@
 #include <utility>
 #include <vector>
 
+#include "engine/run_status.h"
 #include "server/storage/frame_blob.h"
 #include "server/storage/sqlite.h"
 
 namespace guk::storage {
 
-// DESIGN §5's run statuses, stored as these words.
-enum class RunStatus {
-  kQueued,
-  kRunning,
-  kPaused,
-  kCompleted,
-  kFailed,
-  kBreached,
-  kCancelled,
-  kInterrupted
-};
-std::string_view RunStatusName(RunStatus status);  // "queued", ...
-std::optional<RunStatus> ParseRunStatus(std::string_view name);
-// completed, failed, breached, cancelled, interrupted: the run will not change any more.
-bool IsFinished(RunStatus status);
+// DESIGN §5's run statuses (engine/run_status.h), stored as their names.
+using ::guk::IsFinished;
+using ::guk::ParseRunStatus;
+using ::guk::RunStatus;
+using ::guk::RunStatusName;
 
 enum class RunMode { kBatch, kLive };
 std::string_view RunModeName(RunMode mode);  // "batch" or "live"
@@ -81,7 +72,8 @@ struct NewRun {
   RunStatus status = RunStatus::kQueued;
   std::string scenario;  // the exact scenario JSON the engine runs
   std::string engine_version;
-  std::int64_t robots = 0;  // n + 1, the leader included: a frame holds robots × 14 values
+  // n + 1, the leader included: a frame holds robots × kValuesPerRobot values.
+  std::int64_t robots = 0;
 };
 
 struct RunRow {
@@ -206,9 +198,9 @@ class Store {
   std::int64_t MarkInterrupted(const std::string& at = UtcTimestamp());
 
   // Samples. Appends the frames in one transaction and adds them to runs.frames. RunNotFound
-  // without the run; every frame must hold run.robots × 14 values (std::invalid_argument
-  // otherwise); an index already stored is a DbError (constraint). On any error nothing is
-  // written.
+  // without the run; every frame must hold run.robots × kValuesPerRobot values
+  // (std::invalid_argument otherwise); an index already stored is a DbError (constraint). On any
+  // error nothing is written.
   void AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames);
   // Frames with from_t <= t <= to_t (simulated seconds, inclusive, with a tolerance of 1e-9 s,
   // relative above 1 s, so from = 0.3 finds the frame stored at 3 × 0.1), ordered by index:
