@@ -34,6 +34,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)  # the `guk` command line (server/cli.cc)
 
 option(GUK_BUILD_TESTS "Build the GoogleTest suites" ON)
 

@@ -11,7 +11,7 @@ runtime_packages=(libc6 libgcc-s1 libstdc++6 libsqlite3-0)
 packages=(
   build-essential cmake pkg-config git ca-certificates
   libeigen3-dev libboost-dev libboost-system-dev
-  nlohmann-json3-dev libsqlite3-dev sqlite3
+  nlohmann-json3-dev libsqlite3-dev sqlite3 libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang-format
   python3 python3-numpy python3-scipy python3-sympy python3-jsonschema

@@ -42,7 +42,7 @@ target_include_directories(server_api PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_api PUBLIC engine storage Boost::headers Threads::Threads)
 
 add_library(server STATIC ${server_sources})
-target_link_libraries(server PUBLIC server_api)
+target_link_libraries(server PUBLIC server_api PRIVATE CLI11::CLI11)
 
 add_executable(guk main.cc)
 target_link_libraries(guk PRIVATE server)

@@ -20,23 +20,9 @@ namespace guk::cli {
 
 namespace fs = std::filesystem;
 
-int ImportCommand(const std::vector<std::string>& args) {
-  std::string folder, db = "./data/guk.db";
-  for (std::size_t k = 0; k < args.size(); ++k) {
-    if (args[k] == "--db" && k + 1 < args.size()) {
-      db = args[++k];
-    } else if (!args[k].starts_with("-") && folder.empty()) {
-      folder = args[k];
-    } else {
-      std::cerr << "error: unexpected argument '" << args[k] << "'\n"
-                << "usage: guk import SPOOL/SWEEP --db DB\n";
-      return kExitBadInput;
-    }
-  }
-  if (folder.empty()) {
-    std::cerr << "error: missing folder: guk import SPOOL/SWEEP --db DB\n";
-    return kExitBadInput;
-  }
+int ImportCommand(const ImportArgs& args) {
+  const std::string& folder = args.folder;
+  const std::string& db = args.db;
   const fs::path dir = fs::absolute(folder);
   const sweeps::SpoolJsonLimits limits;
   nlohmann::json doc;

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -30,47 +29,6 @@ namespace guk::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct RunArgs {
-  std::string input;
-  std::optional<std::string> out;
-  std::optional<std::size_t> point;  // --point K: point K of a sweep alone
-  bool list = false;                 // --list: the expanded points as JSON lines
-};
-
-std::optional<RunArgs> ParseRunArgs(const std::vector<std::string>& args) {
-  RunArgs out;
-  for (std::size_t k = 0; k < args.size(); ++k) {
-    if (args[k] == "--out" && k + 1 < args.size()) {
-      out.out = args[++k];
-    } else if (args[k].starts_with("--out=")) {
-      out.out = args[k].substr(6);
-    } else if (args[k] == "--point" || args[k].starts_with("--point=")) {
-      const std::string value =
-          args[k] == "--point" ? (k + 1 < args.size() ? args[++k] : "") : args[k].substr(8);
-      std::size_t point = 0;
-      const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), point);
-      if (ec != std::errc() || end != value.data() + value.size()) {
-        std::cerr << "error: --point must be a point number K >= 0, got '" << value << "'\n";
-        return std::nullopt;
-      }
-      out.point = point;
-    } else if (args[k] == "--list") {
-      out.list = true;
-    } else if (!args[k].starts_with("-") && out.input.empty()) {
-      out.input = args[k];
-    } else {
-      std::cerr << "error: unexpected argument '" << args[k] << "'\n";
-      return std::nullopt;
-    }
-  }
-  if (out.input.empty()) {
-    std::cerr << "error: missing scenario: guk run SCENARIO.json|PRESET [--out DIR] "
-                 "[--point K | --list]\n";
-    return std::nullopt;
-  }
-  return out;
-}
 
 // Shows "t = 120.0 / 470 s" on a terminal, at most a few times a second.
 class Progress {
@@ -219,28 +177,26 @@ int RunSweep(const RunArgs& args, const nlohmann::json& doc) {
 
 }  // namespace
 
-int RunCommand(const std::vector<std::string>& args) {
-  const std::optional<RunArgs> run_args = ParseRunArgs(args);
-  if (!run_args) return kExitBadInput;
-  LoadedDocument loaded = LoadDocument(run_args->input);
+int RunCommand(const RunArgs& args) {
+  LoadedDocument loaded = LoadDocument(args.input);
   if (!loaded.doc) {
-    PrintErrors(loaded.errors, run_args->input);
+    PrintErrors(loaded.errors, args.input);
     return kExitBadInput;
   }
 
-  if (IsSweep(*loaded.doc)) return RunSweep(*run_args, *loaded.doc);
-  if (run_args->point || run_args->list) {
+  if (IsSweep(*loaded.doc)) return RunSweep(args, *loaded.doc);
+  if (args.point || args.list) {
     std::cerr << "error: --point and --list are for sweeps ({\"kind\": \"sweep\", …}); "
-              << run_args->input << " is a scenario\n";
+              << args.input << " is a scenario\n";
     return kExitBadInput;
   }
 
   ParseResult parsed = ParseScenario(*loaded.doc);
   if (!parsed.scenario) {
-    PrintErrors(parsed.errors, run_args->input);
+    PrintErrors(parsed.errors, args.input);
     return kExitBadInput;
   }
-  const fs::path dir = run_args->out.value_or("out/" + parsed.scenario->name);
+  const fs::path dir = args.out.value_or("out/" + parsed.scenario->name);
   const nlohmann::json summary = RunToFolder(*parsed.scenario, dir);
   Report(summary, dir);
   return ExitCodeOf(summary);

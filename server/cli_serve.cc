@@ -89,14 +89,7 @@ void RunIo(net::io_context& ioc) {
 
 }  // namespace
 
-int ServeCommand(const std::vector<std::string>& args) {
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-    std::cout << ServeUsage();
-    return kExitOk;
-  }
-  const std::optional<ServeOptions> parsed = ParseServeArgs(args);
-  if (!parsed) return kExitBadInput;
-  const ServeOptions& options = *parsed;
+int ServeCommand(const ServeOptions& options) {
   if (options.check_config) {
     std::cout << DescribeServeOptions(options);
     return kExitOk;

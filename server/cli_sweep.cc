@@ -15,56 +15,12 @@ namespace guk::cli {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-constexpr const char* kSweepUsage =
-    "usage: guk sweep submit SWEEP.json|PRESET --slurm --spool DIR [--max-parallel P]\n"
-    "                        [--slurm-options \"--partition=x ...\"]\n"
-    "  writes DIR/cli-N/ (sweep.json with every point, job.sh) and submits one job array;\n"
-    "  then guk import DIR/cli-N --db DB\n";
-
-}  // namespace
-
-int SweepCommand(const std::vector<std::string>& args) {
-  if (args.empty() || args[0] != "submit") {
-    std::cerr << (args.empty() ? "error: missing subcommand\n"
-                               : "error: unknown subcommand '" + args[0] + "'\n")
-              << kSweepUsage;
-    return kExitBadInput;
-  }
-  std::string input, spool;
-  bool slurm = false;
+int SweepSubmitCommand(const SweepSubmitArgs& args) {
+  const std::string& input = args.input;
+  const std::string& spool = args.spool;
   sweeps::SlurmSettings settings;
-  for (std::size_t k = 1; k < args.size(); ++k) {
-    const std::string& a = args[k];
-    const bool has_value = k + 1 < args.size();
-    if (a == "--slurm") {
-      slurm = true;
-    } else if (a == "--spool" && has_value) {
-      spool = args[++k];
-    } else if (a == "--max-parallel" && has_value) {
-      try {
-        settings.max_parallel = std::stoi(args[++k]);
-      } catch (const std::exception&) {
-        settings.max_parallel = -1;
-      }
-      if (settings.max_parallel < 0) {
-        std::cerr << "error: --max-parallel must be an integer >= 0\n";
-        return kExitBadInput;
-      }
-    } else if (a == "--slurm-options" && has_value) {
-      settings.sbatch_options = sweeps::SplitOptions(args[++k]);
-    } else if (!a.starts_with("-") && input.empty()) {
-      input = a;
-    } else {
-      std::cerr << "error: unexpected argument '" << a << "'\n" << kSweepUsage;
-      return kExitBadInput;
-    }
-  }
-  if (input.empty() || spool.empty() || !slurm) {
-    std::cerr << "error: guk sweep submit needs a sweep, --slurm and --spool DIR\n" << kSweepUsage;
-    return kExitBadInput;
-  }
+  settings.max_parallel = args.max_parallel;
+  settings.sbatch_options = sweeps::SplitOptions(args.slurm_options);
   LoadedDocument loaded = LoadDocument(input);
   if (!loaded.doc) {
     PrintErrors(loaded.errors, input);

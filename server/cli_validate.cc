@@ -13,21 +13,8 @@
 
 namespace guk::cli {
 
-int ValidateCommand(const std::vector<std::string>& args) {
-  std::vector<std::string> inputs;
-  bool expanded = false;
-  for (const std::string& arg : args) {
-    if (arg == "--expanded") {
-      expanded = true;
-    } else {
-      inputs.push_back(arg);
-    }
-  }
-  if (inputs.size() != 1) {
-    std::cerr << "error: usage: guk validate [--expanded] SCENARIO.json|PRESET\n";
-    return kExitBadInput;
-  }
-  const std::string& input = inputs[0];
+int ValidateCommand(const ValidateArgs& args) {
+  const std::string& input = args.input;
   LoadedDocument loaded = LoadDocument(input);
   if (!loaded.doc) {
     PrintErrors(loaded.errors, input);
@@ -35,7 +22,7 @@ int ValidateCommand(const std::vector<std::string>& args) {
   }
   const Diagnostics diagnostics = Diagnose(*loaded.doc);
   nlohmann::json out = ToJson(diagnostics);
-  if (expanded && diagnostics.valid) {
+  if (args.expanded && diagnostics.valid) {
     const ParseResult parsed = ParseScenario(*loaded.doc);
     if (parsed.scenario) out["expanded"] = ScenarioToJson(*parsed.scenario);
   }

@@ -2,9 +2,13 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <thread>
 
+#include <CLI/CLI.hpp>
+
+#include "server/cli.h"
 #include "server/serve_flags.h"
 
 namespace guk {
@@ -51,19 +55,32 @@ std::string DescribeServeOptions(const ServeOptions& options) {
 
 namespace {
 
-const ServeFlag* FindFlag(const std::string& name) {
-  for (const ServeFlag& flag : ServeFlags()) {
-    if (flag.name == name) return &flag;
+// `guk serve --help` is ServeUsage(), made from the table like the options.
+class ServeHelp : public CLI::FormatterBase {
+ public:
+  std::string make_help(const CLI::App*, std::string, CLI::AppFormatMode) const override {
+    return ServeUsage();
   }
-  return nullptr;
-}
+};
 
 }  // namespace
 
-std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args,
-                                           const Environment& environment) {
+void AddServeOptions(CLI::App& serve) {
+  serve.formatter(std::make_shared<ServeHelp>());
+  serve.allow_extras();  // named by ServeOptionsOf
+  for (const ServeFlag& flag : ServeFlags()) {
+    // Every value is kept as given, in order (take_all); the table's apply reads it.
+    if (flag.value.empty()) {
+      serve.add_flag("--" + flag.name, flag.help)->take_all();
+    } else {
+      serve.add_option("--" + flag.name, flag.help)->type_name(flag.value)->take_all();
+    }
+  }
+}
+
+std::optional<ServeOptions> ServeOptionsOf(const CLI::App& serve, const Environment& environment) {
   ServeOptions o;
-  // The environment first, so that a flag given as well overrides its variable.
+  // Every variable that is set must be right, also when a flag overrides it.
   for (const ServeFlag& flag : ServeFlags()) {
     const std::string variable = detail::EnvironmentName(flag.name);
     const std::optional<std::string> value = environment(variable);
@@ -74,34 +91,38 @@ std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args,
       return std::nullopt;
     }
   }
-  for (std::size_t k = 0; k < args.size(); ++k) {
-    std::string key = args[k];
-    std::optional<std::string> value;
-    if (const std::size_t eq = key.find('='); key.starts_with("--") && eq != std::string::npos) {
-      value = key.substr(eq + 1);
-      key = key.substr(0, eq);
-    }
-    const ServeFlag* flag = key.starts_with("--") ? FindFlag(key.substr(2)) : nullptr;
-    if (flag == nullptr) {
-      std::cerr << "error: " << (key.starts_with("--") ? "unknown option" : "unexpected argument")
-                << " '" << key << "'; see guk serve --help\n";
-      return std::nullopt;
-    }
-    if (!value && flag->value.empty()) value = "true";  // a switch
-    if (!value) {
-      if (k + 1 >= args.size()) {
-        std::cerr << "error: " << key << " needs a value (" << flag->value << ")\n";
-        return std::nullopt;
-      }
-      value = args[++k];
-    }
-    if (const std::string must = flag->apply(o, *value); !must.empty()) {
-      std::cerr << "error: " << key << " must be " << must << ", got '" << *value << "'\n";
+  if (const std::vector<std::string> extras = serve.remaining(); !extras.empty()) {
+    const std::string& key = extras.front();
+    std::cerr << "error: "
+              << (key.starts_with("--") ? "unknown option '" + key.substr(0, key.find('='))
+                                        : "unexpected argument '" + key)
+              << "'; see guk serve --help\n";
+    return std::nullopt;
+  }
+  // The flags in the order given: a flag given twice keeps its last value.
+  std::map<const CLI::Option*, std::pair<const ServeFlag*, std::size_t>> seen;
+  for (const ServeFlag& flag : ServeFlags()) {
+    seen[serve.get_option_no_throw("--" + flag.name)] = {&flag, 0};
+  }
+  for (const CLI::Option* option : serve.parse_order()) {
+    auto& [flag, taken] = seen.at(option);
+    const std::string& value = option->results().at(taken++);
+    if (const std::string must = flag->apply(o, value); !must.empty()) {
+      std::cerr << "error: --" << flag->name << " must be " << must << ", got '" << value << "'\n";
       return std::nullopt;
     }
   }
   if (o.workers == 0) o.workers = std::max(1u, std::thread::hardware_concurrency());
   return o;
+}
+
+std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args,
+                                           const Environment& environment) {
+  CLI::App serve("", "guk serve");
+  AddServeOptions(serve);
+  const cli::Parsed parsed = cli::ParseArguments(serve, args);
+  if (parsed != cli::Parsed::kArguments) return std::nullopt;
+  return ServeOptionsOf(serve, environment);
 }
 
 }  // namespace guk

@@ -3,7 +3,8 @@
 // `guk serve` options (DESIGN §4): where to listen, the database, the web root, the worker
 // pool, every limit, access control, logging and retention, each with the default DESIGN gives.
 // Every option is a flag `--NAME` and an environment variable `GUK_NAME` (upper case, '-' → '_');
-// a flag wins over its variable. The table of options is in serve_flags.cc.
+// a flag wins over its variable. The table of options is in serve_flags.cc; CLI11 reads
+// the command line.
 
 #include <chrono>
 #include <cstddef>
@@ -14,6 +15,10 @@
 #include <vector>
 
 #include "engine/scenario.h"
+
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace guk {
 
@@ -72,8 +77,18 @@ struct ServeOptions {
 using Environment = std::function<std::optional<std::string>(const std::string& name)>;
 std::optional<std::string> ProcessEnvironment(const std::string& name);
 
-// Parses `guk serve` arguments over the environment's GUK_* variables; nullopt with a message
-// on stderr (naming the flag or the variable) when one is wrong.
+// One CLI11 option per row of the table (serve_flags.h) on `serve`, the `guk serve` command,
+// with --help printing ServeUsage().
+void AddServeOptions(CLI::App& serve);
+
+// The options `serve` parsed, over the environment's GUK_* variables (a flag wins over its
+// variable); nullopt with a message on stderr (naming the flag or the variable) when one is
+// wrong.
+std::optional<ServeOptions> ServeOptionsOf(const CLI::App& serve,
+                                           const Environment& environment = ProcessEnvironment);
+
+// `guk serve` arguments parsed as above; nullopt after a message on stderr (or, for --help,
+// the usage on stdout).
 std::optional<ServeOptions> ParseServeArgs(const std::vector<std::string>& args,
                                            const Environment& environment = ProcessEnvironment);
 
