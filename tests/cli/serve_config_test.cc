@@ -4,8 +4,13 @@
 
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -105,6 +110,38 @@ TEST(ServeConfigTest, ABadFlagIsNamedToo) {
   EXPECT_TRUE(Has(unknown, "error: unknown option '--colour'")) << unknown.text;
   const Output missing = Serve("", "--check-config --port");
   EXPECT_TRUE(Has(missing, "error: --port needs a value (PORT)")) << missing.text;
+}
+
+TEST(ServeConfigTest, TheReadmeTableHasARowForEveryOptionOfHelp) {
+  std::ifstream file(GUK_SOURCE_DIR "/README.md");
+  std::stringstream readme;
+  readme << file.rdbuf();
+  const std::string text = readme.str();
+  const std::size_t start = text.find("### Configuration");
+  ASSERT_NE(start, std::string::npos);
+  const std::string section = text.substr(start, text.find("\n### ", start + 1) - start);
+  std::vector<std::string> rows;
+  std::istringstream lines(section);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.starts_with("| `--")) rows.push_back(line);
+  }
+  const Output help = Serve("", "--help");
+  const std::regex option(R"(\n  --([a-z-]+))");
+  int options = 0;
+  for (auto it = std::sregex_iterator(help.text.begin(), help.text.end(), option);
+       it != std::sregex_iterator(); ++it, ++options) {
+    const std::string name = (*it)[1];
+    std::string variable = "GUK_" + name;
+    for (char& c : variable) c = c == '-' ? '_' : static_cast<char>(std::toupper(c));
+    bool found = false;
+    for (const std::string& row : rows) {
+      found = found || (row.find("`--" + name + "`") != std::string::npos &&
+                        row.find("`" + variable + "`") != std::string::npos);
+    }
+    EXPECT_TRUE(found) << "README's configuration table has no row for --" << name << " and "
+                       << variable;
+  }
+  EXPECT_GT(options, 30) << help.text;
 }
 
 }  // namespace
