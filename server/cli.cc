@@ -67,7 +67,18 @@ std::optional<std::size_t> PointNumber(const std::string& text) {
 }  // namespace
 
 Parsed ParseArguments(CLI::App& app, const std::vector<std::string>& args) {
-  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them from the back
+  // CLI11 takes the arguments from the back. "--NAME=" gives NAME the empty value (CLI11 alone
+  // would take the next argument as its value).
+  std::vector<std::string> reversed;
+  for (auto it = args.rbegin(); it != args.rend(); ++it) {
+    if (it->starts_with("--") && it->size() > 3 && it->back() == '=' &&
+        it->find('=') == it->size() - 1) {
+      reversed.emplace_back();
+      reversed.push_back(it->substr(0, it->size() - 1));
+    } else {
+      reversed.push_back(*it);
+    }
+  }
   try {
     app.parse(reversed);
     return Parsed::kArguments;

@@ -218,6 +218,21 @@ TEST_F(CliTest, UnknownInputAndCommandAreBadInput) {
   EXPECT_EQ(Guk("validate").exit_code, 2);
 }
 
+TEST_F(CliTest, EveryCommandHasItsHelpAndNamesAnOptionWithoutItsValue) {
+  for (const auto& [command, option] : {std::pair{"run", "--out DIR"},
+                                        {"validate", "--expanded"},
+                                        {"import", "--db DB"},
+                                        {"sweep submit", "--spool DIR"},
+                                        {"serve", "--port PORT"}}) {
+    const Result help = Guk(std::string(command) + " --help");
+    EXPECT_EQ(help.exit_code, 0) << command << "\n" << help.err;
+    EXPECT_NE(help.out.find(option), std::string::npos) << command << "\n" << help.out;
+  }
+  const Result r = Guk("run paper-fig3 --out");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: --out needs a value (DIR)"), std::string::npos) << r.err;
+}
+
 TEST_F(CliTest, RunWritesSamplesAndSummaryToOutByDefault) {
   Write("small.json", SmallScenario());
   const Result r = Guk("run small.json");

@@ -112,6 +112,13 @@ TEST(ServeConfigTest, ABadFlagIsNamedToo) {
   EXPECT_TRUE(Has(missing, "error: --port needs a value (PORT)")) << missing.text;
 }
 
+TEST(ServeConfigTest, AnEmptyValueAfterTheEqualsSignSetsTheOptionEmpty) {
+  const Output out = Serve("GUK_TOKEN=abc", "--check-config --token= --port 7000");
+  EXPECT_EQ(out.exit_code, 0) << out.text;
+  EXPECT_TRUE(Has(out, "GUK_TOKEN=\n")) << out.text;
+  EXPECT_TRUE(Has(out, "GUK_PORT=7000\n")) << out.text;
+}
+
 TEST(ServeConfigTest, TheReadmeTableHasARowForEveryOptionOfHelp) {
   std::ifstream file(GUK_SOURCE_DIR "/README.md");
   std::stringstream readme;
