@@ -106,6 +106,9 @@ add_test(NAME container_files
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
 add_test(NAME python_client
          COMMAND ${GUK_REFERENCE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/clients/python)
+add_test(NAME doc_check
+         COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/doc_check.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
 set_tests_properties(python_client PROPERTIES ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>" TIMEOUT 300)
 set_tests_properties(openapi_contract PROPERTIES TIMEOUT 300)
 
