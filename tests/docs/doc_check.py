@@ -281,7 +281,7 @@ def run_walkthrough(source, guk, readme, failures):
             failures.add("README.md", line, f"the walkthrough's commands exit {done.returncode}:"
                          f"\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}")
             return
-        folder = os.path.join(work, "walkthrough")
+        folder = os.path.join(work, "out", "walkthrough")
         samples = os.path.join(folder, "out/mine/samples.csv")
         header = open(samples).readline().strip() if os.path.exists(samples) else None
         if header != SAMPLES_HEADER:
