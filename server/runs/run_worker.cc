@@ -111,8 +111,7 @@ void ActiveRun::Compute() {
           ApplySchedule();
           ApplyHeld();
           if (ended()) return;
-          if (simulation_->done())
-            return Transition(simulation_->status(), std::nullopt);
+          if (simulation_->done()) return Transition(simulation_->status(), std::nullopt);
           if (live()) {
             Publish();
             return ScheduleNext();
