@@ -75,7 +75,12 @@ test('a live run: frames arrive, the canvas changes, pause stops time, set reach
     }, 'the set event');
     const set = events.find((e) => e.cmd === 'set');
     assert.ok(set.t > 0, `event time ${set.t}`);
-    const marks = await page.evaluate(() => window.guk.plots.error.events.map((e) => e.label));
+    // The page marks the set when the server's answer to it arrives, which may come after the
+    // event is readable: wait for the mark, then check it is the only one.
+    const marks = await until(async () => {
+      const labels = await page.evaluate(() => window.guk.plots.error.events.map((e) => e.label));
+      return labels.length ? labels : null;
+    }, 'the set marked on the plots');
     assert.deepEqual(marks, ['α=7.5'], 'the set is marked on the plots');
     await screenshot(page, 'live-after-set');
   });
