@@ -13,7 +13,7 @@
 
 #include "engine/graph.h"
 #include "engine/graph_spectrum.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "engine/error_format.h"
+#include "engine/value_format.h"
 #include "engine/formation_reference.h"
 #include "engine/frame_clock.h"
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

@@ -17,7 +17,7 @@
 
 #include "engine/expr/expr.h"
 #include "engine/expr/jet.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

@@ -11,7 +11,7 @@
 
 #include <Eigen/Dense>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

@@ -8,7 +8,7 @@
 
 #include "engine/formation_reference.h"
 #include "engine/graph.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

@@ -1,6 +1,6 @@
 #include "engine/region_geometry.h"
 
-#include "engine/error_format.h"
+#include "engine/value_format.h"
 
 namespace guk {
 

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

@@ -10,7 +10,7 @@
 
 #include <Eigen/Dense>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

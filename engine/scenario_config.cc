@@ -1,6 +1,6 @@
-// The members of the config structs of engine/scenario.h (kept apart from the JSON parser).
+// The members of the config structs of engine/scenario_config.h (kept apart from the JSON parser).
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 #include <algorithm>
 #include <cmath>

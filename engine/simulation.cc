@@ -7,6 +7,7 @@
 
 #include "engine/constraint_stack.h"
 #include "engine/region_geometry.h"
+#include "engine/value_format.h"
 
 namespace guk {
 
@@ -27,12 +28,6 @@ State InitialState(const Scenario& scenario) {
   return x;
 }
 
-std::string Describe(double t) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.9g", t);
-  return buffer;
-}
-
 // Why the state turned NaN or Inf when a reference expression is not finite at one of the times
 // (the step's start and the end it tried): ": the d/dt of /formation/let/R (used by
 // /formation/h/1/0) is inf at t = 0", or "" when every reference is finite there.
@@ -46,7 +41,7 @@ std::string NonFiniteReference(const References& references, References::Scratch
     std::string where = found->path;
     if (!found->used_by.empty()) where += " (used by " + found->used_by + ")";
     return std::string(": the ") + kParts[found->derivative] + " of " + where + " is " + value +
-           " at t = " + Describe(t);
+           " at t = " + FormatTime(t);
   }
   return "";
 }
@@ -104,24 +99,24 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
     case StepOutcome::kLeftRegion: {
       const double t = integrator_.t_new();
       RecordBreach(t, warnings_[WarningKind::kTanWrap].last_robot,
-                   "leaves the outer box at t = " + Describe(t) +
+                   "leaves the outer box at t = " + FormatTime(t) +
                        ": no step of at least 1e-12 s stays inside",
                    true);
       return false;
     }
     case StepOutcome::kNonFinite:
       status_ = RunStatus::kFailed;
-      failure_ = "the state became NaN or Inf after t = " + Describe(integrator_.t_new()) +
+      failure_ = "the state became NaN or Inf after t = " + FormatTime(integrator_.t_new()) +
                  NonFiniteReference(model_.references, ws_.reference_scratch,
                                     {integrator_.t_new(), integrator_.t_tried()});
       return false;
     case StepOutcome::kStepUnderflow:
       status_ = RunStatus::kFailed;
-      failure_ = "step size underflow at t = " + Describe(integrator_.t_new());
+      failure_ = "step size underflow at t = " + FormatTime(integrator_.t_new());
       return false;
     case StepOutcome::kStalled:
       status_ = RunStatus::kFailed;
-      failure_ = "the integration stalled at t = " + Describe(integrator_.t_new()) + ": " +
+      failure_ = "the integration stalled at t = " + FormatTime(integrator_.t_new()) + ": " +
                  std::to_string(kMaxStepsPerFrame) +
                  " steps within one frame interval (the dynamics are too stiff here)";
       return false;
@@ -248,7 +243,7 @@ void Simulation::ComputeFrame(long index, double t) {
   for (double v : state_) {
     if (!std::isfinite(v)) {
       status_ = RunStatus::kFailed;
-      failure_ = "the state became NaN or Inf at t = " + Describe(t) +
+      failure_ = "the state became NaN or Inf at t = " + FormatTime(t) +
                  NonFiniteReference(model_.references, ws_.reference_scratch, {t});
       return;
     }
@@ -259,7 +254,7 @@ void Simulation::ComputeFrame(long index, double t) {
                           ? FirstRobotOutsideOuterBox(controls_.region->outer, q, model_.nodes)
                           : -1;
   if (outside >= 0) {
-    RecordBreach(t, outside, "is outside the outer box at t = " + Describe(t),
+    RecordBreach(t, outside, "is outside the outer box at t = " + FormatTime(t),
                  controls_.region_enforced());
   }
 }

@@ -22,7 +22,7 @@
 #include "engine/metrics.h"
 #include "engine/model.h"
 #include "engine/run_status.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/sim_warnings.h"
 #include "engine/workspace.h"
 

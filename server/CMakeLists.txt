@@ -4,6 +4,11 @@ add_library(storage STATIC ${storage_sources})
 target_include_directories(storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(storage PUBLIC SQLite::SQLite3 Threads::Threads)
 
+# Process configuration (process/): what the programs (`guk`, the benchmarks) set for the whole
+# process, such as the allocator's policy for the heap runs free. Not the engine's business.
+add_library(guk_process STATIC ${CMAKE_CURRENT_SOURCE_DIR}/process/heap_policy.cc)
+target_include_directories(guk_process PUBLIC ${PROJECT_SOURCE_DIR})
+
 # What a request reaches once its bytes are read (server_api): the REST API, runs, sweeps, the
 # request checks, routing and the web root. The fuzz target of HTTP requests (tests/fuzz) links
 # this alone, without the CLI or the socket sessions.
@@ -39,14 +44,14 @@ set_source_files_properties(${openapi_source} PROPERTIES COMPILE_OPTIONS -Wno-ov
 
 add_library(server_api STATIC ${server_api_sources} ${openapi_source})
 target_include_directories(server_api PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(server_api PUBLIC engine storage Boost::headers Threads::Threads)
+target_link_libraries(server_api PUBLIC engine storage guk_process Boost::headers Threads::Threads)
 
 add_library(server STATIC ${server_sources})
 target_link_libraries(server PUBLIC server_api PRIVATE CLI11::CLI11)
 
 add_executable(guk main.cc)
 target_link_libraries(guk PRIVATE server)
-# A `guk run` is a whole process (issue 11): a quarter of its start was the kernel mapping and
+# A `guk run` is a whole process: a quarter of its start was the kernel mapping and
 # relocating libstdc++ and libgcc, so guk carries them itself (`guk --version` 5.4 -> 4.1 ms).
 # Sanitizer and fuzz builds keep the shared runtime that their interceptors expect.
 option(GUK_STATIC_CXX_RUNTIME "Link libstdc++ and libgcc into guk" ON)

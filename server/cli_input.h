@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk::cli {
 

@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "engine/diagnostics.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/scenario_json.h"
 #include "server/cli.h"

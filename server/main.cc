@@ -3,11 +3,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/heap_policy.h"
+#include "server/process/heap_policy.h"
 #include "server/cli.h"
 
 int main(int argc, char** argv) {
-  guk::KeepFreedHeap();  // runs reuse the pages the last one freed (engine/heap_policy.h)
+  guk::KeepFreedHeap();  // runs reuse the pages the last one freed (server/process/heap_policy.h)
   try {
     return guk::cli::Main(std::vector<std::string>(argv + 1, argv + argc));
   } catch (const std::exception& e) {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace CLI {
 class App;

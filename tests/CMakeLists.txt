@@ -31,7 +31,8 @@ gtest_discover_tests(samples_csv_writer_tests DISCOVERY_TIMEOUT 60)
 file(GLOB serve_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/api/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/server/http/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/server/runs/*_test.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/server/sweeps/*_test.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/sweeps/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/server/process/*_test.cc)
 add_executable(serve_tests ${serve_test_sources})
 target_link_libraries(serve_tests PRIVATE server GTest::gtest_main)
 target_compile_definitions(serve_tests PRIVATE GUK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -78,7 +79,7 @@ endif()
 find_package(benchmark REQUIRED)
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cc)
 add_executable(guk_bench ${bench_sources})
-target_link_libraries(guk_bench PRIVATE engine benchmark::benchmark)
+target_link_libraries(guk_bench PRIVATE engine guk_process benchmark::benchmark)
 
 # guk run against an independent dense reference written in Python from DESIGN §2
 # (tests/reference): every column of samples.csv on cases with complex eigenvalues, both leader
@@ -92,7 +93,7 @@ else()
   message(FATAL_ERROR "/usr/bin/python3 not found: run docker/install-deps.sh")
 endif()
 
-# Deployment (issue 9): the OpenAPI contract against the real server, the scenario and sweep
+# Deployment: the OpenAPI contract against the real server, the scenario and sweep
 # schemas against the presets and `guk validate`, the container files and the runtime libraries,
 # and the Python client against the real server; Debian's python3 with python3-jsonschema and numpy.
 add_test(NAME openapi_contract

@@ -1,6 +1,6 @@
 #pragma once
 
-// The public error-format API of the scenario format: the core's wording (engine/error_format.h:
+// The public error-format API of the scenario format: the core's wording (engine/value_format.h:
 // pointers, numbers, boxes) and the two helpers that need the JSON library, a quoted string and
 // what a JSON value was instead. The server words its own messages with these, so that an
 // error reads the same whether the engine or the server found it.
@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/error_format.h"
+#include "engine/value_format.h"
 
 namespace guk {
 

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/scenario/reader.h"
 
 namespace guk::detail {

@@ -1,6 +1,6 @@
 #pragma once
 
-// Scenario JSON version 1 (DESIGN §3) read into the config structs of engine/scenario.h, and
+// Scenario JSON version 1 (DESIGN §3) read into the config structs of engine/scenario_config.h, and
 // written back. Parsing validates every rule and reports each violation with the JSON pointer
 // of the field.
 
@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

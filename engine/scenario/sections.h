@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/scenario/reader.h"
 #include "engine/scenario/scenario_json.h"
 

@@ -27,7 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/scenario/sweep_random.h"
 
 namespace guk {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "server/api/api_types.h"
 #include "server/runs/run_manager.h"
 #include "server/storage/writer.h"

@@ -27,8 +27,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/diagnostics.h"
-#include "engine/heap_policy.h"
-#include "engine/scenario.h"
+#include "server/process/heap_policy.h"
+#include "engine/scenario_config.h"
 #include "engine/simulation.h"
 #include "server/runs/run_command.h"
 #include "server/runs/viewer.h"
@@ -198,7 +198,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   std::vector<std::shared_ptr<Viewer>> LiveViewers();
   void Broadcast(const Message& message);
 
-  // First, so that it ends after everything else the run holds (engine/heap_policy.h).
+  // First, so that it ends after everything else the run holds (server/process/heap_policy.h).
   const HeapInUse heap_in_use_;
   const std::int64_t id_;
   const storage::RunMode mode_;

@@ -16,7 +16,7 @@
 
 #include "engine/frame.h"
 #include "engine/model.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk::runs {
 

@@ -19,7 +19,7 @@
 #include <boost/asio/thread_pool.hpp>
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "server/runs/active_run.h"
 #include "server/storage/writer.h"
 

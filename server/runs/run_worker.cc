@@ -11,6 +11,7 @@
 #include <boost/asio/post.hpp>
 
 #include "engine/scenario/summary.h"
+#include "engine/value_format.h"
 #include "server/request_log.h"
 #include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"
@@ -32,12 +33,6 @@ constexpr double kMaxWaitSeconds = 1e6;
 std::chrono::steady_clock::duration Seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(std::clamp(s, 0.0, kMaxWaitSeconds)));
-}
-
-std::string Describe(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.9g", value);
-  return buffer;
 }
 
 }  // namespace
@@ -126,10 +121,10 @@ void ActiveRun::Compute() {
             const long next = simulation_->frame().index + 1;
             return Transition(RunStatus::kFailed,
                               "frame " + std::to_string(next) + " (t = " +
-                                  Describe(static_cast<double>(next) * scenario_.sim.dt_out) +
-                                  ") took more than " + Describe(options_.max_frame_seconds) +
+                                  FormatTime(static_cast<double>(next) * scenario_.sim.dt_out) +
+                                  ") took more than " + FormatTime(options_.max_frame_seconds) +
                                   " s of compute (--max-frame-seconds); the run stops at t = " +
-                                  Describe(simulation_->frame().t));
+                                  FormatTime(simulation_->frame().t));
           }
           break;
       }
@@ -270,7 +265,7 @@ bool ActiveRun::TrySet(const RunCommand& command, CommandVerdict& verdict) {
   const ControlsVerdict set = simulation_->SetControls(next);
   if (!set.applied) {
     const std::string message =
-        "set not applied at t = " + Describe(verdict.t) + ": " + set.message;
+        "set not applied at t = " + FormatTime(verdict.t) + ": " + set.message;
     verdict.refusal = Refusal{409, "invalid_command", message, set.path};
     Broadcast(std::make_shared<const std::string>(nlohmann::json{
         {"type", "error"}, {"code", "invalid_command"}, {"path", set.path}, {"message", message}}
@@ -323,7 +318,7 @@ void ActiveRun::OnIdleCheck(std::uint64_t generation) {
   const double seconds = std::chrono::duration<double>(options_.live_idle_timeout).count();
   Transition(
       RunStatus::kCancelled,
-      "abandoned: no viewer and no command for " + Describe(seconds) + " s (--live-idle-timeout)",
+      "abandoned: no viewer and no command for " + FormatTime(seconds) + " s (--live-idle-timeout)",
       "abandoned");
 }
 

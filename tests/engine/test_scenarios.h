@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk::testing {
 

@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "engine/diagnostics.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/json_text.h"
 #include "engine/scenario/scenario_json.h"

@@ -5,7 +5,7 @@
 
 #include "engine/dynamics.h"
 #include "engine/model.h"
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/workspace.h"
 
 namespace guk::test_support {

@@ -1,4 +1,4 @@
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/scenario/scenario_json.h"
 
 #include <cmath>

@@ -16,7 +16,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 #include "engine/scenario/scenario_json.h"
 #include "server/request_log.h"
 #include "tests/server/temp_db.h"

@@ -1,7 +1,8 @@
-#include "engine/error_format.h"
+#include "engine/value_format.h"
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace guk {
 
@@ -31,6 +32,12 @@ std::string FormatNumber(double value) {
   char buffer[32];
   auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
   return std::string(buffer, end);
+}
+
+std::string FormatTime(double t) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", t);
+  return buffer;
 }
 
 std::string FormatBox(const Box& box) {

@@ -1,4 +1,4 @@
-#include "engine/heap_policy.h"
+#include "server/process/heap_policy.h"
 
 #include <atomic>
 

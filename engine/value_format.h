@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "engine/scenario.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 
@@ -18,6 +18,9 @@ std::string Pointer(std::string_view parent, std::size_t index);
 
 // Integers as integers ("50", "-3"), everything else in shortest round-trip form ("0.1").
 std::string FormatNumber(double value);
+// A time in a message ("at t = 12.3456789"): nine significant digits, enough to find the step
+// and short enough to read.
+std::string FormatTime(double t);
 // "x∈[-10,50], y∈[-15,15]".
 std::string FormatBox(const Box& box);
 

@@ -1,9 +1,9 @@
-// engine/heap_policy.h: with the policy, a second run of a 10⁴-robot ring in the process gets
-// its memory from the pages the first run freed, where glibc's defaults unmap them and the
+// server/process/heap_policy.h: with the policy, a second run of a 10⁴-robot ring in the process
+// gets its memory from the pages the first run freed, where glibc's defaults unmap them and the
 // second run faults all of its 14 MB in again. A minor fault is the kernel giving the process
 // a page it did not have (getrusage counts them).
 
-#include "engine/heap_policy.h"
+#include "server/process/heap_policy.h"
 
 #include <malloc.h>
 #include <sys/resource.h>
