@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "engine/value_format.h"
 #include "engine/formation_reference.h"
 #include "engine/frame_clock.h"
+#include "engine/value_format.h"
 
 namespace guk {
 

@@ -5,9 +5,9 @@
 #include <iostream>
 
 #include "engine/diagnostics.h"
-#include "engine/scenario_config.h"
 #include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/scenario_json.h"
+#include "engine/scenario_config.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
 

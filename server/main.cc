@@ -3,8 +3,8 @@
 #include <string>
 #include <vector>
 
-#include "server/process/heap_policy.h"
 #include "server/cli.h"
+#include "server/process/heap_policy.h"
 
 int main(int argc, char** argv) {
   guk::KeepFreedHeap();  // runs reuse the pages the last one freed (server/process/heap_policy.h)

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario_config.h"
 #include "engine/scenario/reader.h"
+#include "engine/scenario_config.h"
 
 namespace guk::detail {
 

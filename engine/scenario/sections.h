@@ -9,9 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario_config.h"
 #include "engine/scenario/reader.h"
 #include "engine/scenario/scenario_json.h"
+#include "engine/scenario_config.h"
 
 namespace guk::detail {
 

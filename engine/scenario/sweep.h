@@ -27,8 +27,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario_config.h"
 #include "engine/scenario/sweep_random.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

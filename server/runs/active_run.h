@@ -27,9 +27,9 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/diagnostics.h"
-#include "server/process/heap_policy.h"
 #include "engine/scenario_config.h"
 #include "engine/simulation.h"
+#include "server/process/heap_policy.h"
 #include "server/runs/run_command.h"
 #include "server/runs/viewer.h"
 #include "server/storage/store.h"

@@ -20,10 +20,10 @@
 #include "engine/constraint_stack.h"
 #include "engine/constraint_stack_dense.h"
 #include "engine/dynamics.h"
-#include "server/process/heap_policy.h"
 #include "engine/scenario/presets.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
+#include "server/process/heap_policy.h"
 #include "tests/engine/test_scenarios.h"
 #include "tests/support/ring_scenario.h"
 
@@ -222,7 +222,8 @@ BENCHMARK(BM_ClosestPairRing)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmar
 }  // namespace
 }  // namespace guk
 
-// As `guk` does, the process keeps the pages a run frees for the next (server/process/heap_policy.h);
+// As `guk` does, the process keeps the pages a run frees for the next
+// (server/process/heap_policy.h);
 // `--default_heap` leaves glibc's thresholds as they are, to compare.
 int main(int argc, char** argv) {
   const auto end = std::remove(argv + 1, argv + argc, std::string_view("--default_heap"));

@@ -8,10 +8,10 @@
 #include <string_view>
 
 #include "engine/diagnostics.h"
-#include "engine/scenario_config.h"
 #include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/json_text.h"
 #include "engine/scenario/scenario_json.h"
+#include "engine/scenario_config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -1,5 +1,5 @@
-#include "engine/scenario_config.h"
 #include "engine/scenario/scenario_json.h"
+#include "engine/scenario_config.h"
 
 #include <cmath>
 #include <numbers>

@@ -13,8 +13,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "engine/scenario_config.h"
 #include "engine/scenario/scenario_json.h"
+#include "engine/scenario_config.h"
 
 namespace guk {
 

@@ -16,8 +16,8 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/scenario_config.h"
 #include "engine/scenario/scenario_json.h"
+#include "engine/scenario_config.h"
 #include "server/request_log.h"
 #include "tests/server/temp_db.h"
 #include "tests/support/cycle_scenario.h"
