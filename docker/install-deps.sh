@@ -18,6 +18,8 @@ packages=(
   chromium fonts-dejavu-core
   stress-ng python3-websockets slurm-wlm munge
   clang libclang-rt-dev
+  python3-venv python3-pip python3-setuptools python3-wheel python3-pandas python3-matplotlib
+  python3-nbconvert jupyter-nbconvert python3-ipykernel
 )
 
 # Node.js and npm for the web client (web/): Debian's nodejs and npm, unless a node and an npm are

@@ -95,7 +95,9 @@ endif()
 
 # Deployment: the OpenAPI contract against the real server, the scenario and sweep
 # schemas against the presets and `guk validate`, the container files and the runtime libraries,
-# and the Python client against the real server; Debian's python3 with python3-jsonschema and numpy.
+# and the Python package (clients/python) installed into a fresh venv, its test suite and the
+# notebook docs/examples/study.ipynb against the real server; Debian's python3 with
+# python3-jsonschema, numpy, pandas, python3-venv, nbconvert and ipykernel.
 add_test(NAME openapi_contract
          COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/openapi/openapi_check.py
                  $<TARGET_FILE:guk>)
@@ -106,11 +108,15 @@ add_test(NAME container_files
          COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docker/container_check.py
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
 add_test(NAME python_client
-         COMMAND ${GUK_REFERENCE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/clients/python)
+         COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/clients/python_package.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk> suite)
+add_test(NAME python_notebook
+         COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/clients/python_package.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk> notebook)
 add_test(NAME doc_check
          COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/doc_check.py
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
-set_tests_properties(python_client PROPERTIES ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>" TIMEOUT 300)
+set_tests_properties(python_client python_notebook PROPERTIES TIMEOUT 600)
 set_tests_properties(openapi_contract PROPERTIES TIMEOUT 300)
 
 # Browser tests of the dashboard (web/): node's test runner, playwright-core driving Debian's
