@@ -10,6 +10,7 @@ setuptools, nbconvert and ipykernel come from Debian), and pip installs with --n
 folder it is given and would leave build/ and *.egg-info in the source tree.
 """
 
+import base64
 import json
 import os
 import shutil
@@ -40,11 +41,16 @@ def install(source, folder):
 def notebook(source, guk, python, folder):
     """Executes the notebook with the venv's kernel against a server of its own and checks that
     every cell ran and the figure came out."""
+    # The notebook's kernel "python3" as the venv's python: installed into the venv's share/jupyter,
+    # which Jupyter searches before the system's (Debian's kernel runs /usr/bin/python3).
+    venv = os.path.dirname(os.path.dirname(python))
+    run(python, "-m", "ipykernel", "install", "--prefix", venv, "--name", "python3")
     proc, url = start_server(guk, folder)
     try:
         out = os.path.join(folder, "study.ipynb")
-        env = dict(os.environ, GUK_URL=url, MPLBACKEND="Agg")
-        env.pop("GUK_TOKEN", None)
+        env = dict(os.environ, GUK_URL=url, PYDEVD_DISABLE_FILE_VALIDATION="1")
+        for name in ("GUK_TOKEN", "MPLBACKEND"):  # the kernel's own inline backend draws the figure
+            env.pop(name, None)
         run(python, "-m", "nbconvert", "--to", "notebook", "--execute",
             "--ExecutePreprocessor.timeout=600", "--ExecutePreprocessor.kernel_name=python3",
             "--output", out, os.path.join(source, "docs", "examples", "study.ipynb"), env=env)
@@ -60,7 +66,14 @@ def notebook(source, guk, python, folder):
     images = [o for c in cells for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
     if not images:
         raise SystemExit("the notebook drew no figure")
+    for cell in cells:
+        for output in cell.get("outputs", []):
+            if output.get("output_type") == "stream":
+                print("".join(output["text"]), end="")
     print(f"{len(cells)} code cells executed, {len(images)} figure(s)")
+    if os.environ.get("GUK_NOTEBOOK_FIGURE"):  # where to keep the figure, to look at it
+        with open(os.environ["GUK_NOTEBOOK_FIGURE"], "wb") as f:
+            f.write(base64.b64decode(images[-1]["data"]["image/png"]))
 
 
 def main():
