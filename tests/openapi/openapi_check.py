@@ -5,7 +5,9 @@ Starts the server on a free port with a fresh database, fetches GET /api/openapi
 every documented operation (and the error cases it documents): each answer's status must be one
 the document lists for that operation, and its body must validate against the schema documented
 for that status and content type (python3-jsonschema, Draft 2020-12). An operation without a case
-here fails the check, so a route documented later must be exercised too. (That every route of the
+here fails the check, so a route documented later must be exercised too. Every operation must
+also carry examples (each parameter, its request body, at least one response), and every example
+must validate against the schema beside it. (That every route of the
 server's table is documented is checked by serve_tests' OpenApiTest, which reads the table.)
 
 usage: openapi_check.py GUK_BINARY
@@ -54,6 +56,61 @@ class Client:
             return int(s.recv(4096).split(b" ")[1])
 
 
+def check_examples(doc, resolver, deref):
+    """The examples of every operation against the schemas beside them: each parameter has one,
+    each request body has one, each operation has at least one response example, every example
+    of components/examples is used. Returns the failures."""
+    failures, used = [], set()
+
+    def values(media):
+        """(name, value) of a media or parameter object's example and examples."""
+        found = [("example", media["example"])] if "example" in media else []
+        for name, example in media.get("examples", {}).items():
+            if "$ref" in example:
+                used.add(example["$ref"].rsplit("/", 1)[-1])
+            found.append((name, deref(example)["value"]))
+        return found
+
+    def validate(where, schema, found):
+        for name, value in found:
+            try:
+                jsonschema.Draft202012Validator(schema, resolver=resolver).validate(value)
+            except jsonschema.ValidationError as error:
+                failures.append(f"{where}: example {name} does not match its schema at "
+                                f"{'/'.join(map(str, error.absolute_path))}: {error.message}")
+
+    for template, item in doc["paths"].items():
+        for method, operation in item.items():
+            if method not in ("get", "post", "put", "delete", "patch"):
+                continue
+            where = f"{method.upper()} {template}"
+            for parameter in item.get("parameters", []) + operation.get("parameters", []):
+                parameter = deref(parameter)
+                found = values(parameter)
+                if not found:
+                    failures.append(f"{where}: parameter {parameter['name']} has no example")
+                validate(f"{where} parameter {parameter['name']}", parameter["schema"], found)
+            body = operation.get("requestBody")
+            if body is not None:
+                for media_type, media in deref(body)["content"].items():
+                    found = values(media)
+                    if not found:
+                        failures.append(f"{where}: request body {media_type} has no example")
+                    validate(f"{where} request {media_type}", media["schema"], found)
+            response_examples = 0
+            for status, response in operation["responses"].items():
+                for media_type, media in deref(response).get("content", {}).items():
+                    found = values(media)
+                    response_examples += len(found)
+                    validate(f"{where} {status} {media_type}", media["schema"], found)
+            if response_examples == 0:
+                failures.append(f"{where}: no response example")
+    for name in doc["components"].get("examples", {}):
+        if name not in used:
+            failures.append(f"components/examples/{name} is not used by any operation")
+    return failures
+
+
 def wait_finished(client, run_id):
     for _ in range(3000):
         status, _, body = client.call("GET", f"/api/runs/{run_id}")
@@ -83,6 +140,10 @@ def main():
                 while isinstance(node, dict) and "$ref" in node and len(node) == 1:
                     node = resolver.resolve(node["$ref"])[1]
                 return node
+
+            failures += check_examples(doc, resolver, deref)
+            if doc.get("servers") != [{"url": "/", "description": doc["servers"][0].get("description")}]:
+                failures.append(f"servers is not the relative URL /: {doc.get('servers')}")
 
             # The data the cases use, made through the API itself.
             _, _, created = client.call("POST", "/api/scenarios", {"scenario": SMALL})
