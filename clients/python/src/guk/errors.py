@@ -16,7 +16,7 @@ class GukError(Exception):
         message: the server's message, as it wrote it.
         path: a JSON pointer into the request body (``/scenario/gains/alpha``), or ``""``.
         errors: every problem the server found, ``[{"path", "message"}]``, when it lists them
-            (an invalid scenario); the first is ``path`` and ``message``.
+            (an invalid scenario or study); ``[]`` otherwise.
     """
 
     def __init__(self, status: int, code: str, message: str, path: str = "",

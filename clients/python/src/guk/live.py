@@ -67,11 +67,13 @@ def _decode(raw: Union[str, bytes]) -> Message:
 
 
 class AsyncLiveRun:
-    """A live run's stream for asyncio: ``async with`` it, ``async for`` its messages.
+    """A live run's stream for asyncio (from Client.live_async).
+
+    ``async with`` it, ``async for`` its messages, ``await send()`` commands.
 
     Example::
 
-        async with guk.live_async(run) as live:
+        async with server.live_async(run) as live:   # server = guk.Client(…)
             async for message in live:
                 if message["type"] == "frame" and message["t"] > 5:
                     await live.send({"cmd": "stop"})
@@ -134,14 +136,16 @@ class AsyncLiveRun:
 
 
 class LiveRun:
-    """A live run's stream as a plain iterator: ``with`` it, ``for`` its messages.
+    """A live run's stream as a plain iterator (from Client.live).
+
+    ``with`` it, ``for`` its messages, ``send()`` commands.
 
     The WebSocket runs on an event loop of its own in a background thread, so this works in
     scripts and in notebooks (whose kernel already runs an event loop) alike.
 
     Example::
 
-        with guk.live(run) as live:
+        with server.live(run) as live:   # server = guk.Client(…)
             for message in live:
                 if message["type"] == "frame" and message["t"] > 5:
                     live.send({"cmd": "stop"})
