@@ -7,7 +7,8 @@ the document lists for that operation, and its body must validate against the sc
 for that status and content type (python3-jsonschema, Draft 2020-12). An operation without a case
 here fails the check, so a route documented later must be exercised too. Every operation must
 also carry examples (each parameter, its request body, at least one response), and every example
-must validate against the schema beside it. (That every route of the
+must validate against the schema beside it; the request examples of the operations that create
+something are sent to the server, which must accept them. (That every route of the
 server's table is documented is checked by serve_tests' OpenApiTest, which reads the table.)
 
 usage: openapi_check.py GUK_BINARY
@@ -84,6 +85,8 @@ def check_examples(doc, resolver, deref):
             if method not in ("get", "post", "put", "delete", "patch"):
                 continue
             where = f"{method.upper()} {template}"
+            if len(operation.get("summary", "").split()) < 4:
+                failures.append(f"{where}: the summary does not say what the operation does")
             for parameter in item.get("parameters", []) + operation.get("parameters", []):
                 parameter = deref(parameter)
                 found = values(parameter)
@@ -244,6 +247,17 @@ def main():
                 except jsonschema.ValidationError as error:
                     failures.append(f"{where}: {status} does not match its schema at "
                                     f"{'/'.join(map(str, error.absolute_path))}: {error.message}")
+            # The request examples of the operations that create something are accepted by the
+            # real server (scenario 1 and run 1 exist by now; a control example would change
+            # the live run the cases above steer, so those are checked against the schema only).
+            for template in ("/api/scenarios/validate", "/api/scenarios/trajectory",
+                             "/api/scenarios", "/api/runs", "/api/sweeps"):
+                media = doc["paths"][template]["post"]["requestBody"]["content"]["application/json"]
+                for name, example in media["examples"].items():
+                    status, _, raw = client.call("POST", template, deref(example)["value"])
+                    if status not in (200, 201):
+                        failures.append(f"POST {template}: example {name} answered {status}: "
+                                        f"{raw[:200]!r}")
             # The WebSocket upgrade itself is documented as 101.
             if client.upgrade_status(f"/api/runs/{live}/stream") != 101 and \
                     "101" in doc["paths"]["/api/runs/{id}/stream"]["get"]["responses"]:
