@@ -7,6 +7,7 @@ the venv's python; alone:
 """
 
 import asyncio
+import concurrent.futures
 import os
 import pydoc
 import struct
@@ -192,6 +193,18 @@ class LiveTest(Server):
         for name in guk.DEFAULT_FIELDS:
             self.assertEqual(frame[name].dtype, np.float32)
             np.testing.assert_array_equal(frame[name], rows[name].to_numpy().astype(np.float32))
+
+    def test_a_receive_that_times_out_leaves_the_stream_usable(self):
+        run = self.guk.run(LONG, mode="live", speed=1)
+        with self.guk.live(run, fps=1) as live:
+            self.assertEqual(live.receive()["type"], "hello")
+            self.guk.control(run, "pause")
+            with self.assertRaises(concurrent.futures.TimeoutError):
+                while True:  # the frames sent before the pause, then nothing
+                    live.receive(timeout=0.5)
+            self.guk.control(run, "stop")
+            self.assertEqual([m["type"] for m in live][-1], "end")
+        self.assertEqual(self.guk.wait(run, interval=0.02, timeout=60)["status"], "cancelled")
 
     def test_an_unknown_frame_field_is_refused_before_connecting(self):
         with self.assertRaisesRegex(ValueError, "unknown frame field 'speed'; valid fields: x, y"):

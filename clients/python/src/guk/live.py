@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import base64
+import concurrent.futures
 import http.client
 import json
 import os
@@ -161,7 +162,12 @@ class LiveRun:
         self._closed = False
 
     def _call(self, coroutine: Any, timeout: Optional[float] = None) -> Any:
-        return asyncio.run_coroutine_threadsafe(coroutine, self._loop).result(timeout)
+        future = asyncio.run_coroutine_threadsafe(coroutine, self._loop)
+        try:
+            return future.result(timeout)
+        except concurrent.futures.TimeoutError:
+            future.cancel()  # a receive left waiting would refuse the next one
+            raise
 
     def open(self) -> "LiveRun":
         """Opens the WebSocket (``with`` does this)."""
