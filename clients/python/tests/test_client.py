@@ -194,7 +194,7 @@ class LiveTest(Server):
             self.assertEqual(frame[name].dtype, np.float32)
             np.testing.assert_array_equal(frame[name], rows[name].to_numpy().astype(np.float32))
 
-    def test_a_receive_that_times_out_leaves_the_stream_usable(self):
+    def test_a_receive_that_times_out_leaves_the_stream_usable_and_a_closed_one_refuses_commands(self):
         run = self.guk.run(LONG, mode="live", speed=1)
         with self.guk.live(run, fps=1) as live:
             self.assertEqual(live.receive()["type"], "hello")
@@ -204,6 +204,9 @@ class LiveTest(Server):
                     live.receive(timeout=0.5)
             self.guk.control(run, "stop")
             self.assertEqual([m["type"] for m in live][-1], "end")
+            with self.assertRaises(guk.GukError) as closed:
+                live.send({"cmd": "resume"})
+            self.assertEqual(closed.exception.code, "stream_closed")
         self.assertEqual(self.guk.wait(run, interval=0.02, timeout=60)["status"], "cancelled")
 
     def test_an_unknown_frame_field_is_refused_before_connecting(self):

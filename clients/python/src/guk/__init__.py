@@ -15,6 +15,7 @@
         for message in live:                              # hello, frame …, status, end
             if message["type"] == "frame" and message["t"] > 5:
                 live.send({"cmd": "stop"})
+                break
 
 Errors of the server are raised as GukError(status, code, message, path).
 """

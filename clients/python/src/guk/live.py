@@ -78,6 +78,7 @@ class AsyncLiveRun:
             async for message in live:
                 if message["type"] == "frame" and message["t"] > 5:
                     await live.send({"cmd": "stop"})
+                    break
     """
 
     def __init__(self, url: str, headers: Mapping[str, str], open_timeout: float) -> None:
@@ -132,8 +133,16 @@ class AsyncLiveRun:
         return message
 
     async def send(self, command: Mapping[str, Any]) -> None:
-        """Sends a command, e.g. ``{"cmd": "set", "alpha": 3}`` or ``{"cmd": "stop"}``."""
-        await self._socket.send(json.dumps(dict(command)))
+        """Sends a command, e.g. ``{"cmd": "set", "alpha": 3}`` or ``{"cmd": "stop"}``.
+
+        Raises:
+            GukError: code ``stream_closed`` once the server has closed the stream.
+        """
+        try:
+            await self._socket.send(json.dumps(dict(command)))
+        except websockets.exceptions.ConnectionClosed as closed:
+            raise GukError(0, "stream_closed", f"the stream has closed ({closed}): the run has "
+                           f"ended or the server went away; {command!r} was not sent") from None
 
 
 class LiveRun:
@@ -150,6 +159,7 @@ class LiveRun:
             for message in live:
                 if message["type"] == "frame" and message["t"] > 5:
                     live.send({"cmd": "stop"})
+                    break
     """
 
     def __init__(self, url: str, headers: Mapping[str, str], timeout: float) -> None:
@@ -214,5 +224,9 @@ class LiveRun:
         return self._call(self._stream.receive(), timeout)
 
     def send(self, command: Mapping[str, Any]) -> None:
-        """Sends a command, e.g. ``{"cmd": "set", "alpha": 3}`` or ``{"cmd": "stop"}``."""
+        """Sends a command, e.g. ``{"cmd": "set", "alpha": 3}`` or ``{"cmd": "stop"}``.
+
+        Raises:
+            GukError: code ``stream_closed`` once the server has closed the stream.
+        """
         self._call(self._stream.send(command), self._timeout)
