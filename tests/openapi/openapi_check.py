@@ -154,6 +154,9 @@ def main():
             _, _, created = client.call("POST", "/api/runs", {"scenario": SMALL})
             batch = json.loads(created)["id"]
             wait_finished(client, batch)
+            _, _, created = client.call("POST", "/api/runs", {"scenario": SMALL})
+            deleted = json.loads(created)["id"]  # the DELETE case's; run 1 stays for replay_of 1
+            wait_finished(client, deleted)
             live_doc = dict(SMALL, sim={"t_end": 500, "dt_out": 0.1})
             _, _, created = client.call("POST", "/api/runs", {"scenario": live_doc, "mode": "live"})
             live = json.loads(created)["id"]
@@ -216,7 +219,7 @@ def main():
                 ("post", "/api/sweeps/{id}/cancel", "/api/sweeps/999999/cancel", {}),
                 ("post", "/api/sweeps", "/api/sweeps", {"scenario": SMALL, "points": [{"beta": 2}]}),
                 ("delete", "/api/runs/{id}", "/api/runs/999999", None),
-                ("delete", "/api/runs/{id}", f"/api/runs/{batch}", None),
+                ("delete", "/api/runs/{id}", f"/api/runs/{deleted}", None),
             ]
             covered = set()
             for method, template, target, body in cases:
