@@ -113,10 +113,11 @@ add_test(NAME python_client
 add_test(NAME python_notebook
          COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/clients/python_package.py
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk> notebook)
+set_tests_properties(python_notebook PROPERTIES TIMEOUT 600)
 add_test(NAME doc_check
          COMMAND ${GUK_REFERENCE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/doc_check.py
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
-set_tests_properties(python_client python_notebook PROPERTIES TIMEOUT 600)
+set_tests_properties(python_client PROPERTIES ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>" TIMEOUT 300)
 set_tests_properties(openapi_contract PROPERTIES TIMEOUT 300)
 
 # Browser tests of the dashboard (web/): node's test runner, playwright-core driving Debian's
