@@ -261,10 +261,13 @@ def main():
                     if status not in (200, 201):
                         failures.append(f"POST {template}: example {name} answered {status}: "
                                         f"{raw[:200]!r}")
-            # The WebSocket upgrade itself is documented as 101.
-            if client.upgrade_status(f"/api/runs/{live}/stream") != 101 and \
-                    "101" in doc["paths"]["/api/runs/{id}/stream"]["get"]["responses"]:
-                failures.append("the WebSocket upgrade did not answer 101")
+            # The WebSocket upgrade itself is documented as 101, a bad ?encoding as 400.
+            stream_responses = doc["paths"]["/api/runs/{id}/stream"]["get"]["responses"]
+            for query, expected in (("", 101), ("?encoding=xml", 400)):
+                status = client.upgrade_status(f"/api/runs/{live}/stream{query}")
+                if status != expected or str(expected) not in stream_responses:
+                    failures.append(f"the WebSocket upgrade{query} answered {status}, expected "
+                                    f"{expected} (documented: {', '.join(stream_responses)})")
             for template, item in doc["paths"].items():
                 for method in item:
                     if method in ("get", "post", "put", "delete", "patch") and \
