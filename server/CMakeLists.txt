@@ -20,11 +20,16 @@ list(APPEND server_api_sources
      ${CMAKE_CURRENT_SOURCE_DIR}/http/request_reading.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/http/request_route.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/http/static_files.cc)
+# Foxglove (foxglove/): the run as Foxglove topics and as an MCAP file (GET export.mcap) with
+# the API; the WebSocket session on /foxglove with the other sessions, in `server`.
+list(APPEND server_api_sources ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/mcap_writer.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/run_topics.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/run_export.cc)
 
 # The `guk` executable: CLI entry (run, validate, serve) with the engine linked in; the server
 # is Boost.Beast over Asio (header-only in Boost 1.74).
 file(GLOB server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/*.cc)
 list(FILTER server_sources EXCLUDE REGEX ".*/main\\.cc$")
 list(REMOVE_ITEM server_sources ${server_api_sources})
 
@@ -42,7 +47,18 @@ add_custom_command(
 # asks compilers to support (GCC and clang both take it).
 set_source_files_properties(${openapi_source} PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 
-add_library(server_api STATIC ${server_api_sources} ${openapi_source})
+# The JSON schemas of the Foxglove topics, embedded from server/foxglove/schemas/.
+file(GLOB foxglove_schema_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/schemas/*)
+set(foxglove_schemas_source ${CMAKE_CURRENT_BINARY_DIR}/foxglove_schemas.cc)
+add_custom_command(
+  OUTPUT ${foxglove_schemas_source}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${foxglove_schemas_source}
+          -DSCHEMA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/foxglove/schemas
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/embed_schemas.cmake
+  DEPENDS ${foxglove_schema_files} ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/embed_schemas.cmake
+  COMMENT "Embedding the Foxglove schemas")
+
+add_library(server_api STATIC ${server_api_sources} ${openapi_source} ${foxglove_schemas_source})
 target_include_directories(server_api PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_api PUBLIC engine storage guk_process Boost::headers Threads::Threads)
 

@@ -18,6 +18,7 @@ constexpr const char* kUsage =
     "  guk run SCENARIO.json|PRESET [--out DIR]   run to DIR/samples.csv and DIR/summary.json\n"
     "                                             (default DIR: ./out/NAME); a sweep writes one\n"
     "                                             folder per point and DIR/summary.csv\n"
+    "  guk run SCENARIO --mcap FILE               the run as an MCAP file too (Foxglove)\n"
     "  guk run SWEEP --point K [--out DIR]        point K of a sweep alone (K from 0)\n"
     "  guk run SWEEP --list                       the expanded points as JSON lines\n"
     "  guk sweep submit SWEEP --slurm --spool DIR one Slurm job array for the sweep\n"
@@ -122,6 +123,9 @@ int Main(const std::vector<std::string>& args) {
   run->add_option("SCENARIO", run_args.input, "a scenario or sweep file (.json) or a preset's name")
       ->type_name("");
   run->add_option("--out", run_args.out, "the folder (default: ./out/NAME)")->type_name("DIR");
+  run->add_option("--mcap", run_args.mcap,
+                  "also write the run as an MCAP file (Foxglove topics, log time = simulated time)")
+      ->type_name("FILE");
   run->add_option("--point", point, "point K of a sweep alone (K from 0)")->type_name("K");
   run->add_flag("--list", run_args.list, "a sweep's expanded points as JSON lines");
 

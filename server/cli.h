@@ -26,10 +26,11 @@ inline constexpr int kExitBadInput = 2;
 
 int Main(const std::vector<std::string>& args);
 
-// `guk run SCENARIO.json|PRESET [--out DIR] [--point K | --list]`.
+// `guk run SCENARIO.json|PRESET [--out DIR] [--mcap FILE] [--point K | --list]`.
 struct RunArgs {
   std::string input;
   std::optional<std::string> out;
+  std::optional<std::string> mcap;   // --mcap FILE: the run as an MCAP file too (a scenario's)
   std::optional<std::size_t> point;  // --point K: point K of a sweep alone
   bool list = false;                 // --list: the expanded points as JSON lines
 };

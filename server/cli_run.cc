@@ -22,6 +22,7 @@
 #include "engine/simulation.h"
 #include "server/cli.h"
 #include "server/cli_input.h"
+#include "server/foxglove/run_export.h"
 #include "server/samples_csv_writer.h"
 
 namespace guk::cli {
@@ -54,8 +55,41 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
-// Runs one scenario into dir; returns the summary.
-nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
+// The run's MCAP file, written as the frames come (foxglove/run_export.h); written aside and
+// renamed once whole, so that a file at the path is a complete one.
+class McapFile {
+ public:
+  McapFile(const fs::path& path, const Scenario& scenario)
+      : path_(path), partial_(path.string() + ".partial"), recorder_(scenario.name, scenario) {
+    out_.open(partial_, std::ios::binary | std::ios::trunc);
+    if (!out_) {
+      throw std::runtime_error("cannot write " + partial_.string() + ": " + std::strerror(errno));
+    }
+  }
+  void Add(const Frame& frame) {
+    recorder_.Add(frame);
+    out_ << recorder_.TakeOutput();
+  }
+  void Finish() {
+    recorder_.Finish();
+    out_ << recorder_.TakeOutput();
+    out_.close();
+    if (!out_) {
+      fs::remove(partial_);
+      throw std::runtime_error("cannot write " + partial_.string() + ": " + std::strerror(errno));
+    }
+    fs::rename(partial_, path_);
+  }
+
+ private:
+  fs::path path_, partial_;
+  foxglove::McapRunRecorder recorder_;
+  std::ofstream out_;
+};
+
+// Runs one scenario into dir (and the MCAP file, if asked); returns the summary.
+nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir,
+                           const std::optional<std::string>& mcap = std::nullopt) {
   fs::create_directories(dir);
   // A summary.json of an earlier run is gone before samples.csv is rewritten, so that one that
   // exists always belongs to the samples beside it, and the rename below replaces nothing
@@ -65,14 +99,21 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   std::future<Diagnostics> diagnostics =
       std::async(std::launch::async, [&scenario] { return Diagnose(scenario); });
   SamplesCsvWriter csv(dir / "samples.csv", scenario.robots.size());
+  std::optional<McapFile> mcap_file;
+  if (mcap) mcap_file.emplace(*mcap, scenario);
   Simulation simulation(scenario);
   Progress progress(scenario.sim.t_end);
   csv.Add(simulation.frame());
+  if (mcap_file) mcap_file->Add(simulation.frame());
   while (!simulation.done()) {
-    if (simulation.Advance()) csv.Add(simulation.frame());
+    if (simulation.Advance()) {
+      csv.Add(simulation.frame());
+      if (mcap_file) mcap_file->Add(simulation.frame());
+    }
     progress.Update(simulation.frame().t);
   }
   csv.Finish();
+  if (mcap_file) mcap_file->Finish();
   const nlohmann::json summary = SummaryJson(simulation, diagnostics.get());
   // Written aside and renamed: a summary.json that exists is whole, and samples.csv beside it
   // is complete (the Slurm spool watcher imports a point when its summary.json appears).
@@ -184,7 +225,14 @@ int RunCommand(const RunArgs& args) {
     return kExitBadInput;
   }
 
-  if (IsSweep(*loaded.doc)) return RunSweep(args, *loaded.doc);
+  if (IsSweep(*loaded.doc)) {
+    if (args.mcap) {
+      std::cerr << "error: --mcap writes the file of one scenario's run; " << args.input
+                << " is a sweep\n";
+      return kExitBadInput;
+    }
+    return RunSweep(args, *loaded.doc);
+  }
   if (args.point || args.list) {
     std::cerr << "error: --point and --list are for sweeps ({\"kind\": \"sweep\", …}); "
               << args.input << " is a scenario\n";
@@ -197,7 +245,7 @@ int RunCommand(const RunArgs& args) {
     return kExitBadInput;
   }
   const fs::path dir = args.out.value_or("out/" + parsed.scenario->name);
-  const nlohmann::json summary = RunToFolder(*parsed.scenario, dir);
+  const nlohmann::json summary = RunToFolder(*parsed.scenario, dir, args.mcap);
   Report(summary, dir);
   return ExitCodeOf(summary);
 }

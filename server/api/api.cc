@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "server/api/handlers.h"
+#include "server/foxglove/run_export.h"
 
 namespace guk::api {
 
@@ -41,6 +42,7 @@ const std::vector<Route>& Routes() {
       {{"api", "runs", ":id", "events"}, {{"GET", GetEvents}}},
       {{"api", "runs", ":id", "control"}, {{"POST", ControlRun}}},
       {{"api", "runs", ":id", "stream"}, {{"GET", StreamNeedsUpgrade}}},
+      {{"api", "runs", ":id", "export.mcap"}, {{"GET", foxglove::ExportMcap}}},
       {{"api", "sweeps"}, {{"GET", ListSweeps}, {"POST", CreateSweep}}},
       {{"api", "sweeps", ":id"}, {{"GET", GetSweep}}},
       {{"api", "sweeps", ":id", "summary"}, {{"GET", GetSweepSummary}}},

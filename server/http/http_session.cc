@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include "server/api/api_types.h"
+#include "server/foxglove/foxglove_session.h"
 #include "server/http/access.h"
 #include "server/http/request_checks.h"
 #include "server/http/websocket_session.h"
@@ -205,6 +206,15 @@ void HttpSession::Refuse(bhttp::status status, const std::string& code,
 
 void HttpSession::StartStream(Request request) {
   const api::Target target = api::ParseTarget(std::string(request.target()));
+  // The Foxglove WebSocket (server/foxglove/foxglove_session.h).
+  if (target.valid && target.path == foxglove::kPath) {
+    if (auto refusal = foxglove::CheckUpgrade(request)) {
+      return DoWrite(ToResponse(std::move(*refusal), request.version(), false, false));
+    }
+    stream_.expires_never();
+    return std::make_shared<foxglove::FoxgloveSession>(stream_.release_socket(), state_)
+        ->Run(std::move(request));
+  }
   std::string_view path = target.path;
   std::int64_t id = 0;
   const bool stream_path =

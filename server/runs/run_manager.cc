@@ -150,6 +150,15 @@ std::size_t RunManager::live_runs() const {
   return CountRunning(true);
 }
 
+std::vector<std::shared_ptr<ActiveRun>> RunManager::LiveRuns() const {
+  std::lock_guard lock(mutex_);
+  std::vector<std::shared_ptr<ActiveRun>> out;
+  for (const auto& [id, run] : active_) {
+    if (run->live() && run->started() && !run->ending()) out.push_back(run);
+  }
+  return out;
+}
+
 std::size_t RunManager::CountRunning(bool live_only) const {
   return static_cast<std::size_t>(
       std::count_if(active_.begin(), active_.end(), [&](const auto& entry) {

@@ -93,6 +93,9 @@ class RunManager {
   std::size_t queued() const;
   std::size_t running() const;
   std::size_t live_runs() const;
+  // The live runs that have started and whose end is not decided, by id (the Foxglove
+  // WebSocket advertises a channel set for each).
+  std::vector<std::shared_ptr<ActiveRun>> LiveRuns() const;
   const ManagerOptions& options() const { return options_; }
 
   // Stops accepting runs; queued and running runs end `interrupted`; waits for them (at most
