@@ -47,7 +47,8 @@ fi
 
 [ "${1:-}" = "--runtime" ] && exit 0
 
-# The web client's npm packages (uPlot, and playwright-core for the browser tests), exactly as the
+# The web client's npm packages (uPlot; playwright-core for the browser tests; @foxglove/ws-protocol,
+# @mcap/core, @foxglove/schemas, ajv and ws for the Foxglove tests), exactly as the
 # committed lock file says, when node_modules is missing or older than the lock file.
 web_dir="$(cd "$(dirname "$0")/.." && pwd)/web"
 if [ -f "$web_dir/package-lock.json" ]; then

@@ -123,6 +123,11 @@ if(NODE)
   set_tests_properties(browser_tests PROPERTIES
     ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>;GUK_SCREENSHOT_DIR=${CMAKE_BINARY_DIR}/screenshots"
     TIMEOUT 1200)
+  # The Foxglove WebSocket and the MCAP files against @foxglove/ws-protocol, @mcap/core and the
+  # schemas of @foxglove/schemas (web/node_modules, installed like the browser tests' packages).
+  add_test(NAME foxglove_tests COMMAND ${NODE} --test ${PROJECT_SOURCE_DIR}/tests/foxglove/)
+  set_tests_properties(foxglove_tests PROPERTIES ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>"
+                                                 TIMEOUT 300)
 else()
   message(FATAL_ERROR "node not found: run docker/install-deps.sh")
 endif()

@@ -53,7 +53,8 @@ struct ExportStream {
     while (out.size() < kPieceBytes && !cursor.done()) {
       for (const storage::FrameRow& row :
            api::Reader(*context).ReadPiece(cursor, frames_per_read)) {
-        while (next_region < regions.size() && regions[next_region].first <= row.t) {
+        // A set at t acts on the frames after t (the frame at t was made before it).
+        while (next_region < regions.size() && regions[next_region].first < row.t) {
           recorder->SetRegion(regions[next_region++].second);
         }
         recorder->Add(runs::FromFrameRow(row));
@@ -88,7 +89,7 @@ api::ApiResponse ExportMcap(const api::Call& call) {
   auto stream = std::make_shared<ExportStream>();
   stream->context = &call.context;
   stream->hold = std::move(hold);
-  // The region as `set` commands moved it: each applies from its event's time.
+  // The region as `set` commands moved it.
   Controls controls = InitialControls(*parsed.scenario);
   for (const storage::EventRow& event : store.ListEvents(*id)) {
     if (event.cmd != "set") continue;

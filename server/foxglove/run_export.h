@@ -4,7 +4,7 @@
 // path once, at the first frame), log time = publish time = simulated time. Written by
 // `guk run … --mcap FILE` from the frames as the engine computes them, and by
 // GET /api/runs/ID/export.mcap from the stored frames, with the region a stored `set` moved
-// from that event's time on.
+// drawn in the frames after that event's time.
 
 #include <cstdint>
 #include <map>

@@ -176,11 +176,11 @@ test('@foxglove/ws-protocol subscribes to a live run and gets its frames as vali
     const messages = received.filter((r) => r.channel.topic.endsWith(`/${kind}`));
     assert.ok(messages.length > 0, `messages on ${kind}`);
     if (kind === 'leader_path') {
+      // q₀ʳ sampled as POST /api/scenarios/trajectory samples it over [0, t_end].
       assert.equal(messages.length, 1, 'the leader path once');
-      const line = messages[0].message.entities[0].lines[0];
-      assert.equal(line.points.length, 1001);
-      // q₀ʳ of paper-fig3 at t = 0 is where the leader starts.
-      assert.equal(line.points[0].x, byTime.get(0)?.[0].x ?? line.points[0].x);
+      const trajectory = await api(server.url, 'POST', '/api/scenarios/trajectory', { scenario: shortFig3(6), samples: 1001, formation: false }, { token: TOKEN });
+      const line = messages[0].message.entities.find((e) => e.id === 'leader_path').lines[0];
+      assert.deepEqual(line.points.map((p) => [p.x, p.y]), trajectory.leader.map(([x, y]) => [x, y]));
     }
     let previous = -1;
     for (const { channel, timestamp, message } of messages) {
@@ -197,6 +197,47 @@ test('@foxglove/ws-protocol subscribes to a live run and gets its frames as vali
     if (kind !== 'leader_path') assert.equal(previous, frameTimes.length - 1, `${kind}: up to the last frame`);
   }
   assert.equal(stored.frames, frameTimes.length);
+});
+
+test('a region set during a live run is drawn after its time, live and in the MCAP file', async () => {
+  const ws = new WebSocket(wsUrl(), [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  const client = new FoxgloveClient({ ws });
+  const channels = new Map();
+  const scenes = []; // {t, message}
+  let sceneSubscription = null;
+  client.on('advertise', (list) => { for (const c of list) channels.set(c.id, c); });
+  client.on('message', ({ subscriptionId, timestamp, data }) => {
+    if (subscriptionId === sceneSubscription) scenes.push({ t: Number(timestamp) / 1e9, message: JSON.parse(decoder.decode(data)) });
+  });
+  await new Promise((resolve) => client.on('serverInfo', resolve));
+  const run = await api(server.url, 'POST', '/api/runs', { scenario: shortFig3(8), mode: 'live', speed: 2 }, { token: TOKEN });
+  const scene = await until(() => [...channels.values()].find((c) => c.topic === `/run/${run.id}/scene`), 'the scene channel');
+  sceneSubscription = client.subscribe(scene.id);
+  await until(() => scenes.length >= 3, 'scenes before the set');
+  const region = { outer: { x: [-11, 51], y: [-16, 16] }, inner: { x: [-10, 50], y: [-15, 15] } };
+  await api(server.url, 'POST', `/api/runs/${run.id}/control`, { cmd: 'set', region }, { token: TOKEN });
+  await until(async () => (await api(server.url, 'GET', `/api/runs/${run.id}`, null, { token: TOKEN })).status === 'completed', 'the run to end', 30_000);
+  client.close();
+  const tSet = (await api(server.url, 'GET', `/api/runs/${run.id}/events`, null, { token: TOKEN })).find((e) => e.cmd === 'set').t;
+
+  const given = loadPreset('paper-fig3').region;
+  const xs = (line) => [Math.min(...line.points.map((p) => p.x)), Math.max(...line.points.map((p) => p.x))];
+  const outerX = (message) => xs(message.entities.find((e) => e.id === 'region').lines[0]);
+  const check = (list, what) => {
+    const before = list.filter((s) => s.t < tSet);
+    const afterSet = list.filter((s) => s.t > tSet);
+    assert.ok(before.length > 0 && afterSet.length > 0, `${what}: scenes on both sides of t = ${tSet}`);
+    for (const s of before) assert.deepEqual(outerX(s.message), given.outer.x, `${what} at ${s.t}: the scenario's region`);
+    for (const s of afterSet) assert.deepEqual(outerX(s.message), region.outer.x, `${what} at ${s.t}: the region set at ${tSet}`);
+  };
+  check(scenes, 'live');
+  const bytes = new Uint8Array(await (await fetch(new URL(`/api/runs/${run.id}/export.mcap?token=${TOKEN}`, server.url))).arrayBuffer());
+  const { reader } = await readMcap(bytes);
+  const stored = [];
+  for await (const m of reader.readMessages({ topics: [`/run/${run.id}/scene`] })) {
+    stored.push({ t: Number(m.logTime) / 1e9, message: JSON.parse(decoder.decode(m.data)) });
+  }
+  check(stored, 'export.mcap');
 });
 
 // Reads an MCAP file with @mcap/core: the indexed reader (summary, chunk indexes) and, for every
