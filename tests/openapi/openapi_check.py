@@ -133,6 +133,8 @@ def main():
                 ("get", "/api/runs/{id}/events", f"/api/runs/{live}/events", None),
                 ("get", "/api/runs/{id}/events", "/api/runs/999999/events", None),
                 ("get", "/api/runs/{id}/stream", f"/api/runs/{live}/stream", None),
+                ("get", "/api/runs/{id}/export.mcap", f"/api/runs/{batch}/export.mcap", None),
+                ("get", "/api/runs/{id}/export.mcap", "/api/runs/999999/export.mcap", None),
                 ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "speed", "value": 2}),
                 ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "fly"}),
                 ("post", "/api/runs/{id}/control", f"/api/runs/{live}/control", {"cmd": "step"}),
@@ -176,7 +178,10 @@ def main():
                 if media not in content:
                     failures.append(f"{where}: {status} came as {media}, documented {list(content)}")
                     continue
-                instance = json.loads(raw) if media == "application/json" else raw.decode()
+                # A binary body is checked as the string of its bytes (Latin-1: one character each).
+                instance = (json.loads(raw) if media == "application/json" else
+                            raw.decode("latin-1") if media == "application/octet-stream" else
+                            raw.decode())
                 schema = dict(content[media]["schema"])
                 try:
                     jsonschema.Draft202012Validator(schema, resolver=resolver).validate(instance)
