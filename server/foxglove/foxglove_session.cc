@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "engine/frame_fields.h"
+#include "engine/scenario/json_text.h"
 
 #include "server/runs/run_manager.h"
 
@@ -238,7 +239,12 @@ void FoxgloveSession::OnRead(beast::error_code ec, std::size_t) {
 }
 
 void FoxgloveSession::HandleText(const std::string& text) {
-  const json message = json::parse(text);
+  // No deeper than the API's bodies (--max-json-depth), with the line and column of an error.
+  auto parsed = ParseJsonText(text, state_->options.max_json_depth);
+  if (const auto* error = std::get_if<ValidationError>(&parsed)) {
+    return SendStatus(kError, "the message is not JSON: " + error->message);
+  }
+  const json& message = std::get<json>(parsed);
   const std::string op = message.at("op").get<std::string>();
   if (op == "subscribe") {
     for (const json& subscription : message.at("subscriptions")) {

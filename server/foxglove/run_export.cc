@@ -1,5 +1,8 @@
 #include "server/foxglove/run_export.h"
 
+#include <algorithm>
+#include <limits>
+#include <memory>
 #include <vector>
 
 #include "engine/model.h"

@@ -330,3 +330,34 @@ test('guk run --mcap writes the run as an MCAP file whose every message equals i
   await checkMcap(new Uint8Array(fs.readFileSync(mcap)), byTime, loadPreset('paper-fig3').name);
   fs.rmSync(dir, { recursive: true, force: true });
 });
+
+test('what a Foxglove client gets wrong is answered with an error status, and the connection stays open', async () => {
+  const ws = new WebSocket(wsUrl(), [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  const statuses = [];
+  let info = null;
+  ws.on('message', (data, binary) => {
+    if (binary) return;
+    const message = JSON.parse(data.toString());
+    if (message.op === 'status') statuses.push(message);
+    if (message.op === 'serverInfo') info = message;
+  });
+  await until(() => info, 'serverInfo');
+  const sent = [
+    'not json',
+    '['.repeat(1000),
+    JSON.stringify({ op: 'fly' }),
+    JSON.stringify({ op: 'subscribe' }),
+    JSON.stringify({ op: 'subscribe', subscriptions: [{ id: 1, channelId: 99999 }] }),
+  ];
+  for (const text of sent) ws.send(text);
+  ws.send(Buffer.from([1, 0, 0, 0, 0]), { binary: true });
+  await until(() => statuses.length === sent.length + 1, `${sent.length + 1} statuses`);
+  assert.equal(statuses.filter((s) => s.level === 2).length, sent.length, 'errors');
+  assert.equal(statuses.filter((s) => s.level === 1).length, 1, 'a warning for the unknown channel');
+  assert.match(statuses[0].message, /not JSON/);
+  assert.match(statuses[1].message, /deep|nest|depth/i);
+  assert.match(statuses[2].message, /'fly' is not supported/);
+  assert.match(statuses[4].message, /no channel 99999/);
+  assert.equal(ws.readyState, WebSocket.OPEN);
+  ws.close();
+});
