@@ -328,6 +328,14 @@ test('guk run --mcap writes the run as an MCAP file whose every message equals i
     byTime.get(row.t)[row.robot] = row;
   }
   await checkMcap(new Uint8Array(fs.readFileSync(mcap)), byTime, loadPreset('paper-fig3').name);
+
+  // One file is one run: a sweep with --mcap is bad input, and nothing is written.
+  const sweepFile = path.join(dir, 'sweep.json');
+  fs.writeFileSync(sweepFile, JSON.stringify({ kind: 'sweep', scenario: 'fig3.json', grid: { alpha: [2, 4] } }));
+  const sweep = spawnSync(binary, ['run', sweepFile, '--out', path.join(dir, 'sweep'), '--mcap', path.join(dir, 'sweep.mcap')], { encoding: 'utf8' });
+  assert.equal(sweep.status, 2, sweep.stderr);
+  assert.match(sweep.stderr, /--mcap writes the file of one scenario's run; .*sweep\.json is a sweep/);
+  assert.ok(!fs.existsSync(path.join(dir, 'sweep.mcap')) && !fs.existsSync(path.join(dir, 'sweep')));
   fs.rmSync(dir, { recursive: true, force: true });
 });
 
