@@ -60,6 +60,8 @@ namespace guk::expr {
       return Pow(a, b);
     case OpCode::kAtan2:
       return Atan2(a, b);
+    case OpCode::kHypot:
+      return Hypot(a, b);
     case OpCode::kMin:
       return Min(a, b);
     case OpCode::kMax:

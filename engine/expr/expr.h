@@ -13,7 +13,7 @@
 //   power    := primary ('^' unary)?          // right-associative, binds tighter than unary minus
 //   primary  := number | name | name '(' args ')' | '(' ternary ')'
 // Names: `t`, the constants `pi` and `e`, named params, `let` bindings. Functions: sin cos tan
-// asin acos atan atan2 sinh cosh tanh exp log sqrt abs min max pow (min and max take two or
+// asin acos atan atan2 hypot sinh cosh tanh exp log sqrt abs min max pow (min and max take two or
 // more arguments). Numbers are decimal: 12, 0.5, .5, 2., 1.5e-3.
 // Comparisons and logic give 1 or 0 with zero derivatives, any non-zero value is true, and
 // c ? a : b runs only the chosen branch, so the result is that branch's jet.

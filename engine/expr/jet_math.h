@@ -120,6 +120,16 @@ inline Jet Atan2(const Jet& y, const Jet& x) {
 
 // Hyperbolic functions.
 
+// r = √(a² + b²) (std::hypot's value): ṙ = (a ȧ + b ḃ)/r, r̈ = (ȧ² + a ä + ḃ² + b b̈ − ṙ²)/r.
+// At r = 0 a constant pair stays constant; a moving one has no derivative there (NaN).
+inline Jet Hypot(const Jet& a, const Jet& b) {
+  const double r = std::hypot(a.v, b.v);
+  if (IsConstant(a) && IsConstant(b)) return Jet::Constant(r);
+  const double d = (a.v * a.d + b.v * b.d) / r;
+  const double dd = (a.d * a.d + a.v * a.dd + b.d * b.d + b.v * b.dd - d * d) / r;
+  return {r, d, dd};
+}
+
 inline Jet Sinh(const Jet& u) {
   const double sh = std::sinh(u.v);
   return ChainRule(u, sh, std::cosh(u.v), sh);

@@ -169,6 +169,8 @@ class Parser {
       Advance();
       if (IsSymbol("(")) {
         ParseCall(token);
+      } else if (IsSymbol("[")) {
+        ParseIndexedName(token);
       } else {
         EmitName(token);
       }
@@ -200,6 +202,28 @@ class Parser {
       FailUnexpected(Cat("expected '(' after the function '", name.text, "'"));
     }
     Fail(name.column, Cat("unknown name '", name.text, "'"));
+  }
+
+  // name '[' integer ']', with current_ at '[': robot i's coordinate in a constraint (x[2]),
+  // bound in the scope under the name "x[2]".
+  void ParseIndexedName(const Token& name) {
+    Advance();  // '['
+    const Token index = current_;
+    if (index.kind != TokenKind::kNumber || index.number < 0 ||
+        index.number != static_cast<double>(static_cast<long long>(index.number))) {
+      FailUnexpected(Cat("expected a robot id (0, 1, 2, …) after '", name.text, "['"));
+    }
+    Advance();
+    Expect("]", Cat("expected ']' to close the '[' at col ", std::to_string(name.column)));
+    const std::string key =
+        Cat(name.text, "[", std::to_string(static_cast<long long>(index.number)), "]");
+    if (const auto found = scope_.find(key);
+        found != scope_.end() && found->second.kind == Binding::Kind::kLet) {
+      result_.let_references.push_back({found->second.let_index, name.column});
+      return EmitPush({OpCode::kLet, found->second.let_index});
+    }
+    Fail(name.column, Cat("unknown name '", key,
+                          "' (x[i], y[i] and theta[i] name robot i in a constraint only)"));
   }
 
   // args := ternary (',' ternary)*, after the name and with current_ at '('.

@@ -10,7 +10,7 @@ namespace guk::expr {
 
 namespace {
 
-constexpr std::array<FunctionInfo, 17> kFunctions = {{
+constexpr std::array<FunctionInfo, 18> kFunctions = {{
     {"sin", OpCode::kSin, 1, 1},
     {"cos", OpCode::kCos, 1, 1},
     {"tan", OpCode::kTan, 1, 1},
@@ -18,6 +18,7 @@ constexpr std::array<FunctionInfo, 17> kFunctions = {{
     {"acos", OpCode::kAcos, 1, 1},
     {"atan", OpCode::kAtan, 1, 1},
     {"atan2", OpCode::kAtan2, 2, 2},
+    {"hypot", OpCode::kHypot, 2, 2},
     {"sinh", OpCode::kSinh, 1, 1},
     {"cosh", OpCode::kCosh, 1, 1},
     {"tanh", OpCode::kTanh, 1, 1},
@@ -88,7 +89,7 @@ const FunctionInfo* FindFunction(std::string_view name) {
 }
 
 std::string_view FunctionNames() {
-  return "sin cos tan asin acos atan atan2 sinh cosh tanh exp log sqrt abs min max pow";
+  return "sin cos tan asin acos atan atan2 hypot sinh cosh tanh exp log sqrt abs min max pow";
 }
 
 }  // namespace guk::expr

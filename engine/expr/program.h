@@ -39,6 +39,7 @@ enum class OpCode : std::uint8_t {
   kDivide,
   kPow,
   kAtan2,
+  kHypot,
   kMin,
   kMax,
   kLess,

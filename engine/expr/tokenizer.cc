@@ -122,6 +122,8 @@ Token Tokenizer::ScanSymbol() {
     case '^':
     case '(':
     case ')':
+    case '[':
+    case ']':
     case ',':
     case '?':
     case ':':

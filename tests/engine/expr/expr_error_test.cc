@@ -44,7 +44,7 @@ struct ErrorCase {
 
 TEST(ExprErrorTest, SyntaxErrorsSayWhatWasFoundAndWhatWasExpected) {
   const std::string functions =
-      "sin cos tan asin acos atan atan2 sinh cosh tanh exp log sqrt abs min max pow";
+      "sin cos tan asin acos atan atan2 hypot sinh cosh tanh exp log sqrt abs min max pow";
   const std::string malformed = "', expected a decimal number such as 12, 0.5, .5, 2. or 1.5e-3";
   const std::vector<ErrorCase> cases = {
       {"2*t + q", 7, "unknown name 'q'"},
