@@ -206,6 +206,65 @@ ClosestPair ClosestPairFinder::Sweep() {
   return nearest.Result();
 }
 
+void ClosestPairFinder::PairsWithin(const double* q, int nodes, double radius,
+                                    std::vector<std::pair<int, int>>& pairs) {
+  pairs.clear();
+  pairs_compared_ = 0;
+  if (nodes < 2 || !(radius > 0)) return;
+  double x_lo = INFINITY, x_hi = -INFINITY, y_lo = INFINITY, y_hi = -INFINITY;
+  for (int i = 0; i < nodes; ++i) {
+    if (!std::isfinite(q[3 * i]) || !std::isfinite(q[3 * i + 1])) return;
+    x_lo = std::min(x_lo, q[3 * i]);
+    x_hi = std::max(x_hi, q[3 * i]);
+    y_lo = std::min(y_lo, q[3 * i + 1]);
+    y_hi = std::max(y_hi, q[3 * i + 1]);
+  }
+  const double side = std::max(x_hi - x_lo, y_hi - y_lo);
+  if (!std::isfinite(side)) return;
+  const double radius_sq = radius * radius;
+  const auto offer = [&](int a, int b, double dx, double dy) {
+    ++pairs_compared_;
+    if (dx * dx + dy * dy < radius_sq) pairs.emplace_back(std::min(a, b), std::max(a, b));
+  };
+  if (nodes < kAllPairsBelow) {
+    for (int i = 0; i < nodes; ++i) {
+      for (int j = i + 1; j < nodes; ++j) {
+        offer(i, j, q[3 * j] - q[3 * i], q[3 * j + 1] - q[3 * i + 1]);
+      }
+    }
+    return;
+  }
+  // Cells no narrower than the radius (with the rounding margin) nor than 2⁻²⁰ of the box.
+  Build(q, nodes, x_lo, y_lo,
+        std::max(radius * (1 + 3 * kMargin), std::ldexp(side, kMinCellExponent)));
+  const int cells = static_cast<int>(cell_start_.size()) - 1;
+  auto key_of = [&](int c) { return key_[cell_start_[c]]; };
+  auto pair_cells = [&](int c, int d) {
+    for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+      for (int l = cell_start_[d]; l < cell_start_[d + 1]; ++l) {
+        offer(order_[k], order_[l], x_[l] - x_[k], y_[l] - y_[k]);
+      }
+    }
+  };
+  // Each pair of cells once, as in Sweep: a cell with itself, the next in its row, three above.
+  constexpr std::uint64_t kRow = std::uint64_t{1} << kColumnBits;
+  int above = 0;
+  for (int c = 0; c < cells; ++c) {
+    const std::uint64_t key = key_of(c);
+    for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+      for (int l = k + 1; l < cell_start_[c + 1]; ++l) {
+        offer(order_[k], order_[l], x_[l] - x_[k], y_[l] - y_[k]);
+      }
+    }
+    if (c + 1 < cells && key_of(c + 1) == key + 1) pair_cells(c, c + 1);
+    const bool first_column = (key & (kRow - 1)) == 0;
+    const std::uint64_t lowest = key + kRow - (first_column ? 0 : 1), highest = key + kRow + 1;
+    while (above < cells && key_of(above) < lowest) ++above;
+    for (int d = above; d < cells && key_of(d) <= highest; ++d) pair_cells(c, d);
+  }
+  std::sort(pairs.begin(), pairs.end());
+}
+
 bool ClosestPairFinder::Crowded() const {
   const long limit = kCrowdedPairsPerRobot * static_cast<long>(key_.size());
   long pairs = 0;

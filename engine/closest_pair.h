@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace guk {
@@ -32,6 +33,12 @@ class ClosestPairFinder {
   // one point, a tight cluster far from the rest) are left to divide and conquer, O(n log n).
   // No pair (distance ∞, ids −1) when a coordinate or a side of the bounding box is not finite.
   ClosestPair Find(const double* q, int nodes);
+
+  // Every pair (first < second, sorted) of the robots closer than `radius` in the plane, into
+  // pairs; O(n + pairs) on a grid of cells at least `radius` wide (a pair that close lies in the
+  // same or adjacent cells). Robots with a coordinate that is not finite are left out.
+  void PairsWithin(const double* q, int nodes, double radius,
+                   std::vector<std::pair<int, int>>& pairs);
 
   // How many pair distances the last Find computed: the work the grid saved (all pairs would
   // be n(n − 1)/2), for the tests and benchmarks.

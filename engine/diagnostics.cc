@@ -9,6 +9,7 @@
 #include "engine/graph.h"
 #include "engine/graph_spectrum.h"
 #include "engine/region_geometry.h"
+#include "engine/user_constraints_dense.h"
 
 namespace guk {
 
@@ -161,6 +162,9 @@ Diagnostics Diagnose(const Scenario& scenario) {
   if (out.valid) {
     if (std::string fit = FormationFitWarning(scenario); !fit.empty()) {
       out.warnings.push_back(std::move(fit));
+    }
+    for (std::string& warning : ConstraintNullSpaceWarnings(scenario)) {
+      out.warnings.push_back(std::move(warning));
     }
   }
   return out;

@@ -12,6 +12,8 @@
 
 namespace guk {
 
+class ConstraintSolver;
+
 using State = std::vector<double>;  // (q, q̇), 2·dof
 
 struct Dynamics {
@@ -24,6 +26,9 @@ struct Dynamics {
   // Where the tan-wrap guard is recorded; nullptr records nothing (a caller that checks
   // states itself).
   SimWarnings* warnings = nullptr;
+  // Constraints given as data with their held activity (engine/user_constraints.h); nullptr:
+  // none, the paper's stack alone.
+  ConstraintSolver* constraints = nullptr;
 
   void operator()(const State& x, State& dxdt, double t) const;
   // A step of size dt from t is about to be tried: its stage times, and `then_at` when the

@@ -10,6 +10,7 @@
 #include "engine/constraint_stack.h"
 #include "engine/planar_error_checker.h"
 #include "engine/region_geometry.h"
+#include "engine/user_constraints.h"
 
 namespace guk {
 
@@ -21,8 +22,13 @@ void Dynamics::operator()(const State& x, State& dxdt, double t) const {
     const int robot = FirstRobotOutsideOuterBox(controls->region->outer, x.data(), model->nodes);
     if (robot >= 0) warnings->Record(WarningKind::kTanWrap, t, robot);
   }
-  CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof, *ws,
-                   dxdt.data() + dof);
+  if (constraints != nullptr) {
+    constraints->CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof,
+                                  *ws, dxdt.data() + dof, warnings);
+  } else {
+    CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof, *ws,
+                     dxdt.data() + dof);
+  }
   std::copy(x.begin() + dof, x.end(), dxdt.begin());  // d/dt q = q̇
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/constraint_config.h"
 #include "engine/expr/expr.h"
 
 namespace guk {
@@ -155,6 +156,8 @@ struct Scenario {
   Gains gains;
   std::optional<RegionConfig> region;
   SimConfig sim;
+  // Constraints given as data (engine/constraint_config.h); empty: the paper's stack alone.
+  std::vector<ConstraintConfig> constraints;
 
   int followers() const { return static_cast<int>(robots.size()) - 1; }  // n
   int nodes() const { return static_cast<int>(robots.size()); }          // n + 1

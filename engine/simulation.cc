@@ -59,10 +59,14 @@ Simulation::Simulation(const Scenario& scenario)
       clock_(scenario_.sim),
       state_(InitialState(scenario_)) {
   const auto start = std::chrono::steady_clock::now();
+  if (!scenario_.constraints.empty()) {
+    constraint_solver_ = std::make_unique<ConstraintSolver>(scenario_, model_);
+    dynamics_.constraints = constraint_solver_.get();
+  }
   frame_.robots.resize(model_.nodes);
   last_frame_ = scenario_.frame_count() - 1;
   controls_per_frame_ = scenario_.controls_per_frame();
-  SampleRegionFlag(state_);
+  SampleRegionFlag(state_, 0.0);
   integrator_.Restart(dynamics_, 0.0, state_);
   ComputeFrame(0, 0.0);
   if (status_ == RunStatus::kRunning && last_frame_ == 0) status_ = RunStatus::kCompleted;
@@ -85,10 +89,14 @@ ControlsVerdict Simulation::SetControls(const Controls& controls) {
   return verdict;
 }
 
-bool Simulation::SampleRegionFlag(const State& x) {
+bool Simulation::SampleRegionFlag(const State& x, double t) {
   const bool active = RegionActive(model_, controls_, x.data());
-  const bool changed = active != dynamics_.region_active;
+  bool changed = active != dynamics_.region_active;
   dynamics_.region_active = active;
+  if (constraint_solver_) {
+    changed =
+        constraint_solver_->SampleActivity(model_, t, x.data(), x.data() + model_.dof) || changed;
+  }
   return changed;
 }
 
@@ -98,8 +106,13 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
       return true;
     case StepOutcome::kLeftRegion: {
       const double t = integrator_.t_new();
+      const int wrapped = constraint_solver_ ? constraint_solver_->last_wrap_constraint() : -1;
+      const std::string bound =
+          wrapped >= 0 ? "the outer bound of constraint '" +
+                             constraint_solver_->constraints().constraints()[wrapped].name + "'"
+                       : std::string("the outer box");
       RecordBreach(t, warnings_[WarningKind::kTanWrap].last_robot,
-                   "leaves the outer box at t = " + FormatTime(t) +
+                   "leaves " + bound + " at t = " + FormatTime(t) +
                        ": no step of at least 1e-12 s stays inside",
                    true);
       return false;
@@ -148,7 +161,7 @@ void Simulation::BeginFrame() {
   // Frame k's instant is a control instant, sampled when the frame was computed; new controls
   // act from here, so it is sampled again with them.
   if (restart_pending_) {
-    SampleRegionFlag(state_);
+    SampleRegionFlag(state_, t_k);
     frame_.region_active = dynamics_.region_active;
     integrator_.Restart(dynamics_, t_k, state_);
     restart_pending_ = false;
@@ -189,7 +202,7 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
   const long k = frame_.index;
 
   State& x = state_;
-  if (controls_.region_enforced()) {
+  if (controls_.region_enforced() || constraint_solver_) {
     // Counted from this call, so that every call makes progress before it looks at the limits.
     long since_check = 0;
     for (; next_control_ < controls_per_frame_; ++next_control_) {
@@ -202,14 +215,14 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
         return account(*cut);
       }
       integrator_.StateAt(t_c, x);
-      if (SampleRegionFlag(x)) integrator_.Restart(dynamics_, t_c, x);
+      if (SampleRegionFlag(x, t_c)) integrator_.Restart(dynamics_, t_c, x);
     }
   }
   if (done()) return account(AdvanceResult::kNoFrame);
   const double t_next = clock_.FrameTime(k + 1);
   if (auto cut = IntegrateTo(t_next, limits, true)) return account(*cut);
   integrator_.StateAt(t_next, x);
-  if (SampleRegionFlag(x)) integrator_.Restart(dynamics_, t_next, x);
+  if (SampleRegionFlag(x, t_next)) integrator_.Restart(dynamics_, t_next, x);
   ComputeFrame(k + 1, t_next);
   if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
   return account(AdvanceResult::kFrame);
@@ -222,7 +235,12 @@ void Simulation::ComputeFrame(long index, double t) {
   frame_.index = index;
   frame_.t = t;
   frame_.region_active = dynamics_.region_active;  // sampled at this instant by the caller
-  CalcAcceleration(model_, controls_, frame_.region_active, t, q, q_dot, ws_);
+  if (constraint_solver_) {
+    constraint_solver_->CalcAcceleration(model_, controls_, frame_.region_active, t, q, q_dot, ws_,
+                                         nullptr, nullptr);
+  } else {
+    CalcAcceleration(model_, controls_, frame_.region_active, t, q, q_dot, ws_);
+  }
   for (int i = 0; i < model_.nodes; ++i) {
     RobotSample& r = frame_.robots[i];
     r.x = q[3 * i];
@@ -234,6 +252,7 @@ void Simulation::ComputeFrame(long index, double t) {
   }
   CalcFormationError(model_, q, ws_, frame_);
   CalcTorques(model_, q, ws_, frame_);
+  if (constraint_solver_) constraint_solver_->RecordFrame(model_, t, q, q_dot, frame_);
   const ClosestPair closest = closest_pair_.Find(q, model_.nodes);
   frame_.min_robot_distance = closest.distance;
   frame_.closest_first = closest.first;
@@ -256,6 +275,15 @@ void Simulation::ComputeFrame(long index, double t) {
   if (outside >= 0) {
     RecordBreach(t, outside, "is outside the outer box at t = " + FormatTime(t),
                  controls_.region_enforced());
+  }
+  if (constraint_solver_ && !breach_) {
+    if (const auto found = constraint_solver_->FindBreach(model_, t, q, q_dot)) {
+      RecordBreach(t, found->robot,
+                   "is outside the outer bound of constraint '" +
+                       constraint_solver_->constraints().constraints()[found->constraint].name +
+                       "' at t = " + FormatTime(t),
+                   true);
+    }
   }
 }
 

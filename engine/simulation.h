@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -24,6 +25,7 @@
 #include "engine/run_status.h"
 #include "engine/scenario_config.h"
 #include "engine/sim_warnings.h"
+#include "engine/user_constraints.h"
 #include "engine/workspace.h"
 
 namespace guk {
@@ -88,6 +90,8 @@ class Simulation {
   const SimWarnings& warnings() const { return warnings_; }
   // The region's on/off held from the newest control instant on (discrete state).
   bool region_active() const { return dynamics_.region_active; }
+  // Constraints given as data (their activity, figures and conflicts); nullptr without any.
+  const ConstraintSolver* constraints() const { return constraint_solver_.get(); }
 
  private:
   void ComputeFrame(long index, double t);
@@ -96,9 +100,10 @@ class Simulation {
   // not inside the outer box (ComputeFrame), or no step between frames that stays inside
   // (kLeftRegion). The first is kept; `ends_run` makes the run breached, "robot R " + `how`.
   void RecordBreach(double t, int robot, const std::string& how, bool ends_run);
-  // The periodic event at a control instant: samples the region's on/off from the state there
+  // The periodic event at a control instant t: samples the region's on/off (and the activity of
+  // the constraints given as data) from the state there
   // and holds it until the next instant. True when it changed (integration restarts there).
-  bool SampleRegionFlag(const State& x);
+  bool SampleRegionFlag(const State& x, double t);
   void BeginFrame();
   // Integrates to t in chunks of steps, checking the limits between chunks; the chunks do not
   // change the steps taken. nullopt when t was reached, else why not (kNoFrame: failed).
@@ -109,6 +114,7 @@ class Simulation {
   Scenario scenario_;
   Model model_;
   Controls controls_;
+  std::unique_ptr<ConstraintSolver> constraint_solver_;  // nullptr: no `constraints`
   SimWarnings warnings_;
   Workspace ws_;
   Dynamics dynamics_;
