@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "engine/scenario/constraints.h"
 #include "engine/scenario/generators.h"
 #include "engine/scenario/reader.h"
 #include "engine/scenario/sections.h"
@@ -27,7 +28,7 @@ int SectionRank(const std::string& path) {
   if (path.empty()) return 0;
   static const char* const kSections[] = {"version", "name",     "title",  "description",
                                           "robots",  "topology", "leader", "formation",
-                                          "gains",   "region",   "sim"};
+                                          "gains",   "region",   "sim",    "constraints"};
   const std::string first = path.substr(1, path.find('/', 1) - 1);
   for (int i = 0; i < static_cast<int>(std::size(kSections)); ++i) {
     if (first == kSections[i]) return i + 1;
@@ -99,6 +100,7 @@ class Parser {
     ReadGains();
     ReadRegion();
     ReadSim();
+    ReadConstraints();
     std::stable_sort(errors_.begin(), errors_.end(),
                      [](const ValidationError& a, const ValidationError& b) {
                        return SectionRank(a.path) < SectionRank(b.path);
@@ -137,7 +139,7 @@ class Parser {
   void ReadHeader() {
     ObjectReader root(doc_, "", errors_);
     root.RejectUnknownKeys({"version", "name", "title", "description", "robots", "topology",
-                            "leader", "formation", "gains", "region", "sim"});
+                            "leader", "formation", "gains", "region", "sim", "constraints"});
     if (const json* version = root.Require("version")) {
       auto v = detail::ReadInteger(*version, "/version", errors_);
       if (v && *v != kVersion) {
@@ -372,6 +374,15 @@ class Parser {
     auto it = doc_.find("region");
     if (it == doc_.end()) return;
     scenario_.region = detail::ReadRegion(*it, scenario_.robots, origins_, errors_);
+  }
+
+  // After robots, formation and gains: a constraint's defaults and names come from them, and
+  // its expressions are checked only once those read cleanly.
+  void ReadConstraints() {
+    auto it = doc_.find("constraints");
+    if (it == doc_.end()) return;
+    if (!errors_.empty()) return;
+    detail::ReadConstraints(*it, scenario_, errors_);
   }
 
   void ReadSim() {

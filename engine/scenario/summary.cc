@@ -1,4 +1,5 @@
 #include "engine/scenario/summary.h"
+#include "engine/scenario/constraints.h"
 #include "engine/scenario/diagnostics_json.h"
 
 namespace guk {
@@ -60,6 +61,7 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
       {"engine_version", GUK_VERSION},
       {"diagnostics", ToJson(diagnostics)},
   };
+  if (simulation.constraints() != nullptr) AddConstraintFigures(*simulation.constraints(), summary);
   return summary;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "engine/scenario/constraints.h"
 #include "engine/scenario/generators.h"
 
 namespace guk {
@@ -111,6 +112,7 @@ json ScenarioToJson(const Scenario& scenario) {
                 {"rtol", sim.rtol},
                 {"atol", sim.atol},
                 {"actuation", sim.actuation == Actuation::kWheels ? "wheels" : "ideal"}};
+  if (!scenario.constraints.empty()) doc["constraints"] = ConstraintsToJson(scenario.constraints);
   return doc;
 }
 
