@@ -1,5 +1,6 @@
 # guk-formation in a container, built with the same dependency script as the README and CI.
 #   docker build -f docker/Dockerfile -t guk .
+#   buildah bud --format docker -f docker/Dockerfile -t guk .   # Docker format keeps the HEALTHCHECK
 #   GUK_TOKEN=$(openssl rand -hex 16) docker compose -f docker/compose.yaml up     # see compose.yaml
 #   docker run --rm -e GUK_TOKEN=… -p 127.0.0.1:8080:8080 -v guk-data:/data guk
 #   docker run --rm -v "$PWD/out:/out" guk run paper-fig3 --out /out/paper-fig3
@@ -26,20 +27,25 @@ RUN bash docker/install-deps.sh \
 FROM debian:bookworm AS runtime
 COPY docker/install-deps.sh /tmp/install-deps.sh
 RUN bash /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh \
-    && useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin guk \
-    && mkdir -p /data && chown guk:guk /data
+    && groupadd --system --gid 10001 guk \
+    && useradd --system --uid 10001 --gid 10001 --home-dir /data --shell /usr/sbin/nologin guk \
+    && mkdir -p /data && chown 10001:10001 /data
 COPY --from=build /src/build/server/guk /usr/local/bin/guk
 COPY --from=build /src/web /usr/share/guk/web
-USER guk
+# By number, so that a runtime that checks for a non-root user (Kubernetes' runAsNonRoot) can.
+USER 10001:10001
 WORKDIR /data
 VOLUME /data
 EXPOSE 8080
-# Configuration by GUK_* variables (guk serve --help lists them); GUK_TOKEN comes from the
-# environment of `docker run -e` or compose. Inside the container the server listens on every
-# interface of the container's own network; publish it on 127.0.0.1 unless told otherwise.
+# Configuration by GUK_* variables alone (guk serve --help lists them), so that every one of them,
+# these four included, can be changed with `docker run -e` or compose; GUK_TOKEN comes from there.
+# Inside the container the server listens on every interface of the container's own network;
+# publish it on 127.0.0.1 unless told otherwise.
 ENV GUK_HOST=0.0.0.0 GUK_PORT=8080 GUK_DB=/data/guk.db GUK_WEB=/usr/share/guk/web
-# bash's /dev/tcp: no HTTP client needed in the image.
+# bash's /dev/tcp: no HTTP client needed in the image. The OCI image format has no health check:
+# build in Docker format (buildah bud --format docker) to keep it.
 HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
   CMD ["bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/${GUK_PORT:-8080} && printf 'GET /api/health HTTP/1.0\\r\\nHost: localhost\\r\\n\\r\\n' >&3 && grep -q '\"status\":\"ok\"' <&3"]
 ENTRYPOINT ["guk"]
-CMD ["serve", "--host", "0.0.0.0", "--port", "8080", "--db", "/data/guk.db", "--web", "/usr/share/guk/web"]
+# No flags: a flag would win over its GUK_* variable.
+CMD ["serve"]

@@ -11,7 +11,9 @@ services:
     image: guk-formation
     environment:
       GUK_TOKEN: ${GUK_TOKEN:?set GUK_TOKEN, e.g. export GUK_TOKEN=$(openssl rand -hex 16)}
-      GUK_ALLOWED_HOSTS: ${GUK_ALLOWED_HOSTS:-}
+      # No value: taken from your environment where set, else left unset (an empty default,
+      # `${GUK_ALLOWED_HOSTS:-}`, reaches the container unsubstituted with podman-compose 1.0).
+      GUK_ALLOWED_HOSTS:
       GUK_RETAIN_DAYS: ${GUK_RETAIN_DAYS:-0}
     ports:
       - "${GUK_PUBLISH:-127.0.0.1}:${GUK_HOST_PORT:-8080}:8080"

@@ -4,9 +4,13 @@
 # The README, .ci/run and docker/Dockerfile all call this script.
 #   --runtime: only the shared libraries the built `guk` links (the container's runtime stage);
 #              tests/docker/container_check.py checks that `ldd guk` needs nothing else.
+#   --container: only the tools that build and run the image without a Docker engine (buildah,
+#              podman with runc, mmdebstrap for the Debian base image, podman-compose) and curl:
+#              what tests/docker/image_test.sh uses.
 set -euo pipefail
 
 runtime_packages=(libc6 libgcc-s1 libstdc++6 libsqlite3-0)
+container_packages=(buildah podman runc mmdebstrap podman-compose curl)
 
 packages=(
   build-essential cmake pkg-config git ca-certificates
@@ -26,9 +30,10 @@ if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   packages+=(nodejs npm)
 fi
 
-if [ "${1:-}" = "--runtime" ]; then
-  packages=("${runtime_packages[@]}")
-fi
+case "${1:-}" in
+  --runtime) packages=("${runtime_packages[@]}") ;;
+  --container) packages=("${container_packages[@]}") ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
@@ -45,7 +50,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-[ "${1:-}" = "--runtime" ] && exit 0
+[ -n "${1:-}" ] && exit 0
 
 # The web client's npm packages (uPlot, and playwright-core for the browser tests), exactly as the
 # committed lock file says, when node_modules is missing or older than the lock file.

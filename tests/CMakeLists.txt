@@ -112,6 +112,14 @@ add_test(NAME doc_check
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:guk>)
 set_tests_properties(python_client PROPERTIES ENVIRONMENT "GUK_BINARY=$<TARGET_FILE:guk>" TIMEOUT 300)
 set_tests_properties(openapi_contract PROPERTIES TIMEOUT 300)
+# The image built from docker/Dockerfile and run without a Docker engine (buildah, podman with
+# runc, an mmdebstrap base; as root): tests/docker/image_test.sh. Alone (RUN_SERIAL): its build
+# compiles the project inside the image on every core, which would push the tests beside it past
+# their timeouts; `ctest -LE container` leaves it out.
+add_test(NAME container_image
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docker/image_test.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:guk>)
+set_tests_properties(container_image PROPERTIES RUN_SERIAL TRUE TIMEOUT 3600 LABELS container)
 
 # Browser tests of the dashboard (web/): node's test runner, playwright-core driving Debian's
 # chromium against the real `guk serve` (docker/install-deps.sh installs node, chromium and

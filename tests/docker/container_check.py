@@ -4,10 +4,12 @@
 - every path the Dockerfile COPYs from the build context exists in the repository;
 - there are a build and a runtime stage, and both install through docker/install-deps.sh (the
   runtime one with --runtime), and the build stage runs the engine unit tests;
-- the runtime stage runs as a non-root user, keeps /data as a volume, exposes 8080 and has a
-  HEALTHCHECK on /api/health;
+- the runtime stage runs as uid 10001, keeps /data as a volume, exposes 8080 and has a
+  HEALTHCHECK on /api/health at the port GUK_PORT names;
 - the runtime command, with the image's GUK_* environment, is one `guk serve` accepts
   (`guk serve … --check-config`), and it names the volume's database;
+- the runtime command passes no flag, since a flag wins over its GUK_* variable: with the image's
+  environment changed by `-e`, `guk serve --check-config` reports the changed values;
 - `ldd` of the built guk resolves only to files of the packages `install-deps.sh --runtime`
   installs (dpkg -S), so the runtime image has every library it needs;
 - compose.yaml keeps the database in a volume, takes the token from the environment and publishes
@@ -82,14 +84,14 @@ instructions = dict()
 for word, rest in runtime:
     instructions.setdefault(word, []).append(rest)
 user = instructions.get("USER", ["root"])[-1]
-if user in ("root", "0"):
-    fail("the runtime stage runs as root")
+if user.split(":")[0] != "10001":
+    fail(f"the runtime stage runs as {user}, not as uid 10001")
 if not any("/data" in v for v in instructions.get("VOLUME", [])):
     fail("no VOLUME /data")
 if not any("8080" in v for v in instructions.get("EXPOSE", [])):
     fail("no EXPOSE 8080")
-if not any("/api/health" in v for v in instructions.get("HEALTHCHECK", [])):
-    fail("no HEALTHCHECK on /api/health")
+if not any("/api/health" in v and "${GUK_PORT" in v for v in instructions.get("HEALTHCHECK", [])):
+    fail("no HEALTHCHECK on /api/health at ${GUK_PORT}")
 
 env = {}
 for rest in instructions.get("ENV", []):
@@ -111,6 +113,18 @@ if checked.returncode != 0:
     fail(f"guk serve refuses the image's command: {checked.stdout}{checked.stderr}")
 elif "GUK_TOKEN=(set)" not in checked.stdout:
     fail("the token from the environment is not used: " + checked.stdout)
+flags = [word for word in command if word.startswith("-")]
+if flags:
+    fail(f"the image's command passes {flags}, which win over their GUK_* variables")
+# What `docker run -e` would change, with values unlike the image's.
+changed = {"GUK_HOST": "127.0.0.2", "GUK_PORT": "9000", "GUK_DB": "/elsewhere/guk.db",
+           "GUK_WEB": "/elsewhere/web", "GUK_WORKERS": "3", "GUK_LOG_FORMAT": "json"}
+checked = subprocess.run([guk, *command, "--check-config"], capture_output=True, text=True,
+                         env={**child_env, **changed})
+reported = dict(line.partition("=")[::2] for line in checked.stdout.splitlines())
+for key, value in changed.items():
+    if reported.get(key) != value:
+        fail(f"-e {key}={value}: the image's command runs with {key}={reported.get(key)}")
 
 # The runtime packages, as the script lists them.
 script = open(os.path.join(root, "docker", "install-deps.sh")).read()
