@@ -8,6 +8,12 @@
 # the shared libraries `guk` links (install-deps.sh --runtime) and runs as an unprivileged user.
 
 FROM debian:bookworm AS build
+# Where the network between the build and the npm registry re-signs TLS with a CA of its own:
+# that CA's bundle for npm, e.g. the host's, mounted read-only (`buildah bud --volume
+# /etc/ssl/certs:/etc/ssl/host-certs:ro --build-arg
+# NODE_EXTRA_CA_CERTS=/etc/ssl/host-certs/ca-certificates.crt`). Not at /etc/ssl/certs itself,
+# where the image's own ca-certificates package writes.
+ARG NODE_EXTRA_CA_CERTS
 WORKDIR /src
 # The packages first, from the script alone, so that this layer survives source changes.
 COPY docker/install-deps.sh docker/install-deps.sh

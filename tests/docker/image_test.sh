@@ -10,6 +10,7 @@
 # - `podman stop` (SIGTERM) ends it with exit code 0 within 5 s;
 # - a second container on the same volume, with GUK_PORT=9000 and GUK_LOG_FORMAT=json, listens on
 #   9000 (its health check too), logs JSON lines, and lists the run with the same CSV;
+# - `guk run paper-fig3` in the image writes the same CSV into a mounted folder;
 # - docker/compose.yaml resolves, through podman-compose, to a container with the token, the
 #   volume at /data and the port on 127.0.0.1, and refuses to start without GUK_TOKEN.
 # Its containers, volume and image are removed at the end; the base image (localhost/debian:bookworm)
@@ -97,10 +98,12 @@ else
   echo "base image: localhost/debian:bookworm kept from an earlier run"
 fi
 
-# The build: the host's CA certificates for the downloads inside it (apt, npm), read-only.
+# The build: npm's downloads inside it verify against the host's CA certificates, mounted
+# read-only (apt's are signed and checked by the image's own keyring).
 build_started=$(date +%s)
 if ! buildah bud --isolation chroot --format docker --pull=never \
-    --volume /etc/ssl/certs:/etc/ssl/certs:ro \
+    --volume /etc/ssl/certs:/etc/ssl/host-certs:ro \
+    --build-arg NODE_EXTRA_CA_CERTS=/etc/ssl/host-certs/ca-certificates.crt \
     -f "$source_dir/docker/Dockerfile" -t "$image" "$source_dir" >"$work/build.log" 2>&1; then
   tail -50 "$work/build.log"
   echo "FAIL: the image does not build"
@@ -158,6 +161,16 @@ if cmp "$work/cli/samples.csv" "$work/served.csv"; then
   echo "ok: the container's CSV of paper-fig3 equals guk run's bytes ($(wc -c <"$work/served.csv") bytes)"
 else
   fail "the container's CSV of paper-fig3 differs from guk run's"
+fi
+
+# The README's `guk run` in the image, as the calling user into a folder of theirs.
+mkdir -p "$work/out"
+podman run --rm --user "$(id -u):$(id -g)" -v "$work/out:/out" "$image" \
+  run paper-fig3 --out /out/paper-fig3 >/dev/null
+if cmp "$work/cli/samples.csv" "$work/out/paper-fig3/samples.csv"; then
+  echo "ok: guk run in the image writes the same CSV into a mounted folder"
+else
+  fail "guk run in the image writes no CSV, or another one, into the mounted folder"
 fi
 
 # SIGTERM: podman stop waits 10 s before SIGKILL, so a slow stop shows as time, a killed one as 137.
