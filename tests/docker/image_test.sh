@@ -15,13 +15,17 @@
 #   volume at /data and the port on 127.0.0.1, and refuses to start without GUK_TOKEN.
 # Its containers, volume and image are removed at the end; the base image (localhost/debian:bookworm)
 # is kept for the next run, as making it takes minutes. GUK_IMAGE_TEST_NEW_BASE=1 makes it anew.
+# GUK_IMAGE_TEST_IMAGE=NAME tests the image NAME, built before, instead of building one (and
+# keeps it). GUK_IMAGE_TEST_LAYERS=1 builds with buildah's layer cache and keeps it (intermediate images), so
+# that a run after a change of the sources alone recompiles without reinstalling the packages.
 #
 # usage: image_test.sh SOURCE_DIR GUK_BINARY   (as root; installs its tools with
 #        docker/install-deps.sh --container)
 set -euo pipefail
 
 if [ "$(id -u)" -ne 0 ]; then
-  exec sudo --preserve-env=GUK_IMAGE_TEST_NEW_BASE bash "$0" "$@"
+  exec sudo --preserve-env=GUK_IMAGE_TEST_NEW_BASE,GUK_IMAGE_TEST_LAYERS,GUK_IMAGE_TEST_IMAGE \
+    bash "$0" "$@"
 fi
 
 source_dir=$(cd "$1" && pwd)
@@ -32,7 +36,7 @@ bash "$source_dir/docker/install-deps.sh" --container
 export CONTAINERS_CONF="$source_dir/tests/docker/containers.conf"
 
 tag="image-test-$$"
-image="localhost/guk-formation:$tag"
+image=${GUK_IMAGE_TEST_IMAGE:-"localhost/guk-formation:$tag"}
 volume="guk-$tag"
 first="guk-$tag-first"
 second="guk-$tag-second"
@@ -44,10 +48,25 @@ cleanup() {
   podman rm --force --ignore "$first" "$second" >/dev/null 2>&1 || true
   podman volume rm --force "$volume" "${compose_project}_guk-data" >/dev/null 2>&1 || true
   podman network rm --force "${compose_project}_default" >/dev/null 2>&1 || true
-  podman rmi --force "$image" >/dev/null 2>&1 || true
+  [ -n "${GUK_IMAGE_TEST_IMAGE:-}" ] || podman rmi --force "$image" >/dev/null 2>&1 || true
   rm -rf "$work"
 }
 trap cleanup EXIT
+
+# What an earlier run that was killed (a ctest timeout) left behind, by this script's names.
+for stale in $(podman ps --all --filter name=guk-image-test- --format '{{.Names}}'); do
+  podman rm --force "$stale" >/dev/null
+done
+for stale in $(podman volume ls --filter name=guk-image-test- --format '{{.Name}}'); do
+  podman volume rm --force "$stale" >/dev/null
+done
+for stale in $(podman network ls --filter name=guk-image-test- --format '{{.Name}}'); do
+  podman network rm --force "$stale" >/dev/null
+done
+for stale in $(podman images --filter 'reference=localhost/guk-formation:image-test-*' \
+    --format '{{.Repository}}:{{.Tag}}'); do
+  podman rmi --force "$stale" >/dev/null
+done
 
 fail() {
   echo "FAIL: $*"
@@ -89,28 +108,35 @@ wait_for_server() {
   exit 1
 }
 
-# The base image, from Debian's own packages.
-if [ "${GUK_IMAGE_TEST_NEW_BASE:-0}" = 1 ] || ! podman image exists localhost/debian:bookworm; then
-  base_started=$(date +%s)
-  mmdebstrap --quiet --variant=minbase bookworm - | podman import --quiet - localhost/debian:bookworm
-  echo "base image: mmdebstrap in $(($(date +%s) - base_started)) s"
+build_seconds=0
+if [ -n "${GUK_IMAGE_TEST_IMAGE:-}" ]; then
+  echo "image: $image, built before"
 else
-  echo "base image: localhost/debian:bookworm kept from an earlier run"
-fi
+  # The base image, from Debian's own packages.
+  if [ "${GUK_IMAGE_TEST_NEW_BASE:-0}" = 1 ] || ! podman image exists localhost/debian:bookworm; then
+    base_started=$(date +%s)
+    mmdebstrap --quiet --variant=minbase bookworm - | podman import --quiet - localhost/debian:bookworm
+    echo "base image: mmdebstrap in $(($(date +%s) - base_started)) s"
+  else
+    echo "base image: localhost/debian:bookworm kept from an earlier run"
+  fi
 
-# The build: npm's downloads inside it verify against the host's CA certificates, mounted
-# read-only (apt's are signed and checked by the image's own keyring).
-build_started=$(date +%s)
-if ! buildah bud --isolation chroot --format docker --pull=never \
-    --volume /etc/ssl/certs:/etc/ssl/host-certs:ro \
-    --build-arg NODE_EXTRA_CA_CERTS=/etc/ssl/host-certs/ca-certificates.crt \
-    -f "$source_dir/docker/Dockerfile" -t "$image" "$source_dir" >"$work/build.log" 2>&1; then
-  tail -50 "$work/build.log"
-  echo "FAIL: the image does not build"
-  exit 1
+  # The build: npm's downloads inside it verify against the host's CA certificates, mounted
+  # read-only (apt's are signed and checked by the image's own keyring).
+  build_started=$(date +%s)
+  layers=()
+  [ "${GUK_IMAGE_TEST_LAYERS:-0}" = 1 ] && layers=(--layers)
+  if ! buildah bud --isolation chroot --format docker --pull=never "${layers[@]}" \
+      --volume /etc/ssl/certs:/etc/ssl/host-certs:ro \
+      --build-arg NODE_EXTRA_CA_CERTS=/etc/ssl/host-certs/ca-certificates.crt \
+      -f "$source_dir/docker/Dockerfile" -t "$image" "$source_dir" >"$work/build.log" 2>&1; then
+    tail -50 "$work/build.log"
+    echo "FAIL: the image does not build"
+    exit 1
+  fi
+  build_seconds=$(($(date +%s) - build_started))
+  echo "image build: $build_seconds s"
 fi
-build_seconds=$(($(date +%s) - build_started))
-echo "image build: $build_seconds s"
 size=$(podman image inspect --format '{{.Size}}' "$image")
 echo "image size: $((size / 1000000)) MB ($size bytes)"
 
