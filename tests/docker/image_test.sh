@@ -141,7 +141,11 @@ size=$(podman image inspect --format '{{.Size}}' "$image")
 echo "image size: $((size / 1000000)) MB ($size bytes)"
 
 check_equal "the image's user" "10001:10001" "$(podman image inspect --format '{{.Config.User}}' "$image")"
-health_test=$(podman image inspect --format '{{.Config.Healthcheck.Test}}' "$image")
+# podman keeps a Docker-format image's health check beside its OCI config, as "Healthcheck".
+health_test=$(podman image inspect "$image" | python3 -c '
+import json, sys
+image = json.load(sys.stdin)[0]
+print(" ".join((image.get("Healthcheck") or image["Config"].get("Healthcheck") or {}).get("Test", [])))')
 case "$health_test" in
   *"/api/health"*) echo "ok: the image has its HEALTHCHECK" ;;
   *) fail "the image has no HEALTHCHECK on /api/health ('$health_test')" ;;
@@ -221,21 +225,30 @@ if podman healthcheck run "$second"; then
 else
   fail "the health check does not follow GUK_PORT=9000"
 fi
-if podman logs "$second" 2>&1 | grep -q '^{.*9000'; then
-  echo "ok: GUK_LOG_FORMAT=json gives JSON lines, listening on 9000"
-else
-  podman logs "$second" 2>&1 | head -5
-  fail "the log is not JSON lines naming port 9000"
-fi
 listed=$(curl -sf "$url/api/runs" | python3 -c '
 import json, sys
-print(" ".join(f"{r[\"id\"]}:{r[\"status\"]}" for r in json.load(sys.stdin)["runs"]))')
+print(" ".join("%s:%s" % (r["id"], r["status"]) for r in json.load(sys.stdin)["runs"]))')
 check_equal "the runs the second container lists" "$run_id:completed" "$listed"
 curl -sf "$url/api/runs/$run_id/samples?format=csv" -o "$work/second.csv"
 if cmp "$work/cli/samples.csv" "$work/second.csv"; then
   echo "ok: the second container serves the same CSV"
 else
   fail "the second container's CSV differs"
+fi
+for _ in $(seq 1 10); do  # the request log line is written once the answer is sent
+  podman logs "$second" >"$work/second.log" 2>&1
+  grep -q '"path":"/api/runs"' "$work/second.log" && break
+  sleep 0.2
+done
+if grep -q '^guk serve: listening on http://0.0.0.0:9000/' "$work/second.log"; then
+  echo "ok: GUK_PORT=9000: listening on http://0.0.0.0:9000/"
+else
+  fail "GUK_PORT=9000: the log does not say it listens on 9000: $(head -3 "$work/second.log")"
+fi
+if grep -q '^{.*"path":"/api/runs"' "$work/second.log"; then
+  echo "ok: GUK_LOG_FORMAT=json: the request log is JSON lines"
+else
+  fail "GUK_LOG_FORMAT=json: no JSON line for GET /api/runs in the log"
 fi
 podman stop --time 10 "$second" >/dev/null
 check_equal "the second container's exit code" "0" "$(podman inspect --format '{{.State.ExitCode}}' "$second")"
