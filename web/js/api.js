@@ -132,6 +132,12 @@ export const api = {
     if (!Array.isArray(answer)) throw new ApiError(200, 'bad_response', `GET ${url}: expected a list of events, got ${typeof answer}`);
     return answer;
   },
+  // The WebSocket of a run's stream (DESIGN §4): fps, and query: more of its parameters (the
+  // binary frame format, frame-decoder.js); a token goes as ?token=…, which a WebSocket can carry.
+  stream: (id, fps, query = '') => {
+    const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
+    return new WebSocket(withToken(`${scheme}://${location.host}/api/runs/${id}/stream?fps=${fps}${query ? `&${query}` : ''}`));
+  },
   // The run's verdict on a command: a set answers {applied, t} (200) or is refused (an ApiError).
   control: (id, command) => request('POST', `/api/runs/${id}/control`, command),
   // definition: {points: […]}, {grid: {…}} or {random: {count, seed, …}}; more: executor, name.

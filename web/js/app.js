@@ -10,24 +10,27 @@ import { RunPlots } from './run-plots.js';
 import { ScenarioPanel } from './scenario-panel.js';
 import { Controls } from './controls.js';
 import { History, isActive } from './history.js';
-import { state, ui, refreshControls, showScenario, statusText, leaveRun, sleep, renderLegend } from './view.js';
-import { watchLive, send, setControls } from './live.js';
-import { openRun, scrubTo, toggleReplay, stepReplay } from './replay.js';
+import { createStore } from './store.js';
+import { createView, sleep } from './view.js';
+import { createLive } from './live.js';
+import { createReplay } from './replay.js';
+import { createBatch } from './batch.js';
+import { createSweepRun } from './sweep.js';
 import { initRegionControl } from './region-control.js';
 import { Trajectory } from './trajectory.js';
 import { Connection } from './connection.js';
-import { followBatch } from './batch.js';
 import { QuickForm } from './quick-form.js';
 import { initInspector } from './inspector.js';
 import { sceneSvg, scenePng, SceneRecorder, download } from './scene-export.js';
 import { initSidebarResize, initPlotsResize } from './sidebar-resize.js';
 import { SweepView } from './sweep-view.js';
 
-const POLL_MS = 300;
+const store = createStore();
+const { state } = store;
 
 const scene = new Scene(document.getElementById('scene'));
 const trajectory = new Trajectory(scene);
-const plots = new RunPlots();
+const plots = new RunPlots({ runId: () => state.run?.id ?? null });
 // The leader path drawn is that of the time window the plots show (the whole run unless zoomed).
 plots.error.onXRange = (range) => {
   const tEnd = Number((state.run?.scenario || state.scenario)?.sim?.t_end) || 0;
@@ -35,7 +38,7 @@ plots.error.onXRange = (range) => {
   trajectory.setWindow(from, to);
 };
 const history = new History({
-  onOpen: (run) => openRun(run.id),
+  onOpen: (run) => replay.openRun(run.id),
   onEdit: async (run) => {
     const detail = await reported(`Loading run #${run.id}`, () => api.run(run.id));
     if (!detail?.scenario) return;
@@ -45,22 +48,18 @@ const history = new History({
 });
 const panel = new ScenarioPanel({
   onScenario: (scenario, diagnostics, editorValue, fromPreset) => {
-    state.scenario = scenario;
-    state.editorValue = editorValue;
+    store.editorRead(scenario, editorValue);
     // Picking a preset after a run has ended shows the new set-up instead of the old run.
     if (fromPreset && state.mode === 'replay') {
-      leaveRun();
-      state.mode = 'idle';
-      state.run = null;
-      state.data = null;
+      view.leaveRun();
+      store.runClosed();
       history.setCurrent(null);
       controls.setScrubber({ count: 0, index: 0, enabled: false });
       controls.scrubTime(null);
       controls.status('no run');
       plots.attach(new RunData(Math.max(robotCount(scenario), 1)));
     }
-    if (scenario && state.mode === 'idle') showScenario(scenario);
-    refreshControls();
+    if (scenario && state.mode === 'idle') view.showScenario(scenario);
   },
 });
 const controls = new Controls({
@@ -68,15 +67,19 @@ const controls = new Controls({
   onRunBatch: () => startRun('batch'),
   onPauseToggle: togglePause,
   onStep: step,
-  onSpeed: (speed) => { if (state.mode === 'live') send({ cmd: 'speed', value: speed }); },
+  onSpeed: (speed) => { if (state.mode === 'live') live.send({ cmd: 'speed', value: speed }); },
   onSet: (params) => {
-    if (state.mode === 'live') setControls(params);
+    if (state.mode === 'live') live.setControls(params);
     else panel.setGains(params);
   },
   onStop: stop,
-  onScrub: (index) => scrubTo(index),
+  onScrub: (index) => replay.scrubTo(index),
 });
-Object.assign(ui, { scene, trajectory, plots, history, panel, controls });
+const view = createView({ store, scene, trajectory, plots, controls });
+const live = createLive({ store, view, scene, plots, controls, history });
+const batch = createBatch({ store, view, controls, history });
+const replay = createReplay({ store, view, scene, plots, controls, history, panel, live, batch });
+const sweeps = createSweepRun({ store, view, controls, history, showHistory: () => selectTab('history') });
 
 async function startRun(mode) {
   let scenario;
@@ -86,7 +89,7 @@ async function startRun(mode) {
     showError(error, 'Reading the scenario');
     return;
   }
-  if (state.editorValue?.kind === 'sweep') return runSweep(scenario, state.editorValue);
+  if (state.editorValue?.kind === 'sweep') return sweeps.runSweep(scenario, state.editorValue);
   let created;
   try {
     created = await api.createRun(scenario, mode);
@@ -95,76 +98,27 @@ async function startRun(mode) {
     return;
   }
   history.refresh();
-  if (mode === 'live') watchLive(created.id, scenario);
-  else followBatch(created.id, scenario);
-}
-
-// A sweep document in the editor: its points, grid or Monte Carlo draws over its base scenario.
-async function runSweep(scenario, doc) {
-  const definition = Object.fromEntries(['points', 'grid', 'random'].filter((k) => k in doc).map((k) => [k, doc[k]]));
-  let sweep;
-  try {
-    sweep = await api.createSweep(scenario, definition, doc.name ? { name: doc.name } : {});
-  } catch (error) {
-    showError(error, 'Starting the sweep');
-    return;
-  }
-  leaveRun();
-  state.mode = 'sweep';
-  refreshControls();
-  const sweepId = sweep.id;
-  let ids = sweepRunIds(sweep);
-  state.sweepIds = ids;
-  for (;;) {
-    let answer;
-    try {
-      answer = await api.sweep(sweepId);
-    } catch (error) {
-      showError(error, `Sweep #${sweepId}`);
-      break;
-    }
-    ids = sweepRunIds(answer).length ? sweepRunIds(answer) : ids;
-    const runs = answer.runs || [];
-    const done = runs.filter((r) => !isActive(r.status)).length;
-    controls.status(`sweep <b>#${sweepId}</b> · ${done} of ${runs.length || sweep.points} runs done`);
-    if (runs.length && done === runs.length) break;
-    await sleep(POLL_MS);
-  }
-  state.mode = 'idle';
-  refreshControls();
-  await history.refresh();
-  history.select(ids);
-  selectTab('history');
-  await history.compare(ids);
-}
-
-function sweepRunIds(sweep) {
-  if (Array.isArray(sweep.run_ids)) return sweep.run_ids;
-  if (Array.isArray(sweep.runs)) return sweep.runs.map((r) => (typeof r === 'object' ? r.id ?? r.run_id : r));
-  return [];
+  if (mode === 'live') live.watchLive(created.id, scenario);
+  else if (await batch.followBatch(created.id, scenario)) await replay.openRun(created.id);
 }
 
 function togglePause() {
-  if (state.mode === 'live') send({ cmd: state.paused ? 'resume' : 'pause' });
-  else if (state.mode === 'replay') toggleReplay();
+  if (state.mode === 'live') live.send({ cmd: state.paused ? 'resume' : 'pause' });
+  else if (state.mode === 'replay') replay.toggleReplay();
 }
 
 function step() {
-  if (state.mode === 'live') send({ cmd: 'step' });
-  else if (state.mode === 'replay') stepReplay();
+  if (state.mode === 'live') live.send({ cmd: 'step' });
+  else if (state.mode === 'replay') replay.stepReplay();
 }
 
 async function stop() {
   if (state.mode === 'sweep') {
-    // Cancel the sweep's runs that are still going; DELETE on a finished run would delete it.
-    for (const id of state.sweepIds || []) {
-      const run = await reported(`Sweep run #${id}`, () => api.run(id));
-      if (run && isActive(run.status)) await reported(`Cancelling run #${id}`, () => api.deleteRun(id));
-    }
+    await sweeps.stopSweep();
     return;
   }
   if (!state.run) return;
-  if (state.mode === 'live') send({ cmd: 'stop' });
+  if (state.mode === 'live') live.send({ cmd: 'stop' });
   else if (state.mode === 'batch') {
     await reported(`Cancelling run #${state.run.id}`, () => api.deleteRun(state.run.id));
   }
@@ -188,8 +142,8 @@ function followAgain(id) {
         if (connection.ok !== false) run = await api.run(id).catch(() => null);
         if (state.mode !== 'live' || state.run?.id !== id || !state.streamLost) return;
         if (run) {
-          if (isActive(run.status) && run.mode === 'live') watchLive(id, run.scenario);
-          else await openRun(id);
+          if (isActive(run.status) && run.mode === 'live') live.watchLive(id, run.scenario);
+          else await replay.openRun(id);
           history.refresh();
           return;
         }
@@ -204,7 +158,7 @@ function followAgain(id) {
 const connection = new Connection({
   onLost: () => {
     if (state.run && (state.mode === 'live' || state.mode === 'batch')) {
-      controls.status(`${statusText(state.run)} · <span class="lost">server unreachable — retrying</span>`);
+      controls.status(`${view.statusText(state.run)} · <span class="lost">server unreachable — retrying</span>`);
     }
   },
   onBack: () => {
@@ -212,7 +166,9 @@ const connection = new Connection({
     history.refresh();
   },
 });
-ui.onStreamLost = followAgain;
+store.subscribe((current, change) => {
+  if (change.type === 'streamLost') followAgain(current.run.id);
+});
 
 for (const tab of document.querySelectorAll('.tab')) tab.addEventListener('click', () => selectTab(tab.dataset.tab));
 document.getElementById('fit-view').addEventListener('click', () => scene.fit());
@@ -227,7 +183,7 @@ document.getElementById('show-graph').addEventListener('change', (e) => {
 document.getElementById('color-mode').addEventListener('change', (e) => {
   scene.colorMode = e.target.value;
   scene.requestDraw();
-  renderLegend(state.run?.scenario || state.scenario);
+  view.renderLegend(state.run?.scenario || state.scenario);
 });
 const sceneName = () => `guk-scene${state.run ? `-run${state.run.id}` : ''}`;
 document.getElementById('scene-png').addEventListener('click', async () => download(await scenePng(scene), `${sceneName()}.png`));
@@ -268,21 +224,20 @@ document.addEventListener('keydown', (e) => {
 });
 window.addEventListener('unhandledrejection', (event) => showError(event.reason, 'Unexpected'));
 
-const sweepView = new SweepView(document.querySelector('.workspace'), { editorText: () => panel.editor.text, openRun });
+const sweepView = new SweepView(document.querySelector('.workspace'), { editorText: () => panel.editor.text, openRun: replay.openRun });
 document.getElementById('sweep-open').addEventListener('click', () => sweepView.open());
 
-// For the browser tests and for poking around in the console.
-window.guk = { state, connection, scene, trajectory, plots, recorder, history, panel, sweepView, openRun, get framesReceived() { return state.framesReceived; } };
+// For the browser tests and for poking around in the console; no module reads it.
+window.guk = { state, store, connection, scene, trajectory, plots, recorder, history, panel, sweepView, openRun: replay.openRun, get framesReceived() { return state.framesReceived; } };
 
-initRegionControl();
+initRegionControl({ store, scene, setControls: live.setControls });
 new QuickForm(panel);
-initInspector();
+initInspector({ store, scene, plots });
 initSidebarResize();
 initPlotsResize();
-refreshControls();
 connection.start();
 panel.loadPresets();
 history.refresh().then(() => {
   const m = /run=(\d+)/.exec(location.hash);
-  if (m) openRun(Number(m[1]));
+  if (m) replay.openRun(Number(m[1]));
 });

@@ -3,14 +3,15 @@
 // run's newest frame carries all of it; a stored run's frame is read from its samples.
 
 import { api } from './api.js';
-import { state, ui } from './view.js';
 import { TimePlot, subscript } from './plots.js';
 import { robotColor } from './scene.js';
 
 let errorPlot = null;
+let page = null; // {store, scene, plots}, given to initInspector
 
 // ‖eᵢ‖(t) of the inspected robot over the frames on screen (each keeps every robot's error).
 function plotError(id) {
+  const { store: { state }, scene } = page;
   const host = el().querySelector('.inspector-plot');
   const data = state.data;
   host.hidden = id === 0 || !data?.frames.length;
@@ -20,21 +21,24 @@ function plotError(id) {
   else errorPlot.setSeries(series);
   errorPlot.title = `Formation error of robot ${id}`;
   errorPlot.setData([data.frames.map((f) => f.t), data.frames.map((f) => f.e?.[id] ?? null)]);
-  errorPlot.setMarker(ui.scene.currentFrame()?.t ?? null);
+  errorPlot.setMarker(scene.currentFrame()?.t ?? null);
 }
 
 const el = () => document.getElementById('inspector');
 const fmt = (v) => (v === null || v === undefined || Number.isNaN(v) ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : (+v.toPrecision(5)).toString());
 
-export function initInspector() {
-  ui.scene.onPick = (id) => show(id);
+// store: the page's (the run and data on screen); scene: where robots are picked; plots: whose
+// torque plots show the inspected robot.
+export function initInspector({ store, scene, plots }) {
+  page = { store, scene, plots };
+  scene.onPick = (id) => show(id);
   el().querySelector('.close').addEventListener('click', () => {
-    ui.scene.selected = null;
-    ui.scene.requestDraw();
+    scene.selected = null;
+    scene.requestDraw();
     show(null);
   });
   el().querySelector('.plot-robot').addEventListener('click', () => {
-    if (ui.scene.selected !== null) ui.plots.chooseRobots([ui.scene.selected]);
+    if (scene.selected !== null) plots.chooseRobots([scene.selected]);
   });
 }
 
@@ -44,7 +48,8 @@ export async function show(id) {
   box.hidden = id === null;
   if (id === null) return;
   const mine = ++seq;
-  const frame = ui.scene.currentFrame();
+  const { store: { state }, scene } = page;
+  const frame = scene.currentFrame();
   box.querySelector('.title').textContent = id === 0 ? 'robot 0 (leader)' : `robot ${id}`;
   const body = box.querySelector('.body');
   let robot = null;

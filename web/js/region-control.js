@@ -3,12 +3,14 @@
 // (shown as a banner); the scene takes the new box once the run's answer says it was applied.
 
 import { showError } from './errors.js';
-import { state, ui } from './view.js';
-import { setControls } from './live.js';
 
 const field = (id) => document.getElementById(id);
+let page = null; // {store, scene, setControls}, given to initRegionControl
 
-export function initRegionControl() {
+// store: the page's (the run on screen); scene: draws the region in force; setControls(params):
+// the live run's `set`, resolving to its verdict.
+export function initRegionControl({ store, scene, setControls }) {
+  page = { store, scene, setControls };
   const box = field('region-control');
   box.addEventListener('toggle', () => {
     if (box.open) fill();
@@ -17,6 +19,7 @@ export function initRegionControl() {
 }
 
 function currentRegion() {
+  const { state } = page.store;
   return state.run?.scenario?.region || state.scenario?.region || null;
 }
 
@@ -43,11 +46,12 @@ async function apply() {
     outer: { x: [x0, x1], y: [y0, y1] },
     inner: { x: [x0 + margin, x1 - margin], y: [y0 + margin, y1 - margin] },
   };
-  const run = state.run;
+  const { store, scene, setControls } = page;
+  const run = store.state.run;
   const verdict = await setControls({ region });
-  if (!verdict?.applied || state.run !== run) return;
-  run.scenario = { ...run.scenario, region };
-  ui.scene.region = region;
-  ui.scene.requestDraw();
+  if (!verdict?.applied || store.state.run !== run) return;
+  store.regionApplied(run, region);
+  scene.region = region;
+  scene.requestDraw();
   field('region-control').open = false;
 }

@@ -10,7 +10,9 @@ const REDRAW_MS = 250;
 const MAX_TORQUE_ROBOTS = 6;
 
 export class RunPlots {
-  constructor() {
+  // runId(): the id of the run on screen (null without one), named in exported files.
+  constructor({ runId = () => null } = {}) {
+    this.runId = runId;
     const readout = (id) => document.querySelector(`#${id}`).closest('.plot-box').querySelector('.readout');
     this.error = new TimePlot(document.getElementById('plot-error'), { series: [], yLabel: '‖e‖', title: 'Formation error ‖eᵢ‖(t), total ‖e‖(t)', readout: readout('plot-error') });
     this.uce = new TimePlot(document.getElementById('plot-uce'), { series: [], yLabel: 'Uᶜᵉ [N·m]', title: 'Uᶜᵉ (formation) wheel torques', readout: readout('plot-uce') });
@@ -39,7 +41,7 @@ export class RunPlots {
   }
 
   runTag() {
-    const id = window.guk?.state?.run?.id;
+    const id = this.runId();
     return id ? `-run${id}` : '';
   }
 

@@ -2,7 +2,7 @@
 // the server; pause, resume, step, speed, set, stop from us. Frames are handed on as they come;
 // the scene draws only the newest one per animation frame.
 
-import { withToken } from './api.js';
+import { api } from './api.js';
 import { decodeFrame } from './frame-decoder.js';
 
 export class RunStream {
@@ -12,8 +12,7 @@ export class RunStream {
     this.handlers = handlers;
     this.ended = false;
     this.closedByUs = false;
-    const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-    this.socket = new WebSocket(withToken(`${scheme}://${location.host}/api/runs/${runId}/stream?fps=${fps}${query ? `&${query}` : ''}`));
+    this.socket = api.stream(runId, fps, query);
     this.socket.binaryType = 'arraybuffer';
     this.socket.addEventListener('message', (event) => this.onMessage(event));
     this.socket.addEventListener('close', (event) => this.onClose(event));

@@ -3,13 +3,15 @@
 // grid (with a colour legend) or the fraction of a Monte Carlo study that stayed inside the
 // region, open a point's run with a click, and compare the ‖e‖(t) of chosen points at full size.
 // Every request goes through api.js (POST /api/sweeps, GET /api/sweeps/ID/summary, the samples
-// of the runs compared), so a server's token covers it too. app.js makes it with what it needs:
-// the editor's text and a way to open a run.
+// of the runs compared), so a server's token covers it too; a study is followed as every sweep
+// of the page is (sweep.js). app.js makes it with what it needs: the editor's text and a way to
+// open a run.
 
 import uPlot from '/node_modules/uplot/dist/uPlot.esm.js';
 import { api } from './api.js';
 import { showError } from './errors.js';
 import { formatValue, pointLabel } from './point-label.js';
+import { followSweep } from './sweep.js';
 
 const PARAMETERS = ['alpha', 'beta', 'gamma1', 'gamma2', 'initial.position', 'initial.theta', 'initial.speed'];
 const FIGURES = ['final_e_norm_total', 'max_e_norm_total', 'settling_time', 'min_boundary_distance',
@@ -104,6 +106,7 @@ export class SweepView {
     this.sort = { column: 'point', descending: false };
     this.summary = null;
     this.chosen = new Set();
+    this.following = 0; // the study followed: a newer one, or closing the view, ends the last
     this.build();
   }
 
@@ -234,7 +237,7 @@ export class SweepView {
 
   close() {
     this.root.hidden = true;
-    clearTimeout(this.timer);
+    this.following += 1;
     clearInterval(this.staleTimer);
   }
 
@@ -252,24 +255,19 @@ export class SweepView {
     this.status.classList.remove('sv-error');
     this.status.textContent = `sweep #${id}: starting…`;
     this.open();
-    this.id = id;
     this.chosen.clear();
     this.comparePlot.replaceChildren();
-    clearTimeout(this.timer);
-    const poll = async () => {
-      try {
-        const summary = await api.sweepSummary(id);
-        if (this.id !== id) return; // a newer study is shown
+    const following = ++this.following;
+    followSweep(id, {
+      every: POLL_MS,
+      // Until a newer study is shown or the view is closed.
+      still: () => following === this.following && !this.root.hidden,
+      onSummary: (summary) => {
         this.summary = summary;
         this.render();
         this.checkStale();
-        const open = summary.rows.some((r) => ['queued', 'running', 'pending', 'paused'].includes(r.status));
-        if (open && !this.root.hidden && this.id === id) this.timer = setTimeout(poll, POLL_MS);
-      } catch (error) {
-        showError(error, `Sweep #${id}`);
-      }
-    };
-    poll();
+      },
+    }).catch((error) => showError(error, `Sweep #${id}`));
   }
 
   render() {

@@ -4,13 +4,14 @@
 // the poses the scene draws; the plots keep the frames that were streamed.
 
 import { api } from './api.js';
-import { state, ui } from './view.js';
 
 const EVERY_MS = 1500;
 const ROWS_PER_FETCH = 60_000;  // frames × robots read at a time
 const ROBOTS_AT_MOST = 200;     // bigger formations keep the streamed frames only
 
-export function startTrailFill(id) {
+// store: the page's; scene: redrawn once frames are merged.
+export function startTrailFill(id, { store, scene }) {
+  const { state } = store;
   const data = state.data;
   if (!data || data.robotCount > ROBOTS_AT_MOST) return;
   let filledTo = -Infinity;   // every stored frame up to here is merged
@@ -33,9 +34,9 @@ export function startTrailFill(id) {
     try {
       const samples = await api.samples(id, { from, to });
       if (state.data !== data) return;
-      const last = data.mergePoses(samples);
+      const last = store.posesMerged(data, samples);
       if (last !== null) filledTo = last;
-      ui.scene.requestDraw();
+      scene.requestDraw();
     } catch {
       // The next tick tries again; the trail simply stays as streamed meanwhile.
     } finally {

@@ -1,57 +1,91 @@
-// What the parts of the page share: the page state, the UI objects app.js creates, and the
-// small view helpers every mode uses (controls' enabled state, legend, HUD, status line).
+// The view helpers every mode uses, made once by app.js for the page's store and views:
+// controls' enabled state (kept in step with the store), legend, HUD, status line.
 
 import { robotCount } from './run-data.js';
 import { robotColor, LEADER_COLOR } from './scene.js';
 import { hasLeaderPath, hasFormation } from './trajectory.js';
 
-export const state = {
-  scenario: null,     // the editor's valid scenario (for a sweep: its base scenario)
-  editorValue: null,  // what the editor holds, parsed (scenario or sweep definition)
-  mode: 'idle',       // idle | live | batch | sweep | replay
-  paused: false,
-  run: null,          // {id, scenario, status, tEnd}
-  stream: null,
-  data: null,         // RunData of the run on screen
-  replay: { playing: false, t: 0, last: 0 },
-  framesReceived: 0,
-  pendingFrames: null, // frames held back while a late viewer loads the history
-  liveEvents: [],      // events of the live run on screen, marked on the plots
-};
+export function createView({ store, scene, trajectory, plots, controls }) {
+  const { state } = store;
 
-// Filled once by app.js: {scene, trajectory, plots, history, panel, controls}.
-export const ui = {};
-
-export function refreshControls() {
-  const region = (state.run?.scenario || state.scenario)?.region;
-  const apply = document.getElementById('region-apply');
-  if (apply) {
+  // What the control bar shows follows the state: set again whenever one of its inputs changes.
+  let shown = null;
+  function refreshControls() {
+    const region = (state.run?.scenario || state.scenario)?.region;
     const usable = state.mode === 'live' && Boolean(state.run?.scenario?.region);
-    apply.disabled = !usable;
-    apply.title = usable ? '' : 'Only for a live run with a region';
+    const modeOf = {
+      mode: state.mode,
+      paused: state.paused,
+      canRun: Boolean(state.scenario),
+      sweep: state.editorValue?.kind === 'sweep',
+      regionEnforced: Boolean(region) && region.enforce !== false,
+    };
+    const key = JSON.stringify([modeOf, usable]);
+    if (key === shown) return;
+    shown = key;
+    const apply = document.getElementById('region-apply');
+    if (apply) {
+      apply.disabled = !usable;
+      apply.title = usable ? '' : 'Only for a live run with a region';
+    }
+    controls.setMode(modeOf);
   }
-  ui.controls.setMode({
-    mode: state.mode,
-    paused: state.paused,
-    canRun: Boolean(state.scenario),
-    sweep: state.editorValue?.kind === 'sweep',
-    regionEnforced: Boolean(region) && region.enforce !== false,
-  });
+  store.subscribe(refreshControls);
+  refreshControls();
+
+  function showScenario(scenario) {
+    scene.setScenario(scenario);
+    trajectory.show(scenario);
+    controls.showGains(scenario.gains);
+    renderLegend(scenario);
+    updateHud(null, scenario);
+  }
+
+  function renderLegend(scenario) {
+    legend(scenario, scene.colorMode);
+  }
+
+  function updateHud(frame, scenario = state.run?.scenario || state.scenario) {
+    hud(state, frame, scenario);
+  }
+
+  // run.note (breach, reason, changes) stays on the line: redraws of the HUD keep it.
+  function statusText(run, extra = run.note || '') {
+    // While live, the newest simulated time; a stored run shows its time on the scrubber instead.
+    const t = state.mode === 'live' && state.data?.latest ? ` · t = ${state.data.latest.t.toFixed(1)} s` : '';
+    const waiting = run.status === 'queued' ? ' — waiting for a free worker' : '';
+    const text = `run <b>#${run.id}</b> <span class="status">${run.status}</span>${waiting}${t}${extra}`;
+    // The line is cut to one line on screen; its whole text is the tooltip.
+    const el = document.getElementById('run-status');
+    if (el) el.title = text.replace(/<[^>]+>/g, '');
+    return text;
+  }
+
+  // Leaves whatever the page was showing: closes a stream, stops a replay.
+  function leaveRun() {
+    state.stream?.close();
+    store.runLeft();
+  }
+
+  // The views show scenario and data (the data the store holds for the run on screen).
+  function attachData(scenario, data) {
+    scene.setScenario(scenario);
+    trajectory.show(scenario);
+    scene.setData(data);
+    plots.attach(data);
+    renderLegend(scenario);
+    updateHud(null, scenario);
+    controls.showGains(scenario.gains);
+  }
+
+  return { refreshControls, showScenario, renderLegend, updateHud, statusText, leaveRun, attachData };
 }
 
-export function showScenario(scenario) {
-  ui.scene.setScenario(scenario);
-  ui.trajectory.show(scenario);
-  ui.controls.showGains(scenario.gains);
-  renderLegend(scenario);
-  updateHud(null, scenario);
-}
-
-export function renderLegend(scenario) {
+function legend(scenario, colorMode) {
   const n1 = robotCount(scenario);
-  const legend = document.getElementById('scene-legend');
+  const box = document.getElementById('scene-legend');
   const items = [`<span><i style="border-color:${LEADER_COLOR}"></i>leader (L)</span>`];
-  if (ui.scene?.colorMode === 'error') items.push(`<span>followers coloured by ‖eᵢ‖ (scale in the scene)</span>`);
+  if (colorMode === 'error') items.push(`<span>followers coloured by ‖eᵢ‖ (scale in the scene)</span>`);
   else if (n1 <= 10) for (let i = 1; i < n1; i++) items.push(`<span><i style="border-color:${robotColor(i, n1)}"></i>${i}</span>`);
   else items.push(`<span>${[1, 2, 3, 4, 5, 6].map((i) => `<i style="border-color:${robotColor(i)}"></i>`).join('')}${n1 - 1} followers, colour by id (24 colours)</span>`);
   if (hasLeaderPath(scenario)) items.push('<span><i style="border-color:rgba(214,39,40,.35);border-top-width:3px"></i>leader reference q₀ʳ(t)</span>');
@@ -61,10 +95,10 @@ export function renderLegend(scenario) {
   }
   if (hasFormation(scenario)) items.push('<span>× target q₀ + hᵢ(t)</span>');
   items.push('<span>○ start</span>');
-  legend.innerHTML = items.join('');
+  box.innerHTML = items.join('');
 }
 
-export function updateHud(frame, scenario = state.run?.scenario || state.scenario) {
+function hud(state, frame, scenario) {
   const idle = state.run ? 'waiting for the first frame…' : 'ready: ▶ Run live, or open a run (History)';
   document.getElementById('hud-time').textContent = frame ? `t = ${frame.t.toFixed(2)} s` : idle;
   const badge = document.getElementById('hud-region');
@@ -82,37 +116,6 @@ export function updateHud(frame, scenario = state.run?.scenario || state.scenari
     badge.className = 'region-badge off';
     badge.textContent = 'region force off';
   }
-}
-
-// run.note (breach, reason, changes) stays on the line: redraws of the HUD keep it.
-export function statusText(run, extra = run.note || '') {
-  // While live, the newest simulated time; a stored run shows its time on the scrubber instead.
-  const t = state.mode === 'live' && state.data?.latest ? ` · t = ${state.data.latest.t.toFixed(1)} s` : '';
-  const waiting = run.status === 'queued' ? ' — waiting for a free worker' : '';
-  const text = `run <b>#${run.id}</b> <span class="status">${run.status}</span>${waiting}${t}${extra}`;
-  // The line is cut to one line on screen; its whole text is the tooltip.
-  const el = document.getElementById('run-status');
-  if (el) el.title = text.replace(/<[^>]+>/g, '');
-  return text;
-}
-
-// Leaves whatever the page was showing: closes a stream, stops a replay.
-export function leaveRun() {
-  if (state.stream) state.stream.close();
-  state.stream = null;
-  state.replay.playing = false;
-  state.paused = false;
-}
-
-export function attachData(scenario, data) {
-  state.data = data;
-  ui.scene.setScenario(scenario);
-  ui.trajectory.show(scenario);
-  ui.scene.setData(data);
-  ui.plots.attach(data);
-  renderLegend(scenario);
-  updateHud(null, scenario);
-  ui.controls.showGains(scenario.gains);
 }
 
 export function escapeHtml(text) {
