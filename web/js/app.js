@@ -1,6 +1,7 @@
 // Wires the page together: scenario panel -> runs (live over the stream, batch, sweeps) -> scene,
-// plots and history; a stored run replays from its samples. The page is in one mode at a time:
-// idle, live, batch, sweep or replay.
+// plots and history; a stored run replays from its samples. The page's state is the store's
+// (store.js), in one mode at a time: idle, live, batch, sweep or replay. The views are made here
+// and handed to the modules that use them.
 
 import { api } from './api.js';
 import { showError, reported } from './errors.js';
