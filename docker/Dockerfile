@@ -4,8 +4,10 @@
 #   GUK_TOKEN=$(openssl rand -hex 16) docker compose -f docker/compose.yaml up     # see compose.yaml
 #   docker run --rm -e GUK_TOKEN=… -p 127.0.0.1:8080:8080 -v guk-data:/data guk
 #   docker run --rm -v "$PWD/out:/out" guk run paper-fig3 --out /out/paper-fig3
-# The build stage has the compilers and runs the engine unit tests; the runtime stage has only
-# the shared libraries `guk` links (install-deps.sh --runtime) and runs as an unprivileged user.
+# The build stage has the compilers and builds `guk` alone (install-deps.sh --build; the tests run
+# outside the image, and tests/docker/image_test.sh compares the image's CSV with `guk run`'s
+# bytes); the runtime stage has only the shared libraries `guk` links (install-deps.sh --runtime)
+# and runs as an unprivileged user.
 
 FROM debian:bookworm AS build
 # Where the network between the build and the npm registry re-signs TLS with a CA of its own:
@@ -17,18 +19,16 @@ ARG NODE_EXTRA_CA_CERTS
 WORKDIR /src
 # The packages first, from the script alone, so that this layer survives source changes.
 COPY docker/install-deps.sh docker/install-deps.sh
-RUN bash docker/install-deps.sh && rm -rf /var/lib/apt/lists/*
+RUN bash docker/install-deps.sh --build && rm -rf /var/lib/apt/lists/*
 COPY CMakeLists.txt ./
 COPY engine engine
 COPY server server
-COPY tests tests
 COPY web web
-# Once more with web/ in place: web/node_modules from the lock file (uPlot is served from it).
-RUN bash docker/install-deps.sh \
-    && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGUK_BUILD_TESTS=ON \
-    && cmake --build build -j"$(nproc)" --target guk engine_tests \
-    && ./build/tests/engine_tests --gtest_brief=1 \
-    && (cd web && npm prune --omit=dev --no-audit --no-fund)
+# web/node_modules from the lock file, without the test tools (uPlot and CodeMirror are served
+# from it).
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGUK_BUILD_TESTS=OFF \
+    && cmake --build build -j"$(nproc)" --target guk \
+    && (cd web && npm ci --omit=dev --no-audit --no-fund)
 
 FROM debian:bookworm AS runtime
 COPY docker/install-deps.sh /tmp/install-deps.sh

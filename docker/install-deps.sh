@@ -4,6 +4,8 @@
 # The README, .ci/run and docker/Dockerfile all call this script.
 #   --runtime: only the shared libraries the built `guk` links (the container's runtime stage);
 #              tests/docker/container_check.py checks that `ldd guk` needs nothing else.
+#   --build:   only what building `guk` itself needs (compilers, cmake, the libraries' headers,
+#              Node.js for web/node_modules), without the test tools: the image's build stage.
 #   --container: only the tools that build and run the image without a Docker engine (buildah,
 #              podman with runc, mmdebstrap for the Debian base image, podman-compose) and curl:
 #              what tests/docker/image_test.sh uses.
@@ -11,6 +13,11 @@ set -euo pipefail
 
 runtime_packages=(libc6 libgcc-s1 libstdc++6 libsqlite3-0)
 container_packages=(buildah podman runc mmdebstrap podman-compose curl)
+build_packages=(
+  build-essential cmake pkg-config ca-certificates
+  libeigen3-dev libboost-dev libboost-system-dev
+  nlohmann-json3-dev libsqlite3-dev libcli11-dev
+)
 
 packages=(
   build-essential cmake pkg-config git ca-certificates
@@ -30,10 +37,12 @@ packages=(
 # already on the PATH (a machine may carry a newer Node.js whose npm is built in).
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   packages+=(nodejs npm)
+  build_packages+=(nodejs npm)
 fi
 
 case "${1:-}" in
   --runtime) packages=("${runtime_packages[@]}") ;;
+  --build) packages=("${build_packages[@]}") ;;
   --container) packages=("${container_packages[@]}") ;;
 esac
 

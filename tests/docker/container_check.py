@@ -3,7 +3,7 @@
 
 - every path the Dockerfile COPYs from the build context exists in the repository;
 - there are a build and a runtime stage, and both install through docker/install-deps.sh (the
-  runtime one with --runtime), and the build stage runs the engine unit tests;
+  build one with --build, the runtime one with --runtime), and the build stage builds guk;
 - the runtime stage runs as uid 10001, keeps /data as a volume, exposes 8080 and has a
   HEALTHCHECK on /api/health at the port GUK_PORT names;
 - the runtime command, with the image's GUK_* environment, is one `guk serve` accepts
@@ -73,10 +73,10 @@ def installs(stage):
             re.finditer(r"bash\s+\S*install-deps\.sh((?:\s+--[a-z]+)*)", runs(stage))]
 
 
-if [] not in installs(build):
-    fail("the build stage does not run docker/install-deps.sh")
-if "engine_tests" not in runs(build):
-    fail("the build stage does not run the engine unit tests")
+if installs(build) != [["--build"]]:
+    fail(f"the build stage must run install-deps.sh --build once, runs {installs(build)}")
+if "--target guk" not in runs(build):
+    fail("the build stage does not build guk")
 if installs(runtime) != [["--runtime"]]:
     fail(f"the runtime stage must run install-deps.sh --runtime once, runs {installs(runtime)}")
 
