@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/cli/cli_fixture.h"
+#include "tests/support/three_robot_scenario.h"
 
 namespace {
 
@@ -27,20 +28,8 @@ using nlohmann::json;
 using Result = guk::testing::CliResult;
 using guk::testing::ReadFile;
 
-// Three robots; t_end as given (dt_out 0.1: 10 t_end + 1 frames).
-json Scenario(double t_end) {
-  json doc = json::parse(R"json({
-    "version": 1, "name": "small",
-    "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5},
-                           {"x": -1, "y": 1, "theta": 1}]},
-    "topology": {"leader": [{"to": 1, "weight": 1}], "edges": [{"from": 1, "to": 2, "weight": 1}]},
-    "leader": {"q": ["0.2*t", "0", "0"]},
-    "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"], ["-2*cos(t)", "-2*sin(t)", "t"]]},
-    "gains": {"alpha": 2, "beta": 1},
-    "sim": {"dt_out": 0.1}})json");
-  doc["sim"]["t_end"] = t_end;
-  return doc;
-}
+// The shared three robots; t_end as given (10 t_end + 1 frames).
+json Scenario(double t_end) { return guk::test_support::ThreeRobotScenario(t_end); }
 
 // A sweep of the scenario at α 20, 30, 40, its points written out as a spool's sweep.json is.
 json GainsSweep(double t_end) {

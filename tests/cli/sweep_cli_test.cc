@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/cli/cli_fixture.h"
+#include "tests/support/three_robot_scenario.h"
 
 namespace {
 
@@ -37,15 +38,7 @@ class SweepCliTest : public guk::testing::CliFixture {
 
   void SetUp() override {
     CliFixture::SetUp();
-    std::ofstream(dir_ / "small.json") << R"json({
-      "version": 1, "name": "small",
-      "robots": {"initial": [{"x": 0, "y": 0}, {"x": 1, "y": 1, "vx": 0.5},
-                             {"x": -1, "y": 1, "theta": 1}]},
-      "topology": {"leader": [{"to": 1, "weight": 1}], "edges": [{"from": 1, "to": 2, "weight": 1}]},
-      "leader": {"q": ["0.2*t", "0", "0"]},
-      "formation": {"h": [["2*cos(t)", "2*sin(t)", "t"], ["-2*cos(t)", "-2*sin(t)", "t"]]},
-      "gains": {"alpha": 2, "beta": 1},
-      "sim": {"t_end": 0.5, "dt_out": 0.1}})json";
+    std::ofstream(dir_ / "small.json") << guk::test_support::ThreeRobotScenario(0.5).dump();
   }
 };
 
