@@ -1,6 +1,6 @@
 // POST /api/scenarios/trajectory: the leader's reference q₀ʳ(t) and the formation offsets
 // hᵢ(t) of a scenario over a time window, evaluated with the engine's own compiled expressions
-// (BuildModel's ExpressionSet), so that the page draws exactly what the engine tracks instead
+// (engine/trajectory_sampling.h), so that the page draws exactly what the engine tracks instead
 // of re-implementing the expression language.
 //
 // Body: {"scenario" | "preset" | "scenario_id", "from"?: 0, "to"?: t_end, "samples"?: 1001,
@@ -13,7 +13,9 @@
 
 #include "engine/model.h"
 #include "engine/scenario/error_format.h"
+#include "engine/scenario/reader.h"
 #include "engine/scenario/scenario_json.h"
+#include "engine/trajectory_sampling.h"
 #include "server/api/handlers.h"
 
 namespace guk::api {
@@ -26,25 +28,18 @@ constexpr long kMaxSamples = 20001;
 // Numbers in one answer at most (samples × 3 per follower): about 40 MB of JSON text.
 constexpr double kMaxValues = 3e6;
 
-// A finite number at `key` of the body, `fallback` when the key is absent.
-std::variant<double, ApiResponse> ReadTime(const json& body, const char* key, double fallback) {
-  const auto it = body.find(key);
-  if (it == body.end()) return fallback;
-  if (!it->is_number() || !std::isfinite(it->get<double>())) {
-    return Error(400, "invalid_request",
-                 std::string("must be a finite number of seconds, got ") + Describe(*it),
-                 std::string("/") + key);
+// 422: the expression at base + /leader/q/column or /formation/h/row/column (h's rows are
+// h_1..h_n, one per follower) has no finite value at t.
+ApiResponse NotFinite(const std::string& base, const NonFiniteSample& bad) {
+  std::string path = base;
+  path += bad.leader ? "/leader/q" : "/formation/h";
+  if (!bad.leader) {
+    path += '/';
+    path += std::to_string(bad.row);
   }
-  return it->get<double>();
-}
-
-// 422: the expression at base + list/row/column (h's rows are h_1..h_n, one per follower) has
-// no finite value at t.
-ApiResponse NotFinite(const std::string& base, const std::string& list, std::size_t row,
-                      std::size_t column, double t) {
-  const std::string path = base + list + (list == "/formation/h" ? "/" + std::to_string(row) : "") +
-                           "/" + std::to_string(column);
-  return Error(422, "not_finite", "has no finite value at t = " + FormatNumber(t), path);
+  path += '/';
+  path += std::to_string(bad.column);
+  return Error(422, "not_finite", "has no finite value at t = " + FormatNumber(bad.t), path);
 }
 
 }  // namespace
@@ -60,26 +55,31 @@ ApiResponse ScenarioTrajectory(const Call& call) {
   if (!parsed.scenario) return InvalidScenario(parsed.errors, source.base);
   const Scenario& scenario = *parsed.scenario;
 
-  auto from_or = ReadTime(body, "from", 0.0);
-  if (auto* error = std::get_if<ApiResponse>(&from_or)) return std::move(*error);
-  auto to_or = ReadTime(body, "to", scenario.sim.t_end);
-  if (auto* error = std::get_if<ApiResponse>(&to_or)) return std::move(*error);
-  const double from = std::get<double>(from_or);
-  const double to = std::get<double>(to_or);
+  // The window: typed reads at their pointers, a misspelt key refused (the first error answers).
+  detail::Errors errors;
+  const detail::ObjectReader reader(body, "", errors);
+  reader.RejectUnknownKeys(
+      {"scenario", "preset", "scenario_id", "from", "to", "samples", "formation"});
+  const std::optional<double> from_read = reader.Number("from");
+  const std::optional<double> to_read = reader.Number("to");
+  const std::optional<long long> samples_read = reader.Integer("samples");
+  const std::optional<bool> formation_read = reader.Bool("formation");
+  if (!errors.empty()) {
+    return Error(400, "invalid_request", errors.front().message, errors.front().path);
+  }
+  const double from = from_read.value_or(0.0);
+  const double to = to_read.value_or(scenario.sim.t_end);
   if (to < from) {
     return Error(400, "invalid_request",
                  "must not be before from (" + FormatNumber(from) + "), got " + FormatNumber(to),
                  "/to");
   }
-  long samples = 1001;
-  if (const auto it = body.find("samples"); it != body.end()) {
-    if (!it->is_number_integer() || it->get<long>() < 1 || it->get<long>() > kMaxSamples) {
-      return Error(
-          400, "invalid_request",
-          "must be an integer from 1 to " + std::to_string(kMaxSamples) + ", got " + Describe(*it),
-          "/samples");
-    }
-    samples = it->get<long>();
+  const long samples = static_cast<long>(samples_read.value_or(1001));
+  if (samples_read && (*samples_read < 1 || *samples_read > kMaxSamples)) {
+    return Error(400, "invalid_request",
+                 "must be an integer from 1 to " + std::to_string(kMaxSamples) + ", got " +
+                     Describe(*reader.Find("samples")),
+                 "/samples");
   }
   // The sample times are from + (to − from)·k/(samples − 1): a window that wide overflows.
   if (!std::isfinite(to - from) || !std::isfinite((to - from) * static_cast<double>(samples - 1))) {
@@ -88,14 +88,7 @@ ApiResponse ScenarioTrajectory(const Call& call) {
                      " s is too wide to sample in double precision",
                  "/from");
   }
-  bool with_formation = true;
-  if (const auto it = body.find("formation"); it != body.end()) {
-    if (!it->is_boolean()) {
-      return Error(400, "invalid_request", "must be true or false, got " + Describe(*it),
-                   "/formation");
-    }
-    with_formation = it->get<bool>();
-  }
+  const bool with_formation = formation_read.value_or(true);
   const int followers = scenario.followers();
   if (with_formation && static_cast<double>(samples) * 3.0 * followers > kMaxValues) {
     return Error(400, "too_large",
@@ -107,33 +100,21 @@ ApiResponse ScenarioTrajectory(const Call& call) {
 
   const Model model = BuildModel(scenario);
   const bool reference = model.leader_mode == LeaderMode::kReference;
-  const std::size_t entries = 3 * static_cast<std::size_t>(followers);  // h₁..hₙ
-  std::vector<double> h(entries), h_dot(entries), h_ddot(entries);
-  Jet leader_ref[3];
-  References::Scratch scratch;
-  json times = json::array();
+  auto sampled = SampleTrajectory(model, {from, to, samples, with_formation});
+  // JSON has no NaN or Inf: a value that is not finite is an answer about the scenario.
+  if (const auto* bad = std::get_if<NonFiniteSample>(&sampled)) {
+    return NotFinite(source.base, *bad);
+  }
+  const TrajectorySamples& out = std::get<TrajectorySamples>(sampled);
+  json times = out.t;
   json leader = reference ? json::array() : json(nullptr);
+  for (const auto& q : out.leader) leader.push_back({q[0], q[1], q[2]});
   json offsets = with_formation ? json::array() : json(nullptr);
-  for (long k = 0; k < samples; ++k) {
-    // The last sample is `to` itself, not from + (samples − 1)·step rounded.
-    const double t = samples == 1 || k == samples - 1
-                         ? (samples == 1 ? from : to)
-                         : from + (to - from) * static_cast<double>(k) / (samples - 1);
-    model.references.Evaluate(t, scratch, h.data(), h_dot.data(), h_ddot.data(), leader_ref);
-    // JSON has no NaN or Inf: a value that is not finite is an answer about the scenario.
-    for (int c = 0; reference && c < 3; ++c) {
-      if (!std::isfinite(leader_ref[c].v)) return NotFinite(source.base, "/leader/q", 0, c, t);
-    }
-    for (std::size_t j = 0; with_formation && j < entries; ++j) {
-      if (!std::isfinite(h[j])) return NotFinite(source.base, "/formation/h", j / 3, j % 3, t);
-    }
-    times.push_back(t);
-    if (reference) leader.push_back({leader_ref[0].v, leader_ref[1].v, leader_ref[2].v});
-    if (with_formation) {
-      json row = json::array();
-      for (std::size_t j = 0; j < entries; ++j) row.push_back(h[j]);
-      offsets.push_back(std::move(row));
-    }
+  const std::size_t entries = 3 * static_cast<std::size_t>(followers);  // h₁..hₙ
+  for (std::size_t k = 0; with_formation && k < out.t.size(); ++k) {
+    offsets.push_back(
+        std::vector<double>(out.h.begin() + static_cast<std::ptrdiff_t>(k * entries),
+                            out.h.begin() + static_cast<std::ptrdiff_t>((k + 1) * entries)));
   }
   // The graph as the engine expanded it (generators included): the page draws it as arrows.
   json edges = json::array();
