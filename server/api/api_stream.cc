@@ -6,6 +6,7 @@
 #include "engine/scenario/diagnostics_json.h"
 #include "engine/scenario/samples_csv.h"
 #include "server/api/api_common.h"
+#include "server/storage/stored_summary.h"
 
 namespace guk::api {
 
@@ -46,7 +47,7 @@ std::optional<StreamStart> Api::PrepareStream(std::int64_t run_id, int fps) cons
     out.hello_base = std::move(hello);
     return out;
   }
-  const json summary = ParseStored(row->summary);
+  const json summary = storage::ServedSummary(ParseStored(row->summary), row->status);
   if (summary.is_object() && summary.contains("diagnostics")) {
     hello["diagnostics"] = summary["diagnostics"];
   } else {

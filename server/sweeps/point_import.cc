@@ -11,6 +11,7 @@
 #include "engine/frame_fields.h"
 #include "engine/scenario/samples_csv.h"
 #include "engine/simulation.h"
+#include "server/storage/stored_summary.h"
 #include "server/sweeps/slurm_tables.h"
 
 namespace guk::sweeps {
@@ -315,7 +316,7 @@ void FinishPointImport(storage::Store& store, std::int64_t sweep_id, const Sweep
     const auto error = output.summary.value("error", nlohmann::json(nullptr));
     // False when the run was deleted meanwhile: the point is done, its run simply gone.
     store.FinishRun(
-        run_id, output.status, output.summary.dump(),
+        run_id, output.status, storage::StoredSummary(output.summary),
         error.is_string() ? std::optional<std::string>(error.get<std::string>()) : std::nullopt);
     InsertSlurmPoint(store.db(), {sweep_id, index, run_id, "done", ""});
   }
