@@ -108,17 +108,21 @@ std::string Redact(std::string_view target) {
 api::ApiResponse ObserveRequest(std::string_view method, std::string_view target,
                                 api::ApiResponse answer,
                                 std::chrono::steady_clock::time_point started) {
+  api::Head& head = api::HeadOf(answer);
   auto pending = std::make_shared<Pending>(
       Pending{g_next_request++, std::string(method), std::string(target),
-              api::RouteLabel(std::string(target)), answer.status, started});
-  answer.headers.emplace_back("X-Request-Id", std::to_string(pending->id));
-  if (!answer.pieces) {
-    pending->bytes = answer.body.size();
+              api::RouteLabel(std::string(target)), head.status, started});
+  head.headers.emplace_back("X-Request-Id", std::to_string(pending->id));
+  auto* streamed = std::get_if<api::Streamed>(&answer);
+  api::BodyPieces* pieces_of = streamed ? std::get_if<api::BodyPieces>(&streamed->body) : nullptr;
+  if (!pieces_of) {
+    const auto* ready = std::get_if<api::Ready>(&answer);
+    pending->bytes = ready ? ready->body.size() : 0;
     Finish(*pending);
     return answer;
   }
   // A body sent in pieces is logged after its last piece, with what it handed on.
-  answer.pieces = [pending, pieces = std::move(answer.pieces)]() -> std::optional<std::string> {
+  *pieces_of = [pending, pieces = std::move(*pieces_of)]() -> std::optional<std::string> {
     std::optional<std::string> piece;
     try {
       piece = pieces();

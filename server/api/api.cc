@@ -22,7 +22,7 @@ struct Route {
 ApiResponse StreamNeedsUpgrade(const Call&) {
   ApiResponse out = Error(426, "upgrade_required",
                           "this is a WebSocket endpoint: connect with ws://…/stream?fps=N", "");
-  out.headers.emplace_back("Upgrade", "websocket");
+  HeadOf(out).headers.emplace_back("Upgrade", "websocket");
   return out;
 }
 
@@ -104,7 +104,7 @@ ApiResponse Api::Handle(const ApiRequest& request) const {
     ApiResponse out =
         Error(405, "method_not_allowed",
               request.method + " is not allowed on " + target.path + "; allowed: " + allow, "");
-    out.headers.emplace_back("Allow", allow);
+    HeadOf(out).headers.emplace_back("Allow", allow);
     return out;
   }
   return Error(404, "not_found", "no API endpoint " + target.path, "");
@@ -138,6 +138,15 @@ std::string RouteLabel(const std::string& target) {
     if (Match(route, segments, captures)) return OpenApiPath(route);
   }
   return "unmatched";
+}
+
+std::optional<RouteMatch> MatchRoute(const std::string& path) {
+  const std::vector<std::string> segments = Segments(path);
+  std::vector<std::string> captures;
+  for (const Route& route : Routes()) {
+    if (Match(route, segments, captures)) return RouteMatch{OpenApiPath(route), captures};
+  }
+  return std::nullopt;
 }
 
 std::vector<RouteInfo> RouteTable() {

@@ -65,6 +65,14 @@ class Api {
 // "static" outside /api, "unmatched" for an unknown API path (for logs and metrics).
 std::string RouteLabel(const std::string& target);
 
+// The route of the table a path matches: its pattern as RouteLabel writes it and the segments
+// its ":x" parts captured; nullopt when no route matches.
+struct RouteMatch {
+  std::string pattern;
+  std::vector<std::string> captures;
+};
+std::optional<RouteMatch> MatchRoute(const std::string& path);
+
 // Every route of the table: its pattern and methods (the OpenAPI test checks each is documented).
 struct RouteInfo {
   std::string path;

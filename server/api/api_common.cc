@@ -10,6 +10,7 @@
 #include "engine/scenario/error_format.h"
 #include "engine/scenario/json_text.h"
 #include "engine/scenario/presets.h"
+#include "server/storage/stored_summary.h"
 
 namespace guk::api {
 
@@ -129,7 +130,7 @@ json RunJson(const storage::RunRow& row, bool with_scenario, const ApiContext& c
               {"engine_version", row.engine_version},
               {"frames", row.frames},
               {"robots", row.robots},
-              {"summary", ParseStored(row.summary)},
+              {"summary", storage::ServedSummary(ParseStored(row.summary), row.status)},
               {"error", opt(row.error)}};
   if (with_scenario) out["scenario"] = ParseStored(row.scenario);
   // Why a run ended when the status alone does not say (a live run nobody watched: abandoned).
@@ -163,6 +164,18 @@ ApiResponse StorageError(const storage::DbError& error) {
                  "");
   }
   return Error(503, "storage_error", "the database cannot be used now: " + error.reason(), "");
+}
+
+ApiResponse Failure(std::exception_ptr error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const storage::DbError& e) {
+    return StorageError(e);
+  } catch (const std::exception& e) {
+    return Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
+  } catch (...) {
+    return Error(500, "internal_error", "the server failed", "");
+  }
 }
 
 std::int64_t EstimatedRunBytes(const Scenario& scenario) {

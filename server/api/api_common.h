@@ -3,9 +3,8 @@
 // What the handlers share: the matched call, the thread's reading connection, request bodies,
 // where a run's scenario comes from, and the run object of GET /api/runs/ID.
 
-#include <chrono>
 #include <cstdint>
-#include <future>
+#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -60,22 +59,9 @@ ApiResponse NoRun(std::int64_t id);
 // when it is full, else 503 storage_error.
 ApiResponse StorageError(const storage::DbError& error);
 
-// The answer of a future (the writer's), polled on the connection's strand: `make` turns the
-// value into the answer; a DbError becomes StorageError. At the deadline: 503 timeout.
-template <class T, class Make>
-AnswerPoll PollFuture(std::shared_ptr<std::future<T>> future, Make make) {
-  return [future, make](bool, ApiResponse& out) {
-    if (future->wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
-    try {
-      out = make(future->get());
-    } catch (const storage::DbError& e) {
-      out = StorageError(e);
-    } catch (const std::exception& e) {
-      out = Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
-    }
-    return true;
-  };
-}
+// The answer to a failed write or task: a DbError as StorageError, anything else 500
+// internal_error with its message (as Api::Handle answers an exception of a handler).
+ApiResponse Failure(std::exception_ptr error);
 
 // 507 insufficient_storage when a run of `bytes` (an upper bound of its frames) would not fit
 // --max-run-bytes, --max-db-bytes or the free space of the database's disk; checked before the

@@ -80,7 +80,7 @@ ApiResponse GetMetrics(const Call& call) {
       "guk_database_bytes", "gauge", "Size of the database file and its write-ahead log.",
       static_cast<double>(FileBytes(context.db_path) + FileBytes(context.db_path + "-wal")));
   out += metrics::RenderCounters();
-  ApiResponse answer;
+  Ready answer;
   answer.content_type = "text/plain; version=0.0.4; charset=utf-8";
   answer.body = std::move(out);
   return answer;

@@ -11,7 +11,7 @@ namespace guk::api {
 extern const std::string_view kOpenApiDocument;  // openapi_data.cc, generated
 
 ApiResponse GetOpenApi(const Call&) {
-  ApiResponse answer;
+  Ready answer;
   answer.body = std::string(kOpenApiDocument);
   return answer;
 }

@@ -1,12 +1,12 @@
 // POST /api/runs, GET /api/runs[?limit&offset], GET|DELETE /api/runs/ID,
 // POST /api/runs/ID/control.
 
-#include <chrono>
 #include <cmath>
 #include <variant>
 
 #include "engine/scenario/error_format.h"
 #include "engine/scenario/json_text.h"
+#include "engine/scenario/reader.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/scenario/sweep.h"
 #include "server/api/handlers.h"
@@ -76,23 +76,35 @@ ApiResponse CreateRun(const Call& call) {
   if (auto* error = std::get_if<ApiResponse>(&source_or)) return std::move(*error);
   ScenarioSource& source = std::get<ScenarioSource>(source_or);
 
+  // The other fields: typed reads at their pointers, a misspelt key refused (the first error
+  // answers).
+  detail::Errors errors;
+  const detail::ObjectReader reader(body, "", errors);
+  reader.RejectUnknownKeys(
+      {"scenario", "preset", "scenario_id", "replay_of", "mode", "speed", "name"});
+  const std::optional<std::string> mode_name = reader.String("mode");
+  const std::optional<std::string> name = reader.String("name");
+  if (!errors.empty()) {
+    return Error(400, "invalid_request", errors.front().message, errors.front().path);
+  }
   storage::RunMode mode = storage::RunMode::kBatch;
-  if (const auto it = body.find("mode"); it != body.end()) {
-    const auto parsed =
-        it->is_string() ? storage::ParseRunMode(it->get<std::string>()) : std::nullopt;
+  if (mode_name) {
+    const auto parsed = storage::ParseRunMode(*mode_name);
     if (!parsed) {
-      return Error(400, "invalid_request", "must be \"batch\" or \"live\", got " + Describe(*it),
-                   "/mode");
+      return Error(400, "invalid_request",
+                   "must be \"batch\" or \"live\", got " + Describe(*reader.Find("mode")), "/mode");
     }
     mode = *parsed;
   }
+  // The speed's one message names its range, whatever was wrong with it.
   double speed = 1;
-  if (const auto it = body.find("speed"); it != body.end()) {
-    if (!it->is_number() || !(it->get<double>() >= runs::kMinSpeed) ||
-        !(it->get<double>() <= runs::kMaxSpeed)) {
-      return Error(400, "invalid_request", runs::SpeedRange() + ", got " + Describe(*it), "/speed");
+  if (const json* given = reader.Find("speed")) {
+    if (!given->is_number() || !(given->get<double>() >= runs::kMinSpeed) ||
+        !(given->get<double>() <= runs::kMaxSpeed)) {
+      return Error(400, "invalid_request", runs::SpeedRange() + ", got " + Describe(*given),
+                   "/speed");
     }
-    speed = it->get<double>();
+    speed = given->get<double>();
   }
   if (!source.document.is_object()) {
     return Error(400, "invalid_request", "a scenario must be a JSON object", source.base);
@@ -113,12 +125,9 @@ ApiResponse CreateRun(const Call& call) {
     return *refusal == runs::ReserveRefusal::kTooManyLiveRuns ? TooManyLiveRuns(manager)
                                                               : QueueFull(manager, 1);
   }
-  auto* reservation = &std::get<runs::Reservation>(reserved);
   runs::RunSpec spec;
   spec.row.scenario_id = source.scenario_id;
-  spec.row.name = body.contains("name") && body["name"].is_string()
-                      ? body["name"].get<std::string>()
-                      : parsed.scenario->name;
+  spec.row.name = name.value_or(parsed.scenario->name);
   spec.row.mode = mode;
   spec.row.scenario = source.document.dump();
   spec.row.engine_version = GUK_VERSION;
@@ -127,8 +136,21 @@ ApiResponse CreateRun(const Call& call) {
   spec.document = std::move(source.document);
   spec.speed = speed;
   spec.schedule = std::move(schedule);
-  auto run = manager.Submit(*reservation, std::move(spec));
-  return Json(201, {{"id", run->id()}, {"status", "queued"}, {"mode", storage::RunModeName(mode)}});
+  // Answered once the writer has created the run's row and the manager holds the run.
+  auto held = std::make_shared<std::pair<runs::Reservation, runs::RunSpec>>(
+      std::get<runs::Reservation>(std::move(reserved)), std::move(spec));
+  return Deferred{[&manager, held, mode](const Executor& pool, Answer answer) {
+    std::vector<runs::RunSpec> specs;
+    specs.push_back(std::move(held->second));
+    manager.Submit(std::move(held->first), std::move(specs), pool,
+                   [answer, mode](std::exception_ptr error,
+                                  std::vector<std::shared_ptr<runs::ActiveRun>> created) {
+                     if (error) return answer(Failure(error));
+                     answer(Json(201, {{"id", created.front()->id()},
+                                       {"status", "queued"},
+                                       {"mode", storage::RunModeName(mode)}}));
+                   });
+  }};
 }
 
 ApiResponse ListRuns(const Call& call) {
@@ -191,17 +213,15 @@ ApiResponse DeleteRun(const Call& call) {
       break;
   }
   // The writer hides the run at once and frees its samples step by step behind other writes;
-  // the answer waits for the first step without holding a thread.
-  const std::int64_t run_id = *id;
-  ApiResponse answer;
-  answer.poll =
-      PollFuture(std::make_shared<std::future<bool>>(call.context.writer->DeleteRun(run_id)),
-                 [run_id](bool deleted) {
-                   if (!deleted) return NoRun(run_id);
-                   return Json(200, {{"id", run_id}, {"deleted", true}});
-                 });
-  answer.poll_deadline = std::chrono::seconds(30);
-  return answer;
+  // the answer comes with the first step, and no thread waits for it.
+  return Deferred{
+      [writer = call.context.writer, run_id = *id](const Executor& pool, Answer answer) {
+        writer->DeleteRun(run_id, pool, [answer, run_id](std::exception_ptr error, bool deleted) {
+          if (error) return answer(Failure(error));
+          if (!deleted) return answer(NoRun(run_id));
+          answer(Json(200, {{"id", run_id}, {"deleted", true}}));
+        });
+      }};
 }
 
 // The same object as a WebSocket command. The answer comes when the run has taken it (no
@@ -227,11 +247,12 @@ ApiResponse ControlRun(const Call& call) {
                      "; it takes no more commands",
                  "");
   }
-  ApiResponse later;
-  later.deferred = [active, run_id = *id, command = std::get<runs::RunCommand>(std::move(command))](
-                       std::function<void(ApiResponse)> answer) mutable {
+  auto shared_command =
+      std::make_shared<runs::RunCommand>(std::get<runs::RunCommand>(std::move(command)));
+  return Deferred{[active, run_id = *id, shared_command](const Executor&, Answer answer) {
+    runs::RunCommand command = std::move(*shared_command);
     const std::string name = runs::CommandName(command.kind);
-    auto shared_answer = std::make_shared<std::function<void(ApiResponse)>>(std::move(answer));
+    auto shared_answer = std::make_shared<Answer>(std::move(answer));
     const auto refusal = active->Submit(
         std::move(command), [shared_answer, run_id, name](const runs::CommandVerdict& verdict) {
           if (verdict.refusal) {
@@ -251,8 +272,7 @@ ApiResponse ControlRun(const Call& call) {
     if (refusal) {
       (*shared_answer)(Error(refusal->http_status, refusal->code, refusal->message, refusal->path));
     }
-  };
-  return later;
+  }};
 }
 
 }  // namespace guk::api

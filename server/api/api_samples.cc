@@ -132,13 +132,13 @@ ApiResponse GetSamples(const Call& call) {
                  "?stride");
   }
 
-  ApiResponse response;
+  Streamed response;
   if (stream->csv) {
     response.content_type = "text/csv; charset=utf-8";
     response.headers.emplace_back("Content-Disposition",
                                   "attachment; filename=\"run-" + std::to_string(*id) + ".csv\"");
   }
-  response.pieces = [stream] { return stream->Next(); };
+  response.body = BodyPieces([stream] { return stream->Next(); });
   return response;
 }
 
@@ -162,7 +162,7 @@ ApiResponse GetEvents(const Call& call) {
     out.push_back({{"t", e.t}, {"cmd", e.cmd}, {"params", ParseStored(e.params)}});
   }
   ApiResponse answer = Json(200, out);
-  answer.headers.emplace_back("X-Total-Count", std::to_string(store.CountEvents(*id)));
+  HeadOf(answer).headers.emplace_back("X-Total-Count", std::to_string(store.CountEvents(*id)));
   return answer;
 }
 

@@ -35,12 +35,15 @@ ApiResponse CreateScenario(const Call& call) {
   if (!parsed.scenario) return InvalidScenario(parsed.errors, base);
   const std::string final_name = name.value_or(parsed.scenario->name);
   const std::string text = doc.dump();
-  const std::int64_t id = call.context.writer
-                              ->Submit([final_name, text](storage::Store& s) {
-                                return s.CreateScenario(final_name, text);
-                              })
-                              .get();
-  return Json(201, {{"id", id}, {"name", final_name}});
+  return Deferred{[writer = call.context.writer, final_name, text](const Executor& pool,
+                                                                   Answer answer) {
+    writer->Submit(
+        [final_name, text](storage::Store& s) { return s.CreateScenario(final_name, text); }, pool,
+        [final_name, answer](std::exception_ptr error, std::int64_t id) {
+          if (error) return answer(Failure(error));
+          answer(Json(201, {{"id", id}, {"name", final_name}}));
+        });
+  }};
 }
 
 ApiResponse ListScenarios(const Call& call) {

@@ -33,27 +33,38 @@ ApiResponse CreateSlurmSweep(const Call& call, const SweepPlan& plan, const std:
   const std::vector<json> params = PointParameters(plan);
   const std::vector<ValidationError> errors = CheckEveryPoint(plan, params);
   if (!errors.empty()) return InvalidScenario(errors, "");
-  const std::string scenario_text = plan.base.dump();
-  const std::string points_text = json(params).dump();
-  const std::int64_t sweep_id = call.context.writer
-                                    ->Submit([&](storage::Store& s) {
-                                      return s.CreateSweep(name, scenario_text, points_text);
-                                    })
-                                    .get();
-  std::string job_id;
-  try {
-    job_id = slurm->Submit(sweep_id, ExpandedSweepDocument(plan, params), params.size());
-  } catch (const std::exception& e) {
-    return Error(502, "slurm_error",
-                 "sweep " + std::to_string(sweep_id) + " was not submitted: " + e.what(), "");
-  }
-  return Json(201, {{"id", sweep_id},
-                    {"name", name},
-                    {"executor", "slurm"},
-                    {"job_id", job_id},
-                    {"points", params.size()},
-                    {"spool", slurm->Status(sweep_id)->spool},
-                    {"runs", json::array()}});
+  std::string scenario_text = plan.base.dump();
+  std::string points_text = json(params).dump();
+  // The sweep's row first; the job is submitted (sbatch, a blocking call) on the blocking pool
+  // once the row exists.
+  auto document = std::make_shared<const json>(ExpandedSweepDocument(plan, params));
+  const std::size_t points = params.size();
+  return Deferred{[writer = call.context.writer, slurm, name, scenario_text, points_text, document,
+                   points](const Executor& pool, Answer answer) {
+    writer->Submit(
+        [name, scenario_text, points_text](storage::Store& s) {
+          return s.CreateSweep(name, scenario_text, points_text);
+        },
+        pool,
+        [slurm, name, document, points, answer](std::exception_ptr error, std::int64_t sweep_id) {
+          if (error) return answer(Failure(error));
+          std::string job_id;
+          try {
+            job_id = slurm->Submit(sweep_id, *document, points);
+          } catch (const std::exception& e) {
+            return answer(
+                Error(502, "slurm_error",
+                      "sweep " + std::to_string(sweep_id) + " was not submitted: " + e.what(), ""));
+          }
+          answer(Json(201, {{"id", sweep_id},
+                            {"name", name},
+                            {"executor", "slurm"},
+                            {"job_id", job_id},
+                            {"points", points},
+                            {"spool", slurm->Status(sweep_id)->spool},
+                            {"runs", json::array()}}));
+        });
+  }};
 }
 
 ApiResponse CreateLocalSweep(const Call& call, const SweepPlan& plan, const std::string& name,
@@ -81,18 +92,13 @@ ApiResponse CreateLocalSweep(const Call& call, const SweepPlan& plan, const std:
   if (!sweep.errors.empty()) return InvalidScenario(sweep.errors, "");
   json points = json::array();
   for (const SweepPoint& point : sweep.points) points.push_back(point.params);
-  const std::string scenario_text = plan.base.dump();
-  const std::string points_text = points.dump();
-  const std::int64_t sweep_id = call.context.writer
-                                    ->Submit([&](storage::Store& s) {
-                                      return s.CreateSweep(name, scenario_text, points_text);
-                                    })
-                                    .get();
-  json run_ids = json::array();
+  std::string scenario_text = plan.base.dump();
+  std::string points_text = points.dump();
+  std::vector<runs::RunSpec> specs;
+  specs.reserve(sweep.points.size());
   for (SweepPoint& point : sweep.points) {
     runs::RunSpec spec;
     spec.row.scenario_id = scenario_id;
-    spec.row.sweep_id = sweep_id;
     spec.row.sweep_point = static_cast<std::int64_t>(point.index);
     spec.row.name = name + " " + point.label;
     spec.row.mode = storage::RunMode::kBatch;
@@ -101,13 +107,37 @@ ApiResponse CreateLocalSweep(const Call& call, const SweepPlan& plan, const std:
     spec.row.robots = point.scenario.nodes();
     spec.scenario = std::move(point.scenario);
     spec.document = std::move(point.document);
-    run_ids.push_back(manager.Submit(*reservation, std::move(spec))->id());
+    specs.push_back(std::move(spec));
   }
-  return Json(201, {{"id", sweep_id},
-                    {"name", name},
-                    {"executor", "local"},
-                    {"points", run_ids.size()},
-                    {"runs", std::move(run_ids)}});
+  // The sweep's row, then its runs' rows (each write answered by a completion handler on the
+  // blocking pool), then the answer.
+  auto held = std::make_shared<std::pair<runs::Reservation, std::vector<runs::RunSpec>>>(
+      std::move(*reservation), std::move(specs));
+  return Deferred{[writer = call.context.writer, &manager, held, name, scenario_text, points_text](
+                      const Executor& pool, Answer answer) {
+    writer->Submit(
+        [name, scenario_text, points_text](storage::Store& s) {
+          return s.CreateSweep(name, scenario_text, points_text);
+        },
+        pool,
+        [&manager, held, name, pool, answer](std::exception_ptr error, std::int64_t sweep_id) {
+          if (error) return answer(Failure(error));
+          for (runs::RunSpec& spec : held->second) spec.row.sweep_id = sweep_id;
+          manager.Submit(
+              std::move(held->first), std::move(held->second), pool,
+              [answer, name, sweep_id](std::exception_ptr error,
+                                       std::vector<std::shared_ptr<runs::ActiveRun>> created) {
+                if (error) return answer(Failure(error));
+                json run_ids = json::array();
+                for (const auto& run : created) run_ids.push_back(run->id());
+                answer(Json(201, {{"id", sweep_id},
+                                  {"name", name},
+                                  {"executor", "local"},
+                                  {"points", run_ids.size()},
+                                  {"runs", std::move(run_ids)}}));
+              });
+        });
+  }};
 }
 
 // The rows of the summary table, joined on the point each run stores: a local sweep's runs
@@ -288,7 +318,7 @@ ApiResponse GetSweepSummary(const Call& call) {
   const std::vector<SweepSummaryRow> rows =
       SummaryRows(call, *id, ParseStored(sweep->points), slurm);
   if (std::get<TableFormat>(format) == TableFormat::kCsv) {
-    ApiResponse response;
+    Ready response;
     response.content_type = "text/csv; charset=utf-8";
     response.body = SweepSummaryCsv(rows);
     return response;

@@ -1,14 +1,27 @@
 #include "server/api/api_types.h"
 
 #include <optional>
+#include <stdexcept>
 
 namespace guk::api {
 
 ApiResponse Json(int status, const nlohmann::json& body) {
-  ApiResponse out;
+  Ready out;
   out.status = status;
   out.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return out;
+}
+
+Head& HeadOf(ApiResponse& answer) {
+  if (auto* ready = std::get_if<Ready>(&answer)) return *ready;
+  if (auto* streamed = std::get_if<Streamed>(&answer)) return *streamed;
+  throw std::logic_error("a deferred answer has no head yet");
+}
+
+const Head& HeadOf(const ApiResponse& answer) {
+  if (const auto* ready = std::get_if<Ready>(&answer)) return *ready;
+  if (const auto* streamed = std::get_if<Streamed>(&answer)) return *streamed;
+  throw std::logic_error("a deferred answer has no head yet");
 }
 
 ApiResponse Error(int status, const std::string& code, const std::string& message,

@@ -1,16 +1,20 @@
 #pragma once
 
 // The REST layer's own request and response, free of Beast: the HTTP session converts, the
-// handlers (on the blocking pool, where SQLite may be used) only see these.
+// handlers (on the blocking pool, where SQLite may be used) only see these. An answer is one
+// of three kinds: ready (its body whole), deferred (sent later by whoever has it) or streamed
+// (its body in pieces or from a file).
 
-#include <chrono>
 #include <functional>
 #include <map>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
+
+#include <boost/asio/any_io_executor.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -28,30 +32,51 @@ struct ApiRequest {
 // slow reader holds neither a thread nor a WAL snapshot. Throws to cut the answer short.
 using BodyPieces = std::function<std::optional<std::string>()>;
 
-struct ApiResponse;
-// An answer that waits for a worker or the writer: checked on the connection's strand without
-// blocking, every few milliseconds, until it fills `out` and returns true; called once more with
-// `last` = true at the deadline, when it must answer.
-using AnswerPoll = std::function<bool(bool last, ApiResponse& out)>;
+using Headers = std::vector<std::pair<std::string, std::string>>;
 
-struct ApiResponse {
+// The status line and headers of an answer.
+struct Head {
   int status = 200;
   std::string content_type = "application/json";
-  std::string body;
-  std::vector<std::pair<std::string, std::string>> headers;
-  // When set, the answer comes later: this is called (on the blocking pool) with the function
-  // that sends it, which any thread may call once. Nothing waits for it meanwhile.
-  std::function<void(std::function<void(ApiResponse)> answer)> deferred;
-  // When set, the body is these pieces, sent chunked instead of `body`: a large answer is never
-  // held whole in memory.
-  BodyPieces pieces;
-  // When set, the body is this file, sent by the connection straight from disk (a web root
-  // file, server/http/static_files.h): a file is never held in memory.
-  std::string file;
-  // When set, the answer is not known yet: see AnswerPoll. Nothing waits on a thread for it.
-  AnswerPoll poll;
-  std::chrono::milliseconds poll_deadline{2000};
+  Headers headers;
 };
+
+// An answer known now, its body whole.
+struct Ready : Head {
+  std::string body;
+};
+
+// A web root file, sent by the connection straight from disk (server/http/static_files.h).
+struct FileBody {
+  std::string path;
+};
+
+// An answer whose body is sent as the socket takes it, never held whole in memory: pieces sent
+// chunked, or a file.
+struct Streamed : Head {
+  std::variant<BodyPieces, FileBody> body;
+};
+
+struct ApiResponse;
+// Where a deferred answer's completion handlers run (the blocking pool) and the function that
+// sends the answer, which any thread may call once.
+using Answer = std::function<void(ApiResponse)>;
+using Executor = boost::asio::any_io_executor;
+
+// An answer that waits for a worker or the writer: `start` is called on the blocking pool with
+// the pool's executor (where the writer posts its completion handlers) and the function that
+// sends the answer. Nothing waits on a thread meanwhile.
+struct Deferred {
+  std::function<void(const Executor& pool, Answer answer)> start;
+};
+
+struct ApiResponse : std::variant<Ready, Deferred, Streamed> {
+  using variant::variant;
+};
+
+// The head of a ready or streamed answer (a deferred one has none yet: std::logic_error).
+Head& HeadOf(ApiResponse& answer);
+const Head& HeadOf(const ApiResponse& answer);
 
 ApiResponse Json(int status, const nlohmann::json& body);
 

@@ -80,7 +80,7 @@ api::ApiResponse Refusal(int status, const std::string& code, const std::string&
 
 api::ApiResponse Unauthorized(const std::string& message) {
   api::ApiResponse out = Refusal(401, "unauthorized", message);
-  out.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"guk\"");
+  api::HeadOf(out).headers.emplace_back("WWW-Authenticate", "Bearer realm=\"guk\"");
   return out;
 }
 

@@ -23,8 +23,7 @@ HttpSession::HttpSession(tcp::socket&& socket, std::shared_ptr<const SharedState
     : stream_(std::move(socket)),
       buffer_(BufferLimit(state->options)),
       state_(std::move(state)),
-      limits_(state_->options),
-      poll_timer_(stream_.get_executor()) {}
+      limits_(state_->options) {}
 
 void HttpSession::Run() {
   // On the session's strand from the start.
@@ -120,46 +119,56 @@ void HttpSession::Dispatch(Request request) {
     return Answer(state_->api.Handle({method, target, std::string()}));
   }
   // Files and other API answers are made on the blocking pool, never on an I/O thread.
-  net::post(state_->pool, [self = shared_from_this(), request = std::move(request), target,
-                           method]() mutable {
-    api::ApiResponse answer =
-        Route(self->state_->api, self->state_->files, method, target, std::move(request.body()));
-    if (answer.deferred) {
-      // Answered later by whoever has the answer (a run's strand): nothing waits for it.
-      const auto later = std::move(answer.deferred);
-      return later([self](api::ApiResponse late) {
-        net::post(self->stream_.get_executor(),
-                  [self, late = std::move(late)]() mutable { self->Answer(std::move(late)); });
+  net::post(state_->pool,
+            [self = shared_from_this(), request = std::move(request), target, method]() mutable {
+              api::ApiResponse answer = Route(self->state_->api, self->state_->files, method,
+                                              target, std::move(request.body()));
+              self->OnAnswer(std::move(answer));
+            });
+}
+
+// On the blocking pool, or where a deferred answer was sent from. A deferred answer is started
+// here and answered later by whoever has it (a run's strand, the writer's completion handler,
+// both posted to from here): nothing waits for it.
+void HttpSession::OnAnswer(api::ApiResponse answer) {
+  if (auto* deferred = std::get_if<api::Deferred>(&answer)) {
+    const auto start = std::move(deferred->start);
+    try {
+      return start(state_->pool.get_executor(), [self = shared_from_this()](api::ApiResponse late) {
+        self->OnAnswer(std::move(late));
       });
+    } catch (const std::exception& e) {
+      answer = api::Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
     }
-    net::post(self->stream_.get_executor(),
-              [self, answer = std::move(answer)]() mutable { self->Answer(std::move(answer)); });
-  });
+  }
+  net::post(stream_.get_executor(),
+            [self = shared_from_this(), answer = std::move(answer)]() mutable {
+              self->Answer(std::move(answer));
+            });
 }
 
 void HttpSession::Answer(api::ApiResponse answer) {
-  if (answer.poll) {
-    poll_ = std::move(answer.poll);
-    poll_deadline_ = std::chrono::steady_clock::now() + answer.poll_deadline;
-    return DoPoll();
-  }
   answer = log::ObserveRequest(log_method_, log_target_, std::move(answer), started_);
-  if (answer.pieces) return StartPieces(std::move(answer));
-  if (!answer.file.empty()) return SendFile(std::move(answer));
-  DoWrite(ToResponse(std::move(answer), version_, keep_alive_, head_));
+  if (auto* streamed = std::get_if<api::Streamed>(&answer)) {
+    if (auto* file = std::get_if<api::FileBody>(&streamed->body)) {
+      return SendFile(*streamed, file->path);
+    }
+    return StartPieces(std::move(*streamed));
+  }
+  DoWrite(ToResponse(std::get<api::Ready>(std::move(answer)), version_, keep_alive_, head_));
 }
 
 // A web root file, read from disk as the socket takes it (Beast's file_body): a client that
 // does not read costs an open file and the socket's buffer, never the file's size in memory.
-void HttpSession::SendFile(api::ApiResponse answer) {
+void HttpSession::SendFile(const api::Head& head, const std::string& path) {
   bhttp::file_body::value_type file;
   beast::error_code ec;
-  file.open(answer.file.c_str(), beast::file_mode::scan, ec);
+  file.open(path.c_str(), beast::file_mode::scan, ec);
   if (ec) {
     return DoWrite(ToResponse(api::Error(404, "not_found", "the file is gone", ""), version_,
                               keep_alive_, head_));
   }
-  Response header = ToResponse(std::move(answer), version_, keep_alive_, /*head=*/true);
+  Response header = ToHeader(head, version_, keep_alive_);
   header.content_length(file.size());
   if (head_) return DoWrite(std::move(header));
   auto response = std::make_shared<bhttp::response<bhttp::file_body>>(std::move(header.base()),
@@ -173,30 +182,6 @@ void HttpSession::SendFile(api::ApiResponse answer) {
       });
 }
 
-void HttpSession::DoPoll() {
-  const bool last = std::chrono::steady_clock::now() >= poll_deadline_;
-  api::ApiResponse out;
-  bool ready = false;
-  try {
-    ready = poll_(last, out);
-    if (!ready && last) {
-      ready = true;
-      out = api::Error(503, "timeout", "the server did not finish the request in time", "");
-    }
-  } catch (const std::exception& e) {
-    ready = true;
-    out = api::Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
-  }
-  if (ready) {
-    poll_ = nullptr;
-    return Answer(std::move(out));
-  }
-  poll_timer_.expires_after(kPollInterval);
-  poll_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
-    if (!ec) self->DoPoll();
-  });
-}
-
 void HttpSession::Refuse(bhttp::status status, const std::string& code,
                          const std::string& message) {
   draining_ = true;  // the client may still be sending what we refused
@@ -205,21 +190,13 @@ void HttpSession::Refuse(bhttp::status status, const std::string& code,
 
 void HttpSession::StartStream(Request request) {
   const api::Target target = api::ParseTarget(std::string(request.target()));
-  std::string_view path = target.path;
-  std::int64_t id = 0;
-  const bool stream_path =
-      target.valid && path.starts_with("/api/runs/") && path.ends_with("/stream");
-  if (stream_path) {
-    path.remove_prefix(10);
-    path.remove_suffix(7);
-    const auto [end, ec] = std::from_chars(path.data(), path.data() + path.size(), id);
-    if (ec != std::errc() || end != path.data() + path.size() || id <= 0) id = 0;
-  }
-  if (id == 0) {
+  const std::optional<std::int64_t> run = StreamRunId(target);
+  if (!run) {
     return DoWrite(
         ToResponse(api::Error(404, "not_found", "WebSocket streams are at /api/runs/ID/stream", ""),
                    request.version(), false, false));
   }
+  const std::int64_t id = *run;
   int fps = 30;
   if (const auto it = target.query.find("fps"); it != target.query.end()) {
     const auto [end, ec] =
@@ -264,7 +241,7 @@ void HttpSession::StartStream(Request request) {
 // ---------------------------------------------------------------------------------------------
 // A streamed body
 
-void HttpSession::StartPieces(api::ApiResponse answer) {
+void HttpSession::StartPieces(api::Streamed answer) {
   stream_header_.emplace(static_cast<bhttp::status>(answer.status), version_);
   auto& header = *stream_header_;
   header.set(bhttp::field::server, "guk/" GUK_VERSION);
@@ -273,7 +250,7 @@ void HttpSession::StartPieces(api::ApiResponse answer) {
   for (const auto& [name, value] : answer.headers) header.set(name, value);
   header.keep_alive(keep_alive_);
   header.chunked(true);
-  pieces_ = head_ ? nullptr : std::move(answer.pieces);
+  pieces_ = head_ ? nullptr : std::get<api::BodyPieces>(std::move(answer.body));
   serializer_.emplace(header);
   stream_.expires_after(kWriteTimeout);
   bhttp::async_write_header(

@@ -4,7 +4,7 @@
 // limits and a deadline, hands it to the blocking pool (API and files), writes the answer, and
 // upgrades /api/runs/ID/stream to a WebSocketSession. Nothing here blocks a thread: a streamed
 // body is written piece by piece on the connection's strand, each piece made by a short pool
-// task, and an answer that waits for a worker is polled on a timer.
+// task, and an answer that waits for a worker or the writer is sent by its completion handler.
 
 #include <array>
 #include <chrono>
@@ -39,15 +39,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void StartStream(Request request);
   void Refuse(bhttp::status status, const std::string& code, const std::string& message);
 
-  // Answering, on the strand.
+  // Answering: a deferred answer started on the pool, the others on the strand.
+  void OnAnswer(api::ApiResponse answer);
   void Answer(api::ApiResponse answer);
-  void DoPoll();
   void DoWrite(Response response);
-  void SendFile(api::ApiResponse answer);
+  void SendFile(const api::Head& head, const std::string& path);
   void OnWrite(bool close, beast::error_code ec, std::size_t bytes);
 
   // A streamed body: the header, then each piece as a chunk, then the last chunk.
-  void StartPieces(api::ApiResponse answer);
+  void StartPieces(api::Streamed answer);
   void OnHeaderWritten(beast::error_code ec, std::size_t bytes);
   void DoNextPiece();
   void OnPiece(std::optional<std::string> piece, bool failed);
@@ -76,11 +76,6 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::string log_method_;
   std::string log_target_;
 
-  // A polled answer.
-  net::steady_timer poll_timer_;
-  api::AnswerPoll poll_;
-  std::chrono::steady_clock::time_point poll_deadline_;
-
   // A streamed answer.
   api::BodyPieces pieces_;
   std::optional<bhttp::response<bhttp::empty_body>> stream_header_;
@@ -94,6 +89,4 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
 // A write (an answer, or a part of a streamed one) not done within this is a client gone.
 inline constexpr std::chrono::seconds kWriteTimeout{30};
-// How often a polled answer (a worker's verdict, a write of the writer) is checked.
-inline constexpr std::chrono::milliseconds kPollInterval{5};
 }  // namespace guk::http

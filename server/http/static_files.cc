@@ -113,9 +113,9 @@ api::ApiResponse StaticFiles::Get(const std::string& target) const {
   if (fs::file_size(file, ec) > kMaxFileBytes) {
     return api::Error(403, "forbidden", "the file is too large to serve", "");
   }
-  api::ApiResponse out;
+  api::Streamed out;
   out.content_type = std::string(MimeType(file.string()));
-  out.file = file.string();
+  out.body = api::FileBody{file.string()};
   return out;
 }
 

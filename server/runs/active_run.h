@@ -176,10 +176,20 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
                   std::optional<std::string> reason = std::nullopt);
   void Finish(storage::RunStatus status, std::optional<std::string> error,
               std::optional<std::string> reason = std::nullopt) noexcept;
-  void StoreEnd(storage::RunStatus& status, std::optional<nlohmann::json>& summary,
-                std::optional<std::string>& error) noexcept;
-  void TellEnd(storage::RunStatus status, std::optional<nlohmann::json> summary,
-               const std::optional<std::string>& error) noexcept;
+  // An end on its way: stored (StoreEnd), then told (TellEnd), each step a completion handler
+  // of the writer on the strand.
+  struct End {
+    storage::RunStatus status;
+    std::optional<nlohmann::json> summary;  // the engine's; TellEnd gives it the final status
+    std::optional<std::string> error;
+  };
+  void StoreEnd(End end) noexcept;
+  void TellEnd(End end) noexcept;
+  // A fault of the run's frames (RunFault) makes the end a failure that says so.
+  void TakeFault(End& end) const;
+  // `then` on the strand once every write queued so far has been committed (or has failed).
+  void AfterQueuedWrites(std::function<void()> then) noexcept;
+  void AnswerFinishedJoin(const std::function<void(ViewerJoin)>& joined) noexcept;
   // The one boundary of the run's life: every task on the strand runs inside it, and an
   // exception that escapes a task ends the run `failed` with its message.
   template <class Task>
@@ -243,6 +253,8 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   Clock::time_point last_activity_;
   double previous_t_ = 0;  // the t of the frame before the newest
   Message end_;            // once finished
+  // Viewers that joined while the end was being stored: they are answered when it is told.
+  std::vector<std::function<void(ViewerJoin)>> joins_at_end_;
   Clock::time_point last_publish_{};
   long last_published_ = -1;
 };

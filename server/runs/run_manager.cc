@@ -49,28 +49,60 @@ void RunManager::Release(std::size_t places, bool live) {
   (live ? reserved_live_ : reserved_) -= places;
 }
 
-std::shared_ptr<ActiveRun> RunManager::Submit(Reservation& reservation, RunSpec spec) {
-  if (reservation.places_ == 0) throw std::logic_error("RunManager::Submit: no place reserved");
-  spec.row.status = RunStatus::kQueued;
-  const storage::NewRun row = spec.row;
-  const std::int64_t id =
-      writer_.Submit([row](storage::Store& s) { return s.CreateRun(row); }).get();
-  auto run = std::make_shared<ActiveRun>(
-      id, spec.row.mode, std::move(spec.scenario), std::move(spec.document), spec.speed,
-      std::move(spec.schedule), writer_, pool_.get_executor(), options_.run,
-      [this](ActiveRun& finished, const RunEnd& end) { OnFinished(finished, end); });
-  std::lock_guard lock(mutex_);
-  reservation.places_ -= 1;
-  active_[id] = run;
-  if (reservation.live_) {
-    reserved_live_ -= 1;
-    run->Start();
-  } else {
-    reserved_ -= 1;
-    queue_.push_back(run);
-    StartQueued();
+void RunManager::Submit(Reservation reservation, std::vector<RunSpec> specs,
+                        const boost::asio::any_io_executor& where, Created created) {
+  if (reservation.places_ < specs.size()) {
+    throw std::logic_error("RunManager::Submit: fewer places reserved than runs");
   }
-  return run;
+  std::vector<storage::NewRun> rows;
+  rows.reserve(specs.size());
+  for (RunSpec& spec : specs) {
+    spec.row.status = RunStatus::kQueued;
+    rows.push_back(spec.row);
+  }
+  // The reservation and the specs travel with the write: a std::function must be copyable.
+  auto held = std::make_shared<std::pair<Reservation, std::vector<RunSpec>>>(std::move(reservation),
+                                                                             std::move(specs));
+  writer_.Submit(
+      [rows = std::move(rows)](storage::Store& s) {
+        std::vector<std::int64_t> ids;
+        ids.reserve(rows.size());
+        for (const storage::NewRun& row : rows) ids.push_back(s.CreateRun(row));
+        return ids;
+      },
+      where,
+      [this, held, created = std::move(created)](std::exception_ptr error,
+                                                 std::vector<std::int64_t> ids) {
+        if (error) return created(error, {});
+        created(nullptr, Register(held->first, held->second, ids));
+      });
+}
+
+std::vector<std::shared_ptr<ActiveRun>> RunManager::Register(Reservation& reservation,
+                                                             std::vector<RunSpec>& specs,
+                                                             const std::vector<std::int64_t>& ids) {
+  std::vector<std::shared_ptr<ActiveRun>> runs;
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    RunSpec& spec = specs[k];
+    const std::int64_t id = ids.at(k);
+    auto run = std::make_shared<ActiveRun>(
+        id, spec.row.mode, std::move(spec.scenario), std::move(spec.document), spec.speed,
+        std::move(spec.schedule), writer_, pool_.get_executor(), options_.run,
+        [this](ActiveRun& finished, const RunEnd& end) { OnFinished(finished, end); });
+    std::lock_guard lock(mutex_);
+    reservation.places_ -= 1;
+    active_[id] = run;
+    if (reservation.live_) {
+      reserved_live_ -= 1;
+      run->Start();
+    } else {
+      reserved_ -= 1;
+      queue_.push_back(run);
+      StartQueued();
+    }
+    runs.push_back(std::move(run));
+  }
+  return runs;
 }
 
 void RunManager::StartQueued() {

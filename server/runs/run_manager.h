@@ -9,6 +9,8 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <exception>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -81,8 +83,14 @@ class RunManager {
   std::optional<Reservation> Reserve(std::size_t places);
   // A place for one run of that mode, or why not.
   std::variant<Reservation, ReserveRefusal> ReserveFor(storage::RunMode mode);
-  // Creates the run row (queued) and starts or queues the run on one reserved place.
-  std::shared_ptr<ActiveRun> Submit(Reservation& reservation, RunSpec spec);
+  // Creates the rows (queued) of `specs` in one write of the writer, then starts or queues each
+  // run on a place of `reservation` (one each) and calls created(nullptr, runs), in the order of
+  // `specs`; or created(error, {}) when the rows could not be written. `created` is posted to
+  // `where`, and nothing waits for the write meanwhile.
+  using Created =
+      std::function<void(std::exception_ptr error, std::vector<std::shared_ptr<ActiveRun>> runs)>;
+  void Submit(Reservation reservation, std::vector<RunSpec> specs,
+              const boost::asio::any_io_executor& where, Created created);
 
   // The run while it is queued, running or paused (and until its end is stored).
   std::shared_ptr<ActiveRun> Find(std::int64_t id) const;
@@ -102,6 +110,10 @@ class RunManager {
  private:
   friend class Reservation;
   void Release(std::size_t places, bool live);
+  // Submit's second half, once the rows exist: the runs on their reserved places.
+  std::vector<std::shared_ptr<ActiveRun>> Register(Reservation& reservation,
+                                                   std::vector<RunSpec>& specs,
+                                                   const std::vector<std::int64_t>& ids);
   void OnFinished(ActiveRun& run, const RunEnd& end);
   void StartQueued();  // with mutex_ held
   // Started runs whose end is not decided yet (with mutex_ held); `live` alone, if asked. A run

@@ -16,6 +16,7 @@
 #include "server/runs/active_run.h"
 #include "server/runs/frame_codec.h"
 #include "server/runs/run_transitions.h"
+#include "server/storage/stored_summary.h"
 
 namespace guk::runs {
 
@@ -417,9 +418,6 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
     try {
       HandOver();
       summary = SummaryJson(*simulation_, *Diagnostics());
-      if (status != simulation_->status()) {
-        (*summary)["status"] = storage::RunStatusName(status);
-      }
       if (reason) (*summary)["reason"] = *reason;
       if (!error && !simulation_->failure().empty()) error = simulation_->failure();
     } catch (const std::exception& e) {
@@ -430,36 +428,54 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
       summary.reset();
     }
   }
-  StoreEnd(status, summary, error);
-  TellEnd(status, summary, error);
+  StoreEnd(End{status, std::move(summary), std::move(error)});
 }
 
-void ActiveRun::StoreEnd(RunStatus& status, std::optional<nlohmann::json>& summary,
-                         std::optional<std::string>& error) noexcept {
-  // A fault of the run's frames (a full disk) makes the end a failure that says so.
-  const auto take_fault = [&] {
-    if (auto fault = writer_.RunFault(id_); fault && status != RunStatus::kFailed) {
-      status = RunStatus::kFailed;
-      if (summary) (*summary)["status"] = "failed";
-      error = "storage: " + *fault;
+// Each step is a completion handler of the writer on the strand: no worker waits on the disk.
+void ActiveRun::StoreEnd(End end) noexcept {
+  auto shared = std::make_shared<End>(std::move(end));
+  // After the run's last frames: a fault of theirs (a full disk) makes the end a failure.
+  AfterQueuedWrites([this, shared] {
+    TakeFault(*shared);
+    try {
+      writer_.FinishRun(
+          id_, shared->status,
+          shared->summary ? std::optional(storage::StoredSummary(*shared->summary)) : std::nullopt,
+          shared->error);
+    } catch (const std::exception& e) {
+      shared->status = RunStatus::kFailed;
+      shared->error = std::string("storage: ") + e.what();
+      return TellEnd(std::move(*shared));
     }
-  };
-  try {
-    writer_.Flush();  // a fault of the last frames is known before the end is told
-    take_fault();
-    writer_.FinishRun(id_, status, summary ? std::optional(summary->dump()) : std::nullopt, error);
-    writer_.Flush();  // a reader that comes after the run is forgotten finds the end stored
-    // An end that found no room is stored as failed once it fits: the viewers hear that now.
-    take_fault();
-  } catch (const std::exception& e) {
-    status = RunStatus::kFailed;
-    if (summary) (*summary)["status"] = "failed";
-    error = std::string("storage: ") + e.what();
+    // After the end: a reader that comes once the run is forgotten finds it stored, and an end
+    // that found no room (stored as failed once it fits) is told as a failure now.
+    AfterQueuedWrites([this, shared] {
+      TakeFault(*shared);
+      TellEnd(std::move(*shared));
+    });
+  });
+}
+
+void ActiveRun::TakeFault(End& end) const {
+  if (auto fault = writer_.RunFault(id_); fault && end.status != RunStatus::kFailed) {
+    end.status = RunStatus::kFailed;
+    end.error = "storage: " + *fault;
   }
 }
 
-void ActiveRun::TellEnd(RunStatus status, std::optional<nlohmann::json> summary,
-                        const std::optional<std::string>& error) noexcept {
+void ActiveRun::AfterQueuedWrites(std::function<void()> then) noexcept {
+  try {
+    writer_.Submit([](storage::Store&) {}, strand_,
+                   [self = shared_from_this(), then](std::exception_ptr) { then(); });
+  } catch (const std::exception&) {
+    then();  // the writer is stopping: nothing more will be stored
+  }
+}
+
+void ActiveRun::TellEnd(End told) noexcept {
+  const RunStatus status = told.status;
+  std::optional<nlohmann::json>& summary = told.summary;
+  const std::optional<std::string>& error = told.error;
   const double t = simulation_ ? simulation_->frame().t : 0;
   // Forgotten before anyone hears of the end: a client told `end` may start the next run at
   // once, and must find the live place free.
@@ -470,6 +486,7 @@ void ActiveRun::TellEnd(RunStatus status, std::optional<nlohmann::json> summary,
     // The last frame is in the store; the viewers still get the end below.
   }
   status_.store(status);
+  if (summary) (*summary)["status"] = storage::RunStatusName(status);
   nlohmann::json end = {{"type", "end"},
                         {"status", storage::RunStatusName(status)},
                         {"summary", summary ? std::move(*summary) : nlohmann::json(nullptr)}};
@@ -490,6 +507,8 @@ void ActiveRun::TellEnd(RunStatus status, std::optional<nlohmann::json> summary,
     deliver(*viewer, end_, true);
   }
   viewers_.clear();
+  for (const auto& joined : joins_at_end_) AnswerFinishedJoin(joined);
+  joins_at_end_.clear();
   for (auto& [command, on_verdict] : held_) {
     if (!on_verdict) continue;
     CommandVerdict verdict;
@@ -507,13 +526,13 @@ void ActiveRun::TellEnd(RunStatus status, std::optional<nlohmann::json> summary,
 
 void ActiveRun::OnJoin(const std::shared_ptr<Viewer>& viewer,
                        const std::function<void(ViewerJoin)>& joined) {
-  ViewerJoin join;
   if (ended()) {
-    join.finished = true;
-    join.end = end_;
-    join.snapshot = Snapshot();
-    return joined(std::move(join));
+    // Between the decided end and the told one the end is being stored: the viewer hears it
+    // with the others.
+    if (!end_) return joins_at_end_.push_back(joined);
+    return AnswerFinishedJoin(joined);
   }
+  ViewerJoin join;
   viewers_.push_back(viewer);
   last_activity_ = Clock::now();
   ArmIdleTimer();
@@ -530,6 +549,17 @@ void ActiveRun::OnJoin(const std::shared_ptr<Viewer>& viewer,
   Publish();
   join.snapshot = Snapshot();
   joined(std::move(join));
+}
+
+void ActiveRun::AnswerFinishedJoin(const std::function<void(ViewerJoin)>& joined) noexcept {
+  ViewerJoin join;
+  join.finished = true;
+  join.end = end_;
+  join.snapshot = Snapshot();
+  try {
+    joined(std::move(join));
+  } catch (const std::exception&) {
+  }
 }
 
 void ActiveRun::OnLeave(const Viewer* viewer) {

@@ -145,6 +145,23 @@ void StoreWriter::AddEvent(std::int64_t run_id, double t, std::string cmd, std::
 
 std::future<bool> StoreWriter::DeleteRun(std::int64_t run_id) {
   auto promise = std::make_shared<std::promise<bool>>();
+  auto future = promise->get_future();
+  DeleteRun(run_id, [promise](std::exception_ptr error, bool found) {
+    if (error) return promise->set_exception(error);
+    promise->set_value(found);
+  });
+  return future;
+}
+
+void StoreWriter::DeleteRun(std::int64_t run_id, const boost::asio::any_io_executor& where,
+                            std::function<void(std::exception_ptr error, bool found)> done) {
+  DeleteRun(run_id, [where, done = std::move(done)](std::exception_ptr error, bool found) {
+    boost::asio::post(where, [done, error, found] { done(error, found); });
+  });
+}
+
+void StoreWriter::DeleteRun(std::int64_t run_id,
+                            std::function<void(std::exception_ptr error, bool found)> done) {
   auto found = std::make_shared<std::optional<std::int64_t>>();  // the run's robots
   Call call;
   call.describe = [run_id] { return "the deletion of run " + std::to_string(run_id); };
@@ -154,19 +171,17 @@ std::future<bool> StoreWriter::DeleteRun(std::int64_t run_id) {
       *found = robots;
     }
   };
-  call.done = [this, run_id, promise, found](std::exception_ptr error) {
-    if (error) return promise->set_exception(error);
+  call.done = [this, run_id, done = std::move(done), found](std::exception_ptr error) {
+    if (error) return done(error, false);
     // Committed: the run is hidden; its samples go step by step from here, or once the last
     // reader that holds them has let go.
     if (*found) {
       const std::int64_t frames_per_step = FramesPerDeleteStep(**found);
       if (!DeferWhileHeld(run_id, frames_per_step)) QueueDeleteStep(run_id, frames_per_step);
     }
-    promise->set_value(found->has_value());
+    done(nullptr, found->has_value());
   };
-  auto future = promise->get_future();
   EnqueueCall(std::move(call), /*urgent=*/true);
-  return future;
 }
 
 std::shared_ptr<const void> StoreWriter::HoldSamples(std::int64_t run_id) {

@@ -4,7 +4,12 @@
 // in order, batching them into transactions (up to max_batch_frames frames, or whatever is
 // queued once the oldest job has waited max_delay). Producers (simulation threads, the run
 // manager) never wait for the disk, only for room in a bounded queue. Readers open their own
-// Store on the same file and see a write once its batch has committed (Flush() waits for that).
+// Store on the same file and see a write once its batch has committed.
+//
+// One way to wait for a write (Asio's model): Submit and DeleteRun take a completion handler,
+// posted to the caller's executor once the write's batch has committed; nothing in the server
+// waits for the writer on a thread. The future forms are for code outside the server's request
+// and run paths (the CLI, the Slurm importer's own thread, tests); Flush() likewise.
 
 #include <chrono>
 #include <condition_variable>
@@ -23,6 +28,9 @@
 #include <type_traits>
 #include <variant>
 #include <vector>
+
+#include <boost/asio/any_io_executor.hpp>
+#include <boost/asio/post.hpp>
 
 #include "server/storage/store.h"
 
@@ -70,6 +78,9 @@ class StoreWriter {
   // deletes its samples in steps queued one after the other behind other writes, then its row.
   // A server stopped half-way finishes the deletion when it starts again.
   std::future<bool> DeleteRun(std::int64_t run_id);
+  // The same, with `done(error, found)` posted to `where` once the run is hidden.
+  void DeleteRun(std::int64_t run_id, const boost::asio::any_io_executor& where,
+                 std::function<void(std::exception_ptr error, bool found)> done);
 
   // A reader's hold on a run's samples (a samples answer being sent piece by piece): while one
   // is held, a deletion of the run (DeleteRun, DeleteUnlessHeld) hides the run at once but
@@ -109,6 +120,13 @@ class StoreWriter {
   //   std::int64_t id = writer.Submit([&](Store& s) { return s.CreateRun(run); }).get();
   template <class F>
   auto Submit(F fn) -> std::future<std::invoke_result_t<F&, Store&>>;
+  // The same with a completion handler, posted to `where` once the batch has committed (or the
+  // write has failed): done(error, result), or done(error) when fn returns nothing; on an error
+  // the result is value-initialised. The handler never runs on the writer thread.
+  //   writer.Submit([row](Store& s) { return s.CreateRun(row); }, strand,
+  //                 [](std::exception_ptr error, std::int64_t id) { … });
+  template <class F, class Handler>
+  void Submit(F fn, const boost::asio::any_io_executor& where, Handler done);
 
   // Waits until every write queued before the call has been committed (or has failed).
   void Flush();
@@ -150,6 +168,13 @@ class StoreWriter {
   // wait: block for room (producers); the writer thread itself queues its follow-ups without.
   void Enqueue(std::variant<Frames, Call> work, std::size_t bytes, bool urgent, bool wait = true);
   void EnqueueCall(Call call, bool urgent, bool wait = true);
+  // Submit's queueing: fn on the writer thread, then done(error[, value]) on the writer thread
+  // once the batch has committed (value empty on an error).
+  template <class F, class Done>
+  void SubmitThen(F fn, Done done);
+  // DeleteRun with `done` called on the writer thread once the run is hidden.
+  void DeleteRun(std::int64_t run_id,
+                 std::function<void(std::exception_ptr error, bool found)> done);
   // The next step of deleting a hidden run, queued by the writer thread.
   void QueueDeleteStep(std::int64_t run_id, std::int64_t frames_per_step);
   void Fault(std::int64_t run_id, const std::string& reason);
@@ -228,43 +253,76 @@ class StoreWriter {
 };
 
 namespace detail {
+// A submitted call's result between the write and its completion.
 template <class R>
-struct CallState {
-  std::promise<R> promise;
+struct CallResult {
   std::optional<R> value;
 };
 template <>
-struct CallState<void> {
-  std::promise<void> promise;
-};
+struct CallResult<void> {};
 }  // namespace detail
 
-template <class F>
-auto StoreWriter::Submit(F fn) -> std::future<std::invoke_result_t<F&, Store&>> {
+template <class F, class Done>
+void StoreWriter::SubmitThen(F fn, Done done) {
   using R = std::invoke_result_t<F&, Store&>;
-  auto state = std::make_shared<detail::CallState<R>>();
+  auto result = std::make_shared<detail::CallResult<R>>();
   auto shared_fn = std::make_shared<F>(std::move(fn));  // std::function needs a copyable target
-  auto future = state->promise.get_future();
+  auto shared_done = std::make_shared<Done>(std::move(done));
   Call call;
-  call.apply = [state, shared_fn](Store& store) {
+  call.apply = [result, shared_fn](Store& store) {
     if constexpr (std::is_void_v<R>) {
       (*shared_fn)(store);
     } else {
-      state->value.emplace((*shared_fn)(store));
+      result->value.emplace((*shared_fn)(store));
     }
   };
-  call.done = [state](std::exception_ptr error) {
-    if (error) {
-      state->promise.set_exception(error);
-    } else if constexpr (std::is_void_v<R>) {
-      state->promise.set_value();
+  call.done = [result, shared_done](std::exception_ptr error) {
+    if constexpr (std::is_void_v<R>) {
+      (*shared_done)(error);
     } else {
-      state->promise.set_value(std::move(*state->value));
+      (*shared_done)(error, error ? std::optional<R>() : std::move(result->value));
     }
   };
   call.describe = [] { return std::string("a submitted write"); };
   EnqueueCall(std::move(call), /*urgent=*/true);
+}
+
+template <class F>
+auto StoreWriter::Submit(F fn) -> std::future<std::invoke_result_t<F&, Store&>> {
+  using R = std::invoke_result_t<F&, Store&>;
+  auto promise = std::make_shared<std::promise<R>>();
+  auto future = promise->get_future();
+  if constexpr (std::is_void_v<R>) {
+    SubmitThen(std::move(fn), [promise](std::exception_ptr error) {
+      if (error) return promise->set_exception(error);
+      promise->set_value();
+    });
+  } else {
+    SubmitThen(std::move(fn), [promise](std::exception_ptr error, std::optional<R> value) {
+      if (error) return promise->set_exception(error);
+      promise->set_value(std::move(*value));
+    });
+  }
   return future;
+}
+
+template <class F, class Handler>
+void StoreWriter::Submit(F fn, const boost::asio::any_io_executor& where, Handler done) {
+  using R = std::invoke_result_t<F&, Store&>;
+  auto shared_done = std::make_shared<Handler>(std::move(done));
+  if constexpr (std::is_void_v<R>) {
+    SubmitThen(std::move(fn), [where, shared_done](std::exception_ptr error) {
+      boost::asio::post(where, [shared_done, error] { (*shared_done)(error); });
+    });
+  } else {
+    SubmitThen(std::move(fn),
+               [where, shared_done](std::exception_ptr error, std::optional<R> value) {
+                 auto shared_value = std::make_shared<std::optional<R>>(std::move(value));
+                 boost::asio::post(where, [shared_done, error, shared_value] {
+                   (*shared_done)(error, *shared_value ? std::move(**shared_value) : R{});
+                 });
+               });
+  }
 }
 
 }  // namespace guk::storage

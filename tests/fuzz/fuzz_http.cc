@@ -30,6 +30,8 @@
 #include <string_view>
 #include <thread>
 
+#include <boost/asio/thread_pool.hpp>
+
 #include "server/api/api.h"
 #include "server/http/access.h"
 #include "server/http/beast.h"
@@ -176,35 +178,32 @@ Server& TheServer() {
   return *server;
 }
 
-// The whole answer, as the session would send it: a polled answer polled to its verdict, a
-// deferred one waited for, a streamed one read piece by piece to its end, a file read whole.
-guk::api::ApiResponse Settle(guk::api::ApiResponse answer) {
-  if (answer.poll) {
-    guk::api::ApiResponse out;
-    const auto deadline = std::chrono::steady_clock::now() + answer.poll_deadline;
-    while (!answer.poll(std::chrono::steady_clock::now() >= deadline, out)) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    return Settle(std::move(out));
-  }
-  if (answer.deferred) {
+// The whole answer, as the session would send it: a deferred one waited for (its completion
+// handlers on a pool of the fuzzer's own), a streamed one read piece by piece to its end, a
+// file read whole.
+guk::api::Ready Settle(guk::api::ApiResponse answer) {
+  if (auto* deferred = std::get_if<guk::api::Deferred>(&answer)) {
+    static boost::asio::thread_pool pool(1);
     std::promise<guk::api::ApiResponse> later;
     auto result = later.get_future();
-    answer.deferred([&later](guk::api::ApiResponse late) { later.set_value(std::move(late)); });
+    deferred->start(pool.get_executor(),
+                    [&later](guk::api::ApiResponse late) { later.set_value(std::move(late)); });
     return Settle(result.get());
   }
-  if (answer.pieces) {
-    while (auto piece = answer.pieces()) answer.body += *piece;
-    answer.pieces = nullptr;
+  if (auto* streamed = std::get_if<guk::api::Streamed>(&answer)) {
+    guk::api::Ready out;
+    static_cast<guk::api::Head&>(out) = *streamed;
+    if (auto* pieces = std::get_if<guk::api::BodyPieces>(&streamed->body)) {
+      while (auto piece = (*pieces)()) out.body += *piece;
+    } else {  // a web root file, which the session streams from disk
+      std::ifstream in(std::get<guk::api::FileBody>(streamed->body).path, std::ios::binary);
+      std::ostringstream text;
+      text << in.rdbuf();
+      out.body = std::move(text).str();
+    }
+    return out;
   }
-  if (!answer.file.empty()) {  // a web root file, which the session streams from disk
-    std::ifstream in(answer.file, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    answer.body = std::move(text).str();
-    answer.file.clear();
-  }
-  return answer;
+  return std::get<guk::api::Ready>(std::move(answer));
 }
 
 // GUK_FUZZ_HTTP_VERBOSE=1: each answer's status and the start of its body on stderr (to see
@@ -215,7 +214,7 @@ bool Verbose() {
 }
 
 // Serialises the response as the session writes it; traps on what must never be sent.
-void Send(std::string_view input, guk::api::ApiResponse answer, unsigned version, bool keep_alive,
+void Send(std::string_view input, guk::api::Ready answer, unsigned version, bool keep_alive,
           bool head) {
   if (answer.body.find(Secret()) != std::string::npos &&
       input.find(Secret()) == std::string_view::npos) {
@@ -227,7 +226,8 @@ void Send(std::string_view input, guk::api::ApiResponse answer, unsigned version
 }
 
 void Refuse(std::string_view input, const guk::http::HeaderRefusal& refusal) {
-  Send(input, guk::api::Error(refusal.status, refusal.code, refusal.message, ""), 11, false, false);
+  Send(input, Settle(guk::api::Error(refusal.status, refusal.code, refusal.message, "")), 11, false,
+       false);
 }
 
 }  // namespace
@@ -252,7 +252,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const auto& header = parser->get();
       if (auto refusal =
               guk::http::CheckAccess(server.options, guk::http::ReadAccess(parser->get()))) {
-        Send(input, std::move(*refusal), header.version(), false, false);
+        Send(input, Settle(std::move(*refusal)), header.version(), false, false);
         return 0;
       }
       if (!parser->is_done()) bhttp::read(stream, buffer, *parser, ec);
@@ -268,7 +268,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool head = request.method() == bhttp::verb::head;
     const bool keep_alive = request.keep_alive();
     const std::string method = head ? "GET" : std::string(request.method_string());
-    guk::api::ApiResponse answer =
+    guk::api::Ready answer =
         Settle(guk::http::Route(server.api, server.files, method, std::string(request.target()),
                                 std::move(request.body())));
     Send(input, std::move(answer), request.version(), keep_alive, head);

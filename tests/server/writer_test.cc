@@ -4,12 +4,15 @@
 
 #include <atomic>
 #include <chrono>
+#include <future>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <boost/asio/post.hpp>
+#include <boost/asio/thread_pool.hpp>
 
 #include "tests/server/temp_db.h"
 
@@ -100,6 +103,55 @@ TEST(StoreWriter, SubmitCarriesTheExceptionAndUndoesThePartialWrite) {
   Store reader(temp.path());
   EXPECT_TRUE(reader.ListScenarios().empty());
   EXPECT_EQ(reader.CountRuns(), 0);
+}
+
+// The completion handler form: the handler runs on the caller's executor (never the writer
+// thread), after the commit, so a reader it opens sees the write; an error comes as the
+// handler's exception_ptr with a value-initialised result.
+TEST(StoreWriter, ACompletionHandlerRunsOnTheCallersExecutorOnceTheWriteHasCommitted) {
+  TempDb temp;
+  StoreWriter writer(temp.path());
+  boost::asio::thread_pool caller(1);
+  std::promise<std::thread::id> caller_thread;
+  boost::asio::post(caller, [&] { caller_thread.set_value(std::this_thread::get_id()); });
+  const std::thread::id caller_id = caller_thread.get_future().get();
+
+  struct Seen {
+    std::thread::id thread;
+    bool visible = false;
+    std::int64_t id = 0;
+  };
+  std::promise<Seen> seen;
+  writer.Submit([](Store& store) { return store.CreateRun(OneRobotRun()); }, caller.get_executor(),
+                [&](std::exception_ptr error, std::int64_t id) {
+                  Seen out{std::this_thread::get_id(), false, id};
+                  out.visible = !error && Store(temp.path()).GetRun(id).has_value();
+                  seen.set_value(out);
+                });
+  const Seen created = seen.get_future().get();
+  EXPECT_EQ(created.thread, caller_id);
+  EXPECT_GT(created.id, 0);
+  EXPECT_TRUE(created.visible);
+
+  std::promise<std::pair<bool, std::int64_t>> failed;
+  writer.Submit(
+      [](Store& store) {
+        NewRun run = OneRobotRun();
+        run.scenario_id = 99;  // no such scenario: the foreign key refuses it
+        return store.CreateRun(run);
+      },
+      caller.get_executor(),
+      [&](std::exception_ptr error, std::int64_t id) {
+        failed.set_value({error != nullptr, id});
+      });
+  EXPECT_EQ(failed.get_future().get(), std::make_pair(true, std::int64_t{0}));
+
+  std::promise<bool> deleted;
+  writer.DeleteRun(created.id, caller.get_executor(), [&](std::exception_ptr error, bool found) {
+    deleted.set_value(!error && found);
+  });
+  EXPECT_TRUE(deleted.get_future().get());
+  caller.join();
 }
 
 TEST(StoreWriter, WritesApplyInQueueOrder) {

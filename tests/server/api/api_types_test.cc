@@ -33,7 +33,9 @@ TEST(ApiTypes, ParseTarget) {
 }
 
 TEST(ApiTypes, ErrorObject) {
-  const ApiResponse r = Error(400, "invalid_scenario", "bad", "/gains/alpha", {{"errors", 1}});
+  const ApiResponse answer = Error(400, "invalid_scenario", "bad", "/gains/alpha", {{"errors", 1}});
+  ASSERT_TRUE(std::holds_alternative<Ready>(answer));
+  const Ready& r = std::get<Ready>(answer);
   EXPECT_EQ(r.status, 400);
   EXPECT_EQ(r.content_type, "application/json");
   const auto body = nlohmann::json::parse(r.body);
@@ -51,8 +53,9 @@ TEST(ApiTypes, QueryFormatIsJsonByDefaultOrCsvAndNamesItsParameterOtherwise) {
   for (const std::string bad : {"/s?format=xml", "/s?format=", "/s?format=CSV"}) {
     const auto answer = format(bad);
     ASSERT_TRUE(std::holds_alternative<ApiResponse>(answer)) << bad;
-    const auto error = nlohmann::json::parse(std::get<ApiResponse>(answer).body)["error"];
-    EXPECT_EQ(std::get<ApiResponse>(answer).status, 400);
+    const Ready& ready = std::get<Ready>(std::get<ApiResponse>(answer));
+    const auto error = nlohmann::json::parse(ready.body)["error"];
+    EXPECT_EQ(ready.status, 400);
     EXPECT_EQ(error["code"], "invalid_parameter");
     EXPECT_EQ(error["path"], "?format");
     EXPECT_EQ(error["message"],

@@ -21,6 +21,13 @@ AccessRequest Request(std::string_view method, std::string_view target) {
   return r;
 }
 
+// CheckAccess's refusal (always a ready answer), or nullopt when the request may go on.
+std::optional<api::Ready> Refused(const ServeOptions& options, const AccessRequest& request) {
+  auto refusal = CheckAccess(options, request);
+  if (!refusal) return std::nullopt;
+  return std::get<api::Ready>(std::move(*refusal));
+}
+
 TEST(AccessTest, LoopbackAddressesLocalhostAndOurOwnNamesAreOurs) {
   ServeOptions options;
   options.host = "guk.internal";
@@ -58,63 +65,63 @@ TEST(AccessTest, SameSecretComparesWholeStrings) {
 
 TEST(AccessTest, WithoutATokenOnlyHostOriginAndContentTypeAreChecked) {
   const ServeOptions options;
-  EXPECT_FALSE(CheckAccess(options, Request("POST", "/api/runs")));
-  EXPECT_FALSE(CheckAccess(options, Request("DELETE", "/api/runs/1")));
+  EXPECT_FALSE(Refused(options, Request("POST", "/api/runs")));
+  EXPECT_FALSE(Refused(options, Request("DELETE", "/api/runs/1")));
   AccessRequest form = Request("POST", "/api/runs");
   form.content_type = "multipart/form-data; boundary=x";
-  const auto refused = CheckAccess(options, form);
+  const auto refused = Refused(options, form);
   ASSERT_TRUE(refused);
   EXPECT_EQ(refused->status, 415);
   EXPECT_NE(refused->body.find("multipart/form-data"), std::string::npos);
   AccessRequest empty = Request("POST", "/api/runs/1");
   empty.content_type = "";
   empty.has_body = false;
-  EXPECT_FALSE(CheckAccess(options, empty)) << "no body, nothing forged: the route answers";
+  EXPECT_FALSE(Refused(options, empty)) << "no body, nothing forged: the route answers";
   AccessRequest rebinding = Request("GET", "/api/runs");
   rebinding.host = "attacker.example";
-  ASSERT_TRUE(CheckAccess(options, rebinding));
-  EXPECT_EQ(CheckAccess(options, rebinding)->status, 421);
-  EXPECT_NE(CheckAccess(options, rebinding)->body.find("--allowed-hosts attacker.example"),
+  ASSERT_TRUE(Refused(options, rebinding));
+  EXPECT_EQ(Refused(options, rebinding)->status, 421);
+  EXPECT_NE(Refused(options, rebinding)->body.find("--allowed-hosts attacker.example"),
             std::string::npos);
 }
 
 TEST(AccessTest, ATokenGuardsChangesAndStreamsAndWithTokenReadsTheApiReads) {
   ServeOptions options;
   options.token = "t0ken";
-  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs")));
-  EXPECT_EQ(CheckAccess(options, Request("POST", "/api/runs"))->status, 401);
+  EXPECT_FALSE(Refused(options, Request("GET", "/api/runs")));
+  EXPECT_EQ(Refused(options, Request("POST", "/api/runs"))->status, 401);
   AccessRequest stream = Request("GET", "/api/runs/1/stream?fps=10");
   stream.upgrade = true;
-  EXPECT_EQ(CheckAccess(options, stream)->status, 401);
+  EXPECT_EQ(Refused(options, stream)->status, 401);
   stream.target = "/api/runs/1/stream?fps=10&token=t0ken";
-  EXPECT_FALSE(CheckAccess(options, stream));
+  EXPECT_FALSE(Refused(options, stream));
   AccessRequest post = Request("POST", "/api/runs");
   post.authorization = "Bearer t0ken";
-  EXPECT_FALSE(CheckAccess(options, post));
+  EXPECT_FALSE(Refused(options, post));
   post.authorization = "Basic t0ken";
-  EXPECT_EQ(CheckAccess(options, post)->status, 401);
+  EXPECT_EQ(Refused(options, post)->status, 401);
 
   options.token_reads = true;
-  EXPECT_EQ(CheckAccess(options, Request("GET", "/api/runs"))->status, 401);
-  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/health")));
-  EXPECT_FALSE(CheckAccess(options, Request("GET", "/index.html"))) << "the page asks for it";
-  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs/1/samples?format=csv&token=t0ken")));
+  EXPECT_EQ(Refused(options, Request("GET", "/api/runs"))->status, 401);
+  EXPECT_FALSE(Refused(options, Request("GET", "/api/health")));
+  EXPECT_FALSE(Refused(options, Request("GET", "/index.html"))) << "the page asks for it";
+  EXPECT_FALSE(Refused(options, Request("GET", "/api/runs/1/samples?format=csv&token=t0ken")));
 }
 
 TEST(AccessTest, AForeignOriginMayReadButNotChangeOrStream) {
   const ServeOptions options;
   AccessRequest read = Request("GET", "/api/runs");
   read.origin = "http://evil.example";
-  EXPECT_FALSE(CheckAccess(options, read)) << "CORS keeps the answer from that page";
+  EXPECT_FALSE(Refused(options, read)) << "CORS keeps the answer from that page";
   AccessRequest post = Request("POST", "/api/runs");
   post.origin = "http://evil.example:8080";
-  EXPECT_EQ(CheckAccess(options, post)->status, 403);
+  EXPECT_EQ(Refused(options, post)->status, 403);
   post.origin = "http://127.0.0.1:8080";
-  EXPECT_FALSE(CheckAccess(options, post));
+  EXPECT_FALSE(Refused(options, post));
   AccessRequest stream = Request("GET", "/api/runs/1/stream");
   stream.upgrade = true;
   stream.origin = "null";
-  EXPECT_EQ(CheckAccess(options, stream)->status, 403);
+  EXPECT_EQ(Refused(options, stream)->status, 403);
 }
 
 TEST(AccessTest, AnOriginIsWrittenTheWayABrowserSendsIt) {
@@ -175,12 +182,12 @@ TEST(AccessTest, TheTokenRidesInTheUrlOfAGetOnly) {
   ServeOptions options;
   options.token = "t0ken";
   options.token_reads = true;
-  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs/1/samples?format=csv&token=t0ken")));
-  EXPECT_FALSE(CheckAccess(options, Request("HEAD", "/api/runs/1/samples?token=t0ken")));
-  EXPECT_FALSE(CheckAccess(options, Request("GET", "/api/runs?tok%65n=t0ken")))
+  EXPECT_FALSE(Refused(options, Request("GET", "/api/runs/1/samples?format=csv&token=t0ken")));
+  EXPECT_FALSE(Refused(options, Request("HEAD", "/api/runs/1/samples?token=t0ken")));
+  EXPECT_FALSE(Refused(options, Request("GET", "/api/runs?tok%65n=t0ken")))
       << "a key is decoded like every query parameter";
   for (const char* method : {"POST", "PUT", "PATCH", "DELETE"}) {
-    const auto refused = CheckAccess(options, Request(method, "/api/runs/1?token=t0ken"));
+    const auto refused = Refused(options, Request(method, "/api/runs/1?token=t0ken"));
     ASSERT_TRUE(refused) << method;
     EXPECT_EQ(refused->status, 401);
     EXPECT_NE(refused->body.find(std::string("a ") + method +
@@ -190,7 +197,7 @@ TEST(AccessTest, TheTokenRidesInTheUrlOfAGetOnly) {
   }
   AccessRequest both = Request("DELETE", "/api/runs/1?token=t0ken");
   both.authorization = "Bearer t0ken";
-  EXPECT_FALSE(CheckAccess(options, both)) << "the header decides";
+  EXPECT_FALSE(Refused(options, both)) << "the header decides";
 }
 
 }  // namespace

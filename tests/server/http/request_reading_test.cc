@@ -109,7 +109,8 @@ TEST(RequestRouteTest, OnlyGetReadsFilesAndTheApiIsUnderApi) {
 
   const api::Api api({});
   const StaticFiles files("/nonexistent-guk-web-root");
-  const api::ApiResponse answer = Route(api, files, "POST", "/index.html", "{}");
+  const api::ApiResponse routed = Route(api, files, "POST", "/index.html", "{}");
+  const api::Head& answer = api::HeadOf(routed);
   EXPECT_EQ(answer.status, 405);
   ASSERT_EQ(answer.headers.size(), 1u);
   EXPECT_EQ(answer.headers[0].first, "Allow");

@@ -29,7 +29,9 @@ TEST(StaticFiles, MimeTypes) {
 
 // The text of the file an answer names (the connection streams it from disk).
 std::string Served(const api::ApiResponse& answer) {
-  std::ifstream in(answer.file, std::ios::binary);
+  const auto* streamed = std::get_if<api::Streamed>(&answer);
+  if (!streamed || !std::holds_alternative<api::FileBody>(streamed->body)) return "";
+  std::ifstream in(std::get<api::FileBody>(streamed->body).path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -61,10 +63,10 @@ TEST_F(StaticFilesTest, ServesFilesAndIndexes) {
   EXPECT_EQ(Served(files.Get("/sub/?x=1")), "sub");
   EXPECT_EQ(Served(files.Get("/a%20b.txt")), "spaced");
   EXPECT_EQ(Served(files.Get("/in")), "sub") << "a link that stays inside is fine";
-  EXPECT_EQ(files.Get("/nope").status, 404);
+  EXPECT_EQ(api::HeadOf(files.Get("/nope")).status, 404);
   EXPECT_FALSE(StaticFiles(dir_ / "missing").available());
-  EXPECT_EQ(StaticFiles(dir_ / "missing").Get("/").status, 404);
-  EXPECT_EQ(files.Get("/nope").file, "") << "an error names no file";
+  EXPECT_EQ(api::HeadOf(StaticFiles(dir_ / "missing").Get("/")).status, 404);
+  EXPECT_TRUE(std::holds_alternative<api::Ready>(files.Get("/nope"))) << "an error names no file";
 }
 
 TEST_F(StaticFilesTest, RefusesEveryWayOut) {
@@ -72,11 +74,12 @@ TEST_F(StaticFilesTest, RefusesEveryWayOut) {
   for (const char* target :
        {"/../secret", "/%2e%2e/secret", "/%2E%2e%2fsecret", "/sub/../../secret",
         "/sub/%2e%2e/%2e%2e/secret", "/x%00", "/%5c..%5csecret", "/%2", "/%g0", "secret"}) {
-    EXPECT_EQ(files.Get(target).status, 400) << target;
+    EXPECT_EQ(api::HeadOf(files.Get(target)).status, 400) << target;
   }
-  EXPECT_EQ(files.Get("/%252e%252e/secret").status, 404) << "decoded once: a name with %2e";
-  EXPECT_EQ(files.Get("/out").status, 403);
-  EXPECT_EQ(files.Get("/up/secret").status, 403);
+  EXPECT_EQ(api::HeadOf(files.Get("/%252e%252e/secret")).status, 404)
+      << "decoded once: a name with %2e";
+  EXPECT_EQ(api::HeadOf(files.Get("/out")).status, 403);
+  EXPECT_EQ(api::HeadOf(files.Get("/up/secret")).status, 403);
 }
 
 }  // namespace

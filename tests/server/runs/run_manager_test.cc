@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -15,9 +16,11 @@
 #include <variant>
 
 #include <gtest/gtest.h>
+#include <boost/asio/thread_pool.hpp>
 
 #include "engine/scenario/scenario_json.h"
 #include "engine/scenario_config.h"
+#include "server/api/api_common.h"
 #include "server/request_log.h"
 #include "tests/server/temp_db.h"
 #include "tests/support/cycle_scenario.h"
@@ -103,6 +106,23 @@ RunSpec SmallRun() {
   return spec;
 }
 
+// The run of `spec` once the manager has created it (its completion handler runs on a pool of
+// the test's own, and the test waits for it).
+std::shared_ptr<ActiveRun> Create(RunManager& manager, Reservation reservation, RunSpec spec) {
+  static boost::asio::thread_pool pool(1);
+  std::promise<std::shared_ptr<ActiveRun>> created;
+  auto run = created.get_future();
+  std::vector<RunSpec> specs;
+  specs.push_back(std::move(spec));
+  manager.Submit(
+      std::move(reservation), std::move(specs), pool.get_executor(),
+      [&created](std::exception_ptr error, std::vector<std::shared_ptr<ActiveRun>> runs) {
+        if (error) return created.set_exception(error);
+        created.set_value(runs.at(0));
+      });
+  return run.get();
+}
+
 // Waits up to 30 s for the manager to forget the run; true when it has.
 bool Forgotten(const RunManager& manager, std::int64_t id) {
   for (int k = 0; k < 3000 && manager.Find(id); ++k) std::this_thread::sleep_for(10ms);
@@ -127,7 +147,7 @@ struct HeldRun {
     RunSpec spec = SmallRun();
     spec.row.mode = mode;
     spec.speed = 100;  // a live run's 2 s in 20 ms
-    run = manager.Submit(std::get<Reservation>(reservation), std::move(spec));
+    run = Create(manager, std::get<Reservation>(std::move(reservation)), std::move(spec));
   }
   // Start(mode), held at the manager's log line of its end (hold_at ") completed:"): the end
   // is stored, and the manager has not forgotten the run yet.
@@ -162,7 +182,7 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
     RunManager manager(ManagerOptions{}, writer);
     auto reservation = manager.Reserve(1);
     ASSERT_TRUE(reservation);
-    id = manager.Submit(*reservation, SmallRun())->id();
+    id = Create(manager, std::move(*reservation), SmallRun())->id();
     // The line is written before the manager forgets the run.
     ASSERT_TRUE(Forgotten(manager, id)) << "the run did not finish within 30 s";
   }
@@ -170,6 +190,38 @@ TEST(RunManager, TheFinishedLineTellsTheFinalFramesAndTime) {
   const std::string expected =
       "run " + std::to_string(id) + " (batch) completed: 21 frames to t = 2";
   EXPECT_NE(captured.text().find(expected), std::string::npos) << captured.text();
+}
+
+// The runs.status column is a run's one status: the stored summary has no "status", and the
+// run object of the API (RunJson) puts the row's status into the summary it serves, so that the
+// answer is the engine's summary as before.
+TEST(RunManager, TheStoredSummaryHasNoStatusAndTheServedOneHasTheRunsStatus) {
+  storage::TempDb db;
+  storage::StoreWriter writer(db.path());
+  std::int64_t id = 0;
+  {
+    RunManager manager(ManagerOptions{}, writer);
+    auto reservation = manager.Reserve(1);
+    ASSERT_TRUE(reservation);
+    id = Create(manager, std::move(*reservation), SmallRun())->id();
+    ASSERT_TRUE(Forgotten(manager, id)) << "the run did not finish within 30 s";
+    const auto row = Stored(writer, id);
+    ASSERT_TRUE(row && row->summary);
+    const nlohmann::json stored = nlohmann::json::parse(*row->summary);
+    ASSERT_TRUE(stored.is_object());
+    EXPECT_FALSE(stored.contains("status")) << *row->summary;
+    EXPECT_EQ(stored["frames"], 21);
+
+    api::ApiContext context;
+    context.db_path = db.path();
+    context.writer = &writer;
+    context.manager = &manager;
+    const nlohmann::json served = api::RunJson(*row, false, context)["summary"];
+    EXPECT_EQ(served["status"], "completed");
+    nlohmann::json without_status = served;
+    without_status.erase("status");
+    EXPECT_EQ(without_status, stored);
+  }
 }
 
 // DELETE of a run a client has seen completed: its end is stored before the manager forgets
@@ -284,13 +336,15 @@ TEST(RunManager, AnExceptionInARunsLifeEndsItFailedAndTheNextRunGoesOn) {
   HeldRun held(" running t=0", one_worker);
   ASSERT_NO_FATAL_FAILURE(held.Start());
   ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the first run did not start within 30 s";
-  auto reservation = held.manager.Reserve(2);
-  ASSERT_TRUE(reservation);
-  const std::shared_ptr<ActiveRun> throwing = held.manager.Submit(*reservation, SmallRun());
+  auto reservation = held.manager.Reserve(1);
+  auto next_reservation = held.manager.Reserve(1);
+  ASSERT_TRUE(reservation && next_reservation);
+  const std::shared_ptr<ActiveRun> throwing =
+      Create(held.manager, std::move(*reservation), SmallRun());
   // Joined on the run's strand before its start, which the one worker posts after the first.
   const auto viewer = std::make_shared<ThrowingViewer>();
   throwing->Join(viewer, [](ViewerJoin) {});
-  const std::int64_t next = held.manager.Submit(*reservation, SmallRun())->id();
+  const std::int64_t next = Create(held.manager, std::move(*next_reservation), SmallRun())->id();
   held.hold.Release();
   ASSERT_TRUE(Forgotten(held.manager, throwing->id())) << "the failed run was never forgotten";
   const auto stored = Stored(held.writer, throwing->id());
@@ -324,10 +378,11 @@ TEST(RunManager, ARunWhoseDiagnosticsCannotBeComputedStillEnds) {
   ManagerOptions one_worker;
   one_worker.workers = 1;
   RunManager manager(one_worker, writer);
-  auto reservation = manager.Reserve(2);
-  ASSERT_TRUE(reservation);
-  const std::int64_t id = manager.Submit(*reservation, std::move(spec))->id();
-  const std::int64_t next = manager.Submit(*reservation, SmallRun())->id();
+  auto reservation = manager.Reserve(1);
+  auto next_reservation = manager.Reserve(1);
+  ASSERT_TRUE(reservation && next_reservation);
+  const std::int64_t id = Create(manager, std::move(*reservation), std::move(spec))->id();
+  const std::int64_t next = Create(manager, std::move(*next_reservation), SmallRun())->id();
   ASSERT_TRUE(Forgotten(manager, id)) << "the run was never forgotten";
   const auto stored = Stored(writer, id);
   ASSERT_TRUE(stored);
