@@ -465,10 +465,9 @@ void ActiveRun::TakeFault(End& end) const {
 
 void ActiveRun::AfterQueuedWrites(std::function<void()> then) noexcept {
   try {
-    writer_.Submit([](storage::Store&) {}, strand_,
-                   [self = shared_from_this(), then](std::exception_ptr) { then(); });
+    writer_.AfterQueued(strand_, [self = shared_from_this(), then] { then(); });
   } catch (const std::exception&) {
-    then();  // the writer is stopping: nothing more will be stored
+    then();  // nothing more can be waited for: the end is told as it is
   }
 }
 

@@ -314,6 +314,17 @@ void StoreWriter::Flush() {
   done_cv_.wait(lock, [&] { return written_seq_ >= target; });
 }
 
+void StoreWriter::AfterQueued(const boost::asio::any_io_executor& where,
+                              std::function<void()> then) {
+  auto post = [where, then = std::move(then)] { boost::asio::post(where, then); };
+  std::lock_guard lock(mutex_);
+  const std::uint64_t target = next_seq_ - 1;
+  if (written_seq_ >= target) return post();
+  flush_seq_ = std::max(flush_seq_, target);  // the batch does not wait for its delay
+  flush_waiters_.emplace_back(target, std::move(post));
+  work_cv_.notify_one();
+}
+
 StoreWriter::Stats StoreWriter::stats() const {
   std::lock_guard lock(mutex_);
   return stats_;
@@ -380,6 +391,11 @@ void StoreWriter::Loop() {
     written_seq_ = last;
     deleting_.clear();  // committed (or failed): a run it deleted is gone for every reader
     done_cv_.notify_all();
+    std::erase_if(flush_waiters_, [&](const auto& waiter) {
+      if (waiter.first > written_seq_) return false;
+      waiter.second();  // posts: nothing runs here
+      return true;
+    });
   }
 }
 

@@ -130,6 +130,9 @@ class StoreWriter {
 
   // Waits until every write queued before the call has been committed (or has failed).
   void Flush();
+  // The same without waiting: `then` is posted to `where` once every write queued before the
+  // call has been committed (or has failed). Queues no write of its own.
+  void AfterQueued(const boost::asio::any_io_executor& where, std::function<void()> then);
 
   struct Stats {
     std::uint64_t frames_written = 0;
@@ -235,6 +238,8 @@ class StoreWriter {
   std::uint64_t next_seq_ = 1;
   std::uint64_t written_seq_ = 0;  // every job with seq <= this is done
   std::uint64_t flush_seq_ = 0;    // a Flush() waits for this seq
+  // AfterQueued's: each posted once written_seq_ reaches its seq.
+  std::vector<std::pair<std::uint64_t, std::function<void()>>> flush_waiters_;
   bool stop_ = false;
   Stats stats_;
   std::map<std::int64_t, std::string> run_faults_;

@@ -154,6 +154,26 @@ TEST(StoreWriter, ACompletionHandlerRunsOnTheCallersExecutorOnceTheWriteHasCommi
   caller.join();
 }
 
+// AfterQueued waits for the writes queued before it without queuing one of its own: the
+// frames are visible when `then` runs on the caller's executor, and no transaction was added.
+TEST(StoreWriter, AfterQueuedRunsOnceEarlierWritesHaveCommittedAndWritesNothing) {
+  TempDb temp;
+  StoreWriter writer(temp.path());
+  const auto id = CreateRun(writer);
+  for (long k = 0; k < 10; ++k) writer.AppendFrame(id, MakeFrame(k));
+  boost::asio::thread_pool caller(1);
+  std::promise<std::size_t> seen;
+  writer.AfterQueued(caller.get_executor(),
+                     [&] { seen.set_value(Store(temp.path()).ReadFrames(id).size()); });
+  EXPECT_EQ(seen.get_future().get(), 10u);
+  const std::uint64_t transactions = writer.stats().transactions;
+  std::promise<void> again;
+  writer.AfterQueued(caller.get_executor(), [&] { again.set_value(); });
+  again.get_future().get();
+  EXPECT_EQ(writer.stats().transactions, transactions) << "nothing queued: nothing written";
+  caller.join();
+}
+
 TEST(StoreWriter, WritesApplyInQueueOrder) {
   TempDb temp;
   StoreWriter writer(temp.path());
