@@ -109,11 +109,11 @@ api::ApiResponse ExportMcap(const api::Call& call) {
   stream->frames_per_read = static_cast<std::size_t>(
       std::max<std::int64_t>(1, 8192 / std::max<std::int64_t>(run->robots, 1)));
 
-  api::ApiResponse response;
+  api::Streamed response;
   response.content_type = "application/octet-stream";
   response.headers.emplace_back("Content-Disposition",
                                 "attachment; filename=\"run-" + std::to_string(*id) + ".mcap\"");
-  response.pieces = [stream] { return stream->Next(); };
+  response.body = api::BodyPieces([stream] { return stream->Next(); });
   return response;
 }
 
