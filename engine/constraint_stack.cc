@@ -17,7 +17,8 @@ Workspace::Workspace(const Model& model)
       zeta(model.dof, 0.0),
       scratch(model.dof, 0.0),
       accel_formation(model.dof, 0.0),
-      qddot(model.dof, 0.0) {
+      qddot(model.dof, 0.0),
+      plant(model) {
   model.references.PrepareScratch(reference_scratch);  // so that no evaluation allocates
 }
 
@@ -183,12 +184,18 @@ bool RegionActive(const Model& model, const Controls& controls, const double* q)
 }
 
 void CalcAcceleration(const Model& model, const Controls& controls, bool region_active, double t,
-                      const double* q, const double* q_dot, Workspace& ws, double* qddot) {
+                      const double* q, const double* q_dot, Workspace& ws, double* qddot,
+                      const WheelMode* held_wheel_modes) {
   if (qddot == nullptr) qddot = ws.qddot.data();
   EvalReferences(model, t, ws);
   CalcFormationCorrection(model, controls, q, q_dot, ws);
   CalcRegionCorrection(model, controls, region_active, q, q_dot, ws);
   CalcLeaderCorrection(model, controls, region_active, q, q_dot, ws);
+  if (model.plant) {
+    CalcPlantAcceleration(model, *model.plant, t, q, q_dot, held_wheel_modes, ws.plant,
+                          ws.accel_formation.data(), ws.accel_region, ws.accel_leader, qddot);
+    return;
+  }
   // q̈ = a + aᶜ, aᶜ = aᶜᵉ + aᶜⁱ + aᴸ. The ideal loop keeps aᶜ in registers; the wheels' one
   // passes it through RealizableCorrection.
   const Vec3 region = ws.accel_region;

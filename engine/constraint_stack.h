@@ -41,8 +41,11 @@ void CalcLeaderCorrection(const Model& model, const Controls& controls, bool reg
 // actuation (ideal: q̈ = a + aᶜ; wheels: q̈ = a + M⁻¹PP⁺M aᶜ). q̈ goes to qddot (dof doubles) when
 // given, else to ws.qddot: the integrator passes its derivative's q̈ half, so at 10⁵ robots the
 // step does not write and read a dof vector more (the right-hand side is memory-bound there).
+// With a plant (engine/plant.h) the robots move by it instead; `held_wheel_modes` are the
+// wheel modes the integrator holds over a step, nullptr for the true clamp.
 void CalcAcceleration(const Model& model, const Controls& controls, bool region_active, double t,
-                      const double* q, const double* q_dot, Workspace& ws, double* qddot = nullptr);
+                      const double* q, const double* q_dot, Workspace& ws, double* qddot = nullptr,
+                      const WheelMode* held_wheel_modes = nullptr);
 
 // Whether the region force acts at this state (Theorem 2): enforced and some robot outside
 // the closed inner box.

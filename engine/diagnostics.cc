@@ -8,6 +8,7 @@
 #include "engine/formation_extent.h"
 #include "engine/graph.h"
 #include "engine/graph_spectrum.h"
+#include "engine/guarantees.h"
 #include "engine/region_geometry.h"
 
 namespace guk {
@@ -158,6 +159,7 @@ Diagnostics Diagnose(const Scenario& scenario) {
                                            " hear it neither directly nor through others"});
   }
   CheckRegion(scenario, out);
+  for (std::string& lost : GuaranteesLost(scenario)) out.warnings.push_back(std::move(lost));
   if (out.valid) {
     if (std::string fit = FormationFitWarning(scenario); !fit.empty()) {
       out.warnings.push_back(std::move(fit));

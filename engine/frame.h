@@ -14,6 +14,10 @@ struct RobotSample {
   double e_norm = 0;                  // ‖eᵢ‖
   double uce_r = 0, uce_l = 0;        // Uᶜᵉ: the equality tasks (levels 1 and 3)
   double uci_r = 0, uci_l = 0;        // Uᶜⁱ: the region (level 2)
+  // With a torque limit: the wheel torques applied (each total clamped to the limit), and
+  // whether a commanded one is above it.
+  double ua_r = 0, ua_l = 0;
+  bool saturated = false;
 };
 
 struct Frame {

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string_view>
 
 #include "engine/frame.h"
@@ -21,9 +22,12 @@ struct FrameField {
   // In the JSON frame message (DESIGN §5): the key, and for a wheel pair [r, l] the slot.
   std::string_view json_key;  // empty: not in the JSON frame
   int json_slot = -1;         // -1: a plain number; 0 or 1: element of the pair json_key
+  // Present only in runs with `actuation.torque_limit` (their CSV and nowhere else).
+  bool torque_limit_only = false;
 };
 
-inline constexpr std::array<FrameField, 14> kFrameFields = {{
+// Every field; those a run always has come first (kFrameFields).
+inline constexpr std::array<FrameField, 16> kFrameFieldTable = {{
     {"x", "m", &RobotSample::x, "x", -1},
     {"y", "m", &RobotSample::y, "y", -1},
     {"theta", "rad", &RobotSample::theta, "theta", -1},
@@ -38,9 +42,15 @@ inline constexpr std::array<FrameField, 14> kFrameFields = {{
     {"uce_l", "N·m", &RobotSample::uce_l, "uce", 1},
     {"uci_r", "N·m", &RobotSample::uci_r, "uci", 0},
     {"uci_l", "N·m", &RobotSample::uci_l, "uci", 1},
+    {"ua_r", "N·m", &RobotSample::ua_r, "", -1, true},
+    {"ua_l", "N·m", &RobotSample::ua_l, "", -1, true},
 }};
 
-inline constexpr std::size_t kFrameFieldCount = kFrameFields.size();
+// The fields every run has: the CSV of DESIGN §5, the stored blob, the JSON frame and the
+// binary stream.
+inline constexpr std::size_t kFrameFieldCount = 14;
+inline constexpr std::span<const FrameField, kFrameFieldCount> kFrameFields(kFrameFieldTable.data(),
+                                                                            kFrameFieldCount);
 
 // The field's place in the table, or nullopt for a name it does not have.
 constexpr std::optional<std::size_t> FindFrameField(std::string_view name) {

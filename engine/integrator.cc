@@ -21,8 +21,9 @@ void Dynamics::operator()(const State& x, State& dxdt, double t) const {
     const int robot = FirstRobotOutsideOuterBox(controls->region->outer, x.data(), model->nodes);
     if (robot >= 0) warnings->Record(WarningKind::kTanWrap, t, robot);
   }
+  const WheelMode* held = ws->plant.held.empty() ? nullptr : ws->plant.held.data();
   CalcAcceleration(*model, *controls, region_active, t, x.data(), x.data() + dof, *ws,
-                   dxdt.data() + dof);
+                   dxdt.data() + dof, held);
   std::copy(x.begin() + dof, x.end(), dxdt.begin());  // d/dt q = q̇
 }
 
@@ -56,6 +57,9 @@ Integrator::Integrator(double rtol, double atol)
 Integrator::~Integrator() = default;
 
 void Integrator::Restart(Dynamics& dynamics, double t, const State& x) {
+  if (!dynamics.ws->plant.held.empty()) {
+    SampleWheelModes(dynamics, t, x, dynamics.ws->plant.held);
+  }
   x_new_ = x;
   dxdt_new_.resize(x.size());
   x_try_.resize(x.size());
@@ -66,6 +70,56 @@ void Integrator::Restart(Dynamics& dynamics, double t, const State& x) {
   t_old_ = t_new_ = t;
   switching_.Reset(dynamics, t);
   at_switching_time_ = false;
+}
+
+void Integrator::SampleWheelModes(Dynamics& dynamics, double t, const State& x,
+                                  std::vector<WheelMode>& modes) {
+  const Model& model = *dynamics.model;
+  CalcAcceleration(model, *dynamics.controls, dynamics.region_active, t, x.data(),
+                   x.data() + model.dof, *dynamics.ws);
+  modes = dynamics.ws->plant.modes;
+}
+
+std::optional<std::pair<double, std::vector<WheelMode>>> Integrator::FindWheelSwitch(
+    Dynamics& dynamics, double t1) {
+  const std::vector<WheelMode> held = dynamics.ws->plant.held;
+  State& x = x_probe_;
+  x.resize(x_new_.size());
+  // The trial's dense output between t_new_ and t1; the first of its stage times whose state
+  // has other modes is the far end of the bisection.
+  const double dt = t1 - t_new_;
+  const double fractions[] = {1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0};
+  double on = t_new_;
+  std::optional<double> off;
+  std::vector<WheelMode> off_modes;
+  for (const double fraction : fractions) {
+    const double t = fraction == 1.0 ? t1 : t_new_ + dt * fraction;
+    stepper_->controlled.stepper().calc_state(t, x, x_new_, dxdt_new_, t_new_, x_try_, dxdt_try_,
+                                              t1);
+    SampleWheelModes(dynamics, t, x, probe_modes_);
+    if (probe_modes_ != held) {
+      off = t;
+      off_modes = probe_modes_;
+      break;
+    }
+    on = t;
+  }
+  if (!off) return std::nullopt;
+  // Bisection down to two neighbouring doubles.
+  for (;;) {
+    const double mid = on + 0.5 * (*off - on);
+    if (!(mid > on && mid < *off)) break;
+    stepper_->controlled.stepper().calc_state(mid, x, x_new_, dxdt_new_, t_new_, x_try_, dxdt_try_,
+                                              t1);
+    SampleWheelModes(dynamics, mid, x, probe_modes_);
+    if (probe_modes_ == held) {
+      on = mid;
+    } else {
+      off = mid;
+      off_modes = probe_modes_;
+    }
+  }
+  return std::make_pair(on, off_modes);
 }
 
 void Integrator::LeaveSwitchingTime(Dynamics& dynamics) {
@@ -94,7 +148,14 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
   if (at_switching_time_) LeaveSwitchingTime(dynamics);
   std::optional<double> switching_time;  // the end this step was shortened to
   double resume_dt = 0.0;                // the step size proposed before it was
+  PlantWorkspace& plant = dynamics.ws->plant;
+  const bool limited = !plant.held.empty();
+  // The end this step was shortened to for a wheel mode change (wheel_switched: one is set).
+  bool wheel_switched = false;
+  double wheel_switch = 0.0;
+  int switches_here = 0;  // wheel mode changes at t_new_ within this call
   for (;;) {
+    plant.left_held = false;
     const long wraps = dynamics.warnings ? dynamics.warnings->count(WarningKind::kTanWrap) : 0;
     double t = t_new_;
     const double tried_end = t_new_ + dt_;  // the last stage's time, as the stepper forms it
@@ -123,6 +184,30 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
       while (t_new_ + dt_ > *found) dt_ = std::nextafter(dt_, 0.0);  // never past it
       continue;
     }
+    if (limited && result == odeint::success && plant.left_held) {
+      // A stage saw a commanded torque on another side of the limit than the held modes:
+      // end the step where the first wheel changes mode, as at the references' switching times.
+      if (const auto found = FindWheelSwitch(dynamics, t)) {
+        if (found->first == t_new_) {
+          // The modes change at the start: take the new ones from here (a bounded number of
+          // times, so that a torque grazing the limit cannot hold the step forever).
+          if (++switches_here <= 4) {
+            plant.held = found->second;
+            dynamics(x_new_, dxdt_new_, t_new_);
+            wheel_switched = false;
+            continue;
+          }
+        } else if (!wheel_switched || found->first < wheel_switch) {
+          if (!switching_time && !wheel_switched) resume_dt = dt_;
+          wheel_switched = true;
+          wheel_switch = found->first;
+          pending_modes_ = found->second;
+          dt_ = found->first - t_new_;
+          while (t_new_ + dt_ > found->first) dt_ = std::nextafter(dt_, 0.0);
+          continue;
+        }
+      }
+    }
     if (result != odeint::success) {
       if (!(dt_ >= kMinStep * 1e-3)) {
         // A stage ahead of t_new_ left the outer box, and the steps short of it shrink below
@@ -148,6 +233,13 @@ StepOutcome Integrator::Step(Dynamics& dynamics, std::optional<double> then_at) 
     t_new_ = t;
     ++steps_;
     at_switching_time_ = switching_time && t == *switching_time;
+    if (wheel_switched && t == wheel_switch) {
+      // The held modes change here; the right-hand side is continuous across (the clamp is),
+      // so q̈ on the new modes only restarts the stepper's FSAL derivative.
+      plant.held = pending_modes_;
+      dynamics(x_new_, dxdt_new_, t_new_);
+      if (!at_switching_time_) dt_ = std::max(dt_, resume_dt);
+    }
     if (at_switching_time_) {
       dt_ = std::max(dt_, resume_dt);  // the shortened step says nothing of the next one
     } else {

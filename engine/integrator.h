@@ -11,6 +11,8 @@
 
 #include <memory>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "engine/dynamics.h"
 #include "engine/switching_time.h"
@@ -60,12 +62,23 @@ class Integrator {
   // The step just accepted ended at a switching time of the references: the next one starts
   // from the derivative on the new pieces.
   void LeaveSwitchingTime(Dynamics& dynamics);
+  // With a torque limit: the commanded wheel modes at (t, x), the true clamp's.
+  void SampleWheelModes(Dynamics& dynamics, double t, const State& x,
+                        std::vector<WheelMode>& modes);
+  // After a trial step to t1 one of whose stages left the held wheel modes: the last time
+  // still on them (from the trial's dense output) and the modes just after, or nothing when
+  // the dense output stays on them.
+  std::optional<std::pair<double, std::vector<WheelMode>>> FindWheelSwitch(Dynamics& dynamics,
+                                                                           double t1);
 
   struct Stepper;
   std::unique_ptr<Stepper> stepper_;
   SwitchingTimeFinder switching_;  // the references' pieces at t_new_ (after a switch: just after)
   bool at_switching_time_ = false;
   State x_old_, x_new_, dxdt_old_, dxdt_new_, x_try_, dxdt_try_;
+  State x_probe_;                         // a state of the dense output, probed for modes
+  std::vector<WheelMode> probe_modes_;    // its wheel modes
+  std::vector<WheelMode> pending_modes_;  // the modes after the step's end (a wheel switch)
   double t_old_ = 0, t_new_ = 0;
   double dt_ = 1e-3;
   long steps_ = 0;

@@ -57,6 +57,10 @@ void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame
 SummaryAccumulator::SummaryAccumulator(const Model& model, const Controls& /*controls*/)
     : final_e_norm(model.nodes - 1, 0.0), max_e_norm(model.nodes - 1, 0.0) {
   if (model.actuation == Actuation::kWheels) max_unrealizable_force = 0.0;
+  if (model.plant && model.plant->torque_limit && model.actuation == Actuation::kWheels) {
+    saturation.emplace();
+    saturation->limit = *model.plant->torque_limit;
+  }
 }
 
 void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
@@ -81,6 +85,7 @@ void SummaryAccumulator::Add(const Frame& frame, const Controls& controls) {
     max_abs_uci = std::max({max_abs_uci, std::abs(r.uci_r), std::abs(r.uci_l)});
   }
   settling.Add(frame.t, frame.e_norm_total);
+  if (saturation) saturation->Add(frame);
 
   if (!controls.region) return;
   const Box& outer = controls.region->outer;

@@ -51,6 +51,7 @@ class SummaryAccumulator {
   double max_abs_uci = 0;  // peak |Uᶜⁱ|
   // First t after which ‖e‖ stays below 1e-3 of its peak; nullopt if it never does.
   SettlingTime settling;
+  std::optional<SaturationSummary> saturation;  // with a torque limit (engine/plant.h)
 };
 
 }  // namespace guk

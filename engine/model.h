@@ -3,11 +3,13 @@
 // The immutable model of a run (MuJoCo's mjModel): built once from a scenario. What a live
 // `set` may change (gains, region) is kept apart in Controls.
 
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "engine/formation_reference.h"
 #include "engine/graph.h"
+#include "engine/plant.h"
 #include "engine/scenario_config.h"
 
 namespace guk {
@@ -22,6 +24,9 @@ struct Model {
   LeaderMode leader_mode = LeaderMode::kNetwork;
   Actuation actuation = Actuation::kIdeal;
   bool has_region = false;
+  // The robots as they move when they differ from this model (engine/plant.h); nullptr when
+  // they do not.
+  std::shared_ptr<const Plant> plant;
 };
 
 // Held between control instants; a live `set` replaces it at the next one.

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/expr/expr.h"
+#include "engine/robustness_config.h"
 
 namespace guk {
 
@@ -155,6 +156,10 @@ struct Scenario {
   Gains gains;
   std::optional<RegionConfig> region;
   SimConfig sim;
+  // Robots that differ from the model (engine/robustness_config.h); neutral when absent.
+  std::optional<PlantConfig> plant;
+  std::optional<DisturbanceConfig> disturbance;
+  ActuationConfig actuation;
 
   int followers() const { return static_cast<int>(robots.size()) - 1; }  // n
   int nodes() const { return static_cast<int>(robots.size()); }          // n + 1

@@ -6,6 +6,7 @@
 #include <initializer_list>
 
 #include "engine/constraint_stack.h"
+#include "engine/plant.h"
 #include "engine/region_geometry.h"
 #include "engine/value_format.h"
 
@@ -63,6 +64,7 @@ Simulation::Simulation(const Scenario& scenario)
   last_frame_ = scenario_.frame_count() - 1;
   controls_per_frame_ = scenario_.controls_per_frame();
   SampleRegionFlag(state_);
+  DrawHeldNoise(model_, ws_.plant);
   integrator_.Restart(dynamics_, 0.0, state_);
   ComputeFrame(0, 0.0);
   if (status_ == RunStatus::kRunning && last_frame_ == 0) status_ = RunStatus::kCompleted;
@@ -189,7 +191,7 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
   const long k = frame_.index;
 
   State& x = state_;
-  if (controls_.region_enforced()) {
+  if (controls_.region_enforced() || HoldsNoise(model_)) {
     // Counted from this call, so that every call makes progress before it looks at the limits.
     long since_check = 0;
     for (; next_control_ < controls_per_frame_; ++next_control_) {
@@ -202,14 +204,16 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
         return account(*cut);
       }
       integrator_.StateAt(t_c, x);
-      if (SampleRegionFlag(x)) integrator_.Restart(dynamics_, t_c, x);
+      const bool flag_changed = SampleRegionFlag(x);
+      if (DrawHeldNoise(model_, ws_.plant) || flag_changed) integrator_.Restart(dynamics_, t_c, x);
     }
   }
   if (done()) return account(AdvanceResult::kNoFrame);
   const double t_next = clock_.FrameTime(k + 1);
   if (auto cut = IntegrateTo(t_next, limits, true)) return account(*cut);
   integrator_.StateAt(t_next, x);
-  if (SampleRegionFlag(x)) integrator_.Restart(dynamics_, t_next, x);
+  const bool flag_changed = SampleRegionFlag(x);
+  if (DrawHeldNoise(model_, ws_.plant) || flag_changed) integrator_.Restart(dynamics_, t_next, x);
   ComputeFrame(k + 1, t_next);
   if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
   return account(AdvanceResult::kFrame);
@@ -234,6 +238,7 @@ void Simulation::ComputeFrame(long index, double t) {
   }
   CalcFormationError(model_, q, ws_, frame_);
   CalcTorques(model_, q, ws_, frame_);
+  if (metrics_.saturation) CopyAppliedTorques(ws_.plant, frame_);
   const ClosestPair closest = closest_pair_.Find(q, model_.nodes);
   frame_.min_robot_distance = closest.distance;
   frame_.closest_first = closest.first;

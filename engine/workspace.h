@@ -9,6 +9,7 @@
 
 #include "engine/formation_reference.h"
 #include "engine/model.h"
+#include "engine/plant.h"
 
 namespace guk {
 
@@ -33,6 +34,8 @@ struct Workspace {
   // The t the references above are of: they depend on t alone, and the integrator asks for
   // one t more than once (dopri5's last two stages share it), so a repeat is not recomputed.
   std::optional<double> references_t;
+
+  PlantWorkspace plant;  // what the plant writes (engine/plant.h); empty without one
 };
 
 }  // namespace guk

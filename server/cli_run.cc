@@ -64,7 +64,8 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir) {
   // The diagnostics depend on the scenario alone: computed beside the run, not after it.
   std::future<Diagnostics> diagnostics =
       std::async(std::launch::async, [&scenario] { return Diagnose(scenario); });
-  SamplesCsvWriter csv(dir / "samples.csv", scenario.robots.size());
+  SamplesCsvWriter csv(dir / "samples.csv", scenario.robots.size(),
+                       scenario.actuation.torque_limit.has_value());
   Simulation simulation(scenario);
   Progress progress(scenario.sim.t_end);
   csv.Add(simulation.frame());

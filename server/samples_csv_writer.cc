@@ -31,11 +31,13 @@ void RemoveEarlierRunsFile(const std::filesystem::path& path) {
   }
 }
 
-SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots)
+SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots,
+                                   bool torque_limit)
     : path_(path),
       robots_(robots),
       batch_frames_(
-          std::clamp<std::size_t>(kBatchRows / std::max<std::size_t>(robots, 1), 1, kMaxFrames)) {
+          std::clamp<std::size_t>(kBatchRows / std::max<std::size_t>(robots, 1), 1, kMaxFrames)),
+      torque_limit_(torque_limit) {
   thread_ = std::thread([this] { Write(); });
 }
 
@@ -99,7 +101,9 @@ void SamplesCsvWriter::Write() {
   RemoveEarlierRunsFile(path_);
   out_.open(path_, std::ios::binary);
   if (!out_) failure_ = std::strerror(errno);
-  out_ << kSamplesCsvHeader << '\n';
+  out_ << kSamplesCsvHeader;
+  if (torque_limit_) out_ << kTorqueLimitCsvColumns;
+  out_ << '\n';
   // Room for a whole batch at once: grown by doubling instead, each step would map fresh pages
   // and unmap the old ones, and every unmapping interrupts the simulation's core as well (the
   // TLB shootdown of a process's threads), 10 % of Fig. 3's run time.
@@ -113,7 +117,8 @@ void SamplesCsvWriter::Write() {
     }
     // handed_ is the writer's until pending_ is cleared below.
     rows.clear();
-    for (std::size_t k = 0; k < handed_.count; ++k) AppendFrameRows(handed_.frames[k], rows);
+    for (std::size_t k = 0; k < handed_.count; ++k)
+      AppendFrameRows(handed_.frames[k], rows, torque_limit_);
     errno = 0;
     if (failure_.empty()) {
       out_ << rows;

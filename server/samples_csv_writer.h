@@ -25,7 +25,9 @@ class SamplesCsvWriter {
  public:
   // Starts the writer, which sizes the batches for frames of `robots` robots, creates the file
   // and writes the header (a failure is Finish()'s).
-  SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots);
+  // `torque_limit`: the rows carry the applied torques (kTorqueLimitCsvColumns).
+  SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots,
+                   bool torque_limit = false);
   // Joins the thread; what was added and not Finish()ed is still written.
   ~SamplesCsvWriter();
   SamplesCsvWriter(const SamplesCsvWriter&) = delete;
@@ -53,6 +55,7 @@ class SamplesCsvWriter {
   std::filesystem::path path_;
   std::size_t robots_;
   std::size_t batch_frames_;  // frames in a full batch
+  bool torque_limit_;
   std::ofstream out_;
   Batch filling_;  // the caller's
   Batch handed_;   // the writer's while pending_

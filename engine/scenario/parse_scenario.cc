@@ -99,6 +99,7 @@ class Parser {
     ReadGains();
     ReadRegion();
     ReadSim();
+    detail::ReadRobustness(doc_, limits_.expr, scenario_, errors_);
     std::stable_sort(errors_.begin(), errors_.end(),
                      [](const ValidationError& a, const ValidationError& b) {
                        return SectionRank(a.path) < SectionRank(b.path);
@@ -137,7 +138,8 @@ class Parser {
   void ReadHeader() {
     ObjectReader root(doc_, "", errors_);
     root.RejectUnknownKeys({"version", "name", "title", "description", "robots", "topology",
-                            "leader", "formation", "gains", "region", "sim"});
+                            "leader", "formation", "gains", "region", "sim", "plant", "disturbance",
+                            "actuation"});
     if (const json* version = root.Require("version")) {
       auto v = detail::ReadInteger(*version, "/version", errors_);
       if (v && *v != kVersion) {

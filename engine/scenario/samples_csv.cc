@@ -53,11 +53,11 @@ void AppendNumber(std::string& out, double value) {
   out.append(buffer, WriteNumber(buffer, buffer + sizeof buffer, value));
 }
 
-void AppendFrameRows(const Frame& frame, std::string& out) {
+void AppendFrameRows(const Frame& frame, std::string& out, bool torque_limit) {
   // t is the same on every row of the frame: formatted once (to_chars is most of this loop).
   // Each row is written into one buffer and appended whole.
   constexpr std::size_t kNumberSize = 32;  // ≥ the longest shortest form of a double (24)
-  char row[(kFrameFieldCount + 3) * kNumberSize];
+  char row[(kFrameFieldTable.size() + 3) * kNumberSize];
   char* const row_end = row + sizeof row;
   char t_text[kNumberSize];
   const std::size_t t_size =
@@ -72,7 +72,17 @@ void AppendFrameRows(const Frame& frame, std::string& out) {
       *p++ = ',';
       p = WriteNumber(p, row_end, r.*field.member);
     }
-    p = std::copy_n(region_flag, 3, p);
+    if (torque_limit) {
+      p = std::copy_n(region_flag, 2, p);
+      for (const FrameField& field : kFrameFieldTable) {
+        if (!field.torque_limit_only) continue;
+        *p++ = ',';
+        p = WriteNumber(p, row_end, r.*field.member);
+      }
+      *p++ = '\n';
+    } else {
+      p = std::copy_n(region_flag, 3, p);
+    }
     out.append(row, p);
   }
 }

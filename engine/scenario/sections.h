@@ -34,4 +34,10 @@ std::optional<RegionConfig> ReadRegion(const nlohmann::json& region,
                                        const std::vector<RobotInitial>& robots,
                                        const RobotOrigins& origins, Errors& errors);
 
+// The keys of robots that differ from the model (`plant`, `disturbance`, `actuation`;
+// engine/robustness_config.h), read after robots, formation and sim; and written back into doc.
+void ReadRobustness(const nlohmann::json& doc, const ExprLimits& limits, Scenario& scenario,
+                    Errors& errors);
+void RobustnessToJson(const Scenario& scenario, nlohmann::json& doc);
+
 }  // namespace guk::detail

@@ -10,6 +10,20 @@ nlohmann::json OrNull(const std::optional<T>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
 
+// {limit, max_abs_applied, time_fraction: [per robot]}: what a torque limit did.
+nlohmann::json SaturationJson(const SaturationSummary& summary) {
+  const SaturationSummary* saturation = &summary;
+  nlohmann::json fractions = nlohmann::json::array();
+  for (const long above : saturation->frames_above) {
+    fractions.push_back(saturation->frames > 0
+                            ? static_cast<double>(above) / static_cast<double>(saturation->frames)
+                            : 0.0);
+  }
+  return {{"limit", saturation->limit},
+          {"max_abs_applied", saturation->max_abs_applied},
+          {"time_fraction", std::move(fractions)}};
+}
+
 }  // namespace
 
 nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diagnostics) {
@@ -60,6 +74,7 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
       {"engine_version", GUK_VERSION},
       {"diagnostics", ToJson(diagnostics)},
   };
+  if (m.saturation) summary["saturation"] = SaturationJson(*m.saturation);
   return summary;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "engine/scenario/generators.h"
+#include "engine/scenario/sections.h"
 
 namespace guk {
 namespace {
@@ -111,6 +112,7 @@ json ScenarioToJson(const Scenario& scenario) {
                 {"rtol", sim.rtol},
                 {"atol", sim.atol},
                 {"actuation", sim.actuation == Actuation::kWheels ? "wheels" : "ideal"}};
+  detail::RobustnessToJson(scenario, doc);
   return doc;
 }
 

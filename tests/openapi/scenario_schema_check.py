@@ -61,7 +61,13 @@ GENERATED = {
     "region": {"outer": {"x": [-10, 10], "y": [-10, 10]}, "inner": {"x": [-9, 9], "y": [-9, 9]}},
     "sim": {"t_end": 1, "actuation": "wheels"},
 }
-for name, doc in (("a small scenario", SMALL), ("a generated scenario", GENERATED)):
+ROBUST = dict(SMALL, sim=dict(SMALL["sim"], actuation="wheels"),
+              plant={"params": {"m": 1.2}, "robots": [{"robot": 1, "J": 1.1}]},
+              disturbance={"force": ["0.05*sin(t + i)", "0", "0.01"],
+                           "noise": {"sigma": [0.02, 0.02, 0.005], "seed": 7}},
+              actuation={"torque_limit": 2.0})
+for name, doc in (("a small scenario", SMALL), ("a generated scenario", GENERATED),
+                  ("a scenario with plant, disturbance and torque limit", ROBUST)):
     errors = list(scenario.iter_errors(doc))
     if errors:
         failures.append(f"{name} is refused: {errors[0].message}")
@@ -112,6 +118,13 @@ bad_scenarios = [
     ("a circle generator without radius", changed(GENERATED, ["robots", "initial", "generator"], {"kind": "circle", "followers": 3})),
     ("a topology generator with edges", changed(GENERATED, ["topology", "edges"], [])),
     ("a scenario that is an array", [SMALL]),
+    ("a plant mass of 0", changed(SMALL, ["plant"], {"params": {"m": 0}})),
+    ("a plant robot entry without robot", changed(SMALL, ["plant"], {"robots": [{"m": 2}]})),
+    ("a disturbance of two expressions", changed(SMALL, ["disturbance"], {"force": ["0", "0"]})),
+    ("a negative noise sigma", changed(SMALL, ["disturbance"],
+                                       {"noise": {"sigma": [0.1, -0.1, 0], "seed": 1}})),
+    ("a negative torque limit", changed(changed(SMALL, ["sim", "actuation"], "wheels"),
+                                        ["actuation"], {"torque_limit": -1})),
 ]
 for what, doc in bad_scenarios:
     if scenario.is_valid(doc):
@@ -143,7 +156,8 @@ if len(sys.argv) > 2:
             return subprocess.run([sys.argv[2], "validate", f.name], capture_output=True).returncode
         finally:
             os.unlink(f.name)
-    for name, doc in (("a small scenario", SMALL), ("a generated scenario", GENERATED)):
+    for name, doc in (("a small scenario", SMALL), ("a generated scenario", GENERATED),
+                  ("a scenario with plant, disturbance and torque limit", ROBUST)):
         if validate_exit(doc) != 0:
             failures.append(f"guk validate refuses {name} that the schema accepts")
     for what, doc in bad_scenarios:

@@ -23,12 +23,19 @@ TOLERANCE = 1e-5
 # Cases held closer. switching-time: Fig. 3's set-up with R's kink moved to t = 3 s. Its vy was
 # 1.7e-8 of its scale off before steps ended at the switching times of h (engine/switching_time.h),
 # 2.1e-9 since; the other cases' worst column is 2.8e-9.
-CASE_TOLERANCE = {"switching-time.json": 1e-8}
+# plant-disturbance (a 20 % heavier plant, a sinusoidal force in every row of eq. (1)) and
+# plant-saturation (the same under wheels with a torque limit that binds 5-20 % of the frames):
+# 30 s each, within 1e-6; their worst columns are 2.3e-9 and 5.4e-9.
+CASE_TOLERANCE = {"switching-time.json": 1e-8, "plant-disturbance.json": 1e-6,
+                  "plant-saturation.json": 1e-6}
 COLUMNS = ["t", "robot", "x", "y", "theta", "vx", "vy", "omega", "ex", "ey", "etheta", "e_norm",
            "uce_r", "uce_l", "uci_r", "uci_l", "region_active"]
 
 
-def run_guk(guk, case, out):
+TORQUE_LIMIT_COLUMNS = ["ua_r", "ua_l"]
+
+
+def run_guk(guk, case, out, columns):
     result = subprocess.run([guk, "run", str(case), "--out", str(out)], capture_output=True,
                             text=True, check=False)
     if result.returncode != 0:
@@ -36,22 +43,24 @@ def run_guk(guk, case, out):
     with open(out / "samples.csv", newline="") as f:
         reader = csv.reader(f)
         header = next(reader)
-        if header != COLUMNS:
+        if header != columns:
             raise RuntimeError(f"unexpected header {header}")
         return np.array([[float(v) for v in row] for row in reader])
 
 
 def compare(guk, case):
     scenario = json.loads(case.read_text())
+    columns = COLUMNS + (TORQUE_LIMIT_COLUMNS
+                         if "torque_limit" in scenario.get("actuation", {}) else [])
     with tempfile.TemporaryDirectory() as tmp:
-        engine = run_guk(guk, case, pathlib.Path(tmp) / "out")
+        engine = run_guk(guk, case, pathlib.Path(tmp) / "out", columns)
     reference = np.array(Reference(scenario).samples())
     if engine.shape != reference.shape:
         return [f"{case.name}: {engine.shape[0]} rows from guk, {reference.shape[0]} expected"]
     tolerance = CASE_TOLERANCE.get(case.name, TOLERANCE)
     failures = []
     worst = []
-    for c, name in enumerate(COLUMNS):
+    for c, name in enumerate(columns):
         diff = np.abs(engine[:, c] - reference[:, c])
         if name == "region_active":
             mismatches = int(np.count_nonzero(diff))

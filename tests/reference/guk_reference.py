@@ -9,7 +9,9 @@ samples(scenario) returns the rows of `guk run`'s samples.csv as floats, in the 
 Only the scenario features the reference cases use are read: explicit robots, edges, leader
 links and h, formation params and lets (a ternary whose condition is one comparison becomes
 a sympy Piecewise), both leader modes, both actuations,
-the region on or off.
+the region on or off, and robots that differ from the model: `plant` (the robots move by
+their own M and F of eq. (1)), `disturbance.force` (a force in the rows of eq. (1), with i the
+node index) and `actuation.torque_limit` (each wheel's torque of U = P⁺Fᶜ clipped).
 """
 
 import math
@@ -100,6 +102,18 @@ class Reference:
             x0 += [r.get("x", 0.0), r.get("y", 0.0), r.get("theta", 0.0)]
             v0 += [r.get("vx", 0.0), r.get("vy", 0.0), r.get("omega", 0.0)]
         self.nodes = len(self.params)
+        # The plant: each robot's model values, then plant.params, then its plant.robots entry.
+        plant = scenario.get("plant", {})
+        self.plant_params = []
+        for i, p in enumerate(self.params):
+            q = dict(p)
+            q.update(plant.get("params", {}))
+            for entry in plant.get("robots", []):
+                if entry["robot"] == i:
+                    q.update({k: entry[k] for k in ("m", "J", "d", "l") if k in entry})
+            self.plant_params.append(q)
+        self.torque_limit = scenario.get("actuation", {}).get("torque_limit")
+        self.robust = "plant" in scenario or "disturbance" in scenario or self.torque_limit
         self.dof = 3 * self.nodes
         self.state0 = np.array(x0 + v0, dtype=float)
 
@@ -125,6 +139,9 @@ class Reference:
         leader = scenario.get("leader")
         self.reference_mode = leader is not None and leader.get("mode", "reference") == "reference"
         self.leader_q = compile_expressions(leader["q"], params, lets) if self.reference_mode else []
+        force = scenario.get("disturbance", {}).get("force", ["0", "0", "0"])
+        self.disturbance = [compile_expressions(force, {**params, "i": i}, lets)
+                            for i in range(self.nodes)]
 
         gains = scenario["gains"]
         self.alpha, self.beta = gains["alpha"], gains["beta"]
@@ -150,10 +167,10 @@ class Reference:
         return h, leader
 
     # ---- robot model (§2.3) -----------------------------------------------------------
-    def mass_and_force(self, q, q_dot):
+    def mass_and_force(self, q, q_dot, params=None):
         M = np.zeros((self.dof, self.dof))
         F = np.zeros(self.dof)
-        for i, p in enumerate(self.params):
+        for i, p in enumerate(params or self.params):
             th = q[3 * i + 2]
             xd, yd, thd = q_dot[3 * i: 3 * i + 3]
             m, J, d, l = p["m"], p["J"], p["d"], p["l"]
@@ -221,14 +238,30 @@ class Reference:
             q12 = a + a_ce + a_ci
             a_l = N12 @ np.linalg.pinv(E0 @ N12, rcond=1e-10) @ (b3 - E0 @ q12)
         a_c = a_ce + a_ci + a_l
-        if self.wheels:
+        applied = np.zeros(2 * self.nodes)
+        if self.robust:
+            # M_p q̈ = F_p + Fᶜ_applied + F_d, Fᶜ = M aᶜ from the model.
+            M_p, F_p = self.mass_and_force(q, q_dot, self.plant_params)
+            q_ddot = np.zeros(self.dof)
+            for i in range(self.nodes):
+                s = slice(3 * i, 3 * i + 3)
+                force = M[s, s] @ a_c[s]
+                if self.wheels:
+                    u = P_PINV @ force
+                    if self.torque_limit:
+                        u = np.clip(u, -self.torque_limit, self.torque_limit)
+                    applied[2 * i: 2 * i + 2] = u
+                    force = P @ u
+                disturbance = np.array([f(t)[0] for f in self.disturbance[i]])
+                q_ddot[s] = np.linalg.solve(M_p[s, s], F_p[s] + force + disturbance)
+        elif self.wheels:
             q_ddot = a.copy()
             for i in range(self.nodes):
                 s = slice(3 * i, 3 * i + 3)
                 q_ddot[s] = np.linalg.solve(M[s, s], F[s] + P @ P_PINV @ (M[s, s] @ a_c[s]))
         else:
             q_ddot = a + a_c
-        return q_ddot, M, a_ce + a_l, a_ci
+        return q_ddot, M, a_ce + a_l, a_ci, applied
 
     def rhs(self, t, x, active):
         q, q_dot = x[: self.dof], x[self.dof:]
@@ -237,7 +270,7 @@ class Reference:
     # ---- a run ----------------------------------------------------------------------------
     def frame_rows(self, t, x, active):
         q, q_dot = x[: self.dof], x[self.dof:]
-        _, M, a_eq, a_in = self.stack(t, q, q_dot, active)
+        _, M, a_eq, a_in, applied = self.stack(t, q, q_dot, active)
         h, _ = self.references(t)
         rows = []
         for i in range(self.nodes):
@@ -250,7 +283,8 @@ class Reference:
             u_ce = P_PINV @ (M[s, s] @ a_eq[s])
             u_ci = P_PINV @ (M[s, s] @ a_in[s])
             rows.append([t, i, *q[s], *q_dot[s], *e, np.linalg.norm(e), *u_ce, *u_ci,
-                         1.0 if active else 0.0])
+                         1.0 if active else 0.0]
+                        + (list(applied[2 * i: 2 * i + 2]) if self.torque_limit else []))
         return rows
 
     def samples(self, rtol=1e-11, atol=1e-12):
