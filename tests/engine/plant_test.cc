@@ -28,7 +28,7 @@ using nlohmann::json;
 
 // Four robots, the leader on a path, a formation that turns: torques of a few hundredths.
 json BaseScenario(const std::string& actuation) {
-  return json::parse(R"({
+  json doc = json::parse(R"json({
     "version": 1, "name": "plant",
     "robots": {"params": {"m": 1.2, "J": 0.8, "d": 0.05, "l": 0.1},
                "initial": [{"x": 0, "y": 0, "theta": 0.3, "vx": 0.2},
@@ -43,11 +43,10 @@ json BaseScenario(const std::string& actuation) {
                   "h": [["-s", "0.3*sin(t)", "0"], ["-2*s", "0", "0.1*t^2/(1 + t^2)"],
                         ["-3*s", "-0.3*sin(t)", "0"]]},
     "gains": {"alpha": 2, "beta": 1.5},
-    "sim": {
-  "t_end" : 8, "dt_out" : 0.1
-}
-})")
-      .update(json{{"sim", {{"t_end", 8}, {"dt_out", 0.1}, {"actuation", actuation}}}});
+    "sim": {"t_end": 8, "dt_out": 0.1}
+  })json");
+  doc["sim"]["actuation"] = actuation;
+  return doc;
 }
 
 Scenario Parse(const json& doc) {
@@ -67,7 +66,7 @@ struct RunOutput {
   std::vector<Frame> frames;
 };
 
-RunOutput Run(const json& doc) {
+RunOutput RunScenario(const json& doc) {
   const Scenario scenario = Parse(doc);
   Simulation simulation(scenario);
   RunOutput out;
@@ -132,16 +131,16 @@ TEST(PlantTest, PlantParamsTakeTheModelThenPlantParamsThenTheRobotsEntry) {
 TEST(PlantTest, NeutralKeysGiveTheSamplesOfTheScenarioWithoutThem) {
   for (const std::string actuation : {"ideal", "wheels"}) {
     const json base = BaseScenario(actuation);
-    const std::string expected = Run(base).csv;
+    const std::string expected = RunScenario(base).csv;
     json neutral = base;
     // The plant spelled out as the model's own values (robot 1's model m is 2, robot 2's J 1.5).
     neutral["plant"] = {{"params", {{"m", 1.2}, {"J", 0.8}}},
                         {"robots", {{{"robot", 1}, {"m", 2}}, {{"robot", 2}, {"J", 1.5}}}}};
     neutral["disturbance"] = {{"force", {"0", "0*sin(t + i)", "t < 0 ? 1 : 0"}}};
-    EXPECT_EQ(Run(neutral).csv, expected) << actuation;
+    EXPECT_EQ(RunScenario(neutral).csv, expected) << actuation;
     if (actuation == "wheels") {
       neutral["actuation"] = {{"torque_limit", 1e6}};
-      const RunOutput limited = Run(neutral);
+      const RunOutput limited = RunScenario(neutral);
       EXPECT_EQ(SharedColumns(limited.csv), expected);
       EXPECT_EQ(limited.summary["saturation"]["time_fraction"], json::array({0, 0, 0, 0}));
     }
@@ -150,22 +149,22 @@ TEST(PlantTest, NeutralKeysGiveTheSamplesOfTheScenarioWithoutThem) {
 
 TEST(PlantTest, AMassMismatchOrADisturbanceMovesTheTrajectory) {
   const json base = BaseScenario("ideal");
-  const std::string expected = Run(base).csv;
+  const std::string expected = RunScenario(base).csv;
   json heavier = base;
   heavier["plant"] = {{"params", {{"m", 1.44}}}};
-  EXPECT_NE(Run(heavier).csv, expected);
+  EXPECT_NE(RunScenario(heavier).csv, expected);
   json pushed = base;
   pushed["disturbance"] = {{"force", {"0.01*sin(t + i)", "0", "0"}}};
-  EXPECT_NE(Run(pushed).csv, expected);
+  EXPECT_NE(RunScenario(pushed).csv, expected);
 }
 
 TEST(PlantTest, ABindingTorqueLimitIsNeverExceededAndTheSummarySaysForHowLong) {
   json doc = BaseScenario("wheels");
-  const RunOutput free = Run(doc);
+  const RunOutput free = RunScenario(doc);
   const double peak = free.summary["max_abs_uce"].get<double>();
   const double limit = 0.5 * peak;
   doc["actuation"] = {{"torque_limit", limit}};
-  const RunOutput limited = Run(doc);
+  const RunOutput limited = RunScenario(doc);
   EXPECT_NE(SharedColumns(limited.csv), free.csv);
   long saturated_frames = 0;
   for (const Frame& frame : limited.frames) {
@@ -274,20 +273,20 @@ TEST(PlantTest, DisturbanceNoiseIsDrawnControlInstantThenRobotThenComponentByBox
 }
 
 TEST(PlantTest, TheSameSeedGivesTheSameBytesAndAnotherSeedOthers) {
-  const std::string first = Run(NoisyScenario(0.02, 3)).csv;
-  EXPECT_EQ(Run(NoisyScenario(0.02, 3)).csv, first);
-  EXPECT_NE(Run(NoisyScenario(0.02, 4)).csv, first);
+  const std::string first = RunScenario(NoisyScenario(0.02, 3)).csv;
+  EXPECT_EQ(RunScenario(NoisyScenario(0.02, 3)).csv, first);
+  EXPECT_NE(RunScenario(NoisyScenario(0.02, 4)).csv, first);
   // σ = 0 is no noise: the bytes of the scenario without it.
   json quiet = NoisyScenario(0.0, 3);
-  const std::string with_zero_sigma = Run(quiet).csv;
+  const std::string with_zero_sigma = RunScenario(quiet).csv;
   quiet.erase("disturbance");
-  EXPECT_EQ(with_zero_sigma, Run(quiet).csv);
+  EXPECT_EQ(with_zero_sigma, RunScenario(quiet).csv);
 }
 
 TEST(PlantTest, TwiceTheDisturbanceNoiseGivesAboutTwiceTheLateFormationError) {
   // Small noise keeps the closed loop in its linear regime, where the error scales with σ.
-  const double rms = LateErrorRms(Run(NoisyScenario(0.002, 11)).frames);
-  const double rms2 = LateErrorRms(Run(NoisyScenario(0.004, 11)).frames);
+  const double rms = LateErrorRms(RunScenario(NoisyScenario(0.002, 11)).frames);
+  const double rms2 = LateErrorRms(RunScenario(NoisyScenario(0.004, 11)).frames);
   EXPECT_GT(rms, 0.0);
   EXPECT_GE(rms2 / rms, 1.6);
   EXPECT_LE(rms2 / rms, 2.4);
@@ -314,7 +313,7 @@ bool Warns(const json& doc, const std::string& part) {
 TEST(PlantTest, TheDiagnosticsSayWhichGuaranteesNoLongerApply) {
   json doc = BaseScenario("wheels");
   EXPECT_FALSE(Warns(doc, "Theorem"));
-  doc["plant"] = {{"params", {{"m", 1.2}}}};  // the model's own mass: neutral
+  doc["plant"] = {{"robots", {{{"robot", 1}, {"m", 2}}}}};  // robot 1's own mass: neutral
   EXPECT_FALSE(Warns(doc, "Theorem 1 assumes the exact model"));
   doc["plant"] = {{"params", {{"m", 1.44}}}};
   EXPECT_TRUE(Warns(doc, "Theorem 1 assumes the exact model"));

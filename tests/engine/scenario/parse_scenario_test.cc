@@ -222,7 +222,8 @@ TEST(ScenarioErrors, UnknownKeysAreErrorsThatListTheValidOnes) {
                         "unknown key, valid: t_end, dt_out, control_dt, rtol, atol, actuation"},
                        {"/colour",
                         "unknown key, valid: version, name, title, description, robots, "
-                        "topology, leader, formation, gains, region, sim"}}));
+                        "topology, leader, formation, gains, region, sim, plant, disturbance, "
+                        "actuation"}}));
   EXPECT_EQ(ErrorsOf(With(Minimal(), "/gains/gama1", 2)),
             (ErrorList{{"/gains/gama1", "unknown key, valid: alpha, beta, gamma1, gamma2"}}));
   EXPECT_EQ(ErrorsOf(With(Minimal(), "/robots/initial/1/z", 2)),
