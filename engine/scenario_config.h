@@ -12,6 +12,7 @@
 
 #include "engine/constraint_config.h"
 #include "engine/expr/expr.h"
+#include "engine/robustness_config.h"
 
 namespace guk {
 
@@ -158,6 +159,10 @@ struct Scenario {
   SimConfig sim;
   // Constraints given as data (engine/constraint_config.h); empty: the paper's stack alone.
   std::vector<ConstraintConfig> constraints;
+  // Robots that differ from the model (engine/robustness_config.h); neutral when absent.
+  std::optional<PlantConfig> plant;
+  std::optional<DisturbanceConfig> disturbance;
+  ActuationConfig actuation;
 
   int followers() const { return static_cast<int>(robots.size()) - 1; }  // n
   int nodes() const { return static_cast<int>(robots.size()); }          // n + 1

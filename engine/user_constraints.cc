@@ -106,6 +106,7 @@ ConstraintSolver::ConstraintSolver(const Scenario& scenario, const Model& model)
       stack_(static_cast<std::size_t>(constraints_.max_stack()) + 1),
       equality_accel_(static_cast<std::size_t>(model.dof), 0.0),
       inequality_accel_(static_cast<std::size_t>(model.dof), 0.0),
+      whole_accel_(static_cast<std::size_t>(model.dof), 0.0),
       figures_(constraints_.constraints().size()) {
   const auto& list = constraints_.constraints();
   activity_.robot_outside.resize(list.size());
@@ -326,7 +327,7 @@ void SolveCommon(const Eigen::Matrix3d& gram, const Eigen::Vector3d& h, Eigen::V
 void ConstraintSolver::CalcAcceleration(const Model& model, const Controls& controls,
                                         bool region_active, double t, const double* q,
                                         const double* q_dot, Workspace& ws, double* qddot,
-                                        SimWarnings* warnings) {
+                                        SimWarnings* warnings, const WheelMode* held_wheel_modes) {
   if (qddot == nullptr) qddot = ws.qddot.data();
   EvalReferences(model, t, ws);
   BuildRows(model, controls, t, q, q_dot, warnings);
@@ -339,6 +340,10 @@ void ConstraintSolver::CalcAcceleration(const Model& model, const Controls& cont
     for (int i = 0; i < model.dof; ++i) {
       equality_accel_[i] = dense.formation(i) + dense.leader(i);
       inequality_accel_[i] = dense.safety(i) + dense.region(i);
+    }
+    if (model.plant) {
+      MovePlant(model, t, q, q_dot, held_wheel_modes, ws, qddot);
+      return;
     }
     for (int i = 0; i < nodes; ++i) {
       const int at = 3 * i;
@@ -426,11 +431,22 @@ void ConstraintSolver::CalcAcceleration(const Model& model, const Controls& cont
       inequality_accel_[at + k] = ws.accel_region[k];
       correction[k] = equality_accel_[at + k] + inequality_accel_[at + k];
     }
+    if (model.plant) continue;
     if (model.actuation == Actuation::kWheels) {
       correction = RealizableCorrection(q[at + 2], correction);
     }
     for (int k = 0; k < 3; ++k) qddot[at + k] = free_accel[k] + correction[k];
   }
+  if (model.plant) MovePlant(model, t, q, q_dot, held_wheel_modes, ws, qddot);
+}
+
+void ConstraintSolver::MovePlant(const Model& model, double t, const double* q, const double* q_dot,
+                                 const WheelMode* held_wheel_modes, Workspace& ws, double* qddot) {
+  // The plant under the whole correction aᶜ = equality + inequality parts, given as one per-dof
+  // term (the common motions are in it already).
+  for (int i = 0; i < model.dof; ++i) whole_accel_[i] = equality_accel_[i] + inequality_accel_[i];
+  CalcPlantAcceleration(model, *model.plant, t, q, q_dot, held_wheel_modes, ws.plant,
+                        whole_accel_.data(), Vec3{0.0, 0.0, 0.0}, Vec3{0.0, 0.0, 0.0}, qddot);
 }
 
 void ConstraintSolver::NoteConflict(int level, double t, double residual) {

@@ -43,6 +43,7 @@
 #include "engine/expr/state_expression.h"
 #include "engine/frame.h"
 #include "engine/model.h"
+#include "engine/plant.h"
 #include "engine/sim_warnings.h"
 #include "engine/workspace.h"
 
@@ -152,10 +153,12 @@ class ConstraintSolver {
 
   // q̈ under the whole stack with the held activity (region_active the built-in region's flag).
   // A stage with an acting interval's g at or past its outer bound is recorded as a kTanWrap
-  // warning (the map is not defined there) when warnings is given.
+  // warning (the map is not defined there) when warnings is given. With a plant
+  // (engine/plant.h) the robots move by it under the stack's whole correction;
+  // `held_wheel_modes` as for the paper's stack (engine/constraint_stack.h).
   void CalcAcceleration(const Model& model, const Controls& controls, bool region_active, double t,
                         const double* q, const double* q_dot, Workspace& ws, double* qddot,
-                        SimWarnings* warnings);
+                        SimWarnings* warnings, const WheelMode* held_wheel_modes = nullptr);
 
   // The rows of the held activity at (t, q, q̇), per level (ConstraintLevel order), with the
   // guard as in CalcAcceleration.
@@ -186,6 +189,10 @@ class ConstraintSolver {
   std::vector<std::string> ActiveNames() const;
 
  private:
+  // q̈ by the plant (engine/plant.h) under equality_accel_ + inequality_accel_.
+  void MovePlant(const Model& model, double t, const double* q, const double* q_dot,
+                 const WheelMode* held_wheel_modes, Workspace& ws, double* qddot);
+
   StateJet EvalExpression(const CompiledConstraint& c, double t, const double* q,
                           const double* q_dot, int robot);
   void AddIntervalRow(int index, const CompiledConstraint& c, double t, const double* q,
@@ -210,6 +217,7 @@ class ConstraintSolver {
   std::vector<std::pair<int, int>> pair_scratch_;
   // The corrections of the last evaluation split for the torques (dof each).
   std::vector<double> equality_accel_, inequality_accel_;
+  std::vector<double> whole_accel_;            // their sum, what a plant is given
   std::array<double, 2> level_residual_ = {};  // safety, formation: ‖J q̈ − target‖
   bool dense_ = false;                         // the last evaluation took the dense stack
   std::vector<ConstraintFigures> figures_;

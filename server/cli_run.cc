@@ -98,7 +98,8 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir,
   // The diagnostics depend on the scenario alone: computed beside the run, not after it.
   std::future<Diagnostics> diagnostics =
       std::async(std::launch::async, [&scenario] { return Diagnose(scenario); });
-  SamplesCsvWriter csv(dir / "samples.csv", scenario.robots.size());
+  SamplesCsvWriter csv(dir / "samples.csv", scenario.robots.size(),
+                       scenario.actuation.torque_limit.has_value());
   std::optional<McapFile> mcap_file;
   if (mcap) mcap_file.emplace(*mcap, scenario);
   Simulation simulation(scenario);

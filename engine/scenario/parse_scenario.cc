@@ -101,6 +101,7 @@ class Parser {
     ReadRegion();
     ReadSim();
     ReadConstraints();
+    detail::ReadRobustness(doc_, limits_.expr, scenario_, errors_);
     std::stable_sort(errors_.begin(), errors_.end(),
                      [](const ValidationError& a, const ValidationError& b) {
                        return SectionRank(a.path) < SectionRank(b.path);
@@ -139,7 +140,8 @@ class Parser {
   void ReadHeader() {
     ObjectReader root(doc_, "", errors_);
     root.RejectUnknownKeys({"version", "name", "title", "description", "robots", "topology",
-                            "leader", "formation", "gains", "region", "sim", "constraints"});
+                            "leader", "formation", "gains", "region", "sim", "constraints", "plant",
+                            "disturbance", "actuation"});
     if (const json* version = root.Require("version")) {
       auto v = detail::ReadInteger(*version, "/version", errors_);
       if (v && *v != kVersion) {

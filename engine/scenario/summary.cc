@@ -11,6 +11,20 @@ nlohmann::json OrNull(const std::optional<T>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
 
+// {limit, max_abs_applied, time_fraction: [per robot]}: what a torque limit did.
+nlohmann::json SaturationJson(const SaturationSummary& summary) {
+  const SaturationSummary* saturation = &summary;
+  nlohmann::json fractions = nlohmann::json::array();
+  for (const long above : saturation->frames_above) {
+    fractions.push_back(saturation->frames > 0
+                            ? static_cast<double>(above) / static_cast<double>(saturation->frames)
+                            : 0.0);
+  }
+  return {{"limit", saturation->limit},
+          {"max_abs_applied", saturation->max_abs_applied},
+          {"time_fraction", std::move(fractions)}};
+}
+
 }  // namespace
 
 nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diagnostics) {
@@ -62,6 +76,7 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
       {"diagnostics", ToJson(diagnostics)},
   };
   if (simulation.constraints() != nullptr) AddConstraintFigures(*simulation.constraints(), summary);
+  if (m.saturation) summary["saturation"] = SaturationJson(*m.saturation);
   return summary;
 }
 

@@ -7,6 +7,7 @@
 
 #include "engine/scenario/constraints.h"
 #include "engine/scenario/generators.h"
+#include "engine/scenario/sections.h"
 
 namespace guk {
 namespace {
@@ -113,6 +114,7 @@ json ScenarioToJson(const Scenario& scenario) {
                 {"atol", sim.atol},
                 {"actuation", sim.actuation == Actuation::kWheels ? "wheels" : "ideal"}};
   if (!scenario.constraints.empty()) doc["constraints"] = ConstraintsToJson(scenario.constraints);
+  detail::RobustnessToJson(scenario, doc);
   return doc;
 }
 
