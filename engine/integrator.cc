@@ -83,7 +83,8 @@ void Integrator::SampleWheelModes(Dynamics& dynamics, double t, const State& x,
   const Model& model = *dynamics.model;
   if (dynamics.constraints != nullptr) {
     dynamics.constraints->CalcAcceleration(model, *dynamics.controls, dynamics.region_active, t,
-                                           x.data(), x.data() + model.dof, *dynamics.ws);
+                                           x.data(), x.data() + model.dof, *dynamics.ws, nullptr,
+                                           nullptr);
   } else {
     CalcAcceleration(model, *dynamics.controls, dynamics.region_active, t, x.data(),
                      x.data() + model.dof, *dynamics.ws);
