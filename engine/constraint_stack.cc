@@ -18,7 +18,8 @@ Workspace::Workspace(const Model& model)
       scratch(model.dof, 0.0),
       accel_formation(model.dof, 0.0),
       qddot(model.dof, 0.0),
-      plant(model) {
+      plant(model),
+      sensing(model.sensing.get(), model.dof) {
   model.references.PrepareScratch(reference_scratch);  // so that no evaluation allocates
 }
 
@@ -188,9 +189,13 @@ void CalcAcceleration(const Model& model, const Controls& controls, bool region_
                       const WheelMode* held_wheel_modes) {
   if (qddot == nullptr) qddot = ws.qddot.data();
   EvalReferences(model, t, ws);
-  CalcFormationCorrection(model, controls, q, q_dot, ws);
-  CalcRegionCorrection(model, controls, region_active, q, q_dot, ws);
-  CalcLeaderCorrection(model, controls, region_active, q, q_dot, ws);
+  if (model.sensing) {
+    CalcSensedCorrections(model, controls, region_active, q, q_dot, ws);
+  } else {
+    CalcFormationCorrection(model, controls, q, q_dot, ws);
+    CalcRegionCorrection(model, controls, region_active, q, q_dot, ws);
+    CalcLeaderCorrection(model, controls, region_active, q, q_dot, ws);
+  }
   if (model.plant) {
     CalcPlantAcceleration(model, *model.plant, t, q, q_dot, held_wheel_modes, ws.plant,
                           ws.accel_formation.data(), ws.accel_region, ws.accel_leader, qddot);

@@ -11,7 +11,8 @@ Model BuildModel(const Scenario& scenario) {
               .leader_mode = scenario.leader.mode,
               .actuation = scenario.sim.actuation,
               .has_region = scenario.region.has_value(),
-              .plant = BuildPlant(scenario)};
+              .plant = BuildPlant(scenario),
+              .sensing = BuildSensing(scenario)};
   for (const RobotInitial& robot : scenario.robots) model.robot_params.push_back(robot.params);
   return model;
 }

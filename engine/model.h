@@ -11,6 +11,7 @@
 #include "engine/graph.h"
 #include "engine/plant.h"
 #include "engine/scenario_config.h"
+#include "engine/sensing.h"
 
 namespace guk {
 
@@ -27,6 +28,9 @@ struct Model {
   // The robots as they move when they differ from this model (engine/plant.h); nullptr when
   // they do not.
   std::shared_ptr<const Plant> plant;
+  // What the controller sees when it is not the exact state (engine/sensing.h); nullptr when
+  // it is.
+  std::shared_ptr<const Sensing> sensing;
 };
 
 // Held between control instants; a live `set` replaces it at the next one.

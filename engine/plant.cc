@@ -103,6 +103,20 @@ std::vector<std::string> GuaranteesLost(const Scenario& scenario) {
         "disturbance: Theorem 1's e → 0 assumes no force besides the control; the error is "
         "driven by F_d and need not vanish");
   }
+  if (scenario.sensing && scenario.sensing->delay > 0) {
+    lost.push_back(
+        "sensing.delay: Theorem 1 assumes each robot sees its neighbours' current state; with "
+        "a delay of " +
+        std::to_string(scenario.sensing->delay) +
+        " control periods neither e → 0 nor its bound is guaranteed, and a long delay "
+        "destabilizes the formation");
+  }
+  if (scenario.sensing && (scenario.sensing->position != 0 || scenario.sensing->heading != 0 ||
+                           scenario.sensing->velocity != 0)) {
+    lost.push_back(
+        "sensing.noise: Theorem 1's e → 0 assumes exact measurements; with noise the error "
+        "settles to a noise floor instead of 0");
+  }
   if (scenario.actuation.torque_limit) {
     lost.push_back(
         "torque_limit: Theorems 1 and 2 assume the force they ask for is applied; while a wheel "

@@ -1,8 +1,8 @@
 #pragma once
 
 // The scenario keys that make the robots differ from the controller's model (DESIGN §2
-// "Non-ideal robots"): `plant`, `disturbance` and `actuation`. Each is optional and neutral
-// when absent; engine/plant.h is what the numerics make of them.
+// "Non-ideal robots"): `plant`, `disturbance`, `sensing` and `actuation`. Each is optional and
+// neutral when absent; engine/plant.h is what the numerics make of them.
 
 #include <array>
 #include <cstdint>
@@ -50,6 +50,19 @@ struct DisturbanceConfig {
   friend bool operator==(const DisturbanceConfig& a, const DisturbanceConfig& b) {
     return a.force == b.force && a.noise == b.noise;
   }
+};
+
+// What the controller sees (engine/sensing.h): each robot's q, q̇ plus Gaussian noise drawn at
+// each control instant and held until the next (σ `position` on x and y, `heading` on θ,
+// `velocity` on ẋ, ẏ and θ̇), from its own std::mt19937_64 seeded with `seed`; its
+// neighbours' measured state `delay` control periods old.
+struct SensingConfig {
+  double position = 0, heading = 0, velocity = 0;
+  std::uint64_t seed = 0;
+  long delay = 0;
+
+  bool neutral() const { return position == 0 && heading == 0 && velocity == 0 && delay == 0; }
+  friend bool operator==(const SensingConfig&, const SensingConfig&) = default;
 };
 
 struct ActuationConfig {

@@ -162,6 +162,7 @@ struct Scenario {
   // Robots that differ from the model (engine/robustness_config.h); neutral when absent.
   std::optional<PlantConfig> plant;
   std::optional<DisturbanceConfig> disturbance;
+  std::optional<SensingConfig> sensing;
   ActuationConfig actuation;
 
   int followers() const { return static_cast<int>(robots.size()) - 1; }  // n

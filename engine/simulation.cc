@@ -69,6 +69,7 @@ Simulation::Simulation(const Scenario& scenario)
   controls_per_frame_ = scenario_.controls_per_frame();
   SampleRegionFlag(state_, 0.0);
   DrawHeldNoise(model_, ws_.plant);
+  SampleSensing(model_, ws_.sensing, state_.data());
   integrator_.Restart(dynamics_, 0.0, state_);
   ComputeFrame(0, 0.0);
   if (status_ == RunStatus::kRunning && last_frame_ == 0) status_ = RunStatus::kCompleted;
@@ -204,7 +205,7 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
   const long k = frame_.index;
 
   State& x = state_;
-  if (controls_.region_enforced() || constraint_solver_ || HoldsNoise(model_)) {
+  if (controls_.region_enforced() || constraint_solver_ || HoldsNoise(model_) || model_.sensing) {
     // Counted from this call, so that every call makes progress before it looks at the limits.
     long since_check = 0;
     for (; next_control_ < controls_per_frame_; ++next_control_) {
@@ -218,7 +219,9 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
       }
       integrator_.StateAt(t_c, x);
       const bool flag_changed = SampleRegionFlag(x, t_c);
-      if (DrawHeldNoise(model_, ws_.plant) || flag_changed) integrator_.Restart(dynamics_, t_c, x);
+      const bool noise = DrawHeldNoise(model_, ws_.plant);
+      const bool sensed = SampleSensing(model_, ws_.sensing, x.data());
+      if (noise || sensed || flag_changed) integrator_.Restart(dynamics_, t_c, x);
     }
   }
   if (done()) return account(AdvanceResult::kNoFrame);
@@ -226,7 +229,9 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
   if (auto cut = IntegrateTo(t_next, limits, true)) return account(*cut);
   integrator_.StateAt(t_next, x);
   const bool flag_changed = SampleRegionFlag(x, t_next);
-  if (DrawHeldNoise(model_, ws_.plant) || flag_changed) integrator_.Restart(dynamics_, t_next, x);
+  const bool noise = DrawHeldNoise(model_, ws_.plant);
+  const bool sensed = SampleSensing(model_, ws_.sensing, x.data());
+  if (noise || sensed || flag_changed) integrator_.Restart(dynamics_, t_next, x);
   ComputeFrame(k + 1, t_next);
   if (status_ == RunStatus::kRunning && k + 1 == last_frame_) status_ = RunStatus::kCompleted;
   return account(AdvanceResult::kFrame);

@@ -10,6 +10,7 @@
 #include "engine/formation_reference.h"
 #include "engine/model.h"
 #include "engine/plant.h"
+#include "engine/sensing.h"
 
 namespace guk {
 
@@ -35,7 +36,8 @@ struct Workspace {
   // one t more than once (dopri5's last two stages share it), so a repeat is not recomputed.
   std::optional<double> references_t;
 
-  PlantWorkspace plant;  // what the plant writes (engine/plant.h); empty without one
+  PlantWorkspace plant;      // what the plant writes (engine/plant.h); empty without one
+  SensingWorkspace sensing;  // the held measurements (engine/sensing.h); empty without
 };
 
 }  // namespace guk

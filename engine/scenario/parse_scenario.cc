@@ -141,7 +141,7 @@ class Parser {
     ObjectReader root(doc_, "", errors_);
     root.RejectUnknownKeys({"version", "name", "title", "description", "robots", "topology",
                             "leader", "formation", "gains", "region", "sim", "constraints", "plant",
-                            "disturbance", "actuation"});
+                            "disturbance", "sensing", "actuation"});
     if (const json* version = root.Require("version")) {
       auto v = detail::ReadInteger(*version, "/version", errors_);
       if (v && *v != kVersion) {

@@ -175,6 +175,58 @@ void ReadDisturbance(const json& disturbance_json, const Scenario& scenario,
   }
 }
 
+// {"noise": {"position", "heading", "velocity" (each ≥ 0, default 0), "seed"}, "delay": d ≥ 0}.
+void ReadSensing(const json& sensing_json, Scenario& scenario, Errors& errors) {
+  if (!ExpectObject(sensing_json, "/sensing", "{noise, delay}", errors)) return;
+  ObjectReader r(sensing_json, "/sensing", errors);
+  r.RejectUnknownKeys({"noise", "delay"});
+  SensingConfig sensing;
+  if (const json* noise = r.Find("noise")) {
+    if (ExpectObject(*noise, r.PathOf("noise"), "{position, heading, velocity, seed}", errors)) {
+      const ObjectReader n(*noise, r.PathOf("noise"), errors);
+      n.RejectUnknownKeys({"position", "heading", "velocity", "seed"});
+      const auto sigma = [&n, &errors](const char* key, double& out) {
+        const auto value = n.Number(key);
+        if (value && *value < 0) {
+          errors.push_back(
+              {n.PathOf(key), "must be ≥ 0 (a standard deviation), got " + FormatNumber(*value)});
+        }
+        if (value) out = *value;
+      };
+      sigma("position", sensing.position);
+      sigma("heading", sensing.heading);
+      sigma("velocity", sensing.velocity);
+      if (const json* seed = n.Require("seed")) {
+        const auto value = ReadInteger(*seed, n.PathOf("seed"), errors);
+        if (value && *value < 0) {
+          errors.push_back(
+              {n.PathOf("seed"), "must be an integer ≥ 0, got " + std::to_string(*value)});
+        }
+        if (value && *value >= 0) sensing.seed = static_cast<std::uint64_t>(*value);
+      }
+    }
+  }
+  if (const json* delay = r.Find("delay")) {
+    const std::string path = r.PathOf("delay");
+    if (!delay->is_number_integer() && !delay->is_number_unsigned()) {
+      errors.push_back({path, "must be an integer ≥ 0 (control periods), got " + Describe(*delay)});
+    } else if (const auto value = ReadInteger(*delay, path, errors)) {
+      if (*value < 0) {
+        errors.push_back(
+            {path, "must be an integer ≥ 0 (control periods), got " + std::to_string(*value)});
+      } else {
+        sensing.delay = static_cast<long>(*value);
+      }
+    }
+  }
+  if (!scenario.constraints.empty() && !sensing.neutral()) {
+    errors.push_back({"/sensing",
+                      "is not supported with /constraints: the constraint stack given as data "
+                      "is evaluated from the exact state"});
+  }
+  scenario.sensing = sensing;
+}
+
 void ReadActuation(const json& actuation_json, Scenario& scenario, Errors& errors) {
   if (!ExpectObject(actuation_json, "/actuation", "{torque_limit}", errors)) return;
   ObjectReader r(actuation_json, "/actuation", errors);
@@ -195,6 +247,7 @@ void ReadRobustness(const json& doc, const ExprLimits& limits, Scenario& scenari
   if (auto it = doc.find("disturbance"); it != doc.end()) {
     ReadDisturbance(*it, scenario, limits, scenario, errors);
   }
+  if (auto it = doc.find("sensing"); it != doc.end()) ReadSensing(*it, scenario, errors);
   if (auto it = doc.find("actuation"); it != doc.end()) ReadActuation(*it, scenario, errors);
 }
 
@@ -227,6 +280,14 @@ void RobustnessToJson(const Scenario& scenario, json& doc) {
           {"sigma", json::array({noise->sigma[0], noise->sigma[1], noise->sigma[2]})},
           {"seed", noise->seed}};
     }
+  }
+  if (const auto& sensing = scenario.sensing) {
+    doc["sensing"] = {{"noise",
+                       {{"position", sensing->position},
+                        {"heading", sensing->heading},
+                        {"velocity", sensing->velocity},
+                        {"seed", sensing->seed}}},
+                      {"delay", sensing->delay}};
   }
   if (scenario.actuation.torque_limit) {
     doc["actuation"] = {{"torque_limit", *scenario.actuation.torque_limit}};

@@ -223,7 +223,7 @@ TEST(ScenarioErrors, UnknownKeysAreErrorsThatListTheValidOnes) {
                        {"/colour",
                         "unknown key, valid: version, name, title, description, robots, "
                         "topology, leader, formation, gains, region, sim, constraints, plant, "
-                        "disturbance, actuation"}}));
+                        "disturbance, sensing, actuation"}}));
   EXPECT_EQ(ErrorsOf(With(Minimal(), "/gains/gama1", 2)),
             (ErrorList{{"/gains/gama1", "unknown key, valid: alpha, beta, gamma1, gamma2"}}));
   EXPECT_EQ(ErrorsOf(With(Minimal(), "/robots/initial/1/z", 2)),
