@@ -6,18 +6,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/constraint_stack.h"
 #include "engine/diagnostics.h"
+#include "engine/model.h"
 #include "engine/scenario/presets.h"
 #include "engine/scenario/samples_csv.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/scenario/summary.h"
 #include "engine/simulation.h"
+#include "engine/workspace.h"
 
 namespace guk {
 namespace {
@@ -117,6 +122,75 @@ TEST(SensingTest, ZeroNoiseAndNoDelayGiveTheBytesOfTheScenarioWithoutTheKey) {
   // A key that is not neutral moves the samples (the comparison above can fail).
   EXPECT_NE(RunScenario(WithSensing(base, 0, 0, 0, 3, 1)).csv, expected);
   EXPECT_NE(RunScenario(WithSensing(base, 0.01, 0, 0, 3, 0)).csv, expected);
+}
+
+TEST(SensingTest, NoiseIsDrawnControlInstantThenRobotThenComponentAndTheDelayedRowIsHeld) {
+  const Model model = BuildModel(Parse(WithSensing(BaseScenario(), 0.5, 0.05, 0.2, 11, 2)));
+  Workspace ws(model);
+  // The stream and transform written out: mt19937_64(11), two outputs per draw.
+  std::mt19937_64 engine(11);
+  const double sigma[6] = {0.5, 0.5, 0.05, 0.2, 0.2, 0.2};
+  const int dof = model.dof;
+  std::vector<std::vector<double>> measured;
+  for (int instant = 0; instant < 5; ++instant) {
+    std::vector<double> x(static_cast<std::size_t>(2 * dof));
+    for (int k = 0; k < 2 * dof; ++k) x[static_cast<std::size_t>(k)] = 10.0 * instant + 0.1 * k;
+    ASSERT_TRUE(SampleSensing(model, ws.sensing, x.data()));
+    std::vector<double> y = x;
+    for (int i = 0; i < model.nodes; ++i) {
+      for (int c = 0; c < 6; ++c) {
+        const double u1 = static_cast<double>((engine() >> 11) + 1) / 9007199254740992.0;
+        const double u2 = static_cast<double>(engine() >> 11) / 9007199254740992.0;
+        const double expected =
+            sigma[c] * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+        const int at = c < 3 ? 3 * i + c : dof + 3 * i + c - 3;
+        EXPECT_EQ(ws.sensing.noise[static_cast<std::size_t>(at)], expected) << instant << i << c;
+        y[static_cast<std::size_t>(at)] += expected;
+      }
+    }
+    measured.push_back(y);
+    // y(t_{k−2}), y(t_0) while k < 2.
+    EXPECT_EQ(ws.sensing.neighbours, measured[static_cast<std::size_t>(std::max(0, instant - 2))])
+        << instant;
+  }
+}
+
+TEST(SensingTest, DelayedFormationCorrectionIsEquation30OnEachRobotsOwnView) {
+  // Independent route: for each robot i, the undelayed (30) on the state whose row i is robot
+  // i's own and every other row the neighbours' measurement, and robot i's row of it.
+  const Scenario scenario = Parse(WithSensing(BaseScenario(), 0.3, 0.1, 0.3, 5, 3));
+  const Model model = BuildModel(scenario);
+  Scenario exact_scenario = scenario;
+  exact_scenario.sensing.reset();
+  const Model exact = BuildModel(exact_scenario);
+  const Controls controls = InitialControls(scenario);
+  Workspace ws(model);
+  const int dof = model.dof;
+  std::vector<double> x(static_cast<std::size_t>(2 * dof));
+  for (int instant = 0; instant < 4; ++instant) {
+    for (int k = 0; k < 2 * dof; ++k) {
+      x[static_cast<std::size_t>(k)] = std::sin(1.3 * k + instant);
+    }
+    SampleSensing(model, ws.sensing, x.data());
+  }
+  const double t = 1.7;
+  CalcAcceleration(model, controls, false, t, x.data(), x.data() + dof, ws);
+  for (int i = 0; i < model.nodes; ++i) {
+    std::vector<double> view = ws.sensing.neighbours;
+    for (int k = 0; k < 3; ++k) {
+      const auto q = static_cast<std::size_t>(3 * i + k);
+      const auto v = static_cast<std::size_t>(dof + 3 * i + k);
+      view[q] = x[q] + ws.sensing.noise[q];
+      view[v] = x[v] + ws.sensing.noise[v];
+    }
+    Workspace exact_ws(exact);
+    EvalReferences(exact, t, exact_ws);
+    CalcFormationCorrection(exact, controls, view.data(), view.data() + dof, exact_ws);
+    for (int k = 0; k < 3; ++k) {
+      const auto at = static_cast<std::size_t>(3 * i + k);
+      EXPECT_NEAR(ws.accel_formation[at], exact_ws.accel_formation[at], 1e-12) << i << " " << k;
+    }
+  }
 }
 
 TEST(SensingTest, TheSameSeedGivesTheSameBytesAndAnotherSeedDiffers) {
