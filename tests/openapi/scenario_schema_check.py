@@ -65,9 +65,11 @@ ROBUST = dict(SMALL, sim=dict(SMALL["sim"], actuation="wheels"),
               plant={"params": {"m": 1.2}, "robots": [{"robot": 1, "J": 1.1}]},
               disturbance={"force": ["0.05*sin(t + i)", "0", "0.01"],
                            "noise": {"sigma": [0.02, 0.02, 0.005], "seed": 7}},
-              actuation={"torque_limit": 2.0})
+              actuation={"torque_limit": 2.0},
+              sensing={"noise": {"position": 0.01, "heading": 0.002, "velocity": 0.01, "seed": 3},
+                       "delay": 2})
 for name, doc in (("a small scenario", SMALL), ("a generated scenario", GENERATED),
-                  ("a scenario with plant, disturbance and torque limit", ROBUST)):
+                  ("a scenario with plant, disturbance, sensing and torque limit", ROBUST)):
     errors = list(scenario.iter_errors(doc))
     if errors:
         failures.append(f"{name} is refused: {errors[0].message}")
@@ -125,6 +127,11 @@ bad_scenarios = [
                                        {"noise": {"sigma": [0.1, -0.1, 0], "seed": 1}})),
     ("a negative torque limit", changed(changed(SMALL, ["sim", "actuation"], "wheels"),
                                         ["actuation"], {"torque_limit": -1})),
+    ("a negative sensing sigma", changed(SMALL, ["sensing"],
+                                         {"noise": {"position": -0.1, "seed": 1}})),
+    ("a fractional sensing delay", changed(SMALL, ["sensing"], {"delay": 1.5})),
+    ("a negative sensing delay", changed(SMALL, ["sensing"], {"delay": -1})),
+    ("sensing noise without a seed", changed(SMALL, ["sensing"], {"noise": {"position": 0.1}})),
 ]
 for what, doc in bad_scenarios:
     if scenario.is_valid(doc):
@@ -157,7 +164,7 @@ if len(sys.argv) > 2:
         finally:
             os.unlink(f.name)
     for name, doc in (("a small scenario", SMALL), ("a generated scenario", GENERATED),
-                  ("a scenario with plant, disturbance and torque limit", ROBUST)):
+                  ("a scenario with plant, disturbance, sensing and torque limit", ROBUST)):
         if validate_exit(doc) != 0:
             failures.append(f"guk validate refuses {name} that the schema accepts")
     for what, doc in bad_scenarios:
