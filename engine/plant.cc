@@ -108,8 +108,8 @@ std::vector<std::string> GuaranteesLost(const Scenario& scenario) {
         "sensing.delay: Theorem 1 assumes each robot sees its neighbours' current state; with "
         "a delay of " +
         std::to_string(scenario.sensing->delay) +
-        " control periods neither e → 0 nor its bound is guaranteed, and a long delay "
-        "destabilizes the formation");
+        " control periods neither e → 0 nor its bound is guaranteed, and a long delay loses the "
+        "formation");
   }
   if (scenario.sensing && (scenario.sensing->position != 0 || scenario.sensing->heading != 0 ||
                            scenario.sensing->velocity != 0)) {
