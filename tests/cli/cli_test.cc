@@ -209,7 +209,8 @@ TEST_F(CliTest, ANumberNoDoubleHoldsIsBadInputWithWhereItIs) {
 TEST_F(CliTest, UnknownInputAndCommandAreBadInput) {
   Result r = Guk("run no-such-thing");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("'no-such-thing' is neither a file nor a preset (presets: paper-fig3"),
+  EXPECT_NE(r.err.find("'no-such-thing' is neither a file nor a preset (presets: circle-arena, "
+                       "crossing, obstacle-course, paper-fig3, paper-fig6, paper-fig9, rigid-bar)"),
             std::string::npos)
       << r.err;
   EXPECT_EQ(Guk("frobnicate").exit_code, 2);
