@@ -6,6 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <boost/asio/steady_timer.hpp>
+
+#include "server/process/heap_policy.h"
 #include "server/request_log.h"
 
 namespace guk::runs {
@@ -164,7 +167,15 @@ void RunManager::OnFinished(ActiveRun& run, const RunEnd& end) {
   }
   active_.erase(it);
   StartQueued();
+  if (active_.empty()) ReturnFreedHeapOnceSettled();
   finished_cv_.notify_all();
+}
+
+void RunManager::ReturnFreedHeapOnceSettled() {
+  auto timer = std::make_shared<boost::asio::steady_timer>(pool_.get_executor(), kHeapSettleTime);
+  timer->async_wait([timer](const boost::system::error_code& error) {
+    if (!error && HeapInUse::held() == 0) ReturnFreedHeap();
+  });
 }
 
 std::size_t RunManager::queued() const {

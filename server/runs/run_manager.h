@@ -6,6 +6,7 @@
 // (its tasks yield after each slice); a live run takes none: it costs a task per frame, and
 // nothing while paused. Every database write goes through the StoreWriter.
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -118,6 +119,12 @@ class RunManager {
                                                    std::vector<RunSpec>& specs,
                                                    const std::vector<std::int64_t>& ids);
   void OnFinished(ActiveRun& run, const RunEnd& end);
+  // The last run's HeapInUse gives its freed heap back as it ends (server/process/heap_policy.h);
+  // what the threads that served it let go of a moment later (a reader's last snapshot of it,
+  // the writer's last batch of its frames) would stay with the process. With no run left, the
+  // freed heap is given back once more after kHeapSettleTime, unless a run has started since.
+  void ReturnFreedHeapOnceSettled();
+  static constexpr std::chrono::milliseconds kHeapSettleTime{2000};
   void StartQueued();  // with mutex_ held
   // Started runs whose end is not decided yet (with mutex_ held); `live` alone, if asked. A run
   // being finished stays in active_ until its end is stored, but a client that has seen that
