@@ -7,9 +7,6 @@
 
 namespace guk {
 
-namespace {
-
-// M ⊗ I₃.
 Eigen::MatrixXd KroneckerI3(const Eigen::MatrixXd& m) {
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(3 * m.rows(), 3 * m.cols());
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
@@ -19,8 +16,6 @@ Eigen::MatrixXd KroneckerI3(const Eigen::MatrixXd& m) {
   }
   return out;
 }
-
-}  // namespace
 
 Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& matrix, double relative_tolerance) {
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(matrix, Eigen::ComputeThinU | Eigen::ComputeThinV);

@@ -16,6 +16,9 @@ namespace guk {
 // explicit: noise taken as a real singular value leaks garbage into the formation.
 Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& matrix, double relative_tolerance);
 
+// M ⊗ I₃: a matrix over robots as one over their coordinates (x, y, θ each).
+Eigen::MatrixXd KroneckerI3(const Eigen::MatrixXd& m);
+
 // One equality level: the correction A⁺(b − A·base) that makes A(base + correction) = b
 // in the least-squares sense.
 Eigen::VectorXd ConstraintCorrection(const Eigen::MatrixXd& jacobian, const Eigen::VectorXd& b,

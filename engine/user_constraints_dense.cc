@@ -37,17 +37,6 @@ DenseRows Stack(const DenseRows& a, const DenseRows& b) {
   return out;
 }
 
-// M ⊗ I₃.
-Eigen::MatrixXd KroneckerI3(const Eigen::MatrixXd& m) {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(3 * m.rows(), 3 * m.cols());
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) {
-      out.block<3, 3>(3 * i, 3 * j) = m(i, j) * Eigen::Matrix3d::Identity();
-    }
-  }
-  return out;
-}
-
 // One level in the null space N left by those above: aₗ = N(JN)⁺(target − J q̈), then q̈ and N
 // updated; returns aₗ and the residual ‖J q̈ − target‖ after it.
 Eigen::VectorXd SolveLevel(const DenseRows& rows, double tol, Eigen::VectorXd& qddot,
