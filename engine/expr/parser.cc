@@ -1,6 +1,7 @@
 #include "engine/expr/parser.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "engine/expr/message.h"
@@ -209,8 +210,10 @@ class Parser {
   void ParseIndexedName(const Token& name) {
     Advance();  // '['
     const Token index = current_;
-    if (index.kind != TokenKind::kNumber || index.number < 0 ||
-        index.number != static_cast<double>(static_cast<long long>(index.number))) {
+    // The bound comes before the cast: a double past long long's range has no integer value.
+    constexpr double kLargestRobotId = 1e9;
+    if (index.kind != TokenKind::kNumber || !(index.number >= 0) ||
+        index.number > kLargestRobotId || index.number != std::floor(index.number)) {
       FailUnexpected(Cat("expected a robot id (0, 1, 2, …) after '", name.text, "['"));
     }
     Advance();

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -75,6 +77,27 @@ TEST(StateJetTest, MovingObstacleRateIncludesTheTimeDerivative) {
   EXPECT_EQ(g.DofOf(0, 1), 3);
   EXPECT_NEAR(j.grad[0], u / d, 1e-15);
   EXPECT_NEAR(j.grad[1], w / d, 1e-15);
+}
+
+TEST(StateJetTest, AnIndexThatIsNoRobotIdIsAnErrorAtItsColumn) {
+  // 1e54 is past long long's range: the check must refuse it before any integer cast.
+  const std::string expected = "expected a robot id (0, 1, 2, …) after 'x['";
+  const std::pair<std::string, std::string> cases[] = {
+      {"1e54", "col 3: unexpected number '1e54', " + expected},
+      {"11111111111111111111111",
+       "col 3: unexpected number '11111111111111111111111', " + expected},
+      {"2.5", "col 3: unexpected number '2.5', " + expected},
+      {"-1", "col 3: unexpected '-', " + expected},
+  };
+  for (const auto& [index, message] : cases) {
+    const std::string phi = "x[" + index + "] - 1";
+    try {
+      StateExpression(phi, "/constraints/0/phi", {}, {}, false, 3, {});
+      ADD_FAILURE() << phi;
+    } catch (const ExprError& e) {
+      EXPECT_EQ(e.message(), message) << phi;
+    }
+  }
 }
 
 TEST(StateJetTest, VelocitiesAndUnknownRobotsAreErrorsWithColumns) {
