@@ -11,18 +11,18 @@
 #              what tests/docker/image_test.sh uses.
 set -euo pipefail
 
-runtime_packages=(libc6 libgcc-s1 libstdc++6 libsqlite3-0)
+runtime_packages=(libc6 libgcc-s1 libstdc++6 libsqlite3-0 libzstd1 libnlopt-cxx0)
 container_packages=(buildah podman runc mmdebstrap podman-compose curl)
 build_packages=(
   build-essential cmake pkg-config ca-certificates
   libeigen3-dev libboost-dev libboost-system-dev
-  nlohmann-json3-dev libsqlite3-dev libcli11-dev
+  nlohmann-json3-dev libsqlite3-dev libcli11-dev libzstd-dev libnlopt-cxx-dev
 )
 
 packages=(
   build-essential cmake pkg-config git ca-certificates
   libeigen3-dev libboost-dev libboost-system-dev
-  nlohmann-json3-dev libsqlite3-dev sqlite3 libcli11-dev
+  nlohmann-json3-dev libsqlite3-dev sqlite3 libcli11-dev libzstd-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang-format
   python3 python3-numpy python3-scipy python3-sympy python3-jsonschema
