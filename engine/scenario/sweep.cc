@@ -16,20 +16,30 @@ namespace {
 using detail::Describe;
 using nlohmann::json;
 
-bool IsParameter(std::string_view key) {
-  for (std::string_view p : kSweepParameters) {
-    if (key == p) return true;
-  }
-  return false;
-}
-
 std::string ParameterList() {
   std::string out;
   for (std::string_view p : kSweepParameters) {
     if (!out.empty()) out += ", ";
     out += p;
   }
-  return out;
+  return out + " or a JSON pointer into the scenario such as /formation/params/w";
+}
+
+// A pointer parameter's own errors: it must parse, and it may not replace the whole scenario.
+bool CheckPointer(const std::string& key, const std::string& at,
+                  std::vector<ValidationError>& errors) {
+  if (!IsPointerParameter(key)) return true;
+  if (key == "/") {
+    errors.push_back({at, "a parameter's JSON pointer must name a value inside the scenario"});
+    return false;
+  }
+  try {
+    (void)json::json_pointer(key);
+  } catch (const json::exception&) {
+    errors.push_back({at, "is not a JSON pointer (RFC 6901): '~' must be followed by 0 or 1"});
+    return false;
+  }
+  return true;
 }
 
 void PlanGrid(const json& grid, SweepPlan& plan) {
@@ -39,16 +49,17 @@ void PlanGrid(const json& grid, SweepPlan& plan) {
     return;
   }
   for (const auto& [key, values] : grid.items()) {
-    if (!IsParameter(key)) {
-      plan.errors.push_back({"/grid/" + key, "unknown parameter '" + key +
-                                                 "'; valid parameters: " + ParameterList()});
+    if (!IsSweepParameter(key)) {
+      plan.errors.push_back(
+          {"/grid/" + ParameterToken(key),
+           "unknown parameter '" + key + "'; valid parameters: " + ParameterList()});
     }
   }
   std::size_t count = 1;
-  for (std::string_view key : kSweepParameters) {
+  for (const std::string& key : CanonicalParameters(grid)) {
     const auto it = grid.find(key);
-    if (it == grid.end()) continue;
-    const std::string path = "/grid/" + std::string(key);
+    const std::string path = "/grid/" + ParameterToken(key);
+    if (!CheckPointer(key, path, plan.errors)) continue;
     if (!it->is_array() || it->empty()) {
       plan.errors.push_back({path, "must be a non-empty list of numbers, got " + Describe(*it)});
       continue;
@@ -56,7 +67,8 @@ void PlanGrid(const json& grid, SweepPlan& plan) {
     std::vector<json> values;  // as written: 2 stays 2, not 2.0
     for (std::size_t i = 0; i < it->size(); ++i) {
       const json& v = (*it)[i];
-      if (!v.is_number() || !std::isfinite(v.get<double>())) {
+      // A pointer may set any value (a number, a name, a list); a named parameter a number.
+      if (!IsPointerParameter(key) && (!v.is_number() || !std::isfinite(v.get<double>()))) {
         plan.errors.push_back(
             {path + "/" + std::to_string(i), "must be a number, got " + Describe(v)});
         continue;
@@ -71,7 +83,7 @@ void PlanGrid(const json& grid, SweepPlan& plan) {
       return;
     }
     count *= values.size();
-    plan.grid.emplace_back(std::string(key), std::move(values));
+    plan.grid.emplace_back(key, std::move(values));
   }
   plan.count = plan.errors.empty() ? count : 0;
 }
@@ -161,16 +173,17 @@ void PlanRandom(const json& random, SweepPlan& plan) {
     plan.seed = seed->get<std::uint64_t>();
   }
   for (const auto& [key, value] : random.items()) {
-    if (key != "count" && key != "seed" && !IsParameter(key)) {
-      plan.errors.push_back({"/random/" + key, "unknown parameter '" + key +
-                                                   "'; valid: count, seed, " + ParameterList()});
+    if (key != "count" && key != "seed" && !IsSweepParameter(key)) {
+      plan.errors.push_back(
+          {"/random/" + ParameterToken(key),
+           "unknown parameter '" + key + "'; valid: count, seed, " + ParameterList()});
     }
   }
-  for (std::string_view key : kSweepParameters) {
-    const auto it = random.find(key);
-    if (it == random.end()) continue;
-    if (auto d = ReadDistribution(*it, "/random/" + std::string(key), plan.errors)) {
-      plan.distributions.emplace_back(std::string(key), *d);
+  for (const std::string& key : CanonicalParameters(random)) {
+    const std::string path = "/random/" + ParameterToken(key);
+    if (!CheckPointer(key, path, plan.errors)) continue;
+    if (auto d = ReadDistribution(random[key], path, plan.errors)) {
+      plan.distributions.emplace_back(key, *d);
     }
   }
   if (plan.distributions.empty() && plan.errors.empty()) {
@@ -180,6 +193,42 @@ void PlanRandom(const json& random, SweepPlan& plan) {
 }
 
 }  // namespace
+
+bool IsPointerParameter(std::string_view key) { return key.starts_with('/'); }
+
+std::string ParameterToken(std::string_view key) {
+  std::string token;
+  for (char c : key) {
+    if (c == '~') {
+      token += "~0";
+    } else if (c == '/') {
+      token += "~1";
+    } else {
+      token += c;
+    }
+  }
+  return token;
+}
+
+bool IsSweepParameter(std::string_view key) {
+  for (std::string_view p : kSweepParameters) {
+    if (key == p) return true;
+  }
+  return IsPointerParameter(key);
+}
+
+std::vector<std::string> CanonicalParameters(const json& object) {
+  std::vector<std::string> keys;
+  if (!object.is_object()) return keys;
+  for (std::string_view p : kSweepParameters) {
+    if (object.contains(p)) keys.emplace_back(p);
+  }
+  // An object's keys iterate in std::string order, which is the pointers' lexicographic order.
+  for (const auto& [key, value] : object.items()) {
+    if (IsPointerParameter(key)) keys.push_back(key);
+  }
+  return keys;
+}
 
 bool IsSweep(const json& doc) {
   return doc.is_object() && doc.contains("kind") && doc["kind"] == "sweep";
@@ -214,14 +263,22 @@ SweepPlan PlanSweepOf(const json& scenario, const json& definition, const SweepL
 
   const int given = static_cast<int>(definition.contains("points")) +
                     static_cast<int>(definition.contains("grid")) +
-                    static_cast<int>(definition.contains("random"));
+                    static_cast<int>(definition.contains("random")) +
+                    static_cast<int>(definition.contains("optimize"));
   if (given != 1) {
     plan.errors.push_back({given == 0 ? "/points" : "",
                            given == 0 ? "a sweep needs \"points\": [{\"alpha\": …}, …], "
-                                        "\"grid\": {\"alpha\": […]} or \"random\": {\"count\", "
-                                        "\"seed\", …}"
-                                      : "give one of \"points\", \"grid\" and \"random\", not "
-                                        "several"});
+                                        "\"grid\": {\"alpha\": […]}, \"random\": {\"count\", "
+                                        "\"seed\", …} or \"optimize\": {\"parameters\", "
+                                        "\"objective\", …}"
+                                      : "give one of \"points\", \"grid\", \"random\" and "
+                                        "\"optimize\", not several"});
+    return plan;
+  }
+  if (definition.contains("optimize")) {
+    plan.kind = SweepKind::kOptimize;
+    plan.optimize = ReadOptimize(definition["optimize"], limits.max_points, plan.errors);
+    if (plan.optimize) plan.count = plan.optimize->budget;
     return plan;
   }
   if (definition.contains("points")) {
@@ -253,14 +310,15 @@ SweepPlan PlanSweep(const json& sweep, const ScenarioResolver& resolve, const Sw
     return failed;
   }
   for (const auto& [key, value] : sweep.items()) {
-    static const std::array<std::string_view, 9> kKeys = {
-        "kind", "name", "title", "description", "scenario", "points", "grid", "random", "executor"};
+    static const std::array<std::string_view, 10> kKeys = {
+        "kind",   "name", "title",  "description", "scenario",
+        "points", "grid", "random", "optimize",    "executor"};
     bool known = false;
     for (std::string_view k : kKeys) known = known || key == k;
     if (!known) {
       failed.errors.push_back({"/" + key,
                                "unknown key; valid: kind, name, title, description, "
-                               "scenario, points, grid, random, executor"});
+                               "scenario, points, grid, random, optimize, executor"});
     }
   }
   if (!failed.errors.empty()) return failed;

@@ -35,7 +35,7 @@ std::vector<std::size_t> GridIndices(const SweepPlan& plan, std::size_t k) {
 json DrawPoint(const SweepPlan& plan, SweepRandom& random) {
   json point = json::object();
   for (const auto& [key, d] : plan.distributions) {
-    if (IsGain(key)) {
+    if (IsGain(key) || IsPointerParameter(key)) {
       point[key] = random.Draw(d);
     } else if (key == "initial.position") {
       json list = json::array();
@@ -54,10 +54,12 @@ json DrawPoint(const SweepPlan& plan, SweepRandom& random) {
   return point;
 }
 
+// "alpha=2,beta=1"; "point K" when a value is a list or a parameter is a pointer (a name and a
+// folder hold no '/').
 std::string LabelOf(const json& params, std::size_t k) {
   std::string label;
   for (const auto& [key, value] : params.items()) {
-    if (!value.is_number()) return "point " + std::to_string(k);
+    if (!value.is_number() || IsPointerParameter(key)) return "point " + std::to_string(k);
     if (!label.empty()) label += ',';
     label += key + "=";
     AppendNumber(label, value.get<double>());
@@ -67,13 +69,70 @@ std::string LabelOf(const json& params, std::size_t k) {
 
 // Where a parameter of point k came from, for its errors.
 std::string Origin(const SweepPlan& plan, std::size_t k, const std::string& key) {
-  if (plan.kind == SweepKind::kPoints) return "/points/" + std::to_string(k) + "/" + key;
-  if (plan.kind == SweepKind::kRandom) return "/random/" + key;
+  const std::string token = ParameterToken(key);
+  if (plan.kind == SweepKind::kPoints) return "/points/" + std::to_string(k) + "/" + token;
+  if (plan.kind == SweepKind::kRandom) return "/random/" + token;
+  if (plan.kind == SweepKind::kOptimize) return "/optimize/parameters/" + token;
   const std::vector<std::size_t> indices = GridIndices(plan, k);
   for (std::size_t j = 0; j < plan.grid.size(); ++j) {
-    if (plan.grid[j].first == key) return "/grid/" + key + "/" + std::to_string(indices[j]);
+    if (plan.grid[j].first == key) return "/grid/" + token + "/" + std::to_string(indices[j]);
   }
-  return "/grid/" + key;
+  return "/grid/" + token;
+}
+
+// The scenario path a parameter writes: /gains/alpha, the pointer itself; empty for initial.*.
+std::string WrittenPath(const std::string& key) {
+  if (IsGain(key)) return "/gains/" + key;
+  return IsPointerParameter(key) ? key : "";
+}
+
+// Replaces the value at a pointer parameter's place in doc. Objects on the way that the base
+// leaves out are made (the scenario's own check then says whether the key is one it knows); a
+// list is indexed only within its length, and a number or a name has nothing inside it.
+bool WriteAtPointer(json& doc, const std::string& key, const json& value, const std::string& at,
+                    std::vector<ValidationError>& errors) {
+  // The reference tokens, ~1 read as '/' and ~0 as '~' (the pointer parsed before this).
+  std::vector<std::string> tokens(1);
+  for (std::size_t i = 1; i < key.size(); ++i) {
+    if (key[i] == '/') {
+      tokens.emplace_back();
+    } else if (key[i] == '~' && i + 1 < key.size()) {
+      tokens.back() += key[++i] == '1' ? '/' : '~';
+    } else {
+      tokens.back() += key[i];
+    }
+  }
+  json* node = &doc;
+  std::string walked;
+  for (std::size_t i = 0; i < tokens.size(); ++i) {
+    const std::string& token = tokens[i];
+    const bool last = i + 1 == tokens.size();
+    if (node->is_null()) *node = json::object();
+    if (node->is_object()) {
+      node = &(*node)[token];
+    } else if (node->is_array()) {
+      const bool digits = !token.empty() && token.size() < 10 &&
+                          token.find_first_not_of("0123456789") == std::string::npos &&
+                          (token == "0" || token[0] != '0');
+      if (!digits || std::stoul(token) >= node->size()) {
+        const std::string range =
+            node->empty() ? "it is empty" : "an index is 0 to " + std::to_string(node->size() - 1);
+        errors.push_back({at, "the scenario's " + walked + " is a list of " +
+                                  std::to_string(node->size()) + " values; '" + token +
+                                  "' is not an index into it (" + range + ")"});
+        return false;
+      }
+      node = &(*node)[std::stoul(token)];
+    } else {
+      errors.push_back({at, "the scenario's " + walked + " is " + Describe(*node) +
+                                ", which has no '" + token + "' inside it"});
+      return false;
+    }
+    walked += '/';
+    walked += ParameterToken(token);
+    if (last) *node = value;
+  }
+  return true;
 }
 
 // The displacement of follower i (0-based) from a value: one number for all, or a list.
@@ -112,15 +171,14 @@ bool Apply(const SweepPlan& plan, std::size_t k, const json& params, json& doc,
     return false;
   }
   for (const auto& [key, value] : params.items()) {
-    bool known = false;
-    for (std::string_view p : kSweepParameters) known = known || key == p;
-    if (!known) {
+    if (!IsSweepParameter(key)) {
       std::string valid;
       for (std::string_view p : kSweepParameters) {
         valid += (valid.empty() ? "" : ", ") + std::string(p);
       }
-      errors.push_back(
-          {Origin(plan, k, key), "unknown gain '" + key + "'; valid parameters: " + valid});
+      errors.push_back({Origin(plan, k, key),
+                        "unknown gain '" + key + "'; valid parameters: " + valid +
+                            " or a JSON pointer into the scenario such as /formation/params/w"});
     }
   }
   // In the canonical order, so initial.speed goes along the heading initial.theta left.
@@ -168,6 +226,28 @@ bool Apply(const SweepPlan& plan, std::size_t k, const json& params, json& doc,
       }
     }
   }
+  // The pointers after the named parameters, each writing over what came before.
+  for (const std::string& key : CanonicalParameters(params)) {
+    if (!IsPointerParameter(key)) continue;
+    // An error about the pointer itself is the parameter's, not one of its grid values'.
+    const std::string at =
+        plan.kind == SweepKind::kGrid ? "/grid/" + ParameterToken(key) : Origin(plan, k, key);
+    if (key == "/") {
+      errors.push_back({at, "a parameter's JSON pointer must name a value inside the scenario"});
+      continue;
+    }
+    try {
+      (void)json::json_pointer(key);
+    } catch (const json::exception&) {
+      errors.push_back({at, "is not a JSON pointer (RFC 6901): '~' must be followed by 0 or 1"});
+      continue;
+    }
+    if (key == "/name" || key == "/kind") {
+      errors.push_back({at, "the point's " + key.substr(1) + " is the sweep's; set another value"});
+      continue;
+    }
+    WriteAtPointer(doc, key, params[key], at, errors);
+  }
   return errors.size() == before;
 }
 
@@ -175,6 +255,7 @@ bool Apply(const SweepPlan& plan, std::size_t k, const json& params, json& doc,
 
 std::vector<json> PointParameters(const SweepPlan& plan) {
   std::vector<json> out;
+  if (plan.kind == SweepKind::kOptimize) return out;
   out.reserve(plan.count);
   if (plan.kind == SweepKind::kPoints) {
     for (std::size_t k = 0; k < plan.count; ++k) out.push_back(plan.points[k]);
@@ -189,6 +270,7 @@ std::vector<json> PointParameters(const SweepPlan& plan) {
 
 json PointParameters(const SweepPlan& plan, std::size_t k) {
   if (plan.kind == SweepKind::kPoints) return plan.points.at(k);
+  if (plan.kind == SweepKind::kOptimize) return json::object();
   if (plan.kind == SweepKind::kGrid) {
     const std::vector<std::size_t> indices = GridIndices(plan, k);
     json point = json::object();
@@ -212,14 +294,22 @@ PointResult MakePoint(const SweepPlan& plan, std::size_t k, const json& params) 
   ParseResult parsed = ParseScenario(doc, plan.limits.scenario);
   if (!parsed.scenario) {
     for (const ValidationError& error : parsed.errors) {
-      // A gain the point set is the point's error; anything else is the scenario's.
-      constexpr std::string_view kGains = "/gains/";
-      const std::string key =
-          error.path.starts_with(kGains) ? error.path.substr(kGains.size()) : "";
-      if (!key.empty() && params.contains(key)) {
+      // A value the point set is the point's error; anything else is the scenario's.
+      std::string key, longest;  // the most specific value that holds the error's path
+      for (const auto& [name, value] : params.items()) {
+        const std::string written = WrittenPath(name);
+        if (!written.empty() && written.size() > longest.size() &&
+            (error.path == written || error.path.starts_with(written + "/"))) {
+          key = name;
+          longest = written;
+        }
+      }
+      if (!key.empty()) {
         const std::string drew =
-            plan.kind == SweepKind::kRandom
-                ? "point " + std::to_string(k) + " drew " + DrawText(params[key]) + ": "
+            plan.kind == SweepKind::kRandom || plan.kind == SweepKind::kOptimize
+                ? "point " + std::to_string(k) +
+                      (plan.kind == SweepKind::kRandom ? " drew " : " tried ") +
+                      DrawText(params[key]) + ": "
                 : "";
         out.errors.push_back({Origin(plan, k, key), drew + error.message});
       } else {

@@ -1,5 +1,9 @@
 #include "engine/scenario/sweep_summary.h"
 
+#include <cmath>
+#include <iterator>
+#include <set>
+
 #include "engine/scenario/samples_csv.h"
 #include "engine/scenario/sweep.h"
 
@@ -57,6 +61,12 @@ class SummaryTable {
     columns_.insert(columns_.end(), parameters_.begin(), parameters_.end());
     columns_.emplace_back("run");
     columns_.emplace_back("status");
+    for (const SweepSummaryRow& row : rows) {
+      if (!row.optimize.is_object()) continue;
+      for (const char* column : kOptimizeColumns) columns_.emplace_back(column);
+      optimize_columns_ = std::size(kOptimizeColumns);
+      break;
+    }
     for (const char* column : kSweepFigureColumns) columns_.emplace_back(column);
   }
 
@@ -72,15 +82,27 @@ class SummaryTable {
     }
     if (k == parameters_.size() + 1) return row.run ? json(*row.run) : json(nullptr);
     if (k == parameters_.size() + 2) return row.status;
+    if (k < parameters_.size() + 3 + optimize_columns_) {
+      return row.optimize.is_object() ? row.optimize.value(columns_[k], json(nullptr)) : json();
+    }
     return Figure(row.summary, columns_[k]);
   }
 
  private:
+  static constexpr const char* kOptimizeColumns[] = {"start", "objective", "feasible", "incumbent"};
   std::vector<std::string> parameters_;
   std::vector<std::string> columns_;
+  std::size_t optimize_columns_ = 0;
 };
 
 }  // namespace
+
+json OptimizeRowJson(int start, double objective, bool feasible, const json& incumbent) {
+  return {{"start", start},
+          {"objective", std::isfinite(objective) ? json(objective) : json(nullptr)},
+          {"feasible", feasible},
+          {"incumbent", incumbent}};
+}
 
 std::vector<std::string> SweepParameterNames(const std::vector<SweepSummaryRow>& rows) {
   std::vector<std::string> names;
@@ -92,6 +114,15 @@ std::vector<std::string> SweepParameterNames(const std::vector<SweepSummaryRow>&
       }
     }
   }
+  // The pointers as written, lexicographically, after the names.
+  std::set<std::string> pointers;
+  for (const SweepSummaryRow& row : rows) {
+    if (!row.params.is_object()) continue;
+    for (const auto& [key, value] : row.params.items()) {
+      if (IsPointerParameter(key)) pointers.insert(key);
+    }
+  }
+  names.insert(names.end(), pointers.begin(), pointers.end());
   return names;
 }
 

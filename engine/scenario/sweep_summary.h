@@ -19,7 +19,14 @@ struct SweepSummaryRow {
   std::optional<std::int64_t> run;  // the stored run (none in the CLI, or before an import)
   std::string status;               // a run status, or pending / running / failed for Slurm
   nlohmann::json summary;           // summary.json of the run; null while there is none
+  // An optimisation's evaluation, OptimizeRowJson; null in other studies.
+  nlohmann::json optimize = nullptr;
 };
+
+// {"start", "objective", "feasible", "incumbent"}: the columns an optimisation's table has after
+// status (incumbent: the best feasible point so far, this one included; null before one).
+nlohmann::json OptimizeRowJson(int start, double objective, bool feasible,
+                               const nlohmann::json& incumbent);
 
 // The figure columns after point, the parameters, run and status.
 inline constexpr const char* kSweepFigureColumns[] = {"final_e_norm_total",
@@ -34,10 +41,11 @@ inline constexpr const char* kSweepFigureColumns[] = {"final_e_norm_total",
                                                       "steps",
                                                       "wall_s"};
 
-// The parameter names the rows use, in the sweep's canonical order.
+// The parameter names the rows use, in the sweep's canonical order (names, then pointers).
 std::vector<std::string> SweepParameterNames(const std::vector<SweepSummaryRow>& rows);
 
-// Header "point,alpha,beta,run,status,final_e_norm_total,…" and one line per row; numbers in
+// Header "point,alpha,beta,run,status,final_e_norm_total,…" (an optimisation's with start,
+// objective, feasible, incumbent after status) and one line per row; numbers in
 // shortest round-trip form, a list value as its JSON text in quotes, a missing value empty.
 std::string SweepSummaryCsv(const std::vector<SweepSummaryRow>& rows);
 

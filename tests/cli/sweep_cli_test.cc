@@ -139,7 +139,7 @@ TEST_F(SweepCliTest, ErrorsPointIntoTheSweep) {
            {R"("random": {"count": 3, "seed": 1, "alpha": {"poisson": [2, 1]}})",
             "error: /random/alpha/poisson: unknown distribution 'poisson'"},
            {R"("grid": {"alpha": [1]}, "random": {"count": 1, "seed": 1})",
-            "give one of \"points\", \"grid\" and \"random\""},
+            "give one of \"points\", \"grid\", \"random\" and \"optimize\""},
            {R"("points": [{"initial.theta": [1, 2, 3]}])",
             "error: /points/0/initial.theta: must be a number (for every follower) or a list of 2"},
        }) {
