@@ -154,6 +154,30 @@ for what, doc in bad_sweeps:
 good_sweep = {"scenario": fig6, "points": [{"alpha": 2, "gamma1": 3}]}
 if not sweep.is_valid(good_sweep):
     failures.append("the sweep schema refuses an inline paper-fig6 sweep")
+for what, doc in (
+    ("a grid over JSON pointers (SweepPointers.*)",
+     {"kind": "sweep", "scenario": "paper-fig6",
+      "grid": {"alpha": [2, 4], "/formation/params/w": [0.2, 0.4], "/topology/edges/2/weight": [0.5, 1]}}),
+    ("a Monte Carlo study over a pointer",
+     {"kind": "sweep", "scenario": "paper-fig6",
+      "random": {"count": 3, "seed": 1, "/region/outer/x/1": {"uniform": [40, 60]}}}),
+    ("an optimisation study (docs/sweeps.md)",
+     {"kind": "sweep", "scenario": "paper-fig6",
+      "optimize": {"parameters": {"alpha": [0.5, 12], "beta": [0.05, 4]},
+                   "objective": "settling_time + 0.2*max_abs_uce",
+                   "constraints": ["min_boundary_distance >= 0.2"],
+                   "algorithm": "cobyla", "budget": 150, "starts": 4, "seed": 1}})):
+    if not sweep.is_valid(doc):
+        failures.append(f"the sweep schema refuses {what}")
+for what, doc in (
+    ("an optimisation over initial.theta",
+     {"kind": "sweep", "scenario": "paper-fig6",
+      "optimize": {"parameters": {"initial.theta": [0, 1]}, "objective": "settling_time"}}),
+    ("an optimisation with an unknown algorithm",
+     {"kind": "sweep", "scenario": "paper-fig6",
+      "optimize": {"parameters": {"alpha": [1, 2]}, "objective": "settling_time", "algorithm": "lbfgs"}})):
+    if sweep.is_valid(doc):
+        failures.append(f"the sweep schema accepts {what}")
 
 if len(sys.argv) > 2:
     def validate_exit(doc):
