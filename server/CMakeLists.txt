@@ -58,9 +58,14 @@ add_custom_command(
   DEPENDS ${foxglove_schema_files} ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/embed_schemas.cmake
   COMMENT "Embedding the Foxglove schemas")
 
+# NLopt (Debian's libnlopt-cxx-dev) searches the optimisation studies (sweeps/optimizer.cc).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
+
 add_library(server_api STATIC ${server_api_sources} ${openapi_source} ${foxglove_schemas_source})
 target_include_directories(server_api PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(server_api PUBLIC engine storage guk_process Boost::headers Threads::Threads)
+target_link_libraries(server_api PUBLIC engine storage guk_process Boost::headers Threads::Threads
+                                        PkgConfig::NLOPT)
 
 add_library(server STATIC ${server_sources})
 target_link_libraries(server PUBLIC server_api PRIVATE CLI11::CLI11)

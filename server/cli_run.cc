@@ -12,6 +12,7 @@
 #include <future>
 #include <iostream>
 #include <stdexcept>
+#include <thread>
 
 #include "engine/diagnostics.h"
 #include "engine/scenario/diagnostics_json.h"
@@ -24,6 +25,7 @@
 #include "server/cli_input.h"
 #include "server/foxglove/run_export.h"
 #include "server/samples_csv_writer.h"
+#include "server/sweeps/optimizer.h"
 
 namespace guk::cli {
 
@@ -141,6 +143,74 @@ int ExitCodeOf(const nlohmann::json& summary) {
   return summary["status"] == "completed" ? kExitOk : kExitRunFailed;
 }
 
+// An optimisation study: NLopt picks the points (server/sweeps/optimizer.h); each round's points
+// run side by side, at most as many at once as the machine has cores, each to DIR/K/; then
+// DIR/summary.csv (the evaluations in order with the incumbent) and DIR/optimize.json.
+int RunOptimize(const RunArgs& args, const SweepPlan& plan) {
+  const OptimizeSpec& spec = *plan.optimize;
+  // The middle of the box first, alone: a parameter no point can take is refused before a run.
+  const std::vector<double> middle = StartPoints(spec).front();
+  if (PointResult check = MakePoint(plan, 0, OptimizePointParameters(spec, middle)); !check.point) {
+    PrintErrors(check.errors, args.input);
+    return kExitBadInput;
+  }
+  const fs::path root = args.out.value_or("out/" + plan.name);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<SweepSummaryRow> rows;
+  const auto run_round = [&](std::size_t first, const std::vector<nlohmann::json>& params) {
+    std::vector<nlohmann::json> summaries(params.size());
+    std::vector<std::vector<ValidationError>> errors(params.size());
+    for (std::size_t from = 0; from < params.size(); from += cores) {
+      std::vector<std::thread> threads;
+      for (std::size_t i = from; i < std::min(params.size(), from + cores); ++i) {
+        threads.emplace_back([&, i] {
+          PointResult point = MakePoint(plan, first + i, params[i]);
+          if (!point.point) {
+            errors[i] = std::move(point.errors);
+            return;
+          }
+          summaries[i] = RunToFolder(point.point->scenario, root / std::to_string(first + i));
+        });
+      }
+      for (std::thread& t : threads) t.join();
+    }
+    for (std::size_t i = 0; i < params.size(); ++i) {
+      if (!errors[i].empty()) {
+        std::cout << "point " << first + i << " is not a scenario:\n";
+        PrintErrors(errors[i], args.input);
+      } else {
+        Report(summaries[i], root / std::to_string(first + i));
+      }
+    }
+    return summaries;
+  };
+  sweeps::OptimizeOutcome outcome;
+  try {
+    outcome = sweeps::RunOptimization(spec, run_round);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitRunFailed;
+  }
+  for (const sweeps::OptimizeEvaluation& e : outcome.evaluations) {
+    SweepSummaryRow row{e.point, e.params, std::nullopt,
+                        e.summary.is_object() ? e.summary["status"].get<std::string>() : "invalid",
+                        e.summary};
+    row.optimize = OptimizeRowJson(e.start, e.figures.objective, e.figures.feasible,
+                                   e.incumbent ? nlohmann::json(*e.incumbent) : nullptr);
+    rows.push_back(std::move(row));
+  }
+  const nlohmann::json result = sweeps::OptimizeOutcomeJson(spec, outcome);
+  std::ofstream(root / "optimize.json") << result.dump(2) << '\n';
+  std::ofstream(root / "summary.csv", std::ios::binary) << SweepSummaryCsv(rows);
+  std::cout << outcome.evaluations.size() << " evaluations, stopped: " << outcome.stop;
+  if (outcome.best) {
+    std::cout << "; best: point " << *outcome.best << ' ' << result["best"]["params"].dump()
+              << ", objective " << result["best"]["objective"].dump();
+  }
+  std::cout << " -> " << root.string() << '\n';
+  return outcome.best ? kExitOk : kExitRunFailed;
+}
+
 // A sweep: every point (one folder each, summary.csv beside them), point K alone, or the list.
 int RunSweep(const RunArgs& args, const nlohmann::json& doc) {
   const SweepPlan plan = PlanSweep(doc, [&](const std::string& name) {
@@ -152,6 +222,14 @@ int RunSweep(const RunArgs& args, const nlohmann::json& doc) {
   if (!plan.errors.empty()) {
     PrintErrors(plan.errors, args.input);
     return kExitBadInput;
+  }
+  if (plan.kind == SweepKind::kOptimize) {
+    if (args.point || args.list) {
+      std::cerr << "error: an optimisation study's points are chosen as it runs; --point and "
+                   "--list are for points, grids and random studies\n";
+      return kExitBadInput;
+    }
+    return RunOptimize(args, plan);
   }
   if (args.point) {
     if (*args.point >= plan.count) {

@@ -35,6 +35,12 @@ int SweepSubmitCommand(const SweepSubmitArgs& args) {
     const bool use_beside = fs::path(name).is_relative() && fs::is_regular_file(beside);
     return LoadDocument(use_beside ? beside.string() : name).doc;
   });
+  if (plan.errors.empty() && plan.kind == SweepKind::kOptimize) {
+    std::cerr << "error: /optimize: an optimisation study chooses its points as it runs, so it "
+                 "is not one job array; run it with guk run "
+              << input << " or POST it to /api/sweeps\n";
+    return kExitBadInput;
+  }
   const std::vector<nlohmann::json> params =
       plan.errors.empty() ? PointParameters(plan) : std::vector<nlohmann::json>{};
   const std::vector<ValidationError> errors = CheckEveryPoint(plan, params);
