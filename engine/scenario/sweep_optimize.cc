@@ -169,10 +169,11 @@ std::optional<OptimizeSpec> ReadOptimize(const json& optimize, std::size_t max_p
       if (!bounds.is_array() || bounds.size() != 2 || !bounds[0].is_number() ||
           !bounds[1].is_number() || !std::isfinite(bounds[0].get<double>()) ||
           !std::isfinite(bounds[1].get<double>()) ||
-          !(bounds[0].get<double>() < bounds[1].get<double>())) {
+          !(bounds[0].get<double>() < bounds[1].get<double>()) ||
+          !std::isfinite(bounds[1].get<double>() - bounds[0].get<double>())) {
         errors.push_back({at,
-                          "must be [lower, upper], two finite numbers with lower < upper, "
-                          "got " +
+                          "must be [lower, upper], two finite numbers with lower < upper and "
+                          "upper - lower finite, got " +
                               Describe(bounds)});
         continue;
       }

@@ -73,6 +73,8 @@ TEST(SweepOptimize, BadDefinitionsAreRefusedWhereTheyAreWritten) {
   d = Definition();
   d["parameters"]["beta"] = {4, 0.05};
   EXPECT_EQ(first(d).first, "/optimize/parameters/beta");
+  d["parameters"]["beta"] = {-1e308, 1e308};  // the box's width overflows
+  EXPECT_EQ(first(d).first, "/optimize/parameters/beta");
   d = Definition();
   d["parameters"]["initial.theta"] = {0, 1};
   EXPECT_EQ(first(d).first, "/optimize/parameters/initial.theta");
