@@ -233,6 +233,12 @@ ApiResponse CreateSweep(const Call& call) {
         PlanSweepOf(source.document, body, limits, source.base.empty() ? "/scenario" : source.base);
   }
   if (!plan.errors.empty()) return InvalidScenario(plan.errors, "");
+  if (plan.kind == SweepKind::kOptimize) {
+    return Error(400, "optimize_unavailable",
+                 "this server runs lists, grids and random studies; an optimisation study "
+                 "runs with guk run SWEEP.json (docs/sweeps.md, Optimisation)",
+                 "/optimize");
+  }
   if (body.contains("name") && body["name"].is_string()) plan.name = body["name"];
   const std::string name = plan.name.empty() ? "sweep" : plan.name;
   if (executor == "slurm") return CreateSlurmSweep(call, plan, name);
