@@ -4,9 +4,11 @@
 // of re-implementing the expression language.
 //
 // Body: {"scenario" | "preset" | "scenario_id", "from"?: 0, "to"?: t_end, "samples"?: 1001,
-//        "formation"?: true}. Answer: {"t": [...], "leader": [[x, y, θ], ...] or null (network
+//        "formation"?: true, "initial"?: false}. Answer: {"t": [...], "leader": [[x, y, θ], ...] or
+//        null (network
 // mode: the leader follows no path), "h": [[x₁, y₁, θ₁, x₂, …], ...] per sample or null,
-// "edges": [[j, i], ...] (i hears j; leader links from 0) as the generators expanded them}.
+// "edges": [[j, i], ...] (i hears j; leader links from 0) as the generators expanded them, and
+// with "initial": true "initial": [[x, y, θ], ...] of robots 0..n (a generator's placement)}.
 
 #include <cmath>
 #include <string>
@@ -59,11 +61,12 @@ ApiResponse ScenarioTrajectory(const Call& call) {
   detail::Errors errors;
   const detail::ObjectReader reader(body, "", errors);
   reader.RejectUnknownKeys(
-      {"scenario", "preset", "scenario_id", "from", "to", "samples", "formation"});
+      {"scenario", "preset", "scenario_id", "from", "to", "samples", "formation", "initial"});
   const std::optional<double> from_read = reader.Number("from");
   const std::optional<double> to_read = reader.Number("to");
   const std::optional<long long> samples_read = reader.Integer("samples");
   const std::optional<bool> formation_read = reader.Bool("formation");
+  const std::optional<bool> initial_read = reader.Bool("initial");
   if (!errors.empty()) {
     return Error(400, "invalid_request", errors.front().message, errors.front().path);
   }
@@ -120,13 +123,18 @@ ApiResponse ScenarioTrajectory(const Call& call) {
   json edges = json::array();
   for (const Edge& e : scenario.edges) edges.push_back({e.from, e.to});
   for (const LeaderLink& l : scenario.leader_links) edges.push_back({0, l.to});
-  return Json(200, {{"t", std::move(times)},
-                    {"edges", std::move(edges)},
-                    {"leader", std::move(leader)},
-                    {"h", std::move(offsets)},
-                    {"followers", followers},
-                    {"leader_mode", reference ? "reference" : "network"},
-                    {"t_end", scenario.sim.t_end}});
+  json answer = {
+      {"t", std::move(times)},       {"edges", std::move(edges)},
+      {"leader", std::move(leader)}, {"h", std::move(offsets)},
+      {"followers", followers},      {"leader_mode", reference ? "reference" : "network"},
+      {"t_end", scenario.sim.t_end}};
+  // Where the robots start, as the engine placed them (the page draws a generator's circle).
+  if (initial_read.value_or(false)) {
+    json initial = json::array();
+    for (const RobotInitial& q : scenario.robots) initial.push_back({q.x, q.y, q.theta});
+    answer["initial"] = std::move(initial);
+  }
+  return Json(200, std::move(answer));
 }
 
 }  // namespace guk::api

@@ -72,6 +72,36 @@ TEST_F(ApiTest, TrajectoryDefaultsToTheWholeRunAndAPresetByName) {
   EXPECT_EQ(preset.json()["leader"].size(), 3u);
 }
 
+TEST_F(ApiTest, TrajectoryGivesTheInitialPosesAGeneratorPlacedWhenAsked) {
+  Start();
+  const json generated = json::parse(R"({
+    "version": 1, "name": "generated",
+    "robots": {"initial": {"leader": {"x": 1, "y": -2, "theta": 0.5},
+                           "generator": {"kind": "circle", "followers": 5, "radius": 3, "phase": 0.2}}},
+    "topology": {"generator": {"kind": "ring", "leader": [1]}},
+    "formation": {"h": {"generator": {"kind": "circle", "radius": 3}}},
+    "gains": {"alpha": 2, "beta": 1},
+    "sim": {"t_end": 1}
+  })");
+  const HttpResult asked =
+      Post(port(), "/api/scenarios/trajectory",
+           json{{"scenario", generated}, {"samples", 2}, {"initial", true}}.dump());
+  ASSERT_EQ(asked.status, 200) << asked.body;
+  const json initial = asked.json()["initial"];
+  ASSERT_EQ(initial.size(), 6u) << initial.dump();
+  EXPECT_EQ(initial[0], json::array({1.0, -2.0, 0.5}));
+  // The circle generator around the origin: x = R sin φᵢ, y = R cos φᵢ, φᵢ = phase + 2π(i−1)/n.
+  for (int i = 1; i <= 5; ++i) {
+    const double angle = 0.2 + 2 * std::numbers::pi * (i - 1) / 5;
+    EXPECT_NEAR(initial[i][0].get<double>(), 3 * std::sin(angle), 1e-12) << "robot " << i;
+    EXPECT_NEAR(initial[i][1].get<double>(), 3 * std::cos(angle), 1e-12) << "robot " << i;
+  }
+  const json unasked = Post(port(), "/api/scenarios/trajectory",
+                            json{{"scenario", generated}, {"samples", 2}}.dump())
+                           .json();
+  EXPECT_FALSE(unasked.contains("initial")) << "the answer is unchanged unless asked";
+}
+
 TEST_F(ApiTest, TrajectoryOfANetworkLeaderHasNoPath) {
   Start();
   json doc = FigureEight();
