@@ -29,12 +29,15 @@ test('layout fits a 1280×720 laptop screen without page scroll', async () => {
     const r = (id) => document.getElementById(id).getBoundingClientRect();
     return {
       scrollH: document.documentElement.scrollHeight, scrollW: document.documentElement.scrollWidth,
-      scene: r('scene'), plot: r('plot-uci'), stop: r('stop'), scrubber: r('scrubber'),
+      scene: r('scene'), plot: r('plot-error'), stop: r('stop'), scrubber: r('scrubber'),
+      panel: document.querySelector('.plots').getBoundingClientRect().toJSON(),
     };
   });
   assert.ok(box.scrollH <= 720 && box.scrollW <= 1280, `page scrolls: ${box.scrollW}×${box.scrollH}`);
   assert.ok(box.scene.width > 500 && box.scene.height > 250, `scene ${box.scene.width}×${box.scene.height}`);
-  assert.ok(box.plot.bottom <= 720 && box.plot.right <= 1280 && box.plot.height > 100, 'plots on screen');
+  // The plots' panel is on screen; its first row shows, the second is scrolled to.
+  assert.ok(box.panel.bottom <= 720 && box.panel.right <= 1280, 'the plots panel on screen');
+  assert.ok(box.plot.bottom <= 720 && box.plot.right <= 1280 && box.plot.height > 100, 'the first plots on screen');
   assert.ok(box.stop.right <= 1280 && box.scrubber.width > 100, 'controls on screen');
   await screenshot(page, 'page-loaded-1280x720');
   assert.deepEqual(consoleErrors, []);

@@ -354,6 +354,7 @@ test('a replay at 1280×720: scene, four plots and the controls fit without page
       scroll: [document.documentElement.scrollWidth, document.documentElement.scrollHeight],
       scene: r(document.getElementById('scene')),
       plots: [...document.querySelectorAll('.plot')].map((p) => r(p)),
+      panel: r(document.querySelector('.plots')),
       tools: r(document.querySelector('.scene-tools')),
       hud: r(document.getElementById('hud-time')),
       controls: r(document.getElementById('controls')),
@@ -361,7 +362,10 @@ test('a replay at 1280×720: scene, four plots and the controls fit without page
   });
   assert.ok(box.scroll[0] <= 1280 && box.scroll[1] <= 720, `page scrolls: ${box.scroll}`);
   assert.ok(box.scene.height > 200 && box.scene.width > 600, `scene ${box.scene.width}×${box.scene.height}`);
-  for (const p of box.plots) assert.ok(p.height > 90 && p.bottom <= 720 && p.right <= 1280, `plot ${p.width}×${p.height} at ${p.bottom}`);
+  // Every plot keeps its height; the first row is on screen and the panel scrolls to the rest.
+  for (const p of box.plots) assert.ok(p.height > 90 && p.right <= 1280, `plot ${p.width}×${p.height}`);
+  for (const p of box.plots.slice(0, 2)) assert.ok(p.bottom <= 720, `first-row plot at ${p.bottom}`);
+  assert.ok(box.panel.bottom <= 720, 'the plots panel ends on screen');
   assert.ok(box.tools.left >= box.hud.right || box.tools.top >= box.hud.bottom, 'the scene tools leave the HUD readable');
   assert.ok(box.controls.height < 80, `controls in two rows: ${box.controls.height}`);
   await screenshot(page, 'replay-1280x720');

@@ -208,13 +208,20 @@ document.getElementById('record').addEventListener('click', async (e) => {
   button.textContent = '● Rec';
   if (clip) download(clip, `${sceneName()}.webm`);
 });
-document.getElementById('trail-length').addEventListener('change', (e) => {
-  scene.trailSeconds = e.target.value === 'all' ? Infinity : Number(e.target.value);
+// Trails over the window chosen (the last 20 s unless the user picks another or the whole run).
+const trailSelect = document.getElementById('trail-length');
+const showTrailChoice = () => {
+  scene.trailSeconds = trailSelect.value === 'all' ? Infinity : Number(trailSelect.value);
   scene.requestDraw();
-});
-// Space pauses or resumes, → steps one frame while paused (not while typing in a field).
+};
+trailSelect.addEventListener('change', showTrailChoice);
+showTrailChoice();
+// Space pauses or resumes, → steps one frame while paused (not while typing in a field). On the
+// Pause and Step buttons too: Space after a click on Step resumes rather than pressing Step again.
 document.addEventListener('keydown', (e) => {
-  if (e.target.closest('textarea, input, select, button, a') || e.ctrlKey || e.metaKey || e.altKey) return;
+  if (e.ctrlKey || e.metaKey || e.altKey || e.target.closest('textarea, input, select, a, [contenteditable=true]')) return;
+  const button = e.target.closest('button');
+  if (button && !button.matches('#pause, #step')) return;
   if (e.key === ' ' && (state.mode === 'live' || state.mode === 'replay')) {
     e.preventDefault();
     togglePause();

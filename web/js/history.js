@@ -57,9 +57,11 @@ export class History {
     this.compareButton.addEventListener('click', () => this.compare([...this.selected]));
     this.clearButton.addEventListener('click', () => { this.selected.clear(); this.render(); });
     // While the list is on screen and a run in it is still going, keep its status current.
+    // While it is hidden, its count in the tab still follows the server (runs a sweep creates).
     setInterval(() => {
       const visible = document.getElementById('tab-history').classList.contains('active');
       if (visible && this.runs.some((r) => isActive(r.status))) this.refresh();
+      else if (!visible) this.refreshCount();
     }, 3000);
     for (const button of document.querySelectorAll('.compare-head .plot-export button')) {
       button.addEventListener('click', () => this.comparePlot?.export(button.dataset.format, 'guk-compare'));
@@ -82,6 +84,20 @@ export class History {
     this.count.textContent = `(${this.total})`;
     this.render();
     this.fetchDetails();
+  }
+
+  // The number of stored runs alone (one row asked for): the tab's count.
+  async refreshCount() {
+    let answer;
+    try {
+      answer = await api.runs(1, 0);
+    } catch {
+      return; // the top bar tells a server that is away; the count waits for it
+    }
+    if (typeof answer?.total === 'number') {
+      this.total = answer.total;
+      this.count.textContent = `(${this.total})`;
+    }
   }
 
   async fetchDetails() {

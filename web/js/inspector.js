@@ -10,12 +10,18 @@ let errorPlot = null;
 let page = null; // {store, scene, plots}, given to initInspector
 
 // ‖eᵢ‖(t) of the inspected robot over the frames on screen (each keeps every robot's error).
+let plotted = null; // {id, data, frames} the plot was drawn from: a later call moves its marker only
 function plotError(id) {
   const { store: { state }, scene } = page;
   const host = el().querySelector('.inspector-plot');
   const data = state.data;
   host.hidden = id === 0 || !data?.frames.length;
   if (host.hidden) return;
+  if (errorPlot && plotted?.id === id && plotted.data === data && plotted.frames === data.frames.length) {
+    errorPlot.setMarker(scene.currentFrame()?.t ?? null);
+    return;
+  }
+  plotted = { id, data, frames: data.frames.length };
   const series = [{ label: `‖e${subscript(id)}‖`, stroke: robotColor(id), width: 1.4 }];
   if (!errorPlot) errorPlot = new TimePlot(host, { series, yLabel: '‖eᵢ‖', title: `Formation error of robot ${id}` });
   else errorPlot.setSeries(series);
@@ -40,7 +46,22 @@ export function initInspector({ store, scene, plots }) {
   el().querySelector('.plot-robot').addEventListener('click', () => {
     if (scene.selected !== null) plots.chooseRobots([scene.selected]);
   });
+  // The inspector shows the time the scene shows: it follows a replay that plays or is scrubbed
+  // and a live run's new frames, read again at most every FOLLOW_MS.
+  let pending = null;
+  store.subscribe((state, change) => {
+    if (!FOLLOWS.has(change.type) || el().hidden || pending) return;
+    pending = setTimeout(() => {
+      pending = null;
+      const id = Number(el().dataset.robot);
+      if (!el().hidden && Number.isInteger(id) && scene.currentFrame()?.t !== shownT) show(id);
+    }, FOLLOW_MS);
+  });
 }
+
+const FOLLOW_MS = 250;
+const FOLLOWS = new Set(['replayAdvanced', 'replayStopped', 'replayPlayed', 'frameReceived', 'helloFramesReceived', 'historyLoaded']);
+let shownT = null; // the time of the frame the inspector shows
 
 let seq = 0;
 export async function show(id) {
@@ -50,6 +71,7 @@ export async function show(id) {
   const mine = ++seq;
   const { store: { state }, scene } = page;
   const frame = scene.currentFrame();
+  shownT = frame?.t ?? null;
   box.querySelector('.title').textContent = id === 0 ? 'robot 0 (leader)' : `robot ${id}`;
   const body = box.querySelector('.body');
   let robot = null;

@@ -74,7 +74,9 @@ export class TimePlot {
           label: this.yLabel, labelSize: 16, size: 58, font: '11px "DejaVu Sans"', labelFont: '11px "DejaVu Sans"',
           // uPlot writes log ticks with a fixed number of decimals, so 1e-4 read "0".
           // Grid and ticks at the labelled decades only: nine lines a decade made a grey band.
-          ...(this.log ? { values: (u, splits) => splits.map(tickLabel), filter: logTickFilter, grid: { filter: logTickFilter }, ticks: { filter: logTickFilter } } : {}),
+          ...(this.log
+            ? { values: (u, splits) => splits.map(tickLabel), filter: logTickFilter, grid: { filter: logTickFilter }, ticks: { filter: logTickFilter } }
+            : { splits: (u, axis, min, max) => linearTicks(min, max, u.bbox.height / (window.devicePixelRatio || 1)), values: (u, splits) => tickLabels(splits) }),
         },
       ],
       series: [{ label: 't', value: (u, v) => (v === null || v === undefined ? '–' : v.toFixed(1)) }, ...this.seriesSpec.map((s) => ({
@@ -206,6 +208,53 @@ export function tickLabel(v) {
   if (a >= 1e-3 && a < 1e4) return String(+v.toPrecision(3));
   const [mantissa, exponent] = v.toExponential(2).split('e');
   return `${+mantissa}e${Number(exponent)}`;
+}
+
+const TICK_STEPS = [1, 2, 2.5, 5];
+const MIN_TICKS = 3;
+const TICK_SPACING = 28; // px between labelled ticks the axis aims for
+
+// Ticks of a linear axis over [min, max] drawn `pixels` tall: steps of 1, 2, 2.5 or 5 × 10ᵏ, as
+// few as keep about TICK_SPACING px between them, and never fewer than MIN_TICKS (a ±0.4 range
+// over 88 px reads −0.4, −0.2, 0, 0.2, 0.4, not a lone "0").
+export function linearTicks(min, max, pixels) {
+  if (!(Number.isFinite(min) && Number.isFinite(max)) || !(max > min)) return Number.isFinite(min) ? [min] : [];
+  const want = Math.max(MIN_TICKS, Math.floor(pixels / TICK_SPACING));
+  const ticksOf = (step) => {
+    const out = [];
+    for (let k = Math.ceil(min / step - 1e-9); k * step <= max + step * 1e-9; k++) out.push(+(k * step).toPrecision(12));
+    return out;
+  };
+  // Candidate steps from coarse to fine; the count of ticks is not monotone in the step (2.5 may
+  // give three where 2 gives two), so the choice is among all: the most ticks up to `want`, or
+  // else the fewest above it.
+  let best = null;
+  let above = null;
+  for (let exponent = Math.floor(Math.log10(max - min)) + 1; !above; exponent--) {
+    for (let m = TICK_STEPS.length - 1; m >= 0; m--) {
+      const ticks = ticksOf(TICK_STEPS[m] * 10 ** exponent);
+      if (ticks.length > want) above ??= ticks;
+      else if (ticks.length >= MIN_TICKS && (!best || ticks.length > best.length)) best = ticks;
+    }
+  }
+  return best || above;
+}
+
+// Labels of linear ticks, all with the decimals their step needs (0.25 → two, −0.4 … 0.4 → one).
+export function tickLabels(splits) {
+  if (splits.length < 2) return splits.map((v) => String(+v.toPrecision(6)));
+  const step = Math.abs(splits[1] - splits[0]);
+  const largest = Math.max(...splits.map(Math.abs));
+  if (largest >= 1e6 || step < 1e-4) {
+    const digits = Math.max(1, Math.min(6, Math.ceil(Math.log10(largest / step) + 1e-9) + 1));
+    return splits.map((v) => (v === 0 ? '0' : tickLabel(+v.toPrecision(digits))));
+  }
+  let decimals = 0;
+  while (decimals < 8 && Math.abs(step * 10 ** decimals - Math.round(step * 10 ** decimals)) > 1e-6) decimals++;
+  return splits.map((v) => {
+    const text = v.toFixed(decimals);
+    return /^-0(\.0*)?$/.test(text) ? text.slice(1) : text;
+  });
 }
 
 function flatSafeRange(u, min, max) {

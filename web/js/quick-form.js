@@ -32,17 +32,35 @@ export class QuickForm {
       $('qf-note').textContent = 'The editor does not hold a scenario that parses.';
       return;
     }
-    for (const k of GAINS) $(`qf-${k}`).value = s.gains?.[k] ?? (k.startsWith('gamma') ? 1 : '');
-    $('qf-t_end').value = s.sim?.t_end ?? '';
+    // A field the text gives as an expression ("R") is shown, greyed, and left as written.
+    this.expressions = new Map(); // input id -> the expression the text holds there
+    const put = (id, value, fallback = '') => {
+      const input = $(id);
+      const expression = typeof value === 'string' ? value : null;
+      input.disabled = expression !== null;
+      input.placeholder = expression ?? '';
+      input.title = expression === null ? '' : `${expression}: an expression, left as written`;
+      input.value = expression === null ? value ?? fallback : '';
+      if (expression !== null) this.expressions.set(id, expression);
+    };
+    for (const k of GAINS) put(`qf-${k}`, s.gains?.[k], k.startsWith('gamma') ? 1 : '');
+    put('qf-t_end', s.sim?.t_end);
     const r = s.region;
-    $('qf-x0').value = r?.outer?.x?.[0] ?? '';
-    $('qf-x1').value = r?.outer?.x?.[1] ?? '';
-    $('qf-y0').value = r?.outer?.y?.[0] ?? '';
-    $('qf-y1').value = r?.outer?.y?.[1] ?? '';
-    $('qf-margin').value = r ? +(r.inner.x[0] - r.outer.x[0]).toPrecision(6) : 0.5;
+    put('qf-x0', r?.outer?.x?.[0]);
+    put('qf-x1', r?.outer?.x?.[1]);
+    put('qf-y0', r?.outer?.y?.[0]);
+    put('qf-y1', r?.outer?.y?.[1]);
+    const margin = r ? r.inner?.x?.[0] - r.outer?.x?.[0] : 0.5;
+    put('qf-margin', Number.isFinite(margin) ? +margin.toPrecision(6) : r?.inner?.x?.[0]);
+    // The region is written as four boxes at once: one expression in it keeps all of it as written.
+    this.locked = new Set(REGION.some((id) => this.expressions.has(id)) ? REGION : []);
+    for (const id of this.locked) {
+      $(id).disabled = true;
+      $(id).title ||= 'the region holds an expression: all of it is left as written';
+    }
     const initial = s.robots?.initial;
-    $('qf-followers').value = Array.isArray(initial) ? initial.length - 1 : initial?.generator?.followers ?? '';
-    $('qf-radius').value = s.formation?.h?.generator?.radius ?? 4;
+    put('qf-followers', Array.isArray(initial) ? initial.length - 1 : initial?.generator?.followers);
+    put('qf-radius', s.formation?.h?.generator?.radius, 4);
     this.shown = this.values();
   }
 
@@ -55,7 +73,7 @@ export class QuickForm {
   // [[pointer, value]] of what the user changed in the form; an error names the field.
   edits() {
     const now = this.values();
-    const changed = (id) => now[id] !== this.shown?.[id];
+    const changed = (id) => !this.expressions?.has(id) && !this.locked?.has(id) && now[id] !== this.shown?.[id];
     const num = (id) => {
       const v = Number(now[id]);
       if (now[id] === '' || !Number.isFinite(v)) throw new Error(`${$(id).dataset.name || id}: a number, please (got "${now[id]}")`);
@@ -70,21 +88,27 @@ export class QuickForm {
       out.push(['/region/outer/x', [x0, x1]], ['/region/outer/y', [y0, y1]],
         ['/region/inner/x', [x0 + m, x1 - m]], ['/region/inner/y', [y0 + m, y1 - m]]);
     }
-    if (changed('qf-followers') || changed('qf-radius')) out.push(...this.followerEdits(num('qf-followers'), num('qf-radius')));
+    if (changed('qf-followers') || changed('qf-radius')) {
+      const radius = this.expressions.get('qf-radius') ?? num('qf-radius');
+      out.push(...this.followerEdits(num('qf-followers'), radius));
+    }
     return out;
   }
 
+  // radius: a number, or the expression the text holds (written back as it was).
   followerEdits(n, radius) {
     if (!Number.isInteger(n) || n < 1) throw new Error(`followers: a whole number ≥ 1, please (got ${n})`);
     const s = this.current();
     const initial = s.robots?.initial;
     // Already generated: the count changes in place.
     if (initial?.generator && s.formation?.h?.generator && s.topology?.generator) {
-      return [['/robots/initial/generator/followers', n], ['/formation/h/generator/radius', radius]];
+      const edits = [['/robots/initial/generator/followers', n]];
+      if (typeof radius === 'number') edits.push(['/formation/h/generator/radius', radius]);
+      return edits;
     }
     const leader = Array.isArray(initial) ? initial[0] : initial?.leader;
     return [
-      ['/robots/initial', { leader: leader || { x: 0, y: 0, theta: 0 }, generator: { kind: 'circle', followers: n, radius } }],
+      ['/robots/initial', { leader: leader || { x: 0, y: 0, theta: 0 }, generator: { kind: 'circle', followers: n, radius: typeof radius === 'number' ? radius : 4 } }],
       ['/topology', { generator: { kind: 'ring', weight: 1, leader: [1], leader_weight: 1 } }],
       ['/formation/h', { generator: { kind: 'circle', radius, angular_velocity: 0 } }],
     ];
@@ -103,7 +127,9 @@ export class QuickForm {
       return;
     }
     const ok = await this.panel.setValues(edits);
-    $('qf-note').textContent = ok ? `Written: ${edits.map(([p]) => p).join(', ')}` : 'The text could not take these values.';
+    const kept = [...this.expressions].map(([id, expression]) => `${$(id).dataset.name} (${expression})`);
+    const left = kept.length ? `; left as written, being expressions: ${kept.join(', ')}` : '';
+    $('qf-note').textContent = ok ? `Written: ${edits.map(([p]) => p).join(', ')}${left}` : 'The text could not take these values.';
     this.fill();
   }
 }

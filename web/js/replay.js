@@ -138,7 +138,8 @@ function summaryText(run) {
   return text;
 }
 
-function describeEvents(events) {
+// The status line's account of a run's stored events: its `set`s, else how many there are.
+export function describeEvents(events) {
   const list = events || [];
   if (!list.length) return '';
   const sets = list.filter((e) => e.cmd === 'set').map((e) => {
@@ -146,7 +147,7 @@ function describeEvents(events) {
     const parts = Object.entries(p).filter(([k]) => k !== 'region').map(([k, v]) => `${gainName(k)}=${v}`);
     return `${parts.join(' ')} at t=${Number(e.t).toFixed(2)}`;
   });
-  return sets.length ? ` · set: ${sets.join('; ')}` : ` · ${list.length} events`;
+  return sets.length ? ` · set: ${sets.join('; ')}` : ` · ${list.length} ${list.length === 1 ? 'event' : 'events'}`;
 }
 
 function gainName(key) {

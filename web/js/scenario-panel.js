@@ -2,7 +2,7 @@
 // name, and the diagnostics. Validation runs on the server a moment after the user stops typing.
 
 import { api } from './api.js';
-import { showError } from './errors.js';
+import { showError, showSuccess } from './errors.js';
 import { JsonEditor } from './editor.js';
 import { formatJson } from './json-format.js';
 import { lineOfPointer, lineOfSyntaxError, scanPointers } from './json-pointer.js';
@@ -126,6 +126,7 @@ export class ScenarioPanel {
     this.loadedText = this.editor.text;
     this.editedMark.hidden = true;
     await this.loadSavedList(created.id);
+    showSuccess(`saved as #${created.id} (${created.name})`, 'Scenario');
     return created.id;
   }
 

@@ -46,7 +46,8 @@ export class Trajectory {
     const seq = this.seq;
     let answer;
     try {
-      answer = await api.trajectory(scenario, { from, to, samples: PATH_SAMPLES, formation: false });
+      const generated = !Array.isArray(scenario?.robots?.initial);
+      answer = await api.trajectory(scenario, { from, to, samples: PATH_SAMPLES, formation: false, ...(generated ? { initial: true } : {}) });
     } catch (error) {
       if (seq === this.seq) showError(error, 'Evaluating the leader path');
       return;
@@ -55,6 +56,8 @@ export class Trajectory {
     this.pathScenario = scenario; // whose path the scene draws (the tests wait for it)
     // A generated topology has no edge list in the text: take the engine's expansion.
     if (Array.isArray(answer.edges) && !Array.isArray(scenario.topology?.edges)) this.scene.edges = answer.edges;
+    // Robots a generator placed have no list in the text either: their starts as the engine put them.
+    if (Array.isArray(answer.initial)) this.scene.starts = answer.initial.map(([x, y]) => [x, y]);
     this.scene.setLeaderPath(hasLeaderPath(scenario) && answer.leader ? answer.leader.map(([x, y]) => [x, y]) : null);
   }
 
