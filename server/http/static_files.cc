@@ -45,9 +45,10 @@ bool Within(const fs::path& path, const fs::path& root) {
 }
 
 // The files of web/node_modules that the page loads (web/index.html: uPlot's style sheet and
-// the import map's modules; web/js/plots.js and sweep-view.js: uPlot), relative to the root.
+// the import map's modules; web/js/plots.js and sweep-view.js: uPlot; web/js/figure.js:
+// changedpi, which writes a PNG's DPI), relative to the root.
 // Nothing else under node_modules is served.
-constexpr std::array<std::string_view, 18> kServedModules = {
+constexpr std::array<std::string_view, 19> kServedModules = {
     "node_modules/uplot/dist/uPlot.min.css",
     "node_modules/uplot/dist/uPlot.esm.js",
     "node_modules/@codemirror/state/dist/index.js",
@@ -66,6 +67,7 @@ constexpr std::array<std::string_view, 18> kServedModules = {
     "node_modules/style-mod/src/style-mod.js",
     "node_modules/w3c-keyname/index.js",
     "node_modules/crelt/index.js",
+    "node_modules/changedpi/src/index.js",
 };
 
 // A file the root may serve: any outside node_modules, and the page's modules inside it.

@@ -22,7 +22,9 @@ import { Trajectory } from './trajectory.js';
 import { Connection } from './connection.js';
 import { QuickForm } from './quick-form.js';
 import { initInspector } from './inspector.js';
-import { sceneSvg, scenePng, SceneRecorder, download } from './scene-export.js';
+import { SceneRecorder, download } from './scene-export.js';
+import { TimePlot } from './plots.js';
+import { initFigureDialog } from './figure-dialog.js';
 import { initSidebarResize, initPlotsResize } from './sidebar-resize.js';
 import { SweepView } from './sweep-view.js';
 
@@ -187,8 +189,11 @@ document.getElementById('color-mode').addEventListener('change', (e) => {
   view.renderLegend(state.run?.scenario || state.scenario);
 });
 const sceneName = () => `guk-scene${state.run ? `-run${state.run.id}` : ''}`;
-document.getElementById('scene-png').addEventListener('click', async () => download(await scenePng(scene), `${sceneName()}.png`));
-document.getElementById('scene-svg').addEventListener('click', () => download(sceneSvg(scene), `${sceneName()}.svg`));
+// Figures: the scene's and every plot's PNG / SVG at a journal's column width (figure-dialog.js).
+const figures = initFigureDialog({ plots, scene, name: () => `guk${state.run ? `-run${state.run.id}` : ''}` });
+TimePlot.figureExport = (plot, format, name) => figures.single(plot, format, name);
+document.getElementById('scene-png').addEventListener('click', () => figures.single('scene', 'png', sceneName()));
+document.getElementById('scene-svg').addEventListener('click', () => figures.single('scene', 'svg', sceneName()));
 const recorder = new SceneRecorder(scene);
 document.getElementById('record').addEventListener('click', async (e) => {
   const button = e.currentTarget;

@@ -120,9 +120,11 @@ export class TimePlot {
     this.readout.textContent = parts.join(' · ');
   }
 
-  // Downloads: what: 'png' | 'svg' | 'csv'; name: the file name without extension.
+  // Downloads: what: 'png' | 'svg' | 'csv'; name: the file name without extension. PNG and SVG
+  // are figures for a paper (figure.js) once the page has set TimePlot.figureExport.
   async export(what, name) {
     if (what === 'csv') download(plotCsv(this.plot), `${name}.csv`);
+    else if (TimePlot.figureExport) await TimePlot.figureExport(this, what, name);
     else if (what === 'svg') download(plotSvg(this.plot, this.title), `${name}.svg`);
     else download(await plotPng(this.plot, this.title), `${name}.png`);
   }
@@ -176,6 +178,9 @@ export class TimePlot {
     this.plot.redraw(false, false);
   }
 }
+
+// (plot, 'png' | 'svg', name) => Promise: how a plot becomes a figure (set by app.js), or null.
+TimePlot.figureExport = null;
 
 export function formatValue(v) {
   return Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4);
