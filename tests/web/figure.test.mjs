@@ -110,3 +110,70 @@ test('the figure dialog composes the scene, ‖e‖ and the torques (Fig. 6 layo
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });
+
+// The samples endpoint's CSV of a run: rows of (t, robot, …) keyed by "t|robot".
+async function storedRows(id) {
+  const text = await (await fetch(new URL(`/api/runs/${id}/samples?format=csv`, env.server.url))).text();
+  const [head, ...lines] = text.trim().split('\n');
+  const names = head.split(',');
+  const rows = new Map();
+  for (const line of lines) {
+    const cells = line.split(',');
+    const row = Object.fromEntries(names.map((n, k) => [n, Number(cells[k])]));
+    rows.set(`${row.t}|${row.robot}`, row);
+  }
+  return rows;
+}
+const parseCsv = (bytes) => {
+  const [head, ...lines] = bytes.toString('utf8').trim().split('\n');
+  return { head: head.split(','), rows: lines.map((l) => l.split(',').map((c) => (c === '' ? null : Number(c)))) };
+};
+
+test('plot and comparison CSVs: every stored frame, ASCII columns named by run and robot', async () => {
+  const { page, context, consoleErrors, id } = await replayOf({ width: 1280, height: 720 });
+  await page.click('#pause');
+  // The torques of robot 3 and 1: their four wheels, each stored frame.
+  await page.selectOption('#torque-robot', '3');
+  await page.fill('#torque-more', '1');
+  await page.press('#torque-more', 'Enter');
+  const uce = parseCsv((await downloaded(page, () => page.click('.plot-export[data-plot=uce] button[data-format=csv]'))).bytes);
+  assert.deepEqual(uce.head, ['t', `run${id}_robot3_uce_r`, `run${id}_robot3_uce_l`, `run${id}_robot1_uce_r`, `run${id}_robot1_uce_l`]);
+  assert.equal(uce.rows.length, 4701, 'every frame of 470 s at dt_out 0.1');
+  const stored = await storedRows(id);
+  for (const k of [0, 1, 1234, 4700]) {
+    const [t, r3, l3, r1] = uce.rows[k];
+    const s3 = stored.get(`${t}|3`);
+    assert.ok(Math.abs(r3 - s3.uce_r) <= 1e-12 * Math.max(1, Math.abs(s3.uce_r)) && Math.abs(l3 - s3.uce_l) <= 1e-12 * Math.max(1, Math.abs(s3.uce_l)), `robot 3 at t = ${t}`);
+    assert.ok(Math.abs(r1 - stored.get(`${t}|1`).uce_r) <= 1e-12 * Math.max(1, Math.abs(r1)), `robot 1 at t = ${t}`);
+  }
+  const error = parseCsv((await downloaded(page, () => page.click('.plot-export[data-plot=error] button[data-format=csv]'))).bytes);
+  assert.deepEqual(error.head, ['t', `run${id}_e_norm`, ...[1, 2, 3, 4].map((i) => `run${id}_robot${i}_e_norm`)]);
+  const distance = parseCsv((await downloaded(page, () => page.click('.plot-export[data-plot=distance] button[data-format=csv]'))).bytes);
+  assert.deepEqual(distance.head, ['t', `run${id}_min_distance`]);
+  assert.equal(distance.rows.length, 4701);
+
+  // The comparison of this run and another: Σ‖eᵢ‖ of each at every stored frame (it plots 2500).
+  const other = await api(env.server.url, 'POST', '/api/runs', { scenario: { ...loadPreset('paper-fig6'), gains: { alpha: 2, beta: 4, gamma1: 4, gamma2: 4 } }, mode: 'batch' });
+  await until(async () => (await api(env.server.url, 'GET', `/api/runs/${other.id}`)).status === 'completed', 'the second run', 60_000);
+  await page.click('.tab[data-tab=history]');
+  await page.waitForSelector(`tr[data-run-id="${other.id}"]`);
+  await page.check(`tr[data-run-id="${id}"] input[type=checkbox]`);
+  await page.check(`tr[data-run-id="${other.id}"] input[type=checkbox]`);
+  await page.click('#history-compare');
+  await page.waitForSelector('#compare-plot .u-legend');
+  const bytes = (await downloaded(page, () => page.click('.compare-head button[data-format=csv]'))).bytes;
+  assert.ok(/^[\x20-\x7e\n]*$/.test(bytes.toString('latin1')), 'ASCII only');
+  const compare = parseCsv(bytes);
+  assert.deepEqual(compare.head.slice(0, 3), ['t', `run${id}_e_norm`, `run${id}_robot1_e_norm`]);
+  assert.ok(compare.head.includes(`run${other.id}_e_norm`) && compare.head.includes(`run${other.id}_robot4_e_norm`), compare.head.join(','));
+  assert.equal(compare.rows.length, 4701, 'full resolution, not thinned to the plotted points');
+  const otherRows = await storedRows(other.id);
+  const col = compare.head.indexOf(`run${other.id}_e_norm`);
+  for (const k of [0, 17, 2222, 4700]) {
+    const t = compare.rows[k][0];
+    const sum = [1, 2, 3, 4].reduce((a, i) => a + otherRows.get(`${t}|${i}`).e_norm, 0);
+    assert.ok(Math.abs(compare.rows[k][col] - sum) <= 1e-12 * Math.max(1, sum), `Σ‖eᵢ‖ of run ${other.id} at t = ${t}: ${compare.rows[k][col]} vs ${sum}`);
+  }
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});

@@ -7,6 +7,7 @@ import { showError } from './errors.js';
 import { TimePlot } from './plots.js';
 import { gainsAtEnd, describeChanges, gainsLabel, GAIN_NAMES } from './gain-changes.js';
 import { pointLabel } from './point-label.js';
+import { compareCsv } from './plot-csv.js';
 
 const COMPARE_COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2'];
 const COMPARE_POINTS = 2500; // frames per run fetched for the overlay at most
@@ -274,6 +275,7 @@ export class History {
     } else {
       this.comparePlot.setSeries(series);
     }
+    this.comparePlot.csvSource = () => compareCsv(curves.map((c) => c.run.id));
     this.compareData = [times, ...columns];
     this.comparePlot.setData(this.compareData);
     // Where a run's gains changed live: a dashed line with the change, as on the live plots.

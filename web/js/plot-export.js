@@ -12,13 +12,16 @@ export function download(blob, name) {
   setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
 }
 
+import { asciiName } from './plot-csv.js';
+
 const esc = (text) => String(text).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
 const shownSeries = (u) => u.series.map((s, k) => [s, k]).slice(1).filter(([s]) => s.show !== false);
 const strokeOf = (s) => (typeof s.stroke === 'function' ? s._stroke || '#000' : s.stroke || '#000');
 
+// The plotted columns as the page holds them, headed by their labels in ASCII.
 export function plotCsv(u) {
   const cols = shownSeries(u);
-  const head = ['t', ...cols.map(([s]) => s.label)].map((h) => (/[",\n]/.test(h) ? `"${h.replace(/"/g, '""')}"` : h));
+  const head = ['t', ...cols.map(([s]) => asciiName(s.label))];
   const lines = [head.join(',')];
   const t = u.data[0];
   for (let i = 0; i < t.length; i++) {

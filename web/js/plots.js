@@ -19,6 +19,7 @@ export class TimePlot {
     this.marker = null;
     this.events = []; // [{t, label}] drawn as dashed lines: the live `set`s of the run
     this.onXRange = null; // ([min, max] when zoomed in on time, else null) => void
+    this.csvSource = null; // async () => CSV text at full resolution, or null (then the data shown)
     this.create();
     new ResizeObserver(() => this.fitSize()).observe(container);
   }
@@ -123,7 +124,11 @@ export class TimePlot {
   // Downloads: what: 'png' | 'svg' | 'csv'; name: the file name without extension. PNG and SVG
   // are figures for a paper (figure.js) once the page has set TimePlot.figureExport.
   async export(what, name) {
-    if (what === 'csv') download(plotCsv(this.plot), `${name}.csv`);
+    if (what === 'csv') {
+      // Full resolution from the stored samples when the plot has a source, else what it holds.
+      const text = this.csvSource ? await this.csvSource().catch(() => null) : null;
+      download(text ? new Blob([text], { type: 'text/csv' }) : plotCsv(this.plot), `${name}.csv`);
+    }
     else if (TimePlot.figureExport) await TimePlot.figureExport(this, what, name);
     else if (what === 'svg') download(plotSvg(this.plot, this.title), `${name}.svg`);
     else download(await plotPng(this.plot, this.title), `${name}.png`);

@@ -5,6 +5,7 @@
 
 import { TimePlot, subscript } from './plots.js';
 import { robotColor } from './scene.js';
+import { runPlotCsv } from './plot-csv.js';
 
 const REDRAW_MS = 250;
 const MAX_TORQUE_ROBOTS = 6;
@@ -21,6 +22,10 @@ export class RunPlots {
       series: [{ label: 'min ‖pᵢ − pⱼ‖', stroke: '#6941c6', width: 1.6 }], yLabel: 'distance [m]', title: 'Smallest distance between two robots', readout: readout('plot-distance'),
     });
     this.all = { error: this.error, uce: this.uce, uci: this.uci, distance: this.distance };
+    // CSV: every stored frame of the run on screen, its columns named by run and robot.
+    for (const [kind, plot] of Object.entries(this.all)) {
+      plot.csvSource = async () => (this.runId() ? runPlotCsv(this.runId(), kind, this.torqueRobots()) : null);
+    }
     this.robotSelect = document.getElementById('torque-robot');
     this.moreInput = document.getElementById('torque-more');
     this.data = null;
