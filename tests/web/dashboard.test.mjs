@@ -240,3 +240,26 @@ for (const size of SIZES) {
     await context.close();
   });
 }
+
+test('trails show the last 20 s by default, the whole run as a choice', async () => {
+  const { page, context, consoleErrors } = await replayOf(await fig6Run(), SIZES[1]);
+  await page.click('#pause');
+  assert.equal(await page.inputValue('#trail-length'), '20');
+  const options = await page.$$eval('#trail-length option', (o) => o.map((x) => [x.value, x.textContent]));
+  assert.ok(options.some(([v, text]) => v === 'all' && /whole run/.test(text)), JSON.stringify(options));
+  await page.$eval('#scrubber', (s) => { s.value = '1000'; s.dispatchEvent(new Event('input')); });
+  // The longest trail path drawn (points of one robot's trail) at t = 100 s, frames 0.1 s apart.
+  const longestTrail = () => page.evaluate(async () => {
+    const { sceneSvg } = await import('/js/scene-export.js');
+    const svg = await sceneSvg(window.guk.scene).text();
+    // Trails are the 1.2-wide strokes (the leader's reference is 3 wide, the region 1.5).
+    return Math.max(...[...svg.matchAll(/<path d="(M[^"]*)" fill="none" stroke="[^"]*" stroke-width="1.2"/g)].map((m) => (m[1].match(/L/g) || []).length));
+  });
+  assert.equal(await longestTrail(), 200, '20 s of frames after the first');
+  await page.selectOption('#trail-length', 'all');
+  assert.equal(await longestTrail(), 1000, 'every frame from t = 0');
+  assert.equal(await page.evaluate(() => window.guk.scene.trailSeconds), Infinity);
+  await screenshot(page, 'dashboard-trails-whole-run');
+  assert.deepEqual(consoleErrors, []);
+  await context.close();
+});
