@@ -53,10 +53,10 @@ test('log ticks below 1e-3 read as their value, not 0 (error plot and Compare)',
   await page.evaluate(() => window.guk.history.comparePlot.plot.setScale('x', { min: 0, max: 470 }));
   assertLogTicks(await ticks(page, 'compare'), 'compare');
   await screenshot(page, 'bug1-log-ticks');
-  // The comparison exports too, its columns named after the runs.
+  // The comparison exports too, its ASCII columns named after the run and its robots.
   const [file] = await Promise.all([page.waitForEvent('download'), page.click('.compare-head .plot-export button[data-format=csv]')]);
   const csv = fs.readFileSync(await file.path(), 'utf8').split('\n');
-  assert.equal(csv[0], `t,#${id} α=4 β=0.5`);
+  assert.equal(csv[0], `t,run${id}_e_norm,${[1, 2, 3, 4].map((i) => `run${id}_robot${i}_e_norm`).join(',')}`);
   assert.deepEqual(consoleErrors, []);
   await context.close();
 });

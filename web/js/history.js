@@ -89,11 +89,15 @@ export class History {
 
   // The number of stored runs alone (one row asked for): the tab's count.
   async refreshCount() {
+    if (this.counting) return; // one question at a time: a server that hangs is not asked again
+    this.counting = true;
     let answer;
     try {
       answer = await api.runs(1, 0);
     } catch {
       return; // the top bar tells a server that is away; the count waits for it
+    } finally {
+      this.counting = false;
     }
     if (typeof answer?.total === 'number') {
       this.total = answer.total;
