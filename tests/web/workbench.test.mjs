@@ -175,13 +175,18 @@ test('plots: four resizable panels, a cursor readout, several robots\' torques, 
   const h0 = await heights();
   assert.equal(h0.length, 4);
   assert.ok(h0.every((h) => h > 150), `panels ${h0}`);
+  const panelBefore = await page.$eval('.plots', (p) => p.getBoundingClientRect().height);
   const handle = await page.$eval('#plots-handle', (h) => { const r = h.getBoundingClientRect(); return { x: r.x + 300, y: r.y + r.height / 2 }; });
   await page.mouse.move(handle.x, handle.y);
   await page.mouse.down();
   await page.mouse.move(handle.x, handle.y - 100, { steps: 5 });
   await page.mouse.up();
   const h1 = await heights();
-  assert.ok(h1[0] > h0[0] + 40, `taller after the drag: ${h0[0]} → ${h1[0]}`);
+  // The panel grows by the drag; its plots grow with it once past their minimum height.
+  const panel = () => page.$eval('.plots', (p) => p.getBoundingClientRect().height);
+  const p1 = await panel();
+  assert.ok(p1 > panelBefore + 80, `the plots panel taller after the drag: ${panelBefore} → ${p1}`);
+  assert.ok(h1[0] > h0[0] && h1.every((h, k) => h >= h0[k]), `plots taller after the drag: ${h0} → ${h1}`);
 
   // The readout shows the values under the cursor.
   const box = await page.$eval('#plot-error .u-over', (o) => { const r = o.getBoundingClientRect(); return { x: r.x + r.width * 0.3, y: r.y + r.height / 2 }; });
@@ -217,12 +222,13 @@ test('plots: four resizable panels, a cursor readout, several robots\' torques, 
   const svg = await downloaded(page, () => page.click('.plot-export[data-plot=uce] button[data-format=svg]'));
   const svgText = svg.bytes.toString('utf8');
   assert.match(svgText, /^<svg xmlns="http:\/\/www.w3.org\/2000\/svg"/);
-  assert.equal((svgText.match(/<path d="M/g) || []).length, 6, 'one path per torque series');
+  assert.equal((svgText.match(/<path class="series"[^>]* d="M/g) || []).length, 6, 'one path per torque series');
   const csv = await downloaded(page, () => page.click('.plot-export[data-plot=distance] button[data-format=csv]'));
   const lines = csv.bytes.toString('utf8').trim().split('\n');
-  assert.equal(lines[0], 't,min ‖pᵢ − pⱼ‖');
+  assert.equal(lines[0], `t,run${id}_min_distance`);
   assert.equal(lines.length, 4702, 'a header and one row per frame');
-  assert.equal(Number(lines[101].split(',')[1]), shown);
+  // From the stored positions in double precision; the page's poses are single precision.
+  assert.ok(Math.abs(Number(lines[101].split(',')[1]) - expected) < 1e-9, `CSV min distance ${lines[101]} vs ${expected}`);
   const scenePng = await downloaded(page, () => page.click('#scene-png'));
   assert.equal(scenePng.bytes.subarray(0, 4).toString('hex'), '89504e47');
   const sceneSvg = (await downloaded(page, () => page.click('#scene-svg'))).bytes.toString('utf8');
