@@ -175,13 +175,18 @@ test('plots: four resizable panels, a cursor readout, several robots\' torques, 
   const h0 = await heights();
   assert.equal(h0.length, 4);
   assert.ok(h0.every((h) => h > 150), `panels ${h0}`);
+  const panelBefore = await page.$eval('.plots', (p) => p.getBoundingClientRect().height);
   const handle = await page.$eval('#plots-handle', (h) => { const r = h.getBoundingClientRect(); return { x: r.x + 300, y: r.y + r.height / 2 }; });
   await page.mouse.move(handle.x, handle.y);
   await page.mouse.down();
   await page.mouse.move(handle.x, handle.y - 100, { steps: 5 });
   await page.mouse.up();
   const h1 = await heights();
-  assert.ok(h1[0] > h0[0] + 40, `taller after the drag: ${h0[0]} → ${h1[0]}`);
+  // The panel grows by the drag; its plots grow with it once past their minimum height.
+  const panel = () => page.$eval('.plots', (p) => p.getBoundingClientRect().height);
+  const p1 = await panel();
+  assert.ok(p1 > panelBefore + 80, `the plots panel taller after the drag: ${panelBefore} → ${p1}`);
+  assert.ok(h1[0] > h0[0] && h1.every((h, k) => h >= h0[k]), `plots taller after the drag: ${h0} → ${h1}`);
 
   // The readout shows the values under the cursor.
   const box = await page.$eval('#plot-error .u-over', (o) => { const r = o.getBoundingClientRect(); return { x: r.x + r.width * 0.3, y: r.y + r.height / 2 }; });
@@ -217,12 +222,13 @@ test('plots: four resizable panels, a cursor readout, several robots\' torques, 
   const svg = await downloaded(page, () => page.click('.plot-export[data-plot=uce] button[data-format=svg]'));
   const svgText = svg.bytes.toString('utf8');
   assert.match(svgText, /^<svg xmlns="http:\/\/www.w3.org\/2000\/svg"/);
-  assert.equal((svgText.match(/<path d="M/g) || []).length, 6, 'one path per torque series');
+  assert.equal((svgText.match(/<path class="series"[^>]* d="M/g) || []).length, 6, 'one path per torque series');
   const csv = await downloaded(page, () => page.click('.plot-export[data-plot=distance] button[data-format=csv]'));
   const lines = csv.bytes.toString('utf8').trim().split('\n');
-  assert.equal(lines[0], 't,min ‖pᵢ − pⱼ‖');
+  assert.equal(lines[0], `t,run${id}_min_distance`);
   assert.equal(lines.length, 4702, 'a header and one row per frame');
-  assert.equal(Number(lines[101].split(',')[1]), shown);
+  // From the stored positions in double precision; the page's poses are single precision.
+  assert.ok(Math.abs(Number(lines[101].split(',')[1]) - expected) < 1e-9, `CSV min distance ${lines[101]} vs ${expected}`);
   const scenePng = await downloaded(page, () => page.click('#scene-png'));
   assert.equal(scenePng.bytes.subarray(0, 4).toString('hex'), '89504e47');
   const sceneSvg = (await downloaded(page, () => page.click('#scene-svg'))).bytes.toString('utf8');
@@ -354,6 +360,7 @@ test('a replay at 1280×720: scene, four plots and the controls fit without page
       scroll: [document.documentElement.scrollWidth, document.documentElement.scrollHeight],
       scene: r(document.getElementById('scene')),
       plots: [...document.querySelectorAll('.plot')].map((p) => r(p)),
+      panel: r(document.querySelector('.plots')),
       tools: r(document.querySelector('.scene-tools')),
       hud: r(document.getElementById('hud-time')),
       controls: r(document.getElementById('controls')),
@@ -361,7 +368,10 @@ test('a replay at 1280×720: scene, four plots and the controls fit without page
   });
   assert.ok(box.scroll[0] <= 1280 && box.scroll[1] <= 720, `page scrolls: ${box.scroll}`);
   assert.ok(box.scene.height > 200 && box.scene.width > 600, `scene ${box.scene.width}×${box.scene.height}`);
-  for (const p of box.plots) assert.ok(p.height > 90 && p.bottom <= 720 && p.right <= 1280, `plot ${p.width}×${p.height} at ${p.bottom}`);
+  // Every plot keeps its height; the first row is on screen and the panel scrolls to the rest.
+  for (const p of box.plots) assert.ok(p.height > 90 && p.right <= 1280, `plot ${p.width}×${p.height}`);
+  for (const p of box.plots.slice(0, 2)) assert.ok(p.bottom <= 720, `first-row plot at ${p.bottom}`);
+  assert.ok(box.panel.bottom <= 720, 'the plots panel ends on screen');
   assert.ok(box.tools.left >= box.hud.right || box.tools.top >= box.hud.bottom, 'the scene tools leave the HUD readable');
   assert.ok(box.controls.height < 80, `controls in two rows: ${box.controls.height}`);
   await screenshot(page, 'replay-1280x720');

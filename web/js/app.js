@@ -22,7 +22,9 @@ import { Trajectory } from './trajectory.js';
 import { Connection } from './connection.js';
 import { QuickForm } from './quick-form.js';
 import { initInspector } from './inspector.js';
-import { sceneSvg, scenePng, SceneRecorder, download } from './scene-export.js';
+import { SceneRecorder, download } from './scene-export.js';
+import { TimePlot } from './plots.js';
+import { initFigureDialog } from './figure-dialog.js';
 import { initSidebarResize, initPlotsResize } from './sidebar-resize.js';
 import { SweepView } from './sweep-view.js';
 
@@ -187,8 +189,11 @@ document.getElementById('color-mode').addEventListener('change', (e) => {
   view.renderLegend(state.run?.scenario || state.scenario);
 });
 const sceneName = () => `guk-scene${state.run ? `-run${state.run.id}` : ''}`;
-document.getElementById('scene-png').addEventListener('click', async () => download(await scenePng(scene), `${sceneName()}.png`));
-document.getElementById('scene-svg').addEventListener('click', () => download(sceneSvg(scene), `${sceneName()}.svg`));
+// Figures: the scene's and every plot's PNG / SVG at a journal's column width (figure-dialog.js).
+const figures = initFigureDialog({ plots, scene, name: () => `guk${state.run ? `-run${state.run.id}` : ''}` });
+TimePlot.figureExport = (plot, format, name) => figures.single(plot, format, name);
+document.getElementById('scene-png').addEventListener('click', () => figures.single('scene', 'png', sceneName()));
+document.getElementById('scene-svg').addEventListener('click', () => figures.single('scene', 'svg', sceneName()));
 const recorder = new SceneRecorder(scene);
 document.getElementById('record').addEventListener('click', async (e) => {
   const button = e.currentTarget;
@@ -208,13 +213,20 @@ document.getElementById('record').addEventListener('click', async (e) => {
   button.textContent = '● Rec';
   if (clip) download(clip, `${sceneName()}.webm`);
 });
-document.getElementById('trail-length').addEventListener('change', (e) => {
-  scene.trailSeconds = e.target.value === 'all' ? Infinity : Number(e.target.value);
+// Trails over the window chosen (the last 20 s unless the user picks another or the whole run).
+const trailSelect = document.getElementById('trail-length');
+const showTrailChoice = () => {
+  scene.trailSeconds = trailSelect.value === 'all' ? Infinity : Number(trailSelect.value);
   scene.requestDraw();
-});
-// Space pauses or resumes, → steps one frame while paused (not while typing in a field).
+};
+trailSelect.addEventListener('change', showTrailChoice);
+showTrailChoice();
+// Space pauses or resumes, → steps one frame while paused (not while typing in a field). On the
+// Pause and Step buttons too: Space after a click on Step resumes rather than pressing Step again.
 document.addEventListener('keydown', (e) => {
-  if (e.target.closest('textarea, input, select, button, a') || e.ctrlKey || e.metaKey || e.altKey) return;
+  if (e.ctrlKey || e.metaKey || e.altKey || e.target.closest('textarea, input, select, a, [contenteditable=true]')) return;
+  const button = e.target.closest('button');
+  if (button && !button.matches('#pause, #step')) return;
   if (e.key === ' ' && (state.mode === 'live' || state.mode === 'replay')) {
     e.preventDefault();
     togglePause();

@@ -7,6 +7,7 @@ import { showError } from './errors.js';
 import { TimePlot } from './plots.js';
 import { gainsAtEnd, describeChanges, gainsLabel, GAIN_NAMES } from './gain-changes.js';
 import { pointLabel } from './point-label.js';
+import { compareCsv } from './plot-csv.js';
 
 const COMPARE_COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2'];
 const COMPARE_POINTS = 2500; // frames per run fetched for the overlay at most
@@ -57,9 +58,11 @@ export class History {
     this.compareButton.addEventListener('click', () => this.compare([...this.selected]));
     this.clearButton.addEventListener('click', () => { this.selected.clear(); this.render(); });
     // While the list is on screen and a run in it is still going, keep its status current.
+    // While it is hidden, its count in the tab still follows the server (runs a sweep creates).
     setInterval(() => {
       const visible = document.getElementById('tab-history').classList.contains('active');
       if (visible && this.runs.some((r) => isActive(r.status))) this.refresh();
+      else if (!visible) this.refreshCount();
     }, 3000);
     for (const button of document.querySelectorAll('.compare-head .plot-export button')) {
       button.addEventListener('click', () => this.comparePlot?.export(button.dataset.format, 'guk-compare'));
@@ -82,6 +85,24 @@ export class History {
     this.count.textContent = `(${this.total})`;
     this.render();
     this.fetchDetails();
+  }
+
+  // The number of stored runs alone (one row asked for): the tab's count.
+  async refreshCount() {
+    if (this.counting) return; // one question at a time: a server that hangs is not asked again
+    this.counting = true;
+    let answer;
+    try {
+      answer = await api.runs(1, 0);
+    } catch {
+      return; // the top bar tells a server that is away; the count waits for it
+    } finally {
+      this.counting = false;
+    }
+    if (typeof answer?.total === 'number') {
+      this.total = answer.total;
+      this.count.textContent = `(${this.total})`;
+    }
   }
 
   async fetchDetails() {
@@ -258,6 +279,7 @@ export class History {
     } else {
       this.comparePlot.setSeries(series);
     }
+    this.comparePlot.csvSource = () => compareCsv(curves.map((c) => c.run.id));
     this.compareData = [times, ...columns];
     this.comparePlot.setData(this.compareData);
     // Where a run's gains changed live: a dashed line with the change, as on the live plots.
