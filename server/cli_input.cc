@@ -22,7 +22,7 @@ LoadedDocument LoadDocument(const std::string& file_or_preset) {
       return out;
     }
     auto parsed = ParseJsonText(text.str());
-    if (auto* error = std::get_if<ValidationError>(&parsed)) {
+    if (auto* error = std::get_if<JsonTextError>(&parsed)) {
       out.errors.push_back(*error);
     } else {
       out.doc = std::move(std::get<nlohmann::json>(parsed));

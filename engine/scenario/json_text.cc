@@ -72,7 +72,7 @@ class PositionedDomParser : public nlohmann::json_sax<nlohmann::json> {
 
 }  // namespace
 
-std::variant<nlohmann::json, ValidationError> ParseJsonText(std::string_view text, int max_depth) {
+std::variant<nlohmann::json, JsonTextError> ParseJsonText(std::string_view text, int max_depth) {
   // Depth first, without recursion, so a hostile document cannot exhaust the stack.
   int depth = 0;
   bool in_string = false;
@@ -88,8 +88,9 @@ std::variant<nlohmann::json, ValidationError> ParseJsonText(std::string_view tex
       in_string = true;
     } else if (c == '[' || c == '{') {
       if (++depth > max_depth) {
-        return ValidationError{"", "JSON nesting deeper than " + std::to_string(max_depth) +
-                                       " levels at " + Where(text, k)};
+        return JsonTextError{{"", "JSON nesting deeper than " + std::to_string(max_depth) +
+                                      " levels at " + Where(text, k)},
+                             JsonTextErrorCode::kTooDeep};
       }
     } else if (c == ']' || c == '}') {
       --depth;
@@ -100,8 +101,9 @@ std::variant<nlohmann::json, ValidationError> ParseJsonText(std::string_view tex
   const bool ok = nlohmann::json::sax_parse(text, &parser);
   if (!ok || parser.error()) {
     const std::string detail = parser.error().value_or("not a JSON document");
-    return ValidationError{"",
-                           "invalid JSON at " + Where(text, parser.error_byte()) + ": " + detail};
+    return JsonTextError{
+        {"", "invalid JSON at " + Where(text, parser.error_byte()) + ": " + detail},
+        JsonTextErrorCode::kInvalid};
   }
   return document;
 }

@@ -34,8 +34,8 @@ std::variant<json, ApiResponse> ParseBody(const Call& call) {
     return Error(400, "invalid_json", "the request needs a JSON body", "");
   }
   auto parsed = ParseJsonText(call.request.body, call.context.max_json_depth);
-  if (auto* error = std::get_if<ValidationError>(&parsed)) {
-    const bool deep = error->message.find("nesting deeper") != std::string::npos;
+  if (auto* error = std::get_if<JsonTextError>(&parsed)) {
+    const bool deep = error->code == JsonTextErrorCode::kTooDeep;
     return Error(400, deep ? "json_too_deep" : "invalid_json", error->message, error->path);
   }
   return std::move(std::get<json>(parsed));

@@ -241,7 +241,7 @@ void FoxgloveSession::OnRead(beast::error_code ec, std::size_t) {
 void FoxgloveSession::HandleText(const std::string& text) {
   // No deeper than the API's bodies (--max-json-depth), with the line and column of an error.
   auto parsed = ParseJsonText(text, state_->options.max_json_depth);
-  if (const auto* error = std::get_if<ValidationError>(&parsed)) {
+  if (const auto* error = std::get_if<JsonTextError>(&parsed)) {
     return SendStatus(kError, "the message is not JSON: " + error->message);
   }
   const json& message = std::get<json>(parsed);

@@ -132,7 +132,7 @@ std::variant<RunCommand, CommandError> ParseCommand(const json& given) {
 
 std::variant<RunCommand, CommandError> ParseCommandText(std::string_view text, int max_json_depth) {
   auto parsed = ParseJsonText(text, max_json_depth);
-  if (auto* error = std::get_if<ValidationError>(&parsed)) {
+  if (auto* error = std::get_if<JsonTextError>(&parsed)) {
     return CommandError{"invalid_json", error->message, error->path};
   }
   return ParseCommand(std::get<json>(parsed));

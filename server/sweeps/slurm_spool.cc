@@ -103,7 +103,7 @@ std::string ReadSpoolFile(const fs::path& path, std::size_t max_bytes) {
 
 nlohmann::json ReadSpoolJson(const fs::path& path, const SpoolJsonLimits& limits) {
   auto parsed = ParseJsonText(ReadSpoolFile(path, limits.max_bytes), limits.max_depth);
-  if (auto* error = std::get_if<ValidationError>(&parsed)) throw FileError(path, error->message);
+  if (auto* error = std::get_if<JsonTextError>(&parsed)) throw FileError(path, error->message);
   return std::get<nlohmann::json>(std::move(parsed));
 }
 

@@ -76,6 +76,9 @@ std::vector<HostileCase> HostileCases() {
        }(),
        400, "json_too_deep", "64"},
       {"an empty body", "POST", "/api/runs", "", 400, "invalid_json", "JSON body"},
+      // Classified by the parser's code: broken JSON quoting the too-deep message is invalid.
+      {"broken JSON that quotes nesting deeper", "POST", "/api/scenarios/validate",
+       "[\"JSON nesting deeper than 64 levels\x01\"]", 400, "invalid_json", "nesting deeper"},
       // Sizes.
       {"a 64 MiB body", "POST", "/api/runs", std::string(std::size_t{64} << 20, ' '), 413,
        "payload_too_large", "16777216"},
