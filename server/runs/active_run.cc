@@ -137,17 +137,18 @@ void ActiveRun::Start() {
 
 void ActiveRun::CancelQueued() {
   net::post(strand_, [self = shared_from_this()] {
-    self->Transition(RunStatus::kCancelled, "cancelled before it started");
+    self->Guarded([&] { self->Transition(RunStatus::kCancelled, "cancelled before it started"); });
   });
 }
 
 void ActiveRun::Interrupt() {
   stop_.store(true);
   net::post(strand_, [self = shared_from_this()] {
-    if (self->ended()) return;
-    self->Transition(RunStatus::kInterrupted, self->simulation_
-                                                  ? "the server stopped during the run"
-                                                  : "the server stopped before the run started");
+    self->Guarded([&] {
+      self->Transition(RunStatus::kInterrupted, self->simulation_
+                                                    ? "the server stopped during the run"
+                                                    : "the server stopped before the run started");
+    });
   });
 }
 

@@ -174,8 +174,6 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   // `error` is the run's error of an end; `reason` the summary's reason ("abandoned").
   void Transition(storage::RunStatus to, std::optional<std::string> error = std::nullopt,
                   std::optional<std::string> reason = std::nullopt);
-  void Finish(storage::RunStatus status, std::optional<std::string> error,
-              std::optional<std::string> reason = std::nullopt) noexcept;
   // An end on its way: stored (StoreEnd), then told (TellEnd), each step a completion handler
   // of the writer on the strand.
   struct End {
@@ -191,7 +189,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   void AfterQueuedWrites(std::function<void()> then) noexcept;
   void AnswerFinishedJoin(const std::function<void(ViewerJoin)>& joined) noexcept;
   // The one boundary of the run's life: every task on the strand runs inside it, and an
-  // exception that escapes a task ends the run `failed` with its message.
+  // exception that escapes a task ends the run through Transition(failed) with its message.
   template <class Task>
   void Guarded(Task&& task) noexcept {
     try {

@@ -379,8 +379,10 @@ void ActiveRun::Event(const RunCommand& command) {
   writer_.AddEvent(id_, simulation_->frame().t, CommandName(command.kind), command.params.dump());
 }
 
+// `failed` is a step from every status but an end, and a step to an end after the end is
+// nothing (run_transitions.h): the exception path goes through the table like any other end.
 void ActiveRun::Fail(std::string_view what) noexcept {
-  Finish(RunStatus::kFailed, "the run failed: " + std::string(what));
+  Transition(RunStatus::kFailed, "the run failed: " + std::string(what));
 }
 
 void ActiveRun::Transition(RunStatus to, std::optional<std::string> error,
@@ -392,21 +394,18 @@ void ActiveRun::Transition(RunStatus to, std::optional<std::string> error,
                            std::string(storage::RunStatusName(from)) + " -> " +
                            std::string(storage::RunStatusName(to)) + " is not a transition");
   }
-  if (storage::IsFinished(to)) return Finish(to, std::move(error), std::move(reason));
-  const double t = simulation_ ? simulation_->frame().t : 0;
+  if (!storage::IsFinished(to)) {
+    const double t = simulation_ ? simulation_->frame().t : 0;
+    status_.store(to);
+    writer_.UpdateRunStatus(id_, to);
+    log::RunStatus(id_, storage::RunStatusName(to), t);
+    Broadcast(StatusMessage(to, t));
+    Publish();
+    return;
+  }
+  // The end: decided first (from here on the run counts as ending; only the strand writes the
+  // status, so nothing comes between the look above and this store), then stored, then told.
   status_.store(to);
-  writer_.UpdateRunStatus(id_, to);
-  log::RunStatus(id_, storage::RunStatusName(to), t);
-  Broadcast(StatusMessage(to, t));
-  Publish();
-}
-
-// The end: decided first (from here on the run counts as ending), then stored, then told.
-void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
-                       std::optional<std::string> reason) noexcept {
-  // Only the strand writes the status, so nothing comes between the look and the store.
-  if (ended()) return;
-  status_.store(status);
   if (!simulation_ && !error) error = "the run failed";
   ++pace_generation_;
   ++idle_generation_;
@@ -422,13 +421,13 @@ void ActiveRun::Finish(RunStatus status, std::optional<std::string> error,
       if (!error && !simulation_->failure().empty()) error = simulation_->failure();
     } catch (const std::exception& e) {
       // The end is told all the same, as a failure that says what could not be made of it.
-      status = RunStatus::kFailed;
+      to = RunStatus::kFailed;
       error = (error ? *error + "; " : std::string()) +
               "the run's summary could not be made: " + e.what();
       summary.reset();
     }
   }
-  StoreEnd(End{status, std::move(summary), std::move(error)});
+  StoreEnd(End{to, std::move(summary), std::move(error)});
 }
 
 // Each step is a completion handler of the writer on the strand: no worker waits on the disk.

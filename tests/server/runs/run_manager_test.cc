@@ -358,6 +358,38 @@ TEST(RunManager, AnExceptionInARunsLifeEndsItFailedAndTheNextRunGoesOn) {
   EXPECT_EQ(Stored(held.writer, next)->status, storage::RunStatus::kCompleted);
 }
 
+// A viewer whose frame delivery throws: the exception escapes the task computing the frames.
+class FrameThrowingViewer : public ThrowingViewer {
+ public:
+  void DeliverFrame(Message) override { throw std::runtime_error("the viewer's socket broke"); }
+  void Deliver(Message message, bool last) override {
+    if (last) ThrowingViewer::Deliver(std::move(message), last);
+  }
+};
+
+// An exception while the run computes ends it through the same end as any other: failed, with
+// the message as its error, and the frames computed so far stored with their summary. The
+// viewer joins while the start is held, so the first frame it is handed after the join (frame
+// 1, computed by the task after the start) throws.
+TEST(RunManager, AnExceptionWhileComputingEndsTheRunFailedWithItsFramesAndError) {
+  HeldRun held(" running t=0");
+  ASSERT_NO_FATAL_FAILURE(held.Start());
+  ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the run did not start within 30 s";
+  const auto viewer = std::make_shared<FrameThrowingViewer>();
+  held.run->Join(viewer, [](ViewerJoin) {});
+  held.hold.Release();
+  ASSERT_TRUE(Forgotten(held.manager, held.run->id())) << "the failed run was never forgotten";
+  const auto stored = Stored(held.writer, held.run->id());
+  ASSERT_TRUE(stored && stored->summary);
+  EXPECT_EQ(stored->status, storage::RunStatus::kFailed);
+  EXPECT_EQ(stored->error, "the run failed: the viewer's socket broke");
+  EXPECT_EQ(stored->frames, 2);
+  EXPECT_EQ(nlohmann::json::parse(*stored->summary)["frames"], 2) << *stored->summary;
+  const nlohmann::json end = nlohmann::json::parse(viewer->End());
+  EXPECT_EQ(end["status"], "failed");
+  EXPECT_EQ(end["error"], "the run failed: the viewer's socket broke");
+}
+
 // Weights whose spectrum cannot be computed (two edges of 1e308 into robot 1 of a cycle: the
 // eigenvalue iteration does not converge) reach a run past validation: the run still ends
 // failed, and its worker goes to the next run (it stayed `running` at 0 % CPU for good).
