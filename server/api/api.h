@@ -5,6 +5,7 @@
 // StoreWriter.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,10 +51,11 @@ class Api {
   ApiResponse Handle(const ApiRequest& request) const;
   // The stream of a run; nullopt when there is no such run.
   std::optional<StreamStart> PrepareStream(std::int64_t run_id, int fps) const;
-  // The hello of a viewer that has joined an active run: the frames before its first live one
-  // are flushed to the store, and the hello says how to fetch them. Blocks on the writer: call
-  // it on the blocking pool.
-  runs::Message LiveHello(const StreamStart& start, const runs::ViewerJoin& join) const;
+  // The hello of a viewer that has joined an active run, which says how to fetch the frames
+  // before its first live one: `done(hello)` is posted to `where` once the writer has stored
+  // them (every write queued before the call). Nothing waits meanwhile.
+  void LiveHello(const StreamStart& start, const runs::ViewerJoin& join, const Executor& where,
+                 std::function<void(runs::Message hello)> done) const;
 
   const ApiContext& context() const { return context_; }
 

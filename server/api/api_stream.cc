@@ -63,8 +63,8 @@ std::optional<StreamStart> Api::PrepareStream(std::int64_t run_id, int fps) cons
   return out;
 }
 
-runs::Message Api::LiveHello(const StreamStart& start, const runs::ViewerJoin& join) const {
-  context_.writer->Flush();  // the frames the join handed to the writer can be fetched
+void Api::LiveHello(const StreamStart& start, const runs::ViewerJoin& join, const Executor& where,
+                    std::function<void(runs::Message hello)> done) const {
   json hello = start.hello_base;
   const runs::RunSnapshot& s = *join.snapshot;
   hello["run"]["status"] = storage::RunStatusName(s.status);
@@ -78,7 +78,9 @@ runs::Message Api::LiveHello(const StreamStart& start, const runs::ViewerJoin& j
   } else {
     hello["history"] = History(start.active->id(), join.history_frames, join.history_t);
   }
-  return Share(hello);
+  // Sent once the frames the join handed to the writer can be fetched.
+  context_.writer->AfterQueued(where,
+                               [hello = Share(hello), done = std::move(done)] { done(hello); });
 }
 
 }  // namespace guk::api

@@ -1,6 +1,7 @@
 #include "server/http/http_session.h"
 
 #include <charconv>
+#include <cstdio>
 
 #include "server/api/api_types.h"
 #include "server/foxglove/foxglove_session.h"
@@ -24,7 +25,8 @@ HttpSession::HttpSession(tcp::socket&& socket, std::shared_ptr<const SharedState
     : stream_(std::move(socket)),
       buffer_(BufferLimit(state->options)),
       state_(std::move(state)),
-      limits_(state_->options) {}
+      limits_(state_->options),
+      answer_deadline_(stream_.get_executor()) {}
 
 void HttpSession::Run() {
   // On the session's strand from the start.
@@ -116,39 +118,63 @@ void HttpSession::Dispatch(Request request) {
   log_target_ = target;
   // HEAD is GET without the body, for the API as for files.
   const std::string method = head_ ? "GET" : std::string(request.method_string());
+  const std::uint64_t id = awaited_ = ++requests_;
   if (IsHealth(target) && method == "GET") {
-    return Answer(state_->api.Handle({method, target, std::string()}));
+    return Answer(id, state_->api.Handle({method, target, std::string()}));
   }
   // Files and other API answers are made on the blocking pool, never on an I/O thread.
-  net::post(state_->pool,
-            [self = shared_from_this(), request = std::move(request), target, method]() mutable {
-              api::ApiResponse answer = Route(self->state_->api, self->state_->files, method,
-                                              target, std::move(request.body()));
-              self->OnAnswer(std::move(answer));
-            });
+  net::post(state_->pool, [self = shared_from_this(), request = std::move(request), target, method,
+                           id]() mutable {
+    api::ApiResponse answer =
+        Route(self->state_->api, self->state_->files, method, target, std::move(request.body()));
+    self->OnAnswer(id, std::move(answer));
+  });
 }
 
 // On the blocking pool, or where a deferred answer was sent from. A deferred answer is started
 // here and answered later by whoever has it (a run's strand, the writer's completion handler,
-// both posted to from here): nothing waits for it.
-void HttpSession::OnAnswer(api::ApiResponse answer) {
+// both posted to from here), or by its deadline: nothing waits for it.
+void HttpSession::OnAnswer(std::uint64_t request, api::ApiResponse answer) {
   if (auto* deferred = std::get_if<api::Deferred>(&answer)) {
     const auto start = std::move(deferred->start);
+    // Posted before the start, so the deadline is armed before any answer reaches the strand.
+    net::post(stream_.get_executor(),
+              [self = shared_from_this(), request] { self->ArmAnswerDeadline(request); });
     try {
-      return start(state_->pool.get_executor(), [self = shared_from_this()](api::ApiResponse late) {
-        self->OnAnswer(std::move(late));
-      });
+      return start(state_->pool.get_executor(),
+                   [self = shared_from_this(), request](api::ApiResponse late) {
+                     self->OnAnswer(request, std::move(late));
+                   });
     } catch (const std::exception& e) {
       answer = api::Error(500, "internal_error", std::string("the server failed: ") + e.what(), "");
     }
   }
   net::post(stream_.get_executor(),
-            [self = shared_from_this(), answer = std::move(answer)]() mutable {
-              self->Answer(std::move(answer));
+            [self = shared_from_this(), request, answer = std::move(answer)]() mutable {
+              self->Answer(request, std::move(answer));
             });
 }
 
-void HttpSession::Answer(api::ApiResponse answer) {
+void HttpSession::ArmAnswerDeadline(std::uint64_t request) {
+  if (request != awaited_) return;  // answered already
+  const std::chrono::milliseconds timeout = state_->deferred_answer_timeout;
+  answer_deadline_.expires_after(timeout);
+  answer_deadline_.async_wait([self = shared_from_this(), request, timeout](beast::error_code ec) {
+    if (ec || request != self->awaited_) return;
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%g", std::chrono::duration<double>(timeout).count());
+    self->Answer(request, api::Error(503, "not_answered",
+                                     std::string("no answer within ") + seconds +
+                                         " s: the database writer or the run is busy; the request "
+                                         "may still take effect, look before repeating it",
+                                     ""));
+  });
+}
+
+void HttpSession::Answer(std::uint64_t request, api::ApiResponse answer) {
+  if (request != awaited_) return;  // its deadline answered it
+  awaited_ = 0;
+  answer_deadline_.cancel();
   answer = log::ObserveRequest(log_method_, log_target_, std::move(answer), started_);
   if (auto* streamed = std::get_if<api::Streamed>(&answer)) {
     if (auto* file = std::get_if<api::FileBody>(&streamed->body)) {

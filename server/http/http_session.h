@@ -8,6 +8,7 @@
 
 #include <array>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -39,9 +40,12 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void StartStream(Request request);
   void Refuse(bhttp::status status, const std::string& code, const std::string& message);
 
-  // Answering: a deferred answer started on the pool, the others on the strand.
-  void OnAnswer(api::ApiResponse answer);
-  void Answer(api::ApiResponse answer);
+  // Answering: a deferred answer started on the pool, the others on the strand. `request`
+  // numbers the request the answer is for: only the awaited one's answer is sent, so the
+  // answer of a deferred request given after its deadline is dropped.
+  void OnAnswer(std::uint64_t request, api::ApiResponse answer);
+  void ArmAnswerDeadline(std::uint64_t request);
+  void Answer(std::uint64_t request, api::ApiResponse answer);
   void DoWrite(Response response);
   void SendFile(const api::Head& head, const std::string& path);
   void OnWrite(bool close, beast::error_code ec, std::size_t bytes);
@@ -71,6 +75,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   unsigned version_ = 11;
   bool keep_alive_ = false;
   bool head_ = false;
+  std::uint64_t requests_ = 0;         // requests dispatched so far
+  std::uint64_t awaited_ = 0;          // the one whose answer is awaited; 0: none
+  net::steady_timer answer_deadline_;  // a deferred answer's (SharedState)
   // What the request log (request_log.h) says of it.
   std::chrono::steady_clock::time_point started_;
   std::string log_method_;

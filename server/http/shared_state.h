@@ -3,6 +3,7 @@
 // What every session of one server shares (Beast chat-multi's shared_state): the options, the
 // API, the web root and the blocking pool where API handlers run, off the I/O threads.
 
+#include <chrono>
 #include <memory>
 
 #include "server/api/api.h"
@@ -20,6 +21,11 @@ struct SharedState {
   const api::Api& api;
   const StaticFiles files;
   net::thread_pool& pool;
+  // A deferred answer (one that waits for a worker or the writer) not given within this is
+  // answered 503 not_answered, and the late one is dropped: a writer that never completes
+  // cannot hang the connection. Longer than a frame may compute (--max-frame-seconds, 60 s),
+  // which a live run's command waits for.
+  std::chrono::milliseconds deferred_answer_timeout{std::chrono::minutes(2)};
 };
 
 }  // namespace guk::http

@@ -51,21 +51,23 @@ void WebSocketSession::OnAccept(beast::error_code ec) {
     ready_ = true;
     return MaybeWrite();
   }
-  // Join on the run's strand; the hello (it needs the writer flushed) on the blocking pool;
-  // then back here. Frames delivered meanwhile wait in newest_frame_.
+  // Join on the run's strand; the hello made on the blocking pool and sent back here once the
+  // writer has stored the frames before the join. Frames delivered meanwhile wait in
+  // newest_frame_.
   start_.active->Join(shared_from_this(), [self = shared_from_this()](runs::ViewerJoin join) {
     net::post(self->state_->pool, [self, join = std::move(join)]() mutable {
-      runs::Message hello;
+      const auto joined = [self, join](runs::Message hello) {
+        self->OnJoined(std::move(hello), join);
+      };
       try {
-        hello = self->state_->api.LiveHello(self->start_, join);
+        self->state_->api.LiveHello(self->start_, join, self->ws_.get_executor(), joined);
       } catch (const std::exception& e) {
-        hello = std::make_shared<const std::string>(
-            json{{"type", "error"}, {"code", "internal_error"}, {"message", e.what()}}.dump());
+        net::post(self->ws_.get_executor(),
+                  [joined, hello = std::make_shared<const std::string>(json{
+                               {"type", "error"},
+                               {"code", "internal_error"},
+                               {"message", e.what()}}.dump())] { joined(hello); });
       }
-      net::post(self->ws_.get_executor(),
-                [self, hello = std::move(hello), join = std::move(join)]() mutable {
-                  self->OnJoined(std::move(hello), std::move(join));
-                });
     });
   });
 }
