@@ -2,6 +2,7 @@
 // the I/O threads; SIGINT/SIGTERM stop it cleanly, with every write flushed.
 
 #include <csignal>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "server/runs/run_manager.h"
 #include "server/serve_options.h"
 #include "server/storage/retention.h"
+#include "server/storage/write_and_wait.h"
 #include "server/storage/writer.h"
 #include "server/sweeps/slurm_executor.h"
 
@@ -45,27 +47,36 @@ std::string Url(const tcp::endpoint& endpoint) {
 }
 
 // Retention (--retain-runs, --retain-days): at start and then every kRetentionPeriod, on the
-// blocking pool: the deletions as one job of the writer, then the space given back.
+// blocking pool: the deletions as one job of the writer, then, in its completion handler on the
+// pool, the space given back.
 constexpr std::chrono::minutes kRetentionPeriod{10};
 
 void ScheduleRetention(net::steady_timer& timer, net::thread_pool& pool,
                        storage::StoreWriter& writer, const ServeOptions& options) {
   timer.async_wait([&timer, &pool, &writer, &options](const boost::system::error_code& ec) {
     if (ec) return;  // cancelled: the server stops
-    net::post(pool, [&writer, &options] {
+    net::post(pool, [&pool, &writer, &options] {
       const storage::RetentionPolicy policy{options.retain_runs, options.retain_days};
+      const auto failed = [](const std::string& why) { log::Message("retention failed: " + why); };
       try {
-        const std::int64_t deleted = writer
-                                         .Submit([policy, &writer](storage::Store& s) {
-                                           return DeleteExpiredRuns(s, policy, "now", &writer);
-                                         })
-                                         .get();
-        if (deleted == 0) return;
-        const std::int64_t freed = storage::ReclaimSpace(options.db);
-        log::Message("retention: deleted " + std::to_string(deleted) + " finished run(s), " +
-                     std::to_string(freed) + " page(s) given back");
+        writer.Submit(
+            [policy, &writer](storage::Store& s) {
+              return DeleteExpiredRuns(s, policy, "now", &writer);
+            },
+            pool.get_executor(),
+            [&options, failed](std::exception_ptr error, std::int64_t deleted) {
+              try {
+                if (error) std::rethrow_exception(error);
+                if (deleted == 0) return;
+                const std::int64_t freed = storage::ReclaimSpace(options.db);
+                log::Message("retention: deleted " + std::to_string(deleted) +
+                             " finished run(s), " + std::to_string(freed) + " page(s) given back");
+              } catch (const std::exception& e) {
+                failed(e.what());
+              }
+            });
       } catch (const std::exception& e) {
-        log::Message(std::string("retention failed: ") + e.what());
+        failed(e.what());
       }
     });
     timer.expires_after(kRetentionPeriod);
@@ -127,19 +138,18 @@ bool Open(Server& server, const ServeOptions& options) {
   try {
     // Beyond --max-db-bytes if need be: each run's row is rewritten, a bounded write, and a
     // run must not stay `running` when no server runs it.
-    interrupted = server.writer
-                      ->Submit([max = options.max_db_bytes](storage::Store& s) {
-                        s.LimitBytes(0);
-                        try {
-                          const std::int64_t n = s.MarkInterrupted();
-                          s.LimitBytes(max);
-                          return n;
-                        } catch (...) {
-                          s.LimitBytes(max);  // the quota holds whatever happened
-                          throw;
-                        }
-                      })
-                      .get();
+    interrupted =
+        storage::SubmitAndWait(*server.writer, [max = options.max_db_bytes](storage::Store& s) {
+          s.LimitBytes(0);
+          try {
+            const std::int64_t n = s.MarkInterrupted();
+            s.LimitBytes(max);
+            return n;
+          } catch (...) {
+            s.LimitBytes(max);  // the quota holds whatever happened
+            throw;
+          }
+        });
   } catch (const storage::DbError& e) {
     // A full database must not keep the server from starting: DELETE is how room is made.
     if (!e.storage_fault()) throw;

@@ -46,23 +46,33 @@ ApiResponse CreateSlurmSweep(const Call& call, const SweepPlan& plan, const std:
           return s.CreateSweep(name, scenario_text, points_text);
         },
         pool,
-        [slurm, name, document, points, answer](std::exception_ptr error, std::int64_t sweep_id) {
+        [slurm, name, document, points, answer, pool](std::exception_ptr error,
+                                                      std::int64_t sweep_id) {
           if (error) return answer(Failure(error));
-          std::string job_id;
+          const auto not_submitted = [answer, sweep_id](const std::string& why) {
+            answer(Error(502, "slurm_error",
+                         "sweep " + std::to_string(sweep_id) + " was not submitted: " + why, ""));
+          };
+          const auto submitted = [slurm, name, points, answer, sweep_id, not_submitted](
+                                     std::exception_ptr error, const std::string& job_id) {
+            try {
+              if (error) std::rethrow_exception(error);
+            } catch (const std::exception& e) {
+              return not_submitted(e.what());
+            }
+            answer(Json(201, {{"id", sweep_id},
+                              {"name", name},
+                              {"executor", "slurm"},
+                              {"job_id", job_id},
+                              {"points", points},
+                              {"spool", slurm->Status(sweep_id)->spool},
+                              {"runs", json::array()}}));
+          };
           try {
-            job_id = slurm->Submit(sweep_id, *document, points);
+            slurm->Submit(sweep_id, *document, points, pool, submitted);
           } catch (const std::exception& e) {
-            return answer(
-                Error(502, "slurm_error",
-                      "sweep " + std::to_string(sweep_id) + " was not submitted: " + e.what(), ""));
+            not_submitted(e.what());
           }
-          answer(Json(201, {{"id", sweep_id},
-                            {"name", name},
-                            {"executor", "slurm"},
-                            {"job_id", job_id},
-                            {"points", points},
-                            {"spool", slurm->Status(sweep_id)->spool},
-                            {"runs", json::array()}}));
         });
   }};
 }

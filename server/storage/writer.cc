@@ -143,16 +143,6 @@ void StoreWriter::AddEvent(std::int64_t run_id, double t, std::string cmd, std::
   EnqueueCall(std::move(call), /*urgent=*/false);
 }
 
-std::future<bool> StoreWriter::DeleteRun(std::int64_t run_id) {
-  auto promise = std::make_shared<std::promise<bool>>();
-  auto future = promise->get_future();
-  DeleteRun(run_id, [promise](std::exception_ptr error, bool found) {
-    if (error) return promise->set_exception(error);
-    promise->set_value(found);
-  });
-  return future;
-}
-
 void StoreWriter::DeleteRun(std::int64_t run_id, const boost::asio::any_io_executor& where,
                             std::function<void(std::exception_ptr error, bool found)> done) {
   DeleteRun(run_id, [where, done = std::move(done)](std::exception_ptr error, bool found) {

@@ -8,8 +8,9 @@
 //
 // One way to wait for a write (Asio's model): Submit and DeleteRun take a completion handler,
 // posted to the caller's executor once the write's batch has committed; nothing in the server
-// waits for the writer on a thread. The future forms are for code outside the server's request
-// and run paths (the CLI, the Slurm importer's own thread, tests); Flush() likewise.
+// waits for the writer on a worker or I/O thread. A thread of its own (the CLI's start, the Slurm
+// watcher, tests) runs an executor of its own for the handler (write_and_wait.h); Flush() is
+// for the shutdown.
 
 #include <chrono>
 #include <condition_variable>
@@ -17,7 +18,6 @@
 #include <deque>
 #include <exception>
 #include <functional>
-#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -50,7 +50,8 @@ struct WriterOptions {
   // of its own, so that deleting a large run holds the writer for one step at a time.
   std::size_t delete_step_bytes = std::size_t{8} << 20;
   // Called on the writer thread for a queued write that failed (not for Submit(), whose
-  // future carries the error, nor for writes to a run deleted meanwhile, which are dropped).
+  // completion handler gets the error, nor for writes to a run deleted meanwhile, which are
+  // dropped).
   // Default: a line on stderr.
   std::function<void(const std::string& message)> on_error;
 };
@@ -74,11 +75,10 @@ class StoreWriter {
                  std::optional<std::string> error);
   void AddEvent(std::int64_t run_id, double t, std::string cmd, std::string params);
 
-  // Hides the run from every read at once (the future: whether there was such a run), then
-  // deletes its samples in steps queued one after the other behind other writes, then its row.
-  // A server stopped half-way finishes the deletion when it starts again.
-  std::future<bool> DeleteRun(std::int64_t run_id);
-  // The same, with `done(error, found)` posted to `where` once the run is hidden.
+  // Hides the run from every read at once, then deletes its samples in steps queued one after
+  // the other behind other writes, then its row; `done(error, found)` is posted to `where` once
+  // the run is hidden (found: whether there was such a run). A server stopped half-way
+  // finishes the deletion when it starts again.
   void DeleteRun(std::int64_t run_id, const boost::asio::any_io_executor& where,
                  std::function<void(std::exception_ptr error, bool found)> done);
 
@@ -114,15 +114,11 @@ class StoreWriter {
   };
   Health health() const;
 
-  // Runs fn(store) on the writer thread, in queue order, and makes its result (or exception)
-  // available once its batch has committed: a reader that opens after get() sees the write.
-  // Jobs with a waiting future skip the batching delay. Never call get() on the writer thread.
-  //   std::int64_t id = writer.Submit([&](Store& s) { return s.CreateRun(run); }).get();
-  template <class F>
-  auto Submit(F fn) -> std::future<std::invoke_result_t<F&, Store&>>;
-  // The same with a completion handler, posted to `where` once the batch has committed (or the
-  // write has failed): done(error, result), or done(error) when fn returns nothing; on an error
-  // the result is value-initialised. The handler never runs on the writer thread.
+  // Runs fn(store) on the writer thread, in queue order, and posts the completion handler to
+  // `where` once the batch has committed (or the write has failed): a reader that opens in the
+  // handler sees the write. done(error, result), or done(error) when fn returns nothing; on an
+  // error the result is value-initialised. The handler never runs on the writer thread.
+  // Submitted jobs skip the batching delay.
   //   writer.Submit([row](Store& s) { return s.CreateRun(row); }, strand,
   //                 [](std::exception_ptr error, std::int64_t id) { … });
   template <class F, class Handler>
@@ -164,7 +160,7 @@ class StoreWriter {
     std::chrono::steady_clock::time_point queued_at;
     std::size_t bytes = 0;   // counted against max_queued_bytes
     std::size_t frames = 0;  // counted against max_batch_frames
-    bool urgent = false;     // somebody waits on a future
+    bool urgent = false;     // a submitted call: somebody waits for its handler
     std::variant<Frames, Call> work;
   };
 
@@ -213,8 +209,8 @@ class StoreWriter {
   // Every group in one transaction, each write in a savepoint of its own; when the batch cannot
   // begin or commit, every write on its own. Leaves each part's error; returns the transactions.
   std::uint64_t WriteGroups(std::vector<Group>& groups);
-  // After the commit, so that a reader opened after a future resolves sees its write: the
-  // futures, the faults and reports, the stats and the health.
+  // After the commit, so that a reader opened in a completion handler sees its write: the
+  // handlers, the faults and reports, the stats and the health.
   void PublishResults(std::vector<Group>& groups, std::uint64_t transactions,
                       std::uint64_t dropped);
   void Report(const std::string& message);
@@ -290,25 +286,6 @@ void StoreWriter::SubmitThen(F fn, Done done) {
   };
   call.describe = [] { return std::string("a submitted write"); };
   EnqueueCall(std::move(call), /*urgent=*/true);
-}
-
-template <class F>
-auto StoreWriter::Submit(F fn) -> std::future<std::invoke_result_t<F&, Store&>> {
-  using R = std::invoke_result_t<F&, Store&>;
-  auto promise = std::make_shared<std::promise<R>>();
-  auto future = promise->get_future();
-  if constexpr (std::is_void_v<R>) {
-    SubmitThen(std::move(fn), [promise](std::exception_ptr error) {
-      if (error) return promise->set_exception(error);
-      promise->set_value();
-    });
-  } else {
-    SubmitThen(std::move(fn), [promise](std::exception_ptr error, std::optional<R> value) {
-      if (error) return promise->set_exception(error);
-      promise->set_value(std::move(*value));
-    });
-  }
-  return future;
 }
 
 template <class F, class Handler>

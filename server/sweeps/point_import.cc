@@ -12,6 +12,7 @@
 #include "engine/scenario/samples_csv.h"
 #include "engine/simulation.h"
 #include "server/storage/stored_summary.h"
+#include "server/storage/write_and_wait.h"
 #include "server/sweeps/slurm_tables.h"
 
 namespace guk::sweeps {
@@ -354,11 +355,9 @@ ImportedPoint ImportPoint(storage::StoreWriter& writer, std::int64_t sweep_id,
                           const SweepPoint& point, const std::string& run_name,
                           const PointOutput& output, const ImportProgress& progress) {
   ImportedPoint out;
-  out.run_id = writer
-                   .Submit([&](storage::Store& s) {
-                     return BeginPointImport(s, sweep_id, point, run_name, output);
-                   })
-                   .get();
+  out.run_id = storage::SubmitAndWait(writer, [&](storage::Store& s) {
+    return BeginPointImport(s, sweep_id, point, run_name, output);
+  });
   try {
     for (std::size_t k = 0; k < output.frames.size(); k += kImportBatchFrames) {
       const std::size_t n = std::min(kImportBatchFrames, output.frames.size() - k);
@@ -371,20 +370,16 @@ ImportedPoint ImportPoint(storage::StoreWriter& writer, std::int64_t sweep_id,
       if (progress) progress(k + n);
     }
     out.fault = writer.RunFault(out.run_id);
-    writer
-        .Submit([&](storage::Store& s) {
-          FinishPointImport(s, sweep_id, point, out.run_id, output, out.fault);
-        })
-        .get();
+    storage::SubmitAndWait(writer, [&](storage::Store& s) {
+      FinishPointImport(s, sweep_id, point, out.run_id, output, out.fault);
+    });
   } catch (...) {
     // Leave no half-imported run behind; the point is imported again or reported failed.
     try {
-      writer.DeleteRun(out.run_id).get();
-      writer
-          .Submit([&](storage::Store& s) {
-            DeleteSlurmImport(s.db(), sweep_id, static_cast<std::int64_t>(point.index));
-          })
-          .get();
+      storage::DeleteRunAndWait(writer, out.run_id);
+      storage::SubmitAndWait(writer, [&](storage::Store& s) {
+        DeleteSlurmImport(s.db(), sweep_id, static_cast<std::int64_t>(point.index));
+      });
     } catch (...) {
     }
     throw;
@@ -404,11 +399,12 @@ std::size_t DropUnfinishedImports(storage::Store& store) {
 }
 
 std::size_t DropUnfinishedImports(storage::StoreWriter& writer) {
-  const auto left = writer.Submit([](storage::Store& s) { return ListSlurmImports(s.db()); }).get();
+  const auto left =
+      storage::SubmitAndWait(writer, [](storage::Store& s) { return ListSlurmImports(s.db()); });
   for (const SlurmImportRow& row : left) {
-    writer.DeleteRun(row.run_id).get();  // in steps, like any large deletion
-    writer.Submit([row](storage::Store& s) { DeleteSlurmImport(s.db(), row.sweep_id, row.point); })
-        .get();
+    storage::DeleteRunAndWait(writer, row.run_id);  // in steps, like any large deletion
+    storage::SubmitAndWait(
+        writer, [row](storage::Store& s) { DeleteSlurmImport(s.db(), row.sweep_id, row.point); });
   }
   return left.size();
 }

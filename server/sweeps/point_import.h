@@ -80,6 +80,7 @@ std::int64_t StorePoint(storage::Store& store, std::int64_t sweep_id, const Swee
 // The three steps through the server's writer, each batch a write job queued after whatever
 // other producers queued while the previous one was written. Returns the run id and the storage
 // fault, if a batch failed. Throws what step 1 or 3 threw, after deleting the partial run.
+// Waits for each step on the calling thread (write_and_wait.h): the Slurm watcher's own.
 struct ImportedPoint {
   std::int64_t run_id = 0;
   std::optional<std::string> fault;
@@ -91,6 +92,6 @@ ImportedPoint ImportPoint(storage::StoreWriter& writer, std::int64_t sweep_id,
 // Imports cut short (slurm_tables.h, slurm_imports): deletes their partial runs and rows, so
 // their points import again from the start. Returns how many there were.
 std::size_t DropUnfinishedImports(storage::Store& store);
-std::size_t DropUnfinishedImports(storage::StoreWriter& writer);
+std::size_t DropUnfinishedImports(storage::StoreWriter& writer);  // waits, as ImportPoint
 
 }  // namespace guk::sweeps

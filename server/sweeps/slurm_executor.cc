@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "server/storage/write_and_wait.h"
 #include "server/sweeps/point_import.h"
 #include "server/sweeps/slurm_tables.h"
 
@@ -44,18 +45,16 @@ SlurmExecutor::SlurmExecutor(SlurmSettings settings, storage::StoreWriter& write
     std::cerr << "guk serve: " << dropped << " Slurm point import(s) cut short; importing again\n";
   }
   // Every Slurm sweep the database knows, with the ends of its points.
-  auto known = writer_
-                   .Submit([](storage::Store& s) {
-                     std::vector<std::pair<SlurmSweepRow, std::vector<SlurmPointRow>>> out;
-                     for (const char* state : {"running", "finished", "cancelled"}) {
-                       for (SlurmSweepRow& row : ListSlurmSweeps(s.db(), state)) {
-                         auto points = ListSlurmPoints(s.db(), row.sweep_id);
-                         out.emplace_back(std::move(row), std::move(points));
-                       }
-                     }
-                     return out;
-                   })
-                   .get();
+  auto known = storage::SubmitAndWait(writer_, [](storage::Store& s) {
+    std::vector<std::pair<SlurmSweepRow, std::vector<SlurmPointRow>>> out;
+    for (const char* state : {"running", "finished", "cancelled"}) {
+      for (SlurmSweepRow& row : ListSlurmSweeps(s.db(), state)) {
+        auto points = ListSlurmPoints(s.db(), row.sweep_id);
+        out.emplace_back(std::move(row), std::move(points));
+      }
+    }
+    return out;
+  });
   for (auto& [row, points] : known) {
     auto watched = std::make_shared<Watched>();
     watched->status = {row.sweep_id, row.job_id, row.spool, row.state,
@@ -88,8 +87,9 @@ SlurmExecutor::~SlurmExecutor() {
   thread_.join();
 }
 
-std::string SlurmExecutor::Submit(std::int64_t sweep_id, const nlohmann::json& expanded_sweep,
-                                  std::size_t points) {
+void SlurmExecutor::Submit(std::int64_t sweep_id, const nlohmann::json& expanded_sweep,
+                           std::size_t points, const boost::asio::any_io_executor& where,
+                           std::function<void(std::exception_ptr error, std::string job_id)> done) {
   // A folder of this sweep's own: SPOOL/ID, or SPOOL/ID-TOKEN when SPOOL/ID is taken (by a
   // sweep of another database on the same spool, say), so no earlier output is taken for it.
   const fs::path dir = CreateSpoolFolder(settings_.spool, std::to_string(sweep_id));
@@ -105,13 +105,19 @@ std::string SlurmExecutor::Submit(std::int64_t sweep_id, const nlohmann::json& e
   watched->missing.assign(points, 0);
   const SlurmSweepRow row{sweep_id, job_id, dir.string(), static_cast<std::int64_t>(points),
                           "running"};
-  writer_.Submit([row](storage::Store& s) { InsertSlurmSweep(s.db(), row); }).get();
-  {
-    std::lock_guard lock(mutex_);
-    sweeps_[sweep_id] = std::move(watched);
-  }
-  wake_.notify_all();
-  return job_id;
+  // Watched once its row is stored, so that a restart finds every sweep it was told of.
+  writer_.Submit(
+      [row](storage::Store& s) { InsertSlurmSweep(s.db(), row); }, where,
+      [this, sweep_id, watched, job_id, done = std::move(done)](std::exception_ptr error) {
+        if (!error) {
+          {
+            std::lock_guard lock(mutex_);
+            sweeps_[sweep_id] = watched;
+          }
+          wake_.notify_all();
+        }
+        done(error, job_id);
+      });
 }
 
 std::optional<SlurmSweepStatus> SlurmExecutor::Status(std::int64_t sweep_id) const {
@@ -233,7 +239,8 @@ void SlurmExecutor::PollSweep(std::int64_t sweep_id) {
   }
   if (!all_resolved) return;
   const std::string state = w->cancelling ? "cancelled" : "finished";
-  writer_.Submit([&](storage::Store& s) { SetSlurmSweepState(s.db(), sweep_id, state); }).get();
+  storage::SubmitAndWait(writer_,
+                         [&](storage::Store& s) { SetSlurmSweepState(s.db(), sweep_id, state); });
   std::lock_guard lock(mutex_);
   w->status.state = state;
 }
@@ -243,7 +250,7 @@ void SlurmExecutor::Resolve(std::int64_t sweep_id, std::size_t point, PointState
   if (!state.run_id) {
     const SlurmPointRow row{sweep_id, static_cast<std::int64_t>(point), std::nullopt, state.state,
                             state.error};
-    writer_.Submit([row](storage::Store& s) { InsertSlurmPoint(s.db(), row); }).get();
+    storage::SubmitAndWait(writer_, [row](storage::Store& s) { InsertSlurmPoint(s.db(), row); });
   }
   std::shared_ptr<Watched> w;
   std::lock_guard lock(mutex_);

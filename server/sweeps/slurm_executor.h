@@ -4,10 +4,13 @@
 // and one job array; a watcher thread polls squeue and the spool, imports each finished point
 // into SQLite through the StoreWriter (point_import.h), records points that ended without a
 // summary as failed, and cancels with scancel. Its job ids and point ends are in SQLite
-// (slurm_tables.h), so a restarted server picks every sweep up where it stands.
+// (slurm_tables.h), so a restarted server picks every sweep up where it stands. The watcher
+// waits for its writes on its own thread (write_and_wait.h); the API's Submit does not wait.
 
 #include <condition_variable>
 #include <cstdint>
+#include <exception>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -16,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include <boost/asio/any_io_executor.hpp>
 #include <nlohmann/json.hpp>
 
 #include "engine/scenario/sweep.h"
@@ -49,10 +53,13 @@ class SlurmExecutor {
 
   const SlurmSettings& settings() const { return settings_; }
 
-  // Writes DIR/ID, submits the array, stores the job id. Returns the job id; throws
-  // std::runtime_error with sbatch's message when Slurm refused it.
-  std::string Submit(std::int64_t sweep_id, const nlohmann::json& expanded_sweep,
-                     std::size_t points);
+  // Writes DIR/ID and submits the array (sbatch, a blocking call: on the blocking pool), then
+  // stores the job id: done(error, job_id) is posted to `where` once it is stored, and the sweep
+  // is watched from then on. Throws std::runtime_error with sbatch's message when Slurm
+  // refused the array.
+  void Submit(std::int64_t sweep_id, const nlohmann::json& expanded_sweep, std::size_t points,
+              const boost::asio::any_io_executor& where,
+              std::function<void(std::exception_ptr error, std::string job_id)> done);
   std::optional<SlurmSweepStatus> Status(std::int64_t sweep_id) const;
   // scancel; the points not finished end cancelled. False with error when scancel failed or
   // the sweep is not a running Slurm sweep.

@@ -41,6 +41,7 @@
 #include "server/http/static_files.h"
 #include "server/runs/run_manager.h"
 #include "server/serve_options.h"
+#include "server/storage/write_and_wait.h"
 #include "server/storage/writer.h"
 
 namespace {
@@ -134,7 +135,7 @@ void AddFinishedRun(guk::storage::StoreWriter& writer) {
   run.engine_version = GUK_VERSION;
   run.robots = 2;
   const std::int64_t id =
-      writer.Submit([&](guk::storage::Store& s) { return s.CreateRun(run); }).get();
+      guk::storage::SubmitAndWait(writer, [&](guk::storage::Store& s) { return s.CreateRun(run); });
   for (long k = 0; k <= 10; ++k) {
     guk::storage::FrameRow frame;
     frame.index = k;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "server/storage/sqlite.h"
+#include "server/storage/write_and_wait.h"
 #include "server/storage/writer.h"
 #include "tests/server/temp_db.h"
 
@@ -125,11 +126,9 @@ TEST(RetentionTest, ARunBeingDownloadedLosesItsSamplesOnlyOnceTheDownloadEnds) {
   FrameCursor cursor = reader.OpenFrames(downloaded, -1e300, 1e300, 1);
   EXPECT_EQ(reader.ReadPiece(cursor, 100).size(), 100u);
 
-  const std::int64_t deleted =
-      writer.Submit([&writer](Store& s) {
-              return DeleteExpiredRuns(s, {1, 0}, "now", &writer);
-            })
-          .get();
+  const std::int64_t deleted = SubmitAndWait(writer, [&writer](Store& s) {
+    return DeleteExpiredRuns(s, {1, 0}, "now", &writer);
+  });
   EXPECT_EQ(deleted, 2);
   EXPECT_FALSE(reader.RunExists(downloaded)) << "hidden from every read at once";
   EXPECT_FALSE(reader.RunExists(unread));

@@ -12,6 +12,7 @@
 
 #include "server/storage/schema.h"
 #include "server/storage/store.h"
+#include "server/storage/write_and_wait.h"
 #include "server/storage/writer.h"
 #include "tests/server/temp_db.h"
 
@@ -177,22 +178,22 @@ TEST(StoreDelete, TheWriterDeletesStepByStepAndOtherWritesGoBetween) {
   WriterOptions options;
   options.delete_step_bytes = 100 * 2 * kValuesPerRobot * 8;  // 100 frames of 2 robots a step
   StoreWriter writer(temp.path(), options);
-  const std::int64_t big = writer.Submit([](Store& s) { return s.CreateRun(TestRun()); }).get();
+  const std::int64_t big = SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun()); });
   writer.AppendFrames(big, Frames(0, 1000));
   writer.Flush();
   const auto transactions_before = writer.stats().transactions;
-  EXPECT_TRUE(writer.DeleteRun(big).get());
+  EXPECT_TRUE(DeleteRunAndWait(writer, big));
   Store reader(temp.path());
-  EXPECT_FALSE(reader.GetRun(big)) << "hidden once the future is ready";
+  EXPECT_FALSE(reader.GetRun(big)) << "hidden once the deletion is answered";
   // Another write queued now is done before the deletion is through.
-  const std::int64_t other = writer.Submit([](Store& s) { return s.CreateRun(TestRun()); }).get();
+  const std::int64_t other = SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun()); });
   EXPECT_GT(other, big);
   for (int k = 0; k < 500 && !reader.DeletedRuns().empty(); ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_TRUE(reader.DeletedRuns().empty());
   EXPECT_GE(writer.stats().transactions - transactions_before, 10u) << "ten steps of 100 frames";
-  EXPECT_FALSE(writer.DeleteRun(big).get());
+  EXPECT_FALSE(DeleteRunAndWait(writer, big));
 }
 
 TEST(StoreEvents, EventsAreCappedPerRunAndPaged) {
@@ -227,7 +228,7 @@ TEST(StoreFull, AFullDatabaseFailsTheRunBeingWrittenAndKeepsTheRest) {
   std::vector<std::string> errors;
   options.on_error = [&errors](const std::string& message) { errors.push_back(message); };
   StoreWriter writer(temp.path(), options);
-  const std::int64_t id = writer.Submit([](Store& s) { return s.CreateRun(TestRun(10)); }).get();
+  const std::int64_t id = SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun(10)); });
   for (long k = 0; k < 400; k += 20) writer.AppendFrames(id, Frames(k, 20, 10));
   writer.Flush();
   ASSERT_TRUE(writer.RunFault(id)) << "the frames did not fill the database";
@@ -250,12 +251,13 @@ TEST(StoreFull, AFullDatabaseFailsTheRunBeingWrittenAndKeepsTheRest) {
   EXPECT_EQ(reader.ReadFrames(kept).size(), kept_frames.size());
   EXPECT_EQ(reader.GetRun(kept)->status, RunStatus::kCompleted);
   // Deleting frees room, and writes work again.
-  EXPECT_TRUE(writer.DeleteRun(id).get());
+  EXPECT_TRUE(DeleteRunAndWait(writer, id));
   for (int k = 0; k < 500 && !reader.DeletedRuns().empty(); ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_FALSE(writer.health().degraded);
-  const std::int64_t next = writer.Submit([](Store& s) { return s.CreateRun(TestRun(10)); }).get();
+  const std::int64_t next =
+      SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun(10)); });
   writer.AppendFrames(next, Frames(0, 8, 10));  // less than the deleted run had stored
   writer.Flush();
   EXPECT_FALSE(writer.RunFault(next)) << errors.back();
@@ -265,15 +267,13 @@ TEST(StoreFull, AFullDatabaseFailsTheRunBeingWrittenAndKeepsTheRest) {
 // The file may not grow from here on, as on a full disk (the limit is the connection's, so it
 // is not the writer's --max-db-bytes quota), and the filler run's frames take every free page.
 void FillTheDisk(StoreWriter& writer, std::int64_t filler) {
-  writer
-      .Submit([](Store& s) {
-        Statement pages(s.db(), "PRAGMA page_count");
-        pages.Step();
-        Statement size(s.db(), "PRAGMA page_size");
-        size.Step();
-        s.LimitBytes(pages.ColumnInt64(0) * size.ColumnInt64(0));
-      })
-      .get();
+  SubmitAndWait(writer, [](Store& s) {
+    Statement pages(s.db(), "PRAGMA page_count");
+    pages.Step();
+    Statement size(s.db(), "PRAGMA page_size");
+    size.Step();
+    s.LimitBytes(pages.ColumnInt64(0) * size.ColumnInt64(0));
+  });
   for (long k = 1000000; k < 1100000 && !writer.RunFault(filler); k += 20) {
     writer.AppendFrames(filler, Frames(k, 20, 10));
     writer.Flush();
@@ -300,8 +300,8 @@ TEST(StoreFull, AnEndWithNoRoomForItsSummaryIsStoredAsFailedAtOnce) {
   options.on_error = [](const std::string&) {};
   StoreWriter writer(temp.path(), options);
   const std::int64_t filler =
-      writer.Submit([](Store& s) { return s.CreateRun(TestRun(10, "filler")); }).get();
-  const std::int64_t id = writer.Submit([](Store& s) { return s.CreateRun(TestRun()); }).get();
+      SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun(10, "filler")); });
+  const std::int64_t id = SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun()); });
   writer.AppendFrames(id, Frames(0, 10));
   writer.Flush();
   FillTheDisk(writer, filler);
@@ -332,10 +332,10 @@ TEST(StoreFull, AnEndThatFindsNoRoomAtAllIsStoredAsFailedOnceADeletionFreesRoom)
   options.on_error = [](const std::string&) {};
   StoreWriter writer(temp.path(), options);
   const std::int64_t filler =
-      writer.Submit([](Store& s) { return s.CreateRun(TestRun(10, "filler")); }).get();
+      SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun(10, "filler")); });
   writer.AppendFrames(filler, Frames(0, 200, 10));  // about 220 KB
   const std::int64_t id =
-      writer.Submit([](Store& s) { return s.CreateRun(RunWithLargeScenario()); }).get();
+      SubmitAndWait(writer, [](Store& s) { return s.CreateRun(RunWithLargeScenario()); });
   writer.UpdateRunStatus(id, RunStatus::kRunning);
   writer.AppendFrames(id, Frames(0, 10));
   writer.Flush();
@@ -349,7 +349,7 @@ TEST(StoreFull, AnEndThatFindsNoRoomAtAllIsStoredAsFailedOnceADeletionFreesRoom)
   EXPECT_EQ(writer.UnstoredEnds(), 1u);
   EXPECT_TRUE(writer.health().degraded);
   // Deleting the other run frees its pages, and the end is stored.
-  EXPECT_TRUE(writer.DeleteRun(filler).get());
+  EXPECT_TRUE(DeleteRunAndWait(writer, filler));
   for (int k = 0; k < 1000 && reader.GetRun(id)->status == RunStatus::kRunning; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -369,7 +369,7 @@ TEST(StoreFull, OurOwnQuotaMakesRoomForARunsEnd) {
   std::int64_t id = 0;
   {
     StoreWriter writer(temp.path());
-    id = writer.Submit([](Store& s) { return s.CreateRun(RunWithLargeScenario()); }).get();
+    id = SubmitAndWait(writer, [](Store& s) { return s.CreateRun(RunWithLargeScenario()); });
     writer.Flush();
   }
   Store reader(temp.path());
@@ -383,15 +383,13 @@ TEST(StoreFull, OurOwnQuotaMakesRoomForARunsEnd) {
   EXPECT_EQ(writer.UnstoredEnds(), 0u);
   // The quota holds again for everything else: the file may not grow past its size now (SQLite
   // does not lower the limit below it).
-  const auto [max_pages, pages] = writer
-                                      .Submit([](Store& s) {
-                                        Statement max(s.db(), "PRAGMA max_page_count");
-                                        max.Step();
-                                        Statement count(s.db(), "PRAGMA page_count");
-                                        count.Step();
-                                        return std::pair{max.ColumnInt64(0), count.ColumnInt64(0)};
-                                      })
-                                      .get();
+  const auto [max_pages, pages] = SubmitAndWait(writer, [](Store& s) {
+    Statement max(s.db(), "PRAGMA max_page_count");
+    max.Step();
+    Statement count(s.db(), "PRAGMA page_count");
+    count.Step();
+    return std::pair{max.ColumnInt64(0), count.ColumnInt64(0)};
+  });
   EXPECT_EQ(max_pages, pages);
 }
 
@@ -403,8 +401,8 @@ TEST(StoreFull, AnEndStillWaitingWhenTheServerStopsIsInterruptedAtTheNextStart) 
     options.on_error = [](const std::string&) {};
     StoreWriter writer(temp.path(), options);
     const std::int64_t filler =
-        writer.Submit([](Store& s) { return s.CreateRun(TestRun(10, "filler")); }).get();
-    id = writer.Submit([](Store& s) { return s.CreateRun(RunWithLargeScenario()); }).get();
+        SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun(10, "filler")); });
+    id = SubmitAndWait(writer, [](Store& s) { return s.CreateRun(RunWithLargeScenario()); });
     writer.UpdateRunStatus(id, RunStatus::kRunning);
     writer.Flush();
     FillTheDisk(writer, filler);

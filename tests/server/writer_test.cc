@@ -1,4 +1,5 @@
 #include "server/storage/writer.h"
+#include "server/storage/write_and_wait.h"
 
 #include <sqlite3.h>
 
@@ -42,7 +43,7 @@ FrameRow MakeFrame(long k) {
 }
 
 std::int64_t CreateRun(StoreWriter& writer) {
-  return writer.Submit([](Store& store) { return store.CreateRun(OneRobotRun()); }).get();
+  return SubmitAndWait(writer, [](Store& store) { return store.CreateRun(OneRobotRun()); });
 }
 
 TEST(StoreWriter, AReaderConnectionSeesEveryFrameAfterFlush) {
@@ -87,18 +88,19 @@ TEST(StoreWriter, SubmittedWriteIsVisibleToAReaderOnceItsFutureIsReady) {
 TEST(StoreWriter, SubmitCarriesTheExceptionAndUndoesThePartialWrite) {
   TempDb temp;
   StoreWriter writer(temp.path());
-  auto bad_run = writer.Submit([](Store& store) {
-    NewRun run = OneRobotRun();
-    run.scenario_id = 99;
-    return store.CreateRun(run);
-  });
-  EXPECT_THROW(bad_run.get(), DbError);
-
-  auto half = writer.Submit([](Store& store) {
-    store.CreateScenario("half", "{}");
-    throw std::runtime_error("changed my mind");
-  });
-  EXPECT_THROW(half.get(), std::runtime_error);
+  EXPECT_THROW(SubmitAndWait(writer,
+                             [](Store& store) {
+                               NewRun run = OneRobotRun();
+                               run.scenario_id = 99;
+                               return store.CreateRun(run);
+                             }),
+               DbError);
+  EXPECT_THROW(SubmitAndWait(writer,
+                             [](Store& store) {
+                               store.CreateScenario("half", "{}");
+                               throw std::runtime_error("changed my mind");
+                             }),
+               std::runtime_error);
   writer.Flush();
   Store reader(temp.path());
   EXPECT_TRUE(reader.ListScenarios().empty());
@@ -311,7 +313,7 @@ TEST(StoreWriter, WritesForADeletedRunAreDroppedAndBadFramesReported) {
   StoreWriter writer(temp.path(), options);
   const auto deleted = CreateRun(writer);
   const auto kept = CreateRun(writer);
-  writer.Submit([deleted](Store& store) { return store.DeleteRun(deleted); }).get();
+  SubmitAndWait(writer, [deleted](Store& store) { return store.DeleteRun(deleted); });
   writer.AppendFrame(deleted, MakeFrame(0));
   writer.AddEvent(deleted, 0.0, "stop", "{}");
   writer.UpdateRunStatus(deleted, RunStatus::kCancelled);

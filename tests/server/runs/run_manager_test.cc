@@ -22,6 +22,7 @@
 #include "engine/scenario_config.h"
 #include "server/api/api_common.h"
 #include "server/request_log.h"
+#include "server/storage/write_and_wait.h"
 #include "tests/server/temp_db.h"
 #include "tests/support/cycle_scenario.h"
 #include "tests/support/small_scenario.h"
@@ -131,7 +132,7 @@ bool Forgotten(const RunManager& manager, std::int64_t id) {
 
 // The run's row as stored now (nullopt once deleted).
 std::optional<storage::RunRow> Stored(storage::StoreWriter& writer, std::int64_t id) {
-  return writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
+  return storage::SubmitAndWait(writer, [id](storage::Store& s) { return s.GetRun(id); });
 }
 
 // A run of SmallRun() on a fresh database, its thread held at the first log line with
@@ -233,7 +234,7 @@ TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
   ASSERT_NO_FATAL_FAILURE(held.StartAndHoldAtTheStoredEnd());
   const std::int64_t id = held.run->id();
   EXPECT_EQ(held.manager.Cancel(id), CancelOutcome::kEnded);
-  EXPECT_TRUE(held.writer.DeleteRun(id).get());
+  EXPECT_TRUE(storage::DeleteRunAndWait(held.writer, id));
   held.hold.Release();
   EXPECT_TRUE(Forgotten(held.manager, id));
   EXPECT_FALSE(Stored(held.writer, id));

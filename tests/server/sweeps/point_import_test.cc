@@ -5,13 +5,16 @@
 
 #include "server/sweeps/point_import.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <span>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
+#include <boost/asio/thread_pool.hpp>
 
+#include "server/storage/write_and_wait.h"
 #include "server/sweeps/slurm_tables.h"
 #include "tests/server/temp_db.h"
 
@@ -78,13 +81,14 @@ void ExpectStoredExactly(Store& store, std::int64_t run_id, const PointOutput& o
 TEST(PointImportTest, AWriterImportCommitsABatchAtATimeAndOtherWritesGoBetween) {
   storage::TempDb db;
   storage::StoreWriter writer(db.path());
-  const std::int64_t sweep_id = writer.Submit([](Store& s) { return MakeSweep(s); }).get();
+  const std::int64_t sweep_id =
+      storage::SubmitAndWait(writer, [](Store& s) { return MakeSweep(s); });
   const SweepPoint point = OnePoint();
   const PointOutput output = Output();
 
   std::vector<std::size_t> progress;
-  std::vector<std::int64_t> visible;  // frames a second connection saw at each step
-  std::future<std::int64_t> other;
+  std::vector<std::int64_t> visible;     // frames a second connection saw at each step
+  boost::asio::thread_pool handlers(1);  // where the other write's completion handler runs
   bool other_done_before_the_end = false;
   const auto run_id = [&] {
     return ImportPoint(writer, sweep_id, point, "imports alpha=3", output, [&](std::size_t stored) {
@@ -94,11 +98,12 @@ TEST(PointImportTest, AWriterImportCommitsABatchAtATimeAndOtherWritesGoBetween) 
       visible.push_back(runs.runs.empty() ? -1 : runs.runs.front().frames);
       if (progress.size() == 1) {
         // Another producer's write, queued after the first batch has committed.
-        other = writer.Submit(
-            [](Store& s) { return s.CreateScenario("meanwhile", R"({"version": 1})"); });
+        writer.Submit([](Store& s) { return s.CreateScenario("meanwhile", R"({"version": 1})"); },
+                      handlers.get_executor(), [](std::exception_ptr, std::int64_t) {});
       } else if (progress.size() == 2) {
+        const auto scenarios = reader.ListScenarios();
         other_done_before_the_end =
-            other.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+            std::ranges::any_of(scenarios, [](const auto& row) { return row.name == "meanwhile"; });
       }
     });
   }();
@@ -107,7 +112,6 @@ TEST(PointImportTest, AWriterImportCommitsABatchAtATimeAndOtherWritesGoBetween) 
   // Each batch was committed on its own: the run held exactly that many frames.
   EXPECT_EQ(visible, (std::vector<std::int64_t>{512, 1024, 1301}));
   EXPECT_TRUE(other_done_before_the_end) << "the other write waited for the whole point";
-  EXPECT_GT(other.get(), 0);
 
   writer.Flush();
   Store store(db.path());
