@@ -22,6 +22,7 @@
 #include "engine/scenario_config.h"
 #include "server/api/api_common.h"
 #include "server/request_log.h"
+#include "server/storage/write_and_wait.h"
 #include "tests/server/temp_db.h"
 #include "tests/support/cycle_scenario.h"
 #include "tests/support/small_scenario.h"
@@ -131,7 +132,7 @@ bool Forgotten(const RunManager& manager, std::int64_t id) {
 
 // The run's row as stored now (nullopt once deleted).
 std::optional<storage::RunRow> Stored(storage::StoreWriter& writer, std::int64_t id) {
-  return writer.Submit([id](storage::Store& s) { return s.GetRun(id); }).get();
+  return storage::SubmitAndWait(writer, [id](storage::Store& s) { return s.GetRun(id); });
 }
 
 // A run of SmallRun() on a fresh database, its thread held at the first log line with
@@ -233,7 +234,7 @@ TEST(RunManager, ARunWhoseEndIsStoredIsNotCancelledButDeletable) {
   ASSERT_NO_FATAL_FAILURE(held.StartAndHoldAtTheStoredEnd());
   const std::int64_t id = held.run->id();
   EXPECT_EQ(held.manager.Cancel(id), CancelOutcome::kEnded);
-  EXPECT_TRUE(held.writer.DeleteRun(id).get());
+  EXPECT_TRUE(storage::DeleteRunAndWait(held.writer, id));
   held.hold.Release();
   EXPECT_TRUE(Forgotten(held.manager, id));
   EXPECT_FALSE(Stored(held.writer, id));
@@ -356,6 +357,38 @@ TEST(RunManager, AnExceptionInARunsLifeEndsItFailedAndTheNextRunGoesOn) {
   EXPECT_EQ(end["error"], "the run failed: the viewer's queue broke");
   ASSERT_TRUE(Forgotten(held.manager, next)) << "the next run did not get the worker";
   EXPECT_EQ(Stored(held.writer, next)->status, storage::RunStatus::kCompleted);
+}
+
+// A viewer whose frame delivery throws: the exception escapes the task computing the frames.
+class FrameThrowingViewer : public ThrowingViewer {
+ public:
+  void DeliverFrame(Message) override { throw std::runtime_error("the viewer's socket broke"); }
+  void Deliver(Message message, bool last) override {
+    if (last) ThrowingViewer::Deliver(std::move(message), last);
+  }
+};
+
+// An exception while the run computes ends it through the same end as any other: failed, with
+// the message as its error, and the frames computed so far stored with their summary. The
+// viewer joins while the start is held, so the first frame it is handed after the join (frame
+// 1, computed by the task after the start) throws.
+TEST(RunManager, AnExceptionWhileComputingEndsTheRunFailedWithItsFramesAndError) {
+  HeldRun held(" running t=0");
+  ASSERT_NO_FATAL_FAILURE(held.Start());
+  ASSERT_TRUE(held.hold.WaitHeld(30s)) << "the run did not start within 30 s";
+  const auto viewer = std::make_shared<FrameThrowingViewer>();
+  held.run->Join(viewer, [](ViewerJoin) {});
+  held.hold.Release();
+  ASSERT_TRUE(Forgotten(held.manager, held.run->id())) << "the failed run was never forgotten";
+  const auto stored = Stored(held.writer, held.run->id());
+  ASSERT_TRUE(stored && stored->summary);
+  EXPECT_EQ(stored->status, storage::RunStatus::kFailed);
+  EXPECT_EQ(stored->error, "the run failed: the viewer's socket broke");
+  EXPECT_EQ(stored->frames, 2);
+  EXPECT_EQ(nlohmann::json::parse(*stored->summary)["frames"], 2) << *stored->summary;
+  const nlohmann::json end = nlohmann::json::parse(viewer->End());
+  EXPECT_EQ(end["status"], "failed");
+  EXPECT_EQ(end["error"], "the run failed: the viewer's socket broke");
 }
 
 // Weights whose spectrum cannot be computed (two edges of 1e308 into robot 1 of a cycle: the
