@@ -25,6 +25,7 @@ void CalcTorques(const Model& model, const double* q, const Workspace& ws, Frame
 struct Breach {
   double t = 0;
   int robot = 0;
+  std::string constraint;  // the constraint given as data whose outer bound it is; empty: the box
 };
 
 // Folds frames into the summary of DESIGN §2 and §5.

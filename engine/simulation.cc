@@ -110,14 +110,15 @@ bool Simulation::HandleOutcome(StepOutcome outcome) {
     case StepOutcome::kLeftRegion: {
       const double t = integrator_.t_new();
       const int wrapped = constraint_solver_ ? constraint_solver_->last_wrap_constraint() : -1;
-      const std::string bound =
-          wrapped >= 0 ? "the outer bound of constraint '" +
-                             constraint_solver_->constraints().constraints()[wrapped].name + "'"
-                       : std::string("the outer box");
+      const std::string name = wrapped >= 0
+                                   ? constraint_solver_->constraints().constraints()[wrapped].name
+                                   : std::string();
+      const std::string bound = wrapped >= 0 ? "the outer bound of constraint '" + name + "'"
+                                             : std::string("the outer box");
       RecordBreach(t, warnings_[WarningKind::kTanWrap].last_robot,
                    "leaves " + bound + " at t = " + FormatTime(t) +
                        ": no step of at least 1e-12 s stays inside",
-                   true);
+                   true, name);
       return false;
     }
     case StepOutcome::kNonFinite:
@@ -288,17 +289,19 @@ void Simulation::ComputeFrame(long index, double t) {
   }
   if (constraint_solver_ && !breach_) {
     if (const auto found = constraint_solver_->FindBreach(model_, t, q, q_dot)) {
-      RecordBreach(t, found->robot,
-                   "is outside the outer bound of constraint '" +
-                       constraint_solver_->constraints().constraints()[found->constraint].name +
-                       "' at t = " + FormatTime(t),
-                   true);
+      const std::string& name =
+          constraint_solver_->constraints().constraints()[found->constraint].name;
+      RecordBreach(
+          t, found->robot,
+          "is outside the outer bound of constraint '" + name + "' at t = " + FormatTime(t), true,
+          name);
     }
   }
 }
 
-void Simulation::RecordBreach(double t, int robot, const std::string& how, bool ends_run) {
-  if (!breach_) breach_ = Breach{t, robot};
+void Simulation::RecordBreach(double t, int robot, const std::string& how, bool ends_run,
+                              const std::string& constraint) {
+  if (!breach_) breach_ = Breach{t, robot, constraint};
   if (!ends_run) return;
   status_ = RunStatus::kBreached;
   failure_ = "robot " + std::to_string(robot) + " " + how;

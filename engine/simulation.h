@@ -99,7 +99,9 @@ class Simulation {
   // The one place a breach is recorded, from either way of finding one: a frame with a robot
   // not inside the outer box (ComputeFrame), or no step between frames that stays inside
   // (kLeftRegion). The first is kept; `ends_run` makes the run breached, "robot R " + `how`.
-  void RecordBreach(double t, int robot, const std::string& how, bool ends_run);
+  // `constraint`: the name of the constraint given as data whose bound it is (empty: the box).
+  void RecordBreach(double t, int robot, const std::string& how, bool ends_run,
+                    const std::string& constraint = {});
   // The periodic event at a control instant t: samples the region's on/off (and the activity of
   // the constraints given as data) from the state there
   // and holds it until the next instant. True when it changed (integration restarts there).

@@ -32,6 +32,10 @@ nlohmann::json SummaryJson(const Simulation& simulation, const Diagnostics& diag
   nlohmann::json breach = nullptr;
   if (simulation.breach()) {
     breach = {{"t", simulation.breach()->t}, {"robot", simulation.breach()->robot}};
+    // A constraint given as data is named; the box's breach keeps its two keys.
+    if (!simulation.breach()->constraint.empty()) {
+      breach["constraint"] = simulation.breach()->constraint;
+    }
   }
   // {distance, t, robots: [i, j]}: the closest pair over all frames, at its first frame.
   nlohmann::json min_robot_distance = nullptr;
