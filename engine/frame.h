@@ -20,6 +20,15 @@ struct RobotSample {
   bool saturated = false;
 };
 
+// A constraint given as data (engine/user_constraints.h) at one frame.
+struct ConstraintSample {
+  bool active = false;  // its rows act, held from this frame's time
+  // Interval and separation: the smallest distance of g to its outer bound over the
+  // constraint's robots or pairs, positive inside (∞ for a separation with no pair);
+  // equality: |φ|.
+  double value = 0;
+};
+
 struct Frame {
   long index = 0;
   double t = 0;
@@ -30,6 +39,7 @@ struct Frame {
   // The closest pair of robots in the plane at this frame (∞ and -1 with a single robot).
   double min_robot_distance = std::numeric_limits<double>::infinity();
   int closest_first = -1, closest_second = -1;  // its robot ids, first < second
+  std::vector<ConstraintSample> constraints;    // in scenario order; empty without `constraints`
 };
 
 }  // namespace guk

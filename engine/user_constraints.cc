@@ -499,25 +499,31 @@ void ConstraintSolver::RecordFrame(const Model& model, double t, const double* q
     }
   }
   const auto& list = constraints_.constraints();
+  frame.constraints.resize(list.size());
   for (std::size_t k = 0; k < list.size(); ++k) {
     const CompiledConstraint& c = list[k];
     ConstraintFigures& f = figures_[k];
-    if (activity_.active[k]) ++f.frames_active;
+    ConstraintSample& sample = frame.constraints[k];
+    sample.active = activity_.active[k] != 0;
+    if (sample.active) ++f.frames_active;
     switch (c.kind) {
       case ConstraintKind::kEquality:
-        f.max_abs_phi =
-            std::max(f.max_abs_phi, std::abs(EvalExpression(c, t, q, q_dot, -1).along.v));
+        sample.value = std::abs(EvalExpression(c, t, q, q_dot, -1).along.v);
+        f.max_abs_phi = std::max(f.max_abs_phi, sample.value);
         break;
       case ConstraintKind::kInterval:
+        sample.value = std::numeric_limits<double>::infinity();
         for (const int robot : c.robots) {
-          f.min_margin =
-              std::min(f.min_margin, c.Margin(EvalExpression(c, t, q, q_dot, robot).along.v));
+          sample.value =
+              std::min(sample.value, c.Margin(EvalExpression(c, t, q, q_dot, robot).along.v));
         }
+        f.min_margin = std::min(f.min_margin, sample.value);
         break;
       case ConstraintKind::kSeparation: {
         int first = -1, second = -1;
         const double d = MinPairDistance(c, q, first, second);
-        if (first >= 0) f.min_margin = std::min(f.min_margin, d - c.outer_lo);
+        sample.value = first >= 0 ? d - c.outer_lo : std::numeric_limits<double>::infinity();
+        if (first >= 0) f.min_margin = std::min(f.min_margin, sample.value);
         break;
       }
     }

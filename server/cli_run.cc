@@ -15,6 +15,7 @@
 
 #include "engine/diagnostics.h"
 #include "engine/scenario/diagnostics_json.h"
+#include "engine/scenario/samples_csv.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/scenario/summary.h"
 #include "engine/scenario/sweep.h"
@@ -88,8 +89,11 @@ class McapFile {
 };
 
 // Runs one scenario into dir (and the MCAP file, if asked); returns the summary.
+// `constraint_columns`: samples.csv gains the per-constraint columns (ConstraintCsvColumns);
+// a sweep point's keeps the fixed columns that `guk import` and the spool watcher read.
 nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir,
-                           const std::optional<std::string>& mcap = std::nullopt) {
+                           const std::optional<std::string>& mcap = std::nullopt,
+                           bool constraint_columns = false) {
   fs::create_directories(dir);
   // A summary.json of an earlier run is gone before samples.csv is rewritten, so that one that
   // exists always belongs to the samples beside it, and the rename below replaces nothing
@@ -98,8 +102,9 @@ nlohmann::json RunToFolder(const Scenario& scenario, const fs::path& dir,
   // The diagnostics depend on the scenario alone: computed beside the run, not after it.
   std::future<Diagnostics> diagnostics =
       std::async(std::launch::async, [&scenario] { return Diagnose(scenario); });
-  SamplesCsvWriter csv(dir / "samples.csv", scenario.robots.size(),
-                       scenario.actuation.torque_limit.has_value());
+  SamplesCsvWriter csv(
+      dir / "samples.csv", scenario.robots.size(), scenario.actuation.torque_limit.has_value(),
+      constraint_columns ? ConstraintCsvColumns(scenario.constraints) : std::string());
   std::optional<McapFile> mcap_file;
   if (mcap) mcap_file.emplace(*mcap, scenario);
   Simulation simulation(scenario);
@@ -246,7 +251,7 @@ int RunCommand(const RunArgs& args) {
     return kExitBadInput;
   }
   const fs::path dir = args.out.value_or("out/" + parsed.scenario->name);
-  const nlohmann::json summary = RunToFolder(*parsed.scenario, dir, args.mcap);
+  const nlohmann::json summary = RunToFolder(*parsed.scenario, dir, args.mcap, true);
   Report(summary, dir);
   return ExitCodeOf(summary);
 }

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include "engine/scenario/samples_csv.h"
 
@@ -32,12 +33,17 @@ void RemoveEarlierRunsFile(const std::filesystem::path& path) {
 }
 
 SamplesCsvWriter::SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots,
-                                   bool torque_limit)
+                                   bool torque_limit, std::string constraint_columns)
     : path_(path),
       robots_(robots),
       batch_frames_(
           std::clamp<std::size_t>(kBatchRows / std::max<std::size_t>(robots, 1), 1, kMaxFrames)),
-      torque_limit_(torque_limit) {
+      torque_limit_(torque_limit),
+      constraint_columns_(std::move(constraint_columns)),
+      // Two columns per constraint, none of whose names has a comma.
+      constraints_(static_cast<std::size_t>(
+                       std::count(constraint_columns_.begin(), constraint_columns_.end(), ',')) /
+                   2) {
   thread_ = std::thread([this] { Write(); });
 }
 
@@ -84,7 +90,10 @@ void SamplesCsvWriter::Finish() {
 
 void SamplesCsvWriter::Size(Batch& batch) const {
   batch.frames.resize(batch_frames_);
-  for (Frame& frame : batch.frames) frame.robots.resize(robots_);
+  for (Frame& frame : batch.frames) {
+    frame.robots.resize(robots_);
+    frame.constraints.resize(constraints_);
+  }
 }
 
 void SamplesCsvWriter::Write() {
@@ -103,7 +112,7 @@ void SamplesCsvWriter::Write() {
   if (!out_) failure_ = std::strerror(errno);
   out_ << kSamplesCsvHeader;
   if (torque_limit_) out_ << kTorqueLimitCsvColumns;
-  out_ << '\n';
+  out_ << constraint_columns_ << '\n';
   // Room for a whole batch at once: grown by doubling instead, each step would map fresh pages
   // and unmap the old ones, and every unmapping interrupts the simulation's core as well (the
   // TLB shootdown of a process's threads), 10 % of Fig. 3's run time.
@@ -118,7 +127,7 @@ void SamplesCsvWriter::Write() {
     // handed_ is the writer's until pending_ is cleared below.
     rows.clear();
     for (std::size_t k = 0; k < handed_.count; ++k)
-      AppendFrameRows(handed_.frames[k], rows, torque_limit_);
+      AppendFrameRows(handed_.frames[k], rows, torque_limit_, !constraint_columns_.empty());
     errno = 0;
     if (failure_.empty()) {
       out_ << rows;

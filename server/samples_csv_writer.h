@@ -25,9 +25,11 @@ class SamplesCsvWriter {
  public:
   // Starts the writer, which sizes the batches for frames of `robots` robots, creates the file
   // and writes the header (a failure is Finish()'s).
-  // `torque_limit`: the rows carry the applied torques (kTorqueLimitCsvColumns).
-  SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots,
-                   bool torque_limit = false);
+  // `torque_limit`: the rows carry the applied torques (kTorqueLimitCsvColumns);
+  // `constraint_columns`: ConstraintCsvColumns of the scenario's constraints, after them (empty:
+  // none).
+  SamplesCsvWriter(const std::filesystem::path& path, std::size_t robots, bool torque_limit = false,
+                   std::string constraint_columns = {});
   // Joins the thread; what was added and not Finish()ed is still written.
   ~SamplesCsvWriter();
   SamplesCsvWriter(const SamplesCsvWriter&) = delete;
@@ -56,6 +58,8 @@ class SamplesCsvWriter {
   std::size_t robots_;
   std::size_t batch_frames_;  // frames in a full batch
   bool torque_limit_;
+  std::string constraint_columns_;
+  std::size_t constraints_;  // frame.constraints of every frame
   std::ofstream out_;
   Batch filling_;  // the caller's
   Batch handed_;   // the writer's while pending_
