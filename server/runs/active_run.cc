@@ -15,6 +15,16 @@ namespace guk::runs {
 namespace net = boost::asio;
 using storage::RunStatus;
 
+namespace {
+
+std::vector<std::string> ConstraintNames(const Scenario& scenario) {
+  std::vector<std::string> names;
+  for (const ConstraintConfig& c : scenario.constraints) names.push_back(c.name);
+  return names;
+}
+
+}  // namespace
+
 Message StatusMessage(RunStatus status, double t) {
   std::string out = R"({"type":"status","status":")";
   out += storage::RunStatusName(status);
@@ -31,6 +41,7 @@ ActiveRun::ActiveRun(std::int64_t id, storage::RunMode mode, Scenario scenario,
     : id_(id),
       mode_(mode),
       scenario_(std::move(scenario)),
+      constraint_names_(ConstraintNames(scenario_)),
       document_(std::move(document)),
       schedule_(std::move(schedule)),
       writer_(writer),

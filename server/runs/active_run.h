@@ -213,6 +213,7 @@ class ActiveRun : public std::enable_shared_from_this<ActiveRun> {
   const std::int64_t id_;
   const storage::RunMode mode_;
   const Scenario scenario_;
+  const std::vector<std::string> constraint_names_;  // of scenario_.constraints, in order
   const nlohmann::json document_;
   const std::vector<ScheduledCommand> schedule_;
   storage::StoreWriter& writer_;

@@ -6,6 +6,8 @@
 #include <limits>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/frame_fields.h"
 #include "engine/scenario/samples_csv.h"
 
@@ -47,7 +49,7 @@ void AppendJsonNumber(std::string& out, double value) {
   }
 }
 
-std::string FrameMessage(const Frame& frame) {
+std::string FrameMessage(const Frame& frame, const std::vector<std::string>& constraint_names) {
   std::string out;
   out.reserve(64 + frame.robots.size() * 200);
   out += R"({"type":"frame","index":)";
@@ -68,6 +70,18 @@ std::string FrameMessage(const Frame& frame) {
     out += std::to_string(frame.closest_first);
     out += ',';
     out += std::to_string(frame.closest_second);
+    out += ']';
+  }
+  if (!frame.constraints.empty() && frame.constraints.size() == constraint_names.size()) {
+    out += R"(,"constraints_active":[)";
+    bool first = true;
+    for (std::size_t k = 0; k < frame.constraints.size(); ++k) {
+      if (!frame.constraints[k].active) continue;
+      if (!first) out += ',';
+      first = false;
+      out += nlohmann::json(constraint_names[k])
+                 .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
     out += ']';
   }
   out += R"(,"robots":[)";
@@ -202,8 +216,9 @@ std::string BinaryFrameMessage(const Frame& frame, std::int64_t run_id,
   return out;
 }
 
-std::string EncodeFrame(const Frame& frame, std::int64_t run_id, const StreamFormat& format) {
-  if (format.encoding == StreamEncoding::kJson) return FrameMessage(frame);
+std::string EncodeFrame(const Frame& frame, std::int64_t run_id, const StreamFormat& format,
+                        const std::vector<std::string>& constraint_names) {
+  if (format.encoding == StreamEncoding::kJson) return FrameMessage(frame, constraint_names);
   return BinaryFrameMessage(frame, run_id, format);
 }
 

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "engine/frame.h"
 #include "server/storage/store.h"
@@ -18,8 +19,10 @@ storage::FrameRow ToFrameRow(const Frame& frame);
 Frame FromFrameRow(const storage::FrameRow& row);
 
 // {"type":"frame","index","t","region_active","e_norm_total","robots":[{x,y,theta,vx,vy,omega,
-// e_norm,uce:[r,l],uci:[r,l]}]}; a NaN or infinite value is written as null.
-std::string FrameMessage(const Frame& frame);
+// e_norm,uce:[r,l],uci:[r,l]}]}; a NaN or infinite value is written as null. A frame of a
+// scenario with `constraints` (frame.constraints, named by `constraint_names` in scenario order)
+// adds "constraints_active": the names of those whose rows act, held from this frame's time.
+std::string FrameMessage(const Frame& frame, const std::vector<std::string>& constraint_names = {});
 
 // How a viewer takes frames: ?encoding=json|f32|f64 and, for the binary ones,
 // ?fields=x,y,theta,e_norm (names of engine/frame_fields.h; that list is the default).
@@ -47,8 +50,10 @@ inline constexpr std::size_t kBinaryFrameHeader = 40;
 inline constexpr std::size_t kBinaryFrameTrailer = 16;
 std::string BinaryFrameMessage(const Frame& frame, std::int64_t run_id, const StreamFormat& format);
 
-// The frame in the viewer's format: FrameMessage or BinaryFrameMessage.
-std::string EncodeFrame(const Frame& frame, std::int64_t run_id, const StreamFormat& format);
+// The frame in the viewer's format: FrameMessage (with the constraints' names) or
+// BinaryFrameMessage.
+std::string EncodeFrame(const Frame& frame, std::int64_t run_id, const StreamFormat& format,
+                        const std::vector<std::string>& constraint_names = {});
 
 // Appends a double as JSON: shortest round-trip form, null when not finite.
 void AppendJsonNumber(std::string& out, double value);

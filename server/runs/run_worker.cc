@@ -360,7 +360,8 @@ void ActiveRun::PublishFrame(bool force) {
   for (const auto& viewer : viewers) {
     Message& message = encoded[viewer->format()];
     if (!message) {
-      message = std::make_shared<const std::string>(EncodeFrame(frame, id_, viewer->format()));
+      message = std::make_shared<const std::string>(
+          EncodeFrame(frame, id_, viewer->format(), constraint_names_));
     }
     viewer->DeliverFrame(message);
   }
@@ -542,8 +543,8 @@ void ActiveRun::OnJoin(const std::shared_ptr<Viewer>& viewer,
     const Frame& frame = simulation_->frame();
     join.history_frames = frame.index;
     join.history_t = previous_t_;
-    join.first_frame =
-        std::make_shared<const std::string>(EncodeFrame(frame, id_, viewer->format()));
+    join.first_frame = std::make_shared<const std::string>(
+        EncodeFrame(frame, id_, viewer->format(), constraint_names_));
   }
   Publish();
   join.snapshot = Snapshot();

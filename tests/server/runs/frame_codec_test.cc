@@ -72,6 +72,22 @@ TEST(FrameCodec, TheFrameMessageHasTheDesignShape) {
   }
 }
 
+TEST(FrameCodec, AFrameWithConstraintsNamesTheActiveOnesAndOneWithoutHasNoKey) {
+  Frame frame = SomeFrame();
+  const std::string without = FrameMessage(frame, {"arena", "rock \"big\""});
+  EXPECT_EQ(without, FrameMessage(frame));
+  EXPECT_FALSE(nlohmann::json::parse(without).contains("constraints_active"));
+  frame.constraints = {{true, 0.25}, {false, 3.0}, {true, 1e-9}};
+  const std::vector<std::string> names = {"arena", "rock", "bar \"b\""};
+  const auto message = nlohmann::json::parse(FrameMessage(frame, names));
+  EXPECT_EQ(message["constraints_active"], nlohmann::json({"arena", "bar \"b\""}));
+  frame.constraints = {{false, 0.25}, {false, 3.0}, {false, 1e-9}};
+  EXPECT_EQ(nlohmann::json::parse(FrameMessage(frame, names))["constraints_active"],
+            nlohmann::json::array());
+  // The JSON encoding carries them; the binary ones keep their layout.
+  EXPECT_EQ(EncodeFrame(frame, 1, StreamFormat{}, names), FrameMessage(frame, names));
+}
+
 TEST(FrameCodec, TheJsonFrameIsTheDesignShapeByteForByte) {
   Frame frame;
   frame.index = 3;
