@@ -7,10 +7,19 @@
 //        "formation"?: true}. Answer: {"t": [...], "leader": [[x, y, θ], ...] or null (network
 // mode: the leader follows no path), "h": [[x₁, y₁, θ₁, x₂, …], ...] per sample or null,
 // "edges": [[j, i], ...] (i hears j; leader links from 0) as the generators expanded them}.
+// With "level_sets": {"t", "x": [x0, x1], "y": [y0, y1], "n"?: 201}, the answer adds
+// "level_sets": [{"constraint", "name", "curves": [{"bound", "level", "segments":
+// [[xa, ya, xb, yb], ...]}]}]: the bounds at t of the constraints that are regions in the
+// plane (engine/constraint_level_sets.h), traced on n × n points of that rectangle. The page
+// draws them from the engine's g rather than evaluating g itself, as it does the paths.
 
 #include <cmath>
+#include <optional>
 #include <string>
+#include <utility>
+#include <variant>
 
+#include "engine/constraint_level_sets.h"
 #include "engine/model.h"
 #include "engine/scenario/error_format.h"
 #include "engine/scenario/reader.h"
@@ -42,6 +51,58 @@ ApiResponse NotFinite(const std::string& base, const NonFiniteSample& bad) {
   return Error(422, "not_finite", "has no finite value at t = " + FormatNumber(bad.t), path);
 }
 
+constexpr long long kMaxLevelSetPoints = 501;  // per side of the grid: 2.5e5 evaluations of g
+
+// The "level_sets" request at /level_sets: the grid, or the first error.
+std::variant<std::pair<double, PlaneGrid>, ApiResponse> ReadLevelSetRequest(const json& request) {
+  detail::Errors errors;
+  if (!detail::ExpectObject(request, "/level_sets", "with t, x and y", errors)) {
+    return Error(400, "invalid_request", errors.front().message, errors.front().path);
+  }
+  const detail::ObjectReader reader(request, "/level_sets", errors);
+  reader.RejectUnknownKeys({"t", "x", "y", "n"});
+  const std::optional<double> t = reader.RequiredNumber("t");
+  const std::optional<long long> n = reader.Integer("n");
+  PlaneGrid grid;
+  for (const char* axis : {"x", "y"}) {
+    const json* range = reader.Require(axis);
+    const std::string path = reader.PathOf(axis);
+    if (range == nullptr) continue;
+    if (!range->is_array() || range->size() != 2 || !(*range)[0].is_number() ||
+        !(*range)[1].is_number() || !((*range)[0].get<double>() < (*range)[1].get<double>()) ||
+        !std::isfinite((*range)[1].get<double>() - (*range)[0].get<double>())) {
+      errors.push_back({path, "must be [low, high] with low < high, got " + range->dump()});
+      continue;
+    }
+    (axis[0] == 'x' ? grid.x0 : grid.y0) = (*range)[0].get<double>();
+    (axis[0] == 'x' ? grid.x1 : grid.y1) = (*range)[1].get<double>();
+  }
+  if (n && (*n < 2 || *n > kMaxLevelSetPoints)) {
+    errors.push_back({reader.PathOf("n"), "must be an integer from 2 to " +
+                                              std::to_string(kMaxLevelSetPoints) + ", got " +
+                                              std::to_string(*n)});
+  }
+  if (!errors.empty()) {
+    return Error(400, "invalid_request", errors.front().message, errors.front().path);
+  }
+  grid.nx = grid.ny = static_cast<int>(n.value_or(201));
+  return std::pair{*t, grid};
+}
+
+json LevelSetsJson(const std::vector<ConstraintLevelSet>& sets) {
+  json out = json::array();
+  for (const ConstraintLevelSet& set : sets) {
+    json curves = json::array();
+    for (const LevelSetCurve& curve : set.curves) {
+      curves.push_back(
+          {{"bound", curve.bound}, {"level", curve.level}, {"segments", curve.segments}});
+    }
+    out.push_back(
+        {{"constraint", set.constraint}, {"name", set.name}, {"curves", std::move(curves)}});
+  }
+  return out;
+}
+
 }  // namespace
 
 ApiResponse ScenarioTrajectory(const Call& call) {
@@ -59,7 +120,7 @@ ApiResponse ScenarioTrajectory(const Call& call) {
   detail::Errors errors;
   const detail::ObjectReader reader(body, "", errors);
   reader.RejectUnknownKeys(
-      {"scenario", "preset", "scenario_id", "from", "to", "samples", "formation"});
+      {"scenario", "preset", "scenario_id", "from", "to", "samples", "formation", "level_sets"});
   const std::optional<double> from_read = reader.Number("from");
   const std::optional<double> to_read = reader.Number("to");
   const std::optional<long long> samples_read = reader.Integer("samples");
@@ -98,6 +159,13 @@ ApiResponse ScenarioTrajectory(const Call& call) {
                  "/samples");
   }
 
+  std::optional<std::pair<double, PlaneGrid>> level_sets;
+  if (const json* request = reader.Find("level_sets")) {
+    auto read = ReadLevelSetRequest(*request);
+    if (auto* error = std::get_if<ApiResponse>(&read)) return std::move(*error);
+    level_sets = std::get<std::pair<double, PlaneGrid>>(read);
+  }
+
   const Model model = BuildModel(scenario);
   const bool reference = model.leader_mode == LeaderMode::kReference;
   auto sampled = SampleTrajectory(model, {from, to, samples, with_formation});
@@ -120,13 +188,16 @@ ApiResponse ScenarioTrajectory(const Call& call) {
   json edges = json::array();
   for (const Edge& e : scenario.edges) edges.push_back({e.from, e.to});
   for (const LeaderLink& l : scenario.leader_links) edges.push_back({0, l.to});
-  return Json(200, {{"t", std::move(times)},
-                    {"edges", std::move(edges)},
-                    {"leader", std::move(leader)},
-                    {"h", std::move(offsets)},
-                    {"followers", followers},
-                    {"leader_mode", reference ? "reference" : "network"},
-                    {"t_end", scenario.sim.t_end}});
+  json answer = {
+      {"t", std::move(times)},       {"edges", std::move(edges)},
+      {"leader", std::move(leader)}, {"h", std::move(offsets)},
+      {"followers", followers},      {"leader_mode", reference ? "reference" : "network"},
+      {"t_end", scenario.sim.t_end}};
+  if (level_sets) {
+    answer["level_sets"] =
+        LevelSetsJson(SampleConstraintLevelSets(scenario, level_sets->first, level_sets->second));
+  }
+  return Json(200, std::move(answer));
 }
 
 }  // namespace guk::api

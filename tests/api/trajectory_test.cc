@@ -107,6 +107,53 @@ TEST_F(ApiTest, TrajectoryRejectsBadWindowsAndScenariosAtTheirField) {
   EXPECT_EQ(Http(port(), "GET", "/api/scenarios/trajectory").status, 405);
 }
 
+TEST_F(ApiTest, TrajectoryTracesTheBoundsOfAConstraintThatIsARegionInThePlane) {
+  Start();
+  // circle-arena: g = hypot(x − 10, y) below 16 (outer), acting past 15.5 (inner).
+  const HttpResult r = Post(port(), "/api/scenarios/trajectory",
+                            json::parse(R"({
+    "preset": "circle-arena", "samples": 1, "formation": false,
+    "level_sets": {"t": 0, "x": [-10, 30], "y": [-20, 20], "n": 161}})")
+                                .dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json sets = r.json()["level_sets"];
+  ASSERT_EQ(sets.size(), 1u);
+  EXPECT_EQ(sets[0]["name"], "arena");
+  EXPECT_EQ(sets[0]["constraint"], 0);
+  ASSERT_EQ(sets[0]["curves"].size(), 2u);
+  for (const json& curve : sets[0]["curves"]) {
+    const double radius = curve["bound"] == "outer" ? 16 : 15.5;
+    EXPECT_EQ(curve["level"].get<double>(), radius);
+    ASSERT_GT(curve["segments"].size(), 100u);
+    for (const json& s : curve["segments"]) {
+      EXPECT_NEAR(std::hypot(s[0].get<double>() - 10, s[1].get<double>()), radius, 1e-3);
+      EXPECT_NEAR(std::hypot(s[2].get<double>() - 10, s[3].get<double>()), radius, 1e-3);
+    }
+  }
+  // Without the key the answer has none.
+  const HttpResult plain =
+      Post(port(), "/api/scenarios/trajectory", R"({"preset": "circle-arena", "samples": 1})");
+  EXPECT_FALSE(plain.json().contains("level_sets"));
+
+  const auto error = [&](const json& level_sets) {
+    const HttpResult bad =
+        Post(port(), "/api/scenarios/trajectory",
+             json{{"preset", "circle-arena"}, {"samples", 1}, {"level_sets", level_sets}}.dump());
+    EXPECT_EQ(bad.status, 400) << bad.body;
+    return bad.json()["error"];
+  };
+  json e = error({{"t", 0}, {"x", {5, 1}}, {"y", {0, 1}}});
+  EXPECT_EQ(e["path"], "/level_sets/x");
+  EXPECT_EQ(e["message"], "must be [low, high] with low < high, got [5,1]");
+  e = error({{"t", 0}, {"x", {0, 1}}, {"y", {0, 1}}, {"n", 1000}});
+  EXPECT_EQ(e["path"], "/level_sets/n");
+  EXPECT_EQ(e["message"], "must be an integer from 2 to 501, got 1000");
+  e = error({{"x", {0, 1}}, {"y", {0, 1}}});
+  EXPECT_EQ(e["path"], "/level_sets/t");
+  e = error({{"t", 0}, {"x", {0, 1}}, {"y", {0, 1}}, {"grid", 3}});
+  EXPECT_EQ(e["path"], "/level_sets/grid");
+}
+
 // Every number of the answer is finite or the answer is an error that says where: a window
 // from -1e308 used to overflow the sample times into nulls.
 TEST_F(ApiTest, TrajectoryRefusesWhatItCannotSampleInsteadOfAnsweringNulls) {
