@@ -19,6 +19,7 @@ import { createBatch } from './batch.js';
 import { createSweepRun } from './sweep.js';
 import { initRegionControl } from './region-control.js';
 import { Trajectory } from './trajectory.js';
+import { LevelSets } from './level-sets.js';
 import { Connection } from './connection.js';
 import { QuickForm } from './quick-form.js';
 import { initInspector } from './inspector.js';
@@ -31,6 +32,7 @@ const { state } = store;
 
 const scene = new Scene(document.getElementById('scene'));
 const trajectory = new Trajectory(scene);
+const levelSets = new LevelSets(scene);
 const plots = new RunPlots({ runId: () => state.run?.id ?? null });
 // The leader path drawn is that of the time window the plots show (the whole run unless zoomed).
 plots.error.onXRange = (range) => {
@@ -76,7 +78,7 @@ const controls = new Controls({
   onStop: stop,
   onScrub: (index) => replay.scrubTo(index),
 });
-const view = createView({ store, scene, trajectory, plots, controls });
+const view = createView({ store, scene, trajectory, levelSets, plots, controls });
 const live = createLive({ store, view, scene, plots, controls, history });
 const batch = createBatch({ store, view, controls, history });
 const replay = createReplay({ store, view, scene, plots, controls, history, panel, live, batch });
@@ -229,7 +231,7 @@ const sweepView = new SweepView(document.querySelector('.workspace'), { editorTe
 document.getElementById('sweep-open').addEventListener('click', () => sweepView.open());
 
 // For the browser tests and for poking around in the console; no module reads it.
-window.guk = { state, store, connection, scene, trajectory, plots, recorder, history, panel, sweepView, openRun: replay.openRun, get framesReceived() { return state.framesReceived; } };
+window.guk = { state, store, connection, scene, trajectory, levelSets, plots, recorder, history, panel, sweepView, openRun: replay.openRun, get framesReceived() { return state.framesReceived; } };
 
 initRegionControl({ store, scene, setControls: live.setControls });
 new QuickForm(panel);

@@ -91,6 +91,8 @@ export class RunData {
     this.eLatest = e;
     this.latestRobots = robots;
     const entry = { t: frame.t, region_active: frame.region_active ? 1 : 0, pose, e };
+    if (frame.constraints_active) entry.constraints_active = frame.constraints_active; // by name
+
     this.grow(pose);
     this.latest = entry;
     if (this.received % this.poseStride === 0) {

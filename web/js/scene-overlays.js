@@ -90,3 +90,30 @@ export function drawErrorLegend(scene, g, frame) {
   g.fillText(hi.toExponential(1), x + w, y + h + 2);
   g.restore();
 }
+
+// The bounds of the constraints that are regions in the plane (level-sets.js), as the box is
+// drawn: outer dashed, inner solid, the inner one orange and thicker while the constraint acts
+// (`active`: the names the frame's constraints_active lists).
+export function drawLevelSets(scene, g, sets, active) {
+  if (!Array.isArray(sets)) return;
+  const acting = new Set(Array.isArray(active) ? active : []);
+  g.save();
+  for (const set of sets) {
+    for (const curve of set.curves || []) {
+      const outer = curve.bound === 'outer';
+      const on = !outer && acting.has(set.name);
+      const path = scene.newPath();
+      for (const [ax, ay, bx, by] of curve.segments || []) {
+        const [sx, sy] = scene.toScreen(ax, ay);
+        const [ex, ey] = scene.toScreen(bx, by);
+        path.moveTo(sx, sy);
+        path.lineTo(ex, ey);
+      }
+      g.setLineDash(outer ? [8, 5] : []);
+      g.lineWidth = on ? 2.5 : 1.5;
+      g.strokeStyle = on ? '#f79009' : '#344054';
+      g.stroke(path);
+    }
+  }
+  g.restore();
+}

@@ -7,7 +7,7 @@ import { robotCount } from './run-data.js';
 import { LEADER_COLOR, colorById, colorByError } from './palette.js';
 import { installInput } from './scene-input.js';
 import { drawGrid } from './scene-grid.js';
-import { drawGraph, drawSelected, drawErrorLegend, errorRange } from './scene-overlays.js';
+import { drawGraph, drawSelected, drawErrorLegend, errorRange, drawLevelSets } from './scene-overlays.js';
 
 export { LEADER_COLOR };
 const FEW_ROBOTS = 10;          // up to this many robots each gets its own trail and id label
@@ -28,6 +28,8 @@ export class Scene {
     this.starts = [];        // [[x, y]] initial positions
     this.leaderPath = null;  // [[x, y]] the leader's reference q0(t), when known
     this.offsets = null;     // t -> [[x, y]] formation offsets h_i(t) (trajectory.js), or null
+    this.levelSets = null;   // t -> the constraints' drawn bounds (level-sets.js), or null
+    this.fitPoints = [];     // [[x, y]] more to fit: the constraints' bounds (level-sets.js)
     this.showTargets = true;
     this.data = null;        // RunData
     this.frameIndex = null;  // null: the newest frame; else an index into data.frames
@@ -57,10 +59,17 @@ export class Scene {
     this.selected = null;
     this.leaderPath = null;
     this.offsets = null;
+    this.fitPoints = [];
     this.data = null;
     this.frameIndex = null;
     this.userMoved = false;
     this.fit();
+  }
+
+  // Points the fit keeps in view besides the scenario's own (refit unless the user moved it).
+  fitAlso(points) {
+    this.fitPoints = points;
+    if (!this.userMoved) this.fit();
   }
 
   // The path arrives from the server after the scenario: refit unless the user moved the view.
@@ -95,6 +104,7 @@ export class Scene {
     }
     for (const [x, y] of this.starts) add(x, y);
     for (const [x, y] of this.leaderPath || []) add(x, y);
+    for (const [x, y] of this.fitPoints) add(x, y);
     if (this.data?.bounds) {
       const [x0, x1, y0, y1] = this.data.bounds;
       add(x0, y0);
@@ -162,6 +172,7 @@ export class Scene {
     drawGrid(this, g);
     const frame = this.currentFrame();
     this.drawRegion(g, frame ? frame.region_active : 0);
+    if (this.levelSets) drawLevelSets(this, g, this.levelSets(frame ? frame.t : 0), frame?.constraints_active);
     this.drawLeaderPath(g);
     if (this.trailSeconds > 0) this.drawTrails(g);
     this.drawStarts(g);

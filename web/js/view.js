@@ -5,7 +5,7 @@ import { robotCount } from './run-data.js';
 import { robotColor, LEADER_COLOR } from './scene.js';
 import { hasLeaderPath, hasFormation } from './trajectory.js';
 
-export function createView({ store, scene, trajectory, plots, controls }) {
+export function createView({ store, scene, trajectory, levelSets, plots, controls }) {
   const { state } = store;
 
   // What the control bar shows follows the state: set again whenever one of its inputs changes.
@@ -36,6 +36,7 @@ export function createView({ store, scene, trajectory, plots, controls }) {
   function showScenario(scenario) {
     scene.setScenario(scenario);
     trajectory.show(scenario);
+    levelSets?.show(scenario);
     controls.showGains(scenario.gains);
     renderLegend(scenario);
     updateHud(null, scenario);
@@ -71,6 +72,7 @@ export function createView({ store, scene, trajectory, plots, controls }) {
   function attachData(scenario, data) {
     scene.setScenario(scenario);
     trajectory.show(scenario);
+    levelSets?.show(scenario);
     scene.setData(data);
     plots.attach(data);
     renderLegend(scenario);
