@@ -1,5 +1,6 @@
 #include "server/foxglove/run_topics.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/model.h"
@@ -67,7 +68,7 @@ void AppendEntity(std::string& out, std::uint64_t ns, std::string_view id, bool 
   out += R"(,"triangles":[],"texts":[],"models":[]})";
 }
 
-// A LinePrimitive through `points` in "world": type 0 a strip, 1 a loop.
+// A LinePrimitive through `points` in "world": type 0 a strip, 1 a loop, 2 a list (pairs).
 void AppendLine(std::string& out, int type, const std::vector<std::array<double, 2>>& points,
                 double r, double g, double b) {
   out += R"({"type":)";
@@ -88,6 +89,9 @@ void AppendLine(std::string& out, int type, const std::vector<std::array<double,
   AppendColor(out, r, g, b, 1);
   out += R"(,"colors":[],"indices":[]})";
 }
+
+// Points per side of the grid the constraints' level sets are traced on.
+constexpr int kLevelSetGrid = 121;
 
 std::vector<std::array<double, 2>> Corners(const Box& box) {
   return {{box.x_lo, box.y_lo}, {box.x_hi, box.y_lo}, {box.x_hi, box.y_hi}, {box.x_lo, box.y_hi}};
@@ -130,8 +134,14 @@ std::uint64_t TimeNanoseconds(double t) {
 
 RunTopics::RunTopics(std::string run, const Scenario& scenario)
     : run_(std::move(run)), region_(scenario.region) {
+  for (const ConstraintConfig& c : scenario.constraints) {
+    if (IsPlaneRegion(scenario, c)) constrained_ = scenario;
+  }
   const Model model = BuildModel(scenario);
-  if (!model.references.has_leader_path()) return;
+  if (!model.references.has_leader_path()) {
+    if (constrained_) SetConstraintGrid(scenario);
+    return;
+  }
   // q₀ʳ at kLeaderPathPoints times over [0, t_end], the last one t_end itself.
   References::Scratch scratch;
   model.references.PrepareScratch(scratch);
@@ -148,6 +158,7 @@ RunTopics::RunTopics(std::string run, const Scenario& scenario)
       leader_path_.push_back({leader[0].v, leader[1].v});
     }
   }
+  if (constrained_) SetConstraintGrid(scenario);
 }
 
 std::string RunTopics::Message(TopicKind kind, const Frame& frame) {
@@ -164,7 +175,54 @@ std::string RunTopics::Message(TopicKind kind, const Frame& frame) {
   throw std::logic_error("RunTopics::Message: an unknown kind");
 }
 
-std::string RunTopics::Scene(const Frame& frame) const {
+void RunTopics::SetConstraintGrid(const Scenario& scenario) {
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  bool any = false;
+  const auto add = [&](double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    x0 = any ? std::min(x0, x) : x;
+    x1 = any ? std::max(x1, x) : x;
+    y0 = any ? std::min(y0, y) : y;
+    y1 = any ? std::max(y1, y) : y;
+    any = true;
+  };
+  for (const RobotInitial& r : scenario.robots) add(r.x, r.y);
+  for (const auto& p : leader_path_) add(p[0], p[1]);
+  if (region_) {
+    add(region_->outer.x_lo, region_->outer.y_lo);
+    add(region_->outer.x_hi, region_->outer.y_hi);
+  }
+  const double margin = std::max({x1 - x0, y1 - y0, 1.0}) / 2;
+  constraint_grid_ = {x0 - margin, x1 + margin,   y0 - margin,
+                      y1 + margin, kLevelSetGrid, kLevelSetGrid};
+  constraints_move_ = LevelSetsMove(scenario);
+  level_sets_ = SampleConstraintLevelSets(scenario, 0, constraint_grid_);
+}
+
+void RunTopics::AppendConstraints(std::string& out, std::uint64_t ns, const Frame& frame) {
+  if (constraints_move_)
+    level_sets_ = SampleConstraintLevelSets(*constrained_, frame.t, constraint_grid_);
+  std::string lines = "[";
+  std::vector<std::array<double, 2>> points;
+  for (const ConstraintLevelSet& set : level_sets_) {
+    const auto k = static_cast<std::size_t>(set.constraint);
+    const bool active = k < frame.constraints.size() && frame.constraints[k].active;
+    for (const LevelSetCurve& curve : set.curves) {
+      points.clear();
+      for (const auto& s : curve.segments) {
+        points.push_back({s[0], s[1]});
+        points.push_back({s[2], s[3]});
+      }
+      if (lines.size() > 1) lines += ',';
+      AppendLine(lines, 2, points, active ? 0.95 : 0.55, 0.55, active ? 0.1 : 0.55);
+    }
+  }
+  lines += ']';
+  out += ',';
+  AppendEntity(out, ns, "constraints", false, lines);
+}
+
+std::string RunTopics::Scene(const Frame& frame) {
   const std::uint64_t ns = TimeNanoseconds(frame.t);
   std::string arrows = "[";
   for (std::size_t i = 0; i < frame.robots.size(); ++i) {
@@ -204,6 +262,7 @@ std::string RunTopics::Scene(const Frame& frame) const {
     out += ',';
     AppendEntity(out, ns, "region", false, lines);
   }
+  if (constrained_) AppendConstraints(out, ns, frame);
   out += "]}";
   return out;
 }

@@ -7,7 +7,12 @@
 //   /run/ID/scene        foxglove.SceneUpdate: entity "robots" (an arrow per robot at (x, y)
 //                        pointing along θ; the leader red, the followers blue) and entity
 //                        "region" (line loops of the outer box of (44) and the inner box;
-//                        orange while the region force acts, grey otherwise), every frame.
+//                        orange while the region force acts, grey otherwise), every frame;
+//                        with constraints that are regions in the plane, entity "constraints":
+//                        a line list per bound (outer and inner) of each, the level sets of g at
+//                        the frame's t (engine/constraint_level_sets.h) over the rectangle the
+//                        run starts and leads in, widened by half its size on each side; orange
+//                        while the constraint acts, grey otherwise.
 //   /run/ID/transforms   foxglove.FrameTransforms: frame "run_ID/robot_i" in "world" per robot
 //                        (i from 0, the leader).
 //   /run/ID/metrics      guk.FormationMetrics: ‖eᵢ‖, ‖e‖, the torques Uᶜᵉ and Uᶜⁱ, the region
@@ -26,6 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/closest_pair.h"
+#include "engine/constraint_level_sets.h"
 #include "engine/frame.h"
 #include "engine/scenario_config.h"
 
@@ -64,7 +70,11 @@ class RunTopics {
   static constexpr int kLeaderPathPoints = 1001;
 
  private:
-  std::string Scene(const Frame& frame) const;
+  std::string Scene(const Frame& frame);
+  void AppendConstraints(std::string& out, std::uint64_t ns, const Frame& frame);
+  // The rectangle of the start positions, the leader path and the region's outer box, widened
+  // by half its larger side on every side.
+  void SetConstraintGrid(const Scenario& scenario);
   std::string Transforms(const Frame& frame) const;
   std::string Metrics(const Frame& frame);
   std::string LeaderPath(const Frame& frame) const;
@@ -74,6 +84,12 @@ class RunTopics {
   std::vector<std::array<double, 2>> leader_path_;  // (x, y) of q₀ʳ, empty in network mode
   ClosestPairFinder closest_pair_;
   std::vector<double> q_;  // (x, y, θ) per robot, for the closest pair
+  // Constraints given as data that are regions in the plane: the scenario, the rectangle their
+  // level sets are traced on, whether those move with t, and the sets last traced.
+  std::optional<Scenario> constrained_;
+  PlaneGrid constraint_grid_;
+  bool constraints_move_ = false;
+  std::vector<ConstraintLevelSet> level_sets_;
 };
 
 // The region of the controls JSON a run publishes (runs::ControlsJson: {"region": null |

@@ -369,3 +369,45 @@ test('what a Foxglove client gets wrong is answered with an error status, and th
   assert.equal(ws.readyState, WebSocket.OPEN);
   ws.close();
 });
+
+test('the scene of a run with a disc constraint draws its two circles, orange exactly while samples.csv says it acts', async () => {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'guk-mcap-constraints-'));
+  const scenario = loadPreset('circle-arena');
+  scenario.sim.t_end = 60;
+  const scenarioFile = path.join(dir, 'arena.json');
+  fs.writeFileSync(scenarioFile, JSON.stringify(scenario));
+  const mcap = path.join(dir, 'run.mcap');
+  const result = spawnSync(binary, ['run', scenarioFile, '--out', path.join(dir, 'out'), '--mcap', mcap], { encoding: 'utf8' });
+  assert.equal(result.status, 0, result.stderr);
+  // c_arena_active per frame time, from guk run's own CSV.
+  const lines = fs.readFileSync(path.join(dir, 'out', 'samples.csv'), 'utf8').trim().split('\n');
+  const columns = lines[0].split(',');
+  const activeAt = new Map();
+  for (const line of lines.slice(1)) {
+    const cells = line.split(',');
+    activeAt.set(timeNs(Number(cells[0])), cells[columns.indexOf('c_arena_active')] === '1');
+  }
+  const { reader } = await readMcap(new Uint8Array(fs.readFileSync(mcap)));
+  let frames = 0;
+  let active = 0;
+  for await (const m of reader.readMessages({ topics: [`/run/${scenario.name}/scene`] })) {
+    const message = JSON.parse(decoder.decode(m.data));
+    validate('foxglove.SceneUpdate', message, `scene at ${m.logTime}`);
+    const entity = message.entities.find((e) => e.id === 'constraints');
+    assert.ok(entity, 'a constraints entity');
+    assert.equal(entity.lines.length, 2, 'the outer and the inner circle');
+    const radii = [16, 15.5]; // the curves in bound order: outer, then inner
+    entity.lines.forEach((line, k) => {
+      assert.equal(line.type, 2, 'a line list');
+      assert.ok(line.points.length > 100 && line.points.length % 2 === 0, `${line.points.length} points`);
+      for (const p of line.points) assert.ok(Math.abs(Math.hypot(p.x - 10, p.y) - radii[k]) < 5e-3, `(${p.x}, ${p.y}) off radius ${radii[k]}`);
+    });
+    const orange = entity.lines[0].color.r > 0.9;
+    assert.equal(orange, activeAt.get(m.logTime), `colour at ${m.logTime} against c_arena_active`);
+    frames += 1;
+    if (orange) active += 1;
+  }
+  assert.equal(frames, activeAt.size);
+  assert.ok(active > 0 && active < frames, `active in ${active} of ${frames} frames`);
+  fs.rmSync(dir, { recursive: true, force: true });
+});
