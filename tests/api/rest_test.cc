@@ -23,8 +23,9 @@ TEST_F(ApiTest, HealthAndPresets) {
     EXPECT_TRUE(p["title"].is_string());
     EXPECT_EQ(p["kind"], p["name"] == "paper-fig9" ? "sweep" : "scenario");
   }
-  EXPECT_EQ(names, (std::set<std::string>{"circle-arena", "crossing", "obstacle-course",
-                                          "paper-fig3", "paper-fig6", "paper-fig9", "rigid-bar"}));
+  EXPECT_EQ(names,
+            (std::set<std::string>{"circle-arena", "crossing", "obstacle-course", "paper-fig3",
+                                   "paper-fig6", "paper-fig9", "rigid-bar", "closing-walls"}));
   const json fig3 = Get(port(), "/api/presets/paper-fig3").json();
   EXPECT_EQ(fig3["name"], "paper-fig3");
   EXPECT_EQ(fig3["gains"]["alpha"], 4);

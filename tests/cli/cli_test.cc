@@ -210,6 +210,7 @@ TEST_F(CliTest, UnknownInputAndCommandAreBadInput) {
   Result r = Guk("run no-such-thing");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("'no-such-thing' is neither a file nor a preset (presets: circle-arena, "
+                       "closing-walls, "
                        "crossing, obstacle-course, paper-fig3, paper-fig6, paper-fig9, rigid-bar)"),
             std::string::npos)
       << r.err;

@@ -1,10 +1,11 @@
 // The presets of constraints given as data (engine/presets/{obstacle-course, circle-arena,
-// crossing, rigid-bar}.json), each with the claim its description makes.
+// crossing, rigid-bar, closing-walls}.json), each with the claim its description makes.
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <sstream>
 #include <vector>
 
@@ -175,6 +176,55 @@ TEST(ConstraintPresetsTest, RigidBarHoldsAtSafetyAndConflictsAtFormation) {
   EXPECT_EQ(solver->conflicts()[0].level, "formation");
   EXPECT_EQ(solver->conflicts()[0].names, (std::vector<std::string>{"bar", "formation"}));
   EXPECT_GT(solver->conflicts()[0].max_residual, 1e-3);
+}
+
+TEST(ConstraintPresetsTest, ClosingWallsDeformTheFormationAtSafetyAndBreachAtRegion) {
+  // g = y/w(t), w = 3 − 2s(t): 3 before t = 5, 1 from t = 15 to 30, 3 again after t = 40. Every
+  // robot's g is recomputed here from its position; the squeeze is t in [15, 30].
+  const nlohmann::json doc = LoadPreset("closing-walls");
+  const auto w = [](double t) {
+    const auto ramp = [](double u) {
+      return (1 - std::cos(std::numbers::pi * std::min(std::max(u, 0.0), 10.0) / 10)) / 2;
+    };
+    return 3 - 2 * (ramp(t - 5) - ramp(t - 30));
+  };
+  double max_abs_g = 0, min_error_squeezed = 1e9, final_error = 0;
+  EXPECT_EQ(RunAll(Parse(doc),
+                   [&](const Simulation& sim) {
+                     const Frame& f = sim.frame();
+                     for (const RobotSample& r : f.robots) {
+                       max_abs_g = std::max(max_abs_g, std::abs(r.y / w(f.t)));
+                     }
+                     if (f.t >= 15 && f.t <= 30) {
+                       min_error_squeezed = std::min(min_error_squeezed, f.e_norm_total);
+                     }
+                     final_error = f.e_norm_total;
+                   }),
+            RunStatus::kCompleted);
+  // Inside the corridor in every frame, with the robots pressed to within the inner band's edge.
+  EXPECT_LT(max_abs_g, 1.0);
+  EXPECT_GT(max_abs_g, 0.8);
+  // The robots left the formation: the square's ±1.5 m do not fit between walls ±1 m.
+  EXPECT_GT(min_error_squeezed, 2.0);
+  EXPECT_LT(final_error, 1e-2);  // and came back once the walls opened
+
+  nlohmann::json at_region = doc;
+  at_region["constraints"][0]["level"] = "region";
+  Simulation region(Parse(at_region));
+  double max_error_region = region.frame().e_norm_total;
+  while (region.Advance()) {
+    max_error_region = std::max(max_error_region, region.frame().e_norm_total);
+  }
+  const RunStatus status = region.status();
+  ASSERT_TRUE(region.breach().has_value());
+  EXPECT_EQ(region.breach()->constraint, "walls");
+  const double breach_t = region.breach()->t;
+  // Level region moves the formation only as a whole, which no squeeze from both sides permits:
+  // the formation keeps its shape and a robot leaves the corridor.
+  EXPECT_EQ(status, RunStatus::kBreached);
+  EXPECT_LT(max_error_region, 1e-9);
+  EXPECT_GT(breach_t, 10);
+  EXPECT_LT(breach_t, 15);
 }
 
 }  // namespace
