@@ -161,6 +161,8 @@ Diagnostics Diagnose(const Scenario& scenario) {
   }
   CheckRegion(scenario, out);
   for (std::string& lost : GuaranteesLost(scenario)) out.warnings.push_back(std::move(lost));
+  out.voided = CalcGuaranteesVoided(scenario);
+  if (out.valid) FillSwitchingFacts(scenario, out);
   if (out.valid) {
     if (std::string fit = FormationFitWarning(scenario); !fit.empty()) {
       out.warnings.push_back(std::move(fit));

@@ -5,6 +5,7 @@
 // Their JSON, and the diagnostics of a document that did not parse, are
 // engine/scenario/diagnostics_json.h.
 
+#include <array>
 #include <complex>
 #include <limits>
 #include <optional>
@@ -25,6 +26,29 @@ struct Theorem1Check {
   double margin() const { return ratio - bound; }
 };
 
+// Theorem 1's facts for one graph a switching topology goes through (engine/switching_graph.h).
+struct SwitchingGraphFacts {
+  std::vector<std::array<double, 2>> intervals;  // [t_begin, t_end) of each stretch on it
+  std::vector<int> inactive_edges;               // indices into /topology/edges
+  std::vector<int> inactive_leader_links;        // indices into /topology/leader
+  bool spanning_tree = false;
+  std::vector<int> unreachable;
+  Theorem1Check theorem1;
+  std::complex<double> slowest_root;
+};
+
+struct SwitchingFacts {
+  std::vector<SwitchingGraphFacts> graphs;  // in the order the run first reaches them
+  bool truncated = false;                   // the schedule was cut (switching_graph.h)
+};
+
+// The scenario keys that void a theorem's guarantee ("plant", "disturbance", "sensing.noise",
+// "sensing.delay", "actuation.torque_limit", "topology.active"); empty: it applies.
+struct GuaranteesVoided {
+  std::vector<std::string> theorem1;  // assumes the exact model, exact undelayed state, fixed graph
+  std::vector<std::string> theorem2;  // assumes the region force it asks for acts on the model
+};
+
 struct Diagnostics {
   bool valid = false;
   std::vector<ValidationError> errors;
@@ -37,6 +61,8 @@ struct Diagnostics {
   int rank_A = 0;
   int null_space_dim = 0;                     // dof − rank A: what is left for the region
   std::optional<bool> initial_inside_region;  // null without a region
+  std::optional<SwitchingFacts> switching;    // with an `active` topology entry only
+  GuaranteesVoided voided;
 };
 
 // The spectrum is computed per strongly connected component (graph_spectrum.h); a scenario
@@ -57,5 +83,12 @@ struct GainsUsed {
 // unreachable, rank_A, null_space_dim, eigenvalues, theorem1 and slowest_root, with their
 // warnings.
 void FillGraphFacts(const Graph& graph, std::optional<GainsUsed> gains, Diagnostics& out);
+
+// With a switching topology: the facts of each graph the run goes through, and a warning for
+// each one without a spanning tree rooted at the leader (engine/switching_diagnostics.cc).
+void FillSwitchingFacts(const Scenario& scenario, Diagnostics& out);
+
+// Which guarantees the scenario's non-ideal keys void (engine/switching_diagnostics.cc).
+GuaranteesVoided CalcGuaranteesVoided(const Scenario& scenario);
 
 }  // namespace guk

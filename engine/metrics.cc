@@ -12,7 +12,7 @@ void CalcFormationError(const Model& model, const double* q, const Workspace& ws
   frame.e_norm_total = 0.0;
   for (int i = 0; i < model.nodes; ++i) {
     double e[3] = {0, 0, 0};
-    for (const GraphEntry& entry : model.graph.in_edges[i]) {
+    for (const GraphEntry& entry : model.declared_graph().in_edges[i]) {
       const int j = entry.node;
       for (int k = 0; k < 3; ++k) {
         const double relative = q[3 * i + k] - q[3 * j + k];

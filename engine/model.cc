@@ -12,7 +12,8 @@ Model BuildModel(const Scenario& scenario) {
               .actuation = scenario.sim.actuation,
               .has_region = scenario.region.has_value(),
               .plant = BuildPlant(scenario),
-              .sensing = BuildSensing(scenario)};
+              .sensing = BuildSensing(scenario),
+              .switching = BuildSwitchingGraph(scenario)};
   for (const RobotInitial& robot : scenario.robots) model.robot_params.push_back(robot.params);
   return model;
 }

@@ -152,6 +152,10 @@ struct Scenario {
   std::vector<RobotInitial> robots;  // [0] is the leader; n + 1 entries
   std::vector<Edge> edges;
   std::vector<LeaderLink> leader_links;
+  // The `active` of each topology entry, a condition in t (engine/expr/condition.h): entry k of
+  // edges (of leader_links) is in L̄ over the control intervals whose instant it holds at, ""
+  // always. Both empty when no entry has one, else as long as their lists.
+  std::vector<std::string> edge_active, leader_link_active;
   LeaderConfig leader;
   FormationConfig formation;
   Gains gains;

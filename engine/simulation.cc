@@ -96,11 +96,21 @@ bool Simulation::SampleRegionFlag(const State& x, double t) {
   const bool active = RegionActive(model_, controls_, x.data());
   bool changed = active != dynamics_.region_active;
   dynamics_.region_active = active;
+  changed = SampleGraph(t) || changed;
   if (constraint_solver_) {
     changed =
         constraint_solver_->SampleActivity(model_, t, x.data(), x.data() + model_.dof) || changed;
   }
   return changed;
+}
+
+bool Simulation::SampleGraph(double t) {
+  if (!model_.switching) return false;
+  CalcGraphActivity(*model_.switching, t, graph_scratch_, sampled_activity_);
+  if (sampled_activity_ == graph_activity_) return false;
+  graph_activity_.swap(sampled_activity_);
+  model_.graph = ActiveGraph(*model_.switching, graph_activity_);
+  return true;
 }
 
 bool Simulation::HandleOutcome(StepOutcome outcome) {
@@ -205,7 +215,8 @@ AdvanceResult Simulation::Advance(const AdvanceLimits& limits) {
   const long k = frame_.index;
 
   State& x = state_;
-  if (controls_.region_enforced() || constraint_solver_ || HoldsNoise(model_) || model_.sensing) {
+  if (controls_.region_enforced() || constraint_solver_ || HoldsNoise(model_) || model_.sensing ||
+      model_.switching) {
     // Counted from this call, so that every call makes progress before it looks at the limits.
     long since_check = 0;
     for (; next_control_ < controls_per_frame_; ++next_control_) {

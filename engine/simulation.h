@@ -92,6 +92,9 @@ class Simulation {
   bool region_active() const { return dynamics_.region_active; }
   // Constraints given as data (their activity, figures and conflicts); nullptr without any.
   const ConstraintSolver* constraints() const { return constraint_solver_.get(); }
+  // Which topology entries (edges, then leader links) are active from the newest control
+  // instant on; empty when the graph is fixed.
+  const GraphActivity& graph_activity() const { return graph_activity_; }
 
  private:
   void ComputeFrame(long index, double t);
@@ -104,6 +107,9 @@ class Simulation {
   // the constraints given as data) from the state there
   // and holds it until the next instant. True when it changed (integration restarts there).
   bool SampleRegionFlag(const State& x, double t);
+  // The periodic event of a switching topology at control instant t: the entries active there
+  // give the graph held until the next instant. True when it changed.
+  bool SampleGraph(double t);
   void BeginFrame();
   // Integrates to t in chunks of steps, checking the limits between chunks; the chunks do not
   // change the steps taken. nullopt when t was reached, else why not (kNoFrame: failed).
@@ -123,7 +129,10 @@ class Simulation {
   FrameClock clock_;
   ClosestPairFinder closest_pair_;
   Frame frame_;
-  State state_;  // (q, q̇) at the newest frame
+  State state_;                           // (q, q̇) at the newest frame
+  GraphActivity graph_activity_;          // held from the newest control instant; switching only
+  GraphActivity sampled_activity_;        // the activity just computed, compared with it
+  ExpressionSet::Scratch graph_scratch_;  // for the topology's conditions
   long last_frame_ = 0;
   long controls_per_frame_ = 1;
   bool restart_pending_ = false;

@@ -93,6 +93,41 @@ bool DiagnoseTopology(const nlohmann::json& doc, const ScenarioLimits& limits,
   return true;
 }
 
+namespace {
+
+nlohmann::json Theorem1ToJson(const Theorem1Check& theorem1) {
+  return {{"bound", NumberOrNull(theorem1.bound)},
+          {"ratio", NumberOrNull(theorem1.ratio)},
+          {"satisfied", std::isfinite(theorem1.margin()) ? nlohmann::json(theorem1.satisfied)
+                                                         : nlohmann::json()},
+          {"margin", NumberOrNull(theorem1.margin())}};
+}
+
+nlohmann::json RootToJson(std::complex<double> root) {
+  const bool known = std::isfinite(root.real()) && std::isfinite(root.imag());
+  return known ? nlohmann::json::array({root.real(), root.imag()}) : nlohmann::json();
+}
+
+// {"graphs": [{intervals, inactive: {edges, leader}, spanning_tree, unreachable, theorem1,
+// slowest_root}], "truncated"}: Theorem 1's facts of each graph a switching topology reaches.
+nlohmann::json SwitchingToJson(const SwitchingFacts& switching) {
+  nlohmann::json graphs = nlohmann::json::array();
+  for (const SwitchingGraphFacts& graph : switching.graphs) {
+    nlohmann::json intervals = nlohmann::json::array();
+    for (const auto& interval : graph.intervals) intervals.push_back({interval[0], interval[1]});
+    graphs.push_back(
+        {{"intervals", std::move(intervals)},
+         {"inactive", {{"edges", graph.inactive_edges}, {"leader", graph.inactive_leader_links}}},
+         {"spanning_tree", graph.spanning_tree},
+         {"unreachable", graph.unreachable},
+         {"theorem1", Theorem1ToJson(graph.theorem1)},
+         {"slowest_root", RootToJson(graph.slowest_root)}});
+  }
+  return {{"graphs", std::move(graphs)}, {"truncated", switching.truncated}};
+}
+
+}  // namespace
+
 nlohmann::json ToJson(const Diagnostics& diagnostics) {
   nlohmann::json errors = nlohmann::json::array();
   for (const ValidationError& error : diagnostics.errors) {
@@ -104,7 +139,7 @@ nlohmann::json ToJson(const Diagnostics& diagnostics) {
   }
   const std::complex<double> root = diagnostics.slowest_root;
   const bool root_known = std::isfinite(root.real()) && std::isfinite(root.imag());
-  return {
+  nlohmann::json out = {
       {"valid", diagnostics.valid},
       {"errors", std::move(errors)},
       {"warnings", diagnostics.warnings},
@@ -127,6 +162,18 @@ nlohmann::json ToJson(const Diagnostics& diagnostics) {
                                     ? nlohmann::json(*diagnostics.initial_inside_region)
                                     : nlohmann::json()},
   };
+  // The guarantees a non-ideal key voids: Theorem 1's check then describes the model and a
+  // fixed graph, not the run ("applies": false and the keys that void it).
+  const GuaranteesVoided& voided = diagnostics.voided;
+  if (!voided.theorem1.empty()) {
+    out["theorem1"]["applies"] = false;
+    out["theorem1"]["voided_by"] = voided.theorem1;
+  }
+  if (!voided.theorem2.empty()) {
+    out["theorem2"] = {{"applies", false}, {"voided_by", voided.theorem2}};
+  }
+  if (diagnostics.switching) out["switching"] = SwitchingToJson(*diagnostics.switching);
+  return out;
 }
 
 }  // namespace guk

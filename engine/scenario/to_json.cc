@@ -65,10 +65,18 @@ json ScenarioToJson(const Scenario& scenario) {
   json edges = json::array();
   for (const Edge& edge : scenario.edges) {
     edges.push_back({{"from", edge.from}, {"to", edge.to}, {"weight", edge.weight}});
+    const std::size_t k = edges.size() - 1;
+    if (k < scenario.edge_active.size() && !scenario.edge_active[k].empty()) {
+      edges.back()["active"] = scenario.edge_active[k];
+    }
   }
   json links = json::array();
   for (const LeaderLink& link : scenario.leader_links) {
     links.push_back({{"to", link.to}, {"weight", link.weight}});
+    const std::size_t k = links.size() - 1;
+    if (k < scenario.leader_link_active.size() && !scenario.leader_link_active[k].empty()) {
+      links.back()["active"] = scenario.leader_link_active[k];
+    }
   }
   doc["topology"] = {{"edges", std::move(edges)}, {"leader", std::move(links)}};
 

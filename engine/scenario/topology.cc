@@ -1,12 +1,14 @@
 // The `topology` section of a scenario: a_ij edges, b_i0 leader links (or a generator) and the
 // spanning-tree condition of §4.
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
 #include <utility>
 
+#include "engine/expr/condition.h"
 #include "engine/graph.h"
 #include "engine/scenario/generators.h"
 #include "engine/scenario/sections.h"
@@ -42,6 +44,14 @@ class TopologyReader {
     } else {
       ReadEdges(r);
       ReadLeaderLinks(r);
+      const auto given = [](const std::vector<std::string>& active) {
+        return std::any_of(active.begin(), active.end(),
+                           [](const std::string& a) { return !a.empty(); });
+      };
+      if (given(edge_active_) || given(link_active_)) {
+        scenario_.edge_active = std::move(edge_active_);
+        scenario_.leader_link_active = std::move(link_active_);
+      }
       // With no error, entry k of each list is the document's entry k.
       edge_path_ = [](std::size_t k) { return Pointer("/topology/edges", k) + "/weight"; };
       link_path_ = [](std::size_t k) { return Pointer("/topology/leader", k) + "/weight"; };
@@ -73,6 +83,26 @@ class TopologyReader {
     return std::nullopt;
   }
 
+  // `active`: a condition in t (engine/expr/condition.h); "" (always) when absent or in error.
+  std::string ReadActive(const ObjectReader& r) {
+    const json* value = r.Find("active");
+    if (value == nullptr) return "";
+    const std::string path = r.PathOf("active");
+    if (!value->is_string()) {
+      errors_.push_back({path, "must be a condition in t as a string, such as \"t < 100\", got " +
+                                   Describe(*value)});
+      return "";
+    }
+    const std::string source = value->get<std::string>();
+    try {
+      CheckCondition(source, path);
+    } catch (const ExprError& e) {
+      errors_.push_back({path, e.message()});
+      return "";
+    }
+    return source;
+  }
+
   void ReadEdges(const ObjectReader& topology) {
     const json* edges = topology.Find("edges");
     if (edges == nullptr) return;
@@ -86,10 +116,11 @@ class TopologyReader {
       const std::string edge_path = Pointer(path, i);
       if (!ExpectObject((*edges)[i], edge_path, "{from, to, weight}", errors_)) continue;
       ObjectReader e((*edges)[i], edge_path, errors_);
-      e.RejectUnknownKeys({"from", "to", "weight"});
+      e.RejectUnknownKeys({"from", "to", "weight", "active"});
       auto from = ReadNode(e, "from", false);
       auto to = ReadNode(e, "to", true);
       auto weight = e.RequiredNumber("weight", Bound::kPositive);
+      std::string active = ReadActive(e);
       if (!from || !to) continue;
       if (*from == *to) {
         errors_.push_back({e.PathOf("to"), "is " + std::to_string(*to) +
@@ -104,6 +135,7 @@ class TopologyReader {
         continue;
       }
       scenario_.edges.push_back({*from, *to, weight.value_or(0)});
+      edge_active_.push_back(std::move(active));
     }
   }
 
@@ -120,9 +152,10 @@ class TopologyReader {
       const std::string link_path = Pointer(path, i);
       if (!ExpectObject((*links)[i], link_path, "{to, weight}", errors_)) continue;
       ObjectReader l((*links)[i], link_path, errors_);
-      l.RejectUnknownKeys({"to", "weight"});
+      l.RejectUnknownKeys({"to", "weight", "active"});
       auto to = ReadNode(l, "to", true);
       auto weight = l.RequiredNumber("weight", Bound::kPositive);
+      std::string active = ReadActive(l);
       if (!to) continue;
       auto [it, inserted] = seen.emplace(*to, i);
       if (!inserted) {
@@ -131,6 +164,7 @@ class TopologyReader {
         continue;
       }
       scenario_.leader_links.push_back({*to, weight.value_or(0)});
+      link_active_.push_back(std::move(active));
     }
   }
 
@@ -188,6 +222,8 @@ class TopologyReader {
   Errors& errors_;
   // The JSON pointer of the weight of entry k of scenario_.edges and scenario_.leader_links.
   std::function<std::string(std::size_t)> edge_path_, link_path_;
+  // The `active` of each entry read, "" where it has none.
+  std::vector<std::string> edge_active_, link_active_;
 };
 
 }  // namespace
