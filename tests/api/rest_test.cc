@@ -24,7 +24,9 @@ TEST_F(ApiTest, HealthAndPresets) {
     EXPECT_EQ(p["kind"], p["name"] == "paper-fig9" ? "sweep" : "scenario");
   }
   EXPECT_EQ(names, (std::set<std::string>{"circle-arena", "crossing", "obstacle-course",
-                                          "paper-fig3", "paper-fig6", "paper-fig9", "rigid-bar"}));
+                                          "paper-fig3", "paper-fig6", "paper-fig6-delay",
+                                          "paper-fig9", "rigid-bar", "robust-mass", "robust-noise",
+                                          "robust-saturation", "switching-graph"}));
   const json fig3 = Get(port(), "/api/presets/paper-fig3").json();
   EXPECT_EQ(fig3["name"], "paper-fig3");
   EXPECT_EQ(fig3["gains"]["alpha"], 4);

@@ -210,7 +210,9 @@ TEST_F(CliTest, UnknownInputAndCommandAreBadInput) {
   Result r = Guk("run no-such-thing");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("'no-such-thing' is neither a file nor a preset (presets: circle-arena, "
-                       "crossing, obstacle-course, paper-fig3, paper-fig6, paper-fig9, rigid-bar)"),
+                       "crossing, obstacle-course, paper-fig3, paper-fig6-delay, paper-fig6, "
+                       "paper-fig9, rigid-bar, robust-mass, robust-noise, robust-saturation, "
+                       "switching-graph)"),
             std::string::npos)
       << r.err;
   EXPECT_EQ(Guk("frobnicate").exit_code, 2);
