@@ -60,7 +60,10 @@ const panel = new ScenarioPanel({
       controls.status('no run');
       plots.attach(new RunData(Math.max(robotCount(scenario), 1)));
     }
-    if (scenario && state.mode === 'idle') view.showScenario(scenario);
+    if (scenario && state.mode === 'idle') {
+      view.showScenario(scenario);
+      scene.setSwitching(diagnostics?.switching);
+    }
   },
 });
 const controls = new Controls({

@@ -6,7 +6,8 @@ import { ERROR_COLORS } from './palette.js';
 
 const MAX_ARROWS = 5000;
 
-export function drawGraph(scene, g, pose) {
+// Only the edges active at t (a switching topology, scene.edgeActive).
+export function drawGraph(scene, g, pose, t) {
   const n1 = scene.robotCount;
   const head = 7;
   g.save();
@@ -15,8 +16,8 @@ export function drawGraph(scene, g, pose) {
   g.lineWidth = 1.1;
   const lines = scene.newPath();
   const heads = scene.newPath();
-  for (const [from, to] of scene.edges.slice(0, MAX_ARROWS)) {
-    if (from >= n1 || to >= n1) continue;
+  for (const [k, [from, to]] of scene.edges.slice(0, MAX_ARROWS).entries()) {
+    if (from >= n1 || to >= n1 || !scene.edgeActive(k, t)) continue;
     const [ax, ay] = scene.toScreen(pose[3 * from], pose[3 * from + 1]);
     const [bx, by] = scene.toScreen(pose[3 * to], pose[3 * to + 1]);
     const len = Math.hypot(bx - ax, by - ay);

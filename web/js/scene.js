@@ -37,6 +37,7 @@ export class Scene {
     this.colorMode = 'id';   // 'id' | 'error' (‖eᵢ‖ of the frame shown, viridis, log scale)
     this.showGraph = false;  // the communication graph as arrows j → i
     this.edges = [];         // [[from, to]] of the topology (leader links: from 0)
+    this.switching = null;   // diagnostics.switching of a topology with `active` entries, or null
     this.selected = null;    // id of the robot being inspected
     this.onPick = null;      // (id or null) => void, a click on the scene
     installInput(this);
@@ -54,6 +55,8 @@ export class Scene {
       ...(Array.isArray(topology?.edges) ? topology.edges.map((e) => [e.from, e.to]) : []),
       ...(Array.isArray(topology?.leader) ? topology.leader.map((l) => [0, l.to]) : []),
     ];
+    this.leaderLinkCount = Array.isArray(topology?.leader) ? topology.leader.length : 0;
+    this.switching = null;
     this.selected = null;
     this.leaderPath = null;
     this.offsets = null;
@@ -67,6 +70,15 @@ export class Scene {
   setLeaderPath(points) {
     this.leaderPath = points;
     if (this.userMoved) this.requestDraw(); else this.fit();
+  }
+  setSwitching(switching) { this.switching = switching || null; this.requestDraw(); }
+  // Whether edge k of this.edges (the topology's edges, then its leader links, the order of
+  // diagnostics.switching's `inactive` lists) is in the graph held at time t.
+  edgeActive(k, t) {
+    const graph = this.switching?.graphs?.find((g) => g.intervals.some(([a, b]) => t >= a && t < b));
+    if (!graph) return true;
+    const edgeCount = this.edges.length - (this.leaderLinkCount || 0);
+    return k < edgeCount ? !graph.inactive.edges.includes(k) : !graph.inactive.leader.includes(k - edgeCount);
   }
   setFormation(offsets) { this.offsets = offsets; this.requestDraw(); }
   setData(data) {
@@ -165,7 +177,7 @@ export class Scene {
     this.drawLeaderPath(g);
     if (this.trailSeconds > 0) this.drawTrails(g);
     this.drawStarts(g);
-    if (frame && this.showGraph) drawGraph(this, g, frame.pose);
+    if (frame && this.showGraph) drawGraph(this, g, frame.pose, frame.t);
     if (frame && this.showTargets) this.drawTargets(g, frame);
     if (frame) this.drawRobots(g, frame);
     if (frame && this.selected !== null) drawSelected(this, g, frame.pose);
