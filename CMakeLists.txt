@@ -35,6 +35,10 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)  # the `guk` command line (server/cli.cc)
+find_package(PkgConfig REQUIRED)
+# The stored sample blocks (server/storage/frame_blob.cc); Debian's libzstd-dev has no CMake
+# package, only a pkg-config file.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 option(GUK_BUILD_TESTS "Build the GoogleTest suites" ON)
 

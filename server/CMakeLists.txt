@@ -2,7 +2,8 @@
 file(GLOB storage_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/storage/*.cc)
 add_library(storage STATIC ${storage_sources})
 target_include_directories(storage PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(storage PUBLIC SQLite::SQLite3 Boost::headers Threads::Threads)
+target_link_libraries(storage PUBLIC SQLite::SQLite3 Boost::headers Threads::Threads
+                      PRIVATE PkgConfig::ZSTD)
 
 # Process configuration (process/): what the programs (`guk`, the benchmarks) set for the whole
 # process, such as the allocator's policy for the heap runs free. Not the engine's business.

@@ -1,11 +1,14 @@
 #include "server/storage/frame_blob.h"
 
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include <zstd.h>
 
 namespace guk::storage {
 
@@ -41,6 +44,147 @@ std::vector<double> UnpackFrameValues(const std::byte* data, std::size_t size) {
     }
   }
   return values;
+}
+
+namespace {
+
+constexpr std::size_t kBlockHeaderBytes = 16;
+constexpr std::array<char, 4> kBlockMagic = {'G', 'U', 'K', 'B'};
+// Columns before the values: frame index, t, region_active.
+constexpr std::size_t kLeadingColumns = 3;
+// zstd's default level: about 400 MB/s to compress on one core, and decompression speed hardly
+// depends on the level.
+constexpr int kZstdLevel = 3;
+
+void PutU32(std::byte* out, std::uint32_t value) {
+  for (int b = 0; b < 4; ++b) out[b] = static_cast<std::byte>(value >> (8 * b));
+}
+
+std::uint32_t GetU32(const std::byte* in) {
+  std::uint32_t value = 0;
+  for (int b = 0; b < 4; ++b) value |= std::to_integer<std::uint32_t>(in[b]) << (8 * b);
+  return value;
+}
+
+[[noreturn]] void CorruptBlock(const std::string& what) {
+  throw std::runtime_error("corrupt sample block: " + what);
+}
+
+struct CompressContext {
+  CompressContext() : cctx(ZSTD_createCCtx()) {}
+  ~CompressContext() { ZSTD_freeCCtx(cctx); }
+  ZSTD_CCtx* cctx;
+};
+
+struct DecompressContext {
+  DecompressContext() : dctx(ZSTD_createDCtx()) {}
+  ~DecompressContext() { ZSTD_freeDCtx(dctx); }
+  ZSTD_DCtx* dctx;
+};
+
+}  // namespace
+
+std::vector<std::byte> EncodeFrameBlock(std::span<const FrameRow> frames,
+                                        std::size_t values_per_frame) {
+  const std::size_t n = frames.size();
+  const std::size_t columns = kLeadingColumns + values_per_frame;
+  // Column c's word for frame i, XOR the previous frame's, byte b at raw[(8c + b) n + i].
+  std::vector<std::byte> raw(columns * 8 * n);
+  std::vector<std::uint64_t> previous(columns, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const FrameRow& frame = frames[i];
+    if (frame.values.size() != values_per_frame) {
+      throw std::invalid_argument("frame " + std::to_string(frame.index) + " has " +
+                                  std::to_string(frame.values.size()) + " values, the block " +
+                                  std::to_string(values_per_frame));
+    }
+    for (std::size_t c = 0; c < columns; ++c) {
+      std::uint64_t word = 0;
+      if (c == 0) {
+        word = static_cast<std::uint64_t>(static_cast<std::int64_t>(frame.index));
+      } else if (c == 1) {
+        word = std::bit_cast<std::uint64_t>(frame.t);
+      } else if (c == 2) {
+        word = frame.region_active ? 1 : 0;
+      } else {
+        word = std::bit_cast<std::uint64_t>(frame.values[c - kLeadingColumns]);
+      }
+      const std::uint64_t delta = word ^ previous[c];
+      previous[c] = word;
+      std::byte* plane = raw.data() + 8 * c * n + i;
+      for (int b = 0; b < 8; ++b) plane[b * n] = static_cast<std::byte>(delta >> (8 * b));
+    }
+  }
+
+  std::vector<std::byte> block(kBlockHeaderBytes + ZSTD_compressBound(raw.size()));
+  std::memcpy(block.data(), kBlockMagic.data(), kBlockMagic.size());
+  block[4] = static_cast<std::byte>(kFrameBlockVersion);
+  PutU32(block.data() + 8, static_cast<std::uint32_t>(n));
+  PutU32(block.data() + 12, static_cast<std::uint32_t>(values_per_frame));
+  thread_local CompressContext context;
+  const std::size_t packed =
+      ZSTD_compressCCtx(context.cctx, block.data() + kBlockHeaderBytes,
+                        block.size() - kBlockHeaderBytes, raw.data(), raw.size(), kZstdLevel);
+  if (ZSTD_isError(packed)) {
+    throw std::runtime_error(std::string("zstd cannot compress a sample block: ") +
+                             ZSTD_getErrorName(packed));
+  }
+  block.resize(kBlockHeaderBytes + packed);
+  return block;
+}
+
+std::vector<FrameRow> DecodeFrameBlock(const std::byte* data, std::size_t size) {
+  if (size < kBlockHeaderBytes || std::memcmp(data, kBlockMagic.data(), kBlockMagic.size()) != 0) {
+    CorruptBlock(std::to_string(size) + " bytes that do not begin with \"GUKB\"");
+  }
+  const auto version = std::to_integer<int>(data[4]);
+  if (version != kFrameBlockVersion) {
+    CorruptBlock("version " + std::to_string(version) + ", this build reads version " +
+                 std::to_string(kFrameBlockVersion) + "; use a newer guk");
+  }
+  const std::size_t n = GetU32(data + 8);
+  const std::size_t values_per_frame = GetU32(data + 12);
+  const std::size_t columns = kLeadingColumns + values_per_frame;
+  const std::size_t raw_size = columns * 8 * n;
+  const unsigned long long content =
+      ZSTD_getFrameContentSize(data + kBlockHeaderBytes, size - kBlockHeaderBytes);
+  if (content != raw_size) {
+    CorruptBlock("its zstd frame holds " + std::to_string(content) + " bytes, " +
+                 std::to_string(n) + " frames of " + std::to_string(values_per_frame) +
+                 " values take " + std::to_string(raw_size));
+  }
+  std::vector<std::byte> raw(raw_size);
+  thread_local DecompressContext context;
+  const std::size_t unpacked = ZSTD_decompressDCtx(
+      context.dctx, raw.data(), raw.size(), data + kBlockHeaderBytes, size - kBlockHeaderBytes);
+  if (ZSTD_isError(unpacked) || unpacked != raw_size) {
+    CorruptBlock(ZSTD_isError(unpacked) ? ZSTD_getErrorName(unpacked) : "short zstd frame");
+  }
+
+  std::vector<FrameRow> frames(n);
+  for (FrameRow& frame : frames) frame.values.resize(values_per_frame);
+  for (std::size_t c = 0; c < columns; ++c) {
+    const std::byte* plane = raw.data() + 8 * c * n;
+    std::uint64_t word = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint64_t delta = 0;
+      for (int b = 0; b < 8; ++b) {
+        delta |= std::to_integer<std::uint64_t>(plane[b * n + i]) << (8 * b);
+      }
+      word ^= delta;
+      FrameRow& frame = frames[i];
+      if (c == 0) {
+        frame.index = static_cast<long>(static_cast<std::int64_t>(word));
+      } else if (c == 1) {
+        frame.t = std::bit_cast<double>(word);
+      } else if (c == 2) {
+        frame.region_active = word != 0;
+      } else {
+        frame.values[c - kLeadingColumns] = std::bit_cast<double>(word);
+      }
+    }
+  }
+  return frames;
 }
 
 }  // namespace guk::storage

@@ -12,7 +12,7 @@ namespace {
 // Migration k (1-based) takes user_version from k - 1 to k. Append new ones; never edit one
 // that has shipped. Timestamps are ISO-8601 UTC text ("2024-05-01T12:00:00.000Z"); JSON columns
 // are checked with json_valid so a half-written document cannot get in.
-constexpr std::array<const char*, 4> kMigrations = {
+constexpr std::array<const char*, 5> kMigrations = {
     // 1: scenarios, sweeps, runs, samples, events.
     R"sql(
 CREATE TABLE scenarios (
@@ -170,6 +170,21 @@ CREATE TABLE IF NOT EXISTS slurm_imports (
   point    INTEGER NOT NULL CHECK (point >= 0),
   run_id   INTEGER NOT NULL,
   PRIMARY KEY (sweep_id, point)
+);
+)sql",
+    // 5: a run's frames sealed in blocks (server/storage/frame_blob.h): each row holds the frames
+    // first_frame..last_frame (t_first..t_last), compressed. The frames not yet sealed stay one
+    // row each in samples, as do all frames stored before this migration.
+    R"sql(
+CREATE TABLE sample_blocks (
+  run_id      INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  first_frame INTEGER NOT NULL CHECK (first_frame >= 0),
+  last_frame  INTEGER NOT NULL CHECK (last_frame >= first_frame),
+  t_first     REAL NOT NULL,
+  t_last      REAL NOT NULL,
+  frames      INTEGER NOT NULL CHECK (frames > 0),
+  data        BLOB NOT NULL,
+  PRIMARY KEY (run_id, first_frame)
 );
 )sql",
 };

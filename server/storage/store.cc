@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "server/storage/schema.h"
+#include "server/storage/store_samples.h"
 
 namespace guk::storage {
 
@@ -92,13 +93,6 @@ ScenarioRow ReadScenario(const Statement& s) {
   return {s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnText(3)};
 }
 
-// Widens an inclusive time bound by 1e-9 s (relative above 1 s): frame times are k · dt_out
-// in floating point, and a user asking for t = 0.3 means the frame stored as 0.30000000000000004.
-double Widened(double bound, double direction) {
-  if (std::isinf(bound)) return bound;
-  return bound + direction * 1e-9 * std::max(1.0, std::abs(bound));
-}
-
 }  // namespace
 
 RunNotFound::RunNotFound(std::int64_t run_id)
@@ -161,9 +155,6 @@ struct Store::Statements {
                    "UPDATE runs SET status = ?2, summary = ?3, error = ?4, finished_at = ?5 "
                    "WHERE id = ?1 AND deleted = 0"),
         mark_deleted(db, "UPDATE runs SET deleted = 1 WHERE id = ?1 AND deleted = 0"),
-        delete_samples_piece(db,
-                             "DELETE FROM samples WHERE run_id = ?1 AND frame < "
-                             "(SELECT MIN(frame) FROM samples WHERE run_id = ?1) + ?2"),
         purge_run(db, "DELETE FROM runs WHERE id = ?1 AND deleted = 1"),
         deleted_runs(db, "SELECT id, robots FROM runs WHERE deleted = 1 ORDER BY id"),
         mark_interrupted(db,
@@ -172,24 +163,6 @@ struct Store::Statements {
                          "error = COALESCE(error, 'the server stopped before the run finished') "
                          "WHERE status IN ('queued', 'running', 'paused') AND deleted = 0"),
         run_robots(db, "SELECT robots FROM runs WHERE id = ?1 AND deleted = 0"),
-        insert_sample(db,
-                      "INSERT INTO samples (run_id, frame, t, region_active, data) "
-                      "VALUES (?1, ?2, ?3, ?4, ?5)"),
-        add_frames(db, "UPDATE runs SET frames = frames + ?2 WHERE id = ?1"),
-        // The scalar subquery is the first frame in the range; both read one snapshot.
-        read_frames(db,
-                    "SELECT frame, t, region_active, data FROM samples "
-                    "WHERE run_id = ?1 AND t >= ?2 AND t <= ?3 AND (frame - "
-                    "(SELECT MIN(frame) FROM samples WHERE run_id = ?1 AND t >= ?2 AND t <= ?3)"
-                    ") % ?4 = 0 ORDER BY t, frame"),
-        frame_span(db,
-                   "SELECT MIN(frame), MAX(frame) FROM samples "
-                   "WHERE run_id = ?1 AND t >= ?2 AND t <= ?3"),
-        // The time index decides on (t, frame) alone; only returned rows fetch their blob.
-        frame_piece(db,
-                    "SELECT frame, t, region_active, data FROM samples "
-                    "WHERE run_id = ?1 AND t >= ?2 AND t <= ?3 AND frame >= ?4 AND frame <= ?5 "
-                    "AND (frame - ?6) % ?7 = 0 ORDER BY t, frame LIMIT ?8"),
         insert_event(db,
                      "INSERT INTO events (run_id, t, cmd, params, created_at) "
                      "VALUES (?1, ?2, ?3, ?4, ?5)"),
@@ -210,12 +183,10 @@ struct Store::Statements {
 
   Statement insert_scenario, get_scenario, list_scenarios, count_scenarios;
   Statement insert_run, get_run, list_runs, list_runs_light, count_runs;
-  Statement update_status, finish_run, mark_deleted, delete_samples_piece, purge_run, deleted_runs,
-      mark_interrupted;
-  Statement run_robots, insert_sample, add_frames, read_frames, frame_span, frame_piece;
+  Statement update_status, finish_run, mark_deleted, purge_run, deleted_runs, mark_interrupted;
+  Statement run_robots;
   Statement insert_event, list_events, count_events;
   Statement insert_sweep, get_sweep, list_sweep_runs, list_sweeps, count_sweeps;
-  std::vector<std::byte> blob;  // reused packing buffer
 };
 
 Store::Store(const std::string& path, StoreOptions options)
@@ -223,6 +194,7 @@ Store::Store(const std::string& path, StoreOptions options)
   Migrate(db_);
   if (options.read_only) db_.Exec("PRAGMA query_only=ON");
   st_ = std::make_unique<Statements>(db_);
+  samples_ = std::make_unique<Samples>(db_, options_.frames_per_block);
 }
 
 Store::~Store() = default;
@@ -347,13 +319,6 @@ bool Store::MarkRunDeleted(std::int64_t id) {
   return db_.Changes() > 0;
 }
 
-std::int64_t Store::DeleteSamplesPiece(std::int64_t id, std::int64_t max_frames) {
-  Statement& s = st_->delete_samples_piece;
-  ResetOnExit reset(s);
-  s.BindInt64(1, id).BindInt64(2, max_frames).Run();
-  return db_.Changes();
-}
-
 bool Store::PurgeRun(std::int64_t id) {
   Statement& s = st_->purge_run;
   ResetOnExit reset(s);
@@ -414,133 +379,6 @@ std::optional<std::int64_t> Store::RunRobots(std::int64_t id) {
   s.BindInt64(1, id);
   if (!s.Step()) return std::nullopt;
   return s.ColumnInt64(0);
-}
-
-void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) {
-  if (frames.empty()) return;
-  Transaction transaction(db_);
-  std::int64_t robots = 0;
-  {
-    Statement& s = st_->run_robots;
-    ResetOnExit reset(s);
-    s.BindInt64(1, run_id);
-    if (!s.Step()) throw RunNotFound(run_id);
-    robots = s.ColumnInt64(0);
-  }
-  const auto expected = static_cast<std::size_t>(robots) * kValuesPerRobot;
-  Statement& insert = st_->insert_sample;
-  for (const FrameRow& frame : frames) {
-    if (frame.values.size() != expected) {
-      throw std::invalid_argument(
-          "frame " + std::to_string(frame.index) + " of run " + std::to_string(run_id) + " has " +
-          std::to_string(frame.values.size()) + " values, expected " + std::to_string(robots) +
-          " robots x " + std::to_string(kValuesPerRobot) + " = " + std::to_string(expected));
-    }
-    PackFrameValues(frame.values, st_->blob);
-    ResetOnExit reset(insert);
-    insert.BindInt64(1, run_id)
-        .BindInt64(2, frame.index)
-        .BindDouble(3, frame.t)
-        .BindInt64(4, frame.region_active ? 1 : 0)
-        .BindBlob(5, st_->blob.data(), st_->blob.size())
-        .Run();
-  }
-  {
-    Statement& s = st_->add_frames;
-    ResetOnExit reset(s);
-    s.BindInt64(1, run_id).BindInt64(2, static_cast<std::int64_t>(frames.size())).Run();
-  }
-  transaction.Commit();
-}
-
-std::vector<FrameRow> Store::ReadFrames(std::int64_t run_id, double from_t, double to_t,
-                                        long stride) {
-  std::vector<FrameRow> frames;
-  ForEachFrame(run_id, from_t, to_t, stride, [&frames](const FrameRow& frame) {
-    frames.push_back(frame);
-    return true;
-  });
-  return frames;
-}
-
-std::int64_t Store::ForEachFrame(std::int64_t run_id, double from_t, double to_t, long stride,
-                                 const std::function<bool(const FrameRow&)>& visit) {
-  if (std::isnan(from_t) || std::isnan(to_t)) {
-    throw std::invalid_argument("frame range bounds must be numbers, got NaN");
-  }
-  if (stride < 1) {
-    throw std::invalid_argument("stride must be >= 1, got " + std::to_string(stride));
-  }
-  Statement& s = st_->read_frames;
-  ResetOnExit reset(s);
-  s.BindInt64(1, run_id)
-      .BindDouble(2, Widened(from_t, -1))
-      .BindDouble(3, Widened(to_t, +1))
-      .BindInt64(4, stride);
-  std::int64_t visited = 0;
-  FrameRow frame;
-  while (s.Step()) {
-    frame.index = static_cast<long>(s.ColumnInt64(0));
-    frame.t = s.ColumnDouble(1);
-    frame.region_active = s.ColumnInt64(2) != 0;
-    frame.values = UnpackFrameValues(s.ColumnBlob(3), s.ColumnBytes(3));
-    ++visited;
-    if (!visit(frame)) break;
-  }
-  return visited;
-}
-
-FrameCursor Store::OpenFrames(std::int64_t run_id, double from_t, double to_t, long stride) {
-  if (std::isnan(from_t) || std::isnan(to_t)) {
-    throw std::invalid_argument("frame range bounds must be numbers, got NaN");
-  }
-  if (stride < 1) {
-    throw std::invalid_argument("stride must be >= 1, got " + std::to_string(stride));
-  }
-  FrameCursor cursor;
-  cursor.run_id = run_id;
-  cursor.from_t = Widened(from_t, -1);
-  cursor.to_t = Widened(to_t, +1);
-  cursor.stride = stride;
-  Statement& s = st_->frame_span;
-  ResetOnExit reset(s);
-  s.BindInt64(1, run_id).BindDouble(2, cursor.from_t).BindDouble(3, cursor.to_t);
-  if (s.Step() && !s.ColumnIsNull(0)) {
-    cursor.first = static_cast<long>(s.ColumnInt64(0));
-    cursor.last = static_cast<long>(s.ColumnInt64(1));
-  }
-  cursor.next = cursor.first;
-  cursor.next_t = cursor.from_t;
-  return cursor;
-}
-
-std::vector<FrameRow> Store::ReadPiece(FrameCursor& cursor, std::size_t max_frames) {
-  std::vector<FrameRow> frames;
-  if (cursor.done() || max_frames == 0) return frames;
-  Statement& s = st_->frame_piece;
-  ResetOnExit reset(s);  // the snapshot ends with this call
-  s.BindInt64(1, cursor.run_id)
-      .BindDouble(2, cursor.next_t)
-      .BindDouble(3, cursor.to_t)
-      .BindInt64(4, cursor.next)
-      .BindInt64(5, cursor.last)
-      .BindInt64(6, cursor.first)
-      .BindInt64(7, cursor.stride)
-      .BindInt64(8, static_cast<std::int64_t>(max_frames));
-  while (s.Step()) {
-    FrameRow& frame = frames.emplace_back();
-    frame.index = static_cast<long>(s.ColumnInt64(0));
-    frame.t = s.ColumnDouble(1);
-    frame.region_active = s.ColumnInt64(2) != 0;
-    frame.values = UnpackFrameValues(s.ColumnBlob(3), s.ColumnBytes(3));
-  }
-  if (frames.size() < max_frames) {
-    cursor.next = cursor.last + 1;  // the rest is gone (a deleted run) or was never there
-  } else {
-    cursor.next = frames.back().index + 1;
-    cursor.next_t = frames.back().t;
-  }
-  return frames;
 }
 
 // ---------------------------------------------------------------------------------------------

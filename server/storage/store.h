@@ -100,15 +100,6 @@ struct RunPage {
   std::int64_t total = 0;    // all runs, for paging
 };
 
-// One output frame. values: robots × kValuesPerRobot doubles, robot-major, in the order
-// x y theta vx vy omega ex ey etheta e_norm uce_r uce_l uci_r uci_l (robot 0 is the leader).
-struct FrameRow {
-  long index = 0;  // k, the frame at t = k · dt_out
-  double t = 0;
-  bool region_active = false;
-  std::vector<double> values;
-};
-
 // Where a samples answer is: see Store::OpenFrames.
 struct FrameCursor {
   std::int64_t run_id = 0;
@@ -149,6 +140,9 @@ struct StoreOptions {
   // Events stored per run at most (a command flood stored 162 600 in 10 s without one);
   // AddEvent throws EventLimitReached beyond. 0: no limit.
   std::int64_t max_events_per_run = kMaxEventsPerRun;
+  // A run's frames are sealed in compressed blocks of this many (frame_blob.h); the frames
+  // after its last full block wait one row each until the run ends (SealFrames).
+  long frames_per_block = 512;
 };
 
 class Store {
@@ -199,9 +193,13 @@ class Store {
 
   // Samples. Appends the frames in one transaction and adds them to runs.frames. RunNotFound
   // without the run; every frame must hold run.robots × kValuesPerRobot values
-  // (std::invalid_argument otherwise); an index already stored is a DbError (constraint). On any
-  // error nothing is written.
+  // (std::invalid_argument otherwise); an index already stored, or below the last one sealed
+  // in a block, is a DbError (constraint). On any error nothing is written. Each time the
+  // run's unsealed frames make a whole block they are sealed in one.
   void AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames);
+  // Seals the run's unsealed frames (a last block shorter than frames_per_block), once it has
+  // ended. Returns how many frames it sealed. Reads are the same before and after.
+  std::int64_t SealFrames(std::int64_t run_id);
   // Frames with from_t <= t <= to_t (simulated seconds, inclusive, with a tolerance of 1e-9 s,
   // relative above 1 s, so from = 0.3 finds the frame stored at 3 × 0.1), ordered by index:
   // the first one in the range and then every stride-th frame index after it. stride >= 1.
@@ -253,6 +251,8 @@ class Store {
   StoreOptions options_;
   Db db_;
   std::unique_ptr<Statements> st_;  // declared after db_: finalized before it closes
+  struct Samples;                   // store_samples.cc
+  std::unique_ptr<Samples> samples_;
 };
 
 }  // namespace guk::storage

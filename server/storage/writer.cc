@@ -133,6 +133,12 @@ void StoreWriter::FinishRun(std::int64_t run_id, RunStatus status,
     Fault(run_id, "its end could not be stored: " + reason);
   };
   EnqueueCall(std::move(call), /*urgent=*/false);
+  // Its last frames in a block of their own: a write apart, so that its failure (no room)
+  // leaves the end stored and the frames readable as they are.
+  Call seal;
+  seal.apply = [run_id](Store& store) { store.SealFrames(run_id); };
+  seal.describe = [run_id] { return "the last block of run " + std::to_string(run_id); };
+  EnqueueCall(std::move(seal), /*urgent=*/false);
 }
 
 void StoreWriter::AddEvent(std::int64_t run_id, double t, std::string cmd, std::string params) {

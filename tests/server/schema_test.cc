@@ -27,13 +27,13 @@ TEST(Schema, TheMigrationsCreateEveryTableAndSetUserVersion) {
   Db db(temp.path());
   EXPECT_EQ(SchemaVersion(db), 0);
   Migrate(db);
-  EXPECT_EQ(LatestSchemaVersion(), 4);
-  EXPECT_EQ(SchemaVersion(db), 4);
+  EXPECT_EQ(LatestSchemaVersion(), 5);
+  EXPECT_EQ(SchemaVersion(db), 5);
   // sqlite_sequence holds the AUTOINCREMENT counters of migration 2; the slurm_ tables are
-  // migration 4's.
-  const std::set<std::string> expected = {"scenarios",    "sweeps",          "runs",
-                                          "samples",      "sqlite_sequence", "events",
-                                          "slurm_sweeps", "slurm_points",    "slurm_imports"};
+  // migration 4's, sample_blocks migration 5's.
+  const std::set<std::string> expected = {
+      "scenarios", "sweeps",       "runs",         "samples",       "sqlite_sequence",
+      "events",    "slurm_sweeps", "slurm_points", "slurm_imports", "sample_blocks"};
   EXPECT_EQ(Tables(db), expected);
 }
 
@@ -75,7 +75,9 @@ std::int64_t WriteVersion3File(const std::string& path, bool with_slurm_tables) 
     scenario = store.CreateScenario("kept", "{}");
   }
   Db db(path);
-  db.Exec("DROP TABLE slurm_sweeps; DROP TABLE slurm_points; DROP TABLE slurm_imports;");
+  db.Exec(
+      "DROP TABLE slurm_sweeps; DROP TABLE slurm_points; DROP TABLE slurm_imports; "
+      "DROP TABLE sample_blocks;");
   if (with_slurm_tables) db.Exec(kSlurmTablesOfAnOlderServer);
   db.Exec("PRAGMA user_version=3");
   return scenario;

@@ -153,7 +153,10 @@ TEST(StorePieces, NoReadSnapshotIsHeldBetweenPieces) {
 
 TEST(StoreDelete, ARunIsHiddenAtOnceAndDeletedInSteps) {
   TempDb temp;
-  Store store(temp.path());
+  // A step deletes whole blocks of sealed frames: here 100 frames each.
+  StoreOptions options;
+  options.frames_per_block = 100;
+  Store store(temp.path(), options);
   const std::int64_t id = store.CreateRun(TestRun());
   store.AppendFrames(id, Frames(0, 1000));
   store.AddEvent(id, 0, "pause", "{}");
@@ -176,6 +179,7 @@ TEST(StoreDelete, TheWriterDeletesStepByStepAndOtherWritesGoBetween) {
   TempDb temp;
   WriterOptions options;
   options.delete_step_bytes = 100 * 2 * kValuesPerRobot * 8;  // 100 frames of 2 robots a step
+  options.store.frames_per_block = 100;                       // one sealed block a step
   StoreWriter writer(temp.path(), options);
   const std::int64_t big = writer.Submit([](Store& s) { return s.CreateRun(TestRun()); }).get();
   writer.AppendFrames(big, Frames(0, 1000));
