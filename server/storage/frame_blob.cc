@@ -88,7 +88,7 @@ std::vector<std::byte> EncodeFrameBlock(std::span<const FrameRow> frames,
                                         std::size_t values_per_frame) {
   const std::size_t n = frames.size();
   const std::size_t columns = kLeadingColumns + values_per_frame;
-  // Column c's word for frame i, XOR the previous frame's, byte b at raw[(8c + b) n + i].
+  // Column c's word for frame i minus the previous frame's, byte b at raw[(8c + b) n + i].
   std::vector<std::byte> raw(columns * 8 * n);
   std::vector<std::uint64_t> previous(columns, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -109,7 +109,7 @@ std::vector<std::byte> EncodeFrameBlock(std::span<const FrameRow> frames,
       } else {
         word = std::bit_cast<std::uint64_t>(frame.values[c - kLeadingColumns]);
       }
-      const std::uint64_t delta = word ^ previous[c];
+      const std::uint64_t delta = word - previous[c];  // modulo 2^64
       previous[c] = word;
       std::byte* plane = raw.data() + 8 * c * n + i;
       for (int b = 0; b < 8; ++b) plane[b * n] = static_cast<std::byte>(delta >> (8 * b));
@@ -153,7 +153,9 @@ std::vector<FrameRow> DecodeFrameBlock(const std::byte* data, std::size_t size) 
                  std::to_string(n) + " frames of " + std::to_string(values_per_frame) +
                  " values take " + std::to_string(raw_size));
   }
-  std::vector<std::byte> raw(raw_size);
+  // Reused: a fresh buffer of a block's size is mapped and faulted in page by page each time.
+  thread_local std::vector<std::byte> raw;
+  raw.resize(raw_size);
   thread_local DecompressContext context;
   const std::size_t unpacked = ZSTD_decompressDCtx(
       context.dctx, raw.data(), raw.size(), data + kBlockHeaderBytes, size - kBlockHeaderBytes);
@@ -171,7 +173,7 @@ std::vector<FrameRow> DecodeFrameBlock(const std::byte* data, std::size_t size) 
       for (int b = 0; b < 8; ++b) {
         delta |= std::to_integer<std::uint64_t>(plane[b * n + i]) << (8 * b);
       }
-      word ^= delta;
+      word += delta;
       FrameRow& frame = frames[i];
       if (c == 0) {
         frame.index = static_cast<long>(static_cast<std::int64_t>(word));

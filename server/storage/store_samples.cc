@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -104,37 +105,58 @@ const std::vector<FrameRow>& Store::Samples::Block(std::int64_t run_id, long fir
   return slot.frames;
 }
 
-std::int64_t Store::Samples::SealOldest(std::int64_t run_id, std::int64_t count,
-                                        std::size_t values_per_frame) {
-  std::vector<FrameRow> frames;
-  {
-    ResetOnExit reset(tail_oldest);
-    tail_oldest.BindInt64(1, run_id).BindInt64(2, count);
-    while (tail_oldest.Step()) frames.push_back(ReadSampleRow(tail_oldest));
-  }
-  if (frames.empty()) return 0;
+void Store::Samples::SealBlock(std::int64_t run_id, std::span<const FrameRow> frames,
+                               std::size_t values_per_frame) {
   double t_first = frames.front().t, t_last = frames.front().t;
   for (const FrameRow& frame : frames) {
     t_first = std::min(t_first, frame.t);
     t_last = std::max(t_last, frame.t);
   }
   const std::vector<std::byte> block = EncodeFrameBlock(frames, values_per_frame);
-  {
-    ResetOnExit reset(insert_block);
-    insert_block.BindInt64(1, run_id)
-        .BindInt64(2, frames.front().index)
-        .BindInt64(3, frames.back().index)
-        .BindDouble(4, t_first)
-        .BindDouble(5, t_last)
-        .BindInt64(6, static_cast<std::int64_t>(frames.size()))
-        .BindBlob(7, block.data(), block.size())
+  ResetOnExit reset(insert_block);
+  insert_block.BindInt64(1, run_id)
+      .BindInt64(2, frames.front().index)
+      .BindInt64(3, frames.back().index)
+      .BindDouble(4, t_first)
+      .BindDouble(5, t_last)
+      .BindInt64(6, static_cast<std::int64_t>(frames.size()))
+      .BindBlob(7, block.data(), block.size())
+      .Run();
+}
+
+std::vector<FrameRow> Store::Samples::Tail(std::int64_t run_id, std::int64_t count) {
+  std::vector<FrameRow> frames;
+  ResetOnExit reset(tail_oldest);
+  tail_oldest.BindInt64(1, run_id).BindInt64(2, count);
+  while (tail_oldest.Step()) frames.push_back(ReadSampleRow(tail_oldest));
+  return frames;
+}
+
+void Store::Samples::DeleteTailThrough(std::int64_t run_id, long last_frame) {
+  ResetOnExit reset(delete_tail_through);
+  delete_tail_through.BindInt64(1, run_id).BindInt64(2, last_frame).Run();
+}
+
+std::int64_t Store::Samples::SealOldest(std::int64_t run_id, std::int64_t count,
+                                        std::size_t values_per_frame) {
+  const std::vector<FrameRow> frames = Tail(run_id, count);
+  if (frames.empty()) return 0;
+  SealBlock(run_id, frames, values_per_frame);
+  DeleteTailThrough(run_id, frames.back().index);
+  return static_cast<std::int64_t>(frames.size());
+}
+
+void Store::Samples::InsertUnsealed(std::int64_t run_id, std::span<const FrameRow> frames) {
+  for (const FrameRow& frame : frames) {
+    PackFrameValues(frame.values, blob);
+    ResetOnExit reset(insert_sample);
+    insert_sample.BindInt64(1, run_id)
+        .BindInt64(2, frame.index)
+        .BindDouble(3, frame.t)
+        .BindInt64(4, frame.region_active ? 1 : 0)
+        .BindBlob(5, blob.data(), blob.size())
         .Run();
   }
-  {
-    ResetOnExit reset(delete_tail_through);
-    delete_tail_through.BindInt64(1, run_id).BindInt64(2, frames.back().index).Run();
-  }
-  return static_cast<std::int64_t>(frames.size());
 }
 
 std::int64_t Store::Samples::TailCount(std::int64_t run_id) {
@@ -178,24 +200,40 @@ void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) 
       }
     }
   }
-  Statement& insert = sm.insert_sample;
-  for (const FrameRow& frame : frames) {
-    PackFrameValues(frame.values, sm.blob);
-    ResetOnExit reset(insert);
-    insert.BindInt64(1, run_id)
-        .BindInt64(2, frame.index)
-        .BindDouble(3, frame.t)
-        .BindInt64(4, frame.region_active ? 1 : 0)
-        .BindBlob(5, sm.blob.data(), sm.blob.size())
-        .Run();
+  const std::int64_t unsealed = sm.TailCount(run_id);
+  const auto block = static_cast<std::size_t>(sm.frames_per_block);
+  std::vector<FrameRow> tail;
+  if (static_cast<std::size_t>(unsealed) + frames.size() >= block) tail = sm.Tail(run_id, unsealed);
+  const bool in_order = [&] {
+    long previous = tail.empty() ? std::numeric_limits<long>::min() : tail.back().index;
+    for (const FrameRow& frame : frames) {
+      if (frame.index <= previous) return false;
+      previous = frame.index;
+    }
+    return true;
+  }();
+  if (static_cast<std::size_t>(unsealed) + frames.size() >= block && in_order) {
+    // Whole blocks from the unsealed frames and the new ones, sealed without a row of their own.
+    std::vector<FrameRow> pending = std::move(tail);
+    pending.insert(pending.end(), frames.begin(), frames.end());
+    const std::size_t sealed = pending.size() / block * block;
+    for (std::size_t k = 0; k < sealed; k += block) {
+      sm.SealBlock(run_id, std::span<const FrameRow>(pending).subspan(k, block), expected);
+    }
+    if (unsealed > 0) sm.DeleteTailThrough(run_id, pending[sealed - 1].index);
+    const std::size_t first_new = std::max(static_cast<std::size_t>(unsealed), sealed);
+    sm.InsertUnsealed(run_id, std::span<const FrameRow>(pending).subspan(first_new));
+  } else {
+    // The primary key of samples refuses an index stored twice.
+    sm.InsertUnsealed(run_id, frames);
+    for (std::int64_t left = unsealed + static_cast<std::int64_t>(frames.size());
+         left >= sm.frames_per_block; left -= sm.frames_per_block) {
+      sm.SealOldest(run_id, sm.frames_per_block, expected);
+    }
   }
   {
     ResetOnExit reset(sm.add_frames);
     sm.add_frames.BindInt64(1, run_id).BindInt64(2, static_cast<std::int64_t>(frames.size())).Run();
-  }
-  for (std::int64_t unsealed = sm.TailCount(run_id); unsealed >= sm.frames_per_block;
-       unsealed -= sm.frames_per_block) {
-    sm.SealOldest(run_id, sm.frames_per_block, expected);
   }
   transaction.Commit();
 }

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "server/storage/frame_blob.h"
@@ -30,6 +31,14 @@ struct Store::Samples {
   // reused), so the pieces of one answer that fall in one block decode it once.
   const std::vector<FrameRow>& Block(std::int64_t run_id, long first_frame, const Statement& s,
                                      int data_column);
+  // The frames as one block of the run.
+  void SealBlock(std::int64_t run_id, std::span<const FrameRow> frames,
+                 std::size_t values_per_frame);
+  // The run's count oldest unsealed frames.
+  std::vector<FrameRow> Tail(std::int64_t run_id, std::int64_t count);
+  void DeleteTailThrough(std::int64_t run_id, long last_frame);
+  // The frames one row each in samples.
+  void InsertUnsealed(std::int64_t run_id, std::span<const FrameRow> frames);
   // Seals the run's count oldest unsealed frames in one block; returns how many it sealed.
   std::int64_t SealOldest(std::int64_t run_id, std::int64_t count, std::size_t values_per_frame);
   std::int64_t TailCount(std::int64_t run_id);

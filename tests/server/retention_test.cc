@@ -73,8 +73,11 @@ TEST(RetentionTest, DeletesRunsFinishedLongerAgoThanTheDays) {
 
 TEST(RetentionTest, TheSpaceOfDeletedRunsGoesBackToTheFileSystem) {
   TempDb temp;
+  // One row per frame (no block is full), so that the runs take many pages.
+  StoreOptions rows;
+  rows.frames_per_block = 1 << 20;
   {
-    Store store(temp.path());
+    Store store(temp.path(), rows);
     const std::string at = "2026-12-01T00:00:00.000Z";
     for (int k = 0; k < 3; ++k) AddRun(store, RunStatus::kCompleted, at, 4000);
     const std::int64_t kept = AddRun(store, RunStatus::kCompleted, at, 10);
@@ -87,7 +90,7 @@ TEST(RetentionTest, TheSpaceOfDeletedRunsGoesBackToTheFileSystem) {
   const std::uintmax_t wal = std::filesystem::file_size(temp.path() + "-wal", no_wal);
   EXPECT_TRUE(no_wal || wal == 0) << wal << " bytes of WAL left";
   {
-    Store store(temp.path());
+    Store store(temp.path(), rows);
     for (int k = 0; k < 3; ++k)
       AddRun(store, RunStatus::kCompleted, "2026-12-02T00:00:00.000Z", 4000);
     Store(temp.path()).db().Exec("PRAGMA wal_checkpoint(TRUNCATE)");
