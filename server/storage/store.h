@@ -140,8 +140,9 @@ struct StoreOptions {
   // Events stored per run at most (a command flood stored 162 600 in 10 s without one);
   // AddEvent throws EventLimitReached beyond. 0: no limit.
   std::int64_t max_events_per_run = kMaxEventsPerRun;
-  // A run's frames are sealed in compressed blocks of this many (frame_blob.h); the frames
-  // after its last full block wait one row each until the run ends (SealFrames).
+  // A run's frames are sealed in compressed blocks of this many (frame_blob.h), fewer when
+  // they would pass 512 KiB of doubles; the frames after its last full block wait one row each
+  // until the run ends (SealFrames).
   long frames_per_block = 512;
 };
 

@@ -159,6 +159,11 @@ void Store::Samples::InsertUnsealed(std::int64_t run_id, std::span<const FrameRo
   }
 }
 
+long Store::Samples::FramesPerBlock(std::size_t values_per_frame) const {
+  const std::size_t frame_bytes = std::max<std::size_t>(1, 8 * values_per_frame);
+  return std::clamp(static_cast<long>(kMaxBlockBytes / frame_bytes), 1L, frames_per_block);
+}
+
 std::int64_t Store::Samples::TailCount(std::int64_t run_id) {
   ResetOnExit reset(tail_count);
   tail_count.BindInt64(1, run_id).Step();
@@ -201,7 +206,8 @@ void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) 
     }
   }
   const std::int64_t unsealed = sm.TailCount(run_id);
-  const auto block = static_cast<std::size_t>(sm.frames_per_block);
+  const long frames_per_block = sm.FramesPerBlock(expected);
+  const auto block = static_cast<std::size_t>(frames_per_block);
   std::vector<FrameRow> tail;
   if (static_cast<std::size_t>(unsealed) + frames.size() >= block) tail = sm.Tail(run_id, unsealed);
   const bool in_order = [&] {
@@ -227,8 +233,8 @@ void Store::AppendFrames(std::int64_t run_id, std::span<const FrameRow> frames) 
     // The primary key of samples refuses an index stored twice.
     sm.InsertUnsealed(run_id, frames);
     for (std::int64_t left = unsealed + static_cast<std::int64_t>(frames.size());
-         left >= sm.frames_per_block; left -= sm.frames_per_block) {
-      sm.SealOldest(run_id, sm.frames_per_block, expected);
+         left >= frames_per_block; left -= frames_per_block) {
+      sm.SealOldest(run_id, frames_per_block, expected);
     }
   }
   {
@@ -250,7 +256,8 @@ std::int64_t Store::SealFrames(std::int64_t run_id) {
   }
   const auto values_per_frame = static_cast<std::size_t>(robots) * kValuesPerRobot;
   std::int64_t sealed = 0;
-  while (const std::int64_t n = sm.SealOldest(run_id, sm.frames_per_block, values_per_frame)) {
+  const long frames_per_block = sm.FramesPerBlock(values_per_frame);
+  while (const std::int64_t n = sm.SealOldest(run_id, frames_per_block, values_per_frame)) {
     sealed += n;
   }
   transaction.Commit();

@@ -42,6 +42,11 @@ struct Store::Samples {
   // Seals the run's count oldest unsealed frames in one block; returns how many it sealed.
   std::int64_t SealOldest(std::int64_t run_id, std::int64_t count, std::size_t values_per_frame);
   std::int64_t TailCount(std::int64_t run_id);
+  // The frames of a block for frames of values_per_frame values: frames_per_block, fewer for
+  // frames so large that a block would pass kMaxBlockBytes of doubles (what sealing holds in
+  // memory, a few times over), at least one.
+  static constexpr std::size_t kMaxBlockBytes = std::size_t{512} << 10;
+  long FramesPerBlock(std::size_t values_per_frame) const;
 
   struct DecodedBlock {
     std::int64_t run_id = -1;

@@ -25,19 +25,27 @@ TEST_F(ApiTest, ARunLargerThanMaxRunBytesIs507BeforeItStarts) {
 }
 
 TEST_F(ApiTest, AFullDatabaseFailsTheRunDegradesHealthAndDeleteFreesIt) {
-  // Each run's frames (~2.5 MB at most) fit the quota alone, both together do not: the two are
-  // admitted at once (one worker), and the second fills the database while it runs.
+  // Each run's frames (~2.5 MB at most, stored in compressed blocks of a fraction of that) fit
+  // the quota alone, sixteen together do not: all are admitted at once (one worker), and a later
+  // one fills the database while it runs.
   Start({"--max-db-bytes", "4000000", "--workers", "1"});
   const std::string scenario = json{{"scenario", json::parse(ChainScenario(20, 60))}}.dump();
-  const HttpResult first = Post(port(), "/api/runs", scenario);
-  const HttpResult second = Post(port(), "/api/runs", scenario);
-  ASSERT_EQ(first.status, 201) << first.body;
-  if (second.status == 507) GTEST_SKIP() << "the first run was stored already: " << second.body;
-  ASSERT_EQ(second.status, 201) << second.body;
-  const json kept = WaitFinished(first.json()["id"]);
+  std::vector<HttpResult> posted;
+  for (int k = 0; k < 16; ++k) posted.push_back(Post(port(), "/api/runs", scenario));
+  ASSERT_EQ(posted[0].status, 201) << posted[0].body;
+  for (const HttpResult& later : posted) {
+    if (later.status == 507) GTEST_SKIP() << "a run was stored already: " << later.body;
+    ASSERT_EQ(later.status, 201) << later.body;
+  }
+  const json kept = WaitFinished(posted[0].json()["id"]);
   ASSERT_EQ(kept["status"], "completed");
   const std::string kept_csv = Get(port(), "/api/runs/1/samples?format=csv").body;
-  const json run = WaitFinished(second.json()["id"]);
+  json run;  // the first that failed; every run ends before the deletion below
+  for (std::size_t k = 1; k < posted.size(); ++k) {
+    const json ended = WaitFinished(posted[k].json()["id"]);
+    if (run.is_null() && ended["status"] == "failed") run = ended;
+  }
+  ASSERT_FALSE(run.is_null()) << "sixteen runs fit in the quota";
   EXPECT_EQ(run["status"], "failed");
   EXPECT_NE(run["error"].dump().find("storage"), std::string::npos) << run.dump();
   EXPECT_EQ(Get(port(), "/api/health").json()["status"], "degraded");
