@@ -154,7 +154,10 @@ TEST(StorePieces, NoReadSnapshotIsHeldBetweenPieces) {
 
 TEST(StoreDelete, ARunIsHiddenAtOnceAndDeletedInSteps) {
   TempDb temp;
-  Store store(temp.path());
+  // A step deletes whole blocks of sealed frames: here 100 frames each.
+  StoreOptions options;
+  options.frames_per_block = 100;
+  Store store(temp.path(), options);
   const std::int64_t id = store.CreateRun(TestRun());
   store.AppendFrames(id, Frames(0, 1000));
   store.AddEvent(id, 0, "pause", "{}");
@@ -177,6 +180,7 @@ TEST(StoreDelete, TheWriterDeletesStepByStepAndOtherWritesGoBetween) {
   TempDb temp;
   WriterOptions options;
   options.delete_step_bytes = 100 * 2 * kValuesPerRobot * 8;  // 100 frames of 2 robots a step
+  options.store.frames_per_block = 100;                       // one sealed block a step
   StoreWriter writer(temp.path(), options);
   const std::int64_t big = SubmitAndWait(writer, [](Store& s) { return s.CreateRun(TestRun()); });
   writer.AppendFrames(big, Frames(0, 1000));
