@@ -13,6 +13,7 @@
 
 #include "server/storage/schema.h"
 #include "server/storage/store.h"
+#include "server/storage/write_and_wait.h"
 #include "server/storage/writer.h"
 #include "tests/server/temp_db.h"
 
@@ -200,7 +201,7 @@ TEST(StoreSamples, TheWriterSealsTheLastFramesWhenTheRunEnds) {
   options.store.frames_per_block = 64;
   StoreWriter writer(temp.path(), options);
   const std::int64_t run =
-      writer.Submit([](Store& store) { return store.CreateRun(ThreeRobotRun()); }).get();
+      SubmitAndWait(writer, [](Store& store) { return store.CreateRun(ThreeRobotRun()); });
   for (const FrameRow& frame : Trajectory(0, 150)) writer.AppendFrame(run, frame);
   writer.Flush();
   Store reader(temp.path());
