@@ -25,24 +25,26 @@ TEST_F(ApiTest, ARunLargerThanMaxRunBytesIs507BeforeItStarts) {
 }
 
 TEST_F(ApiTest, AFullDatabaseFailsTheRunDegradesHealthAndDeleteFreesIt) {
-  // Each run's frames (~2.5 MB at most, stored in compressed blocks of a fraction of that) fit
-  // the quota alone, sixteen together do not: all are admitted at once (one worker), and a later
-  // one fills the database while it runs.
+  // Each run's frames (~2.5 MB at most uncompressed, a fraction of that in compressed blocks)
+  // fit the quota alone, sixteen together do not. A long run of a few frames holds the one
+  // worker while all sixteen are admitted (the database is nearly empty then); cancelling it
+  // lets them run, and a later one fills the database while it runs.
   Start({"--max-db-bytes", "4000000", "--workers", "1"});
+  json blocker = json::parse(SmallScenario(1e6, "blocker"));
+  blocker["sim"]["dt_out"] = 1000;
+  const std::int64_t blocker_id = CreateRun(json{{"scenario", blocker}}.dump());
   const std::string scenario = json{{"scenario", json::parse(ChainScenario(20, 60))}}.dump();
-  std::vector<HttpResult> posted;
-  for (int k = 0; k < 16; ++k) posted.push_back(Post(port(), "/api/runs", scenario));
-  ASSERT_EQ(posted[0].status, 201) << posted[0].body;
-  for (const HttpResult& later : posted) {
-    if (later.status == 507) GTEST_SKIP() << "a run was stored already: " << later.body;
-    ASSERT_EQ(later.status, 201) << later.body;
-  }
-  const json kept = WaitFinished(posted[0].json()["id"]);
+  std::vector<std::int64_t> ids;
+  for (int k = 0; k < 16; ++k) ids.push_back(CreateRun(scenario));
+  const HttpResult cancelled = Http(port(), "DELETE", "/api/runs/" + std::to_string(blocker_id));
+  ASSERT_EQ(cancelled.status, 202) << cancelled.body << " (the blocker is still running)";
+  const json kept = WaitFinished(ids[0]);
   ASSERT_EQ(kept["status"], "completed");
-  const std::string kept_csv = Get(port(), "/api/runs/1/samples?format=csv").body;
+  const std::string kept_path = "/api/runs/" + std::to_string(ids[0]) + "/samples?format=csv";
+  const std::string kept_csv = Get(port(), kept_path).body;
   json run;  // the first that failed; every run ends before the deletion below
-  for (std::size_t k = 1; k < posted.size(); ++k) {
-    const json ended = WaitFinished(posted[k].json()["id"]);
+  for (std::size_t k = 1; k < ids.size(); ++k) {
+    const json ended = WaitFinished(ids[k]);
     if (run.is_null() && ended["status"] == "failed") run = ended;
   }
   ASSERT_FALSE(run.is_null()) << "sixteen runs fit in the quota";
@@ -50,7 +52,7 @@ TEST_F(ApiTest, AFullDatabaseFailsTheRunDegradesHealthAndDeleteFreesIt) {
   EXPECT_NE(run["error"].dump().find("storage"), std::string::npos) << run.dump();
   EXPECT_EQ(Get(port(), "/api/health").json()["status"], "degraded");
   // Reads go on, the stored run is as it was, and DELETE frees the space.
-  EXPECT_EQ(Get(port(), "/api/runs/1/samples?format=csv").body, kept_csv);
+  EXPECT_EQ(Get(port(), kept_path).body, kept_csv);
   const HttpResult deleted = Http(port(), "DELETE", "/api/runs/" + run["id"].dump());
   EXPECT_EQ(deleted.status, 200) << deleted.body;
   EXPECT_EQ(deleted.body.find("sqlite"), std::string::npos);
