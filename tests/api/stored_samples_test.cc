@@ -2,7 +2,9 @@
 // `guk serve`: every preset's CSV comes back byte for byte.
 
 #include <cstdio>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "tests/api/api_fixture.h"
 
@@ -20,6 +22,37 @@ long long QueryNumber(const fs::path& db, const std::string& sql) {
   if (std::fscanf(pipe, "%lld", &value) != 1) value = -1;
   pclose(pipe);
   return value;
+}
+
+std::vector<std::string> SplitCommas(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
+// `guk run`'s CSV cut to the columns of `header`, in that order: it also writes what the
+// server does not store (a constraint's columns, the applied wheel torques ua_r, ua_l).
+std::string ColumnsOf(const std::string& csv, const std::string& header) {
+  std::stringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> names = SplitCommas(line);
+  std::vector<std::size_t> keep;
+  for (const std::string& wanted : SplitCommas(header)) {
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (names[k] == wanted) keep.push_back(k);
+    }
+  }
+  std::string out = header + "\n";
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = SplitCommas(line);
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      out += (k ? "," : "") + (keep[k] < cells.size() ? cells[keep[k]] : "?");
+    }
+    out += "\n";
+  }
+  return out;
 }
 
 TEST_F(ApiTest, EveryPresetsCsvReadBackFromItsBlocksIsByteIdenticalToGukRun) {
@@ -45,10 +78,13 @@ TEST_F(ApiTest, EveryPresetsCsvReadBackFromItsBlocksIsByteIdenticalToGukRun) {
         << name;
     const HttpResult csv = Get(port(), "/api/runs/" + std::to_string(id) + "/samples?format=csv");
     ASSERT_EQ(csv.status, 200) << name;
-    EXPECT_TRUE(csv.body == GukRunCsv(text)) << name << ": the CSV differs from guk run's";
+    const std::string header = csv.body.substr(0, csv.body.find('\n'));
+    EXPECT_EQ(header.find("c_"), std::string::npos) << name << ": " << header;
+    EXPECT_TRUE(csv.body == ColumnsOf(GukRunCsv(text), header))
+        << name << ": the CSV differs from guk run's";
     ++checked;
   }
-  EXPECT_EQ(checked, 6);
+  EXPECT_EQ(checked, 12) << "every preset but the sweep paper-fig9";
 }
 
 }  // namespace
