@@ -46,11 +46,11 @@ export class LevelSets {
     const [x0, x1, y0, y1] = [2 * vx0 - vx1, 2 * vx1 - vx0, 2 * vy0 - vy1, 2 * vy1 - vy0];
     const time = this.timeDependent && Number.isFinite(t) ? t : 0;
     const key = [time, x0, x1, y0, y1].join('|');
-    if (key !== this.key && key !== this.pending && this.pending === null) this.fetch(key, time, [x0, x1], [y0, y1]);
+    if (key !== this.key && key !== this.pending && this.pending === null) this.load(key, time, [x0, x1], [y0, y1]);
     return this.sets;
   }
 
-  async fetch(key, t, x, y) {
+  async load(key, t, x, y) {
     const seq = this.seq;
     this.pending = key;
     try {
