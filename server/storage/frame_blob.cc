@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -82,6 +83,12 @@ struct DecompressContext {
   ZSTD_DCtx* dctx;
 };
 
+// A thread keeps its decode buffer and zstd context for blocks up to this size (a block holds
+// at most 512 KiB of doubles unless one frame is larger); a larger block gets its own, freed
+// after it, so that a server that once stored a run of 50 000 robots does not keep a frame's
+// worth of buffers resident per thread.
+constexpr std::size_t kReusedBytes = std::size_t{1} << 20;
+
 }  // namespace
 
 std::vector<std::byte> EncodeFrameBlock(std::span<const FrameRow> frames,
@@ -121,10 +128,12 @@ std::vector<std::byte> EncodeFrameBlock(std::span<const FrameRow> frames,
   block[4] = static_cast<std::byte>(kFrameBlockVersion);
   PutU32(block.data() + 8, static_cast<std::uint32_t>(n));
   PutU32(block.data() + 12, static_cast<std::uint32_t>(values_per_frame));
-  thread_local CompressContext context;
+  thread_local CompressContext reused;
+  std::optional<CompressContext> own;
+  ZSTD_CCtx* cctx = raw.size() <= kReusedBytes ? reused.cctx : own.emplace().cctx;
   const std::size_t packed =
-      ZSTD_compressCCtx(context.cctx, block.data() + kBlockHeaderBytes,
-                        block.size() - kBlockHeaderBytes, raw.data(), raw.size(), kZstdLevel);
+      ZSTD_compressCCtx(cctx, block.data() + kBlockHeaderBytes, block.size() - kBlockHeaderBytes,
+                        raw.data(), raw.size(), kZstdLevel);
   if (ZSTD_isError(packed)) {
     throw std::runtime_error(std::string("zstd cannot compress a sample block: ") +
                              ZSTD_getErrorName(packed));
@@ -154,7 +163,9 @@ std::vector<FrameRow> DecodeFrameBlock(const std::byte* data, std::size_t size) 
                  " values take " + std::to_string(raw_size));
   }
   // Reused: a fresh buffer of a block's size is mapped and faulted in page by page each time.
-  thread_local std::vector<std::byte> raw;
+  thread_local std::vector<std::byte> reused;
+  std::vector<std::byte> own;
+  std::vector<std::byte>& raw = raw_size <= kReusedBytes ? reused : own;
   raw.resize(raw_size);
   thread_local DecompressContext context;
   const std::size_t unpacked = ZSTD_decompressDCtx(
