@@ -172,9 +172,15 @@ void RunManager::OnFinished(ActiveRun& run, const RunEnd& end) {
 }
 
 void RunManager::ReturnFreedHeapOnceSettled() {
+  // After the settling time, once the writer has also done what was queued by then (a run's
+  // last frames sealed into a block after its end): what that work freed goes back too.
   auto timer = std::make_shared<boost::asio::steady_timer>(pool_.get_executor(), kHeapSettleTime);
-  timer->async_wait([timer](const boost::system::error_code& error) {
-    if (!error && HeapInUse::held() == 0) ReturnFreedHeap();
+  timer->async_wait([timer, &writer = writer_,
+                     where = pool_.get_executor()](const boost::system::error_code& error) {
+    if (error) return;
+    writer.AfterQueued(where, [] {
+      if (HeapInUse::held() == 0) ReturnFreedHeap();
+    });
   });
 }
 

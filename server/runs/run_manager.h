@@ -122,7 +122,8 @@ class RunManager {
   // The last run's HeapInUse gives its freed heap back as it ends (server/process/heap_policy.h);
   // what the threads that served it let go of a moment later (a reader's last snapshot of it,
   // the writer's last batch of its frames) would stay with the process. With no run left, the
-  // freed heap is given back once more after kHeapSettleTime, unless a run has started since.
+  // freed heap is given back once more after kHeapSettleTime and what the writer had queued by
+  // then, unless a run has started since.
   void ReturnFreedHeapOnceSettled();
   static constexpr std::chrono::milliseconds kHeapSettleTime{2000};
   void StartQueued();  // with mutex_ held

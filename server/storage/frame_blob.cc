@@ -5,10 +5,12 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <optional>
 #include <stdexcept>
 #include <string>
 
+#include <sys/mman.h>
 #include <zstd.h>
 
 namespace guk::storage {
@@ -83,11 +85,38 @@ struct DecompressContext {
   ZSTD_DCtx* dctx;
 };
 
-// A thread keeps its decode buffer and zstd context for blocks up to this size (a block holds
-// at most 512 KiB of doubles unless one frame is larger); a larger block gets its own, freed
-// after it, so that a server that once stored a run of 50 000 robots does not keep a frame's
-// worth of buffers resident per thread.
+// Scratch bytes for coding one block. Up to kReusedBytes they are the calling thread's own, kept
+// between blocks (a fresh buffer is faulted in page by page each time). A larger block (one
+// frame of many robots) gets its bytes from mmap, back to the kernel after it: malloc_trim never
+// trims the top of a thread's arena, so a 5.6 MB frame of a 50 000-robot run coded on the writer
+// thread would otherwise stay resident after every run had ended.
 constexpr std::size_t kReusedBytes = std::size_t{1} << 20;
+
+class ScratchBytes {
+ public:
+  ScratchBytes(std::vector<std::byte>& reused, std::size_t size) {
+    if (size <= kReusedBytes) {
+      reused.resize(size);
+      data_ = reused.data();
+      return;
+    }
+    void* mapped = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (mapped == MAP_FAILED) throw std::bad_alloc();
+    data_ = static_cast<std::byte*>(mapped);
+    mapped_ = size;
+  }
+  ~ScratchBytes() {
+    if (mapped_ > 0) munmap(data_, mapped_);
+  }
+  ScratchBytes(const ScratchBytes&) = delete;
+  ScratchBytes& operator=(const ScratchBytes&) = delete;
+
+  std::byte* data() const { return data_; }
+
+ private:
+  std::byte* data_ = nullptr;
+  std::size_t mapped_ = 0;
+};
 
 }  // namespace
 
@@ -95,8 +124,11 @@ std::vector<std::byte> EncodeFrameBlock(std::span<const FrameRow> frames,
                                         std::size_t values_per_frame) {
   const std::size_t n = frames.size();
   const std::size_t columns = kLeadingColumns + values_per_frame;
-  // Column c's word for frame i minus the previous frame's, byte b at raw[(8c + b) n + i].
-  std::vector<std::byte> raw(columns * 8 * n);
+  // Column c's word for frame i minus the previous frame's, byte b at raw[(8c + b) n + i]; every
+  // byte is written below.
+  const std::size_t raw_size = columns * 8 * n;
+  thread_local std::vector<std::byte> reused_raw;
+  const ScratchBytes raw(reused_raw, raw_size);
   std::vector<std::uint64_t> previous(columns, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const FrameRow& frame = frames[i];
@@ -123,22 +155,25 @@ std::vector<std::byte> EncodeFrameBlock(std::span<const FrameRow> frames,
     }
   }
 
-  std::vector<std::byte> block(kBlockHeaderBytes + ZSTD_compressBound(raw.size()));
-  std::memcpy(block.data(), kBlockMagic.data(), kBlockMagic.size());
-  block[4] = static_cast<std::byte>(kFrameBlockVersion);
-  PutU32(block.data() + 8, static_cast<std::uint32_t>(n));
-  PutU32(block.data() + 12, static_cast<std::uint32_t>(values_per_frame));
+  thread_local std::vector<std::byte> reused_packed;
+  const std::size_t bound = kBlockHeaderBytes + ZSTD_compressBound(raw_size);
+  const ScratchBytes packed(reused_packed, bound);
+  std::memcpy(packed.data(), kBlockMagic.data(), kBlockMagic.size());
+  std::memset(packed.data() + kBlockMagic.size(), 0, kBlockHeaderBytes - kBlockMagic.size());
+  packed.data()[4] = static_cast<std::byte>(kFrameBlockVersion);
+  PutU32(packed.data() + 8, static_cast<std::uint32_t>(n));
+  PutU32(packed.data() + 12, static_cast<std::uint32_t>(values_per_frame));
   thread_local CompressContext reused;
   std::optional<CompressContext> own;
-  ZSTD_CCtx* cctx = raw.size() <= kReusedBytes ? reused.cctx : own.emplace().cctx;
-  const std::size_t packed =
-      ZSTD_compressCCtx(cctx, block.data() + kBlockHeaderBytes, block.size() - kBlockHeaderBytes,
-                        raw.data(), raw.size(), kZstdLevel);
-  if (ZSTD_isError(packed)) {
+  ZSTD_CCtx* cctx = raw_size <= kReusedBytes ? reused.cctx : own.emplace().cctx;
+  const std::size_t size =
+      ZSTD_compressCCtx(cctx, packed.data() + kBlockHeaderBytes, bound - kBlockHeaderBytes,
+                        raw.data(), raw_size, kZstdLevel);
+  if (ZSTD_isError(size)) {
     throw std::runtime_error(std::string("zstd cannot compress a sample block: ") +
-                             ZSTD_getErrorName(packed));
+                             ZSTD_getErrorName(size));
   }
-  block.resize(kBlockHeaderBytes + packed);
+  std::vector<std::byte> block(packed.data(), packed.data() + kBlockHeaderBytes + size);
   return block;
 }
 
@@ -162,14 +197,11 @@ std::vector<FrameRow> DecodeFrameBlock(const std::byte* data, std::size_t size) 
                  std::to_string(n) + " frames of " + std::to_string(values_per_frame) +
                  " values take " + std::to_string(raw_size));
   }
-  // Reused: a fresh buffer of a block's size is mapped and faulted in page by page each time.
-  thread_local std::vector<std::byte> reused;
-  std::vector<std::byte> own;
-  std::vector<std::byte>& raw = raw_size <= kReusedBytes ? reused : own;
-  raw.resize(raw_size);
+  thread_local std::vector<std::byte> reused_raw;
+  const ScratchBytes raw(reused_raw, raw_size);
   thread_local DecompressContext context;
   const std::size_t unpacked = ZSTD_decompressDCtx(
-      context.dctx, raw.data(), raw.size(), data + kBlockHeaderBytes, size - kBlockHeaderBytes);
+      context.dctx, raw.data(), raw_size, data + kBlockHeaderBytes, size - kBlockHeaderBytes);
   if (ZSTD_isError(unpacked) || unpacked != raw_size) {
     CorruptBlock(ZSTD_isError(unpacked) ? ZSTD_getErrorName(unpacked) : "short zstd frame");
   }

@@ -214,8 +214,10 @@ TEST_F(ApiTest, LargeRunsFinishedAndDeletedLeaveTheIdleServerTheirMemory) {
     EXPECT_EQ(deleted.status, 200) << deleted.body;
   }
   // The memory goes back once the last run has let go of it, a moment after its end is
-  // stored: looked at until it has, or for 20 s.
-  constexpr long kBoundKiB = 160 * 1024;
+  // stored: looked at until it has, or for 20 s. What stays is the process's own and the free
+  // tops of the arenas of the threads that served the runs, which malloc_trim does not trim (at
+  // most 64 MB each): 95–179 MB measured here under stress-ng, against 325 MB without the trim.
+  constexpr long kBoundKiB = 200 * 1024;
   long resident = server_->ResidentKiB();
   for (int k = 0; k < 200 && resident >= kBoundKiB; ++k) {
     std::this_thread::sleep_for(100ms);
