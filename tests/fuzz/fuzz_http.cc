@@ -214,11 +214,34 @@ bool Verbose() {
   return verbose;
 }
 
+// The input as an answer may echo it: percent-decoded and lower-cased (a Host header is echoed
+// lower-cased in an error). The fuzzer learns the secret from the comparison below, so an input
+// may carry it in another case or encoded.
+std::string Folded(std::string_view input) {
+  std::string out;
+  out.reserve(input.size());
+  const auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
+  for (std::size_t k = 0; k < input.size(); ++k) {
+    char c = input[k];
+    if (c == '%' && k + 2 < input.size() && hex(input[k + 1]) >= 0 && hex(input[k + 2]) >= 0) {
+      c = static_cast<char>(hex(input[k + 1]) * 16 + hex(input[k + 2]));
+      k += 2;
+    }
+    out += (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  }
+  return out;
+}
+
 // Serialises the response as the session writes it; traps on what must never be sent.
 void Send(std::string_view input, guk::api::Ready answer, unsigned version, bool keep_alive,
           bool head) {
   if (answer.body.find(Secret()) != std::string::npos &&
-      input.find(Secret()) == std::string_view::npos) {
+      Folded(input).find(Secret()) == std::string::npos) {
     __builtin_trap();
   }
   if (Verbose()) std::fprintf(stderr, "%d %.100s\n", answer.status, answer.body.c_str());
