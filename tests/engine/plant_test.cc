@@ -20,6 +20,7 @@
 #include "engine/scenario/scenario_json.h"
 #include "engine/scenario/summary.h"
 #include "engine/simulation.h"
+#include "tests/engine/parse_or_fail.h"
 
 namespace guk {
 namespace {
@@ -49,17 +50,6 @@ json BaseScenario(const std::string& actuation) {
   return doc;
 }
 
-Scenario Parse(const json& doc) {
-  ParseResult parsed = ParseScenario(doc);
-  if (!parsed.scenario) {
-    std::string all;
-    for (const ValidationError& e : parsed.errors) all += e.path + ": " + e.message + "\n";
-    ADD_FAILURE() << all;
-    return {};
-  }
-  return *parsed.scenario;
-}
-
 struct RunOutput {
   std::string csv;
   json summary;
@@ -67,7 +57,7 @@ struct RunOutput {
 };
 
 RunOutput RunScenario(const json& doc) {
-  const Scenario scenario = Parse(doc);
+  const Scenario scenario = testing::ParseOrFail(doc);
   Simulation simulation(scenario);
   RunOutput out;
   const bool limit = scenario.actuation.torque_limit.has_value();
@@ -121,7 +111,7 @@ TEST(PlantTest, PlantAccelerationInvertsTheMassMatrixOfEquation1) {
 TEST(PlantTest, PlantParamsTakeTheModelThenPlantParamsThenTheRobotsEntry) {
   json doc = BaseScenario("ideal");
   doc["plant"] = {{"params", {{"m", 1.5}}}, {"robots", {{{"robot", 2}, {"J", 2.5}}}}};
-  const Scenario s = Parse(doc);
+  const Scenario s = testing::ParseOrFail(doc);
   EXPECT_EQ(PlantParamsOf(s, 0), (RobotParams{1.5, 0.8, 0.05, 0.1}));
   EXPECT_EQ(PlantParamsOf(s, 1), (RobotParams{1.5, 0.8, 0.05, 0.1}));  // its model m = 2 too
   EXPECT_EQ(PlantParamsOf(s, 2), (RobotParams{1.5, 2.5, 0.05, 0.1}));
@@ -196,8 +186,8 @@ TEST(PlantTest, TheKeysRoundTripThroughTheExplicitForm) {
   doc["plant"] = {{"params", {{"m", 1.5}, {"l", 0.2}}}, {"robots", {{{"robot", 3}, {"d", 0.1}}}}};
   doc["disturbance"] = {{"force", {"0.1*sin(t + i)", "0", "0.01"}}};
   doc["actuation"] = {{"torque_limit", 0.3}};
-  const Scenario s = Parse(doc);
-  EXPECT_EQ(Parse(ScenarioToJson(s)), s);
+  const Scenario s = testing::ParseOrFail(doc);
+  EXPECT_EQ(testing::ParseOrFail(ScenarioToJson(s)), s);
 }
 
 TEST(PlantTest, InvalidKeysAreErrorsAtTheirPointers) {
@@ -250,7 +240,7 @@ json NoisyScenario(double sigma, int seed) {
 }
 
 TEST(PlantTest, DisturbanceNoiseIsDrawnControlInstantThenRobotThenComponentByBoxMuller) {
-  const Scenario s = Parse(NoisyScenario(0.5, 7));
+  const Scenario s = testing::ParseOrFail(NoisyScenario(0.5, 7));
   const Model model = BuildModel(s);
   PlantWorkspace pw(model);
   // The stream and transform written out: mt19937_64(7), two outputs per draw,
@@ -304,7 +294,7 @@ TEST(PlantTest, NoiseErrorsAreAtTheirPointers) {
 }
 
 bool Warns(const json& doc, const std::string& part) {
-  for (const std::string& w : Diagnose(Parse(doc)).warnings) {
+  for (const std::string& w : Diagnose(testing::ParseOrFail(doc)).warnings) {
     if (w.find(part) != std::string::npos) return true;
   }
   return false;

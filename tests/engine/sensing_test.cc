@@ -23,6 +23,7 @@
 #include "engine/scenario/summary.h"
 #include "engine/simulation.h"
 #include "engine/workspace.h"
+#include "tests/engine/parse_or_fail.h"
 
 namespace guk {
 namespace {
@@ -57,17 +58,6 @@ json WithSensing(json doc, double position, double heading, double velocity, lon
   return doc;
 }
 
-Scenario Parse(const json& doc) {
-  ParseResult parsed = ParseScenario(doc);
-  if (!parsed.scenario) {
-    std::string all;
-    for (const ValidationError& e : parsed.errors) all += e.path + ": " + e.message + "\n";
-    ADD_FAILURE() << all;
-    return {};
-  }
-  return *parsed.scenario;
-}
-
 struct RunOutput {
   std::string csv;
   std::vector<double> t, e_norm_total;
@@ -76,7 +66,7 @@ struct RunOutput {
 };
 
 RunOutput RunScenario(const json& doc) {
-  const Scenario scenario = Parse(doc);
+  const Scenario scenario = testing::ParseOrFail(doc);
   Simulation simulation(scenario);
   RunOutput out;
   const auto record = [&] {
@@ -118,14 +108,15 @@ TEST(SensingTest, ZeroNoiseAndNoDelayGiveTheBytesOfTheScenarioWithoutTheKey) {
   const json base = BaseScenario();
   const std::string expected = RunScenario(base).csv;
   EXPECT_EQ(RunScenario(WithSensing(base, 0, 0, 0, 3, 0)).csv, expected);
-  EXPECT_EQ(BuildSensing(Parse(WithSensing(base, 0, 0, 0, 3, 0))), nullptr);
+  EXPECT_EQ(BuildSensing(testing::ParseOrFail(WithSensing(base, 0, 0, 0, 3, 0))), nullptr);
   // A key that is not neutral moves the samples (the comparison above can fail).
   EXPECT_NE(RunScenario(WithSensing(base, 0, 0, 0, 3, 1)).csv, expected);
   EXPECT_NE(RunScenario(WithSensing(base, 0.01, 0, 0, 3, 0)).csv, expected);
 }
 
 TEST(SensingTest, NoiseIsDrawnControlInstantThenRobotThenComponentAndTheDelayedRowIsHeld) {
-  const Model model = BuildModel(Parse(WithSensing(BaseScenario(), 0.5, 0.05, 0.2, 11, 2)));
+  const Model model =
+      BuildModel(testing::ParseOrFail(WithSensing(BaseScenario(), 0.5, 0.05, 0.2, 11, 2)));
   Workspace ws(model);
   // The stream and transform written out: mt19937_64(11), two outputs per draw.
   std::mt19937_64 engine(11);
@@ -158,7 +149,7 @@ TEST(SensingTest, NoiseIsDrawnControlInstantThenRobotThenComponentAndTheDelayedR
 TEST(SensingTest, DelayedFormationCorrectionIsEquation30OnEachRobotsOwnView) {
   // Independent route: for each robot i, the undelayed (30) on the state whose row i is robot
   // i's own and every other row the neighbours' measurement, and robot i's row of it.
-  const Scenario scenario = Parse(WithSensing(BaseScenario(), 0.3, 0.1, 0.3, 5, 3));
+  const Scenario scenario = testing::ParseOrFail(WithSensing(BaseScenario(), 0.3, 0.1, 0.3, 5, 3));
   const Model model = BuildModel(scenario);
   Scenario exact_scenario = scenario;
   exact_scenario.sensing.reset();
@@ -238,8 +229,9 @@ TEST(SensingTest, ValidationNamesTheKeyOfABadSigmaOrDelay) {
 }
 
 TEST(SensingTest, TheScenarioJsonCarriesTheSensingKey) {
-  const Scenario scenario = Parse(WithSensing(BaseScenario(), 0.01, 0.002, 0.03, 9, 4));
-  const Scenario back = Parse(ScenarioToJson(scenario));
+  const Scenario scenario =
+      testing::ParseOrFail(WithSensing(BaseScenario(), 0.01, 0.002, 0.03, 9, 4));
+  const Scenario back = testing::ParseOrFail(ScenarioToJson(scenario));
   ASSERT_TRUE(back.sensing.has_value());
   EXPECT_EQ(*back.sensing, *scenario.sensing);
   EXPECT_EQ(back.sensing->delay, 4);
@@ -248,7 +240,7 @@ TEST(SensingTest, TheScenarioJsonCarriesTheSensingKey) {
 
 TEST(SensingTest, DiagnosticsSayTheorem1DoesNotHoldUnderDelayOrNoise) {
   const auto warns = [](const json& doc, const std::string& part) {
-    const Diagnostics diagnostics = Diagnose(Parse(doc));
+    const Diagnostics diagnostics = Diagnose(testing::ParseOrFail(doc));
     for (const std::string& w : diagnostics.warnings) {
       if (w.find(part) != std::string::npos && w.find("Theorem 1") != std::string::npos) {
         return true;

@@ -18,22 +18,12 @@
 #include "engine/scenario/samples_csv.h"
 #include "engine/scenario/scenario_json.h"
 #include "engine/simulation.h"
+#include "tests/engine/parse_or_fail.h"
 
 namespace guk {
 namespace {
 
 using nlohmann::json;
-
-Scenario Parse(const json& doc) {
-  ParseResult parsed = ParseScenario(doc);
-  if (!parsed.scenario) {
-    std::string all;
-    for (const ValidationError& e : parsed.errors) all += e.path + ": " + e.message + "\n";
-    ADD_FAILURE() << all;
-    return {};
-  }
-  return *parsed.scenario;
-}
 
 struct RunOutput {
   std::string csv;
@@ -42,7 +32,7 @@ struct RunOutput {
 };
 
 RunOutput RunScenario(const json& doc) {
-  Simulation simulation(Parse(doc));
+  Simulation simulation(testing::ParseOrFail(doc));
   RunOutput out;
   const auto record = [&] {
     AppendFrameRows(simulation.frame(), out.csv, false);
@@ -111,12 +101,13 @@ TEST(SwitchingGraphTest, AnActiveThatIsNotAConditionIsAnErrorAtItsPointer) {
 }
 
 TEST(SwitchingGraphTest, TheActiveConditionRoundTripsThroughTheExplicitForm) {
-  const Scenario scenario = Parse(Fig3WithLeaderLinkCut());
+  const Scenario scenario = testing::ParseOrFail(Fig3WithLeaderLinkCut());
   EXPECT_EQ(scenario.leader_link_active, (std::vector<std::string>{"t < 100 || t > 150"}));
   EXPECT_EQ(scenario.edge_active, std::vector<std::string>(6, ""));
-  EXPECT_EQ(Parse(ScenarioToJson(scenario)), scenario);
+  EXPECT_EQ(testing::ParseOrFail(ScenarioToJson(scenario)), scenario);
   EXPECT_FALSE(
-      ScenarioToJson(Parse(*FindPreset("paper-fig3")))["topology"]["edges"][0].contains("active"));
+      ScenarioToJson(testing::ParseOrFail(*FindPreset("paper-fig3")))["topology"]["edges"][0]
+          .contains("active"));
 }
 
 TEST(SwitchingGraphTest, AnAlwaysTrueActiveGivesTheBytesOfTheFixedGraph) {
@@ -133,7 +124,7 @@ TEST(SwitchingGraphTest, AnAlwaysTrueActiveGivesTheBytesOfTheFixedGraph) {
 }
 
 TEST(SwitchingGraphTest, TheScheduleListsEachGraphWithTheControlInstantsItHoldsAt) {
-  const Scenario scenario = Parse(Fig3WithLeaderLinkCut());
+  const Scenario scenario = testing::ParseOrFail(Fig3WithLeaderLinkCut());
   const auto switching = BuildSwitchingGraph(scenario);
   ASSERT_NE(switching, nullptr);
   const GraphSchedule schedule = CalcGraphSchedule(*switching, scenario, 100, 100000000);
@@ -156,7 +147,7 @@ TEST(SwitchingGraphTest, TheScheduleListsEachGraphWithTheControlInstantsItHoldsA
 }
 
 TEST(SwitchingGraphTest, DiagnosticsGiveTheorem1PerGraphAndWarnOfTheIntervalWithoutATree) {
-  const Diagnostics diagnostics = Diagnose(Parse(Fig3WithLeaderLinkCut()));
+  const Diagnostics diagnostics = Diagnose(testing::ParseOrFail(Fig3WithLeaderLinkCut()));
   EXPECT_TRUE(diagnostics.valid);
   ASSERT_TRUE(diagnostics.switching.has_value());
   const std::vector<SwitchingGraphFacts>& graphs = diagnostics.switching->graphs;
